@@ -1,0 +1,147 @@
+cmake_minimum_required(VERSION 3.16)
+project(cbf_teleop CXX)
+
+# Two ways to build this directory:
+#  * as a catkin package (the default): the core, the ROS wrapper, the nodes, gtests and rostests;
+#  * with -DCBF_TELEOP_CORE_ONLY=ON as a plain CMake project: only the ROS-free core, its gtests
+#    (run with ctest) and its benchmarks. No ROS package is looked for.
+option(CBF_TELEOP_CORE_ONLY "Build only the ROS-free core, its tests and benchmarks" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+add_compile_options(-Wall -Wextra -Wpedantic)
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# ---------------------------------------------------------------------------------------------
+# Core: std + Eigen only. The target is given Eigen's include path and this package's include/
+# directory, never catkin's. Debian installs ROS headers under /usr/include, which the compiler
+# searches anyway, so test/core/test_core_is_ros_free checks the core's #includes as well.
+# ---------------------------------------------------------------------------------------------
+file(GLOB CBF_TELEOP_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/core/*.cpp)
+add_library(cbf_teleop_core ${CBF_TELEOP_CORE_SOURCES})
+target_include_directories(cbf_teleop_core PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+target_link_libraries(cbf_teleop_core PUBLIC Eigen3::Eigen)
+set_target_properties(cbf_teleop_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+file(GLOB CBF_TELEOP_CORE_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/core/test_*.cpp)
+file(GLOB CBF_TELEOP_BENCHMARKS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/bench_*.cpp)
+
+find_package(benchmark QUIET)
+function(cbf_teleop_add_benchmarks)
+  if(NOT benchmark_FOUND)
+    message(STATUS "Google Benchmark not found: benchmarks are not built")
+    return()
+  endif()
+  foreach(src ${CBF_TELEOP_BENCHMARKS})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} cbf_teleop_core benchmark::benchmark)
+  endforeach()
+endfunction()
+
+if(CBF_TELEOP_CORE_ONLY)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  foreach(src ${CBF_TELEOP_CORE_TESTS})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} cbf_teleop_core GTest::gtest_main)
+    target_compile_definitions(${name} PRIVATE
+      CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_test(NAME ${name} COMMAND ${name})
+  endforeach()
+  cbf_teleop_add_benchmarks()
+  return()
+endif()
+
+# ---------------------------------------------------------------------------------------------
+# Catkin package: ROS wrapper, nodes, tools, messages.
+# ---------------------------------------------------------------------------------------------
+set(CBF_TELEOP_ROS_DEPS
+  roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs visualization_msgs
+  diagnostic_msgs diagnostic_updater tf2 tf2_ros message_runtime)
+find_package(catkin REQUIRED COMPONENTS
+  roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs visualization_msgs
+  diagnostic_msgs diagnostic_updater tf2 tf2_ros message_generation)
+
+add_message_files(DIRECTORY msg FILES ConstraintState.msg RectifierStatus.msg SimStatus.msg)
+generate_messages(DEPENDENCIES std_msgs geometry_msgs)
+
+catkin_package(
+  INCLUDE_DIRS include
+  LIBRARIES cbf_teleop_core cbf_teleop_wrapper
+  CATKIN_DEPENDS ${CBF_TELEOP_ROS_DEPS}
+  DEPENDS EIGEN3)
+
+set_target_properties(cbf_teleop_core PROPERTIES
+  ARCHIVE_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION})
+
+file(GLOB CBF_TELEOP_WRAPPER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/wrapper/*.cpp)
+if(CBF_TELEOP_WRAPPER_SOURCES)
+  add_library(cbf_teleop_wrapper ${CBF_TELEOP_WRAPPER_SOURCES})
+  target_include_directories(cbf_teleop_wrapper PUBLIC include ${catkin_INCLUDE_DIRS})
+  target_link_libraries(cbf_teleop_wrapper cbf_teleop_core ${catkin_LIBRARIES})
+  add_dependencies(cbf_teleop_wrapper ${PROJECT_NAME}_generate_messages_cpp
+    ${catkin_EXPORTED_TARGETS})
+endif()
+
+# One executable per file in src/nodes and src/tools; each is a thin main().
+file(GLOB CBF_TELEOP_EXECUTABLES CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/src/nodes/*.cpp ${PROJECT_SOURCE_DIR}/src/tools/*.cpp)
+foreach(src ${CBF_TELEOP_EXECUTABLES})
+  get_filename_component(name ${src} NAME_WE)
+  add_executable(${name} ${src})
+  target_link_libraries(${name} cbf_teleop_wrapper)
+  install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endforeach()
+
+cbf_teleop_add_benchmarks()
+
+install(TARGETS cbf_teleop_core
+  ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
+  LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
+install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
+install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+file(GLOB CBF_TELEOP_SCRIPTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/*.py)
+if(CBF_TELEOP_SCRIPTS)
+  catkin_install_python(PROGRAMS ${CBF_TELEOP_SCRIPTS}
+    DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+endif()
+
+if(CATKIN_ENABLE_TESTING)
+  foreach(src ${CBF_TELEOP_CORE_TESTS})
+    get_filename_component(name ${src} NAME_WE)
+    catkin_add_gtest(${name} ${src})
+    target_link_libraries(${name} cbf_teleop_core)
+    target_compile_definitions(${name} PRIVATE CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endforeach()
+  file(GLOB CBF_TELEOP_WRAPPER_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/wrapper/test_*.cpp)
+  foreach(src ${CBF_TELEOP_WRAPPER_TESTS})
+    get_filename_component(name ${src} NAME_WE)
+    catkin_add_gtest(${name} ${src})
+    target_link_libraries(${name} cbf_teleop_wrapper)
+    target_compile_definitions(${name} PRIVATE CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endforeach()
+  find_package(rostest REQUIRED)
+  # rostest nodes (test/ros/*_node.cpp: gtest executables started by a .test file).
+  file(GLOB CBF_TELEOP_ROSTEST_NODES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/ros/*_node.cpp)
+  foreach(src ${CBF_TELEOP_ROSTEST_NODES})
+    get_filename_component(name ${src} NAME_WE)
+    add_rostest_gtest(${name} test/ros/${name}.test ${src})
+    target_link_libraries(${name} cbf_teleop_wrapper)
+  endforeach()
+  # Plain .test files (python test nodes, launch-file checks) that have no gtest node of their own.
+  file(GLOB CBF_TELEOP_ROSTESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/ros/*.test)
+  foreach(t ${CBF_TELEOP_ROSTESTS})
+    get_filename_component(name ${t} NAME_WE)
+    if(NOT EXISTS ${PROJECT_SOURCE_DIR}/test/ros/${name}.cpp)
+      add_rostest(test/ros/${name}.test)
+    endif()
+  endforeach()
+endif()

@@ -1,0 +1,102 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+
+namespace cbf_teleop {
+
+/// A position barrier h(r) of the world-frame position r [m]: safe where h ≥ 0, in metres near
+/// its zero set (for the half-space, spheres and cylinders the gradient there has unit length;
+/// for the super-ellipsoid see below). h never exceeds the Euclidean clearance by more than
+/// second-order terms: keep-in spheres/cylinders and the super-ellipsoid never exceed it at all,
+/// keep-out spheres/cylinders exceed it by (clearance)²/(2R).
+/// All shapes are C² everywhere they are evaluated in flight (see each shape).
+enum class BarrierShape : std::uint8_t {
+  /// h = n·r − d with a unit normal n into the safe side. Box faces and floor/ceiling (eq. (14)).
+  kHalfSpace,
+  /// Keep-in: h = (R² − ‖r − c‖²)/(2R); keep-out: h = (‖r − c‖² − R²)/(2R).
+  kSphere,
+  /// A vertical cylinder of radius R about the axis through c (c_z ignored), ρ the horizontal
+  /// distance from the axis. Keep-in: h = (R² − ρ²)/(2R); keep-out: h = (ρ² − R²)/(2R).
+  /// eq. (17)'s R_min² ≤ x² + y² ≤ R_max² is a keep-out cylinder R_min and a keep-in R_max.
+  kVerticalCylinder,
+  /// Keep-out super-ellipsoid about c with semi-axes (a, b, c) and exponents r, n (eq. (19)):
+  ///   F(p) = (|p_x/a|^r + |p_y/b|^r)^(n/r) + |p_z/c|^n,  p = r − c,
+  ///   h = ℓ·(F^(1/n) − 1),  ℓ = min(a, b, c).
+  /// F^(1/n) is homogeneous of degree one, so h grows like a distance (eq. (20)'s raw sum grows
+  /// like its fourth power); ℓ makes it metres at the nearest face. r, n ≥ 2. p ↦ F^(1/n) is then
+  /// a norm whose unit ball (the obstacle) contains the ball of radius ℓ, so h is 1-Lipschitz:
+  /// ‖∇h‖ ≤ 1 everywhere (ℓ/a, ℓ/b, ℓ/c where the zero set crosses the three axes, so 1 at the
+  /// ends of the shortest semi-axis), and h ≤ the Euclidean clearance. C² away from the
+  /// centre, except for n = 2 < r on the axis through c along z, where ∇²h has no limit (there
+  /// the limit along a coordinate direction is returned). Within 1e-9 m of the centre (deep
+  /// inside the obstacle) h = −ℓ and the derivatives are zero.
+  kSuperEllipsoid,
+};
+
+/// One scalar barrier: its shape and parameters. Build with the factory functions.
+struct Barrier {
+  BarrierShape shape = BarrierShape::kHalfSpace;
+  bool keep_out = false;                                  ///< kSphere, kVerticalCylinder.
+  Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();      ///< kHalfSpace, unit length.
+  double offset_m = 0.0;                                  ///< kHalfSpace: d.
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();     ///< kSphere, kVerticalCylinder, kSuperEllipsoid.
+  double radius_m = 0.0;                                  ///< kSphere, kVerticalCylinder.
+  Eigen::Vector3d semi_axes_m = Eigen::Vector3d::Ones();  ///< kSuperEllipsoid (a, b, c).
+  double exponent_r = 4.0;                                ///< kSuperEllipsoid.
+  double exponent_n = 4.0;                                ///< kSuperEllipsoid.
+
+  /// Safe where normal·r ≥ offset_m. `normal` is normalised here; precondition: non-zero (a zero
+  /// normal is stored as zero, giving the constant h = −offset_m).
+  static Barrier halfSpace(const Eigen::Vector3d& normal, double offset_m);
+  /// Keep-in (safe inside) or keep-out sphere. Precondition: radius_m > 0.
+  static Barrier sphere(const Eigen::Vector3d& center_m, double radius_m, bool keep_out);
+  /// Keep-in or keep-out vertical cylinder (center_m.z() is ignored). Precondition: radius_m > 0.
+  static Barrier verticalCylinder(const Eigen::Vector3d& center_m, double radius_m,
+                                  bool keep_out);
+  /// A keep-out super-ellipsoid whose zero set has the given semi-axes (already including any
+  /// clearance: see ConstraintSet for how d_s is applied). Preconditions: semi-axes > 0,
+  /// exponents ≥ 2.
+  static Barrier superEllipsoid(const Eigen::Vector3d& center_m,
+                                const Eigen::Vector3d& semi_axes_m, double exponent_r,
+                                double exponent_n);
+};
+
+/// h, ∇h [1] and ∇²h [1/m] of a barrier at one position.
+struct BarrierValue {
+  double h = 0.0;
+  Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d hessian = Eigen::Matrix3d::Zero();
+};
+
+/// Evaluates h, ∇h and ∇²h at position_m [m, world]. No allocation; finite for finite input and
+/// parameters that meet the factories' preconditions. ∇²h is symmetric.
+BarrierValue evaluateBarrier(const Barrier& barrier, const Eigen::Vector3d& position_m);
+
+/// ECBF gains K = [k₀, k₁] of eq. (10): ḧ + k₁ḣ + k₀h ≥ 0.
+struct EcbfGains {
+  double k0_per_s2 = 0.0;
+  double k1_per_s = 0.0;
+};
+
+/// Pole placement for eq. (10): the closed loop ḧ + k₁ḣ + k₀h = 0 has its poles at −p₁ and −p₂
+/// (both on the negative real line, as eq. (10) asks): k₁ = p₁ + p₂, k₀ = p₁·p₂.
+/// Precondition: p₁, p₂ > 0 [1/s].
+EcbfGains gainsFromPoles(double p1_per_s, double p2_per_s);
+
+/// One row of A·û ≤ b (eq. (16)) from eq. (10) for the double integrator (9):
+/// ḣ = ∇hᵀv, ḧ = vᵀ∇²h·v + ∇hᵀû, so ḧ + k₁ḣ + k₀h ≥ 0 ⇔ (−∇h)ᵀû ≤ vᵀ∇²h·v + k₁ḣ + k₀h.
+struct EcbfRow {
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();  ///< −∇h.
+  double b = 0.0;                               ///< [m/s²].
+  double h = 0.0;                               ///< [m].
+  double h_dot = 0.0;                           ///< [m/s].
+};
+
+/// The ECBF row of a barrier value at world-frame velocity velocity_mps [m/s].
+EcbfRow ecbfRow(const BarrierValue& value, const Eigen::Vector3d& velocity_mps,
+                const EcbfGains& gains);
+
+}  // namespace cbf_teleop

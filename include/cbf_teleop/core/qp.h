@@ -1,0 +1,99 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <cstdint>
+
+namespace cbf_teleop {
+
+/// Maximum number of inequality rows of a QpProblem (input limits plus barrier rows).
+constexpr int kQpMaxRows = 32;
+
+/// Outcome of a QP solve.
+enum class QpStatus : std::uint8_t {
+  kOptimal = 0,         ///< KKT point found; x is the unique minimiser.
+  kRelaxed = 1,         ///< Soft rows were infeasible with the hard rows; they were relaxed (see
+                        ///< solveQpRelaxed()). x satisfies every hard row.
+  kInfeasible = 2,      ///< The rows have no common point (solveQp), or the hard rows alone have
+                        ///< none (solveQpRelaxed). x is the last dual-feasible iterate.
+  kIterationLimit = 3,  ///< Settings::max_iterations reached. x is the last iterate (finite).
+  kInvalidInput = 4,    ///< A non-finite number, a non-positive weight or a zero row. x = 0.
+};
+
+/// Human-readable name of a status ("optimal", "relaxed", ...).
+const char* toString(QpStatus status);
+
+/// A strictly convex QP in three variables with a diagonal Hessian:
+///
+///   minimise   Σ_j w_j (x_j − u_j)²        (eq. (11): û = argmin ‖û − u‖², optionally weighted)
+///   subject to a_iᵀ x ≤ b_i,  i = 0 … num_rows−1   (eq. (16): A û ≤ b)
+///
+/// Rows are stored column-wise (structure of arrays) so one pass over them vectorises. Capacity is
+/// fixed; nothing allocates. Rows may be duplicated, parallel or linearly dependent, and more than
+/// three may pass through one vertex.
+struct QpProblem {
+  int num_rows = 0;
+  alignas(32) std::array<double, kQpMaxRows> ax{};  ///< First column of A.
+  alignas(32) std::array<double, kQpMaxRows> ay{};  ///< Second column of A.
+  alignas(32) std::array<double, kQpMaxRows> az{};  ///< Third column of A.
+  alignas(32) std::array<double, kQpMaxRows> b{};   ///< Right-hand side.
+  Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< u, the unconstrained minimiser.
+  Eigen::Vector3d weight = Eigen::Vector3d::Ones();  ///< w > 0, the Hessian diagonal (×2).
+
+  /// Removes every row; keeps target and weight.
+  void clear() { num_rows = 0; }
+  /// Appends a_ᵀ x ≤ b_. Returns false (and adds nothing) when the problem is full.
+  bool addRow(const Eigen::Vector3d& a, double b_);
+};
+
+/// Active set of a solution: up to three linearly independent rows, by index into the problem.
+struct QpActiveSet {
+  int size = 0;
+  std::array<std::int8_t, 3> rows{{-1, -1, -1}};
+  /// Lagrange multipliers λ ≥ 0 of the rows, in the problem's (unweighted) scaling:
+  /// W(x − u) + Σ λ_k a_k = 0 with W = diag(weight).
+  std::array<double, 3> multipliers{{0.0, 0.0, 0.0}};
+};
+
+struct QpSolution {
+  QpStatus status = QpStatus::kInvalidInput;
+  Eigen::Vector3d x = Eigen::Vector3d::Zero();  ///< Always finite.
+  QpActiveSet active;
+  int iterations = 0;  ///< Active-set changes (additions plus removals).
+  /// solveQpRelaxed() only: the uniform relaxation s ≥ 0 [units of b per unit-norm row] applied to
+  /// every soft row: a_iᵀ x ≤ b_i + s‖a_i‖. 0 when nothing was relaxed.
+  double relaxation = 0.0;
+};
+
+struct QpSettings {
+  /// Largest number of active-set changes before QpStatus::kIterationLimit.
+  int max_iterations = 64;
+  /// A row counts as violated when a_iᵀx − b_i > feasibility_tolerance · ‖a_i‖ (units of x).
+  double feasibility_tolerance = 1e-12;
+  /// solveQpRelaxed(): bisection stops when the bracket on s is below this [units of x].
+  double relaxation_tolerance = 1e-9;
+};
+
+/// Solves the QP with a dual active-set method (Goldfarb–Idnani, specialised to three variables
+/// and a diagonal Hessian). Starts from `warm` when given: its rows are re-used where they are
+/// still valid for this problem (in range, dual feasible); otherwise from the unconstrained
+/// minimiser. No heap allocation, no exceptions.
+/// Postcondition: status kOptimal ⇒ x satisfies every row within the tolerance and the active
+/// multipliers are ≥ 0 (KKT). x is finite for every status.
+QpSolution solveQp(const QpProblem& problem, const QpSettings& settings = QpSettings(),
+                   const QpActiveSet* warm = nullptr);
+
+/// Solves the QP whose first `num_hard_rows` rows are hard (input limits) and the rest soft
+/// (safety). When all rows are feasible together this is solveQp(). Otherwise the policy is:
+/// the hard rows hold, and the soft rows are relaxed by the least uniform violation
+///   s* = min { s ≥ 0 : ∃x, hard rows hold, a_iᵀ x ≤ b_i + s‖a_i‖ for every soft row },
+/// found by bisection to settings.relaxation_tolerance (rounded up, so the result is feasible);
+/// x is then the solveQp() minimiser of the relaxed problem and status is kRelaxed.
+/// If the hard rows alone are infeasible, status is kInfeasible and x is finite.
+QpSolution solveQpRelaxed(const QpProblem& problem, int num_hard_rows,
+                          const QpSettings& settings = QpSettings(),
+                          const QpActiveSet* warm = nullptr);
+
+}  // namespace cbf_teleop

@@ -1,0 +1,111 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/command.h"
+#include "cbf_teleop/core/constraint_set.h"
+#include "cbf_teleop/core/qp.h"
+#include "cbf_teleop/core/thrust_map.h"
+
+namespace cbf_teleop {
+
+/// Everything the rectifier needs to know about the vehicle and the QP. Physical and safety
+/// values have no usable defaults: validate() rejects the zero-initialised struct.
+struct RectifierParams {
+  AccelerationMap acceleration_map;  ///< Model, mass, thrust from measured tilt (eq. (6)/(7)).
+  ThrustMapParams thrust_map;        ///< eq. (13).
+  /// Largest roll and largest pitch [rad] a rectified command may have, each in (0, 60°]. The
+  /// QP's tilt rows are the tightest linear ones that contain every command with |φ|, |θ| ≤ it,
+  /// so a pilot inside the limits is never changed by them. With AttitudeModel::kExact that
+  /// contains pitch up to atan(tan θ_max / cos θ_max) at zero roll (33.7° for 30°).
+  double max_tilt_rad = 0.0;
+  Eigen::Vector3d qp_weight = Eigen::Vector3d::Ones();  ///< Diagonal weight of ‖û − u‖² (eq. (11)).
+  QpSettings qp;
+
+  /// Every violated rule, as "key: rule" (empty when valid), the keys named as in the YAML
+  /// files (vehicle.mass_kg, vehicle.thrust_map.pwm_max, rectifier.qp_weight, ...).
+  std::vector<std::string> validate() const;
+};
+
+/// The rectifier's view of the vehicle (from the state estimator), world frame ENU.
+struct VehicleState {
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+  double yaw_rad = 0.0;   ///< ψ of eq. (1), used in eq. (6)/(7).
+  double tilt_rad = 0.0;  ///< Measured tilt, for AccelerationMap::thrust_from_measured_tilt.
+};
+
+/// Per-barrier part of a step's result.
+struct BarrierStatus {
+  double h_m = 0.0;        ///< h(r).
+  double h_dot_mps = 0.0;  ///< ḣ = ∇hᵀv.
+  double multiplier = 0.0;  ///< QP multiplier of its row (0 when inactive).
+  bool engaged = false;    ///< Enforced: h ≥ 0 has been seen since reset().
+  bool active = false;     ///< Its row is in the QP's active set.
+};
+
+/// Everything one step decided, for the command and the status message.
+struct RectifierResult {
+  CrazyflieCommand command;            ///< To send (yaw rate copied from the pilot).
+  AttitudeThrust pilot;                ///< Pilot's roll, pitch, thrust [N].
+  AttitudeThrust rectified;            ///< Command's roll, pitch, thrust [N].
+  Eigen::Vector3d u_mps2 = Eigen::Vector3d::Zero();      ///< Pilot acceleration, eq. (6)/(8).
+  Eigen::Vector3d u_hat_mps2 = Eigen::Vector3d::Zero();  ///< Rectified acceleration, eq. (11).
+  QpSolution qp;
+  int num_qp_rows = 0;
+  int num_barriers = 0;
+  std::array<BarrierStatus, kMaxBarriers> barriers{};
+  bool overridden = false;  ///< The command differs from the pilot's in roll, pitch or thrust.
+  bool input_valid = true;  ///< False if the pilot command or the state was not finite.
+};
+
+/// The supervisory safety rectifier of Fig. 3: pilot command → u (eq. (6)) → ECBF QP (eq. (10),
+/// (11), (16)) with input limits → û → command (eq. (7), inverse of eq. (13)).
+///
+/// Policies:
+///  * Pass-through: when no row is active the pilot's command is returned bit for bit.
+///  * Engagement: a barrier is enforced from the first step since reset() at which h ≥ 0, so a
+///    vehicle that arms outside a constraint (on the floor below the box) flies into the set and
+///    is held there from then on; nothing jumps at arming.
+///  * Infeasible: the input limits hold and the barrier rows are relaxed by the least uniform
+///    violation (solveQpRelaxed), status kRelaxed.
+///  * Invalid input (non-finite pilot command or state): input_valid = false, level attitude,
+///    zero yaw rate, and the PWM of the hover thrust m·g (clamped); the caller's failsafe decides.
+/// No heap allocation, no exceptions, no I/O in step().
+class Rectifier {
+ public:
+  /// Preconditions: params.validate() is empty, barriers from buildBarriers().
+  Rectifier(const RectifierParams& params, std::vector<NamedBarrier> barriers);
+
+  /// Forgets engagement and the QP warm start. Call on arming.
+  void reset();
+
+  /// One rectifier step at time t_s [s] (recorded only; the core reads no clock).
+  void step(const CrazyflieCommand& pilot, const VehicleState& state, double t_s,
+            RectifierResult* result);
+
+  const RectifierParams& params() const { return params_; }
+  const std::vector<NamedBarrier>& barriers() const { return barriers_; }
+
+  /// Appends the six input-limit rows (tilt, thrust) at yaw ψ and measured tilt to `problem`.
+  void addInputLimitRows(double yaw_rad, double tilt_measured_rad, QpProblem* problem) const;
+
+ private:
+  RectifierParams params_;
+  std::vector<NamedBarrier> barriers_;
+  std::array<bool, kMaxBarriers> engaged_{};
+  std::array<int, kQpMaxRows> row_to_barrier_{};
+  QpActiveSet warm_;
+  bool has_warm_ = false;
+  double thrust_min_n_ = 0.0;
+  double thrust_max_n_ = 0.0;
+  double hover_pwm_ = 0.0;
+};
+
+}  // namespace cbf_teleop

@@ -1,0 +1,83 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/rectifier.h"
+
+namespace cbf_teleop {
+
+/// Tuning of the mocap state estimator. No defaults: validate() rejects the zero struct.
+struct StateEstimatorParams {
+  double position_noise_m = 0.0;         ///< Mocap position noise σ [m], > 0.
+  double acceleration_noise_mps2 = 0.0;  ///< Process noise: white acceleration σ [m/s²], > 0.
+  double max_speed_mps = 0.0;            ///< Jump gate: faster apparent motion is rejected, > 0.
+  double jump_margin_m = 0.0;            ///< Slack of the jump gate [m], ≥ 0.
+  double max_gap_s = 0.0;                ///< A longer gap between poses restarts the filter, > 0.
+
+  /// Every violated rule, as "key: rule" (empty when valid).
+  std::vector<std::string> validate() const;
+};
+
+/// Why a pose was or was not used.
+enum class PoseCheck : std::uint8_t {
+  kAccepted = 0,
+  kNonFinite,      ///< NaN or Inf in the stamp, position or orientation.
+  kBadQuaternion,  ///< Norm far from 1 (|‖q‖ − 1| > 0.1) or zero.
+  kNotNewer,       ///< Stamp not later than the last accepted one (duplicate, out of order).
+  kJump,           ///< Moved more than max_speed·Δt + jump_margin since the last accepted pose.
+};
+const char* toString(PoseCheck check);
+
+/// Position, velocity, yaw and tilt from time-stamped mocap poses: a constant-velocity Kalman
+/// filter per axis (white-noise acceleration, identical covariance for x, y, z), orientation
+/// taken from the latest pose (mocap orientation is already precise). Stamps are the pose's own
+/// (mocap) times [s]; nothing reads a clock. No allocation after construction.
+class StateEstimator {
+ public:
+  /// Precondition: params.validate() is empty.
+  explicit StateEstimator(const StateEstimatorParams& params);
+
+  /// Forgets everything (then initialized() is false and ageS() is +∞).
+  void reset();
+
+  /// Checks a pose and, if accepted, fuses it. orientation is world ← body.
+  PoseCheck addPose(double stamp_s, const Eigen::Vector3d& position_m,
+                    const Eigen::Quaterniond& orientation);
+
+  /// True after two accepted poses since the last (re)start, so that velocity is observed.
+  bool initialized() const { return accepted_since_start_ >= 2; }
+
+  /// Age [s] of the newest accepted pose at t_now_s; +∞ when there is none.
+  double ageS(double t_now_s) const {
+    return has_pose_ ? t_now_s - last_stamp_s_ : std::numeric_limits<double>::infinity();
+  }
+
+  /// Consecutive poses rejected since the last accepted one.
+  int consecutiveRejections() const { return consecutive_rejections_; }
+
+  /// The state predicted with constant velocity to t_s (≥ the last stamp: latency compensation;
+  /// earlier times return the filtered state at the last stamp). Precondition: a pose was accepted.
+  VehicleState predict(double t_s) const;
+
+ private:
+  StateEstimatorParams params_;
+  bool has_pose_ = false;
+  int accepted_since_start_ = 0;
+  int consecutive_rejections_ = 0;
+  double last_stamp_s_ = 0.0;
+  Eigen::Vector3d last_measurement_m_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d position_m_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_mps_ = Eigen::Vector3d::Zero();
+  Eigen::Matrix2d covariance_ = Eigen::Matrix2d::Zero();  ///< Same for every axis.
+  double yaw_rad_ = 0.0;
+  double tilt_rad_ = 0.0;
+};
+
+}  // namespace cbf_teleop

@@ -1,0 +1,55 @@
+# What the rectifier did at one control tick. header.stamp is the tick time.
+Header header
+
+uint8 MODE_DISARMED=0
+uint8 MODE_ARMED=1
+uint8 MODE_FAILSAFE=2
+uint8 MODE_EMERGENCY=3
+uint8 mode
+string mode_name          # DISARMED, ARMED, FAILSAFE, EMERGENCY
+string reason             # why the node is in this mode (failsafe cause, refused arming, ...)
+
+# Inputs this tick used (for exact replay): stamps of the newest joy and pose messages fused.
+time joy_stamp
+time pose_stamp
+float64 joy_age_s         # tick time - time the newest joy message was received
+float64 pose_age_s        # tick time - stamp of the newest accepted pose
+
+# State estimate the rectifier saw (world frame, ENU)
+geometry_msgs/Point position      # [m]
+geometry_msgs/Vector3 velocity    # [m/s]
+float64 yaw_rad
+float64 tilt_rad
+
+# Pilot command and rectified command (radians, PWM) and their collective thrust [N]
+float64 pilot_roll_rad
+float64 pilot_pitch_rad
+float64 pilot_yaw_rate_radps
+float64 pilot_thrust_pwm
+float64 pilot_thrust_n
+float64 roll_rad
+float64 pitch_rad
+float64 yaw_rate_radps
+float64 thrust_pwm
+float64 thrust_n
+
+# Accelerations of eq. (8) and eq. (11) [m/s^2]
+geometry_msgs/Vector3 u
+geometry_msgs/Vector3 u_hat
+bool overridden           # the command differs from the pilot's
+
+ConstraintState[] constraints
+
+# QP of eq. (11)
+string qp_status          # optimal, relaxed, infeasible, iteration_limit, invalid_input
+int32 qp_iterations
+int32 qp_rows
+float64 qp_relaxation     # uniform relaxation of the barrier rows when relaxed [m/s^2]
+float64 qp_solve_time_s   # wall time of the rectifier step
+
+# Running expertise of eq. (21) since arming (smaller is better)
+float64 expertise_roll_rad2
+float64 expertise_pitch_rad2
+float64 expertise_thrust_n2
+float64 expertise_acceleration_m2ps4
+float64 expertise_duration_s

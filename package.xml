@@ -1,0 +1,35 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>cbf_teleop</name>
+  <version>0.1.0</version>
+  <description>
+    Safe gamepad teleoperation of a Crazyflie in a motion-capture room: a supervisory safety
+    rectifier that minimally changes the pilot's roll, pitch and thrust with an exponential
+    control barrier function QP so the vehicle stays in its safe set (virtual box, tube,
+    obstacles), a Crazyflie simulator, scripted pilots, bag replay and the expertise metric.
+  </description>
+  <maintainer email="cbf-teleop@lists.robotics-lab.org">cbf_teleop maintainers</maintainer>
+  <license>BSD-3-Clause</license>
+
+  <buildtool_depend>catkin</buildtool_depend>
+  <build_depend>message_generation</build_depend>
+  <build_depend>eigen</build_depend>
+  <depend>roscpp</depend>
+  <depend>rosbag</depend>
+  <depend>std_msgs</depend>
+  <depend>std_srvs</depend>
+  <depend>sensor_msgs</depend>
+  <depend>geometry_msgs</depend>
+  <depend>nav_msgs</depend>
+  <depend>visualization_msgs</depend>
+  <depend>diagnostic_msgs</depend>
+  <depend>diagnostic_updater</depend>
+  <depend>tf2</depend>
+  <depend>tf2_ros</depend>
+  <depend>yaml-cpp</depend>
+  <exec_depend>message_runtime</exec_depend>
+  <exec_depend>rviz</exec_depend>
+  <exec_depend>python3-matplotlib</exec_depend>
+  <test_depend>rostest</test_depend>
+  <test_depend>gtest</test_depend>
+</package>

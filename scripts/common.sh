@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Shared by scripts/demo.sh and scripts/test.sh: install what is missing, build the package in a
+# catkin workspace outside the checkout, and source it.
+set -euo pipefail
+
+CBF_SRC="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+CBF_WS="${CBF_WS:-${TMPDIR:-/tmp}/cbf_teleop_ws}"
+CBF_JOBS="${CBF_JOBS:-2}"
+
+# Debian 12 packages the build, the tests and the tools need (ROS 1 comes from Debian itself).
+CBF_APT_PACKAGES=(
+  build-essential cmake catkin python3-catkin-pkg ros-core-dev libroscpp-dev librosbag-dev
+  librostest-dev python3-rostest python3-rosbag python3-roslaunch rosbag
+  libtf2-ros-dev libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev
+  libvisualization-msgs-dev libdiagnostic-msgs-dev libdiagnostic-updater-dev libstd-srvs-dev
+  ros-message-generation libeigen3-dev libgtest-dev libbenchmark-dev
+  libyaml-cpp-dev python3-yaml python3-matplotlib python3-numpy
+)
+
+cbf_install_deps() {
+  local missing=()
+  for p in "${CBF_APT_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
+  done
+  [ ${#missing[@]} -eq 0 ] && return 0
+  echo "cbf_teleop: installing ${missing[*]}" >&2
+  local sudo=""
+  [ "$(id -u)" -ne 0 ] && sudo="sudo"
+  $sudo apt-get update -qq
+  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+cbf_build() {
+  mkdir -p "$CBF_WS/src"
+  ln -sfn "$CBF_SRC" "$CBF_WS/src/cbf_teleop"
+  # Debian's python3 is the one with the ROS modules; the PATH may have another first.
+  (cd "$CBF_WS" && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release \
+     -j"$CBF_JOBS" "$@")
+}
+
+cbf_source() {
+  set +u
+  # shellcheck disable=SC1091
+  source "$CBF_WS/devel/setup.bash"
+  set -u
+  export PYTHONPATH="${PYTHONPATH:-}"
+}

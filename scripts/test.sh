@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Builds cbf_teleop and runs every test: the ROS-free core alone (plain CMake, no ROS), then all
+# gtests and rostests of the catkin package. Exits non-zero if anything fails.
+#   CBF_WS=<dir>   catkin workspace to use (default: $TMPDIR/cbf_teleop_ws)
+set -euo pipefail
+source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+
+cbf_install_deps
+
+echo "== core alone: plain CMake, no ROS package looked for"
+cmake -S "$CBF_SRC" -B "$CBF_WS/core_only" -DCBF_TELEOP_CORE_ONLY=ON -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build "$CBF_WS/core_only" -j"$CBF_JOBS"
+
+echo "== catkin package: build, gtests, rostests"
+cbf_build
+rm -rf "$CBF_WS/build/test_results"
+cbf_source
+set +e
+(cd "$CBF_WS" && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 run_tests -j1)
+catkin_test_results "$CBF_WS/build/test_results" > "$CBF_WS/test_summary.txt" 2>&1
+results_status=$?
+/usr/bin/python3 "$CBF_SRC/scripts/summarize_test_results.py" "$CBF_WS/build/test_results"
+summary_status=$?
+set -e
+[ $results_status -eq 0 ] && [ $summary_status -eq 0 ]

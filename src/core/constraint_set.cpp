@@ -1,0 +1,161 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/core/constraint_set.h"
+
+#include <cmath>
+#include <set>
+
+namespace cbf_teleop {
+namespace {
+
+bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+class ErrorList {
+ public:
+  ErrorList(const std::string& name, std::vector<std::string>* errors)
+      : prefix_(name.empty() ? std::string("<unnamed>") : name), errors_(errors) {}
+  void check(bool ok, const std::string& field, const std::string& rule) {
+    if (!ok) errors_->push_back(prefix_ + "." + field + ": " + rule);
+  }
+
+ private:
+  std::string prefix_;
+  std::vector<std::string>* errors_;
+};
+
+void checkName(const std::string& name, std::vector<std::string>* errors) {
+  if (name.empty()) errors->push_back("<unnamed>.name: must not be empty");
+}
+
+struct SpecValidator {
+  std::vector<std::string>* errors;
+
+  void operator()(const BoxSpec& s) const {
+    checkName(s.name, errors);
+    ErrorList e(s.name, errors);
+    e.check(finite(s.min_m), "min_m", "must be finite");
+    e.check(finite(s.max_m), "max_m", "must be finite");
+    e.check((s.min_m.array() < s.max_m.array()).all(), "max_m",
+            "must be greater than min_m on every axis");
+  }
+  void operator()(const TubeSpec& s) const {
+    checkName(s.name, errors);
+    ErrorList e(s.name, errors);
+    e.check(s.center_xy_m.allFinite(), "center_xy_m", "must be finite");
+    e.check(std::isfinite(s.inner_radius_m) && s.inner_radius_m > 0.0, "inner_radius_m",
+            "must be finite and > 0");
+    e.check(std::isfinite(s.outer_radius_m) && s.outer_radius_m > s.inner_radius_m,
+            "outer_radius_m", "must be finite and greater than inner_radius_m");
+    e.check(std::isfinite(s.z_min_m) && std::isfinite(s.z_max_m) && s.z_min_m < s.z_max_m,
+            "z_max_m", "must be finite and greater than z_min_m");
+  }
+  void operator()(const SuperEllipsoidSpec& s) const {
+    checkName(s.name, errors);
+    ErrorList e(s.name, errors);
+    e.check(finite(s.center_m), "center_m", "must be finite");
+    e.check(finite(s.half_extents_m) && (s.half_extents_m.array() > 0.0).all(), "half_extents_m",
+            "must be finite and > 0 on every axis");
+    e.check(std::isfinite(s.exponent_r) && s.exponent_r >= 2.0 && s.exponent_r <= 16.0,
+            "exponent_r", "must be in [2, 16] (the barrier must be twice differentiable)");
+    e.check(std::isfinite(s.exponent_n) && s.exponent_n >= 2.0 && s.exponent_n <= 16.0,
+            "exponent_n", "must be in [2, 16] (the barrier must be twice differentiable)");
+    e.check(std::isfinite(s.clearance_m) && s.clearance_m >= 0.0, "clearance_m",
+            "must be finite and >= 0");
+  }
+  void operator()(const HalfSpaceSpec& s) const {
+    checkName(s.name, errors);
+    ErrorList e(s.name, errors);
+    e.check(finite(s.normal) && s.normal.norm() > 1e-9, "normal", "must be finite and non-zero");
+    e.check(std::isfinite(s.offset_m), "offset_m", "must be finite");
+  }
+  void operator()(const SphereSpec& s) const {
+    checkName(s.name, errors);
+    ErrorList e(s.name, errors);
+    e.check(finite(s.center_m), "center_m", "must be finite");
+    e.check(std::isfinite(s.radius_m) && s.radius_m > 0.0, "radius_m", "must be finite and > 0");
+  }
+};
+
+void checkPoles(const PolePair& p, const std::string& key, std::vector<std::string>* errors) {
+  const bool ok = std::isfinite(p.p1_per_s) && std::isfinite(p.p2_per_s) && p.p1_per_s > 0.0 &&
+                  p.p2_per_s > 0.0;
+  if (!ok) errors->push_back(key + ": both poles must be finite and > 0 [1/s]");
+}
+
+/// Appends barriers for one spec; gains chosen by direction.
+struct Expander {
+  const PoleConfig& poles;
+  std::vector<NamedBarrier>* out;
+
+  void add(const std::string& name, const Barrier& barrier, bool vertical) const {
+    const PolePair& p = vertical ? poles.vertical : poles.horizontal;
+    out->push_back({name, barrier, gainsFromPoles(p.p1_per_s, p.p2_per_s), vertical});
+  }
+  void addHalfSpace(const std::string& name, const Eigen::Vector3d& normal, double offset) const {
+    const Eigen::Vector3d n = normal.normalized();
+    add(name, Barrier::halfSpace(n, offset), std::abs(n.z()) > std::sqrt(0.5));
+  }
+
+  void operator()(const BoxSpec& s) const {
+    static const char* const kAxis[3] = {"x", "y", "z"};
+    for (int i = 0; i < 3; ++i) {
+      const Eigen::Vector3d e = Eigen::Vector3d::Unit(i);
+      addHalfSpace(s.name + "/" + kAxis[i] + "_min", e, s.min_m[i]);
+      addHalfSpace(s.name + "/" + kAxis[i] + "_max", -e, -s.max_m[i]);
+    }
+  }
+  void operator()(const TubeSpec& s) const {
+    const Eigen::Vector3d c(s.center_xy_m.x(), s.center_xy_m.y(), 0.0);
+    add(s.name + "/inner", Barrier::verticalCylinder(c, s.inner_radius_m, true), false);
+    add(s.name + "/outer", Barrier::verticalCylinder(c, s.outer_radius_m, false), false);
+    addHalfSpace(s.name + "/z_min", Eigen::Vector3d::UnitZ(), s.z_min_m);
+    addHalfSpace(s.name + "/z_max", -Eigen::Vector3d::UnitZ(), -s.z_max_m);
+  }
+  void operator()(const SuperEllipsoidSpec& s) const {
+    const Eigen::Vector3d axes = s.half_extents_m.array() + s.clearance_m;
+    add(s.name, Barrier::superEllipsoid(s.center_m, axes, s.exponent_r, s.exponent_n), false);
+  }
+  void operator()(const HalfSpaceSpec& s) const { addHalfSpace(s.name, s.normal, s.offset_m); }
+  void operator()(const SphereSpec& s) const {
+    add(s.name, Barrier::sphere(s.center_m, s.radius_m, s.keep_out), false);
+  }
+};
+
+}  // namespace
+
+std::vector<std::string> validate(const ConstraintSpec& spec) {
+  std::vector<std::string> errors;
+  std::visit(SpecValidator{&errors}, spec);
+  return errors;
+}
+
+std::vector<std::string> buildBarriers(const std::vector<ConstraintSpec>& specs,
+                                       const PoleConfig& poles, std::vector<NamedBarrier>* out) {
+  std::vector<std::string> errors;
+  checkPoles(poles.horizontal, "poles.horizontal_per_s", &errors);
+  checkPoles(poles.vertical, "poles.vertical_per_s", &errors);
+  if (specs.empty()) errors.push_back("constraints: the list must not be empty");
+  for (const ConstraintSpec& spec : specs) {
+    const std::vector<std::string> e = validate(spec);
+    errors.insert(errors.end(), e.begin(), e.end());
+  }
+  if (!errors.empty()) return errors;
+
+  std::vector<NamedBarrier> barriers;
+  const Expander expander{poles, &barriers};
+  for (const ConstraintSpec& spec : specs) std::visit(expander, spec);
+  if (static_cast<int>(barriers.size()) > kMaxBarriers) {
+    errors.push_back("constraints: they expand to " + std::to_string(barriers.size()) +
+                     " scalar barriers; at most " + std::to_string(kMaxBarriers) +
+                     " fit the QP (a box counts 6, a tube 4, others 1)");
+  }
+  std::set<std::string> names;
+  for (const NamedBarrier& b : barriers) {
+    if (!names.insert(b.name).second) {
+      errors.push_back("constraints: the name '" + b.name + "' is used twice");
+    }
+  }
+  if (errors.empty() && out != nullptr) *out = std::move(barriers);
+  return errors;
+}
+
+}  // namespace cbf_teleop

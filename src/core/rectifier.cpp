@@ -1,0 +1,208 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/core/rectifier.h"
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace cbf_teleop {
+namespace {
+
+constexpr double kMaxTiltLimit_rad = 60.0 * M_PI / 180.0;
+
+bool finite(const CrazyflieCommand& c) {
+  return std::isfinite(c.roll_rad) && std::isfinite(c.pitch_rad) &&
+         std::isfinite(c.yaw_rate_radps) && std::isfinite(c.thrust_pwm);
+}
+
+bool finite(const VehicleState& s) {
+  return s.position_m.allFinite() && s.velocity_mps.allFinite() && std::isfinite(s.yaw_rad) &&
+         std::isfinite(s.tilt_rad);
+}
+
+}  // namespace
+
+std::vector<std::string> RectifierParams::validate() const {
+  std::vector<std::string> errors = thrust_map.validate();
+  for (std::string& e : errors) e = "vehicle.thrust_map." + e;
+  const AccelerationMap& m = acceleration_map;
+  if (!(std::isfinite(m.mass_kg) && m.mass_kg > 0.0)) {
+    errors.push_back("vehicle.mass_kg: must be finite and > 0");
+  }
+  if (!(std::isfinite(m.max_compensated_tilt_rad) && m.max_compensated_tilt_rad > 0.0 &&
+        m.max_compensated_tilt_rad < M_PI / 2)) {
+    errors.push_back("rectifier.max_compensated_tilt_deg: must be in (0, 90)");
+  }
+  if (!(std::isfinite(max_tilt_rad) && max_tilt_rad > 0.0 && max_tilt_rad <= kMaxTiltLimit_rad)) {
+    errors.push_back("vehicle.max_tilt_deg: must be in (0, 60]");
+  }
+  if (!(qp_weight.allFinite() && (qp_weight.array() > 0.0).all())) {
+    errors.push_back("rectifier.qp_weight: every entry must be finite and > 0");
+  }
+  if (qp.max_iterations < 4) errors.push_back("rectifier.qp.max_iterations: must be >= 4");
+  if (!(std::isfinite(qp.feasibility_tolerance) && qp.feasibility_tolerance >= 0.0 &&
+        qp.feasibility_tolerance < 1e-3)) {
+    errors.push_back("rectifier.qp.feasibility_tolerance: must be in [0, 1e-3)");
+  }
+  if (!(std::isfinite(qp.relaxation_tolerance) && qp.relaxation_tolerance > 0.0 &&
+        qp.relaxation_tolerance < 1e-2)) {
+    errors.push_back("rectifier.qp.relaxation_tolerance: must be in (0, 1e-2)");
+  }
+  if (errors.empty()) {
+    // The vehicle must be able to hover at the largest tilt with the thrust it has.
+    const double f_max = pwmToThrust(thrust_map, thrust_map.pwm_max);
+    const double weight = m.mass_kg * kGravity_mps2;
+    if (f_max * std::cos(max_tilt_rad) * std::cos(max_tilt_rad) <= weight) {
+      errors.push_back(
+          "vehicle.thrust_map.pwm_max: the thrust at pwm_max cannot hold the vehicle's weight at "
+          "max_tilt_deg (reduce the mass, the tilt limit or raise pwm_max)");
+    }
+    if (pwmToThrust(thrust_map, thrust_map.pwm_min) >= weight) {
+      errors.push_back("vehicle.thrust_map.pwm_min: the thrust at pwm_min already lifts the vehicle");
+    }
+  }
+  return errors;
+}
+
+Rectifier::Rectifier(const RectifierParams& params, std::vector<NamedBarrier> barriers)
+    : params_(params), barriers_(std::move(barriers)) {
+  thrust_min_n_ = pwmToThrust(params_.thrust_map, params_.thrust_map.pwm_min);
+  thrust_max_n_ = pwmToThrust(params_.thrust_map, params_.thrust_map.pwm_max);
+  hover_pwm_ =
+      thrustToPwm(params_.thrust_map, params_.acceleration_map.mass_kg * kGravity_mps2);
+  reset();
+}
+
+void Rectifier::reset() {
+  engaged_.fill(false);
+  has_warm_ = false;
+}
+
+void Rectifier::addInputLimitRows(double yaw_rad, double tilt_measured_rad,
+                                  QpProblem* problem) const {
+  const AccelerationMap& map = params_.acceleration_map;
+  const double c = std::cos(yaw_rad);
+  const double s = std::sin(yaw_rad);
+  const Eigen::Vector3d forward(c, s, 0.0);  // a_x' = forward·a
+  const Eigen::Vector3d left(-s, c, 0.0);    // a_y' = left·a
+  const double tan_max = std::tan(params_.max_tilt_rad);
+  const double m = map.mass_kg;
+
+  if (map.model == AttitudeModel::kSmallAngle) {
+    // eq. (6): |a_x'| = g|θ| ≤ g·θ_max, |a_y'| = g|φ| ≤ g·θ_max.
+    const double limit = kGravity_mps2 * params_.max_tilt_rad;
+    problem->addRow(forward, limit);
+    problem->addRow(-forward, limit);
+    problem->addRow(left, limit);
+    problem->addRow(-left, limit);
+  } else {
+    // t ∥ R·e₃: |t_y'| = t_z·tan φ and |t_x'| = t_z·tan θ / cos φ, with t_z = a_z + g.
+    // Rows a·(±dir) − T·a_z ≤ T·g contain every |φ|, |θ| ≤ θ_max (see RectifierParams).
+    const double t_roll = tan_max;
+    const double t_pitch = tan_max / std::cos(params_.max_tilt_rad);
+    const Eigen::Vector3d ez = Eigen::Vector3d::UnitZ();
+    problem->addRow(forward - t_pitch * ez, t_pitch * kGravity_mps2);
+    problem->addRow(-forward - t_pitch * ez, t_pitch * kGravity_mps2);
+    problem->addRow(left - t_roll * ez, t_roll * kGravity_mps2);
+    problem->addRow(-left - t_roll * ez, t_roll * kGravity_mps2);
+  }
+
+  // Thrust range: t_z = κ·F/m with F in [F_min, F_max]. With the measured tilt or the
+  // small-angle model κ is known exactly; for the exact model it depends on the command's own
+  // angles, κ ∈ [cos²θ_max, 1], and the rows take the bounds that contain every command.
+  double kappa_high = 1.0;
+  double kappa_low = 1.0;
+  if (map.thrust_from_measured_tilt) {
+    kappa_high = kappa_low = map.verticalThrustShare(0.0, 0.0, tilt_measured_rad);
+  } else if (map.model == AttitudeModel::kExact) {
+    kappa_low = std::cos(params_.max_tilt_rad) * std::cos(params_.max_tilt_rad);
+  }
+  problem->addRow(Eigen::Vector3d::UnitZ(), kappa_high * thrust_max_n_ / m - kGravity_mps2);
+  problem->addRow(-Eigen::Vector3d::UnitZ(), kGravity_mps2 - kappa_low * thrust_min_n_ / m);
+}
+
+void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, double t_s,
+                     RectifierResult* out) {
+  (void)t_s;
+  RectifierResult& r = *out;
+  const AccelerationMap& map = params_.acceleration_map;
+  r.num_barriers = static_cast<int>(barriers_.size());
+  r.input_valid = finite(pilot) && finite(state);
+  if (!r.input_valid) {
+    r.command = CrazyflieCommand{0.0, 0.0, 0.0, hover_pwm_};
+    r.pilot = AttitudeThrust{};
+    r.rectified = AttitudeThrust{0.0, 0.0, pwmToThrust(params_.thrust_map, hover_pwm_)};
+    r.u_mps2.setZero();
+    r.u_hat_mps2.setZero();
+    r.qp = QpSolution{};
+    r.num_qp_rows = 0;
+    for (int i = 0; i < r.num_barriers; ++i) r.barriers[i] = BarrierStatus{};
+    r.overridden = true;
+    has_warm_ = false;
+    return;
+  }
+
+  r.pilot = AttitudeThrust{pilot.roll_rad, pilot.pitch_rad,
+                           pwmToThrust(params_.thrust_map, pilot.thrust_pwm)};
+  r.u_mps2 = map.toAcceleration(r.pilot, state.yaw_rad, state.tilt_rad);
+
+  QpProblem problem;
+  problem.target = r.u_mps2;
+  problem.weight = params_.qp_weight;
+  addInputLimitRows(state.yaw_rad, state.tilt_rad, &problem);
+
+  bool layout_changed = false;
+  for (int i = 0; i < r.num_barriers; ++i) {
+    const NamedBarrier& nb = barriers_[i];
+    const BarrierValue value = evaluateBarrier(nb.barrier, state.position_m);
+    const EcbfRow row = ecbfRow(value, state.velocity_mps, nb.gains);
+    BarrierStatus& status = r.barriers[i];
+    status = BarrierStatus{};
+    status.h_m = row.h;
+    status.h_dot_mps = row.h_dot;
+    if (!engaged_[i] && row.h >= 0.0) {
+      engaged_[i] = true;
+      layout_changed = true;
+    }
+    status.engaged = engaged_[i];
+    if (engaged_[i]) {
+      row_to_barrier_[problem.num_rows] = i;
+      problem.addRow(row.a, row.b);
+    }
+  }
+  r.num_qp_rows = problem.num_rows;
+  if (layout_changed) has_warm_ = false;
+
+  r.qp = solveQpRelaxed(problem, kInputLimitRows, params_.qp, has_warm_ ? &warm_ : nullptr);
+  warm_ = r.qp.active;
+  has_warm_ = r.qp.status == QpStatus::kOptimal || r.qp.status == QpStatus::kRelaxed;
+  for (int k = 0; k < r.qp.active.size; ++k) {
+    const int row = r.qp.active.rows[k];
+    if (row >= kInputLimitRows) {
+      BarrierStatus& status = r.barriers[row_to_barrier_[row]];
+      status.active = true;
+      status.multiplier = r.qp.active.multipliers[k];
+    }
+  }
+
+  if (r.qp.active.size == 0 && r.qp.status == QpStatus::kOptimal) {
+    // Nothing binds: the pilot's own command, bit for bit.
+    r.u_hat_mps2 = r.u_mps2;
+    r.rectified = r.pilot;
+    r.command = pilot;
+    r.command.thrust_pwm =
+        std::clamp(pilot.thrust_pwm, params_.thrust_map.pwm_min, params_.thrust_map.pwm_max);
+    r.overridden = r.command.thrust_pwm != pilot.thrust_pwm;
+    return;
+  }
+  r.u_hat_mps2 = r.qp.x;
+  r.rectified = map.toAttitude(r.u_hat_mps2, state.yaw_rad, state.tilt_rad);
+  r.command.roll_rad = r.rectified.roll_rad;
+  r.command.pitch_rad = r.rectified.pitch_rad;
+  r.command.yaw_rate_radps = pilot.yaw_rate_radps;
+  r.command.thrust_pwm = thrustToPwm(params_.thrust_map, r.rectified.thrust_n);
+  r.overridden = r.command.roll_rad != pilot.roll_rad || r.command.pitch_rad != pilot.pitch_rad ||
+                 r.command.thrust_pwm != pilot.thrust_pwm;
+}
+
+}  // namespace cbf_teleop

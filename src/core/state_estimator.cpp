@@ -1,0 +1,123 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/core/state_estimator.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "cbf_teleop/core/attitude_map.h"
+
+namespace cbf_teleop {
+namespace {
+
+bool positiveFinite(double x) { return std::isfinite(x) && x > 0.0; }
+
+/// Prior velocity σ [m/s] when a filter (re)starts: the vehicle may already be moving.
+constexpr double kInitialVelocitySigma_mps = 1.0;
+
+}  // namespace
+
+const char* toString(PoseCheck check) {
+  switch (check) {
+    case PoseCheck::kAccepted:
+      return "accepted";
+    case PoseCheck::kNonFinite:
+      return "non-finite value";
+    case PoseCheck::kBadQuaternion:
+      return "orientation is not a unit quaternion";
+    case PoseCheck::kNotNewer:
+      return "stamp not newer than the last pose";
+    case PoseCheck::kJump:
+      return "position jump no vehicle can make";
+  }
+  return "unknown";
+}
+
+std::vector<std::string> StateEstimatorParams::validate() const {
+  std::vector<std::string> errors;
+  if (!positiveFinite(position_noise_m)) errors.push_back("position_noise_m: must be > 0");
+  if (!positiveFinite(acceleration_noise_mps2)) {
+    errors.push_back("acceleration_noise_mps2: must be > 0");
+  }
+  if (!positiveFinite(max_speed_mps)) errors.push_back("max_speed_mps: must be > 0");
+  if (!(std::isfinite(jump_margin_m) && jump_margin_m >= 0.0)) {
+    errors.push_back("jump_margin_m: must be >= 0");
+  }
+  if (!positiveFinite(max_gap_s)) errors.push_back("max_gap_s: must be > 0");
+  return errors;
+}
+
+StateEstimator::StateEstimator(const StateEstimatorParams& params) : params_(params) { reset(); }
+
+void StateEstimator::reset() {
+  has_pose_ = false;
+  accepted_since_start_ = 0;
+  consecutive_rejections_ = 0;
+}
+
+PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& position_m,
+                                  const Eigen::Quaterniond& orientation) {
+  PoseCheck check = PoseCheck::kAccepted;
+  const double q_norm = orientation.norm();
+  if (!std::isfinite(stamp_s) || !position_m.allFinite() || !orientation.coeffs().allFinite()) {
+    check = PoseCheck::kNonFinite;
+  } else if (std::abs(q_norm - 1.0) > 0.1) {
+    check = PoseCheck::kBadQuaternion;
+  } else if (has_pose_ && stamp_s <= last_stamp_s_) {
+    check = PoseCheck::kNotNewer;
+  } else if (has_pose_ && stamp_s - last_stamp_s_ <= params_.max_gap_s &&
+             (position_m - last_measurement_m_).norm() >
+                 params_.max_speed_mps * (stamp_s - last_stamp_s_) + params_.jump_margin_m) {
+    check = PoseCheck::kJump;
+  }
+  if (check != PoseCheck::kAccepted) {
+    ++consecutive_rejections_;
+    return check;
+  }
+  consecutive_rejections_ = 0;
+
+  const double r = params_.position_noise_m * params_.position_noise_m;
+  const double dt = has_pose_ ? stamp_s - last_stamp_s_ : 0.0;
+  if (!has_pose_ || dt > params_.max_gap_s) {
+    position_m_ = position_m;
+    velocity_mps_.setZero();
+    covariance_ << r, 0.0, 0.0, kInitialVelocitySigma_mps * kInitialVelocitySigma_mps;
+    accepted_since_start_ = 1;
+  } else {
+    // Predict: x ← F x, P ← F P Fᵀ + Q, discrete white-noise acceleration.
+    const double q = params_.acceleration_noise_mps2 * params_.acceleration_noise_mps2;
+    position_m_ += velocity_mps_ * dt;
+    Eigen::Matrix2d f;
+    f << 1.0, dt, 0.0, 1.0;
+    Eigen::Matrix2d process;
+    process << 0.25 * dt * dt * dt * dt, 0.5 * dt * dt * dt, 0.5 * dt * dt * dt, dt * dt;
+    covariance_ = f * covariance_ * f.transpose() + q * process;
+    // Update with the position measurement (H = [1 0]); one gain serves every axis.
+    const double s = covariance_(0, 0) + r;
+    const Eigen::Vector2d gain = covariance_.col(0) / s;
+    const Eigen::Vector3d innovation = position_m - position_m_;
+    position_m_ += gain(0) * innovation;
+    velocity_mps_ += gain(1) * innovation;
+    covariance_ -= gain * covariance_.row(0);
+    covariance_ = 0.5 * (covariance_ + covariance_.transpose()).eval();
+    ++accepted_since_start_;
+  }
+  const Eigen::Matrix3d rotation = orientation.normalized().toRotationMatrix();
+  yaw_rad_ = eulerZxyFromRotation(rotation).z();
+  tilt_rad_ = tiltAngle(rotation);
+  last_measurement_m_ = position_m;
+  last_stamp_s_ = stamp_s;
+  has_pose_ = true;
+  return PoseCheck::kAccepted;
+}
+
+VehicleState StateEstimator::predict(double t_s) const {
+  VehicleState state;
+  const double dt = std::isfinite(t_s) ? std::max(0.0, t_s - last_stamp_s_) : 0.0;
+  state.position_m = position_m_ + velocity_mps_ * dt;
+  state.velocity_mps = velocity_mps_;
+  state.yaw_rad = yaw_rad_;
+  state.tilt_rad = tilt_rad_;
+  return state;
+}
+
+}  // namespace cbf_teleop

@@ -1,0 +1,177 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/wrapper/config.h"
+
+#include <cmath>
+
+namespace cbf_teleop {
+namespace wrapper {
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+PolePair readPolePair(YamlReader& r, const std::string& key) {
+  const Eigen::Vector2d p = r.vector2(key);
+  return PolePair{p.x(), p.y()};
+}
+
+PoleConfig readPoles(YamlReader poles) {
+  PoleConfig config;
+  config.horizontal = readPolePair(poles, "horizontal_per_s");
+  config.vertical = readPolePair(poles, "vertical_per_s");
+  poles.rejectUnknownKeys();
+  return config;
+}
+
+void prefixed(const std::vector<std::string>& in, const std::string& prefix,
+              std::vector<std::string>* out) {
+  for (const std::string& e : in) out->push_back(prefix + e);
+}
+
+}  // namespace
+
+std::vector<ConstraintSpec> readConstraints(YamlReader& scenario) {
+  std::vector<ConstraintSpec> specs;
+  for (YamlReader& c : scenario.sequence("constraints")) {
+    const std::string type = c.text("type");
+    const std::string name = c.text("name");
+    if (type == "box") {
+      BoxSpec s;
+      s.name = name;
+      s.min_m = c.vector3("min_m");
+      s.max_m = c.vector3("max_m");
+      specs.emplace_back(s);
+    } else if (type == "tube") {
+      TubeSpec s;
+      s.name = name;
+      s.center_xy_m = c.vector2("center_xy_m");
+      s.inner_radius_m = c.number("inner_radius_m");
+      s.outer_radius_m = c.number("outer_radius_m");
+      s.z_min_m = c.number("z_min_m");
+      s.z_max_m = c.number("z_max_m");
+      specs.emplace_back(s);
+    } else if (type == "super_ellipsoid") {
+      SuperEllipsoidSpec s;
+      s.name = name;
+      s.center_m = c.vector3("center_m");
+      s.half_extents_m = c.vector3("half_extents_m");
+      s.exponent_r = c.number("exponent_r");
+      s.exponent_n = c.number("exponent_n");
+      s.clearance_m = c.number("clearance_m");
+      specs.emplace_back(s);
+    } else if (type == "half_space") {
+      HalfSpaceSpec s;
+      s.name = name;
+      s.normal = c.vector3("normal");
+      s.offset_m = c.number("offset_m");
+      specs.emplace_back(s);
+    } else if (type == "sphere") {
+      SphereSpec s;
+      s.name = name;
+      s.center_m = c.vector3("center_m");
+      s.radius_m = c.number("radius_m");
+      s.keep_out = c.boolean("keep_out");
+      specs.emplace_back(s);
+    } else {
+      c.fail("type", "must be one of box, tube, super_ellipsoid, half_space, sphere (got '" +
+                         type + "')");
+      continue;
+    }
+    c.rejectUnknownKeys();
+  }
+  return specs;
+}
+
+std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierConfig* out) {
+  std::vector<std::string> errors;
+  YamlReader top(root, "", &errors);
+  RectifierConfig config;
+
+  YamlReader vehicle = top.child("vehicle");
+  config.rectifier.acceleration_map.mass_kg = vehicle.number("mass_kg");
+  config.rectifier.max_tilt_rad = vehicle.number("max_tilt_deg") * kDegToRad;
+  YamlReader thrust = vehicle.child("thrust_map");
+  ThrustMapParams& tm = config.rectifier.thrust_map;
+  tm.c2_n_per_pwm2 = thrust.number("c2_n_per_pwm2");
+  tm.c1_n_per_pwm = thrust.number("c1_n_per_pwm");
+  tm.c0_n = thrust.number("c0_n");
+  tm.num_rotors = thrust.integer("num_rotors");
+  tm.pwm_min = thrust.number("pwm_min");
+  tm.pwm_max = thrust.number("pwm_max");
+  thrust.rejectUnknownKeys();
+
+  YamlReader rect = top.child("rectifier");
+  const std::string model = rect.text("attitude_model");
+  if (model == "exact") {
+    config.rectifier.acceleration_map.model = AttitudeModel::kExact;
+  } else if (model == "small_angle") {
+    config.rectifier.acceleration_map.model = AttitudeModel::kSmallAngle;
+  } else {
+    rect.fail("attitude_model", "must be exact or small_angle (got '" + model + "')");
+  }
+  config.rectifier.acceleration_map.thrust_from_measured_tilt =
+      rect.boolean("thrust_from_measured_tilt");
+  config.rectifier.acceleration_map.max_compensated_tilt_rad =
+      rect.number("max_compensated_tilt_deg", 40.0) * kDegToRad;
+  config.rectifier.qp_weight = rect.vector3("qp_weight", Eigen::Vector3d::Ones());
+  YamlReader qp = rect.optionalChild("qp");
+  config.rectifier.qp.max_iterations = qp.integer("max_iterations", config.rectifier.qp.max_iterations);
+  config.rectifier.qp.feasibility_tolerance =
+      qp.number("feasibility_tolerance", config.rectifier.qp.feasibility_tolerance);
+  config.rectifier.qp.relaxation_tolerance =
+      qp.number("relaxation_tolerance", config.rectifier.qp.relaxation_tolerance);
+  qp.rejectUnknownKeys();
+  config.poles = readPoles(rect.child("poles"));
+
+  YamlReader est = top.child("estimator");
+  config.estimator.position_noise_m = est.number("position_noise_m");
+  config.estimator.acceleration_noise_mps2 = est.number("acceleration_noise_mps2");
+  config.estimator.max_speed_mps = est.number("max_speed_mps");
+  config.estimator.jump_margin_m = est.number("jump_margin_m");
+  config.estimator.max_gap_s = est.number("max_gap_s");
+  config.latency_compensation_s = est.number("latency_compensation_s");
+  if (!(config.latency_compensation_s >= 0.0 && config.latency_compensation_s <= 0.2)) {
+    est.fail("latency_compensation_s", "must be in [0, 0.2]");
+  }
+
+  YamlReader scenario = top.child("scenario");
+  config.scenario_name = scenario.text("name");
+  if (scenario.has("poles")) config.poles = readPoles(scenario.child("poles"));
+  config.constraints = readConstraints(scenario);
+  scenario.rejectUnknownKeys();
+
+  prefixed(config.rectifier.validate(), "", &errors);
+  prefixed(config.estimator.validate(), "estimator.", &errors);
+  if (errors.empty()) {
+    prefixed(buildBarriers(config.constraints, config.poles, &config.barriers), "scenario.",
+             &errors);
+  }
+  if (errors.empty() && out != nullptr) *out = std::move(config);
+  return errors;
+}
+
+bool loadYamlFile(const std::string& path, YAML::Node* out, std::string* error) {
+  try {
+    *out = YAML::LoadFile(path);
+  } catch (const YAML::BadFile&) {
+    *error = path + ": cannot be read";
+    return false;
+  } catch (const YAML::Exception& e) {
+    *error = path + ": not valid YAML: " + e.what();
+    return false;
+  }
+  return true;
+}
+
+YAML::Node mergeYaml(const YAML::Node& base, const YAML::Node& overlay) {
+  if (!base.IsMap() || !overlay.IsMap()) return YAML::Clone(overlay);
+  YAML::Node merged = YAML::Clone(base);
+  for (const auto& entry : overlay) {
+    const std::string key = entry.first.as<std::string>();
+    merged[key] = merged[key].IsDefined() ? mergeYaml(merged[key], entry.second)
+                                          : YAML::Clone(entry.second);
+  }
+  return merged;
+}
+
+}  // namespace wrapper
+}  // namespace cbf_teleop

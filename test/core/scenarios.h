@@ -1,0 +1,92 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+// The paper's three scenarios and a Crazyflie 2.x as the core tests and benchmarks use them.
+// They mirror config/crazyflie2.yaml and config/scenarios/*.yaml (test_config_files checks that
+// the shipped files load to the same numbers).
+#pragma once
+
+#include <cmath>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/constraint_set.h"
+#include "cbf_teleop/core/rectifier.h"
+
+namespace cbf_teleop {
+namespace test {
+
+inline ThrustMapParams crazyflieThrustMap() {
+  ThrustMapParams p;
+  p.c2_n_per_pwm2 = 2.130295e-11;
+  p.c1_n_per_pwm = 1.032633e-6;
+  p.c0_n = 5.484560e-4;
+  p.num_rotors = 4;
+  p.pwm_min = 0.0;
+  p.pwm_max = 60000.0;
+  return p;
+}
+
+inline RectifierParams crazyflieRectifier(AttitudeModel model, bool measured_tilt) {
+  RectifierParams p;
+  p.acceleration_map.model = model;
+  p.acceleration_map.mass_kg = 0.033;
+  p.acceleration_map.thrust_from_measured_tilt = measured_tilt;
+  p.acceleration_map.max_compensated_tilt_rad = 40.0 * M_PI / 180.0;
+  p.thrust_map = crazyflieThrustMap();
+  p.max_tilt_rad = 30.0 * M_PI / 180.0;
+  return p;
+}
+
+inline PoleConfig splitPoles() {
+  PoleConfig poles;
+  poles.horizontal = {1.5, 1.5};
+  poles.vertical = {8.0, 8.0};
+  return poles;
+}
+
+/// eq. (14) with the paper's numbers.
+inline BoxSpec paperBox() {
+  BoxSpec box;
+  box.name = "box";
+  box.min_m = Eigen::Vector3d(-1.0, -1.0, 0.6);
+  box.max_m = Eigen::Vector3d(1.0, 1.0, 1.0);
+  return box;
+}
+
+/// eq. (17) with the paper's numbers.
+inline TubeSpec paperTube() {
+  TubeSpec tube;
+  tube.name = "tube";
+  tube.inner_radius_m = 0.6;
+  tube.outer_radius_m = 0.8;
+  tube.z_min_m = 0.6;
+  tube.z_max_m = 1.0;
+  return tube;
+}
+
+/// eq. (20) with the paper's a = 1, b = 2, c = 4 read as decimetres (half extents 0.1, 0.2,
+/// 0.4 m), standing on the floor at the centre of the box, and d_s = 0.25 m of clearance.
+inline SuperEllipsoidSpec paperObstacle() {
+  SuperEllipsoidSpec o;
+  o.name = "obstacle";
+  o.center_m = Eigen::Vector3d(0.0, 0.0, 0.4);
+  o.half_extents_m = Eigen::Vector3d(0.1, 0.2, 0.4);
+  o.exponent_r = 4.0;
+  o.exponent_n = 4.0;
+  o.clearance_m = 0.25;
+  return o;
+}
+
+inline std::vector<ConstraintSpec> scenarioSpecs(const std::string& name) {
+  if (name == "box") return {paperBox()};
+  if (name == "tube") return {paperTube()};
+  return {paperObstacle(), paperBox()};
+}
+
+inline std::vector<NamedBarrier> scenarioBarriers(const std::string& name) {
+  std::vector<NamedBarrier> barriers;
+  const std::vector<std::string> errors = buildBarriers(scenarioSpecs(name), splitPoles(), &barriers);
+  return errors.empty() ? barriers : std::vector<NamedBarrier>{};
+}
+
+}  // namespace test
+}  // namespace cbf_teleop
