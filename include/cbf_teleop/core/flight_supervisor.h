@@ -1,0 +1,262 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/command.h"
+#include "cbf_teleop/core/joystick_map.h"
+#include "cbf_teleop/core/rectifier.h"
+#include "cbf_teleop/core/state_estimator.h"
+#include "cbf_teleop/core/thrust_map.h"
+#include "cbf_teleop/core/yaw_hold.h"
+
+namespace cbf_teleop {
+
+/// Timeouts, failsafe manoeuvres and the yaw hold of the flight supervisor. These are safety
+/// values: none has a default, validate() rejects the zero-initialised struct.
+struct SupervisorParams {
+  /// Pose older than this [s] (StateEstimator::ageS) counts as lost, in (0, 1].
+  double pose_timeout_s = 0.0;
+  /// No valid joystick message for this long [s] counts as lost, in (0, 2]. The ROS `joy` driver
+  /// publishes only on change unless its `autorepeat_rate` is set, so the README requires
+  /// autorepeat_rate ≥ 20 Hz and this timeout must be well above 1/autorepeat_rate.
+  double joy_timeout_s = 0.0;
+  /// Open-loop descent thrust as a fraction of the hover thrust m·g [N] (not of the hover PWM;
+  /// the map of eq. (13) converts it), in (0, 1). The level vehicle then accelerates downwards at
+  /// (1 − fraction)·g: 0.85 gives 1.47 m/s².
+  double descent_thrust_fraction = 0.0;
+  /// Length of the open-loop descent [s] before the motors stop, in (0, 30]. Choose it so that
+  /// the vehicle is on the ground by then from the highest allowed altitude.
+  double descent_duration_s = 0.0;
+  /// Joystick lost: hold the height this long [s] before descending, in [0, 30].
+  double joy_lost_hold_s = 0.0;
+  double descent_speed_mps = 0.0;  ///< Joystick lost: descent speed of the reference [m/s], (0, 2].
+  double landed_height_m = 0.0;    ///< Joystick lost: z below this [m, world] = landed, (0, 2].
+  /// Joystick lost: the descent ends (motors off) after this long [s] even if z never fell below
+  /// landed_height_m, in (0, 60].
+  double descent_timeout_s = 0.0;
+  double hold_kp_per_s2 =
+      0.0;  ///< Height PD: a_z = kp·(z_ref − z) + kd·(vz_ref − vz); [1/s²], > 0.
+  double hold_kd_per_s = 0.0;  ///< [1/s], > 0.
+  /// |a_z| of the height PD is clamped to this [m/s²], in (0, g): the thrust stays positive.
+  double hold_max_accel_mps2 = 0.0;
+  /// A rectifier failure (see FlightSupervisor) lasting this long [s] starts the rectifier
+  /// failsafe, in (0, 1].
+  double rectifier_failure_timeout_s = 0.0;
+  YawHoldParams yaw_hold;  ///< The paper's yaw PID (Sec. IV).
+
+  /// Every violated rule, as "key: rule" (empty when valid); yaw_hold's keys get "yaw_hold.".
+  std::vector<std::string> validate() const;
+};
+
+/// What the node is doing.
+enum class FlightMode : std::uint8_t {
+  kDisarmed = 0,  ///< Zero thrust, continuously (also releases the firmware's thrust lock).
+  kArmed,         ///< The rectified pilot command.
+  kFailsafe,      ///< A failsafe manoeuvre; see FailsafeCause.
+  kEmergency,     ///< Zero thrust, latched until the node restarts.
+};
+
+/// Why the supervisor is in kFailsafe.
+enum class FailsafeCause : std::uint8_t {
+  kNone = 0,
+  kPoseLost,         ///< Open-loop descent, then disarmed.
+  kJoystickLost,     ///< Height hold, then closed-loop descent, then disarmed.
+  kRectifierFailed,  ///< Open-loop descent (like kPoseLost), then disarmed.
+};
+
+/// Phase of a failsafe.
+enum class FailsafePhase : std::uint8_t {
+  kNone = 0,
+  kHold,     ///< kJoystickLost only: holding the height measured at the loss.
+  kDescent,  ///< Descending (open loop for kPoseLost/kRectifierFailed, PD for kJoystickLost).
+};
+
+/// Why an arm request (arm button edge) was refused, in the order the checks run.
+enum class ArmRefusal : std::uint8_t {
+  kNone = 0,
+  kEmergencyLatched,   ///< The emergency stop is latched until restart.
+  kInFailsafe,         ///< A failsafe is running; wait for it to end, or disarm.
+  kChecksFailed,       ///< The start-up checks given to the constructor failed.
+  kDisarmHeld,         ///< The disarm button is held in the same message.
+  kJoystickStale,      ///< No valid joystick message within joy_timeout_s.
+  kNoPose,             ///< The estimator is not initialised.
+  kPoseStale,          ///< Pose older than pose_timeout_s, or a non-finite state.
+  kThrustStickNotLow,  ///< The thrust stick must be at zero thrust.
+};
+
+/// Things that happened in a step, one each time they happen (the node logs each once).
+enum class SupervisorEvent : std::uint8_t {
+  kArmed = 0,                ///< DISARMED → ARMED; the node must reset the rectifier.
+  kArmRefused,               ///< See SupervisorDecision::arm_refusal.
+  kDisarmedByButton,         ///< ARMED/FAILSAFE → DISARMED by the disarm button.
+  kEmergency,                ///< → EMERGENCY; the node calls crazyflie_ros' `emergency` service.
+  kFailsafePoseLost,         ///< → FAILSAFE kPoseLost.
+  kFailsafeJoystickLost,     ///< → FAILSAFE kJoystickLost (hold).
+  kFailsafeRectifierFailed,  ///< → FAILSAFE kRectifierFailed.
+  kJoystickRecovered,        ///< FAILSAFE kJoystickLost hold → ARMED.
+  kDescentStarted,           ///< FAILSAFE kJoystickLost hold → descent.
+  kLanded,                   ///< Joystick-lost descent reached landed_height_m → DISARMED.
+  kDescentTimedOut,          ///< Joystick-lost descent hit descent_timeout_s → DISARMED.
+  kDescentFinished,          ///< Open-loop descent ran descent_duration_s → DISARMED.
+};
+
+/// Static names for logs and status messages.
+const char* toString(FlightMode mode);
+const char* toString(FailsafeCause cause);
+const char* toString(ArmRefusal refusal);
+const char* toString(SupervisorEvent event);
+
+/// One event with its log text (a static string).
+struct SupervisorEventRecord {
+  SupervisorEvent event = SupervisorEvent::kArmed;
+  const char* message = "";
+};
+
+/// At most this many events per step (more cannot happen; extra ones would be dropped).
+constexpr int kMaxSupervisorEvents = 4;
+
+/// What the node hands the supervisor each timer step.
+struct SupervisorInputs {
+  /// The joystick message received since the last step, decoded by mapJoystick(), or null. (With
+  /// a latest-only queue the node should OR the three button flags of messages it overwrote, so
+  /// a short press is not lost.)
+  const JoystickReading* joystick = nullptr;
+  double joystick_receive_s = 0.0;     ///< Its receive time [s], on the clock of t_s.
+  bool estimator_initialized = false;  ///< StateEstimator::initialized().
+  /// StateEstimator::ageS(t_s) [s]: rejected poses do not refresh it, so an estimator that
+  /// rejects everything makes the pose stale within pose_timeout_s.
+  double pose_age_s = std::numeric_limits<double>::infinity();
+  PoseCheck last_pose_check = PoseCheck::kAccepted;  ///< For the log text only.
+  VehicleState state;  ///< StateEstimator::predict(t_s), when initialised.
+};
+
+/// One step's decision. After preStep(): `command` is what the rectifier gets when `rectify`,
+/// else the final command. After postStep(): `command` is final.
+struct SupervisorDecision {
+  FlightMode mode = FlightMode::kDisarmed;
+  FailsafeCause cause = FailsafeCause::kNone;
+  FailsafePhase phase = FailsafePhase::kNone;
+  const char* reason = "disarmed";  ///< Static text: mode and cause.
+  /// Always finite, thrust in [0, thrust_map.pwm_max]; exactly zero in DISARMED and EMERGENCY.
+  CrazyflieCommand command;
+  bool rectify = false;     ///< Pass `command` through Rectifier::step this step.
+  bool just_armed = false;  ///< Armed in this step: call Rectifier::reset() before step().
+  ArmRefusal arm_refusal = ArmRefusal::kNone;  ///< Set in the step an arm request was refused.
+  bool joystick_rejected = false;  ///< This step's message was invalid (log, throttled).
+  JoystickError joystick_error = JoystickError::kNone;
+  bool joystick_fresh = false;  ///< A valid message within joy_timeout_s.
+  double joystick_age_s = std::numeric_limits<double>::infinity();  ///< [s]
+  bool pose_fresh = false;            ///< Initialised, age ≤ pose_timeout_s, finite state.
+  bool qp_relaxed = false;            ///< The rectifier's QP was infeasible and relaxed (kRelaxed).
+  bool rectifier_failed = false;      ///< The rectifier's result was unusable; substituted.
+  int relaxed_steps_last_second = 0;  ///< kRelaxed steps in the last complete 1 s window.
+  int num_events = 0;
+  std::array<SupervisorEventRecord, kMaxSupervisorEvents> events{};
+};
+
+/// The mode machine and failsafe policy of rectifier_node: a pure function of time-stamped
+/// inputs (no clock, no I/O, no allocation, no exceptions after construction). The node does
+///
+///   const SupervisorDecision& pre = supervisor.preStep(t, inputs);
+///   if (pre.just_armed) rectifier.reset();
+///   if (pre.rectify) rectifier.step(pre.command, inputs.state, t, &result);
+///   const SupervisorDecision& out = supervisor.postStep(pre.rectify ? &result : nullptr);
+///   publish(out.command);  log(out.events); if kEmergency: call the `emergency` service.
+///
+/// Policies (each tested in test_flight_supervisor.cpp):
+///  * Start: DISARMED, zero thrust every step (the firmware's thrust lock needs a 0 first).
+///  * Buttons: the first valid message only sets the button baseline. Emergency held →
+///    EMERGENCY from any mode, zero thrust latched; nothing leaves it. Disarm held → DISARMED at
+///    once from ARMED or FAILSAFE. Arm press (edge) in DISARMED → ARMED with just_armed, unless
+///    refused (ArmRefusal, checked in its order); the yaw hold is reset to its setpoint then.
+///  * ARMED: the latest valid pilot command with its yaw rate replaced by the yaw hold
+///    (stick centred: PID to the setpoint; deflected: the stick's rate), rectified.
+///  * (a) Pose lost while ARMED (not initialised, age > pose_timeout_s or a non-finite state), or
+///    in a joystick-lost failsafe → FAILSAFE kPoseLost: level, zero yaw rate, thrust
+///    descent_thrust_fraction·m·g (through eq. (13)), not rectified (the state is unknown), for
+///    descent_duration_s, then DISARMED. A pose coming back does not cancel it.
+///  * (b) Joystick lost while ARMED with a good pose (no valid message for joy_timeout_s) →
+///    FAILSAFE kJoystickLost. Hold: level, yaw hold with the stick centred, height PD to the z
+///    measured at the loss (vz_ref = 0), thrust F = m(g + a_z), rectified, for joy_lost_hold_s.
+///    A valid message arriving during the hold → ARMED again (no rectifier reset). Then the
+///    descent: z_ref falls at descent_speed_mps from the held height, vz_ref = −descent_speed_mps,
+///    same PD, NOT rectified (the box's floor barrier would stop the landing above the ground; the
+///    attitude stays level), joystick ignored, until z < landed_height_m or descent_timeout_s,
+///    then DISARMED.
+///  * (c) Rectifier: kOptimal → its command. kRelaxed (infeasible, minimum violation within the
+///    input limits) → its command, qp_relaxed set and counted. Unusable (no result, input_valid
+///    false, kInfeasible, kIterationLimit, kInvalidInput or a non-finite command) → that step:
+///    level, zero yaw rate, the open-loop descent thrust; rectifier_failed set. Unusable results
+///    for rectifier_failure_timeout_s in a row → FAILSAFE kRectifierFailed (as (a)).
+///  * (d) An invalid joystick message is ignored (buttons too) and does not refresh the joystick
+///    age, so a persistently bad joystick leads to (b); joystick_rejected is set for the log.
+///    Between messages, and over rejected ones, ARMED flies the last valid command until
+///    joy_timeout_s.
+///  * Every command is finite with thrust in [0, pwm_max] (a final guard replaces a non-finite
+///    angle by 0 and a non-finite thrust by the descent thrust in the flying modes).
+class FlightSupervisor {
+ public:
+  /// Preconditions: params.validate() and thrust_map.validate() are empty, mass_kg > 0 and the
+  /// map reaches m·g. checks_ok = false (a failed start-up check) refuses every arm request.
+  FlightSupervisor(const SupervisorParams& params, const ThrustMapParams& thrust_map,
+                   double mass_kg, bool checks_ok);
+
+  /// First half of a step at t_s [s] (non-decreasing; non-finite repeats the previous time):
+  /// buttons, timeouts, mode transitions and the command to rectify or send.
+  const SupervisorDecision& preStep(double t_s, const SupervisorInputs& inputs);
+
+  /// Second half: takes the rectifier's result for this step's command (null when
+  /// decision.rectify was false or the rectifier was not run) and fixes the final command.
+  const SupervisorDecision& postStep(const RectifierResult* result);
+
+  FlightMode mode() const { return mode_; }
+  const SupervisorDecision& decision() const { return decision_; }
+  double hoverPwm() const { return hover_pwm_; }      ///< PWM of m·g by eq. (13).
+  double descentPwm() const { return descent_pwm_; }  ///< PWM of the open-loop descent.
+  const YawHold& yawHold() const { return yaw_hold_; }
+
+ private:
+  void addEvent(SupervisorEvent event, const char* message);
+  void enterFailsafe(FailsafeCause cause, FailsafePhase phase, SupervisorEvent event,
+                     const char* message);
+  void enterDisarmed(SupervisorEvent event, const char* message);
+  ArmRefusal armRefusal(const JoystickReading& reading, const SupervisorInputs& inputs) const;
+  double heightPdPwm(double z_ref_m, double vz_ref_mps, const VehicleState& state) const;
+  void setReason();
+  void finalGuard();
+
+  SupervisorParams params_;
+  ThrustMapParams thrust_map_;
+  double mass_kg_;
+  bool checks_ok_;
+  double hover_pwm_ = 0.0;
+  double descent_pwm_ = 0.0;
+  YawHold yaw_hold_;
+
+  FlightMode mode_ = FlightMode::kDisarmed;
+  FailsafeCause cause_ = FailsafeCause::kNone;
+  FailsafePhase phase_ = FailsafePhase::kNone;
+  double phase_start_s_ = 0.0;
+  double hold_z_m_ = 0.0;
+
+  double t_s_ = 0.0;
+  bool has_time_ = false;
+  bool has_joystick_ = false;  ///< A valid reading has been received.
+  JoystickReading joystick_;   ///< The latest valid reading.
+  double joystick_s_ = 0.0;    ///< Its receive time.
+
+  bool failing_ = false;  ///< In a streak of unusable rectifier results.
+  double failing_since_s_ = 0.0;
+  double relaxed_window_start_s_ = 0.0;
+  int relaxed_in_window_ = 0;
+  int relaxed_last_second_ = 0;
+
+  SupervisorDecision decision_;
+};
+
+}  // namespace cbf_teleop

@@ -1,0 +1,443 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/core/flight_supervisor.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "cbf_teleop/core/attitude_map.h"
+
+namespace cbf_teleop {
+namespace {
+
+bool inRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
+
+void requireRange(const char* key, double v, double lo, double hi, bool lo_open, const char* rule,
+                  std::vector<std::string>* errors) {
+  if (!inRange(v, lo, hi) || (lo_open && v == lo)) errors->push_back(std::string(key) + rule);
+}
+
+bool finite(const CrazyflieCommand& c) {
+  return std::isfinite(c.roll_rad) && std::isfinite(c.pitch_rad) &&
+         std::isfinite(c.yaw_rate_radps) && std::isfinite(c.thrust_pwm);
+}
+
+bool finite(const VehicleState& s) {
+  return s.position_m.allFinite() && s.velocity_mps.allFinite() && std::isfinite(s.yaw_rad) &&
+         std::isfinite(s.tilt_rad);
+}
+
+const char* poseLostMessage(const SupervisorInputs& in) {
+  if (!in.estimator_initialized) return "failsafe: pose lost (estimator not initialised)";
+  if (!finite(in.state)) return "failsafe: pose lost (non-finite state)";
+  if (in.last_pose_check != PoseCheck::kAccepted) {
+    return "failsafe: pose lost (poses rejected by the estimator)";
+  }
+  return "failsafe: pose lost (no fresh pose within pose_timeout_s)";
+}
+
+}  // namespace
+
+std::vector<std::string> SupervisorParams::validate() const {
+  std::vector<std::string> e;
+  requireRange("pose_timeout_s", pose_timeout_s, 0.0, 1.0, true, ": must be in (0, 1]", &e);
+  requireRange("joy_timeout_s", joy_timeout_s, 0.0, 2.0, true, ": must be in (0, 2]", &e);
+  if (!(inRange(descent_thrust_fraction, 0.0, 1.0) && descent_thrust_fraction > 0.0 &&
+        descent_thrust_fraction < 1.0)) {
+    e.emplace_back("descent_thrust_fraction: must be in (0, 1)");
+  }
+  requireRange("descent_duration_s", descent_duration_s, 0.0, 30.0, true, ": must be in (0, 30]",
+               &e);
+  requireRange("joy_lost_hold_s", joy_lost_hold_s, 0.0, 30.0, false, ": must be in [0, 30]", &e);
+  requireRange("descent_speed_mps", descent_speed_mps, 0.0, 2.0, true, ": must be in (0, 2]", &e);
+  requireRange("landed_height_m", landed_height_m, 0.0, 2.0, true, ": must be in (0, 2]", &e);
+  requireRange("descent_timeout_s", descent_timeout_s, 0.0, 60.0, true, ": must be in (0, 60]", &e);
+  if (!(std::isfinite(hold_kp_per_s2) && hold_kp_per_s2 > 0.0)) {
+    e.emplace_back("hold_kp_per_s2: must be finite and > 0");
+  }
+  if (!(std::isfinite(hold_kd_per_s) && hold_kd_per_s > 0.0)) {
+    e.emplace_back("hold_kd_per_s: must be finite and > 0");
+  }
+  if (!(inRange(hold_max_accel_mps2, 0.0, kGravity_mps2) && hold_max_accel_mps2 > 0.0 &&
+        hold_max_accel_mps2 < kGravity_mps2)) {
+    e.emplace_back("hold_max_accel_mps2: must be in (0, 9.81)");
+  }
+  requireRange("rectifier_failure_timeout_s", rectifier_failure_timeout_s, 0.0, 1.0, true,
+               ": must be in (0, 1]", &e);
+  for (const std::string& y : yaw_hold.validate()) e.push_back("yaw_hold." + y);
+  return e;
+}
+
+const char* toString(FlightMode mode) {
+  switch (mode) {
+    case FlightMode::kDisarmed:
+      return "disarmed";
+    case FlightMode::kArmed:
+      return "armed";
+    case FlightMode::kFailsafe:
+      return "failsafe";
+    case FlightMode::kEmergency:
+      return "emergency";
+  }
+  return "unknown";
+}
+
+const char* toString(FailsafeCause cause) {
+  switch (cause) {
+    case FailsafeCause::kNone:
+      return "none";
+    case FailsafeCause::kPoseLost:
+      return "pose lost";
+    case FailsafeCause::kJoystickLost:
+      return "joystick lost";
+    case FailsafeCause::kRectifierFailed:
+      return "rectifier failed";
+  }
+  return "unknown";
+}
+
+const char* toString(ArmRefusal refusal) {
+  switch (refusal) {
+    case ArmRefusal::kNone:
+      return "none";
+    case ArmRefusal::kEmergencyLatched:
+      return "arm refused: emergency stop latched, restart the node";
+    case ArmRefusal::kInFailsafe:
+      return "arm refused: a failsafe is running, wait for it to end or disarm";
+    case ArmRefusal::kChecksFailed:
+      return "arm refused: start-up checks failed";
+    case ArmRefusal::kDisarmHeld:
+      return "arm refused: disarm button held";
+    case ArmRefusal::kJoystickStale:
+      return "arm refused: joystick stale";
+    case ArmRefusal::kNoPose:
+      return "arm refused: no pose (estimator not initialised)";
+    case ArmRefusal::kPoseStale:
+      return "arm refused: pose stale or invalid";
+    case ArmRefusal::kThrustStickNotLow:
+      return "arm refused: thrust stick not low";
+  }
+  return "unknown";
+}
+
+const char* toString(SupervisorEvent event) {
+  switch (event) {
+    case SupervisorEvent::kArmed:
+      return "armed";
+    case SupervisorEvent::kArmRefused:
+      return "arm refused";
+    case SupervisorEvent::kDisarmedByButton:
+      return "disarmed by button";
+    case SupervisorEvent::kEmergency:
+      return "emergency";
+    case SupervisorEvent::kFailsafePoseLost:
+      return "failsafe pose lost";
+    case SupervisorEvent::kFailsafeJoystickLost:
+      return "failsafe joystick lost";
+    case SupervisorEvent::kFailsafeRectifierFailed:
+      return "failsafe rectifier failed";
+    case SupervisorEvent::kJoystickRecovered:
+      return "joystick recovered";
+    case SupervisorEvent::kDescentStarted:
+      return "descent started";
+    case SupervisorEvent::kLanded:
+      return "landed";
+    case SupervisorEvent::kDescentTimedOut:
+      return "descent timed out";
+    case SupervisorEvent::kDescentFinished:
+      return "descent finished";
+  }
+  return "unknown";
+}
+
+FlightSupervisor::FlightSupervisor(const SupervisorParams& params,
+                                   const ThrustMapParams& thrust_map, double mass_kg,
+                                   bool checks_ok)
+    : params_(params),
+      thrust_map_(thrust_map),
+      mass_kg_(mass_kg),
+      checks_ok_(checks_ok),
+      yaw_hold_(params.yaw_hold) {
+  const double weight_n = mass_kg_ * kGravity_mps2;
+  hover_pwm_ = thrustToPwm(thrust_map_, weight_n);
+  descent_pwm_ = thrustToPwm(thrust_map_, params_.descent_thrust_fraction * weight_n);
+  if (!std::isfinite(descent_pwm_)) descent_pwm_ = 0.0;
+  setReason();
+}
+
+void FlightSupervisor::addEvent(SupervisorEvent event, const char* message) {
+  if (decision_.num_events >= kMaxSupervisorEvents) return;
+  decision_.events[decision_.num_events++] = SupervisorEventRecord{event, message};
+}
+
+void FlightSupervisor::enterFailsafe(FailsafeCause cause, FailsafePhase phase,
+                                     SupervisorEvent event, const char* message) {
+  mode_ = FlightMode::kFailsafe;
+  cause_ = cause;
+  phase_ = phase;
+  phase_start_s_ = t_s_;
+  addEvent(event, message);
+}
+
+void FlightSupervisor::enterDisarmed(SupervisorEvent event, const char* message) {
+  mode_ = FlightMode::kDisarmed;
+  cause_ = FailsafeCause::kNone;
+  phase_ = FailsafePhase::kNone;
+  addEvent(event, message);
+}
+
+ArmRefusal FlightSupervisor::armRefusal(const JoystickReading& reading,
+                                        const SupervisorInputs& inputs) const {
+  if (mode_ == FlightMode::kEmergency) return ArmRefusal::kEmergencyLatched;
+  if (mode_ == FlightMode::kFailsafe) return ArmRefusal::kInFailsafe;
+  if (!checks_ok_) return ArmRefusal::kChecksFailed;
+  if (reading.disarm) return ArmRefusal::kDisarmHeld;
+  if (!decision_.joystick_fresh) return ArmRefusal::kJoystickStale;
+  if (!inputs.estimator_initialized) return ArmRefusal::kNoPose;
+  if (!decision_.pose_fresh) return ArmRefusal::kPoseStale;
+  if (!reading.thrust_stick_low) return ArmRefusal::kThrustStickNotLow;
+  return ArmRefusal::kNone;
+}
+
+double FlightSupervisor::heightPdPwm(double z_ref_m, double vz_ref_mps,
+                                     const VehicleState& state) const {
+  const double a_z = params_.hold_kp_per_s2 * (z_ref_m - state.position_m.z()) +
+                     params_.hold_kd_per_s * (vz_ref_mps - state.velocity_mps.z());
+  const double limit = params_.hold_max_accel_mps2;
+  // Level attitude: the whole thrust is vertical, F = m(g + a_z) > 0 since limit < g.
+  const double thrust_n = mass_kg_ * (kGravity_mps2 + std::clamp(a_z, -limit, limit));
+  return thrustToPwm(thrust_map_, thrust_n);
+}
+
+void FlightSupervisor::setReason() {
+  const char* reason = "disarmed";
+  switch (mode_) {
+    case FlightMode::kDisarmed:
+      reason = "disarmed";
+      break;
+    case FlightMode::kArmed:
+      reason = "armed";
+      break;
+    case FlightMode::kEmergency:
+      reason = "emergency stop latched: restart the node";
+      break;
+    case FlightMode::kFailsafe:
+      switch (cause_) {
+        case FailsafeCause::kJoystickLost:
+          reason = phase_ == FailsafePhase::kHold ? "failsafe: joystick lost, holding height"
+                                                  : "failsafe: joystick lost, descending";
+          break;
+        case FailsafeCause::kRectifierFailed:
+          reason = "failsafe: rectifier failed, open-loop descent";
+          break;
+        case FailsafeCause::kPoseLost:
+        case FailsafeCause::kNone:
+          reason = "failsafe: pose lost, open-loop descent";
+          break;
+      }
+      break;
+  }
+  decision_.mode = mode_;
+  decision_.cause = cause_;
+  decision_.phase = phase_;
+  decision_.reason = reason;
+}
+
+const SupervisorDecision& FlightSupervisor::preStep(double t_s, const SupervisorInputs& inputs) {
+  if (std::isfinite(t_s)) {
+    t_s_ = has_time_ ? std::max(t_s, t_s_) : t_s;
+    if (!has_time_) relaxed_window_start_s_ = t_s_;
+    has_time_ = true;
+  }
+  const double t = t_s_;
+  SupervisorDecision& d = decision_;
+  d.command = CrazyflieCommand{};
+  d.rectify = false;
+  d.just_armed = false;
+  d.arm_refusal = ArmRefusal::kNone;
+  d.joystick_rejected = false;
+  d.joystick_error = JoystickError::kNone;
+  d.qp_relaxed = false;
+  d.rectifier_failed = false;
+  d.num_events = 0;
+
+  if (t - relaxed_window_start_s_ >= 1.0) {
+    relaxed_last_second_ = relaxed_in_window_;
+    relaxed_in_window_ = 0;
+    relaxed_window_start_s_ = t;
+  }
+  d.relaxed_steps_last_second = relaxed_last_second_;
+
+  // Joystick: only valid messages refresh the age and carry buttons (policy (d)).
+  bool new_valid = false;
+  bool arm_edge = false;
+  if (inputs.joystick != nullptr) {
+    const JoystickReading& r = *inputs.joystick;
+    if (!r.valid) {
+      d.joystick_rejected = true;
+      d.joystick_error = r.error;
+    } else {
+      arm_edge = has_joystick_ && r.arm && !joystick_.arm;
+      joystick_ = r;
+      joystick_s_ = std::isfinite(inputs.joystick_receive_s) ? inputs.joystick_receive_s : t;
+      has_joystick_ = true;
+      new_valid = true;
+    }
+  }
+  d.joystick_age_s = has_joystick_ ? t - joystick_s_ : std::numeric_limits<double>::infinity();
+  d.joystick_fresh = has_joystick_ && d.joystick_age_s <= params_.joy_timeout_s;
+  // A pose stamped far in the future means the clocks disagree, and then staleness cannot be
+  // judged: it counts as not fresh too.
+  d.pose_fresh = inputs.estimator_initialized &&
+                 std::fabs(inputs.pose_age_s) <= params_.pose_timeout_s && finite(inputs.state);
+
+  // Buttons of this step's valid message.
+  if (new_valid && joystick_.emergency && mode_ != FlightMode::kEmergency) {
+    mode_ = FlightMode::kEmergency;
+    cause_ = FailsafeCause::kNone;
+    phase_ = FailsafePhase::kNone;
+    addEvent(SupervisorEvent::kEmergency, "emergency button: zero thrust latched until restart");
+  }
+  if (new_valid && joystick_.disarm &&
+      (mode_ == FlightMode::kArmed || mode_ == FlightMode::kFailsafe)) {
+    enterDisarmed(SupervisorEvent::kDisarmedByButton, "disarmed by the disarm button");
+  }
+
+  // Monitoring and failsafe phases.
+  const VehicleState& s = inputs.state;
+  if (mode_ == FlightMode::kArmed) {
+    if (!d.pose_fresh) {
+      enterFailsafe(FailsafeCause::kPoseLost, FailsafePhase::kDescent,
+                    SupervisorEvent::kFailsafePoseLost, poseLostMessage(inputs));
+    } else if (!d.joystick_fresh) {
+      hold_z_m_ = s.position_m.z();
+      enterFailsafe(FailsafeCause::kJoystickLost, FailsafePhase::kHold,
+                    SupervisorEvent::kFailsafeJoystickLost,
+                    "failsafe: joystick lost (no valid message within joy_timeout_s), holding "
+                    "height");
+    }
+  } else if (mode_ == FlightMode::kFailsafe) {
+    if (cause_ == FailsafeCause::kJoystickLost) {
+      if (!d.pose_fresh) {
+        enterFailsafe(FailsafeCause::kPoseLost, FailsafePhase::kDescent,
+                      SupervisorEvent::kFailsafePoseLost, poseLostMessage(inputs));
+      } else if (phase_ == FailsafePhase::kHold) {
+        if (new_valid) {
+          mode_ = FlightMode::kArmed;
+          cause_ = FailsafeCause::kNone;
+          phase_ = FailsafePhase::kNone;
+          addEvent(SupervisorEvent::kJoystickRecovered,
+                   "joystick back during the height hold: armed again");
+        } else if (t - phase_start_s_ >= params_.joy_lost_hold_s) {
+          phase_ = FailsafePhase::kDescent;
+          phase_start_s_ = t;
+          addEvent(SupervisorEvent::kDescentStarted,
+                   "failsafe: joystick still lost after joy_lost_hold_s, descending");
+        }
+      } else if (s.position_m.z() < params_.landed_height_m) {
+        enterDisarmed(SupervisorEvent::kLanded,
+                      "failsafe: landed (z below landed_height_m), disarmed");
+      } else if (t - phase_start_s_ >= params_.descent_timeout_s) {
+        enterDisarmed(SupervisorEvent::kDescentTimedOut,
+                      "failsafe: descent timed out (descent_timeout_s), disarmed");
+      }
+    } else if (t - phase_start_s_ >= params_.descent_duration_s) {
+      enterDisarmed(SupervisorEvent::kDescentFinished,
+                    "failsafe: open-loop descent finished (descent_duration_s), disarmed");
+    }
+  }
+
+  // Arm request.
+  if (arm_edge && mode_ != FlightMode::kArmed) {
+    d.arm_refusal = armRefusal(joystick_, inputs);
+    if (d.arm_refusal == ArmRefusal::kNone) {
+      mode_ = FlightMode::kArmed;
+      cause_ = FailsafeCause::kNone;
+      phase_ = FailsafePhase::kNone;
+      d.just_armed = true;
+      failing_ = false;
+      yaw_hold_.reset();
+      addEvent(SupervisorEvent::kArmed, "armed");
+    } else {
+      addEvent(SupervisorEvent::kArmRefused, toString(d.arm_refusal));
+    }
+  }
+
+  // The command of the mode.
+  CrazyflieCommand& c = d.command;
+  if (mode_ == FlightMode::kArmed) {
+    c = joystick_.pilot;
+    c.yaw_rate_radps = yaw_hold_.update(t, s.yaw_rad, joystick_.pilot.yaw_rate_radps);
+    d.rectify = true;
+  } else if (mode_ == FlightMode::kFailsafe) {
+    if (cause_ == FailsafeCause::kJoystickLost) {
+      const double since = std::max(0.0, t - phase_start_s_);
+      const bool descent = phase_ == FailsafePhase::kDescent;
+      const double z_ref = descent ? hold_z_m_ - params_.descent_speed_mps * since : hold_z_m_;
+      const double vz_ref = descent ? -params_.descent_speed_mps : 0.0;
+      c.yaw_rate_radps = yaw_hold_.update(t, s.yaw_rad, 0.0);
+      c.thrust_pwm = heightPdPwm(z_ref, vz_ref, s);
+      d.rectify = !descent;
+    } else {
+      c.thrust_pwm = descent_pwm_;
+    }
+  }
+  if (!d.rectify) failing_ = false;
+  setReason();
+  finalGuard();
+  return d;
+}
+
+const SupervisorDecision& FlightSupervisor::postStep(const RectifierResult* result) {
+  SupervisorDecision& d = decision_;
+  if (!d.rectify) {
+    finalGuard();
+    return d;
+  }
+  const bool usable =
+      result != nullptr && result->input_valid &&
+      (result->qp.status == QpStatus::kOptimal || result->qp.status == QpStatus::kRelaxed) &&
+      finite(result->command);
+  if (usable) {
+    failing_ = false;
+    d.command = result->command;
+    if (result->qp.status == QpStatus::kRelaxed) {
+      d.qp_relaxed = true;
+      ++relaxed_in_window_;
+    }
+  } else {
+    // A single bad step must not fly the pilot's unchecked command: level, no yaw, and the
+    // descent thrust, which sinks gently if it lasts; a lasting failure becomes a failsafe.
+    d.rectifier_failed = true;
+    d.command = CrazyflieCommand{0.0, 0.0, 0.0, descent_pwm_};
+    if (!failing_) {
+      failing_ = true;
+      failing_since_s_ = t_s_;
+    }
+    if (t_s_ - failing_since_s_ >= params_.rectifier_failure_timeout_s) {
+      failing_ = false;
+      enterFailsafe(FailsafeCause::kRectifierFailed, FailsafePhase::kDescent,
+                    SupervisorEvent::kFailsafeRectifierFailed,
+                    "failsafe: rectifier unusable for rectifier_failure_timeout_s, open-loop "
+                    "descent");
+      d.rectify = false;
+      setReason();
+    }
+  }
+  finalGuard();
+  return d;
+}
+
+void FlightSupervisor::finalGuard() {
+  CrazyflieCommand& c = decision_.command;
+  if (mode_ == FlightMode::kDisarmed || mode_ == FlightMode::kEmergency) {
+    c = CrazyflieCommand{};
+    return;
+  }
+  if (!std::isfinite(c.roll_rad)) c.roll_rad = 0.0;
+  if (!std::isfinite(c.pitch_rad)) c.pitch_rad = 0.0;
+  if (!std::isfinite(c.yaw_rate_radps)) c.yaw_rate_radps = 0.0;
+  if (!std::isfinite(c.thrust_pwm)) c.thrust_pwm = descent_pwm_;
+  c.thrust_pwm = std::clamp(c.thrust_pwm, 0.0, thrust_map_.pwm_max);
+}
+
+}  // namespace cbf_teleop

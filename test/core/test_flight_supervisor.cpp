@@ -1,0 +1,746 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/core/flight_supervisor.h"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/joystick_map.h"
+#include "cbf_teleop/core/thrust_map.h"
+
+namespace cbf_teleop {
+namespace {
+
+constexpr double kDeg = M_PI / 180.0;
+constexpr double kDt = 0.01;  // 100 Hz timer
+constexpr double kMass_kg = 0.033;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+ThrustMapParams thrustMap() {  // config/crazyflie2.yaml
+  ThrustMapParams p;
+  p.c2_n_per_pwm2 = 2.130295e-11;
+  p.c1_n_per_pwm = 1.032633e-6;
+  p.c0_n = 5.484560e-4;
+  p.num_rotors = 4;
+  p.pwm_min = 0.0;
+  p.pwm_max = 60000.0;
+  return p;
+}
+
+SupervisorParams supervisorParams() {
+  SupervisorParams p;
+  p.pose_timeout_s = 0.1;
+  p.joy_timeout_s = 0.5;
+  p.descent_thrust_fraction = 0.85;
+  p.descent_duration_s = 3.0;
+  p.joy_lost_hold_s = 2.0;
+  p.descent_speed_mps = 0.3;
+  p.landed_height_m = 0.1;
+  p.descent_timeout_s = 8.0;
+  p.hold_kp_per_s2 = 4.0;
+  p.hold_kd_per_s = 3.0;
+  p.hold_max_accel_mps2 = 3.0;
+  p.rectifier_failure_timeout_s = 0.1;
+  p.yaw_hold.kp_per_s = 2.0;
+  p.yaw_hold.ki_per_s2 = 0.2;
+  p.yaw_hold.kd = 0.05;
+  p.yaw_hold.max_yaw_rate_radps = 90.0 * kDeg;
+  p.yaw_hold.max_integral_radps = 20.0 * kDeg;
+  p.yaw_hold.stick_threshold_radps = 5.0 * kDeg;
+  p.yaw_hold.max_dt_s = 0.1;
+  return p;
+}
+
+enum class FakeRectifier { kPassThrough, kRelaxed, kInvalidQp, kNonFinite, kNotRun };
+
+// Drives a supervisor at 100 Hz the way rectifier_node will: a gamepad (through the real
+// Xbox mapping), a pose source and a fake rectifier.
+class Harness {
+ public:
+  explicit Harness(bool checks_ok = true)
+      : mapping_(xbox360Mapping()),
+        supervisor_(supervisorParams(), thrustMap(), kMass_kg, checks_ok) {
+    state.position_m = Eigen::Vector3d(0.0, 0.0, 0.8);
+  }
+
+  // Stick/button state of the pad; sent each tick while joystick_connected.
+  CrazyflieCommand sticks{0.0, 0.0, 0.0, 0.0};
+  bool arm = false, disarm = false, emergency = false;
+  bool joystick_connected = true;
+  bool joystick_corrupt = false;  // NaN in the thrust axis
+  double joystick_delay_s = 0.0;  // receive time = t - delay
+
+  bool estimator_initialized = true;
+  double pose_age_s = 0.005;
+  PoseCheck last_check = PoseCheck::kAccepted;
+  VehicleState state;
+
+  FakeRectifier rectifier = FakeRectifier::kPassThrough;
+  int rectifier_calls = 0;
+  int rectifier_resets = 0;
+  CrazyflieCommand last_rectifier_input;
+
+  double t = 0.0;
+
+  const SupervisorDecision& tick() {
+    JoystickReading reading;
+    const JoystickReading* joy = nullptr;
+    if (joystick_connected) {
+      std::array<float, 8> axes;
+      std::array<std::int32_t, 11> buttons;
+      EXPECT_TRUE(encodeJoystick(mapping_, sticks, arm, disarm, emergency, axes.data(), 8,
+                                 buttons.data(), 11));
+      if (joystick_corrupt) axes[1] = std::numeric_limits<float>::quiet_NaN();
+      reading = mapJoystick(mapping_, axes.data(), 8, buttons.data(), 11);
+      joy = &reading;
+    }
+    SupervisorInputs in;
+    in.joystick = joy;
+    in.joystick_receive_s = t - joystick_delay_s;
+    in.estimator_initialized = estimator_initialized;
+    in.pose_age_s = pose_age_s;
+    in.last_pose_check = last_check;
+    in.state = state;
+
+    const SupervisorDecision& pre = supervisor_.preStep(t, in);
+    if (pre.just_armed) ++rectifier_resets;
+    RectifierResult result;
+    const RectifierResult* result_ptr = nullptr;
+    if (pre.rectify && rectifier != FakeRectifier::kNotRun) {
+      ++rectifier_calls;
+      last_rectifier_input = pre.command;
+      result.command = pre.command;
+      result.input_valid = true;
+      result.qp.status = QpStatus::kOptimal;
+      if (rectifier == FakeRectifier::kRelaxed) {
+        result.qp.status = QpStatus::kRelaxed;
+        result.command.roll_rad = 0.1;  // the "minimum-violation" command
+      } else if (rectifier == FakeRectifier::kInvalidQp) {
+        result.qp.status = QpStatus::kIterationLimit;
+      } else if (rectifier == FakeRectifier::kNonFinite) {
+        result.command.pitch_rad = kNaN;
+      }
+      result_ptr = &result;
+    }
+    const SupervisorDecision& out = supervisor_.postStep(result_ptr);
+    checkSane(out);
+    for (int i = 0; i < out.num_events; ++i) events.push_back(out.events[i].event);
+    t += kDt;
+    return out;
+  }
+
+  // Ticks n times; returns the last decision (a copy).
+  SupervisorDecision run(int n) {
+    SupervisorDecision d;
+    for (int i = 0; i < n; ++i) d = tick();
+    return d;
+  }
+
+  // Arms from the disarmed state: baseline message, then an arm press, then release.
+  void armNow() {
+    const CrazyflieCommand saved = sticks;
+    sticks.thrust_pwm = 0.0;
+    run(2);
+    arm = true;
+    const SupervisorDecision d = tick();
+    ASSERT_EQ(d.mode, FlightMode::kArmed) << toString(d.arm_refusal);
+    ASSERT_TRUE(d.just_armed);
+    arm = false;
+    sticks = saved;
+  }
+
+  bool saw(SupervisorEvent e) const {
+    return std::find(events.begin(), events.end(), e) != events.end();
+  }
+
+  static void checkSane(const SupervisorDecision& d) {
+    const CrazyflieCommand& c = d.command;
+    ASSERT_TRUE(std::isfinite(c.roll_rad) && std::isfinite(c.pitch_rad) &&
+                std::isfinite(c.yaw_rate_radps) && std::isfinite(c.thrust_pwm));
+    ASSERT_GE(c.thrust_pwm, 0.0);
+    ASSERT_LE(c.thrust_pwm, 60000.0);
+    if (d.mode == FlightMode::kDisarmed || d.mode == FlightMode::kEmergency) {
+      ASSERT_EQ(c.roll_rad, 0.0);
+      ASSERT_EQ(c.pitch_rad, 0.0);
+      ASSERT_EQ(c.yaw_rate_radps, 0.0);
+      ASSERT_EQ(c.thrust_pwm, 0.0);
+      ASSERT_FALSE(d.rectify);
+    }
+    ASSERT_LE(d.num_events, kMaxSupervisorEvents);
+    ASSERT_NE(d.reason, nullptr);
+  }
+
+  FlightSupervisor& supervisor() { return supervisor_; }
+  std::vector<SupervisorEvent> events;
+
+ private:
+  JoystickMapping mapping_;
+  FlightSupervisor supervisor_;
+};
+
+double hoverPwm() { return thrustToPwm(thrustMap(), kMass_kg * kGravity_mps2); }
+
+TEST(SupervisorParams, ZeroStructFailsValidStructPasses) {
+  EXPECT_TRUE(supervisorParams().validate().empty());
+  const std::vector<std::string> errors = SupervisorParams{}.validate();
+  for (const char* key :
+       {"pose_timeout_s", "joy_timeout_s", "descent_thrust_fraction", "descent_duration_s",
+        "descent_speed_mps", "landed_height_m", "descent_timeout_s", "hold_kp_per_s2",
+        "hold_kd_per_s", "hold_max_accel_mps2", "rectifier_failure_timeout_s",
+        "yaw_hold.kp_per_s"}) {
+    EXPECT_TRUE(std::any_of(errors.begin(), errors.end(), [&](const std::string& e) {
+      return e.rfind(std::string(key) + ": ", 0) == 0;
+    })) << key;
+  }
+  SupervisorParams p = supervisorParams();
+  p.descent_thrust_fraction = 1.0;  // would not descend
+  EXPECT_FALSE(p.validate().empty());
+  p = supervisorParams();
+  p.hold_max_accel_mps2 = 10.0;  // could ask for negative thrust
+  EXPECT_FALSE(p.validate().empty());
+  p = supervisorParams();
+  p.pose_timeout_s = kNaN;
+  EXPECT_FALSE(p.validate().empty());
+}
+
+TEST(FlightSupervisor, StartsDisarmedWithZeroThrust) {
+  Harness h;
+  h.sticks.thrust_pwm = 40000.0;  // stick up: still nothing
+  h.joystick_connected = false;
+  for (int i = 0; i < 50; ++i) {
+    const SupervisorDecision& d = h.tick();
+    EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+    EXPECT_FALSE(d.rectify);
+    EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  }
+  h.joystick_connected = true;
+  const SupervisorDecision d = h.run(50);
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  EXPECT_STREQ(d.reason, "disarmed");
+  EXPECT_EQ(h.rectifier_calls, 0);
+  EXPECT_TRUE(h.events.empty());
+}
+
+TEST(FlightSupervisor, ArmButtonHeldAtStartIsOnlyABaseline) {
+  Harness h;
+  h.arm = true;
+  h.run(20);
+  EXPECT_EQ(h.supervisor().mode(), FlightMode::kDisarmed);
+  h.arm = false;
+  h.run(1);
+  h.arm = true;
+  EXPECT_EQ(h.tick().mode, FlightMode::kArmed);
+}
+
+TEST(FlightSupervisor, ArmRefusedForEachReason) {
+  const auto attempt = [](Harness& h) {
+    h.run(2);
+    h.arm = true;
+    const SupervisorDecision d = h.tick();
+    h.arm = false;
+    h.run(1);
+    return d;
+  };
+  const auto expectRefused = [](const SupervisorDecision& d, ArmRefusal why) {
+    EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+    EXPECT_EQ(d.arm_refusal, why);
+    EXPECT_FALSE(d.just_armed);
+    EXPECT_EQ(d.command.thrust_pwm, 0.0);
+    ASSERT_EQ(d.num_events, 1);
+    EXPECT_EQ(d.events[0].event, SupervisorEvent::kArmRefused);
+    EXPECT_STREQ(d.events[0].message, toString(why));
+  };
+  {
+    Harness h;
+    h.sticks.thrust_pwm = 20000.0;
+    expectRefused(attempt(h), ArmRefusal::kThrustStickNotLow);
+    EXPECT_STREQ(toString(ArmRefusal::kThrustStickNotLow), "arm refused: thrust stick not low");
+  }
+  {
+    Harness h;
+    h.estimator_initialized = false;
+    h.pose_age_s = std::numeric_limits<double>::infinity();
+    expectRefused(attempt(h), ArmRefusal::kNoPose);
+  }
+  {
+    Harness h;
+    h.pose_age_s = 0.15;
+    expectRefused(attempt(h), ArmRefusal::kPoseStale);
+  }
+  {
+    Harness h;
+    h.state.velocity_mps.x() = kNaN;
+    expectRefused(attempt(h), ArmRefusal::kPoseStale);
+  }
+  {
+    Harness h;
+    h.pose_age_s = -0.5;  // stamped in the future: the clocks disagree
+    expectRefused(attempt(h), ArmRefusal::kPoseStale);
+  }
+  {
+    Harness h;
+    h.joystick_delay_s = 0.6;  // messages arrive, but were received long ago
+    expectRefused(attempt(h), ArmRefusal::kJoystickStale);
+  }
+  {
+    Harness h(/*checks_ok=*/false);
+    expectRefused(attempt(h), ArmRefusal::kChecksFailed);
+  }
+  {
+    Harness h;
+    h.disarm = true;
+    expectRefused(attempt(h), ArmRefusal::kDisarmHeld);
+  }
+  // And each refusal leaves it arm-able once the reason is gone.
+  Harness h;
+  h.sticks.thrust_pwm = 20000.0;
+  attempt(h);
+  h.sticks.thrust_pwm = 0.0;
+  EXPECT_EQ(attempt(h).mode, FlightMode::kArmed);
+}
+
+TEST(FlightSupervisor, ArmFliesRectifiedPilotCommandThenDisarm) {
+  Harness h;
+  h.armNow();
+  EXPECT_EQ(h.rectifier_resets, 1);
+  EXPECT_TRUE(h.saw(SupervisorEvent::kArmed));
+  h.sticks = CrazyflieCommand{10.0 * kDeg, -5.0 * kDeg, 0.0, 45000.0};
+  const SupervisorDecision d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kArmed);
+  EXPECT_FALSE(d.just_armed);
+  EXPECT_TRUE(d.rectify);
+  EXPECT_STREQ(d.reason, "armed");
+  EXPECT_NEAR(d.command.roll_rad, 10.0 * kDeg, 1e-6);
+  EXPECT_NEAR(d.command.pitch_rad, -5.0 * kDeg, 1e-6);
+  EXPECT_NEAR(d.command.thrust_pwm, 45000.0, 0.05);
+  EXPECT_EQ(h.rectifier_resets, 1);
+  EXPECT_EQ(d.command.roll_rad, h.last_rectifier_input.roll_rad);  // what was rectified
+
+  h.disarm = true;
+  const SupervisorDecision off = h.tick();
+  EXPECT_EQ(off.mode, FlightMode::kDisarmed);
+  EXPECT_EQ(off.command.thrust_pwm, 0.0);
+  ASSERT_EQ(off.num_events, 1);
+  EXPECT_EQ(off.events[0].event, SupervisorEvent::kDisarmedByButton);
+  h.disarm = false;
+  EXPECT_EQ(h.run(10).mode, FlightMode::kDisarmed);  // stays off with the stick up
+}
+
+TEST(FlightSupervisor, YawHoldReplacesCentredYawStick) {
+  Harness h;
+  h.state.yaw_rad = 0.3;
+  h.armNow();
+  h.sticks.thrust_pwm = 40000.0;
+  SupervisorDecision d = h.tick();
+  EXPECT_LT(d.command.yaw_rate_radps, -0.3);  // turns back towards the setpoint 0
+  h.sticks.yaw_rate_radps = 100.0 * kDeg;
+  d = h.tick();
+  EXPECT_NEAR(d.command.yaw_rate_radps, 100.0 * kDeg, 1e-5);  // stick passes through
+}
+
+TEST(FlightSupervisor, EmergencyIsLatched) {
+  Harness h;
+  h.armNow();
+  h.sticks.thrust_pwm = 40000.0;
+  h.run(10);
+  h.emergency = true;
+  const SupervisorDecision d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kEmergency);
+  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  ASSERT_EQ(d.num_events, 1);
+  EXPECT_EQ(d.events[0].event, SupervisorEvent::kEmergency);
+  h.run(10);
+  h.emergency = false;
+  h.sticks.thrust_pwm = 0.0;
+  h.run(5);
+  h.disarm = true;
+  EXPECT_EQ(h.run(5).mode, FlightMode::kEmergency);
+  h.disarm = false;
+  h.run(1);
+  h.arm = true;
+  const SupervisorDecision again = h.tick();
+  EXPECT_EQ(again.mode, FlightMode::kEmergency);
+  EXPECT_EQ(again.arm_refusal, ArmRefusal::kEmergencyLatched);
+  h.arm = false;
+  EXPECT_EQ(h.run(1000).mode, FlightMode::kEmergency);
+  EXPECT_EQ(std::count(h.events.begin(), h.events.end(), SupervisorEvent::kEmergency), 1);
+}
+
+TEST(FlightSupervisor, EmergencyFromDisarmedAndFromFailsafe) {
+  Harness a;
+  a.run(2);
+  a.emergency = true;
+  EXPECT_EQ(a.tick().mode, FlightMode::kEmergency);
+  Harness b;
+  b.armNow();
+  b.pose_age_s = 1.0;
+  EXPECT_EQ(b.tick().mode, FlightMode::kFailsafe);
+  b.emergency = true;
+  const SupervisorDecision d = b.tick();
+  EXPECT_EQ(d.mode, FlightMode::kEmergency);
+  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+}
+
+TEST(FlightSupervisor, PoseTimeoutDescendsOpenLoopThenDisarms) {
+  Harness h;
+  h.armNow();
+  h.sticks = CrazyflieCommand{20.0 * kDeg, 10.0 * kDeg, 50.0 * kDeg, 50000.0};
+  h.run(20);
+  const double expected_pwm = thrustToPwm(thrustMap(), 0.85 * kMass_kg * kGravity_mps2);
+  EXPECT_NEAR(h.supervisor().descentPwm(), expected_pwm, 1e-9);
+  EXPECT_LT(expected_pwm, hoverPwm());
+  EXPECT_NEAR(h.supervisor().hoverPwm(), hoverPwm(), 1e-9);
+
+  // Still fresh at 0.1 s, lost above it.
+  h.pose_age_s = 0.1;
+  EXPECT_EQ(h.tick().mode, FlightMode::kArmed);
+  h.pose_age_s = 0.11;
+  h.last_check = PoseCheck::kJump;
+  const double t_loss = h.t;
+  SupervisorDecision d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kFailsafe);
+  EXPECT_EQ(d.cause, FailsafeCause::kPoseLost);
+  EXPECT_EQ(d.phase, FailsafePhase::kDescent);
+  ASSERT_EQ(d.num_events, 1);
+  EXPECT_EQ(d.events[0].event, SupervisorEvent::kFailsafePoseLost);
+  EXPECT_STREQ(d.events[0].message, "failsafe: pose lost (poses rejected by the estimator)");
+  const int calls = h.rectifier_calls;
+
+  // The pose comes back: the descent goes on.
+  h.pose_age_s = 0.005;
+  h.last_check = PoseCheck::kAccepted;
+  int failsafe_ticks = 0;
+  while (h.supervisor().mode() == FlightMode::kFailsafe && failsafe_ticks < 1000) {
+    EXPECT_EQ(d.command.roll_rad, 0.0);
+    EXPECT_EQ(d.command.pitch_rad, 0.0);
+    EXPECT_EQ(d.command.yaw_rate_radps, 0.0);
+    EXPECT_EQ(d.command.thrust_pwm, h.supervisor().descentPwm());
+    EXPECT_FALSE(d.rectify);
+    d = h.tick();
+    ++failsafe_ticks;
+  }
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  ASSERT_EQ(d.num_events, 1);
+  EXPECT_EQ(d.events[0].event, SupervisorEvent::kDescentFinished);
+  EXPECT_NEAR(h.t - kDt - t_loss, 3.0, kDt + 1e-9);
+  EXPECT_EQ(h.rectifier_calls, calls);               // never rectified during the open-loop descent
+  EXPECT_EQ(h.run(20).mode, FlightMode::kDisarmed);  // re-arm needed
+}
+
+// Vertical motion of a level vehicle under the commanded thrust (eq. (13)), updating the state
+// the harness feeds back. z is clamped at the floor.
+void verticalPlant(Harness* h, const SupervisorDecision& d) {
+  const double accel = pwmToThrust(thrustMap(), d.command.thrust_pwm) / kMass_kg - kGravity_mps2;
+  double& vz = h->state.velocity_mps.z();
+  double& z = h->state.position_m.z();
+  vz += kDt * accel;
+  z += kDt * vz;
+  if (z < 0.0) {
+    z = 0.0;
+    vz = std::max(vz, 0.0);
+  }
+}
+
+TEST(FlightSupervisor, JoystickTimeoutHoldsHeightThenDescendsAndLands) {
+  Harness h;
+  h.armNow();
+  h.sticks = CrazyflieCommand{5.0 * kDeg, 0.0, 0.0, 42000.0};
+  h.run(10);
+  h.joystick_connected = false;  // the pad goes silent
+  const double t_last = h.t - kDt;
+  SupervisorDecision d;
+  do {
+    d = h.tick();
+  } while (d.mode == FlightMode::kArmed && h.t < 5.0);
+  EXPECT_NEAR(h.t - kDt - t_last, 0.5, kDt + 1e-9);  // just above joy_timeout_s
+  EXPECT_EQ(d.cause, FailsafeCause::kJoystickLost);
+  EXPECT_EQ(d.phase, FailsafePhase::kHold);
+  ASSERT_EQ(d.num_events, 1);
+  EXPECT_EQ(d.events[0].event, SupervisorEvent::kFailsafeJoystickLost);
+  EXPECT_TRUE(d.rectify);  // the hold goes through the rectifier
+  EXPECT_EQ(d.command.roll_rad, 0.0);
+  EXPECT_EQ(d.command.pitch_rad, 0.0);
+  // At the held height and at rest: hover thrust.
+  EXPECT_NEAR(d.command.thrust_pwm, hoverPwm(), 1e-6);
+  const double t_hold = h.t - kDt;
+
+  // Thrust responds to the height error with the right sign, and to the vertical speed.
+  h.state.position_m.z() = 0.7;  // 10 cm low
+  const double low = h.tick().command.thrust_pwm;
+  h.state.position_m.z() = 0.9;  // 10 cm high
+  const double high = h.tick().command.thrust_pwm;
+  h.state.position_m.z() = 0.8;
+  h.state.velocity_mps.z() = 0.2;  // climbing
+  const double climbing = h.tick().command.thrust_pwm;
+  EXPECT_GT(low, hoverPwm() + 100.0);
+  EXPECT_LT(high, hoverPwm() - 100.0);
+  EXPECT_LT(climbing, hoverPwm() - 100.0);
+  // Saturated PD: thrust m(g ± max accel).
+  h.state.velocity_mps.z() = 0.0;
+  h.state.position_m.z() = -5.0;
+  EXPECT_NEAR(h.tick().command.thrust_pwm,
+              thrustToPwm(thrustMap(), kMass_kg * (kGravity_mps2 + 3.0)), 1e-6);
+  h.state.position_m.z() = 0.8;
+
+  // Fly the hold and the descent on the vertical plant.
+  double t_descent = -1.0;
+  int descent_calls = -1;
+  double min_thrust = 1e9;
+  while (h.supervisor().mode() == FlightMode::kFailsafe && h.t < 30.0) {
+    d = h.tick();
+    if (d.phase == FailsafePhase::kDescent && t_descent < 0.0) {
+      t_descent = h.t - kDt;
+      descent_calls = h.rectifier_calls;
+      EXPECT_TRUE(h.saw(SupervisorEvent::kDescentStarted));
+      EXPECT_STREQ(d.reason, "failsafe: joystick lost, descending");
+    }
+    if (d.mode == FlightMode::kFailsafe) {
+      EXPECT_EQ(d.command.roll_rad, 0.0);
+      EXPECT_EQ(d.command.pitch_rad, 0.0);
+      if (d.phase == FailsafePhase::kHold) {
+        EXPECT_NEAR(h.state.position_m.z(), 0.8, 0.01);
+      } else {
+        EXPECT_FALSE(d.rectify);
+        min_thrust = std::min(min_thrust, d.command.thrust_pwm);
+      }
+    }
+    verticalPlant(&h, d);
+  }
+  EXPECT_NEAR(t_descent - t_hold, 2.0, kDt + 1e-9);  // joy_lost_hold_s
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  EXPECT_TRUE(h.saw(SupervisorEvent::kLanded));
+  EXPECT_FALSE(h.saw(SupervisorEvent::kDescentTimedOut));
+  // (0.8 − 0.1) m at 0.3 m/s, plus the PD's lag.
+  EXPECT_NEAR(h.t - t_descent, 0.7 / 0.3, 0.5);
+  EXPECT_LT(h.state.position_m.z(), 0.1);
+  EXPECT_GT(h.state.velocity_mps.z(), -0.5);  // a gentle touchdown speed
+  EXPECT_GT(min_thrust, 0.0);
+  EXPECT_EQ(h.rectifier_calls, descent_calls);  // the descent is not rectified
+}
+
+TEST(FlightSupervisor, DisarmButtonCutsThrustDuringFailsafe) {
+  Harness h;
+  h.armNow();
+  h.sticks.thrust_pwm = 42000.0;
+  h.run(5);
+  h.pose_age_s = 1.0;
+  EXPECT_EQ(h.tick().cause, FailsafeCause::kPoseLost);
+  h.disarm = true;
+  const SupervisorDecision d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  EXPECT_EQ(d.events[0].event, SupervisorEvent::kDisarmedByButton);
+}
+
+TEST(FlightSupervisor, JoystickLostDescentTimesOut) {
+  Harness h;
+  h.armNow();
+  h.sticks.thrust_pwm = 42000.0;
+  h.run(5);
+  h.joystick_connected = false;
+  // z never changes (e.g. resting on an obstacle above landed_height_m).
+  SupervisorDecision d;
+  double t_descent = -1.0;
+  while (h.supervisor().mode() != FlightMode::kDisarmed && h.t < 30.0) {
+    d = h.tick();
+    if (d.phase == FailsafePhase::kDescent && t_descent < 0.0) t_descent = h.t - kDt;
+  }
+  EXPECT_TRUE(h.saw(SupervisorEvent::kDescentTimedOut));
+  EXPECT_NEAR(h.t - kDt - t_descent, 8.0, kDt + 1e-9);
+}
+
+TEST(FlightSupervisor, JoystickReturningDuringHoldRearmsNotDuringDescent) {
+  Harness h;
+  h.armNow();
+  h.sticks.thrust_pwm = 42000.0;
+  h.run(5);
+  h.joystick_connected = false;
+  h.run(100);  // 1 s: in the hold
+  ASSERT_EQ(h.supervisor().decision().phase, FailsafePhase::kHold);
+  h.joystick_connected = true;
+  const SupervisorDecision d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kArmed);
+  EXPECT_FALSE(d.just_armed);  // engagement is kept: same flight
+  ASSERT_EQ(d.num_events, 1);
+  EXPECT_EQ(d.events[0].event, SupervisorEvent::kJoystickRecovered);
+  EXPECT_NEAR(d.command.thrust_pwm, 42000.0, 0.05);
+  EXPECT_EQ(h.rectifier_resets, 1);
+
+  h.joystick_connected = false;
+  h.run(300);  // 0.5 s to the loss + 2 s hold + some descent
+  ASSERT_EQ(h.supervisor().decision().phase, FailsafePhase::kDescent);
+  h.joystick_connected = true;
+  const SupervisorDecision later = h.run(20);
+  EXPECT_EQ(later.mode, FlightMode::kFailsafe);
+  EXPECT_EQ(later.cause, FailsafeCause::kJoystickLost);
+  // Arming is refused while the failsafe runs; disarm works.
+  h.arm = true;
+  EXPECT_EQ(h.tick().arm_refusal, ArmRefusal::kInFailsafe);
+  h.arm = false;
+  h.disarm = true;
+  EXPECT_EQ(h.tick().mode, FlightMode::kDisarmed);
+}
+
+TEST(FlightSupervisor, InvalidJoystickDoesNotRefreshAge) {
+  Harness h;
+  h.armNow();
+  h.sticks.thrust_pwm = 42000.0;
+  h.run(5);
+  h.joystick_corrupt = true;
+  SupervisorDecision d = h.tick();
+  EXPECT_TRUE(d.joystick_rejected);
+  EXPECT_EQ(d.joystick_error, JoystickError::kNonFiniteAxis);
+  EXPECT_EQ(d.mode, FlightMode::kArmed);
+  EXPECT_NEAR(d.command.thrust_pwm, 42000.0, 0.05);  // the last valid command
+  int ticks = 1;
+  while (d.mode == FlightMode::kArmed && ticks < 200) {
+    d = h.tick();
+    EXPECT_TRUE(d.joystick_rejected);
+    ++ticks;
+  }
+  EXPECT_EQ(d.cause, FailsafeCause::kJoystickLost);
+  EXPECT_NEAR(ticks * kDt, 0.5, 2 * kDt);
+  // Emergency in a corrupt message is ignored (the message is), in a valid one it is not.
+  h.emergency = true;
+  EXPECT_EQ(h.tick().mode, FlightMode::kFailsafe);
+  h.joystick_corrupt = false;
+  EXPECT_EQ(h.tick().mode, FlightMode::kEmergency);
+}
+
+TEST(FlightSupervisor, PoseLostDuringJoystickHoldSwitchesToOpenLoopDescent) {
+  Harness h;
+  h.armNow();
+  h.sticks.thrust_pwm = 42000.0;
+  h.run(5);
+  h.joystick_connected = false;
+  h.run(60);
+  ASSERT_EQ(h.supervisor().decision().cause, FailsafeCause::kJoystickLost);
+  h.estimator_initialized = false;
+  const SupervisorDecision d = h.tick();
+  EXPECT_EQ(d.cause, FailsafeCause::kPoseLost);
+  EXPECT_FALSE(d.rectify);
+  EXPECT_EQ(d.command.thrust_pwm, h.supervisor().descentPwm());
+  EXPECT_STREQ(d.events[0].message, "failsafe: pose lost (estimator not initialised)");
+}
+
+TEST(FlightSupervisor, RelaxedQpStaysArmedAndIsCounted) {
+  Harness h;
+  h.armNow();
+  h.sticks.thrust_pwm = 42000.0;
+  while (h.t < 1.2) h.tick();  // the second 1 s window started near t = 1
+  h.rectifier = FakeRectifier::kRelaxed;
+  SupervisorDecision d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kArmed);
+  EXPECT_TRUE(d.qp_relaxed);
+  EXPECT_EQ(d.command.roll_rad, 0.1);  // the rectifier's minimum-violation command
+  h.run(49);                           // 50 relaxed steps, all in that window
+  h.rectifier = FakeRectifier::kPassThrough;
+  while (h.t < 2.5) d = h.tick();
+  EXPECT_FALSE(d.qp_relaxed);
+  EXPECT_EQ(d.mode, FlightMode::kArmed);
+  EXPECT_EQ(d.relaxed_steps_last_second, 50);
+  while (h.t < 3.5) d = h.tick();
+  EXPECT_EQ(d.relaxed_steps_last_second, 0);
+}
+
+TEST(FlightSupervisor, UnusableRectifierResultLevelsThenFailsafe) {
+  for (FakeRectifier kind :
+       {FakeRectifier::kInvalidQp, FakeRectifier::kNonFinite, FakeRectifier::kNotRun}) {
+    Harness h;
+    h.armNow();
+    h.sticks = CrazyflieCommand{20.0 * kDeg, 0.0, 0.0, 55000.0};
+    h.run(5);
+    h.rectifier = kind;
+    SupervisorDecision d = h.tick();
+    EXPECT_EQ(d.mode, FlightMode::kArmed);
+    EXPECT_TRUE(d.rectifier_failed);
+    EXPECT_EQ(d.command.roll_rad, 0.0);
+    EXPECT_EQ(d.command.pitch_rad, 0.0);
+    EXPECT_EQ(d.command.yaw_rate_radps, 0.0);
+    EXPECT_EQ(d.command.thrust_pwm, h.supervisor().descentPwm());
+    // One good step clears the streak.
+    h.rectifier = FakeRectifier::kPassThrough;
+    d = h.tick();
+    EXPECT_FALSE(d.rectifier_failed);
+    EXPECT_NEAR(d.command.roll_rad, 20.0 * kDeg, 1e-6);
+    // A lasting failure becomes the rectifier failsafe after 0.1 s.
+    h.rectifier = kind;
+    int ticks = 0;
+    while (d.mode == FlightMode::kArmed && ticks < 100) {
+      d = h.tick();
+      ++ticks;
+    }
+    EXPECT_EQ(ticks, 11);  // failures at 0, 0.01, ..., 0.10 s
+    EXPECT_EQ(d.cause, FailsafeCause::kRectifierFailed);
+    EXPECT_EQ(d.command.thrust_pwm, h.supervisor().descentPwm());
+    EXPECT_TRUE(h.saw(SupervisorEvent::kFailsafeRectifierFailed));
+    h.rectifier = FakeRectifier::kPassThrough;
+    d = h.run(299);
+    EXPECT_EQ(d.mode, FlightMode::kFailsafe);
+    EXPECT_FALSE(d.rectify);
+    d = h.run(2);
+    EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  }
+}
+
+TEST(FlightSupervisor, NonMonotonicAndNonFiniteTime) {
+  Harness h;
+  h.armNow();
+  h.sticks.thrust_pwm = 42000.0;
+  h.joystick_connected = false;
+  h.t = kNaN;
+  const SupervisorDecision d = h.run(100);  // time does not advance: no timeout
+  EXPECT_EQ(d.mode, FlightMode::kArmed);
+}
+
+// Random inputs of every kind: the command is always finite and in range, the mode machine never
+// skips the rules checked by Harness::checkSane.
+TEST(FlightSupervisor, FuzzEveryOutputFiniteAndInRange) {
+  for (unsigned seed : {1u, 2u, 3u, 4u}) {
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    Harness h;
+    const FakeRectifier kinds[] = {FakeRectifier::kPassThrough, FakeRectifier::kRelaxed,
+                                   FakeRectifier::kInvalidQp, FakeRectifier::kNonFinite,
+                                   FakeRectifier::kNotRun};
+    int armed_ticks = 0;
+    for (int i = 0; i < 20000; ++i) {
+      if (unit(rng) < 0.05) {
+        h.sticks =
+            CrazyflieCommand{(unit(rng) - 0.5) * 1.2, (unit(rng) - 0.5) * 1.2,
+                             (unit(rng) - 0.5) * 7.0, unit(rng) < 0.3 ? 0.0 : unit(rng) * 60000.0};
+      }
+      h.arm = unit(rng) < 0.02;
+      h.disarm = unit(rng) < 0.002;
+      h.emergency = seed == 4 && unit(rng) < 0.0002;
+      h.joystick_connected = unit(rng) < 0.9 || (i / 500) % 2 == 0;
+      h.joystick_corrupt = unit(rng) < 0.02;
+      h.estimator_initialized = unit(rng) < 0.999;
+      h.pose_age_s = unit(rng) < 0.01 ? 0.5 : 0.005;
+      h.state.position_m = Eigen::Vector3d(unit(rng), unit(rng), 2.0 * unit(rng));
+      h.state.velocity_mps = Eigen::Vector3d(unit(rng) - 0.5, unit(rng) - 0.5, unit(rng) - 0.5);
+      if (unit(rng) < 0.001) h.state.position_m.z() = kNaN;
+      h.state.yaw_rad = (unit(rng) - 0.5) * 7.0;
+      h.rectifier = unit(rng) < 0.9 ? FakeRectifier::kPassThrough : kinds[i % 5];
+      const SupervisorDecision& d = h.tick();  // checkSane runs inside
+      if (d.mode == FlightMode::kArmed) ++armed_ticks;
+      if (::testing::Test::HasFatalFailure()) return;
+    }
+    if (seed != 4) {
+      EXPECT_GT(armed_ticks, 100) << seed;  // the fuzz reaches the armed mode
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cbf_teleop
