@@ -73,6 +73,14 @@ struct SpecValidator {
     e.check(finite(s.center_m), "center_m", "must be finite");
     e.check(std::isfinite(s.radius_m) && s.radius_m > 0.0, "radius_m", "must be finite and > 0");
   }
+  void operator()(const SpeedLimitSpec& s) const {
+    checkName(s.name, errors);
+    ErrorList e(s.name, errors);
+    e.check(std::isfinite(s.max_horizontal_speed_mps) && s.max_horizontal_speed_mps > 0.0,
+            "max_horizontal_speed_mps", "must be finite and > 0");
+    e.check(std::isfinite(s.rate_per_s) && s.rate_per_s > 0.0, "rate_per_s",
+            "must be finite and > 0");
+  }
 };
 
 void checkPoles(const PolePair& p, const std::string& key, std::vector<std::string>* errors) {
@@ -91,8 +99,8 @@ struct Expander {
     out->push_back({name, barrier, gainsFromPoles(p.p1_per_s, p.p2_per_s), vertical});
   }
   void addHalfSpace(const std::string& name, const Eigen::Vector3d& normal, double offset) const {
-    const Eigen::Vector3d n = normal.normalized();
-    add(name, Barrier::halfSpace(n, offset), std::abs(n.z()) > std::sqrt(0.5));
+    const Barrier b = Barrier::halfSpace(normal, offset);
+    add(name, b, std::abs(b.normal.z()) > std::sqrt(0.5));
   }
 
   void operator()(const BoxSpec& s) const {
@@ -117,6 +125,9 @@ struct Expander {
   void operator()(const HalfSpaceSpec& s) const { addHalfSpace(s.name, s.normal, s.offset_m); }
   void operator()(const SphereSpec& s) const {
     add(s.name, Barrier::sphere(s.center_m, s.radius_m, s.keep_out), false);
+  }
+  void operator()(const SpeedLimitSpec& s) const {
+    add(s.name, Barrier::horizontalSpeedLimit(s.max_horizontal_speed_mps, s.rate_per_s), false);
   }
 };
 

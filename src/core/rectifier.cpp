@@ -58,7 +58,8 @@ std::vector<std::string> RectifierParams::validate() const {
           "max_tilt_deg (reduce the mass, the tilt limit or raise pwm_max)");
     }
     if (pwmToThrust(thrust_map, thrust_map.pwm_min) >= weight) {
-      errors.push_back("vehicle.thrust_map.pwm_min: the thrust at pwm_min already lifts the vehicle");
+      errors.push_back(
+          "vehicle.thrust_map.pwm_min: the thrust at pwm_min already lifts the vehicle");
     }
   }
   return errors;
@@ -68,8 +69,7 @@ Rectifier::Rectifier(const RectifierParams& params, std::vector<NamedBarrier> ba
     : params_(params), barriers_(std::move(barriers)) {
   thrust_min_n_ = pwmToThrust(params_.thrust_map, params_.thrust_map.pwm_min);
   thrust_max_n_ = pwmToThrust(params_.thrust_map, params_.thrust_map.pwm_max);
-  hover_pwm_ =
-      thrustToPwm(params_.thrust_map, params_.acceleration_map.mass_kg * kGravity_mps2);
+  hover_pwm_ = thrustToPwm(params_.thrust_map, params_.acceleration_map.mass_kg * kGravity_mps2);
   reset();
 }
 
@@ -154,8 +154,10 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
   bool layout_changed = false;
   for (int i = 0; i < r.num_barriers; ++i) {
     const NamedBarrier& nb = barriers_[i];
-    const BarrierValue value = evaluateBarrier(nb.barrier, state.position_m);
-    const EcbfRow row = ecbfRow(value, state.velocity_mps, nb.gains);
+    const EcbfRow row =
+        nb.barrier.shape == BarrierShape::kHorizontalSpeed
+            ? speedLimitRow(nb.barrier, state.velocity_mps)
+            : ecbfRow(evaluateBarrier(nb.barrier, state.position_m), state.velocity_mps, nb.gains);
     BarrierStatus& status = r.barriers[i];
     status = BarrierStatus{};
     status.h_m = row.h;
@@ -165,7 +167,9 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
       layout_changed = true;
     }
     status.engaged = engaged_[i];
-    if (engaged_[i]) {
+    // A row with no gradient (the speed limit at rest, a super-ellipsoid's centre) cannot be
+    // changed by û: leaving it out is exact when b ≥ 0 and the only choice when b < 0.
+    if (engaged_[i] && row.a.squaredNorm() > 1e-24) {
       row_to_barrier_[problem.num_rows] = i;
       problem.addRow(row.a, row.b);
     }
@@ -196,11 +200,23 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
     return;
   }
   r.u_hat_mps2 = r.qp.x;
+  r.thrust_saturated = false;
+  if (map.model == AttitudeModel::kExact && !map.thrust_from_measured_tilt) {
+    // The linear thrust row bounds only t_z, but here F = m‖t‖. Where that exceeds F_max the
+    // motors saturate: keep the direction (the angles) and report the t they deliver.
+    const double t_max = thrust_max_n_ / map.mass_kg;
+    const Eigen::Vector3d t = r.u_hat_mps2 + kGravity_mps2 * Eigen::Vector3d::UnitZ();
+    if (t.norm() > t_max) {
+      r.u_hat_mps2 = t * (t_max / t.norm()) - kGravity_mps2 * Eigen::Vector3d::UnitZ();
+      r.thrust_saturated = true;
+    }
+  }
   r.rectified = map.toAttitude(r.u_hat_mps2, state.yaw_rad, state.tilt_rad);
   r.command.roll_rad = r.rectified.roll_rad;
   r.command.pitch_rad = r.rectified.pitch_rad;
   r.command.yaw_rate_radps = pilot.yaw_rate_radps;
   r.command.thrust_pwm = thrustToPwm(params_.thrust_map, r.rectified.thrust_n);
+  r.rectified.thrust_n = pwmToThrust(params_.thrust_map, r.command.thrust_pwm);
   r.overridden = r.command.roll_rad != pilot.roll_rad || r.command.pitch_rad != pilot.pitch_rad ||
                  r.command.thrust_pwm != pilot.thrust_pwm;
 }

@@ -34,6 +34,13 @@ enum class BarrierShape : std::uint8_t {
   /// the limit along a coordinate direction is returned). Within 1e-9 m of the centre (deep
   /// inside the obstacle) h = −ℓ and the derivatives are zero.
   kSuperEllipsoid,
+  /// Not a position barrier: a horizontal speed limit, relative degree one,
+  ///   h = (v_max² − ‖v_xy‖²)/(2·v_max)  [m/s],
+  /// enforced as the first-order CBF ḣ + α·h ≥ 0 (speedLimitRow), not by eq. (10). It makes the
+  /// other barriers respect the tilt budget where they cannot do it themselves: in the tube the
+  /// radial barriers do not limit tangential speed, and the centripetal demand v²/R grows until
+  /// the tilt limit cannot meet it (DESIGN.md). evaluateBarrier() returns zeros for it.
+  kHorizontalSpeed,
 };
 
 /// One scalar barrier: its shape and parameters. Build with the factory functions.
@@ -42,26 +49,29 @@ struct Barrier {
   bool keep_out = false;                                  ///< kSphere, kVerticalCylinder.
   Eigen::Vector3d normal = Eigen::Vector3d::UnitZ();      ///< kHalfSpace, unit length.
   double offset_m = 0.0;                                  ///< kHalfSpace: d.
-  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();     ///< kSphere, kVerticalCylinder, kSuperEllipsoid.
+  Eigen::Vector3d center_m = Eigen::Vector3d::Zero();     ///< Sphere, cylinder, super-ellipsoid.
   double radius_m = 0.0;                                  ///< kSphere, kVerticalCylinder.
   Eigen::Vector3d semi_axes_m = Eigen::Vector3d::Ones();  ///< kSuperEllipsoid (a, b, c).
   double exponent_r = 4.0;                                ///< kSuperEllipsoid.
   double exponent_n = 4.0;                                ///< kSuperEllipsoid.
+  double max_speed_mps = 0.0;                             ///< kHorizontalSpeed: v_max.
+  double rate_per_s = 0.0;                                ///< kHorizontalSpeed: α.
 
-  /// Safe where normal·r ≥ offset_m. `normal` is normalised here; precondition: non-zero (a zero
-  /// normal is stored as zero, giving the constant h = −offset_m).
+  /// Safe where normal·r ≥ offset_m. `normal` and `offset_m` are both divided by ‖normal‖ here;
+  /// precondition: non-zero (a zero normal is stored as zero, giving the constant h = −offset_m).
   static Barrier halfSpace(const Eigen::Vector3d& normal, double offset_m);
   /// Keep-in (safe inside) or keep-out sphere. Precondition: radius_m > 0.
   static Barrier sphere(const Eigen::Vector3d& center_m, double radius_m, bool keep_out);
   /// Keep-in or keep-out vertical cylinder (center_m.z() is ignored). Precondition: radius_m > 0.
-  static Barrier verticalCylinder(const Eigen::Vector3d& center_m, double radius_m,
-                                  bool keep_out);
+  static Barrier verticalCylinder(const Eigen::Vector3d& center_m, double radius_m, bool keep_out);
   /// A keep-out super-ellipsoid whose zero set has the given semi-axes (already including any
   /// clearance: see ConstraintSet for how d_s is applied). Preconditions: semi-axes > 0,
   /// exponents ≥ 2.
-  static Barrier superEllipsoid(const Eigen::Vector3d& center_m,
-                                const Eigen::Vector3d& semi_axes_m, double exponent_r,
-                                double exponent_n);
+  static Barrier superEllipsoid(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m,
+                                double exponent_r, double exponent_n);
+  /// Horizontal speed at most max_speed_mps [m/s], approached at rate_per_s [1/s]. Preconditions:
+  /// both > 0.
+  static Barrier horizontalSpeedLimit(double max_speed_mps, double rate_per_s);
 };
 
 /// h, ∇h [1] and ∇²h [1/m] of a barrier at one position.
@@ -94,6 +104,11 @@ struct EcbfRow {
   double h = 0.0;                               ///< [m].
   double h_dot = 0.0;                           ///< [m/s].
 };
+
+/// The row of a kHorizontalSpeed barrier at velocity_mps [m/s]: ḣ = −v_xyᵀû_xy / v_max, so
+/// ḣ + α·h ≥ 0 ⇔ (v_x, v_y, 0)ᵀû / v_max ≤ α·h. h is in m/s here; h_dot is reported as 0 (it
+/// depends on û).
+EcbfRow speedLimitRow(const Barrier& barrier, const Eigen::Vector3d& velocity_mps);
 
 /// The ECBF row of a barrier value at world-frame velocity velocity_mps [m/s].
 EcbfRow ecbfRow(const BarrierValue& value, const Eigen::Vector3d& velocity_mps,

@@ -78,12 +78,23 @@ struct SphereSpec {
   bool keep_out = true;
 };
 
+/// A limit on the horizontal speed (BarrierShape::kHorizontalSpeed): what keeps the tube's
+/// barriers within the tilt budget. With v ≤ v_max the centripetal demand at the outer wall is
+/// v_max²/R_max; choose v_max so that stays well below g·tan(max tilt) (1.2 m/s at 0.8 m needs
+/// 1.8 m/s² of the 5.7 m/s² that 30° gives).
+struct SpeedLimitSpec {
+  std::string name;
+  double max_horizontal_speed_mps = 0.0;
+  double rate_per_s = 0.0;  ///< α of ḣ + α·h ≥ 0.
+};
+
 /// One entry of a scenario's constraint list.
-using ConstraintSpec = std::variant<BoxSpec, TubeSpec, SuperEllipsoidSpec, HalfSpaceSpec, SphereSpec>;
+using ConstraintSpec =
+    std::variant<BoxSpec, TubeSpec, SuperEllipsoidSpec, HalfSpaceSpec, SphereSpec, SpeedLimitSpec>;
 
 /// Every rule the spec breaks, as "<name>.<field>: rule" (empty when valid): finite numbers,
 /// min < max, 0 < R_min < R_max, positive half extents, exponents ≥ 2, clearance ≥ 0, non-zero
-/// normal, positive radius, a non-empty name.
+/// normal, positive radius, positive speed and rate, a non-empty name.
 std::vector<std::string> validate(const ConstraintSpec& spec);
 
 /// A scalar barrier with its name ("box/x_max", "tube/outer", …) and gains, ready for the QP.

@@ -43,18 +43,18 @@ struct VehicleState {
 
 /// Per-barrier part of a step's result.
 struct BarrierStatus {
-  double h_m = 0.0;        ///< h(r).
-  double h_dot_mps = 0.0;  ///< ḣ = ∇hᵀv.
+  double h_m = 0.0;         ///< h(r).
+  double h_dot_mps = 0.0;   ///< ḣ = ∇hᵀv.
   double multiplier = 0.0;  ///< QP multiplier of its row (0 when inactive).
-  bool engaged = false;    ///< Enforced: h ≥ 0 has been seen since reset().
-  bool active = false;     ///< Its row is in the QP's active set.
+  bool engaged = false;     ///< Enforced: h ≥ 0 has been seen since reset().
+  bool active = false;      ///< Its row is in the QP's active set.
 };
 
 /// Everything one step decided, for the command and the status message.
 struct RectifierResult {
-  CrazyflieCommand command;            ///< To send (yaw rate copied from the pilot).
-  AttitudeThrust pilot;                ///< Pilot's roll, pitch, thrust [N].
-  AttitudeThrust rectified;            ///< Command's roll, pitch, thrust [N].
+  CrazyflieCommand command;  ///< To send (yaw rate copied from the pilot).
+  AttitudeThrust pilot;      ///< Pilot's roll, pitch, thrust [N].
+  AttitudeThrust rectified;  ///< Command's roll, pitch, and the thrust of its PWM [N].
   Eigen::Vector3d u_mps2 = Eigen::Vector3d::Zero();      ///< Pilot acceleration, eq. (6)/(8).
   Eigen::Vector3d u_hat_mps2 = Eigen::Vector3d::Zero();  ///< Rectified acceleration, eq. (11).
   QpSolution qp;
@@ -62,6 +62,10 @@ struct RectifierResult {
   int num_barriers = 0;
   std::array<BarrierStatus, kMaxBarriers> barriers{};
   bool overridden = false;  ///< The command differs from the pilot's in roll, pitch or thrust.
+  /// AttitudeModel::kExact without thrust_from_measured_tilt only: the QP's û needed more than
+  /// the largest thrust (its row can bound only t_z); u_hat_mps2 is then what the command
+  /// delivers, along the QP's direction. Measured-tilt thrust (the default) never saturates.
+  bool thrust_saturated = false;
   bool input_valid = true;  ///< False if the pilot command or the state was not finite.
 };
 

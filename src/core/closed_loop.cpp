@@ -1,0 +1,100 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/core/closed_loop.h"
+
+#include <cmath>
+#include <cstdio>
+
+#include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/expertise.h"
+
+namespace cbf_teleop {
+
+FlightSummary runClosedLoop(const ClosedLoopConfig& config,
+                            const std::function<void(const ClosedLoopStep&)>& on_step) {
+  QuadrotorSim sim(config.sim);
+  Rectifier rectifier(config.rectifier, config.barriers);
+  StateEstimator estimator(config.estimator);
+  FlightSupervisor supervisor(config.supervisor, config.rectifier.thrust_map,
+                              config.rectifier.acceleration_map.mass_kg, true);
+  Pilot pilot(config.pilot);
+  ExpertiseAccumulator expertise;
+  FlightMonitor monitor(config.barriers);
+
+  sim.reset(config.start_m, config.start_yaw_rad, 0.0);
+  const int num_axes = config.joystick.requiredAxes();
+  const int num_buttons = config.joystick.requiredButtons();
+  std::vector<float> axes(num_axes, 0.0f);
+  std::vector<std::int32_t> buttons(num_buttons, 0);
+  JoystickReading reading;
+  RectifierResult result;
+
+  const double dt = 1.0 / config.control_rate_hz;
+  const long steps = std::lround(config.duration_s * config.control_rate_hz);
+  for (long k = 0; k <= steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    sim.stepTo(t);
+    MocapSample sample;
+    while (sim.popMocap(t, &sample)) {
+      estimator.addPose(sample.delivery_time_s, sample.position_m, sample.orientation);
+    }
+
+    const QuadrotorState& truth = sim.state();
+    PilotObservation seen;
+    seen.position_m = truth.position_m;
+    seen.velocity_mps = truth.velocity_mps;
+    seen.yaw_rad = eulerZxyFromRotation(truth.orientation.toRotationMatrix()).z();
+    const PilotOutput out = pilot.update(t, seen);
+    bool joystick_new = false;
+    if (out.new_sample) {
+      // Through the gamepad's axes, as rectifier_node sees a `joy` message.
+      encodeJoystick(config.joystick, out.command, out.arm, out.disarm, out.emergency, axes.data(),
+                     num_axes, buttons.data(), num_buttons);
+      reading = mapJoystick(config.joystick, axes.data(), num_axes, buttons.data(), num_buttons);
+      joystick_new = true;
+    }
+
+    SupervisorInputs inputs;
+    inputs.joystick = joystick_new ? &reading : nullptr;
+    inputs.joystick_receive_s = t;
+    inputs.estimator_initialized = estimator.initialized();
+    inputs.pose_age_s = estimator.ageS(t);
+    if (estimator.initialized())
+      inputs.state = estimator.predict(t + config.latency_compensation_s);
+    const SupervisorDecision& pre = supervisor.preStep(t, inputs);
+    if (pre.just_armed) {
+      rectifier.reset();
+      expertise.reset();
+    }
+    const bool rectified = pre.rectify;
+    if (rectified) rectifier.step(pre.command, inputs.state, t, &result);
+    const SupervisorDecision& decision = supervisor.postStep(rectified ? &result : nullptr);
+    sim.setCommand(decision.command, t);
+
+    monitor.addTruth(t, truth.position_m);
+    if (rectified && decision.mode == FlightMode::kArmed) {
+      expertise.add(t, result.pilot, result.rectified, result.u_mps2, result.u_hat_mps2);
+      monitor.addRectifierStep(result.overridden, result.qp.status == QpStatus::kRelaxed,
+                               expertise.value());
+    }
+    if (sim.crash().crashed) {
+      const CrashReport& c = sim.crash();
+      char text[160];
+      std::snprintf(text, sizeof(text), "%s at t = %.2f s, (%.2f, %.2f, %.2f) m, %.2f m/s",
+                    crashReasonName(c.reason), c.time_s, c.position_m.x(), c.position_m.y(),
+                    c.position_m.z(), c.speed_mps);
+      monitor.setCrash(text);
+    }
+    if (on_step) {
+      ClosedLoopStep s;
+      s.t_s = t;
+      s.truth = &truth;
+      s.pilot = &out;
+      s.decision = &decision;
+      s.result = rectified ? &result : nullptr;
+      on_step(s);
+    }
+  }
+  return monitor.summary();
+}
+
+}  // namespace cbf_teleop

@@ -1,0 +1,438 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+// StateEstimator: constant-velocity Kalman filter on mocap poses, outlier gate, restarts.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/state_estimator.h"
+
+namespace cbf_teleop {
+namespace {
+
+constexpr double kNan = std::numeric_limits<double>::quiet_NaN();
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kDt = 0.01;  // 100 Hz mocap
+
+StateEstimatorParams params() {
+  StateEstimatorParams p;
+  p.position_noise_m = 0.001;
+  p.acceleration_noise_mps2 = 2.0;
+  p.max_speed_mps = 5.0;
+  p.jump_margin_m = 0.02;
+  p.max_gap_s = 0.1;
+  return p;
+}
+
+const Eigen::Quaterniond kLevel = Eigen::Quaterniond::Identity();
+
+double wrapAngle(double a) { return std::atan2(std::sin(a), std::cos(a)); }
+
+/// Feeds a constant-velocity trajectory p(t) = p0 + v·t at 100 Hz from t = 0 to t_end.
+void feedConstantVelocity(StateEstimator* est, const Eigen::Vector3d& p0, const Eigen::Vector3d& v,
+                          double t_end, double noise_m, std::mt19937_64* rng) {
+  std::normal_distribution<double> noise(0.0, noise_m);
+  const int n = static_cast<int>(std::lround(t_end / kDt));
+  for (int k = 0; k <= n; ++k) {
+    const double t = k * kDt;
+    Eigen::Vector3d p = p0 + v * t;
+    if (noise_m > 0.0) p += Eigen::Vector3d(noise(*rng), noise(*rng), noise(*rng));
+    ASSERT_EQ(est->addPose(t, p, kLevel), PoseCheck::kAccepted) << "k = " << k;
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Filtering.
+// ---------------------------------------------------------------------------------------------
+
+TEST(StateEstimator, RecoversConstantVelocityWithoutNoise) {
+  StateEstimator est(params());
+  const Eigen::Vector3d p0(0.1, 0.2, 0.8);
+  const Eigen::Vector3d v(0.5, -0.3, 0.2);
+  feedConstantVelocity(&est, p0, v, 1.0, 0.0, nullptr);
+  ASSERT_TRUE(est.initialized());
+  const VehicleState s = est.predict(1.0);
+  EXPECT_LT((s.velocity_mps - v).norm(), 1e-6);
+  EXPECT_LT((s.position_m - (p0 + v)).norm(), 1e-8);
+}
+
+TEST(StateEstimator, RecoversConstantVelocityWithMillimetreNoise) {
+  std::mt19937_64 rng(20260613);
+  const Eigen::Vector3d velocities[] = {
+      {0.5, -0.3, 0.2}, {-2.0, 1.0, 0.0}, {0.0, 0.0, -0.8}, {3.0, 2.5, 1.0}};
+  for (const Eigen::Vector3d& v : velocities) {
+    SCOPED_TRACE("v = " + std::to_string(v.x()) + ", " + std::to_string(v.y()) + ", " +
+                 std::to_string(v.z()));
+    StateEstimator est(params());
+    const Eigen::Vector3d p0(-0.4, 0.3, 0.7);
+    feedConstantVelocity(&est, p0, v, 1.0, 0.001, &rng);
+    const VehicleState s = est.predict(1.0);
+    // σ_v of this filter in steady state is about 3 cm/s per axis; an estimator that ignores the
+    // velocity (or lags it) is off by the full |v| ≥ 0.6 m/s.
+    EXPECT_LT((s.velocity_mps - v).norm(), 0.12);
+    EXPECT_LT((s.position_m - (p0 + v)).norm(), 0.004);
+  }
+}
+
+TEST(StateEstimator, PredictExtrapolatesForLatency) {
+  StateEstimator est(params());
+  const Eigen::Vector3d p0(0.0, 0.0, 0.8);
+  const Eigen::Vector3d v(1.0, -0.5, 0.25);
+  feedConstantVelocity(&est, p0, v, 0.5, 0.0, nullptr);
+  const VehicleState now = est.predict(0.5);
+  const VehicleState ahead = est.predict(0.51);
+  EXPECT_LT((ahead.position_m - (p0 + v * 0.51)).norm(), 1e-7);
+  EXPECT_LT((ahead.position_m - now.position_m - 0.01 * now.velocity_mps).norm(), 1e-12);
+  EXPECT_EQ(ahead.velocity_mps, now.velocity_mps);
+  const VehicleState far = est.predict(0.53);
+  EXPECT_LT((far.position_m - (p0 + v * 0.53)).norm(), 1e-7);
+}
+
+TEST(StateEstimator, PredictBeforeTheLastStampReturnsTheFilteredState) {
+  StateEstimator est(params());
+  feedConstantVelocity(&est, Eigen::Vector3d(0.0, 0.0, 0.8), Eigen::Vector3d(1.0, 0.0, 0.0), 0.5,
+                       0.0, nullptr);
+  const VehicleState at = est.predict(0.5);
+  const VehicleState before = est.predict(0.4);
+  EXPECT_EQ(before.position_m, at.position_m);
+  EXPECT_EQ(before.velocity_mps, at.velocity_mps);
+  EXPECT_NEAR(at.position_m.x(), 0.5, 1e-8);
+}
+
+TEST(StateEstimator, InitializedAfterTwoPoses) {
+  StateEstimator est(params());
+  EXPECT_FALSE(est.initialized());
+  ASSERT_EQ(est.addPose(1.0, Eigen::Vector3d(0.1, 0.2, 0.3), kLevel), PoseCheck::kAccepted);
+  EXPECT_FALSE(est.initialized());
+  const VehicleState first = est.predict(1.0);
+  EXPECT_EQ(first.position_m, Eigen::Vector3d(0.1, 0.2, 0.3));
+  ASSERT_EQ(est.addPose(1.01, Eigen::Vector3d(0.11, 0.2, 0.3), kLevel), PoseCheck::kAccepted);
+  EXPECT_TRUE(est.initialized());
+  // The second pose moved +x: the velocity estimate points that way.
+  EXPECT_GT(est.predict(1.01).velocity_mps.x(), 0.0);
+}
+
+TEST(StateEstimator, AgeIsTimeSinceTheNewestAcceptedPose) {
+  StateEstimator est(params());
+  EXPECT_EQ(est.ageS(0.0), kInf);
+  ASSERT_EQ(est.addPose(2.0, Eigen::Vector3d(0.0, 0.0, 1.0), kLevel), PoseCheck::kAccepted);
+  EXPECT_NEAR(est.ageS(2.05), 0.05, 1e-12);
+  ASSERT_EQ(est.addPose(2.01, Eigen::Vector3d(0.0, 0.0, 1.0), kLevel), PoseCheck::kAccepted);
+  EXPECT_NEAR(est.ageS(2.05), 0.04, 1e-12);
+  // A rejected pose does not refresh the age.
+  EXPECT_EQ(est.addPose(2.02, Eigen::Vector3d(kNan, 0.0, 1.0), kLevel), PoseCheck::kNonFinite);
+  EXPECT_NEAR(est.ageS(2.05), 0.04, 1e-12);
+  est.reset();
+  EXPECT_EQ(est.ageS(2.05), kInf);
+  EXPECT_FALSE(est.initialized());
+}
+
+// ---------------------------------------------------------------------------------------------
+// Gate.
+// ---------------------------------------------------------------------------------------------
+
+/// An estimator with 0.5 s of a vehicle at rest at (0.2, −0.1, 0.8), last stamp 0.5.
+StateEstimator settled() {
+  StateEstimator est(params());
+  for (int k = 0; k <= 50; ++k) {
+    EXPECT_EQ(est.addPose(k * kDt, Eigen::Vector3d(0.2, -0.1, 0.8), kLevel), PoseCheck::kAccepted);
+  }
+  return est;
+}
+
+void expectStateUnchanged(const StateEstimator& est, const VehicleState& before, double t) {
+  const VehicleState after = est.predict(t);
+  EXPECT_EQ(after.position_m, before.position_m);
+  EXPECT_EQ(after.velocity_mps, before.velocity_mps);
+  EXPECT_EQ(after.yaw_rad, before.yaw_rad);
+  EXPECT_EQ(after.tilt_rad, before.tilt_rad);
+}
+
+TEST(StateEstimator, RejectsNonFinitePoses) {
+  const Eigen::Vector3d p(0.2, -0.1, 0.8);
+  for (double bad : {kNan, kInf, -kInf}) {
+    StateEstimator est = settled();
+    const VehicleState before = est.predict(0.5);
+    EXPECT_EQ(est.addPose(bad, p, kLevel), PoseCheck::kNonFinite);
+    for (int i = 0; i < 3; ++i) {
+      Eigen::Vector3d q = p;
+      q[i] = bad;
+      EXPECT_EQ(est.addPose(0.51, q, kLevel), PoseCheck::kNonFinite) << "axis " << i;
+    }
+    for (int i = 0; i < 4; ++i) {
+      Eigen::Quaterniond q = kLevel;
+      q.coeffs()[i] = bad;
+      EXPECT_EQ(est.addPose(0.51, p, q), PoseCheck::kNonFinite) << "coefficient " << i;
+    }
+    EXPECT_EQ(est.consecutiveRejections(), 8);
+    expectStateUnchanged(est, before, 0.5);
+    EXPECT_NEAR(est.ageS(0.51), 0.01, 1e-12);
+  }
+}
+
+TEST(StateEstimator, NonFiniteFirstPoseIsRejected) {
+  StateEstimator est(params());
+  EXPECT_EQ(est.addPose(0.0, Eigen::Vector3d(kNan, 0.0, 0.0), kLevel), PoseCheck::kNonFinite);
+  EXPECT_EQ(est.ageS(0.0), kInf);
+  EXPECT_EQ(est.consecutiveRejections(), 1);
+}
+
+TEST(StateEstimator, RejectsBadQuaternions) {
+  StateEstimator est = settled();
+  const Eigen::Vector3d p(0.2, -0.1, 0.8);
+  const VehicleState before = est.predict(0.5);
+  EXPECT_EQ(est.addPose(0.51, p, Eigen::Quaterniond(0.0, 0.0, 0.0, 0.0)),
+            PoseCheck::kBadQuaternion);
+  EXPECT_EQ(est.addPose(0.51, p, Eigen::Quaterniond(1.2, 0.0, 0.0, 0.0)),
+            PoseCheck::kBadQuaternion);
+  EXPECT_EQ(est.addPose(0.51, p, Eigen::Quaterniond(0.5, 0.5, 0.0, 0.0)),  // norm 0.707
+            PoseCheck::kBadQuaternion);
+  EXPECT_EQ(est.consecutiveRejections(), 3);
+  expectStateUnchanged(est, before, 0.5);
+  // Close to unit norm is accepted (and normalised).
+  EXPECT_EQ(est.addPose(0.51, p, Eigen::Quaterniond(1.05, 0.0, 0.0, 0.0)), PoseCheck::kAccepted);
+  EXPECT_EQ(est.consecutiveRejections(), 0);
+  EXPECT_NEAR(est.predict(0.51).tilt_rad, 0.0, 1e-12);
+}
+
+TEST(StateEstimator, RejectsDuplicateAndOutOfOrderStamps) {
+  StateEstimator est = settled();
+  const VehicleState before = est.predict(0.5);
+  EXPECT_EQ(est.addPose(0.5, Eigen::Vector3d(0.2, -0.1, 0.8), kLevel), PoseCheck::kNotNewer);
+  EXPECT_EQ(est.addPose(0.45, Eigen::Vector3d(0.2, -0.1, 0.8), kLevel), PoseCheck::kNotNewer);
+  EXPECT_EQ(est.addPose(-1.0, Eigen::Vector3d(0.2, -0.1, 0.8), kLevel), PoseCheck::kNotNewer);
+  EXPECT_EQ(est.consecutiveRejections(), 3);
+  expectStateUnchanged(est, before, 0.5);
+  EXPECT_EQ(est.addPose(0.51, Eigen::Vector3d(0.2, -0.1, 0.8), kLevel), PoseCheck::kAccepted);
+}
+
+TEST(StateEstimator, RejectsJumps) {
+  StateEstimator est = settled();
+  const VehicleState before = est.predict(0.5);
+  // 1 m in 10 ms with max_speed 5 m/s (allowed: 5·0.01 + 0.02 = 0.07 m).
+  EXPECT_EQ(est.addPose(0.51, Eigen::Vector3d(1.2, -0.1, 0.8), kLevel), PoseCheck::kJump);
+  EXPECT_EQ(est.addPose(0.52, Eigen::Vector3d(0.2, -0.1, -0.2), kLevel), PoseCheck::kJump);
+  EXPECT_EQ(est.addPose(0.53, Eigen::Vector3d(0.2, 0.9, 0.8), kLevel), PoseCheck::kJump);
+  // Just over the gate at 10 ms: 0.075 m along a diagonal.
+  const Eigen::Vector3d diag = Eigen::Vector3d(1.0, 1.0, 1.0).normalized();
+  EXPECT_EQ(est.addPose(0.51 + 1e-9, Eigen::Vector3d(0.2, -0.1, 0.8) + 0.08 * diag, kLevel),
+            PoseCheck::kJump);
+  EXPECT_EQ(est.consecutiveRejections(), 4);
+  expectStateUnchanged(est, before, 0.5);
+}
+
+TEST(StateEstimator, JumpGateIncludesTheMargin) {
+  // 6.5 cm in 10 ms: more than max_speed·Δt = 5 cm, within it plus the 2 cm margin.
+  StateEstimator est = settled();
+  EXPECT_EQ(est.addPose(0.51, Eigen::Vector3d(0.2, -0.1, 0.8 + 0.065), kLevel),
+            PoseCheck::kAccepted);
+}
+
+TEST(StateEstimator, AcceptsPlausibleMotionAfterAnOutlier) {
+  StateEstimator est = settled();
+  ASSERT_EQ(est.addPose(0.51, Eigen::Vector3d(1.2, -0.1, 0.8), kLevel), PoseCheck::kJump);
+  ASSERT_EQ(est.consecutiveRejections(), 1);
+  // 4 cm in 20 ms since the last accepted pose: within 5·0.02 + 0.02 = 0.12 m.
+  EXPECT_EQ(est.addPose(0.52, Eigen::Vector3d(0.24, -0.1, 0.8), kLevel), PoseCheck::kAccepted);
+  EXPECT_EQ(est.consecutiveRejections(), 0);
+  EXPECT_TRUE(est.initialized());
+  // The outlier did not enter the filter: the estimate moved toward 0.24, not toward 1.2.
+  const double x = est.predict(0.52).position_m.x();
+  EXPECT_GT(x, 0.2);
+  EXPECT_LT(x, 0.25);
+}
+
+TEST(StateEstimator, GateGrowsWithTimeSinceTheLastAcceptedPose) {
+  // 0.3 m is a jump 10 ms after the last accepted pose but plausible 60 ms after it
+  // (5·0.06 + 0.02 = 0.32 m).
+  StateEstimator est = settled();
+  const Eigen::Vector3d far(0.5, -0.1, 0.8);
+  for (int k = 1; k <= 5; ++k) {
+    EXPECT_EQ(est.addPose(0.5 + k * kDt, far, kLevel), PoseCheck::kJump) << k;
+  }
+  EXPECT_EQ(est.consecutiveRejections(), 5);
+  EXPECT_EQ(est.addPose(0.56, far, kLevel), PoseCheck::kAccepted);
+  EXPECT_EQ(est.consecutiveRejections(), 0);
+  EXPECT_TRUE(est.initialized());
+}
+
+TEST(StateEstimator, PersistentTeleportIsAcceptedAsARestartAfterTheGap) {
+  // The rigid body really moved by 1 m (re-identified): every pose is a jump until max_gap_s has
+  // passed since the last accepted one; then the filter restarts there.
+  StateEstimator est = settled();
+  const Eigen::Vector3d there(1.2, -0.1, 0.8);
+  int k = 1;
+  for (; 0.5 + k * kDt <= 0.5 + params().max_gap_s - 1e-9; ++k) {
+    EXPECT_EQ(est.addPose(0.5 + k * kDt, there, kLevel), PoseCheck::kJump) << k;
+  }
+  EXPECT_EQ(est.consecutiveRejections(), k - 1);
+  // Next pose is more than max_gap_s after the last accepted one.
+  EXPECT_EQ(est.addPose(0.5 + params().max_gap_s + 0.005, there, kLevel), PoseCheck::kAccepted);
+  EXPECT_FALSE(est.initialized());
+  EXPECT_EQ(est.predict(0.7).position_m, there);
+  EXPECT_EQ(est.predict(0.7).velocity_mps, Eigen::Vector3d::Zero());
+}
+
+TEST(StateEstimator, GapRestartsTheFilter) {
+  StateEstimator est(params());
+  feedConstantVelocity(&est, Eigen::Vector3d(0.0, 0.0, 0.8), Eigen::Vector3d(1.0, 0.0, 0.0), 0.5,
+                       0.0, nullptr);
+  ASSERT_TRUE(est.initialized());
+  ASSERT_GT(est.predict(0.5).velocity_mps.x(), 0.9);
+  // 0.2 s without a pose (max_gap_s = 0.1): the next pose restarts the filter.
+  const Eigen::Vector3d p(0.6, 0.0, 0.8);
+  EXPECT_EQ(est.addPose(0.7, p, kLevel), PoseCheck::kAccepted);
+  EXPECT_FALSE(est.initialized());
+  EXPECT_EQ(est.predict(0.7).position_m, p);
+  EXPECT_EQ(est.predict(0.7).velocity_mps, Eigen::Vector3d::Zero());
+  EXPECT_EQ(est.addPose(0.71, Eigen::Vector3d(0.61, 0.0, 0.8), kLevel), PoseCheck::kAccepted);
+  EXPECT_TRUE(est.initialized());
+}
+
+TEST(StateEstimator, GapJustBelowTheLimitDoesNotRestart) {
+  StateEstimator est(params());
+  feedConstantVelocity(&est, Eigen::Vector3d(0.0, 0.0, 0.8), Eigen::Vector3d(1.0, 0.0, 0.0), 0.5,
+                       0.0, nullptr);
+  EXPECT_EQ(est.addPose(0.59, Eigen::Vector3d(0.59, 0.0, 0.8), kLevel), PoseCheck::kAccepted);
+  EXPECT_TRUE(est.initialized());
+  EXPECT_GT(est.predict(0.59).velocity_mps.x(), 0.9);
+}
+
+TEST(StateEstimator, ResetForgetsEverything) {
+  StateEstimator est = settled();
+  EXPECT_EQ(est.addPose(0.51, Eigen::Vector3d(5.0, 0.0, 0.0), kLevel), PoseCheck::kJump);
+  est.reset();
+  EXPECT_FALSE(est.initialized());
+  EXPECT_EQ(est.consecutiveRejections(), 0);
+  EXPECT_EQ(est.ageS(1.0), kInf);
+  // Any stamp and any position are accepted as the first pose after a reset.
+  EXPECT_EQ(est.addPose(0.1, Eigen::Vector3d(5.0, 0.0, 0.0), kLevel), PoseCheck::kAccepted);
+  EXPECT_EQ(est.predict(0.1).position_m, Eigen::Vector3d(5.0, 0.0, 0.0));
+}
+
+TEST(StateEstimator, PoseCheckNames) {
+  const PoseCheck all[] = {PoseCheck::kAccepted, PoseCheck::kNonFinite, PoseCheck::kBadQuaternion,
+                           PoseCheck::kNotNewer, PoseCheck::kJump};
+  std::vector<std::string> names;
+  for (PoseCheck c : all) {
+    const std::string name = toString(c);
+    EXPECT_FALSE(name.empty());
+    for (const std::string& other : names) EXPECT_NE(name, other);
+    names.push_back(name);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Orientation.
+// ---------------------------------------------------------------------------------------------
+
+TEST(StateEstimator, YawAndTiltFromZxyEulerAngles) {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> tilt_angle(-1.3, 1.3);  // |φ|, |θ| < 75°
+  std::uniform_real_distribution<double> yaw_angle(-M_PI, M_PI);
+  StateEstimator est(params());
+  double t = 0.0;
+  for (int i = 0; i < 500; ++i) {
+    const double roll = tilt_angle(rng);
+    const double pitch = tilt_angle(rng);
+    const double yaw = yaw_angle(rng);
+    Eigen::Quaterniond q(rotationZxy(roll, pitch, yaw));
+    if (i % 2 == 1) q.coeffs() *= 1.04;  // slightly off unit norm: normalised, not rejected
+    t += kDt;
+    ASSERT_EQ(est.addPose(t, Eigen::Vector3d(0.0, 0.0, 0.8), q), PoseCheck::kAccepted);
+    const VehicleState s = est.predict(t);
+    EXPECT_NEAR(wrapAngle(s.yaw_rad - yaw), 0.0, 1e-9) << "roll " << roll << " pitch " << pitch;
+    // R·e₃ of eq. (1) has z component cos φ cos θ.
+    EXPECT_NEAR(s.tilt_rad, std::acos(std::cos(roll) * std::cos(pitch)), 1e-9);
+  }
+}
+
+TEST(StateEstimator, TiltOfSimpleRotations) {
+  StateEstimator est(params());
+  const Eigen::Vector3d p(0.0, 0.0, 0.8);
+  ASSERT_EQ(
+      est.addPose(0.0, p, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()))),
+      PoseCheck::kAccepted);
+  EXPECT_NEAR(est.predict(0.0).tilt_rad, 0.3, 1e-12);
+  EXPECT_NEAR(est.predict(0.0).yaw_rad, 0.0, 1e-12);
+  ASSERT_EQ(
+      est.addPose(0.01, p, Eigen::Quaterniond(Eigen::AngleAxisd(1.0, Eigen::Vector3d::UnitZ()))),
+      PoseCheck::kAccepted);
+  EXPECT_NEAR(est.predict(0.01).tilt_rad, 0.0, 1e-12);
+  EXPECT_NEAR(est.predict(0.01).yaw_rad, 1.0, 1e-12);
+  ASSERT_EQ(
+      est.addPose(0.02, p, Eigen::Quaterniond(Eigen::AngleAxisd(-0.4, Eigen::Vector3d::UnitY()))),
+      PoseCheck::kAccepted);
+  EXPECT_NEAR(est.predict(0.02).tilt_rad, 0.4, 1e-12);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parameters.
+// ---------------------------------------------------------------------------------------------
+
+bool hasError(const std::vector<std::string>& errors, const std::string& key) {
+  for (const std::string& e : errors) {
+    if (e.rfind(key + ":", 0) == 0) return true;
+  }
+  return false;
+}
+
+TEST(StateEstimatorParams, ValidParamsHaveNoErrors) { EXPECT_TRUE(params().validate().empty()); }
+
+TEST(StateEstimatorParams, ZeroStructIsRejected) {
+  const std::vector<std::string> errors = StateEstimatorParams{}.validate();
+  EXPECT_TRUE(hasError(errors, "position_noise_m"));
+  EXPECT_TRUE(hasError(errors, "acceleration_noise_mps2"));
+  EXPECT_TRUE(hasError(errors, "max_speed_mps"));
+  EXPECT_TRUE(hasError(errors, "max_gap_s"));
+  EXPECT_FALSE(hasError(errors, "jump_margin_m"));  // 0 is a valid margin
+  EXPECT_EQ(errors.size(), 4u);
+}
+
+TEST(StateEstimatorParams, EveryBadFieldIsListed) {
+  StateEstimatorParams p;
+  p.position_noise_m = -0.001;
+  p.acceleration_noise_mps2 = kNan;
+  p.max_speed_mps = kInf;
+  p.jump_margin_m = -0.1;
+  p.max_gap_s = 0.0;
+  const std::vector<std::string> errors = p.validate();
+  EXPECT_EQ(errors.size(), 5u);
+  for (const char* key : {"position_noise_m", "acceleration_noise_mps2", "max_speed_mps",
+                          "jump_margin_m", "max_gap_s"}) {
+    EXPECT_TRUE(hasError(errors, key)) << key;
+  }
+}
+
+TEST(StateEstimatorParams, EachBadFieldAlone) {
+  struct Case {
+    const char* key;
+    double StateEstimatorParams::*field;
+    std::vector<double> bad;
+  };
+  const Case cases[] = {
+      {"position_noise_m", &StateEstimatorParams::position_noise_m, {0.0, -1.0, kNan, kInf}},
+      {"acceleration_noise_mps2",
+       &StateEstimatorParams::acceleration_noise_mps2,
+       {0.0, -1.0, kNan, kInf}},
+      {"max_speed_mps", &StateEstimatorParams::max_speed_mps, {0.0, -1.0, kNan, kInf}},
+      {"jump_margin_m", &StateEstimatorParams::jump_margin_m, {-1e-3, kNan, kInf}},
+      {"max_gap_s", &StateEstimatorParams::max_gap_s, {0.0, -0.1, kNan, kInf}},
+  };
+  for (const Case& c : cases) {
+    for (double v : c.bad) {
+      StateEstimatorParams p = params();
+      p.*c.field = v;
+      const std::vector<std::string> errors = p.validate();
+      ASSERT_EQ(errors.size(), 1u) << c.key << " = " << v;
+      EXPECT_TRUE(hasError(errors, c.key)) << c.key << " = " << v << ": " << errors[0];
+    }
+  }
+}
+
+}  // namespace
+}  // namespace cbf_teleop
