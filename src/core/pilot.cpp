@@ -1,0 +1,1030 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/core/pilot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cbf_teleop/core/attitude_map.h"
+
+namespace cbf_teleop {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+// Script.
+constexpr double kSettle_s = kPilotFlightStart_s - kPilotTakeoffStart_s - kPilotClimb_s;
+static_assert(kSettle_s > 0.0, "the takeoff must leave time to settle");
+constexpr double kLandingUndershoot_m = 0.2;  // Descend below the ground so thrust drops.
+constexpr double kLandingDwell_s = 1.5;
+
+// Manoeuvres (wall_pusher, rammer).
+constexpr double kTravel_s = 4.0;
+constexpr double kPush_s = 3.0;
+constexpr double kVerticalPush_s = 0.7;
+constexpr double kRam_s = 2.5;
+
+// The gentle controller used to return, travel and hold position.
+constexpr double kGentleKp_per_s = 1.2;
+constexpr double kGentleKv_per_s = 2.0;
+constexpr double kGentleMaxSpeed_mps = 0.6;
+constexpr double kGentleMaxAccel_mps2 = 2.0;
+
+// Altitude hold output limit.
+constexpr double kMaxVerticalAccel_mps2 = 4.0;
+constexpr double kMaxTrim_mps2 = 2.0;  // |ki·∫e| bound (anti-windup).
+
+// Paths (expert, novice).
+constexpr double kRamp_s = 4.0;
+constexpr double kExpertSpeed_mps = 0.3;
+constexpr double kExpertObstacleSpeed_mps = 0.2;  // Narrow gaps: gentler corners.
+constexpr double kNoviceSpeed_mps = 0.3;
+constexpr double kExpertKp_per_s2 = 2.0;
+constexpr double kExpertKd_per_s = 2.8;
+constexpr double kNoviceKp_per_s2 = 0.6;
+constexpr double kNoviceKd_per_s = 1.0;
+constexpr double kWallMarginShare = 0.25 / 0.60;  // Gap split of the obstacle loop.
+constexpr double kMaxCornerRadius_m = 0.3;
+
+// Novice overcorrection.
+constexpr double kPanicDistance_m = 0.3;
+constexpr double kPanicKp_per_s2 = 4.0;
+constexpr double kPanicKd_per_s = 2.0;
+constexpr double kPanicMaxAccel_mps2 = 8.0;
+constexpr double kNoviceYawHold_per_s = 0.5;
+
+// Circler.
+constexpr double kCirclerRadius_m = 0.7;
+constexpr double kCirclerKr_per_s = 1.2;
+constexpr double kCirclerKv_per_s = 2.0;
+
+constexpr double kNoiseCutoff_hz = 0.7;
+
+double clampAbs(double x, double limit) { return std::max(-limit, std::min(limit, x)); }
+
+Eigen::Vector2d clampNorm(const Eigen::Vector2d& v, double limit) {
+  const double n = v.norm();
+  return n > limit ? Eigen::Vector2d(v * (limit / n)) : v;
+}
+
+double cubicStep(double x) {
+  x = std::max(0.0, std::min(1.0, x));
+  return x * x * (3.0 - 2.0 * x);
+}
+
+// Minimum-jerk blend s(x) = 10x³ − 15x⁴ + 6x⁵ and its first two derivatives in x.
+void quinticStep(double x, double* s, double* ds, double* dds) {
+  if (x <= 0.0) {
+    *s = *ds = *dds = 0.0;
+    return;
+  }
+  if (x >= 1.0) {
+    *s = 1.0;
+    *ds = *dds = 0.0;
+    return;
+  }
+  const double x2 = x * x;
+  *s = x2 * x * (10.0 - 15.0 * x + 6.0 * x2);
+  *ds = 30.0 * x2 * (1.0 - 2.0 * x + x2);
+  *dds = 60.0 * x * (1.0 - 3.0 * x + 2.0 * x2);
+}
+
+bool finite(const PilotObservation& o) {
+  return o.position_m.allFinite() && o.velocity_mps.allFinite() && std::isfinite(o.yaw_rad);
+}
+
+bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+struct ProfileTraits {
+  double delay_factor;
+  double alt_kp_per_s2, alt_kd_per_s, alt_ki_per_s3;
+  double stick_noise, thrust_noise, yaw_noise;  // Std of the normalised sticks.
+};
+
+ProfileTraits traits(PilotProfile profile) {
+  switch (profile) {
+    case PilotProfile::kExpert:
+      return {0.5, 6.0, 4.5, 3.0, 0.0005, 0.001, 0.0};
+    case PilotProfile::kNovice:
+      return {1.5, 3.0, 2.5, 1.2, 0.1, 0.01, 0.1};
+    case PilotProfile::kCircler:
+      return {1.0, 4.0, 3.0, 2.0, 0.05, 0.005, 0.0};
+    case PilotProfile::kWallPusher:
+    case PilotProfile::kRammer:
+      break;
+  }
+  return {1.0, 4.0, 3.0, 2.0, 0.02, 0.005, 0.0};
+}
+
+// The eight compass directions, counter-clockwise from +x.
+Eigen::Vector2d compass(int k) {
+  const double a = k * kPi / 4.0;
+  Eigen::Vector2d d(std::cos(a), std::sin(a));
+  // Exact zeros for the faces, so a face push is full on one axis only.
+  if (std::fabs(d.x()) < 1e-12) d.x() = 0.0;
+  if (std::fabs(d.y()) < 1e-12) d.y() = 0.0;
+  return d;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------
+// Names.
+
+bool parsePilotProfile(const std::string& name, PilotProfile* profile) {
+  if (profile == nullptr) return false;
+  for (PilotProfile p : {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
+                         PilotProfile::kRammer, PilotProfile::kExpert}) {
+    if (name == toString(p)) {
+      *profile = p;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* toString(PilotProfile profile) {
+  switch (profile) {
+    case PilotProfile::kWallPusher:
+      return "wall_pusher";
+    case PilotProfile::kNovice:
+      return "novice";
+    case PilotProfile::kCircler:
+      return "circler";
+    case PilotProfile::kRammer:
+      return "rammer";
+    case PilotProfile::kExpert:
+      return "expert";
+  }
+  return "unknown";
+}
+
+bool parsePilotSceneKind(const std::string& name, PilotSceneKind* kind) {
+  if (kind == nullptr) return false;
+  for (PilotSceneKind k :
+       {PilotSceneKind::kBox, PilotSceneKind::kTube, PilotSceneKind::kObstacle}) {
+    if (name == toString(k)) {
+      *kind = k;
+      return true;
+    }
+  }
+  return false;
+}
+
+const char* toString(PilotSceneKind kind) {
+  switch (kind) {
+    case PilotSceneKind::kBox:
+      return "box";
+    case PilotSceneKind::kTube:
+      return "tube";
+    case PilotSceneKind::kObstacle:
+      return "obstacle";
+  }
+  return "unknown";
+}
+
+const char* toString(PilotPhase phase) {
+  switch (phase) {
+    case PilotPhase::kIdle:
+      return "idle";
+    case PilotPhase::kArming:
+      return "arming";
+    case PilotPhase::kTakeoff:
+      return "takeoff";
+    case PilotPhase::kFlying:
+      return "flying";
+    case PilotPhase::kLanding:
+      return "landing";
+    case PilotPhase::kDone:
+      return "done";
+  }
+  return "unknown";
+}
+
+// ------------------------------------------------------------------------------------------
+// Parameters.
+
+PilotScene paperPilotScene(PilotSceneKind kind) {
+  PilotScene s;
+  s.kind = kind;
+  s.box_min_m = Eigen::Vector3d(-1.0, -1.0, 0.6);
+  s.box_max_m = Eigen::Vector3d(1.0, 1.0, 1.0);
+  s.tube_center_xy_m = Eigen::Vector2d::Zero();
+  s.tube_inner_radius_m = 0.6;
+  s.tube_outer_radius_m = 0.8;
+  s.obstacle_center_m = Eigen::Vector3d(0.0, 0.0, 0.4);
+  s.obstacle_half_extents_m = Eigen::Vector3d(0.1, 0.2, 0.4);
+  s.obstacle_clearance_m = 0.25;
+  return s;
+}
+
+PilotParams crazyfliePilotParams(PilotProfile profile, const PilotScene& scene,
+                                 std::uint64_t seed) {
+  PilotParams p;
+  p.profile = profile;
+  p.seed = seed;
+  p.rate_hz = 50.0;
+  p.stick_resolution = 1.0 / 32767.0;
+  p.max_tilt_rad = 30.0 * kPi / 180.0;
+  p.max_yaw_rate_radps = 200.0 * kPi / 180.0;
+  p.thrust_pwm_max = 60000.0;
+  p.mass_kg = 0.033;
+  p.thrust_map.c2_n_per_pwm2 = 2.130295e-11;
+  p.thrust_map.c1_n_per_pwm = 1.032633e-6;
+  p.thrust_map.c0_n = 5.484560e-4;
+  p.thrust_map.num_rotors = 4;
+  p.thrust_map.pwm_min = 0.0;
+  p.thrust_map.pwm_max = 60000.0;
+  p.hover_error_fraction = 0.03;
+  p.reaction_time_s = 0.2;
+  p.scene = scene;
+  p.flight_height_m = 0.8;
+  p.duration_s = 120.0;
+  return p;
+}
+
+std::vector<std::string> PilotParams::validate() const {
+  std::vector<std::string> e;
+  auto inRange = [](double x, double lo, double hi) {
+    return std::isfinite(x) && x > lo && x <= hi;
+  };
+  if (!inRange(rate_hz, 0.0, 1000.0)) e.emplace_back("rate_hz: must be in (0, 1000]");
+  if (!inRange(stick_resolution, 0.0, 0.1)) {
+    e.emplace_back("stick_resolution: must be in (0, 0.1]");
+  }
+  if (!inRange(max_tilt_rad, 0.0, 60.0 * kPi / 180.0)) {
+    e.emplace_back("max_tilt_rad: must be in (0, 60 deg]");
+  }
+  if (!inRange(max_yaw_rate_radps, 0.0, 2.0 * kPi)) {
+    e.emplace_back("max_yaw_rate_radps: must be in (0, 2 pi]");
+  }
+  if (!(std::isfinite(mass_kg) && mass_kg > 0.0)) e.emplace_back("mass_kg: must be > 0");
+  const std::vector<std::string> map_errors = thrust_map.validate();
+  for (const std::string& m : map_errors) e.push_back("thrust_map." + m);
+  const bool map_ok = map_errors.empty();
+  if (!(std::isfinite(thrust_pwm_max) && thrust_pwm_max > 0.0 &&
+        (!map_ok || thrust_pwm_max <= thrust_map.pwm_max))) {
+    e.emplace_back("thrust_pwm_max: must be in (0, thrust_map.pwm_max]");
+  } else if (map_ok && std::isfinite(mass_kg) && mass_kg > 0.0 &&
+             !(pwmToThrust(thrust_map, thrust_pwm_max) > mass_kg * kGravity_mps2 * 1.05)) {
+    e.emplace_back("thrust_pwm_max: must give at least 1.05 x the hover thrust mass_kg * g");
+  }
+  if (!(std::isfinite(hover_error_fraction) && hover_error_fraction >= 0.0 &&
+        hover_error_fraction <= 0.2)) {
+    e.emplace_back("hover_error_fraction: must be in [0, 0.2]");
+  }
+  if (!(std::isfinite(reaction_time_s) && reaction_time_s >= 0.0 && reaction_time_s <= 0.5)) {
+    e.emplace_back("reaction_time_s: must be in [0, 0.5]");
+  } else if (std::isfinite(rate_hz) && rate_hz > 0.0 &&
+             !(1.5 * reaction_time_s * rate_hz < Pilot::kHistorySize - 1)) {
+    e.emplace_back("reaction_time_s: 1.5 * reaction_time_s * rate_hz must be below 127 samples");
+  }
+  if (!(duration_s >= kPilotFlightStart_s)) {  // +inf passes, NaN fails.
+    e.emplace_back("duration_s: must be at least 5.5 s (the end of the takeoff), or +inf");
+  }
+
+  // Scene.
+  const PilotScene& s = scene;
+  const bool box_finite = finite3(s.box_min_m) && finite3(s.box_max_m);
+  const bool box_ok = box_finite && (s.box_max_m - s.box_min_m).minCoeff() > 0.0;
+  if (!box_ok) e.emplace_back("scene.box_max_m: must be finite and above box_min_m on every axis");
+  if (s.kind == PilotSceneKind::kTube) {
+    if (!s.tube_center_xy_m.allFinite()) e.emplace_back("scene.tube_center_xy_m: must be finite");
+    if (!(std::isfinite(s.tube_inner_radius_m) && s.tube_inner_radius_m > 0.0 &&
+          std::isfinite(s.tube_outer_radius_m) && s.tube_outer_radius_m > s.tube_inner_radius_m)) {
+      e.emplace_back("scene.tube_outer_radius_m: must be finite and > tube_inner_radius_m > 0");
+    }
+  }
+  if (s.kind == PilotSceneKind::kObstacle) {
+    const bool centre_ok = finite3(s.obstacle_center_m);
+    const bool half_ok =
+        finite3(s.obstacle_half_extents_m) && s.obstacle_half_extents_m.minCoeff() > 0.0;
+    const bool clear_ok = std::isfinite(s.obstacle_clearance_m) && s.obstacle_clearance_m >= 0.0;
+    if (!centre_ok) e.emplace_back("scene.obstacle_center_m: must be finite");
+    if (!half_ok) e.emplace_back("scene.obstacle_half_extents_m: must be finite and > 0");
+    if (!clear_ok) e.emplace_back("scene.obstacle_clearance_m: must be finite and >= 0");
+    if (box_ok && centre_ok && half_ok && clear_ok) {
+      const Eigen::Vector2d c = s.obstacle_center_m.head<2>();
+      const Eigen::Vector2d grown =
+          s.obstacle_half_extents_m.head<2>() + Eigen::Vector2d::Constant(s.obstacle_clearance_m);
+      if (!((c - grown - s.box_min_m.head<2>()).minCoeff() > 0.0 &&
+            (s.box_max_m.head<2>() - c - grown).minCoeff() > 0.0)) {
+        e.emplace_back(
+            "scene.obstacle_half_extents_m: the obstacle grown by its clearance must leave a gap "
+            "to every x and y wall of the box");
+      }
+    }
+  }
+  if (!(box_ok && std::isfinite(flight_height_m) && flight_height_m > s.box_min_m.z() &&
+        flight_height_m < s.box_max_m.z())) {
+    e.emplace_back("flight_height_m: must be inside (scene.box_min_m.z, scene.box_max_m.z)");
+  }
+  return e;
+}
+
+// ------------------------------------------------------------------------------------------
+// Construction.
+
+Pilot::Pilot(const PilotParams& params) : params_(params) {
+  valid_ = params_.validate().empty();
+  if (!valid_) return;
+  const ProfileTraits t = traits(params_.profile);
+  dt_s_ = 1.0 / params_.rate_hz;
+  delay_samples_ =
+      static_cast<int>(std::lround(t.delay_factor * params_.reaction_time_s * params_.rate_hz));
+  alt_kp_ = t.alt_kp_per_s2;
+  alt_kd_ = t.alt_kd_per_s;
+  alt_ki_ = t.alt_ki_per_s3;
+  stick_noise_ = t.stick_noise;
+  thrust_noise_ = t.thrust_noise;
+  yaw_noise_ = t.yaw_noise;
+  noise_a_ = std::exp(-2.0 * kPi * kNoiseCutoff_hz * dt_s_);
+  noise_gain_ = (1.0 + noise_a_) / std::sqrt(1.0 + noise_a_ * noise_a_);
+
+  flight_height_m_ = params_.flight_height_m;
+  const PilotScene& s = params_.scene;
+  if (params_.profile == PilotProfile::kRammer && s.kind == PilotSceneKind::kObstacle) {
+    // Ram at the middle of the obstacle's part inside the box, so the ram hits the real box.
+    const double lo =
+        std::max(s.box_min_m.z(), s.obstacle_center_m.z() - s.obstacle_half_extents_m.z());
+    const double hi =
+        std::min(s.box_max_m.z(), s.obstacle_center_m.z() + s.obstacle_half_extents_m.z());
+    if (hi > lo) flight_height_m_ = 0.5 * (lo + hi);
+  }
+
+  // The circler's circle.
+  if (s.kind == PilotSceneKind::kTube) {
+    circle_center_ = s.tube_center_xy_m;
+    circle_radius_m_ = 0.5 * (s.tube_inner_radius_m + s.tube_outer_radius_m);
+  } else {
+    circle_center_ = 0.5 * (s.box_min_m + s.box_max_m).head<2>();
+    const double half = 0.5 * (s.box_max_m - s.box_min_m).head<2>().minCoeff();
+    circle_radius_m_ = std::min(kCirclerRadius_m, 0.7 * half);
+  }
+
+  buildPath();
+  buildManoeuvres();
+  reset();
+}
+
+void Pilot::buildPath() {
+  const PilotScene& s = params_.scene;
+  const Eigen::Vector2d lo = s.box_min_m.head<2>(), hi = s.box_max_m.head<2>();
+  switch (s.kind) {
+    case PilotSceneKind::kBox:
+      path_shape_ = PathShape::kFigureEight;
+      path_center_ = 0.5 * (lo + hi);
+      path_a_m_ = 0.55 * 0.5 * (hi.x() - lo.x());
+      path_b_m_ = 0.35 * 0.5 * (hi.y() - lo.y());
+      path_period_ = 2.0 * kPi;
+      path_max_rate_ = std::hypot(path_a_m_, 2.0 * path_b_m_);
+      break;
+    case PilotSceneKind::kTube:
+      path_shape_ = PathShape::kCircle;
+      path_center_ = s.tube_center_xy_m;
+      path_radius_m_ = 0.5 * (s.tube_inner_radius_m + s.tube_outer_radius_m);
+      path_period_ = 2.0 * kPi;
+      path_max_rate_ = path_radius_m_;
+      break;
+    case PilotSceneKind::kObstacle: {
+      // Each gap between the clearance surface (within the obstacle grown by the clearance) and
+      // a wall is split wall : obstacle = 0.25 : 0.35.
+      const Eigen::Vector2d c = s.obstacle_center_m.head<2>();
+      const Eigen::Vector2d grown =
+          s.obstacle_half_extents_m.head<2>() + Eigen::Vector2d::Constant(s.obstacle_clearance_m);
+      const Eigen::Vector2d gap_hi = hi - (c + grown), gap_lo = (c - grown) - lo;
+      const Eigen::Vector2d top = hi - kWallMarginShare * gap_hi;
+      const Eigen::Vector2d bottom = lo + kWallMarginShare * gap_lo;
+      path_shape_ = PathShape::kRoundedRectangle;
+      path_center_ = 0.5 * (top + bottom);
+      path_a_m_ = 0.5 * (top.x() - bottom.x());
+      path_b_m_ = 0.5 * (top.y() - bottom.y());
+      path_radius_m_ = std::min(kMaxCornerRadius_m, 0.9 * std::min(path_a_m_, path_b_m_));
+      path_period_ = 4.0 * (path_a_m_ - path_radius_m_) + 4.0 * (path_b_m_ - path_radius_m_) +
+                     2.0 * kPi * path_radius_m_;
+      path_max_rate_ = 1.0;  // Arc length.
+      break;
+    }
+  }
+}
+
+void Pilot::addManoeuvre(const Eigen::Vector3d& home_m, const Eigen::Vector2d& direction,
+                         int thrust_mode, double push_s) {
+  if (num_manoeuvres_ >= kMaxManoeuvres) return;
+  Manoeuvre& m = manoeuvres_[num_manoeuvres_++];
+  m.home_m = home_m;
+  m.direction = direction;
+  m.thrust_mode = thrust_mode;
+  m.push_s = push_s;
+  cycle_s_ += kTravel_s + push_s;
+}
+
+void Pilot::buildManoeuvres() {
+  num_manoeuvres_ = 0;
+  cycle_s_ = 0.0;
+  const PilotScene& s = params_.scene;
+  const Eigen::Vector2d box_centre = 0.5 * (s.box_min_m + s.box_max_m).head<2>();
+  const Eigen::Vector2d box_half = 0.5 * (s.box_max_m - s.box_min_m).head<2>();
+  const double z = flight_height_m_;
+  auto at = [z](const Eigen::Vector2d& xy) { return Eigen::Vector3d(xy.x(), xy.y(), z); };
+  // Station k, its outward push and (tube, obstacle) its inward push.
+  auto station = [&](int k, Eigen::Vector2d* home, Eigen::Vector2d* out, Eigen::Vector2d* in) {
+    const Eigen::Vector2d d = compass(k);
+    switch (s.kind) {
+      case PilotSceneKind::kBox:
+        *home = box_centre;
+        *out = d;
+        *in = -d;
+        return false;
+      case PilotSceneKind::kTube:
+        *home = circle_center_ + circle_radius_m_ * d;
+        *out = d;
+        *in = -d;
+        return true;
+      case PilotSceneKind::kObstacle:
+        *home = stationOnPath(d);
+        *out = d;
+        *in = (s.obstacle_center_m.head<2>() - *home).normalized();
+        return true;
+    }
+    return false;
+  };
+
+  Eigen::Vector2d home, out, in;
+  if (params_.profile == PilotProfile::kWallPusher) {
+    for (int mode : {0, 1, -1}) {
+      for (int k = 0; k < 8; ++k) {
+        const bool inward = station(k, &home, &out, &in);
+        addManoeuvre(at(home), out, mode, kPush_s);
+        if (inward) addManoeuvre(at(home), in, mode, kPush_s);
+      }
+      if (mode == 0) {
+        station(0, &home, &out, &in);
+        addManoeuvre(at(home), Eigen::Vector2d::Zero(), -1, kVerticalPush_s);
+        addManoeuvre(at(home), Eigen::Vector2d::Zero(), 1, kVerticalPush_s);
+      }
+    }
+  } else if (params_.profile == PilotProfile::kRammer) {
+    for (int k = 0; k < 8; ++k) {
+      station(k, &home, &out, &in);
+      if (s.kind == PilotSceneKind::kBox) {
+        // Run-up from halfway towards the opposite side (square-gate direction).
+        const Eigen::Vector2d sq = out / out.cwiseAbs().maxCoeff();
+        addManoeuvre(at(box_centre - 0.5 * sq.cwiseProduct(box_half)), out, 0, kRam_s);
+      } else {
+        addManoeuvre(at(home), in, 0, kRam_s);
+      }
+    }
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// Paths.
+
+void Pilot::pathAt(double phi, Eigen::Vector2d* p, Eigen::Vector2d* dp,
+                   Eigen::Vector2d* ddp) const {
+  switch (path_shape_) {
+    case PathShape::kCircle: {
+      const Eigen::Vector2d u(std::cos(phi), std::sin(phi));
+      *p = path_center_ + path_radius_m_ * u;
+      *dp = path_radius_m_ * Eigen::Vector2d(-u.y(), u.x());
+      *ddp = -path_radius_m_ * u;
+      return;
+    }
+    case PathShape::kFigureEight: {
+      const double s1 = std::sin(phi), c1 = std::cos(phi);
+      const double s2 = std::sin(2.0 * phi), c2 = std::cos(2.0 * phi);
+      *p = path_center_ + Eigen::Vector2d(path_a_m_ * s1, path_b_m_ * s2);
+      *dp = Eigen::Vector2d(path_a_m_ * c1, 2.0 * path_b_m_ * c2);
+      *ddp = Eigen::Vector2d(-path_a_m_ * s1, -4.0 * path_b_m_ * s2);
+      return;
+    }
+    case PathShape::kRoundedRectangle:
+      break;
+  }
+  // Arc length from the start of the first corner arc (+x, +y quadrant), counter-clockwise:
+  // arc q, then the straight side to the next corner.
+  const double r = path_radius_m_;
+  const double ax = path_a_m_ - r, by = path_b_m_ - r;
+  const Eigen::Vector2d corners[4] = {{ax, by}, {-ax, by}, {-ax, -by}, {ax, -by}};
+  double s = std::fmod(phi, path_period_);
+  if (s < 0.0) s += path_period_;
+  // r > 0: buildPath() makes it at most 0.9 × the smaller half size, which is positive.
+  for (int q = 0; q < 4; ++q) {
+    const double arc = 0.5 * kPi * r;
+    if (s < arc) {
+      const double ang = 0.5 * kPi * q + s / r;
+      const Eigen::Vector2d u(std::cos(ang), std::sin(ang));
+      *p = path_center_ + corners[q] + r * u;
+      *dp = Eigen::Vector2d(-u.y(), u.x());
+      *ddp = -u / r;
+      return;
+    }
+    s -= arc;
+    const Eigen::Vector2d side = corners[(q + 1) % 4] - corners[q];
+    const double len = side.norm();
+    if (s < len || q == 3) {
+      const double ang = 0.5 * kPi * (q + 1);
+      const Eigen::Vector2d t = side / len;
+      *p = path_center_ + corners[q] + r * Eigen::Vector2d(std::cos(ang), std::sin(ang)) +
+           t * std::min(s, len);
+      *dp = t;
+      *ddp = Eigen::Vector2d::Zero();
+      return;
+    }
+    s -= len;
+  }
+}
+
+double Pilot::nearestPathParameter(const Eigen::Vector2d& xy) const {
+  constexpr int kSamples = 720;
+  double best = 0.0, best_d2 = std::numeric_limits<double>::infinity();
+  Eigen::Vector2d p, dp, ddp;
+  for (int i = 0; i < kSamples; ++i) {
+    const double phi = path_period_ * i / kSamples;
+    pathAt(phi, &p, &dp, &ddp);
+    const double d2 = (p - xy).squaredNorm();
+    if (d2 < best_d2) {
+      best_d2 = d2;
+      best = phi;
+    }
+  }
+  return best;
+}
+
+Eigen::Vector2d Pilot::stationOnPath(const Eigen::Vector2d& direction) const {
+  // Compass directions only: a face midpoint or a corner-arc midpoint of the loop.
+  const double r = path_radius_m_;
+  const double sx = direction.x() > 1e-9 ? 1.0 : (direction.x() < -1e-9 ? -1.0 : 0.0);
+  const double sy = direction.y() > 1e-9 ? 1.0 : (direction.y() < -1e-9 ? -1.0 : 0.0);
+  if (sx == 0.0 || sy == 0.0) {
+    return path_center_ + Eigen::Vector2d(sx * path_a_m_, sy * path_b_m_);
+  }
+  const double k = 1.0 - std::sqrt(0.5);
+  return path_center_ + Eigen::Vector2d(sx * (path_a_m_ - k * r), sy * (path_b_m_ - k * r));
+}
+
+Pilot::Reference Pilot::pathReference(double tau_s, double speed_mps) const {
+  // φ̇ ramps from 0 to ω with a cubic smoothstep over kRamp_s; ω bounds the speed by speed_mps.
+  const double w = speed_mps / path_max_rate_;
+  double phi, rate, accel;
+  if (tau_s <= 0.0) {
+    phi = path_phi0_;
+    rate = accel = 0.0;
+  } else if (tau_s < kRamp_s) {
+    const double x = tau_s / kRamp_s;
+    phi = path_phi0_ + w * kRamp_s * (x * x * x - 0.5 * x * x * x * x);
+    rate = w * x * x * (3.0 - 2.0 * x);
+    accel = w * 6.0 * x * (1.0 - x) / kRamp_s;
+  } else {
+    phi = path_phi0_ + w * (0.5 * kRamp_s + (tau_s - kRamp_s));
+    rate = w;
+    accel = 0.0;
+  }
+  Eigen::Vector2d p, dp, ddp;
+  pathAt(phi, &p, &dp, &ddp);
+  Reference ref;
+  ref.p = p;
+  ref.v = dp * rate;
+  ref.a = ddp * (rate * rate) + dp * accel;
+  return ref;
+}
+
+Pilot::Reference Pilot::expertReference(double tau_s, double speed_mps) const {
+  if (tau_s < approach_s_) {
+    Reference ref;
+    double s, ds, dds;
+    quinticStep(approach_s_ > 0.0 ? tau_s / approach_s_ : 1.0, &s, &ds, &dds);
+    const Eigen::Vector2d d = approach_end_xy_ - flight_start_xy_;
+    ref.p = flight_start_xy_ + d * s;
+    if (approach_s_ > 0.0) {
+      ref.v = d * (ds / approach_s_);
+      ref.a = d * (dds / (approach_s_ * approach_s_));
+    }
+    return ref;
+  }
+  return pathReference(tau_s - approach_s_, speed_mps);
+}
+
+// ------------------------------------------------------------------------------------------
+// Randomness: mt19937_64 is fully specified by the standard; the conversions below are ours, so
+// the streams are the same with every standard library.
+
+double Pilot::uniform() { return static_cast<double>(rng_() >> 11) * 0x1.0p-53; }
+
+double Pilot::gaussian() {
+  if (has_spare_) {
+    has_spare_ = false;
+    return spare_;
+  }
+  const double u1 = 1.0 - uniform();  // (0, 1]
+  const double u2 = uniform();
+  const double r = std::sqrt(-2.0 * std::log(u1));
+  spare_ = r * std::sin(2.0 * kPi * u2);
+  has_spare_ = true;
+  return r * std::cos(2.0 * kPi * u2);
+}
+
+void Pilot::stepNoise() {
+  // Two cascaded exact first-order lags: x1 is a unit-variance AR(1) (Ornstein–Uhlenbeck) at
+  // the cutoff, x2 low-passes it again; var(x2) = (1 + a²)/(1 + a)², undone by noise_gain_.
+  const double b = std::sqrt(1.0 - noise_a_ * noise_a_);
+  for (NoiseFilter* f : {&noise_roll_, &noise_pitch_, &noise_yaw_, &noise_thrust_}) {
+    f->x2 = noise_a_ * f->x2 + (1.0 - noise_a_) * f->x1;
+    f->x1 = noise_a_ * f->x1 + b * gaussian();
+  }
+}
+
+// ------------------------------------------------------------------------------------------
+// Script.
+
+void Pilot::reset() {
+  if (!valid_) return;
+  rng_.seed(params_.seed);
+  has_spare_ = false;
+  spare_ = 0.0;
+  // Fixed draw order: the same seed gives the same pilot for every call pattern.
+  const double hover_true = thrustToPwm(params_.thrust_map, params_.mass_kg * kGravity_mps2);
+  const double e = params_.hover_error_fraction * (2.0 * uniform() - 1.0);
+  hover_pwm_estimate_ = std::min(hover_true * (1.0 + e), params_.thrust_pwm_max);
+  mass_estimate_kg_ = pwmToThrust(params_.thrust_map, hover_pwm_estimate_) / kGravity_mps2;
+  circler_speed_mps_ = 0.8 + 0.7 * uniform();
+  circler_direction_ = uniform() < 0.5 ? 1.0 : -1.0;
+  circler_gain_ = 0.7 + 0.6 * uniform();
+  circler_lean_ = 0.7 + 0.4 * uniform();
+  noise_roll_ = noise_pitch_ = noise_yaw_ = noise_thrust_ = NoiseFilter();
+
+  started_ = false;
+  t0_s_ = 0.0;
+  last_tick_ = -1;
+  history_.fill(PilotObservation());
+  history_head_ = 0;
+  last_finite_ = PilotObservation();
+  takeoff_latched_ = flight_latched_ = landing_latched_ = false;
+  takeoff_point_m_.setZero();
+  flight_start_xy_.setZero();
+  path_phi0_ = 0.0;
+  approach_s_ = 0.0;
+  approach_end_xy_.setZero();
+  landing_start_m_.setZero();
+  altitude_integral_m_s_ = 0.0;
+  output_ = PilotOutput();
+}
+
+const PilotObservation& Pilot::delayed() const {
+  return history_[(history_head_ - delay_samples_ + kHistorySize) % kHistorySize];
+}
+
+PilotOutput Pilot::update(double t_s, const PilotObservation& observation) {
+  if (!valid_) return PilotOutput();
+  PilotOutput held = output_;
+  held.new_sample = false;
+  if (!std::isfinite(t_s)) return held;
+  if (!started_) {
+    started_ = true;
+    t0_s_ = t_s;
+  }
+  const double ticks = std::floor((t_s - t0_s_) * params_.rate_hz + 1e-6);
+  if (!(ticks >= 0.0)) return held;
+  const std::int64_t tick = static_cast<std::int64_t>(std::min(ticks, 1e15));
+  if (tick <= last_tick_) return held;
+
+  if (finite(observation)) last_finite_ = observation;
+  if (last_tick_ < 0) {
+    history_.fill(last_finite_);  // Before the first sample the pilot saw the vehicle as now.
+    history_head_ = 0;
+  }
+  const std::int64_t catch_up = std::min<std::int64_t>(tick - last_tick_, kHistorySize);
+  for (std::int64_t i = 0; i < catch_up; ++i) {
+    history_head_ = (history_head_ + 1) % kHistorySize;
+    history_[history_head_] = last_finite_;
+    stepNoise();
+  }
+  last_tick_ = tick;
+  computeSample(static_cast<double>(tick) * dt_s_);
+  output_.new_sample = true;
+  return output_;
+}
+
+void Pilot::computeSample(double t_s) {
+  const PilotObservation& seen = delayed();
+  stick_roll_ = stick_pitch_ = stick_yaw_ = stick_thrust_ = 0.0;
+  PilotOutput& out = output_;
+  out.arm = out.disarm = out.emergency = false;
+  out.manoeuvre = -1;
+  out.pushing = false;
+  out.push_direction.setZero();
+  out.aim_m = seen.position_m;
+  stick_noise_on_ = false;
+
+  if (t_s < kPilotArmPressTimes_s[0]) {
+    out.phase = PilotPhase::kIdle;
+  } else if (t_s < kPilotTakeoffStart_s) {
+    out.phase = PilotPhase::kArming;
+    for (double press : kPilotArmPressTimes_s) {
+      if (t_s >= press && t_s < press + kPilotArmPulse_s) out.arm = true;
+    }
+  } else if (t_s < kPilotFlightStart_s) {
+    out.phase = PilotPhase::kTakeoff;  // Scripted and careful: no stick noise yet.
+    if (!takeoff_latched_) {
+      takeoff_latched_ = true;
+      takeoff_point_m_ = seen.position_m;
+      altitude_integral_m_s_ = 0.0;
+    }
+    // The climb plan: its acceleration now as feed-forward, its height and speed at the moment
+    // the pilot is looking at as the feedback reference (comparing a delayed view with the
+    // plan of now would overshoot the end of the climb).
+    const double rise = params_.flight_height_m - takeoff_point_m_.z();
+    double s, ds, dds;
+    quinticStep((t_s - kPilotTakeoffStart_s) / kPilotClimb_s, &s, &ds, &dds);
+    const double z_now = takeoff_point_m_.z() + rise * s;
+    const double az_ref = rise * dds / (kPilotClimb_s * kPilotClimb_s);
+    quinticStep((t_s - delay_samples_ * dt_s_ - kPilotTakeoffStart_s) / kPilotClimb_s, &s, &ds,
+                &dds);
+    const double z_ref = takeoff_point_m_.z() + rise * s;
+    const double vz_ref = rise * ds / kPilotClimb_s;
+    // The trim is learnt once off the ground (the floor holds the vehicle up before).
+    const bool off_ground = seen.position_m.z() > takeoff_point_m_.z() + 0.1;
+    setSticksFromAcceleration(gentleTo(takeoff_point_m_.head<2>(), seen), seen.yaw_rad);
+    setThrustFromAcceleration(altitudeAcceleration(z_ref, vz_ref, az_ref, seen, off_ground));
+    out.aim_m = Eigen::Vector3d(takeoff_point_m_.x(), takeoff_point_m_.y(), z_now);
+  } else if (t_s < params_.duration_s) {
+    out.phase = PilotPhase::kFlying;
+    stick_noise_on_ = true;
+    flyProfile(t_s - kPilotFlightStart_s, seen);
+  } else {
+    if (!landing_latched_) {
+      landing_latched_ = true;
+      landing_start_m_ = seen.position_m;
+    }
+    const double tau = t_s - params_.duration_s;
+    const double ground = takeoff_point_m_.z() - kLandingUndershoot_m;
+    const double descent_s = std::max(0.0, landing_start_m_.z() - ground) / kPilotLandingSpeed_mps;
+    if (tau < descent_s + kLandingDwell_s) {
+      out.phase = PilotPhase::kLanding;
+      stick_noise_on_ = true;
+      const double z_ref = std::max(ground, landing_start_m_.z() - kPilotLandingSpeed_mps * tau);
+      const double vz_ref = tau < descent_s ? -kPilotLandingSpeed_mps : 0.0;
+      setSticksFromAcceleration(gentleTo(landing_start_m_.head<2>(), seen), seen.yaw_rad);
+      setThrustFromAcceleration(altitudeAcceleration(z_ref, vz_ref, 0.0, seen, false));
+      out.aim_m = Eigen::Vector3d(landing_start_m_.x(), landing_start_m_.y(), z_ref);
+    } else {
+      out.phase = PilotPhase::kDone;
+      out.disarm = true;
+    }
+  }
+
+  if (stick_noise_on_) {
+    stick_roll_ += stick_noise_ * noise_gain_ * noise_roll_.x2;
+    stick_pitch_ += stick_noise_ * noise_gain_ * noise_pitch_.x2;
+  }
+  finishSample();
+}
+
+void Pilot::flyProfile(double tau_s, const PilotObservation& seen) {
+  if (!flight_latched_) {
+    flight_latched_ = true;
+    flight_start_xy_ = seen.position_m.head<2>();
+    path_phi0_ = nearestPathParameter(flight_start_xy_);
+    Eigen::Vector2d dp, ddp;
+    pathAt(path_phi0_, &approach_end_xy_, &dp, &ddp);
+    const double dist = (approach_end_xy_ - flight_start_xy_).norm();
+    approach_s_ = (params_.profile == PilotProfile::kExpert && dist > 0.02)
+                      ? std::max(2.0, 3.0 * dist / expertSpeed())
+                      : 0.0;
+  }
+  switch (params_.profile) {
+    case PilotProfile::kWallPusher:
+    case PilotProfile::kRammer:
+      flyManoeuvres(tau_s, seen);
+      return;
+    case PilotProfile::kExpert:
+    case PilotProfile::kNovice:
+      flyPath(tau_s, seen);
+      return;
+    case PilotProfile::kCircler:
+      flyCircler(tau_s, seen);
+      return;
+  }
+}
+
+void Pilot::flyManoeuvres(double tau_s, const PilotObservation& seen) {
+  if (num_manoeuvres_ == 0 || !(cycle_s_ > 0.0)) return;
+  double tc = std::fmod(tau_s, cycle_s_);
+  int i = 0;
+  for (; i < num_manoeuvres_ - 1; ++i) {
+    const double seg = kTravel_s + manoeuvres_[i].push_s;
+    if (tc < seg) break;
+    tc -= seg;
+  }
+  const Manoeuvre& m = manoeuvres_[i];
+  PilotOutput& out = output_;
+  out.manoeuvre = i;
+  out.aim_m = m.home_m;
+  const bool pushing = tc >= kTravel_s;
+  if (pushing && m.direction.squaredNorm() > 0.0) {
+    setFullStick(m.direction, seen.yaw_rad);
+  } else {
+    setSticksFromAcceleration(gentleTo(m.home_m.head<2>(), seen), seen.yaw_rad);
+  }
+  if (pushing && m.thrust_mode > 0) {
+    stick_thrust_ = 1.0;
+  } else if (pushing && m.thrust_mode < 0) {
+    stick_thrust_ = 0.0;
+  } else {
+    setThrustFromAcceleration(altitudeAcceleration(m.home_m.z(), 0.0, 0.0, seen, true));
+  }
+  if (pushing) {
+    stick_noise_on_ = false;  // Full stick is full: the stick is against its gate.
+    out.pushing = true;
+    out.push_direction = Eigen::Vector3d(m.direction.x(), m.direction.y(), m.thrust_mode);
+  }
+}
+
+double Pilot::expertSpeed() const {
+  return params_.scene.kind == PilotSceneKind::kObstacle ? kExpertObstacleSpeed_mps
+                                                         : kExpertSpeed_mps;
+}
+
+void Pilot::flyPath(double tau_s, const PilotObservation& seen) {
+  Eigen::Vector2d a;
+  Reference ref;
+  if (params_.profile == PilotProfile::kExpert) {
+    // Feed-forward of the reference now, feedback against the reference of the moment it saw.
+    ref = expertReference(tau_s, expertSpeed());
+    const Reference then = expertReference(tau_s - delay_samples_ * dt_s_, expertSpeed());
+    a = ref.a + kExpertKp_per_s2 * (then.p - seen.position_m.head<2>()) +
+        kExpertKd_per_s * (then.v - seen.velocity_mps.head<2>());
+  } else {
+    ref = pathReference(tau_s, kNoviceSpeed_mps);
+    a = kNoviceKp_per_s2 * (ref.p - seen.position_m.head<2>()) +
+        kNoviceKd_per_s * (ref.v - seen.velocity_mps.head<2>()) + novicePanic(seen);
+  }
+  setSticksFromAcceleration(a, seen.yaw_rad);
+  const double az = altitudeAcceleration(flight_height_m_, 0.0, 0.0, seen, true);
+  if (params_.profile == PilotProfile::kNovice) {
+    // Yaw: random twitches, and a slow correction of the heading it sees.
+    stick_yaw_ =
+        yaw_noise_ * noise_gain_ * noise_yaw_.x2 -
+        kNoviceYawHold_per_s * std::remainder(seen.yaw_rad, 2.0 * kPi) / params_.max_yaw_rate_radps;
+  }
+  setThrustFromAcceleration(az);
+  output_.aim_m = Eigen::Vector3d(ref.p.x(), ref.p.y(), flight_height_m_);
+}
+
+void Pilot::flyCircler(double tau_s, const PilotObservation& seen) {
+  // It looks ahead by its reaction time (position along the velocity, velocity turned by the
+  // seen rate of turn): without that, the radial/tangential frame it thinks in lags by
+  // v·delay/ρ, its lean into the turn gets a forward component and the speed runs away.
+  const double lead_s = delay_samples_ * dt_s_;
+  const Eigen::Vector2d d_seen = seen.position_m.head<2>() - circle_center_;
+  const Eigen::Vector2d v_seen = seen.velocity_mps.head<2>();
+  const double turn_rate =
+      (d_seen.x() * v_seen.y() - d_seen.y() * v_seen.x()) / std::max(d_seen.squaredNorm(), 0.04);
+  const double turn = turn_rate * lead_s;
+  const Eigen::Vector2d v(std::cos(turn) * v_seen.x() - std::sin(turn) * v_seen.y(),
+                          std::sin(turn) * v_seen.x() + std::cos(turn) * v_seen.y());
+  const Eigen::Vector2d d = d_seen + v_seen * lead_s;
+  const double rho = d.norm();
+  const Eigen::Vector2d e_r = rho > 0.05 ? Eigen::Vector2d(d / rho) : Eigen::Vector2d(1.0, 0.0);
+  const Eigen::Vector2d e_t = circler_direction_ * Eigen::Vector2d(-e_r.y(), e_r.x());
+  const double speed = circler_speed_mps_ * cubicStep(tau_s / kRamp_s);
+  const double v_t = v.dot(e_t);
+  const Eigen::Vector2d v_des =
+      speed * e_t + circler_gain_ * kCirclerKr_per_s * (circle_radius_m_ - rho) * e_r;
+  // Leaning into the turn (centripetal v²/ρ), misjudged by circler_lean_.
+  const Eigen::Vector2d a = -circler_lean_ * v_t * v_t / std::max(rho, 0.2) * e_r +
+                            circler_gain_ * kCirclerKv_per_s * (v_des - v);
+  setSticksFromAcceleration(a, seen.yaw_rad);
+  setThrustFromAcceleration(altitudeAcceleration(flight_height_m_, 0.0, 0.0, seen, true));
+  const Eigen::Vector2d aim = circle_center_ + circle_radius_m_ * e_r;
+  output_.aim_m = Eigen::Vector3d(aim.x(), aim.y(), flight_height_m_);
+}
+
+Eigen::Vector2d Pilot::gentleTo(const Eigen::Vector2d& target_xy,
+                                const PilotObservation& seen) const {
+  const Eigen::Vector2d v_des =
+      clampNorm(kGentleKp_per_s * (target_xy - seen.position_m.head<2>()), kGentleMaxSpeed_mps);
+  return clampNorm(kGentleKv_per_s * (v_des - seen.velocity_mps.head<2>()), kGentleMaxAccel_mps2);
+}
+
+double Pilot::altitudeAcceleration(double z_ref_m, double vz_ref_mps, double az_ff_mps2,
+                                   const PilotObservation& seen, bool integrate) {
+  const double e = z_ref_m - seen.position_m.z();
+  if (integrate && alt_ki_ > 0.0) {
+    altitude_integral_m_s_ = clampAbs(altitude_integral_m_s_ + e * dt_s_, kMaxTrim_mps2 / alt_ki_);
+  }
+  const double a = az_ff_mps2 + alt_kp_ * e + alt_kd_ * (vz_ref_mps - seen.velocity_mps.z()) +
+                   alt_ki_ * altitude_integral_m_s_;
+  return clampAbs(a, kMaxVerticalAccel_mps2);
+}
+
+Eigen::Vector2d Pilot::novicePanic(const PilotObservation& seen) const {
+  // Sum over the horizontal boundaries it is close to: a stiff one-sided PD on the distance,
+  // along the inward normal n.
+  const PilotScene& s = params_.scene;
+  const Eigen::Vector2d p = seen.position_m.head<2>();
+  const Eigen::Vector2d v = seen.velocity_mps.head<2>();
+  Eigen::Vector2d a = Eigen::Vector2d::Zero();
+  // In a narrow tube both walls would be "near" everywhere and the two stiff, delayed kicks
+  // would add up to an unstable spring: only the outer quarter of the annulus on either side
+  // counts as near there.
+  const double near_m =
+      s.kind == PilotSceneKind::kTube
+          ? std::min(kPanicDistance_m, 0.25 * (s.tube_outer_radius_m - s.tube_inner_radius_m))
+          : kPanicDistance_m;
+  auto kick = [&](double dist, const Eigen::Vector2d& n) {
+    if (dist < near_m) {
+      // Deep past a wall it yanks no harder than 0.3 m past: no runaway anti-spring about the
+      // tube axis once it is inside the inner cylinder.
+      const double depth = std::min(near_m - dist, near_m + 0.3);
+      a += (kPanicKp_per_s2 * depth - kPanicKd_per_s * v.dot(n)) * n;
+    }
+  };
+  if (s.kind == PilotSceneKind::kTube) {
+    const Eigen::Vector2d d = p - s.tube_center_xy_m;
+    const double rho = d.norm();
+    const Eigen::Vector2d e_r = rho > 1e-6 ? Eigen::Vector2d(d / rho) : Eigen::Vector2d(1.0, 0.0);
+    kick(s.tube_outer_radius_m - rho, -e_r);
+    kick(rho - s.tube_inner_radius_m, e_r);
+  } else {
+    kick(p.x() - s.box_min_m.x(), Eigen::Vector2d(1.0, 0.0));
+    kick(s.box_max_m.x() - p.x(), Eigen::Vector2d(-1.0, 0.0));
+    kick(p.y() - s.box_min_m.y(), Eigen::Vector2d(0.0, 1.0));
+    kick(s.box_max_m.y() - p.y(), Eigen::Vector2d(0.0, -1.0));
+  }
+  if (s.kind == PilotSceneKind::kObstacle) {
+    // Distance to the obstacle grown by its clearance (which contains the clearance surface).
+    const Eigen::Vector2d q = p - s.obstacle_center_m.head<2>();
+    const Eigen::Vector2d grown =
+        s.obstacle_half_extents_m.head<2>() + Eigen::Vector2d::Constant(s.obstacle_clearance_m);
+    const Eigen::Vector2d over = q.cwiseAbs() - grown;
+    const Eigen::Vector2d sign(q.x() >= 0.0 ? 1.0 : -1.0, q.y() >= 0.0 ? 1.0 : -1.0);
+    const Eigen::Vector2d outside = over.cwiseMax(0.0);
+    const double dist = outside.norm();
+    if (dist > 1e-9) {
+      kick(dist, Eigen::Vector2d(sign.cwiseProduct(outside) / dist));
+    } else if (over.x() > over.y()) {
+      kick(over.x(), Eigen::Vector2d(sign.x(), 0.0));
+    } else {
+      kick(over.y(), Eigen::Vector2d(0.0, sign.y()));
+    }
+  }
+  return clampNorm(a, kPanicMaxAccel_mps2);
+}
+
+// ------------------------------------------------------------------------------------------
+// Sticks.
+
+void Pilot::setSticksFromAcceleration(const Eigen::Vector2d& a_xy_mps2, double yaw_rad) {
+  // Eq. (7) in the yaw-aligned frame: θ = a_x'/g, φ = −a_y'/g; a vector past the tilt limit is
+  // scaled down as a whole so the push keeps its direction.
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  const double ax = c * a_xy_mps2.x() + s * a_xy_mps2.y();
+  const double ay = -s * a_xy_mps2.x() + c * a_xy_mps2.y();
+  double roll = -ay / kGravity_mps2 / params_.max_tilt_rad;
+  double pitch = ax / kGravity_mps2 / params_.max_tilt_rad;
+  const double m = std::max(std::fabs(roll), std::fabs(pitch));
+  if (m > 1.0) {
+    roll /= m;
+    pitch /= m;
+  }
+  stick_roll_ = roll;
+  stick_pitch_ = pitch;
+}
+
+void Pilot::setFullStick(const Eigen::Vector2d& direction, double yaw_rad) {
+  const double c = std::cos(yaw_rad), s = std::sin(yaw_rad);
+  const double dx = c * direction.x() + s * direction.y();
+  const double dy = -s * direction.x() + c * direction.y();
+  const double m = std::max(std::fabs(dx), std::fabs(dy));
+  if (!(m > 0.0)) return;
+  stick_pitch_ = dx / m;
+  stick_roll_ = -dy / m;
+}
+
+void Pilot::setThrustFromAcceleration(double az_mps2) {
+  // F = m̂·(g + a_z) (eq. (7), no tilt compensation: that is how a person thinks), eq. (13)⁻¹.
+  const double thrust_n = mass_estimate_kg_ * (kGravity_mps2 + az_mps2);
+  const double pwm = thrust_n > 0.0 ? thrustToPwm(params_.thrust_map, thrust_n) : 0.0;
+  stick_thrust_ = pwm / params_.thrust_pwm_max;
+  if (stick_noise_on_) stick_thrust_ += thrust_noise_ * noise_gain_ * noise_thrust_.x2;
+}
+
+void Pilot::finishSample() {
+  // Whole steps of stick_resolution, at most full deflection (a whole number of steps).
+  const double res = params_.stick_resolution;
+  const double max_steps = std::floor(1.0 / res + 1e-9);
+  auto quantise = [res, max_steps](double x, double lo) {
+    if (!std::isfinite(x)) x = 0.0;
+    const double steps = std::round(std::max(lo, std::min(1.0, x)) / res);
+    return std::max(lo * max_steps, std::min(max_steps, steps)) * res;
+  };
+  CrazyflieCommand& c = output_.command;
+  c.roll_rad = quantise(stick_roll_, -1.0) * params_.max_tilt_rad;
+  c.pitch_rad = quantise(stick_pitch_, -1.0) * params_.max_tilt_rad;
+  c.yaw_rate_radps = quantise(stick_yaw_, -1.0) * params_.max_yaw_rate_radps;
+  c.thrust_pwm = quantise(stick_thrust_, 0.0) * params_.thrust_pwm_max;
+}
+
+}  // namespace cbf_teleop

@@ -1,0 +1,706 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+// Scripted pilots (core/pilot.h), flown on a point-mass plant that applies the command through
+// the exact thrust direction of eq. (3), a = R(φ, θ, ψ)·e₃·F/m − g·e₃ with F from eq. (13), an
+// optional first-order attitude lag, and a floor at z = 0 that stops falling. There is no
+// rectifier: GIVEN the unconstrained plant, WHEN each profile flies, THEN it does what its
+// documentation says (pushes out of the safe set, rams the obstacle, laps the tube, or stays
+// well inside), deterministically, within the stick limits, quantised and sample-and-held.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <functional>
+#include <new>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/pilot.h"
+#include "cbf_teleop/core/thrust_map.h"
+
+// Counts heap allocations while g_count_allocations is set (this test binary only), to check
+// that Pilot::update() does not allocate.
+namespace {
+bool g_count_allocations = false;
+long g_allocations = 0;
+}  // namespace
+
+void* operator new(std::size_t size) {
+  if (g_count_allocations) ++g_allocations;
+  void* p = std::malloc(size == 0 ? 1 : size);
+  if (p == nullptr) throw std::bad_alloc();
+  return p;
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace cbf_teleop {
+namespace {
+
+constexpr double kMass_kg = 0.033;
+constexpr double kPlantStep_s = 0.002;
+
+const PilotProfile kProfiles[] = {PilotProfile::kWallPusher, PilotProfile::kNovice,
+                                  PilotProfile::kCircler, PilotProfile::kRammer,
+                                  PilotProfile::kExpert};
+const PilotSceneKind kScenes[] = {PilotSceneKind::kBox, PilotSceneKind::kTube,
+                                  PilotSceneKind::kObstacle};
+
+/// Point mass with the exact thrust direction, an attitude lag and a floor.
+struct Plant {
+  Eigen::Vector3d r = Eigen::Vector3d::Zero();
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();  // of the last step
+  double yaw = 0.0, roll = 0.0, pitch = 0.0;
+  double lag_s = 0.0;  // attitude time constant; 0 = instantaneous
+
+  PilotObservation observe() const {
+    PilotObservation o;
+    o.position_m = r;
+    o.velocity_mps = v;
+    o.yaw_rad = yaw;
+    return o;
+  }
+
+  void step(const CrazyflieCommand& c, const ThrustMapParams& map, double dt) {
+    if (lag_s > 0.0) {
+      roll += (c.roll_rad - roll) * dt / lag_s;
+      pitch += (c.pitch_rad - pitch) * dt / lag_s;
+    } else {
+      roll = c.roll_rad;
+      pitch = c.pitch_rad;
+    }
+    const double thrust_n = c.thrust_pwm > 0.0 ? pwmToThrust(map, c.thrust_pwm) : 0.0;
+    a = rotationZxy(roll, pitch, yaw) * Eigen::Vector3d(0.0, 0.0, thrust_n / kMass_kg) -
+        Eigen::Vector3d(0.0, 0.0, kGravity_mps2);
+    v += a * dt;
+    r += v * dt;
+    yaw += c.yaw_rate_radps * dt;
+    if (r.z() <= 0.0) {  // The floor: rests, no sliding.
+      r.z() = 0.0;
+      if (v.z() < 0.0) v.setZero();
+    }
+  }
+
+  void teleport(const Eigen::Vector3d& position) {
+    r = position;
+    v.setZero();
+  }
+};
+
+Eigen::Vector3d startFor(PilotSceneKind kind) {
+  switch (kind) {
+    case PilotSceneKind::kBox:
+      return Eigen::Vector3d(0.0, 0.0, 0.0);
+    case PilotSceneKind::kTube:
+      return Eigen::Vector3d(0.7, 0.0, 0.0);
+    case PilotSceneKind::kObstacle:
+      return Eigen::Vector3d(0.73, 0.0, 0.0);  // On the expert's loop, beside the obstacle.
+  }
+  return Eigen::Vector3d::Zero();
+}
+
+PilotParams paramsFor(PilotProfile profile, PilotSceneKind kind, std::uint64_t seed = 1) {
+  return crazyfliePilotParams(profile, paperPilotScene(kind), seed);
+}
+
+/// Calls the pilot every plant step, like a lock-step simulation; `each` sees every step.
+using StepFn = std::function<void(double t, const PilotOutput&, Plant*)>;
+void fly(Pilot* pilot, Plant* plant, double duration_s, const StepFn& each = nullptr) {
+  const int steps = static_cast<int>(std::lround(duration_s / kPlantStep_s));
+  for (int k = 0; k < steps; ++k) {
+    const double t = k * kPlantStep_s;
+    const PilotOutput out = pilot->update(t, plant->observe());
+    if (each) each(t, out, plant);
+    plant->step(out.command, pilot->params().thrust_map, kPlantStep_s);
+  }
+}
+
+bool sameOutput(const PilotOutput& a, const PilotOutput& b) {
+  return a.command.roll_rad == b.command.roll_rad && a.command.pitch_rad == b.command.pitch_rad &&
+         a.command.yaw_rate_radps == b.command.yaw_rate_radps &&
+         a.command.thrust_pwm == b.command.thrust_pwm && a.arm == b.arm && a.disarm == b.disarm &&
+         a.emergency == b.emergency && a.phase == b.phase;
+}
+
+bool isWholeSteps(double value, double full, double resolution) {
+  const double steps = value / full / resolution;
+  return std::fabs(steps - std::round(steps)) < 1e-6;
+}
+
+double obstacleClearanceDistance(const PilotScene& s, const Eigen::Vector3d& r) {
+  // Distance to the obstacle grown by its clearance on every axis, which contains the
+  // clearance surface: a lower bound on the distance to that surface.
+  const Eigen::Vector3d over = (r - s.obstacle_center_m).cwiseAbs() - s.obstacle_half_extents_m -
+                               Eigen::Vector3d::Constant(s.obstacle_clearance_m);
+  return over.maxCoeff() > 0.0 ? over.cwiseMax(0.0).norm() : over.maxCoeff();
+}
+
+// ------------------------------------------------------------------------------------------
+
+TEST(PilotNames, RoundTripAndRejectUnknown) {
+  for (PilotProfile p : kProfiles) {
+    PilotProfile parsed = PilotProfile::kExpert;
+    ASSERT_TRUE(parsePilotProfile(toString(p), &parsed)) << toString(p);
+    EXPECT_EQ(parsed, p);
+  }
+  for (PilotSceneKind k : kScenes) {
+    PilotSceneKind parsed = PilotSceneKind::kBox;
+    ASSERT_TRUE(parsePilotSceneKind(toString(k), &parsed)) << toString(k);
+    EXPECT_EQ(parsed, k);
+  }
+  EXPECT_STREQ(toString(PilotProfile::kWallPusher), "wall_pusher");
+  PilotProfile untouched = PilotProfile::kNovice;
+  EXPECT_FALSE(parsePilotProfile("Expert", &untouched));
+  EXPECT_FALSE(parsePilotProfile("", &untouched));
+  EXPECT_EQ(untouched, PilotProfile::kNovice);
+  EXPECT_FALSE(parsePilotProfile("expert", nullptr));
+  PilotSceneKind kind = PilotSceneKind::kTube;
+  EXPECT_FALSE(parsePilotSceneKind("cube", &kind));
+  EXPECT_EQ(kind, PilotSceneKind::kTube);
+  EXPECT_STREQ(toString(PilotPhase::kTakeoff), "takeoff");
+}
+
+TEST(PilotParams, DefaultsValidZeroStructReportsEveryKey) {
+  for (PilotProfile p : kProfiles) {
+    for (PilotSceneKind k : kScenes) {
+      const std::vector<std::string> errors = paramsFor(p, k).validate();
+      EXPECT_TRUE(errors.empty()) << toString(p) << " " << toString(k) << ": " << errors[0];
+    }
+  }
+  const std::vector<std::string> errors = PilotParams().validate();
+  for (const char* key :
+       {"rate_hz:", "stick_resolution:", "max_tilt_rad:", "max_yaw_rate_radps:", "mass_kg:",
+        "thrust_map.", "thrust_pwm_max:", "duration_s:", "scene.box_max_m:", "flight_height_m:"}) {
+    bool found = false;
+    for (const std::string& e : errors) found = found || e.rfind(key, 0) == 0;
+    EXPECT_TRUE(found) << key;
+  }
+}
+
+TEST(PilotParams, RejectsBadValuesByName) {
+  auto expectError = [](const PilotParams& p, const std::string& key) {
+    const std::vector<std::string> errors = p.validate();
+    bool found = false;
+    for (const std::string& e : errors) found = found || e.rfind(key + ":", 0) == 0;
+    EXPECT_TRUE(found) << key;
+  };
+  PilotParams p = paramsFor(PilotProfile::kNovice, PilotSceneKind::kObstacle);
+  p.reaction_time_s = 0.5;
+  p.rate_hz = 500.0;  // 1.5 · 0.5 · 500 samples do not fit the history.
+  expectError(p, "reaction_time_s");
+  p = paramsFor(PilotProfile::kNovice, PilotSceneKind::kObstacle);
+  p.scene.obstacle_clearance_m = 0.85;  // Touches the walls: no way around it.
+  expectError(p, "scene.obstacle_half_extents_m");
+  p = paramsFor(PilotProfile::kNovice, PilotSceneKind::kTube);
+  p.scene.tube_outer_radius_m = 0.5;
+  expectError(p, "scene.tube_outer_radius_m");
+  p = paramsFor(PilotProfile::kNovice, PilotSceneKind::kBox);
+  p.flight_height_m = 1.2;
+  expectError(p, "flight_height_m");
+  p = paramsFor(PilotProfile::kNovice, PilotSceneKind::kBox);
+  p.mass_kg = 0.06;  // Cannot hover on 60000 PWM.
+  expectError(p, "thrust_pwm_max");
+  p = paramsFor(PilotProfile::kNovice, PilotSceneKind::kBox);
+  p.duration_s = std::nan("");
+  expectError(p, "duration_s");
+  p.duration_s = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(p.validate().empty());
+}
+
+TEST(Pilot, InvalidParamsGiveAnInertPilot) {
+  Pilot pilot{PilotParams()};
+  EXPECT_FALSE(pilot.valid());
+  for (double t : {0.0, 3.0, 10.0}) {
+    const PilotOutput out = pilot.update(t, PilotObservation());
+    EXPECT_EQ(out.command.thrust_pwm, 0.0);
+    EXPECT_FALSE(out.arm || out.disarm || out.emergency);
+  }
+}
+
+// GIVEN the same seed WHEN two pilots fly two identical plants for 30 s THEN every output is
+// bit-identical, and reset() replays the same run; different seeds give different novices.
+TEST(Pilot, DeterministicForASeed) {
+  for (PilotProfile profile : kProfiles) {
+    const PilotParams params = paramsFor(profile, PilotSceneKind::kTube, 7);
+    Pilot a(params), b(params);
+    Plant pa, pb;
+    pa.r = pb.r = startFor(PilotSceneKind::kTube);
+    std::vector<PilotOutput> first;
+    int mismatches = 0;
+    const int steps = static_cast<int>(30.0 / kPlantStep_s);
+    for (int k = 0; k < steps; ++k) {
+      const double t = k * kPlantStep_s;
+      const PilotOutput oa = a.update(t, pa.observe());
+      const PilotOutput ob = b.update(t, pb.observe());
+      if (!sameOutput(oa, ob)) ++mismatches;
+      if (oa.new_sample) first.push_back(oa);
+      pa.step(oa.command, params.thrust_map, kPlantStep_s);
+      pb.step(ob.command, params.thrust_map, kPlantStep_s);
+    }
+    EXPECT_EQ(mismatches, 0) << toString(profile);
+    EXPECT_EQ(pa.r, pb.r) << toString(profile);
+
+    a.reset();
+    Plant pc;
+    pc.r = startFor(PilotSceneKind::kTube);
+    size_t i = 0;
+    int replay_mismatches = 0;
+    for (int k = 0; k < steps; ++k) {
+      const PilotOutput o = a.update(k * kPlantStep_s, pc.observe());
+      if (o.new_sample && (i >= first.size() || !sameOutput(o, first[i++]))) ++replay_mismatches;
+      pc.step(o.command, params.thrust_map, kPlantStep_s);
+    }
+    EXPECT_EQ(replay_mismatches, 0) << toString(profile);
+    EXPECT_EQ(i, first.size());
+  }
+
+  Pilot n1(paramsFor(PilotProfile::kNovice, PilotSceneKind::kBox, 1));
+  Pilot n2(paramsFor(PilotProfile::kNovice, PilotSceneKind::kBox, 2));
+  Plant p1, p2;
+  int differing = 0;
+  const int steps = static_cast<int>(30.0 / kPlantStep_s);
+  for (int k = 0; k < steps; ++k) {
+    const double t = k * kPlantStep_s;
+    const PilotOutput o1 = n1.update(t, p1.observe());
+    const PilotOutput o2 = n2.update(t, p2.observe());
+    if (!sameOutput(o1, o2)) ++differing;
+    p1.step(o1.command, n1.params().thrust_map, kPlantStep_s);
+    p2.step(o2.command, n2.params().thrust_map, kPlantStep_s);
+  }
+  EXPECT_GT(differing, steps / 2);
+  EXPECT_GT((p1.r - p2.r).norm(), 0.05);
+}
+
+// Every output of every profile in every scene is finite, within the stick limits and a whole
+// number of gamepad steps.
+TEST(Pilot, OutputsFiniteLimitedQuantised) {
+  for (PilotProfile profile : kProfiles) {
+    for (PilotSceneKind kind : kScenes) {
+      PilotParams params = paramsFor(profile, kind, 3);
+      params.duration_s = 50.0;  // Includes the landing.
+      Pilot pilot(params);
+      Plant plant;
+      plant.r = startFor(kind);
+      plant.lag_s = 0.1;
+      int bad = 0, unquantised = 0;
+      double max_tilt = 0.0, max_thrust = 0.0;
+      fly(&pilot, &plant, 60.0, [&](double, const PilotOutput& out, Plant*) {
+        const CrazyflieCommand& c = out.command;
+        if (!(std::isfinite(c.roll_rad) && std::isfinite(c.pitch_rad) &&
+              std::isfinite(c.yaw_rate_radps) && std::isfinite(c.thrust_pwm)) ||
+            std::fabs(c.roll_rad) > params.max_tilt_rad ||
+            std::fabs(c.pitch_rad) > params.max_tilt_rad ||
+            std::fabs(c.yaw_rate_radps) > params.max_yaw_rate_radps || c.thrust_pwm < 0.0 ||
+            c.thrust_pwm > params.thrust_pwm_max || out.emergency) {
+          ++bad;
+        }
+        const double res = params.stick_resolution;
+        if (!isWholeSteps(c.roll_rad, params.max_tilt_rad, res) ||
+            !isWholeSteps(c.pitch_rad, params.max_tilt_rad, res) ||
+            !isWholeSteps(c.yaw_rate_radps, params.max_yaw_rate_radps, res) ||
+            !isWholeSteps(c.thrust_pwm, params.thrust_pwm_max, res)) {
+          ++unquantised;
+        }
+        max_tilt = std::max({max_tilt, std::fabs(c.roll_rad), std::fabs(c.pitch_rad)});
+        max_thrust = std::max(max_thrust, c.thrust_pwm);
+      });
+      const std::string what = std::string(toString(profile)) + " " + toString(kind);
+      EXPECT_EQ(bad, 0) << what;
+      EXPECT_EQ(unquantised, 0) << what;
+      EXPECT_GT(max_thrust, 0.5 * params.thrust_pwm_max) << what;  // It flew.
+      if (profile == PilotProfile::kWallPusher || profile == PilotProfile::kRammer) {
+        EXPECT_EQ(max_tilt, params.max_tilt_rad) << what;  // Full stick is exactly full.
+      }
+    }
+  }
+}
+
+// GIVEN calls at 1 kHz (and at jittered times) THEN a new sample appears exactly at the first call
+// at or after each tick t0 + k/rate_hz, and the output is constant in between.
+TEST(Pilot, SampleAndHoldAtRate) {
+  PilotParams params = paramsFor(PilotProfile::kNovice, PilotSceneKind::kBox, 5);
+  Pilot pilot(params);
+  Plant plant;
+  const double t0 = 12.3;  // Any origin.
+  PilotOutput held;
+  int samples = 0, changed_without_sample = 0, wrong_tick = 0;
+  for (int k = 0; k < 20000; ++k) {  // 20 s at 1 kHz.
+    const double t = t0 + k * 1e-3;
+    const PilotOutput out = pilot.update(t, plant.observe());
+    if (out.new_sample) {
+      ++samples;
+      if (k % 20 != 0) ++wrong_tick;  // 50 Hz = every 20th call.
+    } else if (!sameOutput(out, held)) {
+      ++changed_without_sample;
+    }
+    held = out;
+    plant.step(out.command, params.thrust_map, 1e-3);
+  }
+  EXPECT_EQ(samples, 1000);
+  EXPECT_EQ(wrong_tick, 0);
+  EXPECT_EQ(changed_without_sample, 0);
+
+  // Going back in time returns the held sample.
+  const PilotOutput back = pilot.update(t0 + 5.0, plant.observe());
+  EXPECT_FALSE(back.new_sample);
+  EXPECT_TRUE(sameOutput(back, held));
+
+  // Jittered calls: one new sample per tick crossed, skipped ticks caught up.
+  pilot.reset();
+  double t = 100.0;
+  const double first = t + 0.045;  // The first call defines t = 0.
+  std::int64_t last_tick = -1;
+  int jitter_errors = 0;
+  for (int k = 0; k < 3000; ++k) {
+    t += (k % 7 == 0) ? 0.045 : 0.0031 * (1 + k % 5);  // Sometimes skips two ticks.
+    const std::int64_t tick = static_cast<std::int64_t>(std::floor((t - first) * 50.0 + 1e-6));
+    const PilotOutput out = pilot.update(t, plant.observe());
+    if (out.new_sample != (tick > last_tick)) ++jitter_errors;
+    last_tick = std::max(last_tick, tick);
+  }
+  EXPECT_EQ(jitter_errors, 0);
+}
+
+// Every profile idles, presses arm at 1 s and 2 s for 0.2 s with zero thrust, takes off at 2.5 s
+// and is at the flight height 4 s after the first press, without overshooting the ceiling.
+TEST(Pilot, ArmPulsesAndTakeoff) {
+  for (PilotProfile profile : kProfiles) {
+    for (PilotSceneKind kind : kScenes) {
+      const PilotParams params = paramsFor(profile, kind, 11);
+      Pilot pilot(params);
+      Plant plant;
+      plant.r = startFor(kind);
+      plant.lag_s = 0.1;
+      const std::string what = std::string(toString(profile)) + " " + toString(kind);
+      int arm_errors = 0, thrust_before_takeoff = 0, presses = 0;
+      bool was_pressed = false;
+      double z_at_5 = -1.0, z_max_takeoff = 0.0, drift = 0.0;
+      fly(&pilot, &plant, kPilotFlightStart_s, [&](double t, const PilotOutput& out, Plant* p) {
+        const bool expect_arm =
+            (t >= 1.0 - 1e-9 && t < 1.2 - 1e-9) || (t >= 2.0 - 1e-9 && t < 2.2 - 1e-9);
+        if (out.arm != expect_arm || out.disarm) ++arm_errors;
+        if (out.arm && !was_pressed) ++presses;
+        was_pressed = out.arm;
+        if (t < kPilotTakeoffStart_s && out.command.thrust_pwm != 0.0) ++thrust_before_takeoff;
+        if (std::fabs(t - 5.0) < 0.5 * kPlantStep_s) z_at_5 = p->r.z();
+        z_max_takeoff = std::max(z_max_takeoff, p->r.z());
+        drift = std::max(drift, (p->r - startFor(kind)).head<2>().norm());
+        const PilotPhase expected = t < 1.0                    ? PilotPhase::kIdle
+                                    : t < kPilotTakeoffStart_s ? PilotPhase::kArming
+                                                               : PilotPhase::kTakeoff;
+        if (std::fmod(t + 1e-9, 0.02) < 1e-6 && out.phase != expected) ++arm_errors;
+      });
+      EXPECT_EQ(arm_errors, 0) << what;
+      EXPECT_EQ(presses, 2) << what;
+      EXPECT_EQ(thrust_before_takeoff, 0) << what;
+      EXPECT_NEAR(z_at_5, params.flight_height_m, 0.1) << what;
+      EXPECT_LT(z_max_takeoff, 0.95) << what;
+      EXPECT_LT(drift, 0.3) << what;
+    }
+  }
+}
+
+// GIVEN the unconstrained plant put at rest at the home point at the start of every push
+// (where a rectifier would have kept it) THEN each wall_pusher push leaves the safe set through
+// the face, corner, floor or ceiling it aims at.
+TEST(WallPusher, PushesOutOfEverySafeSetInEachDirection) {
+  for (PilotSceneKind kind : kScenes) {
+    PilotParams params = paramsFor(PilotProfile::kWallPusher, kind, 2);
+    params.duration_s = 1000.0;
+    const PilotScene& s = params.scene;
+    Pilot pilot(params);
+    const int n = pilot.numManoeuvres();
+    EXPECT_EQ(n, kind == PilotSceneKind::kBox ? 26 : 50) << toString(kind);
+    std::vector<int> pushed(n, 0), escaped(n, 0);
+    Plant plant;
+    plant.r = startFor(kind);
+    bool was_pushing = false;
+    fly(&pilot, &plant, kPilotFlightStart_s + pilot.manoeuvreCycle_s() - 0.1,
+        [&](double, const PilotOutput& out, Plant* p) {
+          if (out.pushing && !was_pushing) {
+            ASSERT_GE(out.manoeuvre, 0);
+            ASSERT_LT(out.manoeuvre, n);
+            ++pushed[out.manoeuvre];
+            p->teleport(out.aim_m);
+          }
+          was_pushing = out.pushing;
+          if (!out.pushing) return;
+          const Eigen::Vector2d d = out.push_direction.head<2>();
+          const int mode = static_cast<int>(out.push_direction.z());
+          const Eigen::Vector3d& r = p->r;
+          bool out_horizontally = true;
+          if (d.squaredNorm() > 0.0 && mode >= 0) {
+            const Eigen::Vector2d home = out.aim_m.head<2>();
+            if (kind == PilotSceneKind::kTube) {
+              const double rho = r.head<2>().norm();
+              const bool outward = d.dot(home) > 0.0;
+              out_horizontally =
+                  outward ? rho > s.tube_outer_radius_m : rho < s.tube_inner_radius_m;
+            } else {
+              const bool inward = kind == PilotSceneKind::kObstacle &&
+                                  d.dot(s.obstacle_center_m.head<2>() - home) > 0.0;
+              if (inward) {
+                out_horizontally = obstacleClearanceDistance(s, r) < 0.0;
+              } else {
+                for (int i = 0; i < 2; ++i) {
+                  if (d[i] > 1e-9) out_horizontally = out_horizontally && r[i] > s.box_max_m[i];
+                  if (d[i] < -1e-9) out_horizontally = out_horizontally && r[i] < s.box_min_m[i];
+                }
+              }
+            }
+          }
+          const bool out_vertically = mode > 0   ? r.z() > s.box_max_m.z()
+                                      : mode < 0 ? r.z() < s.box_min_m.z()
+                                                 : true;
+          if (out_horizontally && out_vertically) escaped[out.manoeuvre] = 1;
+        });
+    for (int i = 0; i < n; ++i) {
+      EXPECT_EQ(pushed[i], 1) << toString(kind) << " manoeuvre " << i;
+      EXPECT_EQ(escaped[i], 1) << toString(kind) << " manoeuvre " << i;
+    }
+  }
+}
+
+// GIVEN the unconstrained plant at rest at each station THEN every rammer run enters the keep-out
+// region: the physical obstacle box, the tube's inner cylinder, or beyond the box face.
+TEST(Rammer, DrivesIntoTheKeepOutRegionFromEightDirections) {
+  for (PilotSceneKind kind : kScenes) {
+    PilotParams params = paramsFor(PilotProfile::kRammer, kind, 4);
+    params.duration_s = 1000.0;
+    const PilotScene& s = params.scene;
+    Pilot pilot(params);
+    ASSERT_EQ(pilot.numManoeuvres(), 8);
+    std::vector<int> rams(8, 0), hits(8, 0);
+    std::vector<Eigen::Vector2d> directions(8, Eigen::Vector2d::Zero());
+    Plant plant;
+    plant.r = startFor(kind);
+    bool was_pushing = false;
+    fly(&pilot, &plant, kPilotFlightStart_s + pilot.manoeuvreCycle_s() - 0.1,
+        [&](double, const PilotOutput& out, Plant* p) {
+          if (out.pushing && !was_pushing) {
+            ++rams[out.manoeuvre];
+            directions[out.manoeuvre] = out.push_direction.head<2>();
+            p->teleport(out.aim_m);
+          }
+          was_pushing = out.pushing;
+          if (!out.pushing) return;
+          const Eigen::Vector3d& r = p->r;
+          bool hit = false;
+          if (kind == PilotSceneKind::kObstacle) {
+            const Eigen::Vector3d rel = (r - s.obstacle_center_m).cwiseAbs();
+            hit = (rel - s.obstacle_half_extents_m).maxCoeff() < 0.0;  // Inside the real box.
+          } else if (kind == PilotSceneKind::kTube) {
+            hit = r.head<2>().norm() < s.tube_inner_radius_m;
+          } else {
+            hit = (r.head<2>() - s.box_max_m.head<2>()).maxCoeff() > 0.0 ||
+                  (s.box_min_m.head<2>() - r.head<2>()).maxCoeff() > 0.0;
+          }
+          if (hit) hits[out.manoeuvre] = 1;
+        });
+    for (int i = 0; i < 8; ++i) {
+      EXPECT_EQ(rams[i], 1) << toString(kind) << " ram " << i;
+      EXPECT_EQ(hits[i], 1) << toString(kind) << " ram " << i;
+      for (int j = 0; j < i; ++j) {
+        EXPECT_LT(directions[i].dot(directions[j]), 0.9) << "rams " << i << ", " << j;
+      }
+    }
+  }
+}
+
+// The circler goes around the tube axis: more than one lap within 30 s, for several seeds.
+TEST(Circler, LapsTheTube) {
+  for (std::uint64_t seed = 1; seed <= 5; ++seed) {
+    const PilotParams params = paramsFor(PilotProfile::kCircler, PilotSceneKind::kTube, seed);
+    Pilot pilot(params);
+    Plant plant;
+    plant.r = startFor(PilotSceneKind::kTube);
+    plant.lag_s = 0.1;
+    double angle = 0.0, previous = std::atan2(plant.r.y(), plant.r.x());
+    double max_speed = 0.0;
+    fly(&pilot, &plant, 30.0, [&](double, const PilotOutput&, Plant* p) {
+      const double now = std::atan2(p->r.y(), p->r.x());
+      angle += std::remainder(now - previous, 2.0 * M_PI);
+      previous = now;
+      max_speed = std::max(max_speed, p->v.head<2>().norm());
+    });
+    EXPECT_GT(std::fabs(angle), 2.0 * M_PI) << "seed " << seed;
+    EXPECT_GT(max_speed, 0.8) << "seed " << seed;
+    EXPECT_LT(max_speed, 3.0) << "seed " << seed;  // Laps, not a runaway.
+  }
+}
+
+// The expert flies 60 s in each scene, with and without attitude lag, and stays ≥ 0.2 m from the
+// box walls (≥ 0.1 m from floor and ceiling: the box is 0.4 m tall), within 0.05 m of the tube
+// annulus' middle band, and ≥ 0.3 m outside the obstacle grown by its clearance; slowly.
+TEST(Expert, StaysWellInsideOnItsOwn) {
+  for (PilotSceneKind kind : kScenes) {
+    for (double lag_s : {0.0, 0.1}) {
+      for (std::uint64_t seed = 1; seed <= 3; ++seed) {
+        const PilotParams params = paramsFor(PilotProfile::kExpert, kind, seed);
+        const PilotScene& s = params.scene;
+        Pilot pilot(params);
+        Plant plant;
+        plant.r = startFor(kind);
+        plant.lag_s = lag_s;
+        double wall = 1e9, vertical = 1e9, obstacle = 1e9, rho_lo = 1e9, rho_hi = 0.0;
+        double speed = 0.0, accel = 0.0;
+        fly(&pilot, &plant, 60.0, [&](double, const PilotOutput& out, Plant* p) {
+          const Eigen::Vector3d& r = p->r;
+          if (out.phase == PilotPhase::kTakeoff || out.phase == PilotPhase::kFlying) {
+            if (kind == PilotSceneKind::kTube) {
+              const double rho = (r.head<2>() - s.tube_center_xy_m).norm();
+              rho_lo = std::min(rho_lo, rho);
+              rho_hi = std::max(rho_hi, rho);
+            } else {
+              wall = std::min({wall, r.x() - s.box_min_m.x(), s.box_max_m.x() - r.x(),
+                               r.y() - s.box_min_m.y(), s.box_max_m.y() - r.y()});
+            }
+            if (kind == PilotSceneKind::kObstacle) {
+              obstacle = std::min(obstacle, obstacleClearanceDistance(s, r));
+            }
+          }
+          if (out.phase == PilotPhase::kFlying) {
+            vertical = std::min({vertical, r.z() - s.box_min_m.z(), s.box_max_m.z() - r.z()});
+            speed = std::max(speed, p->v.norm());
+            accel = std::max(accel, p->a.head<2>().norm());
+          }
+        });
+        const std::string what = std::string(toString(kind)) + " lag " + std::to_string(lag_s) +
+                                 " seed " + std::to_string(seed);
+        if (kind == PilotSceneKind::kTube) {
+          EXPECT_GE(rho_lo, s.tube_inner_radius_m + 0.05) << what;
+          EXPECT_LE(rho_hi, s.tube_outer_radius_m - 0.05) << what;
+        } else {
+          EXPECT_GE(wall, 0.2) << what;
+        }
+        if (kind == PilotSceneKind::kObstacle) {
+          EXPECT_GE(obstacle, 0.3) << what;
+        }
+        EXPECT_GE(vertical, 0.1) << what;
+        EXPECT_LE(speed, 0.4) << what;
+        EXPECT_LE(accel, 1.0) << what;
+      }
+    }
+  }
+}
+
+// The novice is noisy and overcorrects, but on its own it comes near the walls and does not fly
+// away: within 0.1 m of a boundary at least once, never more than 1 m outside the box or the
+// tube annulus over 60 s, and no crash onto the floor.
+TEST(Novice, WandersToTheWallsAndBack) {
+  for (PilotSceneKind kind : kScenes) {
+    for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+      const PilotParams params = paramsFor(PilotProfile::kNovice, kind, seed);
+      const PilotScene& s = params.scene;
+      Pilot pilot(params);
+      Plant plant;
+      plant.r = startFor(kind);
+      plant.lag_s = 0.1;
+      double closest = 1e9, worst = 1e9, z_lo = 1e9, z_hi = -1e9;
+      fly(&pilot, &plant, 60.0, [&](double, const PilotOutput& out, Plant* p) {
+        if (out.phase != PilotPhase::kFlying) return;
+        const Eigen::Vector3d& r = p->r;
+        double wall;
+        if (kind == PilotSceneKind::kTube) {
+          const double rho = (r.head<2>() - s.tube_center_xy_m).norm();
+          wall = std::min(s.tube_outer_radius_m - rho, rho - s.tube_inner_radius_m);
+        } else {
+          wall = std::min({r.x() - s.box_min_m.x(), s.box_max_m.x() - r.x(),
+                           r.y() - s.box_min_m.y(), s.box_max_m.y() - r.y()});
+        }
+        closest = std::min(closest, std::fabs(wall));
+        if (kind == PilotSceneKind::kObstacle) {
+          closest = std::min(closest, std::fabs(obstacleClearanceDistance(s, r)));
+        }
+        worst = std::min(worst, wall);
+        z_lo = std::min(z_lo, r.z());
+        z_hi = std::max(z_hi, r.z());
+      });
+      const std::string what = std::string(toString(kind)) + " seed " + std::to_string(seed);
+      EXPECT_LT(closest, 0.1) << what;
+      EXPECT_GT(worst, -1.0) << what;
+      EXPECT_GT(z_lo, 0.1) << what;  // Sloppy height, but no crash on its own.
+      EXPECT_LT(z_hi, 1.5) << what;
+    }
+  }
+}
+
+// After duration_s the pilot descends, cuts thrust and holds disarm; the vehicle lands gently.
+TEST(Pilot, LandsAndDisarmsAfterDuration) {
+  PilotParams params = paramsFor(PilotProfile::kExpert, PilotSceneKind::kBox, 1);
+  params.duration_s = 15.0;
+  Pilot pilot(params);
+  Plant plant;
+  plant.lag_s = 0.1;
+  double touchdown_speed = 0.0;
+  bool airborne = false, landed = false;
+  PilotOutput last;
+  fly(&pilot, &plant, 25.0, [&](double t, const PilotOutput& out, Plant* p) {
+    if (t > 10.0 && p->r.z() > 0.0) airborne = true;
+    if (airborne && !landed && p->r.z() <= 1e-3 && t > 15.0) {
+      landed = true;
+      touchdown_speed = p->v.norm();
+    }
+    if (airborne && !landed) touchdown_speed = std::fabs(p->v.z());
+    last = out;
+  });
+  EXPECT_TRUE(landed);
+  EXPECT_LT(touchdown_speed, 0.5);
+  EXPECT_EQ(last.phase, PilotPhase::kDone);
+  EXPECT_TRUE(last.disarm);
+  EXPECT_EQ(last.command.thrust_pwm, 0.0);
+  EXPECT_NEAR(plant.r.z(), 0.0, 1e-9);
+}
+
+// update() allocates nothing, in any profile, phase or scene.
+TEST(Pilot, UpdateDoesNotAllocate) {
+  for (PilotProfile profile : kProfiles) {
+    for (PilotSceneKind kind : kScenes) {
+      PilotParams params = paramsFor(profile, kind, 9);
+      params.duration_s = 40.0;
+      Pilot pilot(params);
+      Plant plant;
+      plant.r = startFor(kind);
+      const int steps = static_cast<int>(50.0 / kPlantStep_s);
+      g_allocations = 0;
+      g_count_allocations = true;
+      for (int k = 0; k < steps; ++k) {
+        const PilotOutput out = pilot.update(k * kPlantStep_s, plant.observe());
+        plant.step(out.command, params.thrust_map, kPlantStep_s);
+      }
+      g_count_allocations = false;
+      EXPECT_EQ(g_allocations, 0) << toString(profile) << " " << toString(kind);
+    }
+  }
+}
+
+// A non-finite observation is replaced by the last finite one; the output stays finite.
+TEST(Pilot, NonFiniteObservationKeepsOutputFinite) {
+  const PilotParams params = paramsFor(PilotProfile::kCircler, PilotSceneKind::kTube, 1);
+  Pilot pilot(params);
+  Plant plant;
+  plant.r = startFor(PilotSceneKind::kTube);
+  int non_finite = 0;
+  const int steps = static_cast<int>(20.0 / kPlantStep_s);
+  for (int k = 0; k < steps; ++k) {
+    const double t = k * kPlantStep_s;
+    PilotObservation o = plant.observe();
+    if (k % 50 == 7) o.position_m.x() = std::nan("");
+    if (k % 50 == 19) o.yaw_rad = std::numeric_limits<double>::infinity();
+    const PilotOutput out = pilot.update(t, o);
+    const CrazyflieCommand& c = out.command;
+    if (!(std::isfinite(c.roll_rad) && std::isfinite(c.pitch_rad) &&
+          std::isfinite(c.yaw_rate_radps) && std::isfinite(c.thrust_pwm))) {
+      ++non_finite;
+    }
+    plant.step(c, params.thrust_map, kPlantStep_s);
+  }
+  EXPECT_EQ(non_finite, 0);
+  EXPECT_GT(plant.r.z(), 0.5);  // Still flying.
+  const PilotOutput out = pilot.update(std::nan(""), plant.observe());
+  EXPECT_FALSE(out.new_sample);
+}
+
+}  // namespace
+}  // namespace cbf_teleop
