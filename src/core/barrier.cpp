@@ -49,7 +49,8 @@ BarrierValue evaluateCylinder(const Barrier& b, const Eigen::Vector3d& r) {
 // S(s) = F(s)^(1/n) with F = (|u|^r + |v|^r)^(n/r) + |w|^n in the scaled coordinates
 // s = (u, v, w) = D⁻¹p, D = diag(a, b, c). S is homogeneous of degree one, so
 //   S(s) = m·S(s/m),  ∇S(s) = ∇S(s/m),  ∇²S(s) = ∇²S(s/m)/m
-// with m = max|s_i|: after the scaling F ∈ [1, 3] and no power can overflow or underflow.
+// with m = max|s_i|: after the scaling F ∈ [1, 3], so nothing overflows and F, S, their
+// derivatives keep full precision (powers of the small components may underflow harmlessly).
 //
 // The xy part G^(n/r), G = |u|^r + |v|^r, has the derivatives (q = n/r)
 //   ∂/∂u       = n·G^(q−1)·sgn(u)|u|^(r−1)

@@ -15,8 +15,8 @@ struct ThrustMapParams {
   double c1_n_per_pwm = 0.0;   ///< Paper: 1.032633e-6.
   double c0_n = 0.0;           ///< Paper: 5.484560e-4.
   int num_rotors = 4;
-  double pwm_min = 0.0;        ///< Lowest PWM sent [PWM units]; crazyflie_ros: 0.
-  double pwm_max = 0.0;        ///< Highest PWM sent [PWM units]; crazyflie_ros: 60000.
+  double pwm_min = 0.0;  ///< Lowest PWM sent [PWM units]; crazyflie_ros: 0.
+  double pwm_max = 0.0;  ///< Highest PWM sent [PWM units]; crazyflie_ros: 60000.
 
   /// Every rule this struct breaks, as "key: rule" messages (empty when valid), all of them at
   /// once: coefficients finite, 0 ≤ pwm_min < pwm_max ≤ 65535 (all finite), num_rotors ≥ 1, and
