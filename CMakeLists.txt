@@ -69,6 +69,8 @@ find_package(catkin REQUIRED COMPONENTS
   roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs visualization_msgs
   diagnostic_msgs diagnostic_updater tf2 tf2_ros message_generation)
 
+find_package(yaml-cpp REQUIRED)
+
 add_message_files(DIRECTORY msg FILES ConstraintState.msg RectifierStatus.msg SimStatus.msg)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
@@ -86,7 +88,7 @@ file(GLOB CBF_TELEOP_WRAPPER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src
 if(CBF_TELEOP_WRAPPER_SOURCES)
   add_library(cbf_teleop_wrapper ${CBF_TELEOP_WRAPPER_SOURCES})
   target_include_directories(cbf_teleop_wrapper PUBLIC include ${catkin_INCLUDE_DIRS})
-  target_link_libraries(cbf_teleop_wrapper cbf_teleop_core ${catkin_LIBRARIES})
+  target_link_libraries(cbf_teleop_wrapper cbf_teleop_core yaml-cpp ${catkin_LIBRARIES})
   add_dependencies(cbf_teleop_wrapper ${PROJECT_NAME}_generate_messages_cpp
     ${catkin_EXPORTED_TARGETS})
 endif()
@@ -118,14 +120,14 @@ if(CATKIN_ENABLE_TESTING)
   foreach(src ${CBF_TELEOP_CORE_TESTS})
     get_filename_component(name ${src} NAME_WE)
     catkin_add_gtest(${name} ${src})
-    target_link_libraries(${name} cbf_teleop_core)
+    target_link_libraries(${name} cbf_teleop_core gtest_main)
     target_compile_definitions(${name} PRIVATE CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
   file(GLOB CBF_TELEOP_WRAPPER_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/wrapper/test_*.cpp)
   foreach(src ${CBF_TELEOP_WRAPPER_TESTS})
     get_filename_component(name ${src} NAME_WE)
     catkin_add_gtest(${name} ${src})
-    target_link_libraries(${name} cbf_teleop_wrapper)
+    target_link_libraries(${name} cbf_teleop_wrapper gtest_main)
     target_compile_definitions(${name} PRIVATE CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
   find_package(rostest REQUIRED)

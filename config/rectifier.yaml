@@ -20,3 +20,37 @@ estimator:
   jump_margin_m: 0.05
   max_gap_s: 0.2                 # a longer gap restarts the filter
   latency_compensation_s: 0.01   # predict the state this far ahead (mocap latency)
+
+supervisor:
+  pose_timeout_s: 0.1            # 10 frames of 100 Hz mocap
+  joy_timeout_s: 0.5             # needs the joy driver's autorepeat_rate >= 20 Hz
+  # Pose lost: level, open-loop thrust below hover, then motors off (a last resort: no state).
+  descent_thrust_fraction: 0.93  # of the hover thrust m g: sinks at 0.7 m/s^2
+  descent_duration_s: 2.5
+  # Joystick lost: hold the height, then land on the mocap height, then disarm.
+  joy_lost_hold_s: 2.0
+  descent_speed_mps: 0.3
+  landed_height_m: 0.08
+  descent_timeout_s: 10.0
+  hold_kp_per_s2: 4.0
+  hold_kd_per_s: 3.0
+  hold_max_accel_mps2: 3.0
+  rectifier_failure_timeout_s: 0.2
+  yaw_hold:                      # the paper's yaw PID: holds yaw at the setpoint
+    kp_per_s: 3.0
+    ki_per_s2: 0.5
+    kd: 0.0
+    max_yaw_rate_dps: 90.0
+    max_integral_dps: 30.0
+    stick_threshold_dps: 5.0
+    max_dt_s: 0.1
+    setpoint_deg: 0.0
+
+node:
+  rate_hz: 100.0
+  trigger: timer                 # timer | pose
+  pose_source: topic             # topic | tf
+  world_frame: world
+  vehicle_frame: crazyflie
+  marker_rate_hz: 20.0
+  emergency_service: emergency

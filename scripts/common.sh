@@ -6,6 +6,8 @@ set -euo pipefail
 CBF_SRC="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 CBF_WS="${CBF_WS:-${TMPDIR:-/tmp}/cbf_teleop_ws}"
 CBF_JOBS="${CBF_JOBS:-2}"
+# Debian's python3 is the one with the ROS modules; the PATH may have another one first.
+export PATH="/usr/bin:$PATH"
 
 # Debian 12 packages the build, the tests and the tools need (ROS 1 comes from Debian itself).
 CBF_APT_PACKAGES=(
@@ -33,9 +35,8 @@ cbf_install_deps() {
 cbf_build() {
   mkdir -p "$CBF_WS/src"
   ln -sfn "$CBF_SRC" "$CBF_WS/src/cbf_teleop"
-  # Debian's python3 is the one with the ROS modules; the PATH may have another first.
-  (cd "$CBF_WS" && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release \
-     -j"$CBF_JOBS" "$@")
+  (cd "$CBF_WS" && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 \
+     -DPython3_EXECUTABLE=/usr/bin/python3 -DCMAKE_BUILD_TYPE=Release -j"$CBF_JOBS" "$@")
 }
 
 cbf_source() {

@@ -10,3 +10,10 @@ scenario:
       outer_radius_m: 0.8
       z_min_m: 0.6
       z_max_m: 1.0
+    # The radial barriers do not limit the speed along the tube: a pilot can accelerate until
+    # the centripetal demand v^2/R exceeds what 30 deg of tilt gives (5.7 m/s^2), and then
+    # nothing can keep the vehicle inside (DESIGN.md). This limit keeps v^2/R_max <= 1.8 m/s^2.
+    - type: speed_limit
+      name: speed_limit
+      max_horizontal_speed_mps: 1.2
+      rate_per_s: 2.0

@@ -39,6 +39,10 @@ std::vector<std::string> RectifierParams::validate() const {
   if (!(qp_weight.allFinite() && (qp_weight.array() > 0.0).all())) {
     errors.push_back("rectifier.qp_weight: every entry must be finite and > 0");
   }
+  if (!(std::isfinite(attitude_lag_compensation_s) && attitude_lag_compensation_s >= 0.0 &&
+        attitude_lag_compensation_s <= 0.5)) {
+    errors.push_back("rectifier.attitude_lag_compensation_s: must be in [0, 0.5]");
+  }
   if (qp.max_iterations < 4) errors.push_back("rectifier.qp.max_iterations: must be >= 4");
   if (!(std::isfinite(qp.feasibility_tolerance) && qp.feasibility_tolerance >= 0.0 &&
         qp.feasibility_tolerance < 1e-3)) {
@@ -75,6 +79,7 @@ Rectifier::Rectifier(const RectifierParams& params, std::vector<NamedBarrier> ba
 
 void Rectifier::reset() {
   engaged_.fill(false);
+  last_u_hat_mps2_.setZero();
   has_warm_ = false;
 }
 
@@ -151,13 +156,19 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
   problem.weight = params_.qp_weight;
   addInputLimitRows(state.yaw_rad, state.tilt_rad, &problem);
 
+  // The attitude loop realises û only after a lag: judge the barriers where the vehicle will be
+  // by then, carried by the acceleration it was last commanded (DESIGN.md: the lag, not the
+  // double integrator, is what breaks eq. (10) on a real vehicle).
+  const double lag = params_.attitude_lag_compensation_s;
+  const Eigen::Vector3d position =
+      state.position_m + state.velocity_mps * lag + 0.5 * last_u_hat_mps2_ * lag * lag;
+  const Eigen::Vector3d velocity = state.velocity_mps + last_u_hat_mps2_ * lag;
   bool layout_changed = false;
   for (int i = 0; i < r.num_barriers; ++i) {
     const NamedBarrier& nb = barriers_[i];
-    const EcbfRow row =
-        nb.barrier.shape == BarrierShape::kHorizontalSpeed
-            ? speedLimitRow(nb.barrier, state.velocity_mps)
-            : ecbfRow(evaluateBarrier(nb.barrier, state.position_m), state.velocity_mps, nb.gains);
+    const EcbfRow row = nb.barrier.shape == BarrierShape::kHorizontalSpeed
+                            ? speedLimitRow(nb.barrier, velocity)
+                            : ecbfRow(evaluateBarrier(nb.barrier, position), velocity, nb.gains);
     BarrierStatus& status = r.barriers[i];
     status = BarrierStatus{};
     status.h_m = row.h;
@@ -192,6 +203,7 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
   if (r.qp.active.size == 0 && r.qp.status == QpStatus::kOptimal) {
     // Nothing binds: the pilot's own command, bit for bit.
     r.u_hat_mps2 = r.u_mps2;
+    last_u_hat_mps2_ = r.u_hat_mps2;
     r.rectified = r.pilot;
     r.command = pilot;
     r.command.thrust_pwm =
@@ -211,6 +223,7 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
       r.thrust_saturated = true;
     }
   }
+  last_u_hat_mps2_ = r.u_hat_mps2;
   r.rectified = map.toAttitude(r.u_hat_mps2, state.yaw_rad, state.tilt_rad);
   r.command.roll_rad = r.rectified.roll_rad;
   r.command.pitch_rad = r.rectified.pitch_rad;

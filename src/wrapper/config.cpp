@@ -71,9 +71,16 @@ std::vector<ConstraintSpec> readConstraints(YamlReader& scenario) {
       s.radius_m = c.number("radius_m");
       s.keep_out = c.boolean("keep_out");
       specs.emplace_back(s);
+    } else if (type == "speed_limit") {
+      SpeedLimitSpec s;
+      s.name = name;
+      s.max_horizontal_speed_mps = c.number("max_horizontal_speed_mps");
+      s.rate_per_s = c.number("rate_per_s");
+      specs.emplace_back(s);
     } else {
-      c.fail("type", "must be one of box, tube, super_ellipsoid, half_space, sphere (got '" +
-                         type + "')");
+      c.fail("type",
+             "must be one of box, tube, super_ellipsoid, half_space, sphere, speed_limit (got '" +
+                 type + "')");
       continue;
     }
     c.rejectUnknownKeys();
@@ -114,7 +121,8 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
       rect.number("max_compensated_tilt_deg", 40.0) * kDegToRad;
   config.rectifier.qp_weight = rect.vector3("qp_weight", Eigen::Vector3d::Ones());
   YamlReader qp = rect.optionalChild("qp");
-  config.rectifier.qp.max_iterations = qp.integer("max_iterations", config.rectifier.qp.max_iterations);
+  config.rectifier.qp.max_iterations =
+      qp.integer("max_iterations", config.rectifier.qp.max_iterations);
   config.rectifier.qp.feasibility_tolerance =
       qp.number("feasibility_tolerance", config.rectifier.qp.feasibility_tolerance);
   config.rectifier.qp.relaxation_tolerance =
@@ -149,6 +157,99 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   return errors;
 }
 
+JoystickMapping readJoystickMapping(YamlReader j) {
+  JoystickMapping m;
+  m.roll_axis = j.integer("roll_axis");
+  m.roll_sign = j.integer("roll_sign");
+  m.pitch_axis = j.integer("pitch_axis");
+  m.pitch_sign = j.integer("pitch_sign");
+  m.yaw_rate_axis = j.integer("yaw_rate_axis");
+  m.yaw_rate_sign = j.integer("yaw_rate_sign");
+  m.thrust_axis = j.integer("thrust_axis");
+  m.thrust_sign = j.integer("thrust_sign");
+  m.max_roll_rad = j.number("max_roll_deg") * kDegToRad;
+  m.max_pitch_rad = j.number("max_pitch_deg") * kDegToRad;
+  m.max_yaw_rate_radps = j.number("max_yaw_rate_dps") * kDegToRad;
+  m.deadzone = j.number("deadzone");
+  m.thrust_zero_below = j.number("thrust_zero_below");
+  m.thrust_pwm_min_flying = j.number("thrust_pwm_min_flying");
+  m.thrust_pwm_max = j.number("thrust_pwm_max");
+  m.thrust_exponent = j.number("thrust_exponent");
+  m.arm_button = j.integer("arm_button");
+  m.disarm_button = j.integer("disarm_button");
+  m.emergency_button = j.integer("emergency_button");
+  j.text("name", "");
+  j.rejectUnknownKeys();
+  return m;
+}
+
+std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out) {
+  NodeConfig config;
+  std::vector<std::string> errors = loadRectifierConfig(root, &config.rectifier);
+  YamlReader top(root, "", &errors);
+  // The keys loadRectifierConfig() read; listed so that rejectUnknownKeys() accepts them.
+  for (const char* key : {"vehicle", "rectifier", "estimator", "scenario"}) top.optionalChild(key);
+
+  YamlReader node = top.child("node");
+  config.rate_hz = node.number("rate_hz");
+  if (!(config.rate_hz >= 10.0 && config.rate_hz <= 1000.0)) {
+    node.fail("rate_hz",
+              "must be in [10, 1000] (the firmware levels out after 0.5 s without commands)");
+  }
+  const std::string trigger = node.text("trigger");
+  if (trigger != "timer" && trigger != "pose") node.fail("trigger", "must be timer or pose");
+  config.trigger_on_pose = trigger == "pose";
+  const std::string source = node.text("pose_source");
+  if (source != "topic" && source != "tf") node.fail("pose_source", "must be topic or tf");
+  config.pose_from_tf = source == "tf";
+  config.world_frame = node.text("world_frame");
+  config.vehicle_frame = node.text("vehicle_frame");
+  if (config.world_frame.empty()) node.fail("world_frame", "must not be empty");
+  if (config.pose_from_tf && config.vehicle_frame.empty()) {
+    node.fail("vehicle_frame", "must not be empty with pose_source: tf");
+  }
+  config.marker_rate_hz = node.number("marker_rate_hz");
+  if (!(config.marker_rate_hz >= 1.0 && config.marker_rate_hz <= 60.0)) {
+    node.fail("marker_rate_hz", "must be in [1, 60]");
+  }
+  config.emergency_service = node.text("emergency_service", "emergency");
+  node.rejectUnknownKeys();
+
+  YamlReader sup = top.child("supervisor");
+  SupervisorParams& p = config.supervisor;
+  p.pose_timeout_s = sup.number("pose_timeout_s");
+  p.joy_timeout_s = sup.number("joy_timeout_s");
+  p.descent_thrust_fraction = sup.number("descent_thrust_fraction");
+  p.descent_duration_s = sup.number("descent_duration_s");
+  p.joy_lost_hold_s = sup.number("joy_lost_hold_s");
+  p.descent_speed_mps = sup.number("descent_speed_mps");
+  p.landed_height_m = sup.number("landed_height_m");
+  p.descent_timeout_s = sup.number("descent_timeout_s");
+  p.hold_kp_per_s2 = sup.number("hold_kp_per_s2");
+  p.hold_kd_per_s = sup.number("hold_kd_per_s");
+  p.hold_max_accel_mps2 = sup.number("hold_max_accel_mps2");
+  p.rectifier_failure_timeout_s = sup.number("rectifier_failure_timeout_s");
+  YamlReader yaw = sup.child("yaw_hold");
+  p.yaw_hold.kp_per_s = yaw.number("kp_per_s");
+  p.yaw_hold.ki_per_s2 = yaw.number("ki_per_s2");
+  p.yaw_hold.kd = yaw.number("kd");
+  p.yaw_hold.max_yaw_rate_radps = yaw.number("max_yaw_rate_dps") * kDegToRad;
+  p.yaw_hold.max_integral_radps = yaw.number("max_integral_dps") * kDegToRad;
+  p.yaw_hold.stick_threshold_radps = yaw.number("stick_threshold_dps") * kDegToRad;
+  p.yaw_hold.max_dt_s = yaw.number("max_dt_s");
+  p.yaw_hold.setpoint_rad = yaw.number("setpoint_deg") * kDegToRad;
+  yaw.rejectUnknownKeys();
+  sup.rejectUnknownKeys();
+  prefixed(p.validate(), "supervisor.", &errors);
+
+  config.joystick = readJoystickMapping(top.child("joystick"));
+  prefixed(config.joystick.validate(), "joystick.", &errors);
+  top.rejectUnknownKeys();
+
+  if (errors.empty() && out != nullptr) *out = std::move(config);
+  return errors;
+}
+
 bool loadYamlFile(const std::string& path, YAML::Node* out, std::string* error) {
   try {
     *out = YAML::LoadFile(path);
@@ -167,8 +268,8 @@ YAML::Node mergeYaml(const YAML::Node& base, const YAML::Node& overlay) {
   YAML::Node merged = YAML::Clone(base);
   for (const auto& entry : overlay) {
     const std::string key = entry.first.as<std::string>();
-    merged[key] = merged[key].IsDefined() ? mergeYaml(merged[key], entry.second)
-                                          : YAML::Clone(entry.second);
+    merged[key] =
+        merged[key].IsDefined() ? mergeYaml(merged[key], entry.second) : YAML::Clone(entry.second);
   }
   return merged;
 }

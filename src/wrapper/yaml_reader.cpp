@@ -8,7 +8,9 @@ namespace cbf_teleop {
 namespace wrapper {
 
 YamlReader::YamlReader(const YAML::Node& node, std::string path, std::vector<std::string>* errors)
-    : node_(node), path_(std::move(path)), errors_(errors),
+    : node_(node),
+      path_(std::move(path)),
+      errors_(errors),
       read_(std::make_shared<std::set<std::string>>()) {}
 
 std::string YamlReader::where(const std::string& key) const {

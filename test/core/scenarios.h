@@ -9,7 +9,9 @@
 #include <vector>
 
 #include "cbf_teleop/core/constraint_set.h"
+#include "cbf_teleop/core/flight_supervisor.h"
 #include "cbf_teleop/core/rectifier.h"
+#include "cbf_teleop/core/state_estimator.h"
 
 namespace cbf_teleop {
 namespace test {
@@ -76,16 +78,64 @@ inline SuperEllipsoidSpec paperObstacle() {
   return o;
 }
 
+/// What keeps the tube's barriers within the tilt budget (see SpeedLimitSpec).
+inline SpeedLimitSpec tubeSpeedLimit() {
+  SpeedLimitSpec s;
+  s.name = "speed_limit";
+  s.max_horizontal_speed_mps = 1.0;
+  s.rate_per_s = 2.0;
+  return s;
+}
+
 inline std::vector<ConstraintSpec> scenarioSpecs(const std::string& name) {
   if (name == "box") return {paperBox()};
-  if (name == "tube") return {paperTube()};
+  if (name == "tube") return {paperTube(), tubeSpeedLimit()};
   return {paperObstacle(), paperBox()};
 }
 
 inline std::vector<NamedBarrier> scenarioBarriers(const std::string& name) {
   std::vector<NamedBarrier> barriers;
-  const std::vector<std::string> errors = buildBarriers(scenarioSpecs(name), splitPoles(), &barriers);
+  const std::vector<std::string> errors =
+      buildBarriers(scenarioSpecs(name), splitPoles(), &barriers);
   return errors.empty() ? barriers : std::vector<NamedBarrier>{};
+}
+
+/// config/rectifier.yaml, estimator section.
+inline StateEstimatorParams estimatorParams() {
+  StateEstimatorParams p;
+  p.position_noise_m = 0.001;
+  p.acceleration_noise_mps2 = 8.0;
+  p.max_speed_mps = 6.0;
+  p.jump_margin_m = 0.05;
+  p.max_gap_s = 0.2;
+  return p;
+}
+constexpr double kLatencyCompensation_s = 0.01;
+
+/// config/rectifier.yaml, supervisor section.
+inline SupervisorParams supervisorParams() {
+  SupervisorParams p;
+  p.pose_timeout_s = 0.1;
+  p.joy_timeout_s = 0.5;
+  p.descent_thrust_fraction = 0.93;
+  p.descent_duration_s = 2.5;
+  p.joy_lost_hold_s = 2.0;
+  p.descent_speed_mps = 0.3;
+  p.landed_height_m = 0.08;
+  p.descent_timeout_s = 10.0;
+  p.hold_kp_per_s2 = 4.0;
+  p.hold_kd_per_s = 3.0;
+  p.hold_max_accel_mps2 = 3.0;
+  p.rectifier_failure_timeout_s = 0.2;
+  p.yaw_hold.kp_per_s = 3.0;
+  p.yaw_hold.ki_per_s2 = 0.5;
+  p.yaw_hold.kd = 0.0;
+  p.yaw_hold.max_yaw_rate_radps = 90.0 * M_PI / 180.0;
+  p.yaw_hold.max_integral_radps = 30.0 * M_PI / 180.0;
+  p.yaw_hold.stick_threshold_radps = 5.0 * M_PI / 180.0;
+  p.yaw_hold.max_dt_s = 0.1;
+  p.yaw_hold.setpoint_rad = 0.0;
+  return p;
 }
 
 }  // namespace test

@@ -25,6 +25,10 @@ struct RectifierParams {
   /// so a pilot inside the limits is never changed by them. With AttitudeModel::kExact that
   /// contains pitch up to atan(tan θ_max / cos θ_max) at zero roll (33.7° for 30°).
   double max_tilt_rad = 0.0;
+  /// The barriers are evaluated this far [s] ahead, at the state the last rectified acceleration
+  /// leads to: the onboard attitude loop needs about this long to realise a new û (0 = the
+  /// paper's instantaneous double integrator).
+  double attitude_lag_compensation_s = 0.0;
   Eigen::Vector3d qp_weight = Eigen::Vector3d::Ones();  ///< Diagonal weight of ‖û − u‖² (eq. (11)).
   QpSettings qp;
 
@@ -110,6 +114,7 @@ class Rectifier {
   double thrust_min_n_ = 0.0;
   double thrust_max_n_ = 0.0;
   double hover_pwm_ = 0.0;
+  Eigen::Vector3d last_u_hat_mps2_ = Eigen::Vector3d::Zero();
 };
 
 }  // namespace cbf_teleop

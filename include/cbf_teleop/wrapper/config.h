@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "cbf_teleop/core/constraint_set.h"
+#include "cbf_teleop/core/flight_supervisor.h"
+#include "cbf_teleop/core/joystick_map.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/core/state_estimator.h"
 #include "cbf_teleop/wrapper/yaml_reader.h"
@@ -57,6 +59,41 @@ struct RectifierConfig {
 /// Loads and validates everything above from `root`. Returns every error as "key: rule" (the
 /// keys are dotted paths into the tree); `out` is complete only when the list is empty.
 std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierConfig* out);
+
+/// Everything rectifier_node needs: the rectifier configuration plus the supervisor (timeouts,
+/// failsafes, yaw hold), the joystick mapping (config/joystick/*.yaml) and the node's own
+/// settings:
+///
+/// ```yaml
+/// node:
+///   rate_hz: 100                # timer rate of the control step, [10, 1000]
+///   trigger: timer              # timer | pose (also step on every new pose, to cut latency)
+///   pose_source: topic          # topic (geometry_msgs/PoseStamped "pose") | tf
+///   world_frame: world          # frames of the tf lookup (pose_source: tf) and of the markers
+///   vehicle_frame: crazyflie
+///   marker_rate_hz: 20          # moving rviz markers, [1, 60]
+///   emergency_service: emergency  # crazyflie_ros service called on EMERGENCY ("" = none)
+/// supervisor: {pose_timeout_s: 0.1, joy_timeout_s: 0.5, ..., yaw_hold: {...}}
+/// joystick: {roll_axis: 3, roll_sign: -1, ..., max_roll_deg: 30, ...}
+/// ```
+struct NodeConfig {
+  RectifierConfig rectifier;
+  SupervisorParams supervisor;
+  JoystickMapping joystick;
+  double rate_hz = 0.0;
+  bool trigger_on_pose = false;
+  bool pose_from_tf = false;
+  std::string world_frame;
+  std::string vehicle_frame;
+  double marker_rate_hz = 0.0;
+  std::string emergency_service;
+};
+
+/// Loads and validates a NodeConfig; every error as "key: rule".
+std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out);
+
+/// Reads a joystick mapping from `joystick` (angles in degrees in the file).
+JoystickMapping readJoystickMapping(YamlReader joystick);
 
 /// Reads the scenario's constraint list (`scenario.constraints`), reporting errors by key.
 std::vector<ConstraintSpec> readConstraints(YamlReader& scenario);

@@ -1,0 +1,30 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <geometry_msgs/PoseStamped.h>
+#include <geometry_msgs/Twist.h>
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include "cbf_teleop/core/command.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+
+/// CrazyflieCommand (SI, REP-103) → cmd_vel as crazyflie_ros' crazyflie_server reads it:
+/// linear.x = pitch [deg], linear.y = roll [deg], angular.z = −yaw rate [deg/s] (clockwise
+/// positive), linear.z = thrust [PWM]. Every other field is zero.
+geometry_msgs::Twist toTwist(const CrazyflieCommand& command);
+
+/// The inverse of toTwist() (for the simulator and the replay tool).
+CrazyflieCommand fromTwist(const geometry_msgs::Twist& twist);
+
+/// A pose message's position [m] and orientation (world ← body).
+inline Eigen::Vector3d toEigen(const geometry_msgs::Point& p) { return {p.x, p.y, p.z}; }
+inline Eigen::Quaterniond toEigen(const geometry_msgs::Quaternion& q) {
+  return Eigen::Quaterniond(q.w, q.x, q.y, q.z);
+}
+
+}  // namespace wrapper
+}  // namespace cbf_teleop

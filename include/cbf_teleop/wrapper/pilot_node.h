@@ -1,0 +1,53 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <nav_msgs/Odometry.h>
+#include <ros/ros.h>
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/joystick_map.h"
+#include "cbf_teleop/core/pilot.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+
+/// pilot_node's settings: the profile and seed, the vehicle it believes it flies
+/// (config/crazyflie2.yaml), the gamepad it imitates (config/joystick/*.yaml) and the scenario
+/// it aims at (config/scenarios/*.yaml).
+struct PilotNodeConfig {
+  PilotParams pilot;
+  JoystickMapping joystick;
+};
+
+/// Loads `pilot: {profile, seed, duration_s}`, `vehicle`, `joystick` and `scenario`; every error
+/// as "key: rule".
+std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeConfig* out);
+
+/// A scripted pilot that publishes sensor_msgs/Joy on `joy` like a gamepad (axes in [−1, 1] at
+/// the pilot's rate, quantised), looking at the vehicle through `ground_truth`
+/// (nav_msgs/Odometry) as a person in the room would.
+class PilotNode {
+ public:
+  PilotNode(ros::NodeHandle nh, const PilotNodeConfig& config);
+
+ private:
+  void truthCallback(const nav_msgs::Odometry::ConstPtr& msg);
+  void timerCallback(const ros::TimerEvent& event);
+
+  PilotNodeConfig config_;
+  ros::NodeHandle nh_;
+  ros::Subscriber truth_sub_;
+  ros::Publisher joy_pub_;
+  ros::Timer timer_;
+  Pilot pilot_;
+  PilotObservation seen_;
+  bool has_seen_ = false;
+  ros::Time origin_;
+  PilotPhase last_phase_ = PilotPhase::kIdle;
+};
+
+}  // namespace wrapper
+}  // namespace cbf_teleop

@@ -1,0 +1,108 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <cbf_teleop/RectifierStatus.h>
+#include <diagnostic_updater/diagnostic_updater.h>
+#include <diagnostic_updater/publisher.h>
+#include <geometry_msgs/PoseStamped.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Joy.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+
+#include <array>
+#include <memory>
+#include <string>
+
+#include "cbf_teleop/core/expertise.h"
+#include "cbf_teleop/core/flight_supervisor.h"
+#include "cbf_teleop/core/rectifier.h"
+#include "cbf_teleop/core/state_estimator.h"
+#include "cbf_teleop/wrapper/config.h"
+#include "cbf_teleop/wrapper/marker_publisher.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+
+/// The live rectifier: `joy` + `pose` (or tf) in, `cmd_vel` (crazyflie_ros convention), `~status`,
+/// `~markers`, `~config` and diagnostics out. A thin shell: callbacks convert and store, one step
+/// (from the timer, and with trigger: pose also on every pose) runs estimator → supervisor →
+/// rectifier → supervisor and publishes. All parameters are loaded and validated before
+/// construction (loadNodeConfig); nothing is read afterwards.
+class RectifierNode {
+ public:
+  /// `config_yaml` is the parameter tree as YAML, published latched on ~config for replay.
+  RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeConfig& config,
+                const std::string& config_yaml);
+
+ private:
+  /// Poses received between two steps, fused in order at the next step.
+  static constexpr int kPoseQueue = 32;
+  struct PendingPose {
+    ros::Time stamp;
+    Eigen::Vector3d position_m;
+    Eigen::Quaterniond orientation;
+  };
+
+  void joyCallback(const sensor_msgs::Joy::ConstPtr& msg);
+  void poseCallback(const geometry_msgs::PoseStamped::ConstPtr& msg);
+  void timerCallback(const ros::TimerEvent& event);
+  void step(const ros::Time& now);
+  void lookupTfPose();
+  void fusePendingPoses();
+  void logEvents(const SupervisorDecision& decision);
+  void callEmergencyService();
+  void publishStatus(const ros::Time& now, const SupervisorDecision& decision, double solve_time_s);
+  void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
+
+  NodeConfig config_;
+  ros::NodeHandle nh_;
+  ros::NodeHandle pnh_;
+  ros::Subscriber joy_sub_;
+  ros::Subscriber pose_sub_;
+  ros::Publisher cmd_pub_;
+  ros::Publisher status_pub_;
+  ros::Publisher config_pub_;
+  ros::Timer timer_;
+  std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
+  std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
+  diagnostic_updater::Updater diagnostics_;
+  double joy_rate_min_hz_ = 0.0, joy_rate_max_hz_ = 0.0;
+  double pose_rate_min_hz_ = 0.0, pose_rate_max_hz_ = 0.0;
+  std::unique_ptr<diagnostic_updater::FrequencyStatus> joy_rate_;
+  std::unique_ptr<diagnostic_updater::FrequencyStatus> pose_rate_;
+  std::unique_ptr<MarkerPublisher> markers_;
+
+  Rectifier rectifier_;
+  StateEstimator estimator_;
+  FlightSupervisor supervisor_;
+  ExpertiseAccumulator expertise_;
+  RectifierResult result_;
+  CrazyflieCommand rectifier_input_;
+  bool have_result_ = false;
+
+  // Stored by the callbacks, consumed by step().
+  bool joy_pending_ = false;
+  JoystickReading joy_reading_;
+  ros::Time joy_receive_time_;
+  ros::Time joy_stamp_;
+  std::array<PendingPose, kPoseQueue> pending_poses_{};
+  int num_pending_poses_ = 0;
+  ros::Time last_tf_stamp_;
+
+  // Bookkeeping for the status, diagnostics and throttled logs.
+  ros::Time last_step_time_;
+  ros::Time last_pose_stamp_;
+  PoseCheck last_pose_check_ = PoseCheck::kAccepted;
+  long rejected_poses_ = 0;
+  long dropped_poses_ = 0;
+  long rejected_joy_ = 0;
+  long relaxed_steps_ = 0;
+  long failed_steps_ = 0;
+  long overruns_ = 0;
+  double max_solve_time_s_ = 0.0;
+  bool emergency_called_ = false;
+};
+
+}  // namespace wrapper
+}  // namespace cbf_teleop

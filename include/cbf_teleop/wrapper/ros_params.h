@@ -1,0 +1,39 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <ros/ros.h>
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+
+namespace cbf_teleop {
+namespace wrapper {
+
+/// The parameter tree under `nh`'s namespace as YAML (maps, lists and scalars; what rosparam
+/// loaded from the config files), so one loader serves the node and the offline tools.
+YAML::Node parametersAsYaml(const ros::NodeHandle& nh);
+
+/// Loads a node's configuration with `load` from its private parameters; on error prints every
+/// problem (one line each, naming the key and the rule) and returns false. The caller exits
+/// non-zero then.
+template <typename Config, typename Loader>
+bool loadOrReport(const ros::NodeHandle& pnh, const char* node_name, Loader load, Config* out,
+                  std::string* yaml_text = nullptr) {
+  const YAML::Node tree = parametersAsYaml(pnh);
+  const std::vector<std::string> errors = load(tree, out);
+  if (!errors.empty()) {
+    ROS_FATAL("%s: %zu bad parameter(s) under %s:", node_name, errors.size(),
+              pnh.getNamespace().c_str());
+    for (const std::string& e : errors) ROS_FATAL("  %s/%s", pnh.getNamespace().c_str(), e.c_str());
+    return false;
+  }
+  if (yaml_text != nullptr) {
+    YAML::Emitter emitter;
+    emitter << tree;
+    *yaml_text = emitter.c_str();
+  }
+  return true;
+}
+
+}  // namespace wrapper
+}  // namespace cbf_teleop

@@ -1,0 +1,46 @@
+<?xml version="1.0"?>
+<!-- The simulated closed loop, no hardware: a simulated Crazyflie with mocap, the rectifier,
+     and a scripted pilot on the gamepad topic.
+       roslaunch cbf_teleop sim.launch scenario:=tube pilot:=circler
+       roslaunch cbf_teleop sim.launch pilot:=none      (fly it yourself: joystick_node, joy) -->
+<launch>
+  <arg name="scenario" default="box" doc="box | tube | obstacle"/>
+  <arg name="pilot" default="wall_pusher"
+       doc="wall_pusher | novice | circler | rammer | expert | none (joy from elsewhere)"/>
+  <arg name="seed" default="1"/>
+  <arg name="duration_s" default="0" doc="> 0: print the flight summary and stop after this long"/>
+  <arg name="summary_file" default=""/>
+  <arg name="rviz" default="false"/>
+  <arg name="joystick" default="xbox360"/>
+  <arg name="start" default="$(eval {'box': '[0.0, 0.0, 0.0]', 'tube': '[0.7, 0.0, 0.0]'}.get(scenario, '[0.73, 0.0, 0.0]'))"
+       doc="where the vehicle stands on the floor [m]"/>
+  <arg name="output" default="screen"/>
+
+  <include file="$(find cbf_teleop)/launch/rectifier.launch">
+    <arg name="scenario" value="$(arg scenario)"/>
+    <arg name="joystick" value="$(arg joystick)"/>
+    <arg name="rviz" value="$(arg rviz)"/>
+    <arg name="output" value="$(arg output)"/>
+  </include>
+
+  <node name="quadrotor_sim_node" pkg="cbf_teleop" type="quadrotor_sim_node" output="screen"
+        required="true">
+    <rosparam command="load" file="$(find cbf_teleop)/config/sim.yaml"/>
+    <rosparam command="load" file="$(find cbf_teleop)/config/scenarios/$(arg scenario).yaml"/>
+    <rosparam param="start_m" subst_value="true">$(arg start)</rosparam>
+    <param name="start_yaw_deg" value="0.0"/>
+    <param name="sim/seed" value="$(arg seed)"/>
+    <param name="sim/duration_s" value="$(arg duration_s)"/>
+    <param name="sim/summary_file" value="$(arg summary_file)"/>
+    <remap from="rectifier_status" to="rectifier_node/status"/>
+  </node>
+
+  <node unless="$(eval pilot == 'none')" name="pilot_node" pkg="cbf_teleop" type="pilot_node"
+        output="$(arg output)">
+    <rosparam command="load" file="$(find cbf_teleop)/config/crazyflie2.yaml"/>
+    <rosparam command="load" file="$(find cbf_teleop)/config/joystick/$(arg joystick).yaml"/>
+    <rosparam command="load" file="$(find cbf_teleop)/config/scenarios/$(arg scenario).yaml"/>
+    <param name="pilot/profile" value="$(arg pilot)"/>
+    <param name="pilot/seed" value="$(arg seed)"/>
+  </node>
+</launch>

@@ -1,0 +1,317 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/wrapper/rectifier_node.h"
+
+#include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <std_msgs/String.h>
+#include <std_srvs/Empty.h>
+
+#include <algorithm>
+#include <chrono>
+
+#include "cbf_teleop/wrapper/conversions.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+
+RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeConfig& config,
+                             const std::string& config_yaml)
+    : config_(config),
+      nh_(nh),
+      pnh_(pnh),
+      diagnostics_(nh, pnh),
+      rectifier_(config.rectifier.rectifier, config.rectifier.barriers),
+      estimator_(config.rectifier.estimator),
+      supervisor_(config.supervisor, config.rectifier.rectifier.thrust_map,
+                  config.rectifier.rectifier.acceleration_map.mass_kg, true) {
+  cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 1);
+  status_pub_ = pnh_.advertise<cbf_teleop::RectifierStatus>("status", 10);
+  config_pub_ = pnh_.advertise<std_msgs::String>("config", 1, true);
+  std_msgs::String config_msg;
+  config_msg.data = config_yaml;
+  config_pub_.publish(config_msg);
+
+  const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
+  joy_sub_ = nh_.subscribe("joy", 1, &RectifierNode::joyCallback, this, hints);
+  if (config_.pose_from_tf) {
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
+  } else {
+    // Several poses may arrive between two steps; every one is fused, so keep a few.
+    pose_sub_ = nh_.subscribe("pose", 10, &RectifierNode::poseCallback, this, hints);
+  }
+
+  diagnostics_.setHardwareID("crazyflie");
+  joy_rate_min_hz_ = 1.0 / config_.supervisor.joy_timeout_s;
+  joy_rate_max_hz_ = 1000.0;
+  pose_rate_min_hz_ = 1.0 / config_.supervisor.pose_timeout_s;
+  pose_rate_max_hz_ = 2000.0;
+  joy_rate_ = std::make_unique<diagnostic_updater::FrequencyStatus>(
+      diagnostic_updater::FrequencyStatusParam(&joy_rate_min_hz_, &joy_rate_max_hz_), "joy rate");
+  pose_rate_ = std::make_unique<diagnostic_updater::FrequencyStatus>(
+      diagnostic_updater::FrequencyStatusParam(&pose_rate_min_hz_, &pose_rate_max_hz_),
+      "pose rate");
+  diagnostics_.add(*joy_rate_);
+  diagnostics_.add(*pose_rate_);
+  diagnostics_.add("rectifier", this, &RectifierNode::diagnose);
+
+  markers_ =
+      std::make_unique<MarkerPublisher>(pnh_, config_.world_frame, config_.marker_rate_hz,
+                                        config_.rectifier.constraints, config_.rectifier.barriers);
+  timer_ =
+      nh_.createTimer(ros::Duration(1.0 / config_.rate_hz), &RectifierNode::timerCallback, this);
+  ROS_INFO("rectifier_node: scenario '%s' with %zu barriers, %s at %.0f Hz; DISARMED",
+           config_.rectifier.scenario_name.c_str(), config_.rectifier.barriers.size(),
+           config_.trigger_on_pose ? "timer + every pose" : "timer", config_.rate_hz);
+}
+
+void RectifierNode::joyCallback(const sensor_msgs::Joy::ConstPtr& msg) {
+  const JoystickReading reading =
+      mapJoystick(config_.joystick, msg->axes.data(), static_cast<int>(msg->axes.size()),
+                  msg->buttons.data(), static_cast<int>(msg->buttons.size()));
+  if (!reading.valid) {
+    ++rejected_joy_;
+    ROS_WARN_THROTTLE(1.0, "rectifier_node: joystick message rejected: %s (axes %zu, buttons %zu)",
+                      reading.message, msg->axes.size(), msg->buttons.size());
+    return;
+  }
+  // Latest-only, but a short button press between two steps must not be lost.
+  const bool arm = reading.arm || (joy_pending_ && joy_reading_.arm);
+  const bool disarm = reading.disarm || (joy_pending_ && joy_reading_.disarm);
+  const bool emergency = reading.emergency || (joy_pending_ && joy_reading_.emergency);
+  joy_reading_ = reading;
+  joy_reading_.arm = arm;
+  joy_reading_.disarm = disarm;
+  joy_reading_.emergency = emergency;
+  joy_pending_ = true;
+  joy_receive_time_ = ros::Time::now();
+  joy_stamp_ = msg->header.stamp;
+  joy_rate_->tick();
+}
+
+void RectifierNode::poseCallback(const geometry_msgs::PoseStamped::ConstPtr& msg) {
+  if (num_pending_poses_ == kPoseQueue) {
+    std::rotate(pending_poses_.begin(), pending_poses_.begin() + 1, pending_poses_.end());
+    --num_pending_poses_;
+    ++dropped_poses_;
+  }
+  pending_poses_[num_pending_poses_++] =
+      PendingPose{msg->header.stamp, toEigen(msg->pose.position), toEigen(msg->pose.orientation)};
+  pose_rate_->tick();
+  if (config_.trigger_on_pose) step(ros::Time::now());
+}
+
+void RectifierNode::timerCallback(const ros::TimerEvent& event) {
+  if (event.profile.last_duration.toSec() > 1.0 / config_.rate_hz) ++overruns_;
+  step(ros::Time::now());
+  diagnostics_.update();
+}
+
+void RectifierNode::lookupTfPose() {
+  geometry_msgs::TransformStamped tf;
+  try {
+    tf = tf_buffer_->lookupTransform(config_.world_frame, config_.vehicle_frame, ros::Time(0));
+  } catch (const tf2::TransformException& e) {
+    ROS_WARN_THROTTLE(1.0, "rectifier_node: no pose from tf (%s -> %s): %s",
+                      config_.world_frame.c_str(), config_.vehicle_frame.c_str(), e.what());
+    return;
+  }
+  if (tf.header.stamp <= last_tf_stamp_) return;
+  last_tf_stamp_ = tf.header.stamp;
+  const auto& t = tf.transform.translation;
+  pending_poses_[0] =
+      PendingPose{tf.header.stamp, Eigen::Vector3d(t.x, t.y, t.z), toEigen(tf.transform.rotation)};
+  num_pending_poses_ = 1;
+  pose_rate_->tick();
+}
+
+void RectifierNode::fusePendingPoses() {
+  for (int i = 0; i < num_pending_poses_; ++i) {
+    const PendingPose& p = pending_poses_[i];
+    const PoseCheck check = estimator_.addPose(p.stamp.toSec(), p.position_m, p.orientation);
+    if (check == PoseCheck::kAccepted) {
+      last_pose_stamp_ = p.stamp;
+    } else {
+      ++rejected_poses_;
+      ROS_WARN_THROTTLE(1.0, "rectifier_node: pose rejected: %s", toString(check));
+    }
+    last_pose_check_ = check;
+  }
+  num_pending_poses_ = 0;
+}
+
+void RectifierNode::step(const ros::Time& now) {
+  if (config_.pose_from_tf) lookupTfPose();
+  fusePendingPoses();
+  const double t = now.toSec();
+
+  SupervisorInputs inputs;
+  inputs.joystick = joy_pending_ ? &joy_reading_ : nullptr;
+  inputs.joystick_receive_s = joy_receive_time_.toSec();
+  inputs.estimator_initialized = estimator_.initialized();
+  inputs.pose_age_s = estimator_.ageS(t);
+  inputs.last_pose_check = last_pose_check_;
+  if (estimator_.initialized()) {
+    inputs.state = estimator_.predict(t + config_.rectifier.latency_compensation_s);
+  }
+  joy_pending_ = false;
+
+  const auto start = std::chrono::steady_clock::now();
+  const SupervisorDecision& pre = supervisor_.preStep(t, inputs);
+  if (pre.just_armed) {
+    rectifier_.reset();
+    expertise_.reset();
+  }
+  have_result_ = pre.rectify;
+  rectifier_input_ = pre.command;
+  if (pre.rectify) rectifier_.step(pre.command, inputs.state, t, &result_);
+  const SupervisorDecision& out = supervisor_.postStep(have_result_ ? &result_ : nullptr);
+  const double solve_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  max_solve_time_s_ = std::max(max_solve_time_s_, solve_time_s);
+
+  cmd_pub_.publish(toTwist(out.command));
+
+  if (have_result_ && out.mode == FlightMode::kArmed) {
+    expertise_.add(t, result_.pilot, result_.rectified, result_.u_mps2, result_.u_hat_mps2);
+  }
+  relaxed_steps_ += out.qp_relaxed ? 1 : 0;
+  failed_steps_ += out.rectifier_failed ? 1 : 0;
+  logEvents(out);
+  if (out.mode == FlightMode::kEmergency) callEmergencyService();
+  publishStatus(now, out, solve_time_s);
+  markers_->update(now, inputs.state, have_result_ ? &result_ : nullptr, out, expertise_.value());
+  last_step_time_ = now;
+}
+
+void RectifierNode::logEvents(const SupervisorDecision& decision) {
+  for (int i = 0; i < decision.num_events; ++i) {
+    const SupervisorEventRecord& e = decision.events[i];
+    switch (e.event) {
+      case SupervisorEvent::kArmed:
+      case SupervisorEvent::kJoystickRecovered:
+      case SupervisorEvent::kDisarmedByButton:
+      case SupervisorEvent::kLanded:
+      case SupervisorEvent::kDescentFinished:
+        ROS_INFO("rectifier_node: %s", e.message);
+        break;
+      case SupervisorEvent::kEmergency:
+        ROS_ERROR("rectifier_node: %s", e.message);
+        break;
+      default:
+        ROS_WARN("rectifier_node: %s", e.message);
+        break;
+    }
+  }
+}
+
+void RectifierNode::callEmergencyService() {
+  if (emergency_called_ || config_.emergency_service.empty()) return;
+  emergency_called_ = true;
+  const std::string name = nh_.resolveName(config_.emergency_service);
+  if (!ros::service::exists(name, false)) {
+    ROS_WARN("rectifier_node: EMERGENCY: zero thrust latched; no service %s to call", name.c_str());
+    return;
+  }
+  std_srvs::Empty srv;
+  if (!ros::service::call(name, srv)) {
+    ROS_ERROR("rectifier_node: EMERGENCY: the call to %s failed", name.c_str());
+  }
+}
+
+void RectifierNode::publishStatus(const ros::Time& now, const SupervisorDecision& d,
+                                  double solve_time_s) {
+  if (status_pub_.getNumSubscribers() == 0) return;
+  cbf_teleop::RectifierStatus s;
+  s.header.stamp = now;
+  s.header.frame_id = config_.world_frame;
+  s.mode = static_cast<uint8_t>(d.mode);
+  s.mode_name = toString(d.mode);
+  s.reason = d.reason;
+  s.joy_stamp = joy_stamp_;
+  s.pose_stamp = last_pose_stamp_;
+  s.joy_age_s = d.joystick_age_s;
+  s.pose_age_s = estimator_.ageS(now.toSec());
+  if (estimator_.initialized()) {
+    const VehicleState state =
+        estimator_.predict(now.toSec() + config_.rectifier.latency_compensation_s);
+    s.position.x = state.position_m.x();
+    s.position.y = state.position_m.y();
+    s.position.z = state.position_m.z();
+    s.velocity.x = state.velocity_mps.x();
+    s.velocity.y = state.velocity_mps.y();
+    s.velocity.z = state.velocity_mps.z();
+    s.yaw_rad = state.yaw_rad;
+    s.tilt_rad = state.tilt_rad;
+  }
+  s.roll_rad = d.command.roll_rad;
+  s.pitch_rad = d.command.pitch_rad;
+  s.yaw_rate_radps = d.command.yaw_rate_radps;
+  s.thrust_pwm = d.command.thrust_pwm;
+  s.thrust_n = pwmToThrust(config_.rectifier.rectifier.thrust_map, d.command.thrust_pwm);
+  if (have_result_) {
+    const RectifierResult& r = result_;
+    const auto& barriers = rectifier_.barriers();
+    s.pilot_roll_rad = rectifier_input_.roll_rad;
+    s.pilot_pitch_rad = rectifier_input_.pitch_rad;
+    s.pilot_thrust_n = r.pilot.thrust_n;
+    s.u.x = r.u_mps2.x();
+    s.u.y = r.u_mps2.y();
+    s.u.z = r.u_mps2.z();
+    s.u_hat.x = r.u_hat_mps2.x();
+    s.u_hat.y = r.u_hat_mps2.y();
+    s.u_hat.z = r.u_hat_mps2.z();
+    s.overridden = r.overridden;
+    s.constraints.resize(r.num_barriers);
+    for (int i = 0; i < r.num_barriers; ++i) {
+      s.constraints[i].name = barriers[i].name;
+      s.constraints[i].h = r.barriers[i].h_m;
+      s.constraints[i].h_dot = r.barriers[i].h_dot_mps;
+      s.constraints[i].multiplier = r.barriers[i].multiplier;
+      s.constraints[i].engaged = r.barriers[i].engaged;
+      s.constraints[i].active = r.barriers[i].active;
+    }
+    s.qp_status = toString(r.qp.status);
+    s.qp_iterations = r.qp.iterations;
+    s.qp_rows = r.num_qp_rows;
+    s.qp_relaxation = r.qp.relaxation;
+  } else {
+    s.qp_status = "not run";
+  }
+  // What the rectifier was given: the pilot's command (yaw rate from the yaw hold) when ARMED,
+  // the failsafe's command in a joystick-lost hold.
+  s.pilot_yaw_rate_radps = rectifier_input_.yaw_rate_radps;
+  s.pilot_thrust_pwm = rectifier_input_.thrust_pwm;
+  s.qp_solve_time_s = solve_time_s;
+  const Expertise e = expertise_.value();
+  s.expertise_roll_rad2 = e.roll_rad2;
+  s.expertise_pitch_rad2 = e.pitch_rad2;
+  s.expertise_thrust_n2 = e.thrust_n2;
+  s.expertise_acceleration_m2ps4 = e.acceleration_m2ps4;
+  s.expertise_duration_s = e.duration_s;
+  status_pub_.publish(s);
+}
+
+void RectifierNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  const FlightMode mode = supervisor_.mode();
+  if (mode == FlightMode::kEmergency) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "EMERGENCY (zero thrust latched)");
+  } else if (mode == FlightMode::kFailsafe) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, supervisor_.decision().reason);
+  } else if (failed_steps_ > 0 || overruns_ > 0) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "QP failures or loop overruns");
+  } else {
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, toString(mode));
+  }
+  status.add("mode", toString(mode));
+  status.add("relaxed (infeasible) steps", relaxed_steps_);
+  status.add("failed rectifier steps", failed_steps_);
+  status.add("loop overruns", overruns_);
+  status.add("rejected poses", rejected_poses_);
+  status.add("dropped poses", dropped_poses_);
+  status.add("rejected joystick messages", rejected_joy_);
+  status.add("max step time [s]", max_solve_time_s_);
+}
+
+}  // namespace wrapper
+}  // namespace cbf_teleop
