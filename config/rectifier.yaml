@@ -6,6 +6,10 @@ rectifier:
   # sinking of eq. (6) at large tilt and the ceiling overshoot of the exact map (DESIGN.md).
   thrust_from_measured_tilt: true
   max_compensated_tilt_deg: 40.0
+  # Judge the barriers where the vehicle will be once the onboard attitude loop has realised
+  # the last command (about 0.1-0.15 s on a Crazyflie): the lag, not the double integrator, is
+  # what breaks eq. (10) on a real vehicle. 0 = the paper's instantaneous model.
+  attitude_lag_compensation_s: 0.1
   qp_weight: [1.0, 1.0, 1.0]     # diagonal weight of |u_hat - u|^2 (eq. (11))
   # ECBF poles of eq. (10), by barrier direction: horizontal barriers slow relative to the
   # attitude lag, floor and ceiling fast (DESIGN.md). A scenario file may override them.
@@ -15,7 +19,8 @@ rectifier:
 
 estimator:
   position_noise_m: 0.001        # mocap noise
-  acceleration_noise_mps2: 8.0   # white-acceleration process noise of the velocity filter
+  acceleration_noise_mps2: 1.5   # white-acceleration process noise of the velocity filter
+                                 # (lower: smoother velocity, fewer needless overrides)
   max_speed_mps: 6.0             # a pose implying faster motion is a mocap glitch
   jump_margin_m: 0.05
   max_gap_s: 0.2                 # a longer gap restarts the filter

@@ -119,6 +119,7 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
       rect.boolean("thrust_from_measured_tilt");
   config.rectifier.acceleration_map.max_compensated_tilt_rad =
       rect.number("max_compensated_tilt_deg", 40.0) * kDegToRad;
+  config.rectifier.attitude_lag_compensation_s = rect.number("attitude_lag_compensation_s");
   config.rectifier.qp_weight = rect.vector3("qp_weight", Eigen::Vector3d::Ones());
   YamlReader qp = rect.optionalChild("qp");
   config.rectifier.qp.max_iterations =

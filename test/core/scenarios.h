@@ -35,6 +35,7 @@ inline RectifierParams crazyflieRectifier(AttitudeModel model, bool measured_til
   p.acceleration_map.max_compensated_tilt_rad = 40.0 * M_PI / 180.0;
   p.thrust_map = crazyflieThrustMap();
   p.max_tilt_rad = 30.0 * M_PI / 180.0;
+  p.attitude_lag_compensation_s = 0.1;
   return p;
 }
 
@@ -82,7 +83,7 @@ inline SuperEllipsoidSpec paperObstacle() {
 inline SpeedLimitSpec tubeSpeedLimit() {
   SpeedLimitSpec s;
   s.name = "speed_limit";
-  s.max_horizontal_speed_mps = 1.0;
+  s.max_horizontal_speed_mps = 0.5;
   s.rate_per_s = 2.0;
   return s;
 }
@@ -104,7 +105,7 @@ inline std::vector<NamedBarrier> scenarioBarriers(const std::string& name) {
 inline StateEstimatorParams estimatorParams() {
   StateEstimatorParams p;
   p.position_noise_m = 0.001;
-  p.acceleration_noise_mps2 = 8.0;
+  p.acceleration_noise_mps2 = 1.5;
   p.max_speed_mps = 6.0;
   p.jump_margin_m = 0.05;
   p.max_gap_s = 0.2;
