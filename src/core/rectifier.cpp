@@ -80,6 +80,8 @@ Rectifier::Rectifier(const RectifierParams& params, std::vector<NamedBarrier> ba
 void Rectifier::reset() {
   engaged_.fill(false);
   last_u_hat_mps2_.setZero();
+  lagged_accel_xy_mps2_.setZero();
+  has_last_step_ = false;
   has_warm_ = false;
 }
 
@@ -156,13 +158,23 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
   problem.weight = params_.qp_weight;
   addInputLimitRows(state.yaw_rad, state.tilt_rad, &problem);
 
-  // The attitude loop realises û only after a lag: judge the barriers where the vehicle will be
-  // by then, carried by the acceleration it was last commanded (DESIGN.md: the lag, not the
-  // double integrator, is what breaks eq. (10) on a real vehicle).
+  // The attitude loop realises a new horizontal û only after a lag τ (thrust, and so the
+  // vertical, follows within the motor lag). Judge the barriers where the vehicle will be by
+  // then: carried by the horizontal acceleration it is actually producing, modelled as û passed
+  // through a first-order lag of τ. (Predicting with the raw last û instead closes an algebraic
+  // loop through the rows that is unstable for fast poles.)
   const double lag = params_.attitude_lag_compensation_s;
-  const Eigen::Vector3d position =
-      state.position_m + state.velocity_mps * lag + 0.5 * last_u_hat_mps2_ * lag * lag;
-  const Eigen::Vector3d velocity = state.velocity_mps + last_u_hat_mps2_ * lag;
+  if (lag > 0.0 && has_last_step_ && t_s > last_step_s_) {
+    const double alpha = std::min(1.0, (t_s - last_step_s_) / lag);
+    lagged_accel_xy_mps2_ += alpha * (last_u_hat_mps2_.head<2>() - lagged_accel_xy_mps2_);
+  }
+  has_last_step_ = true;
+  last_step_s_ = t_s;
+  Eigen::Vector3d position = state.position_m + state.velocity_mps * lag;
+  Eigen::Vector3d velocity = state.velocity_mps;
+  position.head<2>() += 0.5 * lagged_accel_xy_mps2_ * lag * lag;
+  velocity.head<2>() += lagged_accel_xy_mps2_ * lag;
+  position.z() = state.position_m.z();
   bool layout_changed = false;
   for (int i = 0; i < r.num_barriers; ++i) {
     const NamedBarrier& nb = barriers_[i];

@@ -57,7 +57,8 @@ const Variant kVariants[] = {
 
 RunResult fly(const Variant& variant, const std::string& scenario, const Eigen::Vector3d& start,
               double yaw_rad, const Pilot& pilot, double duration_s, double dt_s) {
-  const RectifierParams params = crazyflieRectifier(variant.model, variant.measured_tilt);
+  RectifierParams params = crazyflieRectifier(variant.model, variant.measured_tilt);
+  params.attitude_lag_compensation_s = 0.0;  // this plant has no attitude lag
   Rectifier rectifier(params, scenarioBarriers(scenario));
   PlantState x;
   x.r = start;

@@ -25,9 +25,10 @@ struct RectifierParams {
   /// so a pilot inside the limits is never changed by them. With AttitudeModel::kExact that
   /// contains pitch up to atan(tan θ_max / cos θ_max) at zero roll (33.7° for 30°).
   double max_tilt_rad = 0.0;
-  /// The barriers are evaluated this far [s] ahead, at the state the last rectified acceleration
-  /// leads to: the onboard attitude loop needs about this long to realise a new û (0 = the
-  /// paper's instantaneous double integrator).
+  /// τ [s] of the onboard attitude loop, in [0, 0.5]. The barriers are evaluated τ ahead: the
+  /// position moves with the velocity, horizontally also with the rectified acceleration passed
+  /// through a first-order lag τ (what the vehicle is producing). 0 = the paper's instantaneous
+  /// double integrator.
   double attitude_lag_compensation_s = 0.0;
   Eigen::Vector3d qp_weight = Eigen::Vector3d::Ones();  ///< Diagonal weight of ‖û − u‖² (eq. (11)).
   QpSettings qp;
@@ -115,6 +116,9 @@ class Rectifier {
   double thrust_max_n_ = 0.0;
   double hover_pwm_ = 0.0;
   Eigen::Vector3d last_u_hat_mps2_ = Eigen::Vector3d::Zero();
+  Eigen::Vector2d lagged_accel_xy_mps2_ = Eigen::Vector2d::Zero();  ///< û_xy through the lag.
+  bool has_last_step_ = false;
+  double last_step_s_ = 0.0;
 };
 
 }  // namespace cbf_teleop
