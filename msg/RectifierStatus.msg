@@ -9,8 +9,10 @@ uint8 mode
 string mode_name          # DISARMED, ARMED, FAILSAFE, EMERGENCY
 string reason             # why the node is in this mode (failsafe cause, refused arming, ...)
 
-# Inputs this tick used (for exact replay): stamps of the newest joy and pose messages fused.
+# Inputs this tick used (for exact replay): header stamps of the newest joy and pose messages
+# fused, and when that joy message was received (the joystick age is measured from then).
 time joy_stamp
+time joy_receive_stamp
 time pose_stamp
 float64 joy_age_s         # tick time - time the newest joy message was received
 float64 pose_age_s        # tick time - stamp of the newest accepted pose

@@ -229,6 +229,7 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisorDecision
   s.mode_name = toString(d.mode);
   s.reason = d.reason;
   s.joy_stamp = joy_stamp_;
+  s.joy_receive_stamp = joy_receive_time_;
   s.pose_stamp = last_pose_stamp_;
   s.joy_age_s = d.joystick_age_s;
   s.pose_age_s = estimator_.ageS(now.toSec());
