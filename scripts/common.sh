@@ -12,7 +12,7 @@ export PATH="/usr/bin:$PATH"
 # Debian 12 packages the build, the tests and the tools need (ROS 1 comes from Debian itself).
 CBF_APT_PACKAGES=(
   build-essential cmake catkin python3-catkin-pkg ros-core-dev libroscpp-dev librosbag-dev
-  librostest-dev python3-rostest python3-rosbag python3-roslaunch rosbag
+  librostest-dev python3-rostest python3-rosbag python3-roslaunch
   libtf2-ros-dev libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev
   libvisualization-msgs-dev libdiagnostic-msgs-dev libdiagnostic-updater-dev libstd-srvs-dev
   ros-message-generation libeigen3-dev libgtest-dev libbenchmark-dev

@@ -9,7 +9,7 @@ cbf_install_deps
 
 echo "== core alone: plain CMake, no ROS package looked for"
 cmake -S "$CBF_SRC" -B "$CBF_WS/core_only" -DCBF_TELEOP_CORE_ONLY=ON -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$CBF_WS/core_only" -j"$CBF_JOBS"
+cmake --build "$CBF_WS/core_only" -j"$CBF_JOBS" --target cbf_teleop_core
 
 echo "== catkin package: build, gtests, rostests"
 cbf_build

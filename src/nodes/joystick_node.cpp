@@ -1,0 +1,88 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+// joystick_node: a gamepad through the Linux joystick API → sensor_msgs/Joy "joy", for machines
+// without the `joy` package. Same axis conventions as `joy`. Parameters (private):
+//   dev (string, /dev/input/js0), deadzone (0.05), autorepeat_rate_hz (50; the rectifier needs
+//   >= 20 because it treats a silent gamepad as lost), coalesce_interval_s (0.001).
+// If the device is missing or unplugged it says so once a second and keeps trying; it publishes
+// nothing meanwhile (the rectifier's joystick failsafe takes over).
+#include <fcntl.h>
+#include <linux/joystick.h>
+#include <poll.h>
+#include <ros/ros.h>
+#include <sensor_msgs/Joy.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <string>
+
+#include "cbf_teleop/wrapper/joystick_reader.h"
+
+int main(int argc, char** argv) {
+  ros::init(argc, argv, "joystick_node");
+  ros::NodeHandle nh;
+  ros::NodeHandle pnh("~");
+  std::string dev;
+  double deadzone = 0.05, autorepeat_hz = 50.0;
+  pnh.param<std::string>("dev", dev, "/dev/input/js0");
+  pnh.param("deadzone", deadzone, 0.05);
+  pnh.param("autorepeat_rate_hz", autorepeat_hz, 50.0);
+  if (!(deadzone >= 0.0 && deadzone <= 0.9) || !(autorepeat_hz >= 0.0 && autorepeat_hz <= 1000)) {
+    ROS_FATAL("joystick_node: deadzone must be in [0, 0.9] and autorepeat_rate_hz in [0, 1000]");
+    return 1;
+  }
+  if (autorepeat_hz < 20.0) {
+    ROS_WARN(
+        "joystick_node: autorepeat_rate_hz %.1f < 20: rectifier_node will see the gamepad "
+        "as lost while the sticks are still",
+        autorepeat_hz);
+  }
+  ros::Publisher pub = nh.advertise<sensor_msgs::Joy>("joy", 1);
+  cbf_teleop::wrapper::JoystickState state;
+  int fd = -1;
+  ros::WallTime last_publish;
+  while (ros::ok()) {
+    if (fd < 0) {
+      fd = open(dev.c_str(), O_RDONLY | O_NONBLOCK);
+      if (fd < 0) {
+        ROS_ERROR_THROTTLE(1.0, "joystick_node: cannot open %s: %s", dev.c_str(),
+                           std::strerror(errno));
+        ros::WallDuration(0.2).sleep();
+        continue;
+      }
+      ROS_INFO("joystick_node: reading %s", dev.c_str());
+      state = cbf_teleop::wrapper::JoystickState();
+    }
+    pollfd p{fd, POLLIN, 0};
+    const int timeout_ms = autorepeat_hz > 0.0 ? static_cast<int>(1000.0 / autorepeat_hz) : 100;
+    const int ready = poll(&p, 1, timeout_ms);
+    bool changed = false;
+    if (ready > 0) {
+      js_event e;
+      ssize_t n;
+      while ((n = read(fd, &e, sizeof(e))) == sizeof(e)) {
+        changed |= cbf_teleop::wrapper::applyJoystickEvent(e.type & ~JS_EVENT_INIT, e.number,
+                                                           e.value, deadzone, &state);
+      }
+      if (n < 0 && errno != EAGAIN) {
+        ROS_ERROR("joystick_node: %s: %s; reopening", dev.c_str(), std::strerror(errno));
+        close(fd);
+        fd = -1;
+        continue;
+      }
+    }
+    const ros::WallTime now = ros::WallTime::now();
+    const bool repeat = autorepeat_hz > 0.0 && (now - last_publish).toSec() >= 1.0 / autorepeat_hz;
+    if ((changed || repeat) && !state.axes.empty()) {
+      sensor_msgs::Joy msg;
+      msg.header.stamp = ros::Time::now();
+      msg.axes = state.axes;
+      msg.buttons = state.buttons;
+      pub.publish(msg);
+      last_publish = now;
+    }
+    ros::spinOnce();
+  }
+  if (fd >= 0) close(fd);
+  return 0;
+}

@@ -1,0 +1,75 @@
+#!/usr/bin/env python3
+"""rostest: rectifier_node refuses bad parameter files at start-up with every error by key."""
+import os
+import subprocess
+import unittest
+
+import rospkg
+import rosparam
+import rospy
+import rostest
+
+PKG = rospkg.RosPack().get_path("cbf_teleop")
+
+
+def config(name):
+    return os.path.join(PKG, "config", name)
+
+
+def fixture(name):
+    return os.path.join(PKG, "test", "ros", "fixtures", name)
+
+
+GOOD = [config("crazyflie2.yaml"), config("rectifier.yaml"), config("joystick/xbox360.yaml"),
+        config("scenarios/box.yaml")]
+
+
+class BadParams(unittest.TestCase):
+    def run_node(self, namespace, files):
+        for f in files:
+            for params, ns in rosparam.load_file(f, default_namespace=namespace):
+                rosparam.upload_params(ns, params)
+        node = subprocess.run(
+            ["rosrun", "cbf_teleop", "rectifier_node", "__name:=" + namespace.strip("/")],
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=60, text=True)
+        return node.returncode, node.stdout
+
+    def test_good_files_are_accepted(self):
+        # The same files as launch/rectifier.launch: the node starts (killed after a moment).
+        for f in GOOD:
+            for params, ns in rosparam.load_file(f, default_namespace="/good"):
+                rosparam.upload_params(ns, params)
+        node = subprocess.Popen(["rosrun", "cbf_teleop", "rectifier_node", "__name:=good"],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+        try:
+            out, _ = node.communicate(timeout=5)
+            self.fail("the node exited with good parameters:\n" + out)
+        except subprocess.TimeoutExpired:
+            node.terminate()
+            node.communicate(timeout=10)
+
+    def test_bad_vehicle_names_each_key(self):
+        code, out = self.run_node("/bad_vehicle",
+                                  GOOD[1:] + [fixture("bad_vehicle.yaml")])
+        self.assertNotEqual(code, 0, out)
+        for key in ("vehicle.mass_kg", "vehicle.mass_g", "vehicle.thrust_map.c0_n",
+                    "vehicle.max_tilt_deg"):
+            self.assertIn(key, out)
+
+    def test_bad_scenario_names_each_key(self):
+        code, out = self.run_node("/bad_scenario", GOOD[:3] + [fixture("bad_scenario.yaml")])
+        self.assertNotEqual(code, 0, out)
+        self.assertIn("box.max_m", out)
+        self.assertIn("tube.outer_radius_m", out)
+        self.assertIn("constraints[2].type", out)
+
+    def test_missing_files_name_the_sections(self):
+        code, out = self.run_node("/nothing", [])
+        self.assertNotEqual(code, 0, out)
+        for key in ("vehicle", "rectifier", "scenario", "supervisor", "joystick", "node"):
+            self.assertIn(key + ": required", out)
+
+
+if __name__ == "__main__":
+    rospy.init_node("bad_params_test", anonymous=True)
+    rostest.rosrun("cbf_teleop", "bad_params", BadParams)

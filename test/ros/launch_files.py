@@ -1,0 +1,57 @@
+#!/usr/bin/env python3
+"""rostest: every launch file of the package parses and names the nodes it should."""
+import os
+import subprocess
+import unittest
+
+import rospkg
+import rostest
+
+PKG = rospkg.RosPack().get_path("cbf_teleop")
+
+
+def nodes(launch, *args):
+    out = subprocess.run(["roslaunch", "--nodes", os.path.join(PKG, "launch", launch)] + list(args),
+                         stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True, timeout=60)
+    return out.returncode, out.stdout
+
+
+class LaunchFiles(unittest.TestCase):
+    def check(self, launch, expected, *args):
+        code, out = nodes(launch, *args)
+        self.assertEqual(code, 0, "%s %s:\n%s" % (launch, " ".join(args), out))
+        for node in expected:
+            self.assertIn(node, out, "%s %s" % (launch, " ".join(args)))
+
+    def test_rectifier(self):
+        for scenario in ("box", "tube", "obstacle"):
+            self.check("rectifier.launch", ["/rectifier_node"], "scenario:=" + scenario)
+        self.check("rectifier.launch", ["/rectifier_node", "/rviz"], "rviz:=true")
+
+    def test_sim(self):
+        for scenario in ("box", "tube", "obstacle"):
+            for pilot in ("wall_pusher", "novice", "circler", "rammer", "expert"):
+                self.check("sim.launch", ["/rectifier_node", "/quadrotor_sim_node", "/pilot_node"],
+                           "scenario:=" + scenario, "pilot:=" + pilot)
+        code, out = nodes("sim.launch", "pilot:=none")
+        self.assertEqual(code, 0, out)
+        self.assertNotIn("/pilot_node", out)
+
+    def test_teleop_without_crazyflie_ros(self):
+        self.check("teleop.launch", ["/crazyflie/rectifier_node", "/crazyflie/joystick_node"],
+                   "crazyflie_driver:=false", "use_joy_package:=false")
+
+    def test_replay(self):
+        path = os.path.join(PKG, "launch", "replay.launch")
+        if not os.path.exists(path):
+            self.skipTest("no replay.launch yet")
+        self.check("replay.launch", ["/rectifier_node"], "bag:=/tmp/none.bag")
+
+    def test_every_launch_file_is_checked(self):
+        checked = {"rectifier.launch", "sim.launch", "teleop.launch", "replay.launch"}
+        present = set(f for f in os.listdir(os.path.join(PKG, "launch")) if f.endswith(".launch"))
+        self.assertEqual(present - checked, set())
+
+
+if __name__ == "__main__":
+    rostest.rosrun("cbf_teleop", "launch_files", LaunchFiles)
