@@ -17,6 +17,17 @@ time pose_stamp
 float64 joy_age_s         # tick time - time the newest joy message was received
 float64 pose_age_s        # tick time - stamp of the newest accepted pose
 
+# Replay bookkeeping (rectifier_replay): this step's number and which input messages the node
+# had consumed by its end, counted since the node started. *_seq is the header.seq that the
+# publisher's ROS client gave the last of them; with the counts it identifies them in a bag.
+uint32 tick                     # steps since the node started (the first step is 0)
+uint32 poses_fused              # pose messages fused into the estimator (accepted or rejected)
+uint32 pose_seq                 # header.seq of the last pose fused
+uint32 joy_received             # joy messages received (valid or rejected)
+uint32 joy_received_this_tick   # of those, received since the previous step
+uint32 joy_seq                  # header.seq of the last joy message received
+bool estimator_initialized      # the state below is the estimator's (all zero while false)
+
 # State estimate the rectifier saw (world frame, ENU)
 geometry_msgs/Point position      # [m]
 geometry_msgs/Vector3 velocity    # [m/s]

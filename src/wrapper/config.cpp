@@ -105,6 +105,7 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   tm.pwm_min = thrust.number("pwm_min");
   tm.pwm_max = thrust.number("pwm_max");
   thrust.rejectUnknownKeys();
+  vehicle.rejectUnknownKeys();
 
   YamlReader rect = top.child("rectifier");
   const std::string model = rect.text("attitude_model");
@@ -130,6 +131,7 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
       qp.number("relaxation_tolerance", config.rectifier.qp.relaxation_tolerance);
   qp.rejectUnknownKeys();
   config.poles = readPoles(rect.child("poles"));
+  rect.rejectUnknownKeys();
 
   YamlReader est = top.child("estimator");
   config.estimator.position_noise_m = est.number("position_noise_m");
@@ -141,6 +143,7 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   if (!(config.latency_compensation_s >= 0.0 && config.latency_compensation_s <= 0.2)) {
     est.fail("latency_compensation_s", "must be in [0, 0.2]");
   }
+  est.rejectUnknownKeys();
 
   YamlReader scenario = top.child("scenario");
   config.scenario_name = scenario.text("name");
@@ -150,10 +153,9 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
 
   prefixed(config.rectifier.validate(), "", &errors);
   prefixed(config.estimator.validate(), "estimator.", &errors);
-  if (errors.empty()) {
-    prefixed(buildBarriers(config.constraints, config.poles, &config.barriers), "scenario.",
-             &errors);
-  }
+  // Validated even when other keys failed, so one run lists every problem.
+  prefixed(buildBarriers(config.constraints, config.poles, &config.barriers), "scenario.",
+           &errors);
   if (errors.empty() && out != nullptr) *out = std::move(config);
   return errors;
 }

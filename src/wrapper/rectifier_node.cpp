@@ -32,7 +32,9 @@ RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const Node
   config_pub_.publish(config_msg);
 
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
-  joy_sub_ = nh_.subscribe("joy", 1, &RectifierNode::joyCallback, this, hints);
+  // Every joy message must reach the callback (which keeps the latest and ORs the buttons), or
+  // a short press could be lost in the transport queue and a bag would not replay exactly.
+  joy_sub_ = nh_.subscribe("joy", 10, &RectifierNode::joyCallback, this, hints);
   if (config_.pose_from_tf) {
     tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
     tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
@@ -66,6 +68,9 @@ RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const Node
 }
 
 void RectifierNode::joyCallback(const sensor_msgs::Joy::ConstPtr& msg) {
+  ++joy_received_;
+  ++joy_received_this_tick_;
+  last_joy_seq_ = msg->header.seq;
   const JoystickReading reading =
       mapJoystick(config_.joystick, msg->axes.data(), static_cast<int>(msg->axes.size()),
                   msg->buttons.data(), static_cast<int>(msg->buttons.size()));
@@ -96,7 +101,8 @@ void RectifierNode::poseCallback(const geometry_msgs::PoseStamped::ConstPtr& msg
     ++dropped_poses_;
   }
   pending_poses_[num_pending_poses_++] =
-      PendingPose{msg->header.stamp, toEigen(msg->pose.position), toEigen(msg->pose.orientation)};
+      PendingPose{msg->header.stamp, msg->header.seq, toEigen(msg->pose.position),
+                  toEigen(msg->pose.orientation)};
   pose_rate_->tick();
   if (config_.trigger_on_pose) step(ros::Time::now());
 }
@@ -119,8 +125,8 @@ void RectifierNode::lookupTfPose() {
   if (tf.header.stamp <= last_tf_stamp_) return;
   last_tf_stamp_ = tf.header.stamp;
   const auto& t = tf.transform.translation;
-  pending_poses_[0] =
-      PendingPose{tf.header.stamp, Eigen::Vector3d(t.x, t.y, t.z), toEigen(tf.transform.rotation)};
+  pending_poses_[0] = PendingPose{tf.header.stamp, 0, Eigen::Vector3d(t.x, t.y, t.z),
+                                  toEigen(tf.transform.rotation)};
   num_pending_poses_ = 1;
   pose_rate_->tick();
 }
@@ -129,6 +135,8 @@ void RectifierNode::fusePendingPoses() {
   for (int i = 0; i < num_pending_poses_; ++i) {
     const PendingPose& p = pending_poses_[i];
     const PoseCheck check = estimator_.addPose(p.stamp.toSec(), p.position_m, p.orientation);
+    ++poses_fused_;
+    last_pose_seq_ = p.seq;
     if (check == PoseCheck::kAccepted) {
       last_pose_stamp_ = p.stamp;
     } else {
@@ -182,6 +190,8 @@ void RectifierNode::step(const ros::Time& now) {
   publishStatus(now, out, solve_time_s);
   markers_->update(now, inputs.state, have_result_ ? &result_ : nullptr, out, expertise_.value());
   last_step_time_ = now;
+  ++tick_;
+  joy_received_this_tick_ = 0;
 }
 
 void RectifierNode::logEvents(const SupervisorDecision& decision) {
@@ -233,6 +243,13 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisorDecision
   s.pose_stamp = last_pose_stamp_;
   s.joy_age_s = d.joystick_age_s;
   s.pose_age_s = estimator_.ageS(now.toSec());
+  s.tick = tick_;
+  s.poses_fused = poses_fused_;
+  s.pose_seq = last_pose_seq_;
+  s.joy_received = joy_received_;
+  s.joy_received_this_tick = joy_received_this_tick_;
+  s.joy_seq = last_joy_seq_;
+  s.estimator_initialized = estimator_.initialized();
   if (estimator_.initialized()) {
     const VehicleState state =
         estimator_.predict(now.toSec() + config_.rectifier.latency_compensation_s);

@@ -144,8 +144,15 @@ std::string describe(const CrazyflieCommand& pilot, const VehicleState& s) {
 class RectifierTest : public ::testing::TestWithParam<Config> {
  protected:
   RectifierTest()
-      : params_(test::crazyflieRectifier(GetParam().model, GetParam().measured_tilt)),
+      : params_(withoutLagCompensation(
+            test::crazyflieRectifier(GetParam().model, GetParam().measured_tilt))),
         rect_(params_, boxBarriers()) {}
+
+  /// The hand values below are for the paper's instantaneous double integrator.
+  static RectifierParams withoutLagCompensation(RectifierParams p) {
+    p.attitude_lag_compensation_s = 0.0;
+    return p;
+  }
 
   bool exact() const { return GetParam().model == AttitudeModel::kExact; }
   /// True when the thrust magnitude does not depend on the command's angles (t_z = κF/m with κ

@@ -4,6 +4,7 @@ import os
 import subprocess
 import unittest
 
+import roslib.packages
 import rospkg
 import rosparam
 import rospy
@@ -20,6 +21,8 @@ def fixture(name):
     return os.path.join(PKG, "test", "ros", "fixtures", name)
 
 
+NODE = roslib.packages.find_node("cbf_teleop", "rectifier_node")[0]
+
 GOOD = [config("crazyflie2.yaml"), config("rectifier.yaml"), config("joystick/xbox360.yaml"),
         config("scenarios/box.yaml")]
 
@@ -30,7 +33,7 @@ class BadParams(unittest.TestCase):
             for params, ns in rosparam.load_file(f, default_namespace=namespace):
                 rosparam.upload_params(ns, params)
         node = subprocess.run(
-            ["rosrun", "cbf_teleop", "rectifier_node", "__name:=" + namespace.strip("/")],
+            [NODE, "__name:=" + namespace.strip("/")],
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=60, text=True)
         return node.returncode, node.stdout
 
@@ -39,7 +42,7 @@ class BadParams(unittest.TestCase):
         for f in GOOD:
             for params, ns in rosparam.load_file(f, default_namespace="/good"):
                 rosparam.upload_params(ns, params)
-        node = subprocess.Popen(["rosrun", "cbf_teleop", "rectifier_node", "__name:=good"],
+        node = subprocess.Popen([NODE, "__name:=good"],
                                 stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
         try:
             out, _ = node.communicate(timeout=5)

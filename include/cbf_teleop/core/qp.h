@@ -35,10 +35,10 @@ const char* toString(QpStatus status);
 /// three may pass through one vertex.
 struct QpProblem {
   int num_rows = 0;
-  alignas(32) std::array<double, kQpMaxRows> ax{};  ///< First column of A.
-  alignas(32) std::array<double, kQpMaxRows> ay{};  ///< Second column of A.
-  alignas(32) std::array<double, kQpMaxRows> az{};  ///< Third column of A.
-  alignas(32) std::array<double, kQpMaxRows> b{};   ///< Right-hand side.
+  alignas(32) std::array<double, kQpMaxRows> ax{};   ///< First column of A.
+  alignas(32) std::array<double, kQpMaxRows> ay{};   ///< Second column of A.
+  alignas(32) std::array<double, kQpMaxRows> az{};   ///< Third column of A.
+  alignas(32) std::array<double, kQpMaxRows> b{};    ///< Right-hand side.
   Eigen::Vector3d target = Eigen::Vector3d::Zero();  ///< u, the unconstrained minimiser.
   Eigen::Vector3d weight = Eigen::Vector3d::Ones();  ///< w > 0, the Hessian diagonal (×2).
 

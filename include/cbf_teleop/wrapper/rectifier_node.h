@@ -40,6 +40,7 @@ class RectifierNode {
   static constexpr int kPoseQueue = 32;
   struct PendingPose {
     ros::Time stamp;
+    uint32_t seq;  ///< header.seq, for the replay bookkeeping in ~status.
     Eigen::Vector3d position_m;
     Eigen::Quaterniond orientation;
   };
@@ -89,6 +90,14 @@ class RectifierNode {
   std::array<PendingPose, kPoseQueue> pending_poses_{};
   int num_pending_poses_ = 0;
   ros::Time last_tf_stamp_;
+
+  // Replay bookkeeping, published in ~status (see RectifierStatus.msg).
+  uint32_t tick_ = 0;
+  uint32_t poses_fused_ = 0;
+  uint32_t last_pose_seq_ = 0;
+  uint32_t joy_received_ = 0;
+  uint32_t joy_received_this_tick_ = 0;
+  uint32_t last_joy_seq_ = 0;
 
   // Bookkeeping for the status, diagnostics and throttled logs.
   ros::Time last_step_time_;

@@ -1,0 +1,293 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <functional>
+#include <iosfwd>
+#include <limits>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/expertise.h"
+#include "cbf_teleop/core/flight_supervisor.h"
+#include "cbf_teleop/core/rectifier.h"
+#include "cbf_teleop/wrapper/config.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+
+/// What the offline replay reads, and how. Topic names are as recorded (absolute); an empty
+/// name for an optional topic ignores it.
+struct ReplayOptions {
+  std::string bag_path;
+  /// YAML files merged in order as rosparam loads them (keys of later files win, mergeYaml) and
+  /// loaded with loadNodeConfig(). Empty: the parameter tree the node published on config_topic.
+  std::vector<std::string> config_files;
+  std::string joy_topic = "/joy";    ///< sensor_msgs/Joy, required.
+  std::string pose_topic = "/pose";  ///< geometry_msgs/PoseStamped, required.
+  std::string cmd_topic = "/cmd_vel";  ///< geometry_msgs/Twist, optional (cross-check).
+  std::string status_topic = "/rectifier_node/status";  ///< RectifierStatus, optional.
+  std::string config_topic = "/rectifier_node/config";  ///< std_msgs/String, optional.
+  std::string truth_topic = "/ground_truth";  ///< nav_msgs/Odometry (simulator), optional.
+  /// Where the state the rectifier sees comes from (see BagReplay): kAuto re-runs the state
+  /// estimator when the bag holds every pose the node fused, else takes the recorded estimate.
+  enum class StateSource { kAuto, kEstimator, kRecorded };
+  StateSource state_source = StateSource::kAuto;
+  /// A recorded cmd_vel counts as reproduced when a replayed tick whose status the recorder
+  /// received within this many seconds of it commanded the same Twist, bit for bit [s].
+  double cmd_match_window_s = 0.5;
+  /// Called now and then with the fraction done, in [0, 1] (reading is the first half).
+  std::function<void(double fraction)> progress;
+  /// Free text stored in the summary as `label` (e.g. "expert, seed 2"), for the figures.
+  std::string label;
+};
+
+/// Why a replay could not start. Every error comes with a one-line message naming the file,
+/// topic or key (BagReplay::errorMessage()); rectifier_replay prints it and exits with 1.
+enum class ReplayError : std::uint8_t {
+  kNone = 0,
+  kMissingFile,   ///< The bag (or a --config file) does not exist or is not a regular file.
+  kCorruptBag,    ///< Not a bag, truncated (unindexed) or unreadable in the middle.
+  kMissingTopic,  ///< A required topic (joy, pose) is not in the bag.
+  kWrongType,     ///< A topic has another message type, or another RectifierStatus version.
+  kBadConfig,     ///< No configuration, or one that loadNodeConfig() rejects.
+  kUnsupported,   ///< E.g. pose_source: tf, or restarts with different constraint sets.
+};
+/// "missing file", "corrupt bag", ...: a static string.
+const char* toString(ReplayError error);
+
+/// One replayed control step: the inputs the rectifier saw and what it decided.
+struct ReplayRow {
+  long index = 0;         ///< Position in the replay, from 0.
+  std::uint32_t tick = 0;  ///< The node's step number (status), or the synthesised one.
+  double stamp_s = 0.0;   ///< Tick time, ROS time [s].
+  double t_s = 0.0;       ///< Since the first replayed tick [s].
+  FlightMode mode = FlightMode::kDisarmed;
+  const char* reason = "";  ///< Static text of the supervisor.
+  bool just_armed = false;
+  bool qp_relaxed = false;        ///< SupervisorDecision::qp_relaxed.
+  bool rectifier_failed = false;  ///< SupervisorDecision::rectifier_failed.
+  bool estimator_initialized = false;
+  VehicleState state;  ///< What the rectifier saw (world ENU; zero while not initialised).
+  double pose_age_s = std::numeric_limits<double>::infinity();
+  CrazyflieCommand pilot;    ///< What the supervisor gave the rectifier (pilot + yaw hold).
+  CrazyflieCommand command;  ///< The final command (what cmd_vel carried).
+  double pilot_thrust_n = 0.0;    ///< eq. (13) of pilot.thrust_pwm [N].
+  double command_thrust_n = 0.0;  ///< eq. (13) of command.thrust_pwm [N].
+  bool rectified = false;  ///< The rectifier ran; `result` is valid.
+  RectifierResult result;
+  /// h of every barrier at `state` [m, or m/s for a speed limit] (NaN without a state): the
+  /// position barriers at the estimated position, a speed limit at the estimated velocity.
+  std::vector<double> h;
+  bool has_truth = false;  ///< The bag has ground truth; truth_position_m is the latest one.
+  Eigen::Vector3d truth_position_m = Eigen::Vector3d::Zero();
+  /// 1: equal to the recorded status bit for bit, 0: differs, −1: nothing recorded to compare.
+  int matches = -1;
+};
+
+/// Closest approach to one barrier while ARMED, from the first armed step at which h ≥ 0.
+struct ConstraintReport {
+  std::string name;
+  bool engaged = false;  ///< h ≥ 0 was seen while armed (from then on a violation counts).
+  double min_h = std::numeric_limits<double>::infinity();  ///< [m] (speed limit: [m/s]).
+  double min_h_t_s = 0.0;             ///< When, since the first replayed tick [s].
+  double time_in_violation_s = 0.0;   ///< Armed time with h < 0 once engaged (zero-order hold).
+};
+
+/// What a replayed flight came to.
+struct ReplaySummary {
+  double duration_s = 0.0;  ///< First to last replayed tick.
+  double armed_s = 0.0;     ///< Time in ARMED (zero-order hold per tick).
+  long ticks = 0;
+  long armed_ticks = 0;
+  long flights = 0;                   ///< Arming periods.
+  std::vector<ConstraintReport> constraints;  ///< At the estimate (see ReplayRow::h).
+  double deepest_violation = 0.0;     ///< max(0, −min h) over engaged constraints.
+  std::string deepest_constraint;
+  long rectified_ticks = 0;   ///< ARMED ticks the rectifier ran on (FlightMonitor::steps).
+  long overridden_ticks = 0;  ///< Of those, ticks whose command differs from the pilot's.
+  long relaxed_ticks = 0;     ///< QP infeasible, rows relaxed.
+  long failed_ticks = 0;      ///< Rectifier result unusable (supervisor substituted).
+  double overriddenFraction() const {
+    return rectified_ticks > 0 ? static_cast<double>(overridden_ticks) / rectified_ticks : 0.0;
+  }
+  /// eq. (21) over every ARMED tick, as the node accumulates it (ExpertiseAccumulator, reset
+  /// at arming); several flights combine as Σ∫ / Σ duration. acceleration_m2ps4 is the total.
+  Expertise expertise;
+  bool has_truth = false;     ///< Ground truth was in the bag: truth_constraints are valid.
+  std::vector<ConstraintReport> truth_constraints;  ///< Position barriers on ground truth.
+  double truth_deepest_violation_m = 0.0;
+};
+
+/// Accumulates a ReplaySummary from rows (one per tick, in order). Offline only: allocates.
+class FlightAnalyzer {
+ public:
+  /// `names`: the barriers in the order of ReplayRow::h. `truth_barriers` (optional, same order)
+  /// evaluates ground truth; pass an empty list to skip it.
+  FlightAnalyzer(std::vector<std::string> names, std::vector<NamedBarrier> truth_barriers);
+
+  void add(const ReplayRow& row);
+  ReplaySummary summary() const;
+
+ private:
+  void tally(std::vector<ConstraintReport>* reports, std::size_t i, double h, double t_s,
+             double dt_s);
+
+  std::vector<NamedBarrier> truth_barriers_;
+  ReplaySummary summary_;
+  bool has_previous_ = false;
+  ReplayRow previous_;  ///< Holds from its tick to the next (zero-order hold).
+  double first_stamp_s_ = 0.0;
+  ExpertiseAccumulator expertise_;
+  double past_integral_[4] = {0.0, 0.0, 0.0, 0.0};  ///< ∫ of finished flights.
+  double past_duration_s_ = 0.0;
+  long past_flights_with_time_ = 0;
+};
+
+/// The first difference between the replay and the recording.
+struct ReplayMismatch {
+  long index = -1;         ///< Row index.
+  std::uint32_t tick = 0;  ///< The node's tick counter.
+  double stamp_s = 0.0;
+  double t_s = 0.0;
+  /// "command.roll_rad", "command.pitch_rad", "command.yaw_rate_radps", "command.thrust_pwm",
+  /// "mode", "state.position_m.x", ..., "inputs.pose", "inputs.joy", "ticks", "cmd_vel".
+  std::string field;
+  std::string recorded;  ///< Values as text, %.17g (round trip).
+  std::string replayed;
+};
+
+/// The replay against what the node recorded.
+struct ReplayComparison {
+  bool has_recording = false;  ///< The bag had ~status ticks to compare with.
+  long ticks_compared = 0;
+  long ticks_mismatched = 0;
+  bool has_mismatch = false;
+  ReplayMismatch first;
+  long cmd_vel_checked = 0;  ///< Recorded cmd_vel messages within the replayed ticks.
+  long cmd_vel_matched = 0;
+  /// "reproduced bit for bit", "mismatch", "no recorded commands to compare".
+  std::string message;
+  bool matched() const { return has_recording && !has_mismatch && ticks_compared > 0; }
+  /// The expertise the node itself reported last while ARMED (status), for reference.
+  bool has_recorded_expertise = false;
+  Expertise recorded_expertise;
+};
+
+/// Everything a replay produced besides the rows.
+struct ReplayReport {
+  ReplaySummary summary;
+  ReplayComparison comparison;
+  std::string scenario;
+  std::string config_source;  ///< "bag (<topic>)" or the files.
+  /// "estimator" (re-run on the bag's poses), "recorded" (the node's published estimate),
+  /// or "estimator, ticks synthesised at rate_hz" (a bag without ~status).
+  std::string state_source;
+  std::vector<std::string> config_differences;  ///< Keys where --config differs from the bag's.
+  std::vector<std::string> notes;               ///< What was skipped or assumed, for people.
+  long messages_read = 0;
+  long skipped_ticks = 0;  ///< Recorded ticks that could not be replayed (see notes).
+  double read_s = 0.0;     ///< Wall time to read the bag [s].
+  double replay_s = 0.0;   ///< Wall time of the replay itself [s].
+};
+
+/// Re-runs rectifier_node offline on a bag, without a ROS master: the same core calls in the
+/// same order with the same times as RectifierNode::step(), so that a bag recorded from the
+/// node reproduces its commands bit for bit, and a changed configuration or core shows where it
+/// first differs.
+///
+/// How a recorded tick k (a ~status message) is replayed:
+///  * Time: t = header.stamp of the status (the node's `now`).
+///  * Poses: the node fused poses_fused poses so far, the last with header.seq pose_seq; the new
+///    ones since the previous tick are taken from the bag in order, located by that seq.
+///  * Joystick: the joy_received_this_tick messages ending at joy_seq, each decoded with
+///    mapJoystick() as the callback does (invalid ones dropped, buttons OR-ed, the latest kept),
+///    with the recorded joy_receive_stamp as receive time.
+///  * The state: StateSource::kEstimator fuses the poses into a StateEstimator and predicts by
+///    latency_compensation_s, as the node does; this needs every pose the node fused, from its
+///    start, in the bag. kRecorded takes the estimate the status carries (the same doubles). kAuto
+///    picks kEstimator when the bag has that history, else kRecorded (a recorder started after
+///    the mocap; the estimator's own parameters are then not checked).
+///  * Start: at the node's first tick (tick 0) from fresh objects; or, when the bag starts later
+///    or ticks are missing, at the next tick at which the node was DISARMED: nothing the
+///    supervisor or the rectifier remembers then matters except the last joystick message (the
+///    arm button's edge), which is replayed into a fresh supervisor first. Ticks before such a
+///    point are skipped (ReplayReport::skipped_ticks, notes).
+///  * Compared per tick, bit for bit: the mode and the command (roll, pitch, yaw rate, thrust
+///    PWM), and with kEstimator the estimate (position, velocity, yaw, tilt); each recorded
+///    cmd_vel is checked against the replayed Twists nearby in bag time.
+/// Without ~status the ticks are synthesised at node.rate_hz from the first message, and the
+/// inputs are those the recorder had received by each tick (bag time); nothing is compared.
+/// Restarts of the node in the bag (the tick counter going back) start a new session.
+class BagReplay {
+ public:
+  explicit BagReplay(ReplayOptions options);
+  ~BagReplay();
+  BagReplay(const BagReplay&) = delete;
+  BagReplay& operator=(const BagReplay&) = delete;
+
+  /// Reads the bag into memory (only the topics above) and loads the configuration. Returns
+  /// kNone, or the error with errorMessage() set.
+  ReplayError load();
+  const std::string& errorMessage() const;
+
+  /// After load(): the configuration of the (first) session, and its barrier names.
+  const NodeConfig& config() const;
+  std::vector<std::string> barrierNames() const;
+  bool hasStatus() const;
+  bool hasTruth() const;
+
+  /// Replays every tick, giving each row to `on_row` (may be null). Precondition: load() was
+  /// kNone. Call once.
+  ReplayReport run(const std::function<void(const ReplayRow&)>& on_row);
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+/// The CSV columns (one line, with newline): tick, stamp_s, t_s, mode, the state, pilot and
+/// final commands (rad, rad/s, PWM, N), u and û [m/s²], rectified, overridden, QP status,
+/// iterations and relaxation, the active set ("|"-separated names), h_<name> and
+/// active_<name> per barrier, truth_x/y/z_m if `truth`, and match (1, 0 or empty).
+void writeReplayCsvHeader(std::ostream& out, const std::vector<std::string>& barrier_names,
+                          bool truth);
+/// One row in the columns of writeReplayCsvHeader() (numbers %.17g, "nan" when undefined).
+void writeReplayCsvRow(std::ostream& out, const ReplayRow& row,
+                       const std::vector<std::string>& barrier_names, bool truth);
+
+/// The report as YAML (summary, comparison with the first mismatch, performance), for
+/// --summary and for scripts/plot_flight.py.
+std::string replayReportYaml(const ReplayReport& report, const ReplayOptions& options);
+/// A few lines for people: the comparison verdict (and first mismatch), the summary.
+std::string formatReplayReport(const ReplayReport& report);
+
+/// Writes a file by writing `path`.tmp.<pid> and renaming it on commit(), so that a failed run
+/// never leaves a half-written file under the real name (the temporary is removed).
+class AtomicFileWriter {
+ public:
+  explicit AtomicFileWriter(std::string path);
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+
+  /// False (and a message in error()) when the temporary file cannot be created.
+  bool open();
+  std::ostream& stream();
+  /// Flushes, closes and renames; false (temporary removed, error() set) on any failure.
+  bool commit();
+  const std::string& error() const { return error_; }
+
+ private:
+  std::string path_;
+  std::string temp_path_;
+  std::unique_ptr<std::ofstream> file_;
+  bool committed_ = false;
+  std::string error_;
+};
+
+}  // namespace wrapper
+}  // namespace cbf_teleop
