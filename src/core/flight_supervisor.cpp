@@ -70,15 +70,15 @@ std::vector<std::string> SupervisorParams::validate() const {
 const char* toString(FlightMode mode) {
   switch (mode) {
     case FlightMode::kDisarmed:
-      return "disarmed";
+      return "DISARMED";
     case FlightMode::kArmed:
-      return "armed";
+      return "ARMED";
     case FlightMode::kFailsafe:
-      return "failsafe";
+      return "FAILSAFE";
     case FlightMode::kEmergency:
-      return "emergency";
+      return "EMERGENCY";
   }
-  return "unknown";
+  return "UNKNOWN";
 }
 
 const char* toString(FailsafeCause cause) {

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <strings.h>
+
 #include <cstring>
 #include <map>
 #include <utility>
@@ -568,7 +570,7 @@ std::string labelText(const SupervisorDecision& decision, const RectifierResult*
   const char* reason = decision.reason != nullptr ? decision.reason : "";
   const char* mode = toString(decision.mode);
   const size_t mode_len = std::strlen(mode);
-  if (std::strncmp(reason, mode, mode_len) == 0) {
+  if (strncasecmp(reason, mode, mode_len) == 0) {
     reason += mode_len;
     if (reason[0] == ':') ++reason;
     while (reason[0] == ' ') ++reason;

@@ -105,7 +105,7 @@ enum class SupervisorEvent : std::uint8_t {
   kDescentFinished,          ///< Open-loop descent ran descent_duration_s → DISARMED.
 };
 
-/// Static names for logs and status messages.
+/// Static names for logs and status messages (modes in capitals: DISARMED, ARMED, ...).
 const char* toString(FlightMode mode);
 const char* toString(FailsafeCause cause);
 const char* toString(ArmRefusal refusal);
