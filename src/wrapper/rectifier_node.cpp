@@ -238,6 +238,15 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisorDecision
   s.mode = static_cast<uint8_t>(d.mode);
   s.mode_name = toString(d.mode);
   s.reason = d.reason;
+  // A refused arm request shows for a while, so nobody has to catch the one tick it happened.
+  if (d.arm_refusal != ArmRefusal::kNone) {
+    last_refusal_ = d.arm_refusal;
+    last_refusal_time_ = now;
+  }
+  if (last_refusal_ != ArmRefusal::kNone && d.mode == FlightMode::kDisarmed &&
+      (now - last_refusal_time_).toSec() < 3.0) {
+    s.reason += std::string("; ") + toString(last_refusal_);
+  }
   s.joy_stamp = joy_stamp_;
   s.joy_receive_stamp = joy_receive_time_;
   s.pose_stamp = last_pose_stamp_;

@@ -113,9 +113,14 @@ class RectifierNodeBehaviour(unittest.TestCase):
         self.inputs.set(axes=axes, buttons=b)
 
     def press(self, button, **sticks):
+        # Released, pressed, released: long enough for several 50 Hz joy messages each, so the
+        # node sees the edge even when this process is slow.
+        self.sticks(**sticks)
+        time.sleep(0.2)
         self.sticks(buttons=(button,), **sticks)
         time.sleep(0.3)
         self.sticks(**sticks)
+        time.sleep(0.1)
 
     def arm(self, **sticks):
         self.press(ARM, **sticks)

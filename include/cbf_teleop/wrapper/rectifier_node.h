@@ -111,6 +111,8 @@ class RectifierNode {
   long overruns_ = 0;
   double max_solve_time_s_ = 0.0;
   bool emergency_called_ = false;
+  ArmRefusal last_refusal_ = ArmRefusal::kNone;
+  ros::Time last_refusal_time_;
 };
 
 }  // namespace wrapper
