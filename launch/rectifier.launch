@@ -16,6 +16,7 @@
   <arg name="pose_topic" default="pose"/>
   <arg name="cmd_vel_topic" default="cmd_vel"/>
   <arg name="output" default="screen"/>
+  <arg name="trigger" default="timer" doc="timer | pose (also step on every pose, cuts latency)"/>
 
   <node name="rectifier_node" pkg="cbf_teleop" type="rectifier_node" output="$(arg output)"
         required="true">
@@ -23,6 +24,7 @@
     <rosparam command="load" file="$(arg rectifier_file)"/>
     <rosparam command="load" file="$(arg joystick_file)"/>
     <rosparam command="load" file="$(arg scenario_file)"/>
+    <param name="node/trigger" value="$(arg trigger)"/>
     <remap from="joy" to="$(arg joy_topic)"/>
     <remap from="pose" to="$(arg pose_topic)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel_topic)"/>
