@@ -229,12 +229,7 @@ PilotParams crazyfliePilotParams(PilotProfile profile, const PilotScene& scene,
   p.max_yaw_rate_radps = 200.0 * kPi / 180.0;
   p.thrust_pwm_max = 60000.0;
   p.mass_kg = 0.033;
-  p.thrust_map.c2_n_per_pwm2 = 2.130295e-11;
-  p.thrust_map.c1_n_per_pwm = 1.032633e-6;
-  p.thrust_map.c0_n = 5.484560e-4;
-  p.thrust_map.num_rotors = 4;
-  p.thrust_map.pwm_min = 0.0;
-  p.thrust_map.pwm_max = 60000.0;
+  p.thrust_map = crazyflie2ThrustMap();
   p.hover_error_fraction = 0.03;
   p.reaction_time_s = 0.2;
   p.scene = scene;

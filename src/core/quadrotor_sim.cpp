@@ -186,12 +186,7 @@ QuadrotorSimParams crazyflie2SimParams() {
   p.gravity_mps2 = kGravity_mps2;
   p.body_linear_drag_n_per_mps = Eigen::Vector3d::Zero();
   p.arm_length_m = 0.046;
-  p.thrust_map.c2_n_per_pwm2 = 2.130295e-11;
-  p.thrust_map.c1_n_per_pwm = 1.032633e-6;
-  p.thrust_map.c0_n = 5.484560e-4;
-  p.thrust_map.num_rotors = 4;
-  p.thrust_map.pwm_min = 0.0;
-  p.thrust_map.pwm_max = 60000.0;
+  p.thrust_map = crazyflie2ThrustMap();
   p.torque_to_thrust_ratio_m = 0.006;
   p.motor_time_constant_s = 0.03;
 

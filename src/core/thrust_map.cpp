@@ -96,4 +96,15 @@ double thrustToPwm(const ThrustMapParams& params, double thrust_n) {
   return std::clamp(pwm, params.pwm_min, params.pwm_max);
 }
 
+ThrustMapParams crazyflie2ThrustMap() {
+  ThrustMapParams p;
+  p.c2_n_per_pwm2 = 2.130295e-11;
+  p.c1_n_per_pwm = 1.032633e-6;
+  p.c0_n = 5.484560e-4;
+  p.num_rotors = 4;
+  p.pwm_min = 0.0;
+  p.pwm_max = 60000.0;
+  return p;
+}
+
 }  // namespace cbf_teleop

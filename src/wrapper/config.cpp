@@ -96,15 +96,7 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   YamlReader vehicle = top.child("vehicle");
   config.rectifier.acceleration_map.mass_kg = vehicle.number("mass_kg");
   config.rectifier.max_tilt_rad = vehicle.number("max_tilt_deg") * kDegToRad;
-  YamlReader thrust = vehicle.child("thrust_map");
-  ThrustMapParams& tm = config.rectifier.thrust_map;
-  tm.c2_n_per_pwm2 = thrust.number("c2_n_per_pwm2");
-  tm.c1_n_per_pwm = thrust.number("c1_n_per_pwm");
-  tm.c0_n = thrust.number("c0_n");
-  tm.num_rotors = thrust.integer("num_rotors");
-  tm.pwm_min = thrust.number("pwm_min");
-  tm.pwm_max = thrust.number("pwm_max");
-  thrust.rejectUnknownKeys();
+  config.rectifier.thrust_map = readThrustMap(vehicle.child("thrust_map"));
   vehicle.rejectUnknownKeys();
 
   YamlReader rect = top.child("rectifier");
@@ -154,10 +146,21 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   prefixed(config.rectifier.validate(), "", &errors);
   prefixed(config.estimator.validate(), "estimator.", &errors);
   // Validated even when other keys failed, so one run lists every problem.
-  prefixed(buildBarriers(config.constraints, config.poles, &config.barriers), "scenario.",
-           &errors);
+  prefixed(buildBarriers(config.constraints, config.poles, &config.barriers), "scenario.", &errors);
   if (errors.empty() && out != nullptr) *out = std::move(config);
   return errors;
+}
+
+ThrustMapParams readThrustMap(YamlReader thrust) {
+  ThrustMapParams tm;
+  tm.c2_n_per_pwm2 = thrust.number("c2_n_per_pwm2");
+  tm.c1_n_per_pwm = thrust.number("c1_n_per_pwm");
+  tm.c0_n = thrust.number("c0_n");
+  tm.num_rotors = thrust.integer("num_rotors");
+  tm.pwm_min = thrust.number("pwm_min");
+  tm.pwm_max = thrust.number("pwm_max");
+  thrust.rejectUnknownKeys();
+  return tm;
 }
 
 JoystickMapping readJoystickMapping(YamlReader j) {

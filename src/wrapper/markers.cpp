@@ -1,10 +1,10 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #include "cbf_teleop/wrapper/markers.h"
 
+#include <strings.h>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
-#include <strings.h>
 
 #include <cstring>
 #include <map>
@@ -418,20 +418,6 @@ const std::string& specName(const ConstraintSpec& spec) {
   return std::visit([](const auto& s) -> const std::string& { return s.name; }, spec);
 }
 
-const char* modeName(FlightMode mode) {
-  switch (mode) {
-    case FlightMode::kDisarmed:
-      return "DISARMED";
-    case FlightMode::kArmed:
-      return "ARMED";
-    case FlightMode::kFailsafe:
-      return "FAILSAFE";
-    case FlightMode::kEmergency:
-      return "EMERGENCY";
-  }
-  return "UNKNOWN";
-}
-
 std_msgs::ColorRGBA modeColour(FlightMode mode, double alpha) {
   switch (mode) {
     case FlightMode::kDisarmed:
@@ -565,7 +551,7 @@ const Eigen::Vector3d& PositionTrail::at(int i) const { return points_[(head_ + 
 
 std::string labelText(const SupervisorDecision& decision, const RectifierResult* result,
                       const Expertise& expertise, const std::vector<NamedBarrier>& barriers) {
-  std::string text = modeName(decision.mode);
+  std::string text = toString(decision.mode);
   // The reason repeats the mode ("armed") or starts with it ("failsafe: pose lost, …").
   const char* reason = decision.reason != nullptr ? decision.reason : "";
   const char* mode = toString(decision.mode);

@@ -61,14 +61,7 @@ std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeCo
   YamlReader vehicle = top.child("vehicle");
   config.pilot.mass_kg = vehicle.number("mass_kg");
   vehicle.number("max_tilt_deg");
-  YamlReader thrust = vehicle.child("thrust_map");
-  ThrustMapParams& tm = config.pilot.thrust_map;
-  tm.c2_n_per_pwm2 = thrust.number("c2_n_per_pwm2");
-  tm.c1_n_per_pwm = thrust.number("c1_n_per_pwm");
-  tm.c0_n = thrust.number("c0_n");
-  tm.num_rotors = thrust.integer("num_rotors");
-  tm.pwm_min = thrust.number("pwm_min");
-  tm.pwm_max = thrust.number("pwm_max");
+  config.pilot.thrust_map = readThrustMap(vehicle.child("thrust_map"));
 
   config.joystick = readJoystickMapping(top.child("joystick"));
   // Full stick on the gamepad is full stick for the pilot.

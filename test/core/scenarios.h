@@ -16,16 +16,7 @@
 namespace cbf_teleop {
 namespace test {
 
-inline ThrustMapParams crazyflieThrustMap() {
-  ThrustMapParams p;
-  p.c2_n_per_pwm2 = 2.130295e-11;
-  p.c1_n_per_pwm = 1.032633e-6;
-  p.c0_n = 5.484560e-4;
-  p.num_rotors = 4;
-  p.pwm_min = 0.0;
-  p.pwm_max = 60000.0;
-  return p;
-}
+inline ThrustMapParams crazyflieThrustMap() { return crazyflie2ThrustMap(); }
 
 inline RectifierParams crazyflieRectifier(AttitudeModel model, bool measured_tilt) {
   RectifierParams p;

@@ -25,6 +25,10 @@ struct ThrustMapParams {
   std::vector<std::string> validate() const;
 };
 
+/// The paper's fit of eq. (13) for one Crazyflie 2.0 (c2 = 2.130295e-11, c1 = 1.032633e-6,
+/// c0 = 5.484560e-4, four rotors) over crazyflie_ros' cmd_vel range PWM 0..60000.
+ThrustMapParams crazyflie2ThrustMap();
+
 /// Collective thrust [N] for a PWM command, eq. (13) × num_rotors. The PWM is first clamped to
 /// [pwm_min, pwm_max]; NaN counts as pwm_min (no thrust).
 double pwmToThrust(const ThrustMapParams& params, double pwm);

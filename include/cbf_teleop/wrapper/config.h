@@ -92,6 +92,9 @@ struct NodeConfig {
 /// Loads and validates a NodeConfig; every error as "key: rule".
 std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out);
 
+/// Reads eq. (13)'s coefficients and the PWM range from `vehicle.thrust_map`.
+ThrustMapParams readThrustMap(YamlReader thrust);
+
 /// Reads a joystick mapping from `joystick` (angles in degrees in the file).
 JoystickMapping readJoystickMapping(YamlReader joystick);
 
