@@ -175,14 +175,15 @@ void printPercentiles() {
   }
   std::sort(empty.begin(), empty.end());
   const std::uint64_t overhead = empty[empty.size() / 2];
-  std::printf("\nPer-call latency of solveQp() [ns] (%d calls per line, timer overhead %.1f ns "
-              "subtracted)\n",
-              kCalls, ns_per_tick * static_cast<double>(overhead));
+  std::printf(
+      "\nPer-call latency of solveQp() [ns] (%d calls per line, timer overhead %.1f ns "
+      "subtracted)\n",
+      kCalls, ns_per_tick * static_cast<double>(overhead));
   std::printf("%-9s %5s %8s %8s %8s %9s %11s\n", "mode", "rows", "p50", "p90", "p99", "max",
               "iterations");
   auto line = [](const char* mode, int rows, const Latency& l) {
-    std::printf("%-9s %5d %8.1f %8.1f %8.1f %9.1f %11.2f\n", mode, rows, l.p50, l.p90, l.p99,
-                l.max, l.mean_iterations);
+    std::printf("%-9s %5d %8.1f %8.1f %8.1f %9.1f %11.2f\n", mode, rows, l.p50, l.p90, l.p99, l.max,
+                l.mean_iterations);
   };
   for (const int rows : kRowCounts) {
     const auto& instances = pool(rows);

@@ -5,9 +5,11 @@
 // only the standard library, Eigen and cbf_teleop/core/qp.h.
 //
 // Reproducibility: every number comes from std::mt19937_64 (whose output sequence the C++
-// standard fixes) through +, −, ×, ÷ and sqrt only (no <random> distributions, no libm
+// standard fixes) through +, −, ×, ÷, sqrt and floor only (no <random> distributions, no libm
 // transcendental functions), so a given (num_rows, count, seed) yields bit-identical instances on
-// every IEEE-754 platform and standard library.
+// every IEEE-754 platform and standard library, provided the compiler does not contract a·b + c
+// into fused multiply-adds (the default for x86-64 without -march flags; pass
+// -ffp-contract=off where FMA is enabled).
 //
 // makeQpInstances(n, count, seed): `count` independent problems with n rows each, identity
 // weight, built around a known minimiser:
@@ -17,11 +19,11 @@
 //      are well conditioned (|sin| of each pair angle > 0.3, |det| of three > 0.3), scaled by a
 //      norm uniform in [0.5, 2], with b = aᵀx*; multipliers λ uniform in [0.2, 2];
 //      u = x* + Σ λ_k a_k, so x* is the minimiser and these m rows are its active set.
-//   3. Each remaining row is, with probability 0.1, an exact copy of an active row (degenerate:
-//      duplicate); with probability 0.1 a random normal through x* (degenerate: weakly active,
-//      λ = 0); otherwise a random normal with b = aᵀx* + ‖a‖ s, s uniform in [0.05, 2] (inactive
-//      at x*, but often violated at u, so a cold start adds and drops rows on its way). Normals
-//      are uniform on the sphere times a norm uniform in [0.5, 2].
+//   3. Each remaining row draws k uniform in [0, 1): k < 0.1 and m > 0: an exact copy of a
+//      random active row (degenerate: duplicate); 0.1 ≤ k < 0.2: a random normal through x*
+//      (degenerate: weakly active, λ = 0); otherwise a random normal with b = aᵀx* + ‖a‖ s,
+//      s uniform in [0.05, 2] (inactive at x*, but often violated at u, so a cold start adds and
+//      drops rows on its way). Normals are uniform on the sphere times a norm uniform in [0.5, 2].
 //   4. The rows are shuffled (Fisher–Yates).
 //
 // makeQpSequence(n, steps, seed): a control-loop-like sequence of slowly changing problems for
@@ -71,7 +73,7 @@ class InstanceRng {
 /// One benchmark problem with its known solution.
 struct QpInstance {
   QpProblem problem;
-  int active_rows = 0;                               ///< Rows with λ > 0 at the minimiser (0…3).
+  int active_rows = 0;  ///< Rows with λ > 0 at the minimiser (0…3).
   Eigen::Vector3d solution = Eigen::Vector3d::Zero();  ///< The minimiser x*.
 };
 
@@ -123,12 +125,13 @@ inline std::vector<QpInstance> makeQpInstances(int num_rows, int count, std::uin
     p.target = u;
     while (p.num_rows < num_rows) {
       const double kind = rng.uniform();
-      if (m > 0 && kind < 0.1) {
+      if (kind < 0.1 && m > 0) {
         const int k = rng.below(m);
         p.addRow(normals[k], normals[k].dot(x_star));
       } else {
         const Eigen::Vector3d a = rng.uniform(0.5, 2.0) * rng.unitVector();
-        const double slack = kind < 0.2 ? 0.0 : rng.uniform(0.05, 2.0) * a.norm();
+        const bool weakly_active = kind >= 0.1 && kind < 0.2;
+        const double slack = weakly_active ? 0.0 : rng.uniform(0.05, 2.0) * a.norm();
         p.addRow(a, a.dot(x_star) + slack);
       }
     }
@@ -162,15 +165,15 @@ inline std::vector<QpProblem> makeQpSequence(int num_rows, int steps, std::uint6
     const double norm = std::sqrt(1.0 + v0.squaredNorm());
     const double w = 1.0 / norm;
     const Eigen::Vector3d v = v0 / norm;
-    Eigen::Matrix3d r = (w * w - v.squaredNorm()) * Eigen::Matrix3d::Identity() +
-                        2.0 * v * v.transpose();
+    Eigen::Matrix3d r =
+        (w * w - v.squaredNorm()) * Eigen::Matrix3d::Identity() + 2.0 * v * v.transpose();
     Eigen::Matrix3d cross;
     cross << 0, -v[2], v[1], v[2], 0, -v[0], -v[1], v[0], 0;
     return Eigen::Matrix3d(r + 2.0 * w * cross);
   };
-  const Eigen::Matrix3d row_step = rotation(rng.unitVector(), 0.0026);    // ≈ 0.3°
+  const Eigen::Matrix3d row_step = rotation(rng.unitVector(), 0.0026);  // ≈ 0.3°
   const Eigen::Vector3d circle_axis = rng.unitVector();
-  const Eigen::Matrix3d target_step = rotation(circle_axis, 0.0079);       // ≈ 0.9°
+  const Eigen::Matrix3d target_step = rotation(circle_axis, 0.0079);  // ≈ 0.9°
   Eigen::Vector3d radius = detail::crossProduct(circle_axis, rng.unitVector());
   radius *= 2.5 / radius.norm();
   const Eigen::Vector3d centre = 0.5 * rng.uniform() * rng.unitVector();

@@ -20,6 +20,15 @@
 #endif
 #endif
 
+#if defined(__GNUC__) && !defined(__clang__)
+// The active-set algebra keeps three-component structs in memory between iterations. GCC's SLP
+// vectoriser merges some of their scalar stores or loads into 16-byte ones, and a wide load of
+// data written by narrow stores cannot be store-forwarded: a 10–20 % slowdown that comes and goes
+// with unrelated changes to the struct layout. Plain scalar code is faster here. (The passes use
+// intrinsics and are unaffected.)
+#pragma GCC optimize("no-tree-slp-vectorize")
+#endif
+
 #if defined(__GNUC__) || defined(__clang__)
 // The active-set helpers pass and return V3 by value; inlined, those stay in registers (as calls
 // they go through the stack, where mixed-width stores and loads defeat store forwarding).
@@ -50,9 +59,9 @@ constexpr double kMaxWeight = 1e20;
 constexpr double kDependenceTolSq = 1e-20;
 // Warm start: an active set whose normals are closer to dependent than this is not re-used.
 constexpr double kWarmDependenceTolSq = 1e-16;
-// Warm start: a multiplier with λ‖n‖ above −kWarmDualTol ‖v − y‖∞ (scaled variables, where
-// v − y = Σ λ n) is rounding noise of zero.
-constexpr double kWarmDualTol = 1e-12;
+// A multiplier with λ‖n‖ above −kDualTol ‖v − y‖∞ (scaled variables, where v − y = Σ λ n)
+// is rounding noise of zero (see restoreDualFeasibility()).
+constexpr double kDualTol = 1e-12;
 // Rounding allowance of the violation test, relative to ‖x‖∞: evaluating aᵀx − b at a point that
 // is the exact vertex of other rows leaves a residual of a few ε‖a‖‖x‖. Without it a row through
 // an already-active vertex could be selected for a zero-length step again and again.
@@ -102,13 +111,15 @@ struct ActiveSet {
   V3 n[3];
   double b[3];
   double lam[3] = {0.0, 0.0, 0.0};
+  double nn[3] = {0.0, 0.0, 0.0};  // ‖n_k‖²
   double saved_weight[3];  // The row's selection weight while it is active (see appendActive()).
-  double g0, inv_g0;       // k ≥ 1
-  V3 c, d0, d1;            // k ≥ 2
-  double g01, cc, inv_cc;
-  double dep_scale;  // k = 1, 2: dependence test ‖z‖² ≤ dep_scale ‖n_p‖².
-  V3 e0, e1;         // k = 3
-  double det, inv_det;
+  // Factors, valid for the current k only (zero-initialised so that no path reads garbage).
+  double g0 = 0.0, inv_g0 = 0.0;  // k ≥ 1
+  V3 c = {}, d1 = {};             // k ≥ 2 (d₀ is formed where it is needed)
+  double g1 = 0.0, g01 = 0.0, cc = 0.0, inv_cc = 0.0;
+  double dep_scale = 0.0;  // k = 1, 2: dependence test ‖z‖² ≤ dep_scale ‖n_p‖².
+  V3 e0 = {}, e1 = {};     // k = 3
+  double det = 0.0, inv_det = 0.0;
 };
 
 CBF_TELEOP_QP_INLINE void factorise1(ActiveSet& s) {
@@ -119,13 +130,13 @@ CBF_TELEOP_QP_INLINE void factorise1(ActiveSet& s) {
 
 CBF_TELEOP_QP_INLINE void factorise2(ActiveSet& s) {
   s.c = cross(s.n[0], s.n[1]);
-  s.d0 = cross(s.n[1], s.c);
   s.d1 = cross(s.c, s.n[0]);
   s.g01 = dot(s.n[0], s.n[1]);
   // n₁·d₁ = ‖c‖² in exact arithmetic; this form is the one project() divides by.
   s.cc = dot(s.n[1], s.d1);
   s.inv_cc = 1.0 / s.cc;
-  s.dep_scale = kDependenceTolSq * s.g0 * sq(s.n[1]) * s.inv_cc;
+  s.g1 = sq(s.n[1]);
+  s.dep_scale = kDependenceTolSq * s.g0 * s.g1 * s.inv_cc;
 }
 
 CBF_TELEOP_QP_INLINE void factorise3(ActiveSet& s) {
@@ -142,17 +153,20 @@ CBF_TELEOP_QP_INLINE void factorise(ActiveSet& s) {
 }
 
 // λ = N⁻¹ (v − y) for k = 3. Cramer's rule alone is not backward stable for nearly dependent
-// normals; one step of iterative refinement brings the stationarity residual back to rounding
-// level.
+// normals; there one step of iterative refinement brings the stationarity residual back to
+// rounding level.
 CBF_TELEOP_QP_INLINE void vertexMultipliers(ActiveSet& s, V3 v, V3 y) {
   const V3 g = v - y;
-  const double l0 = dot(g, s.e0) * s.inv_det;
-  const double l1 = dot(g, s.e1) * s.inv_det;
-  const double l2 = dot(g, s.c) * s.inv_det;
-  const V3 r = g - l0 * s.n[0] - l1 * s.n[1] - l2 * s.n[2];
-  s.lam[0] = l0 + dot(r, s.e0) * s.inv_det;
-  s.lam[1] = l1 + dot(r, s.e1) * s.inv_det;
-  s.lam[2] = l2 + dot(r, s.c) * s.inv_det;
+  s.lam[0] = dot(g, s.e0) * s.inv_det;
+  s.lam[1] = dot(g, s.e1) * s.inv_det;
+  s.lam[2] = dot(g, s.c) * s.inv_det;
+  // Needed only when the normals are far from orthogonal: det² < 1e-4 ‖n₀‖²‖n₁‖²‖n₂‖².
+  if (s.det * s.det < 1e-4 * s.g0 * s.g1 * s.nn[2]) {
+    const V3 r = g - s.lam[0] * s.n[0] - s.lam[1] * s.n[1] - s.lam[2] * s.n[2];
+    s.lam[0] += dot(r, s.e0) * s.inv_det;
+    s.lam[1] += dot(r, s.e1) * s.inv_det;
+    s.lam[2] += dot(r, s.c) * s.inv_det;
+  }
 }
 
 // Equality-constrained projection of v onto {y : n_kᵀ y = b_k, k active}: y = v − N λ.
@@ -190,11 +204,13 @@ CBF_TELEOP_QP_INLINE void removeActive(ActiveSet& s, int j, double* weight) {
     s.n[i] = s.n[i + 1];
     s.b[i] = s.b[i + 1];
     s.lam[i] = s.lam[i + 1];
+    s.nn[i] = s.nn[i + 1];
     s.saved_weight[i] = s.saved_weight[i + 1];
   }
   --s.k;
   s.row[s.k] = -1;
   s.lam[s.k] = 0.0;
+  s.nn[s.k] = 0.0;
   // Only the factors of rows that moved are recomputed.
   if (j == 0 && s.k >= 1) factorise1(s);
   if (j <= 1 && s.k >= 2) factorise2(s);
@@ -205,6 +221,7 @@ CBF_TELEOP_QP_INLINE void appendActive(ActiveSet& s, int row, V3 n, double b, do
   s.n[s.k] = n;
   s.b[s.k] = b;
   s.lam[s.k] = 0.0;
+  s.nn[s.k] = sq(n);
   s.saved_weight[s.k] = weight[row];
   // Active rows are tight by construction; a zero selection weight keeps rounding noise in their
   // residual from ever selecting them again.
@@ -239,8 +256,8 @@ struct ScalarKernels {
     std::memcpy(&w, &bits, sizeof w);
     return w;
   }
-  static bool firstPass(const QpProblem& p, int n, const Vector3d& x, double* weight,
-                        double* score, double* max_score) {
+  static bool firstPass(const QpProblem& p, int n, const Vector3d& x, double* weight, double* score,
+                        double* max_score) {
     bool ok = true;
     double m = 0.0;
     for (int i = 0; i < ((n + 3) & ~3); ++i) {
@@ -250,7 +267,8 @@ struct ScalarKernels {
         continue;
       }
       const double nn = p.ax[i] * p.ax[i] + p.ay[i] * p.ay[i] + p.az[i] * p.az[i];
-      ok &= nn >= kMinRowNormSq && nn <= kMaxRowNormSq && std::abs(p.b[i]) <= std::numeric_limits<double>::max();
+      ok &= nn >= kMinRowNormSq && nn <= kMaxRowNormSq &&
+            std::abs(p.b[i]) <= std::numeric_limits<double>::max();
       weight[i] = weightOf(nn);
       const double v = p.ax[i] * x[0] + p.ay[i] * x[1] + p.az[i] * x[2] - p.b[i];
       score[i] = v * std::abs(v) * weight[i];
@@ -279,8 +297,8 @@ struct ScalarKernels {
 
 #if defined(CBF_TELEOP_QP_SSE2)
 struct Sse2Kernels {
-  static bool firstPass(const QpProblem& p, int n, const Vector3d& x, double* weight,
-                        double* score, double* max_score) {
+  static bool firstPass(const QpProblem& p, int n, const Vector3d& x, double* weight, double* score,
+                        double* max_score) {
     const double* ax = p.ax.data();
     const double* ay = p.ay.data();
     const double* az = p.az.data();
@@ -313,14 +331,12 @@ struct Sse2Kernels {
       const __m128d bad = _mm_or_pd(_mm_or_pd(_mm_cmpnge_pd(nn, lo), _mm_cmpnle_pd(nn, hi)),
                                     _mm_cmpnle_pd(_mm_and_pd(bb, abs_mask), big));
       fail = _mm_or_pd(fail, _mm_and_pd(bad, in_range));
-      const __m128d w = _mm_and_pd(
-          _mm_castsi128_pd(
-              _mm_sub_epi64(twice_bias, _mm_and_si128(_mm_castpd_si128(nn), exp_mask))),
-          in_range);
+      const __m128d w = _mm_and_pd(_mm_castsi128_pd(_mm_sub_epi64(
+                                       twice_bias, _mm_and_si128(_mm_castpd_si128(nn), exp_mask))),
+                                   in_range);
       _mm_storeu_pd(weight + i, w);
       const __m128d v = _mm_sub_pd(
-          _mm_add_pd(_mm_add_pd(_mm_mul_pd(a0, x0), _mm_mul_pd(a1, x1)), _mm_mul_pd(a2, x2)),
-          bb);
+          _mm_add_pd(_mm_add_pd(_mm_mul_pd(a0, x0), _mm_mul_pd(a1, x1)), _mm_mul_pd(a2, x2)), bb);
       const __m128d sc = _mm_mul_pd(_mm_mul_pd(v, _mm_and_pd(v, abs_mask)), w);
       _mm_storeu_pd(score + i, sc);
       m = _mm_max_pd(sc, m);
@@ -343,11 +359,10 @@ struct Sse2Kernels {
     // Two independent accumulators for instruction-level parallelism.
     __m128d ma = _mm_setzero_pd(), mb = _mm_setzero_pd();
     auto step = [&](int i, __m128d& m) {
-      const __m128d v =
-          _mm_sub_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(_mm_loadu_pd(ax + i), x0),
-                                           _mm_mul_pd(_mm_loadu_pd(ay + i), x1)),
-                                _mm_mul_pd(_mm_loadu_pd(az + i), x2)),
-                     _mm_loadu_pd(b + i));
+      const __m128d v = _mm_sub_pd(_mm_add_pd(_mm_add_pd(_mm_mul_pd(_mm_loadu_pd(ax + i), x0),
+                                                         _mm_mul_pd(_mm_loadu_pd(ay + i), x1)),
+                                              _mm_mul_pd(_mm_loadu_pd(az + i), x2)),
+                                   _mm_loadu_pd(b + i));
       const __m128d sc =
           _mm_mul_pd(_mm_mul_pd(v, _mm_and_pd(v, abs_mask)), _mm_loadu_pd(weight + i));
       _mm_storeu_pd(score + i, sc);
@@ -367,8 +382,7 @@ struct Sse2Kernels {
     const __m128d m = _mm_set1_pd(max_score);
     unsigned mask = 0;
     for (int i = 0; i < n4; i += 2) {
-      mask |= static_cast<unsigned>(_mm_movemask_pd(_mm_cmpeq_pd(_mm_loadu_pd(score + i), m)))
-              << i;
+      mask |= static_cast<unsigned>(_mm_movemask_pd(_mm_cmpeq_pd(_mm_loadu_pd(score + i), m))) << i;
     }
     return mask == 0 ? 0 : __builtin_ctz(mask);
   }
@@ -409,20 +423,19 @@ struct Avx2Kernels {
       const __m256d bb = _mm256_loadu_pd(b + i);
       const __m256d nn = _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a0, a0), _mm256_mul_pd(a1, a1)),
                                        _mm256_mul_pd(a2, a2));
-      const __m256d bad =
-          _mm256_or_pd(_mm256_or_pd(_mm256_cmp_pd(nn, lo, _CMP_NGE_UQ),
-                                    _mm256_cmp_pd(nn, hi, _CMP_NLE_UQ)),
-                       _mm256_cmp_pd(_mm256_and_pd(bb, abs_mask), big, _CMP_NLE_UQ));
+      const __m256d bad = _mm256_or_pd(
+          _mm256_or_pd(_mm256_cmp_pd(nn, lo, _CMP_NGE_UQ), _mm256_cmp_pd(nn, hi, _CMP_NLE_UQ)),
+          _mm256_cmp_pd(_mm256_and_pd(bb, abs_mask), big, _CMP_NLE_UQ));
       fail = _mm256_or_pd(fail, _mm256_and_pd(bad, in_range));
-      const __m256d w = _mm256_and_pd(
-          _mm256_castsi256_pd(_mm256_sub_epi64(
-              twice_bias, _mm256_and_si256(_mm256_castpd_si256(nn), exp_mask))),
-          in_range);
+      const __m256d w =
+          _mm256_and_pd(_mm256_castsi256_pd(_mm256_sub_epi64(
+                            twice_bias, _mm256_and_si256(_mm256_castpd_si256(nn), exp_mask))),
+                        in_range);
       _mm256_storeu_pd(weight + i, w);
-      const __m256d v = _mm256_sub_pd(
-          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a0, x0), _mm256_mul_pd(a1, x1)),
-                        _mm256_mul_pd(a2, x2)),
-          bb);
+      const __m256d v =
+          _mm256_sub_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a0, x0), _mm256_mul_pd(a1, x1)),
+                                      _mm256_mul_pd(a2, x2)),
+                        bb);
       const __m256d sc = _mm256_mul_pd(_mm256_mul_pd(v, _mm256_and_pd(v, abs_mask)), w);
       _mm256_storeu_pd(score + i, sc);
       m = _mm256_max_pd(sc, m);
@@ -445,13 +458,13 @@ struct Avx2Kernels {
     const __m256d abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
     __m256d m = _mm256_setzero_pd();
     for (int i = 0; i < n4; i += 4) {
-      const __m256d v = _mm256_sub_pd(
-          _mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(ax + i), x0),
-                                      _mm256_mul_pd(_mm256_loadu_pd(ay + i), x1)),
-                        _mm256_mul_pd(_mm256_loadu_pd(az + i), x2)),
-          _mm256_loadu_pd(b + i));
-      const __m256d sc = _mm256_mul_pd(_mm256_mul_pd(v, _mm256_and_pd(v, abs_mask)),
-                                       _mm256_loadu_pd(weight + i));
+      const __m256d v =
+          _mm256_sub_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(_mm256_loadu_pd(ax + i), x0),
+                                                    _mm256_mul_pd(_mm256_loadu_pd(ay + i), x1)),
+                                      _mm256_mul_pd(_mm256_loadu_pd(az + i), x2)),
+                        _mm256_loadu_pd(b + i));
+      const __m256d sc =
+          _mm256_mul_pd(_mm256_mul_pd(v, _mm256_and_pd(v, abs_mask)), _mm256_loadu_pd(weight + i));
       _mm256_storeu_pd(score + i, sc);
       m = _mm256_max_pd(sc, m);
     }
@@ -483,8 +496,8 @@ bool cpuHasAvx2() {
 // violated, max_score > 2 thr² that the argmax row is. In between (the largest violation within
 // √2 of the tolerance) every row is tested exactly.
 template <typename Kernels>
-int selectRow(const QpProblem& p, const double* weight, const double* score, int n, V3 x,
-              double thr, double max_score) {
+CBF_TELEOP_QP_INLINE int selectRow(const QpProblem& p, const double* weight, const double* score,
+                                   int n, V3 x, double thr, double max_score) {
   const double thr2 = thr * thr;
   if (!(max_score > thr2)) return -1;
   const int n4 = (n + 3) & ~3;
@@ -502,6 +515,42 @@ int selectRow(const QpProblem& p, const double* weight, const double* score, int
 
 // ----- The solver -------------------------------------------------------------------------------
 
+// Whether a multiplier is negative beyond rounding, λ‖n‖ < −kDualTol ‖v − y‖∞ (the test of
+// restoreDualFeasibility(), squared to avoid square roots).
+CBF_TELEOP_QP_INLINE bool clearlyNegative(const ActiveSet& s, V3 v, V3 y) {
+  const double tol = kDualTol * maxAbs(v - y);
+  // Unrolled over all three slots (unused ones have λ = 0): a loop over k would mispredict.
+  auto negative = [&](int i) {
+    return (s.lam[i] < 0.0) & (s.lam[i] * s.lam[i] * s.nn[i] > tol * tol);
+  };
+  return negative(0) | negative(1) | negative(2);
+}
+
+// Dual feasibility is the invariant of the method: drops the most negative multiplier (and
+// re-projects) until none is negative beyond rounding, and returns the number of rows dropped.
+// A multiplier that is zero up to rounding (a weakly active row) is set to zero instead.
+int restoreDualFeasibility(ActiveSet& s, V3 v, V3& y, double* weight) {
+  int dropped = 0;
+  for (;;) {
+    const double dual_tol = kDualTol * maxAbs(v - y);
+    int j = -1;
+    double worst = 0.0;
+    for (int i = 0; i < s.k; ++i) {
+      const double scaled = s.lam[i] * std::sqrt(s.nn[i]);
+      if (scaled < -dual_tol && scaled < worst) {
+        worst = scaled;
+        j = i;
+      }
+    }
+    if (j < 0) break;
+    removeActive(s, j, weight);
+    ++dropped;
+    y = project(s, v);
+  }
+  for (int i = 0; i < 3; ++i) s.lam[i] = std::max(s.lam[i], 0.0);
+  return dropped;
+}
+
 // The dual active-set method of Goldfarb and Idnani (Math. Programming 27, 1983) for
 // min ½‖y − v‖² s.t. n_iᵀ y ≤ b_i, n_i = W^{-1/2} a_i, y = W^{1/2} x. The multipliers of the
 // scaled problem equal those of W(x − u) + Σ λ a = 0, so they need no conversion.
@@ -512,7 +561,19 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
   alignas(32) double weight[kQpMaxRows];
   alignas(32) double score[kQpMaxRows];
   double max_score;
-  if (!Kernels::firstPass(p, n, p.target, weight, score, &max_score)) return QpSolution();
+  QpSolution sol;
+  if (!Kernels::firstPass(p, n, p.target, weight, score, &max_score)) return sol;
+  const double tol = settings.feasibility_tolerance;
+  const int first_row =
+      selectRow<Kernels>(p, weight, score, n, toV3(p.target),
+                         tol + kRoundingAllowance * maxAbs(toV3(p.target)), max_score);
+  if (first_row < 0) {
+    // u satisfies every row, so it is the minimiser: the common case of a safe input, returned
+    // unchanged (bit for bit, warm start or not).
+    sol.status = QpStatus::kOptimal;
+    sol.x = p.target;
+    return sol;
+  }
 
   V3 isw = {1.0, 1.0, 1.0};
   V3 v = toV3(p.target);
@@ -546,6 +607,7 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
         s.row[i] = r;
         s.n[i] = normal(r);
         s.b[i] = p.b[r];
+        s.nn[i] = sq(s.n[i]);
         s.saved_weight[i] = weight[r];
       }
       s.k = warm->size;
@@ -560,26 +622,7 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
       if (ok) {
         for (int i = 0; i < s.k; ++i) weight[s.row[i]] = 0.0;
         y = project(s, v);
-        // Dual feasibility is the invariant of the method: drop the most negative multiplier
-        // until none is left (each drop counts as an active-set change). A multiplier that is
-        // zero up to rounding (a weakly active row) is kept at zero rather than dropped.
-        for (;;) {
-          const double dual_tol = kWarmDualTol * maxAbs(v - y);
-          int j = -1;
-          double worst = 0.0;
-          for (int i = 0; i < s.k; ++i) {
-            const double scaled = s.lam[i] * std::sqrt(sq(s.n[i]));
-            if (scaled < -dual_tol && scaled < worst) {
-              worst = scaled;
-              j = i;
-            }
-          }
-          if (j < 0) break;
-          removeActive(s, j, weight);
-          ++iterations;
-          y = project(s, v);
-        }
-        for (int i = 0; i < 3; ++i) s.lam[i] = std::max(s.lam[i], 0.0);
+        iterations += restoreDualFeasibility(s, v, y, weight);
         if (s.k > 0) {
           x = toX(y);
           max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
@@ -591,23 +634,20 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
   }
 
   QpStatus status = QpStatus::kOptimal;
-  const double tol = settings.feasibility_tolerance;
   bool done = false;
   if (s.k == 0) {
-    // Cold start: with nothing active the most violated row is added outright. Peeled from the
-    // loop below, whose branches then see k ≥ 1 in all but rare cases.
-    const int row =
-        selectRow<Kernels>(p, weight, score, n, x, tol + kRoundingAllowance * maxAbs(x), max_score);
-    if (row < 0) {
-      done = true;
-    } else if (settings.max_iterations <= 0) {
+    // Cold start (or a warm start whose rows were all dropped, leaving x = u): with nothing
+    // active the most violated row at u is added outright. Peeled from the loop below, whose
+    // branches then see k ≥ 1 in all but rare cases.
+    if (iterations >= settings.max_iterations) {
       status = QpStatus::kIterationLimit;
       done = true;
     } else {
+      const int row = first_row;
       appendActive(s, row, normal(row), p.b[row], weight);
       y = project(s, v);
       s.lam[0] = std::max(s.lam[0], 0.0);
-      iterations = 1;
+      ++iterations;
       x = toX(y);
       max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
     }
@@ -643,7 +683,7 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
         z = np - r0 * s.n[0];
         dependent = sq(z) <= s.dep_scale * nnp;
       } else if (s.k == 2) {
-        r0 = dot(np, s.d0) * s.inv_cc;
+        r0 = dot(np, cross(s.n[1], s.c)) * s.inv_cc;  // d₀ = n₁ × c
         r1 = dot(np, s.d1) * s.inv_cc;
         z = (dot(s.c, np) * s.inv_cc) * s.c;
         dependent = sq(z) <= s.dep_scale * nnp;
@@ -684,8 +724,13 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
           // not accumulate over iterations.
           appendActive(s, row, np, bp, weight);
           y = project(s, v);
-          for (int i = 0; i < 3; ++i) s.lam[i] = std::max(s.lam[i], 0.0);
           ++iterations;
+          // In exact arithmetic the multipliers are ≥ 0 here. Among nearly dependent normals a
+          // dual step taken as if they were dependent can leave one clearly negative; that row
+          // is dropped (a later pass adds it back if it is violated), which keeps the returned
+          // multipliers consistent with x.
+          if (clearlyNegative(s, v, y)) iterations += restoreDualFeasibility(s, v, y, weight);
+          for (int i = 0; i < 3; ++i) s.lam[i] = std::max(s.lam[i], 0.0);
           break;
         }
         // Partial step: a multiplier reaches zero before `row` becomes tight.
@@ -703,24 +748,25 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
     max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
   }
 
-  QpSolution sol;
-  if (!std::isfinite(x.x + x.y + x.z)) return sol;  // Only with magnitudes close to overflow.
-  sol.status = status;
-  sol.x = Eigen::Vector3d(x.x, x.y, x.z);
-  sol.iterations = iterations;
-  sol.active.size = s.k;
-  for (int i = 0; i < 3; ++i) {
-    sol.active.rows[i] = static_cast<std::int8_t>(s.row[i]);
-    sol.active.multipliers[i] = s.lam[i];
+  // sol is the only object returned, so it is built in place (a copy would reload its byte-wide
+  // row stores with wide loads, which cannot be store-forwarded).
+  if (std::isfinite(x.x + x.y + x.z)) {  // Not finite only with magnitudes close to overflow.
+    sol.status = status;
+    sol.x = Eigen::Vector3d(x.x, x.y, x.z);
+    sol.iterations = iterations;
+    sol.active.size = s.k;
+    for (int i = 0; i < 3; ++i) {
+      sol.active.rows[i] = static_cast<std::int8_t>(s.row[i]);
+      sol.active.multipliers[i] = s.lam[i];
+    }
   }
   return sol;
 }
 
 template <typename Kernels>
-QpSolution dispatchWeight(const QpProblem& p, const QpSettings& settings,
-                          const QpActiveSet* warm) {
+QpSolution dispatchWeight(const QpProblem& p, const QpSettings& settings, const QpActiveSet* warm) {
   const Eigen::Vector3d& w = p.weight;
-  if ((w[0] == 1.0) & (w[1] == 1.0) & (w[2] == 1.0)) {
+  if (w[0] == 1.0 && w[1] == 1.0 && w[2] == 1.0) {
     return solveImpl<false, Kernels>(p, settings, warm);
   }
   return solveImpl<true, Kernels>(p, settings, warm);
@@ -758,12 +804,17 @@ QpSolution solveQp(const QpProblem& problem, const QpSettings& settings, const Q
   const Eigen::Vector3d& u = problem.target;
   const Eigen::Vector3d& w = problem.weight;
   const double tol = settings.feasibility_tolerance;
-  // Non-short-circuit: one branch for all checks. (x − x == 0 is false for ±∞ and NaN.)
-  const bool valid = (problem.num_rows >= 0) & (problem.num_rows <= kQpMaxRows) &
-                     (u[0] - u[0] == 0.0) & (u[1] - u[1] == 0.0) & (u[2] - u[2] == 0.0) &
-                     (w[0] >= kMinWeight) & (w[0] <= kMaxWeight) & (w[1] >= kMinWeight) &
-                     (w[1] <= kMaxWeight) & (w[2] >= kMinWeight) & (w[2] <= kMaxWeight) &
-                     (tol >= 0.0) & (tol < kInf);
+  // Accumulated without short-circuits: one branch for all checks. (x − x == 0 is false for ±∞
+  // and NaN.)
+  unsigned valid = problem.num_rows >= 0;
+  valid &= problem.num_rows <= kQpMaxRows;
+  for (int j = 0; j < 3; ++j) {
+    valid &= u[j] - u[j] == 0.0;
+    valid &= w[j] >= kMinWeight;
+    valid &= w[j] <= kMaxWeight;
+  }
+  valid &= tol >= 0.0;
+  valid &= tol < kInf;
   if (!valid) return QpSolution();
 #if defined(CBF_TELEOP_QP_AVX2)
   static const bool avx2 = cpuHasAvx2();

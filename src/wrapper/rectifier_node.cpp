@@ -25,7 +25,9 @@ RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const Node
       supervisor_(config.supervisor, config.rectifier.rectifier.thrust_map,
                   config.rectifier.rectifier.acceleration_map.mass_kg, true) {
   cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 1);
-  status_pub_ = pnh_.advertise<cbf_teleop::RectifierStatus>("status", 10);
+  // A deep queue: a recorder stalled for a moment must not lose ticks, or the bag cannot be
+  // replayed exactly past them (rectifier_replay needs every armed tick's status).
+  status_pub_ = pnh_.advertise<cbf_teleop::RectifierStatus>("status", 100);
   config_pub_ = pnh_.advertise<std_msgs::String>("config", 1, true);
   std_msgs::String config_msg;
   config_msg.data = config_yaml;

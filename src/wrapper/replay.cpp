@@ -22,7 +22,6 @@
 #include <cstring>
 #include <fstream>
 #include <map>
-#include <optional>
 #include <sstream>
 
 #include "cbf_teleop/core/barrier.h"
@@ -132,9 +131,9 @@ struct TopicInfo {
 };
 
 template <typename M>
-bool typeMatches(const TopicInfo& info) {
-  return info.datatype == ros::message_traits::DataType<M>::value() &&
-         (info.md5sum == "*" || info.md5sum == ros::message_traits::MD5Sum<M>::value());
+TopicInfo typeOf() {
+  return TopicInfo{ros::message_traits::DataType<M>::value(),
+                   ros::message_traits::MD5Sum<M>::value()};
 }
 
 /// Dotted keys where two YAML trees differ (scalars equal as numbers count as equal).
@@ -174,8 +173,7 @@ void yamlDifferences(const YAML::Node& a, const YAML::Node& b, const std::string
     const std::string sa = a.Scalar(), sb = b.Scalar();
     if (sa == sb) return;
     double da = 0.0, db = 0.0;
-    if (YAML::convert<double>::decode(a, da) && YAML::convert<double>::decode(b, db) &&
-        da == db) {
+    if (YAML::convert<double>::decode(a, da) && YAML::convert<double>::decode(b, db) && da == db) {
       return;
     }
     out->push_back(where + ": " + sa + " in the bag, " + sb + " in --config");
@@ -360,16 +358,14 @@ FlightAnalyzer::FlightAnalyzer(std::vector<std::string> names,
     r.name = std::move(n);
     summary_.constraints.push_back(r);
   }
-  for (const NamedBarrier& b : truth_barriers_) {
-    ConstraintReport r;
-    r.name = b.name;
-    summary_.truth_constraints.push_back(r);
+  if (!truth_barriers_.empty()) {
+    truth_monitor_ = std::make_unique<FlightMonitor>(truth_barriers_);
+    truth_violation_s_.assign(truth_barriers_.size(), 0.0);
   }
 }
 
 void FlightAnalyzer::tally(std::vector<ConstraintReport>* reports, std::size_t i, double h,
-                           double t_s, double dt_s) {
-  (void)dt_s;
+                           double t_s) {
   ConstraintReport& r = (*reports)[i];
   if (!std::isfinite(h)) return;
   if (!r.engaged && h >= 0.0) r.engaged = true;
@@ -391,14 +387,13 @@ void FlightAnalyzer::add(const ReplayRow& row) {
         const ConstraintReport& r = summary_.constraints[i];
         if (r.engaged && previous_.h[i] < 0.0) summary_.constraints[i].time_in_violation_s += dt;
       }
-      if (previous_.has_truth) {
+      if (previous_.has_truth && truth_monitor_) {
+        const std::vector<BarrierRecord>& records = truth_monitor_->summary().barriers;
         for (std::size_t i = 0; i < truth_barriers_.size(); ++i) {
           if (truth_barriers_[i].barrier.shape == BarrierShape::kHorizontalSpeed) continue;
           const double h =
               evaluateBarrier(truth_barriers_[i].barrier, previous_.truth_position_m).h;
-          if (summary_.truth_constraints[i].engaged && h < 0.0) {
-            summary_.truth_constraints[i].time_in_violation_s += dt;
-          }
+          if (records[i].engaged && h < 0.0) truth_violation_s_[i] += dt;
         }
       }
     }
@@ -431,15 +426,11 @@ void FlightAnalyzer::add(const ReplayRow& row) {
     summary_.relaxed_ticks += row.qp_relaxed ? 1 : 0;
     summary_.failed_ticks += row.rectifier_failed ? 1 : 0;
     for (std::size_t i = 0; i < summary_.constraints.size() && i < row.h.size(); ++i) {
-      tally(&summary_.constraints, i, row.h[i], t, 0.0);
+      tally(&summary_.constraints, i, row.h[i], t);
     }
-    if (row.has_truth && !truth_barriers_.empty()) {
+    if (row.has_truth && truth_monitor_) {
       summary_.has_truth = true;
-      for (std::size_t i = 0; i < truth_barriers_.size(); ++i) {
-        if (truth_barriers_[i].barrier.shape == BarrierShape::kHorizontalSpeed) continue;
-        tally(&summary_.truth_constraints, i,
-              evaluateBarrier(truth_barriers_[i].barrier, row.truth_position_m).h, t, 0.0);
-      }
+      truth_monitor_->addTruth(t, row.truth_position_m);
     }
   }
   previous_ = row;
@@ -466,9 +457,21 @@ ReplaySummary FlightAnalyzer::summary() const {
       s.deepest_constraint = r.name;
     }
   }
-  s.truth_deepest_violation_m = 0.0;
-  for (const ConstraintReport& r : s.truth_constraints) {
-    if (r.engaged && -r.min_h > s.truth_deepest_violation_m) s.truth_deepest_violation_m = -r.min_h;
+  // Ground truth: FlightMonitor's closest approach (position barriers only).
+  s.truth_constraints.clear();
+  if (truth_monitor_) {
+    const FlightSummary& truth = truth_monitor_->summary();
+    for (std::size_t i = 0; i < truth_barriers_.size(); ++i) {
+      if (truth_barriers_[i].barrier.shape == BarrierShape::kHorizontalSpeed) continue;
+      ConstraintReport r;
+      r.name = truth.barriers[i].name;
+      r.engaged = truth.barriers[i].engaged;
+      if (r.engaged) r.min_h = truth.barriers[i].min_h_m;
+      r.min_h_t_s = truth.barriers[i].min_h_time_s;
+      r.time_in_violation_s = truth_violation_s_[i];
+      s.truth_constraints.push_back(r);
+    }
+    s.truth_deepest_violation_m = truth.deepest_violation_m;
   }
   return s;
 }
@@ -512,6 +515,20 @@ struct BagReplay::Impl {
               const ros::Time& near) const;
   long locate(const std::vector<JoySample>& v, std::uint32_t seq, long from,
               const ros::Time& near) const;
+
+  /// Where a session's replay is in the recorded inputs.
+  struct SessionInputs {
+    long pose_cursor = -1;  ///< Index of the last pose fused.
+    long joy_cursor = -1;   ///< Index of the last joy message taken.
+    std::uint32_t poses_mirrored = 0;
+    std::uint32_t joys_mirrored = 0;
+    std::uint32_t last_joy_seq = 0;  ///< joy_seq of the previous status.
+  };
+  bool fusePoses(const StatusSample& s, NodeMirror* mirror, SessionInputs* in,
+                 std::string* problem);
+  long dropped_by_node_poses = 0;
+  long dropped_by_node_joys = 0;
+  long recorder_lost_joys = 0;  ///< Older joy messages of a tick the bag lacks.
 
   void runRecorded(const std::function<void(const ReplayRow&)>& on_row, ReplayReport* report);
   void runSynthesised(const std::function<void(const ReplayRow&)>& on_row, ReplayReport* report);
@@ -582,9 +599,10 @@ ReplayError BagReplay::Impl::loadConfigText(const std::string& text, const std::
   }
   if (config->pose_from_tf) {
     return fail(ReplayError::kUnsupported,
-                where + ": node.pose_source is tf; the replay reads poses from a "
-                        "geometry_msgs/PoseStamped topic (record one, or replay with --config "
-                        "files that set pose_source: topic)");
+                where +
+                    ": node.pose_source is tf; the replay reads poses from a "
+                    "geometry_msgs/PoseStamped topic (record one, or replay with --config "
+                    "files that set pose_source: topic)");
   }
   if (!configs.empty()) {
     std::vector<std::string> a, b;
@@ -592,8 +610,9 @@ ReplayError BagReplay::Impl::loadConfigText(const std::string& text, const std::
     for (const NamedBarrier& nb : config->rectifier.barriers) b.push_back(nb.name);
     if (a != b) {
       return fail(ReplayError::kUnsupported,
-                  where + ": the node restarted with other constraints than at the start of the "
-                          "bag; split the bag (rosbag filter) and replay each part");
+                  where +
+                      ": the node restarted with other constraints than at the start of the "
+                      "bag; split the bag (rosbag filter) and replay each part");
     }
   }
   configs.push_back(std::move(config));
@@ -659,21 +678,15 @@ ReplayError BagReplay::Impl::readBag(YAML::Node* recorded_tree) {
     const std::string* name;
     const char* option;
     bool required;
-    bool (*matches)(const TopicInfo&);
-    const char* type;
+    TopicInfo type;
   };
   const Wanted wanted[] = {
-      {&options.joy_topic, "--joy-topic", true, &typeMatches<sensor_msgs::Joy>, "sensor_msgs/Joy"},
-      {&options.pose_topic, "--pose-topic", true, &typeMatches<geometry_msgs::PoseStamped>,
-       "geometry_msgs/PoseStamped"},
-      {&options.status_topic, "--status-topic", false, &typeMatches<cbf_teleop::RectifierStatus>,
-       "cbf_teleop/RectifierStatus"},
-      {&options.config_topic, "--config-topic", false, &typeMatches<std_msgs::String>,
-       "std_msgs/String"},
-      {&options.cmd_topic, "--cmd-topic", false, &typeMatches<geometry_msgs::Twist>,
-       "geometry_msgs/Twist"},
-      {&options.truth_topic, "--truth-topic", false, &typeMatches<nav_msgs::Odometry>,
-       "nav_msgs/Odometry"},
+      {&options.joy_topic, "--joy-topic", true, typeOf<sensor_msgs::Joy>()},
+      {&options.pose_topic, "--pose-topic", true, typeOf<geometry_msgs::PoseStamped>()},
+      {&options.status_topic, "--status-topic", false, typeOf<cbf_teleop::RectifierStatus>()},
+      {&options.config_topic, "--config-topic", false, typeOf<std_msgs::String>()},
+      {&options.cmd_topic, "--cmd-topic", false, typeOf<geometry_msgs::Twist>()},
+      {&options.truth_topic, "--truth-topic", false, typeOf<nav_msgs::Odometry>()},
   };
   std::vector<std::string> query;
   for (const Wanted& w : wanted) {
@@ -687,27 +700,28 @@ ReplayError BagReplay::Impl::readBag(YAML::Node* recorded_tree) {
     if (it == topics.end()) {
       if (w.required) {
         return fail(ReplayError::kMissingTopic,
-                    options.bag_path + ": no topic " + *w.name + " (" + w.type +
+                    options.bag_path + ": no topic " + *w.name + " (" + w.type.datatype +
                         ") in the bag (it has: " + topicList() + "); name it with " + w.option);
       }
       continue;
     }
-    if (!w.matches(it->second)) {
-      std::string message = options.bag_path + ": topic " + *w.name + " is " +
-                            it->second.datatype + " (md5 " + it->second.md5sum + "), expected " +
-                            w.type;
-      if (it->second.datatype == w.type) {
-        message += " as this build defines it (md5 " +
-                   std::string(w.name == &options.status_topic
-                                   ? ros::message_traits::MD5Sum<
-                                         cbf_teleop::RectifierStatus>::value()
-                                   : "?") +
-                   "): recorded by another version of the message";
-        if (w.name == &options.status_topic) {
-          message +=
-              "; exact replay needs the status of this version (tick, poses_fused, joy_seq, "
-              "...). Pass --status-topic '' to replay without comparing";
-        }
+    const TopicInfo& got = it->second;
+    if (got.datatype != w.type.datatype) {
+      return fail(ReplayError::kWrongType, options.bag_path + ": topic " + *w.name + " is " +
+                                               got.datatype + ", expected " + w.type.datatype +
+                                               " (" + w.option + ")");
+    }
+    if (got.md5sum != w.type.md5sum && got.md5sum != "*") {
+      std::string message = options.bag_path + ": topic " + *w.name +
+                            " was recorded with another "
+                            "definition of " +
+                            got.datatype + " (md5 " + got.md5sum + ", this build reads " +
+                            w.type.md5sum + ")";
+      if (w.name == &options.status_topic) {
+        message +=
+            ": a bag from another version of cbf_teleop. Exact replay needs this version's "
+            "status (tick, poses_fused, joy_seq, ...); pass --status-topic '' (and --config) "
+            "to replay it without comparing";
       }
       return fail(ReplayError::kWrongType, message);
     }
@@ -764,8 +778,8 @@ ReplayError BagReplay::Impl::readBag(YAML::Node* recorded_tree) {
         s.state.yaw_rad = msg->yaw_rad;
         s.state.tilt_rad = msg->tilt_rad;
         s.pose_age_s = msg->pose_age_s;
-        s.command = CrazyflieCommand{msg->roll_rad, msg->pitch_rad, msg->yaw_rate_radps,
-                                     msg->thrust_pwm};
+        s.command =
+            CrazyflieCommand{msg->roll_rad, msg->pitch_rad, msg->yaw_rate_radps, msg->thrust_pwm};
         s.expertise.roll_rad2 = msg->expertise_roll_rad2;
         s.expertise.pitch_rad2 = msg->expertise_pitch_rad2;
         s.expertise.thrust_n2 = msg->expertise_thrust_n2;
@@ -785,16 +799,15 @@ ReplayError BagReplay::Impl::readBag(YAML::Node* recorded_tree) {
       } else if (topic == options.truth_topic) {
         const auto msg = m.instantiate<nav_msgs::Odometry>();
         if (!msg) return fail(ReplayError::kWrongType, topic + ": not an Odometry");
-        truth.push_back(
-            TruthSample{msg->header.stamp.toSec(), toEigen(msg->pose.pose.position)});
+        truth.push_back(TruthSample{msg->header.stamp.toSec(), toEigen(msg->pose.pose.position)});
       }
       if ((count & 1023) == 0) progress(0.5 * (bag_time.toSec() - begin) / span);
     }
     messages_read = count;
   } catch (const rosbag::BagException& e) {
-    return fail(ReplayError::kCorruptBag,
-                options.bag_path + ": unreadable after " + std::to_string(messages_read) +
-                    " messages (" + e.what() + ")");
+    return fail(ReplayError::kCorruptBag, options.bag_path + ": unreadable after " +
+                                              std::to_string(messages_read) + " messages (" +
+                                              e.what() + ")");
   } catch (const ros::Exception& e) {
     return fail(ReplayError::kCorruptBag, options.bag_path + ": unreadable (" + e.what() + ")");
   }
@@ -867,8 +880,6 @@ ReplayError BagReplay::load() {
   const ReplayError e = d.readBag(&recorded_tree);
   if (e != ReplayError::kNone) return e;
   if (!d.options.config_files.empty()) {
-    std::vector<std::string> errors;
-    auto config = std::make_unique<NodeConfig>();
     std::string files;
     for (const std::string& f : d.options.config_files) files += (files.empty() ? "" : " ") + f;
     d.config_source = files;
@@ -955,6 +966,35 @@ void BagReplay::Impl::runSynthesised(const std::function<void(const ReplayRow&)>
   report->summary = analyzer.summary();
 }
 
+bool BagReplay::Impl::fusePoses(const StatusSample& s, NodeMirror* mirror, SessionInputs* in,
+                                std::string* problem) {
+  if (s.poses_fused < in->poses_mirrored) {
+    *problem = "the node's pose counter went back at tick " + std::to_string(s.tick);
+    in->poses_mirrored = s.poses_fused;
+    return false;
+  }
+  const long n = static_cast<long>(s.poses_fused - in->poses_mirrored);
+  if (n == 0) return true;
+  const long last = locate(poses, s.pose_seq, in->pose_cursor + 1, s.bag_time);
+  const long first = last - n + 1;
+  if (last < 0 || first < 0 || first <= in->pose_cursor || !seqContiguous(poses, first, last)) {
+    *problem = "the bag lacks pose(s) the node fused at tick " + std::to_string(s.tick) +
+               " (up to seq " + std::to_string(s.pose_seq) + ")";
+    in->poses_mirrored = s.poses_fused;
+    if (last >= 0) in->pose_cursor = last;
+    return false;
+  }
+  // More poses in the bag than the node fused: its subscriber queue dropped the oldest ones
+  // while it was stalled, as roscpp does; skip the same.
+  if (in->poses_mirrored > 0 && first > in->pose_cursor + 1) {
+    dropped_by_node_poses += first - in->pose_cursor - 1;
+  }
+  for (long j = first; j <= last; ++j) mirror->fusePose(poses[j]);
+  in->pose_cursor = last;
+  in->poses_mirrored = s.poses_fused;
+  return true;
+}
+
 void BagReplay::Impl::runRecorded(const std::function<void(const ReplayRow&)>& on_row,
                                   ReplayReport* report) {
   ReplayComparison& cmp = report->comparison;
@@ -1000,162 +1040,179 @@ void BagReplay::Impl::runRecorded(const std::function<void(const ReplayRow&)>& o
     }
     ++session;
     NodeMirror mirror(config);
+    SessionInputs in;
+
+    // The estimator can be re-run if the bag has every pose the node fused up to the first
+    // tick that fused any.
+    bool use_estimator = options.state_source != ReplayOptions::StateSource::kRecorded;
+    if (options.state_source == ReplayOptions::StateSource::kAuto) {
+      std::size_t f = k;
+      while (f < end && statuses[f].poses_fused == 0) ++f;
+      if (f < end) {
+        const StatusSample& sf = statuses[f];
+        const long last = locate(poses, sf.pose_seq, 0, sf.bag_time);
+        const long first = last - static_cast<long>(sf.poses_fused) + 1;
+        use_estimator = last >= 0 && first >= 0 && seqContiguous(poses, first, last);
+        if (!use_estimator) {
+          notes.push_back(
+              "the bag lacks poses the node fused by tick " + std::to_string(sf.tick) +
+              " (the recorder started after the mocap): the rectifier is replayed on the "
+              "estimate the node recorded, and the estimator's parameters are not checked");
+        }
+      }
+    }
+
     bool synced = false;
-    bool use_estimator = options.state_source == ReplayOptions::StateSource::kEstimator;
-    bool source_decided = false;
-    long pose_cursor = -1, joy_cursor = -1;
-    std::uint32_t poses_mirrored = 0;
     std::uint32_t previous_tick = 0;
-    long skipped_here = 0;
+    long skipped = 0;
+    std::uint32_t skipped_from = 0;
+    std::string skip_reason;
+    auto skip = [&](const StatusSample& s, const std::string& reason) {
+      if (skipped == 0) {
+        skipped_from = s.tick;
+        skip_reason = reason;
+      }
+      ++skipped;
+    };
+    auto flushSkipped = [&]() {
+      if (skipped == 0) return;
+      notes.push_back(std::to_string(skipped) + " recorded tick(s) from tick " +
+                      std::to_string(skipped_from) + " skipped: " + skip_reason);
+      report->skipped_ticks += skipped;
+      skipped = 0;
+    };
 
     for (std::size_t i = k; i < end; ++i) {
       const StatusSample& s = statuses[i];
+      const FlightMode recorded_mode = static_cast<FlightMode>(s.mode);
+      const bool disarmed = recorded_mode == FlightMode::kDisarmed;
       tick_mismatch = false;
-      const bool gap = synced && s.tick != previous_tick + 1;
-      if (gap) {
-        if (static_cast<FlightMode>(s.mode) == FlightMode::kDisarmed) {
-          notes.push_back("ticks " + std::to_string(previous_tick + 1) + ".." +
-                          std::to_string(s.tick - 1) +
-                          " are not in the bag; the node was disarmed after them, so the "
-                          "replay re-synchronises at tick " +
-                          std::to_string(s.tick));
-        } else {
+      if (synced && s.tick != previous_tick + 1) {
+        if (!disarmed) {
           mismatch("ticks", "tick " + std::to_string(s.tick),
                    "tick " + std::to_string(previous_tick + 1) + " (ticks missing from the bag)",
                    s.tick, s.stamp.toSec());
           ++cmp.ticks_mismatched;
         }
+        notes.push_back("ticks " + std::to_string(previous_tick + 1) + ".." +
+                        std::to_string(s.tick - 1) + " are not in the bag");
         synced = false;
       }
       previous_tick = s.tick;
+
+      // Poses: by the node's count, whether synchronised or not (the estimator needs them all).
+      if (use_estimator) {
+        std::string problem;
+        if (!fusePoses(s, &mirror, &in, &problem)) {
+          if (options.state_source == ReplayOptions::StateSource::kEstimator) {
+            mismatch("inputs.pose", problem, "--state-source estimator", s.tick, s.stamp.toSec());
+          } else {
+            use_estimator = false;
+            notes.push_back(problem +
+                            ": from there on the rectifier is replayed on the "
+                            "estimate the node recorded");
+          }
+        }
+      }
+
+      // This tick's joystick messages: the joy_received_this_tick ones the node got since the
+      // previous tick, the newest with header.seq joy_seq. A publisher with a queue of 1 drops
+      // messages per subscriber under load, so the node and the recorder may each miss some;
+      // the command depends on the newest (the latest reading) and on the buttons OR-ed over
+      // the others.
+      const long m = s.joy_received_this_tick;
+      long first = in.joy_cursor + 1, last = in.joy_cursor;
+      bool joy_ok = true;  // the newest is in the bag (and the node's counters agree)
+      if (m > 0) {
+        last = locate(joys, s.joy_seq, synced ? in.joy_cursor + 1 : 0, s.bag_time);
+        joy_ok = last >= 0;
+        if (joy_ok) {
+          first = last;
+          long count = 1;
+          const bool bounded = synced && in.joys_mirrored > 0;
+          while (count < m && first - 1 > (synced ? in.joy_cursor : -1) &&
+                 joys[first - 1].seq < joys[first].seq &&
+                 (!bounded || joys[first - 1].seq > in.last_joy_seq)) {
+            --first;
+            ++count;
+          }
+          recorder_lost_joys += m - count;
+        }
+      }
+      if (synced && s.joy_received - in.joys_mirrored != s.joy_received_this_tick) joy_ok = false;
+
       if (!synced) {
-        if (s.tick != 0 && static_cast<FlightMode>(s.mode) != FlightMode::kDisarmed) {
-          ++skipped_here;
+        if (s.tick != 0 && !disarmed) {
+          skip(s, std::string("the node was ") + toString(recorded_mode) +
+                      " and its state cannot be rebuilt before it is seen disarmed");
           continue;
         }
-        if (skipped_here > 0) {
-          notes.push_back(std::to_string(skipped_here) +
-                          " recorded tick(s) skipped: the node was not disarmed where the bag "
-                          "(or a gap) began, and armed state cannot be reconstructed");
-          report->skipped_ticks += skipped_here;
-          skipped_here = 0;
+        if (!joy_ok) {
+          skip(s, "joystick messages the node received then are not in the bag");
+          continue;
         }
-        if (!source_decided) {
-          source_decided = true;
-          bool complete = s.poses_fused == 0;
-          if (!complete) {
-            const long last = locate(poses, s.pose_seq, 0, s.bag_time);
-            const long first = last - static_cast<long>(s.poses_fused) + 1;
-            complete = last >= 0 && first >= 0 && seqContiguous(poses, first, last);
-          }
-          if (options.state_source == ReplayOptions::StateSource::kAuto) {
-            use_estimator = complete;
-            if (!complete) {
-              notes.push_back(
-                  "the bag lacks poses the node fused before tick " + std::to_string(s.tick) +
-                  " (the recorder started after the mocap): the rectifier is replayed on the "
-                  "estimate the node recorded, and the estimator's parameters are not checked");
-            }
-          } else if (use_estimator && !complete) {
-            notes.push_back("--state-source estimator: the bag lacks poses the node fused before "
-                            "tick " + std::to_string(s.tick) + "; the estimate will differ");
-          }
-        }
-        if (s.tick != 0) {
-          // A DISARMED tick of a running node: a fresh supervisor, given the node's last
-          // joystick reading from before this tick.
-          mirror.resetSupervisor();
-          const long m = s.joy_received_this_tick;
-          const long before = static_cast<long>(s.joy_received) - m;
-          long last_before = -1;
-          if (m > 0) {
-            const long last = locate(joys, s.joy_seq, 0, s.bag_time);
-            last_before = last >= 0 ? last - m : -1;
-          } else if (s.joy_received > 0) {
-            last_before = locate(joys, s.joy_seq, 0, s.bag_time);
-          }
-          bool found = before == 0;
-          for (long j = last_before; j >= 0 && j > last_before - before; --j) {
-            const JoystickReading r =
-                mapJoystick(config.joystick, joys[j].axes.data(),
-                            static_cast<int>(joys[j].axes.size()), joys[j].buttons.data(),
-                            static_cast<int>(joys[j].buttons.size()));
+        // A DISARMED tick of a running node: a fresh supervisor given the node's latest valid
+        // joystick reading from before this tick (for the arm button's edge).
+        long preroll = -1;
+        const long earlier = static_cast<long>(s.joy_received) - m;
+        if (s.tick != 0 && earlier > 0) {
+          long j = m > 0 ? first - 1 : locate(joys, s.joy_seq, 0, s.bag_time);
+          for (long n = 0; j >= 0 && n < earlier; --j, ++n) {
+            const JoystickReading r = mapJoystick(
+                config.joystick, joys[j].axes.data(), static_cast<int>(joys[j].axes.size()),
+                joys[j].buttons.data(), static_cast<int>(joys[j].buttons.size()));
             if (r.valid) {
-              mirror.preRoll(s.stamp, r, s.joy_receive_stamp);
-              found = true;
+              preroll = j;
               break;
             }
           }
-          if (!found) {
-            notes.push_back("the joystick messages the node had before tick " +
-                            std::to_string(s.tick) +
-                            " are not in the bag: an arm press in its first message may be "
-                            "judged differently");
+          if (preroll < 0) {
+            skip(s, "the joystick messages the node had before are not in the bag");
+            continue;
+          }
+        }
+        flushSkipped();
+        if (s.tick != 0) {
+          mirror.resetSupervisor();
+          if (preroll >= 0) {
+            const JoySample& p = joys[preroll];
+            mirror.preRoll(
+                s.stamp,
+                mapJoystick(config.joystick, p.axes.data(), static_cast<int>(p.axes.size()),
+                            p.buttons.data(), static_cast<int>(p.buttons.size())),
+                s.joy_receive_stamp);
           }
           mirror.setJoyReceiveTime(s.joy_receive_stamp);
         }
-        // Inputs of this tick follow; earlier ones are history.
-        if (s.joy_received_this_tick > 0) {
-          const long last = locate(joys, s.joy_seq, 0, s.bag_time);
-          joy_cursor = last >= 0 ? last - static_cast<long>(s.joy_received_this_tick) : joy_cursor;
-        } else if (s.joy_received > 0) {
-          const long last = locate(joys, s.joy_seq, 0, s.bag_time);
-          if (last >= 0) joy_cursor = last;
+        if (m == 0 && s.joy_received > 0) {
+          const long at = locate(joys, s.joy_seq, 0, s.bag_time);
+          if (at >= 0) last = at;
         }
+        in.joy_cursor = first - 1;
         synced = true;
-      }
-
-      // Poses fused since the previous tick.
-      if (use_estimator) {
-        if (s.poses_fused < poses_mirrored) {
-          mismatch("inputs.pose", std::to_string(s.poses_fused) + " poses fused",
-                   std::to_string(poses_mirrored) + " poses fused (counter went back)", s.tick,
-                   s.stamp.toSec());
-        } else if (s.poses_fused > poses_mirrored) {
-          const long n = static_cast<long>(s.poses_fused - poses_mirrored);
-          const long last = locate(poses, s.pose_seq, pose_cursor + 1, s.bag_time);
-          const long first = last - n + 1;
-          if (last < 0) {
-            mismatch("inputs.pose", "pose seq " + std::to_string(s.pose_seq),
-                     "not in the bag after the previous tick's poses", s.tick, s.stamp.toSec());
-          } else {
-            if (first < 0 || (poses_mirrored > 0 && first != pose_cursor + 1) ||
-                first <= pose_cursor) {
-              mismatch("inputs.pose",
-                       std::to_string(n) + " poses up to seq " + std::to_string(s.pose_seq),
-                       std::to_string(last - pose_cursor) +
-                           " poses in the bag since the previous tick",
-                       s.tick, s.stamp.toSec());
-            }
-            for (long j = std::max(first, pose_cursor + 1); j <= last; ++j) {
-              mirror.fusePose(poses[j]);
-            }
-            pose_cursor = last;
-          }
+      } else if (!joy_ok) {
+        if (disarmed) {
+          // Nothing flies on it; rebuild the state at the next disarmed tick that can be.
+          synced = false;
+          skip(s, "joystick messages the node received then are not in the bag");
+          if (last >= 0) in.joy_cursor = std::max(in.joy_cursor, last);
+          continue;
         }
-        poses_mirrored = s.poses_fused;
+        mismatch("inputs.joy",
+                 std::to_string(m) + " joy message(s) up to seq " + std::to_string(s.joy_seq),
+                 "its newest is not in the bag", s.tick, s.stamp.toSec());
       }
-
-      // Joystick messages received since the previous tick.
-      const long m = s.joy_received_this_tick;
-      if (m > 0) {
-        const long last = locate(joys, s.joy_seq, joy_cursor + 1, s.bag_time);
-        const long first = last - m + 1;
-        if (last < 0 || first != joy_cursor + 1) {
-          mismatch("inputs.joy",
-                   std::to_string(m) + " joy message(s) up to seq " + std::to_string(s.joy_seq),
-                   last < 0 ? std::string("not in the bag after the previous tick's")
-                            : std::to_string(last - joy_cursor) +
-                                  " joy message(s) in the bag since the previous tick",
-                   s.tick, s.stamp.toSec());
+      if (m > 0 && last >= 0) {
+        if (in.joys_mirrored > 0 && first > in.joy_cursor + 1) {
+          dropped_by_node_joys += first - in.joy_cursor - 1;
         }
-        if (last >= 0) {
-          for (long j = std::max(first, joy_cursor + 1); j <= last; ++j) {
-            mirror.receiveJoy(joys[j], s.joy_receive_stamp);
-          }
-          joy_cursor = last;
+        for (long j = std::max(first, in.joy_cursor + 1); j <= last; ++j) {
+          mirror.receiveJoy(joys[j], s.joy_receive_stamp);
         }
       }
+      if (last >= 0) in.joy_cursor = std::max(in.joy_cursor, last);
+      in.joys_mirrored = s.joy_received;
+      in.last_joy_seq = s.joy_seq;
 
       RecordedEstimate recorded{s.estimator_initialized, s.pose_age_s, s.state};
       mirror.step(s.stamp, use_estimator ? nullptr : &recorded, &row);
@@ -1167,7 +1224,7 @@ void BagReplay::Impl::runRecorded(const std::function<void(const ReplayRow&)>& o
       row.has_truth = !truth.empty() && truth[truth_i].stamp_s <= row.stamp_s;
       if (row.has_truth) row.truth_position_m = truth[truth_i].position_m;
 
-      // Compare: inputs (above), the estimate, the mode, the command.
+      // Compare: the estimate (when re-run), the mode, the command.
       const std::uint32_t tick = s.tick;
       const double stamp = s.stamp.toSec();
       if (use_estimator) {
@@ -1183,12 +1240,14 @@ void BagReplay::Impl::runRecorded(const std::function<void(const ReplayRow&)>& o
                                row.state.position_m.z(),   row.state.velocity_mps.x(),
                                row.state.velocity_mps.y(), row.state.velocity_mps.z(),
                                row.state.yaw_rad,          row.state.tilt_rad};
-        static const char* const kStateFields[8] = {
-            "state.position_m.x",   "state.position_m.y",   "state.position_m.z",
-            "state.velocity_mps.x", "state.velocity_mps.y", "state.velocity_mps.z",
-            "state.yaw_rad",        "state.tilt_rad"};
+        static const char* const kStateFields[8] = {"state.position_m.x",   "state.position_m.y",
+                                                    "state.position_m.z",   "state.velocity_mps.x",
+                                                    "state.velocity_mps.y", "state.velocity_mps.z",
+                                                    "state.yaw_rad",        "state.tilt_rad"};
         for (int f = 0; f < 8; ++f) {
-          if (!sameBits(rec[f], rep[f])) mismatch(kStateFields[f], num(rec[f]), num(rep[f]), tick, stamp);
+          if (!sameBits(rec[f], rep[f])) {
+            mismatch(kStateFields[f], num(rec[f]), num(rep[f]), tick, stamp);
+          }
         }
       }
       if (static_cast<std::uint8_t>(row.mode) != s.mode) {
@@ -1199,8 +1258,7 @@ void BagReplay::Impl::runRecorded(const std::function<void(const ReplayRow&)>& o
       const double crep[4] = {row.command.roll_rad, row.command.pitch_rad,
                               row.command.yaw_rate_radps, row.command.thrust_pwm};
       static const char* const kCommandFields[4] = {"command.roll_rad", "command.pitch_rad",
-                                                    "command.yaw_rate_radps",
-                                                    "command.thrust_pwm"};
+                                                    "command.yaw_rate_radps", "command.thrust_pwm"};
       for (int f = 0; f < 4; ++f) {
         if (!sameBits(crec[f], crep[f])) {
           mismatch(kCommandFields[f], num(crec[f]), num(crep[f]), tick, stamp);
@@ -1209,7 +1267,7 @@ void BagReplay::Impl::runRecorded(const std::function<void(const ReplayRow&)>& o
       ++cmp.ticks_compared;
       if (tick_mismatch) ++cmp.ticks_mismatched;
       row.matches = tick_mismatch ? 0 : 1;
-      if (static_cast<FlightMode>(s.mode) == FlightMode::kArmed) {
+      if (recorded_mode == FlightMode::kArmed) {
         cmp.has_recorded_expertise = true;
         cmp.recorded_expertise = s.expertise;
       }
@@ -1226,14 +1284,22 @@ void BagReplay::Impl::runRecorded(const std::function<void(const ReplayRow&)>& o
       ++index;
       if ((i & 255) == 0) progress(0.5 + 0.5 * static_cast<double>(i) / statuses.size());
     }
-    if (skipped_here > 0) {
-      notes.push_back(std::to_string(skipped_here) +
-                      " recorded tick(s) at the end of a session skipped: the node was never "
-                      "seen disarmed to synchronise with");
-      report->skipped_ticks += skipped_here;
-    }
+    flushSkipped();
     sources.push_back(use_estimator ? "estimator" : "recorded");
     k = end;
+  }
+  if (recorder_lost_joys > 0) {
+    notes.push_back("the bag lacks " + std::to_string(recorder_lost_joys) +
+                    " joy message(s) the node received together with a newer one (dropped by "
+                    "the publisher's queue towards the recorder); the node OR-ed their buttons, "
+                    "the replay ORs those it has");
+  }
+  if (dropped_by_node_poses > 0 || dropped_by_node_joys > 0) {
+    notes.push_back("the node's subscriber queues dropped " +
+                    std::to_string(dropped_by_node_poses) + " pose and " +
+                    std::to_string(dropped_by_node_joys) +
+                    " joy message(s) that are in the bag (it was stalled, or the publisher's "
+                    "queue dropped them); the replay skips the same");
   }
   report->state_source = sources.empty() ? "none" : sources.front();
   for (const std::string& s : sources) {
@@ -1261,11 +1327,10 @@ void BagReplay::Impl::checkCmdVel(
     // the first replayed one are left out.
     if (t < first - 1e-3 || t > last + w) continue;
     ++cmp->cmd_vel_checked;
-    auto lo = std::lower_bound(
-        replayed.begin(), replayed.end(), t - w,
-        [](const std::pair<ros::Time, geometry_msgs::Twist>& a, double v) {
-          return a.first.toSec() < v;
-        });
+    auto lo = std::lower_bound(replayed.begin(), replayed.end(), t - w,
+                               [](const std::pair<ros::Time, geometry_msgs::Twist>& a, double v) {
+                                 return a.first.toSec() < v;
+                               });
     bool found = false;
     auto nearest = lo;
     double nearest_dt = std::numeric_limits<double>::infinity();
@@ -1358,20 +1423,19 @@ void writeReplayCsvRow(std::ostream& out, const ReplayRow& row,
   out << ',';
   put(out, row.t_s);
   out << ',' << toString(row.mode) << ',' << (s ? 1 : 0);
-  const double state[9] = {row.state.position_m.x(),   row.state.position_m.y(),
-                           row.state.position_m.z(),   row.state.velocity_mps.x(),
-                           row.state.velocity_mps.y(), row.state.velocity_mps.z(),
-                           row.state.yaw_rad,          row.state.tilt_rad,
-                           row.pose_age_s};
+  const double state[9] = {
+      row.state.position_m.x(),   row.state.position_m.y(),   row.state.position_m.z(),
+      row.state.velocity_mps.x(), row.state.velocity_mps.y(), row.state.velocity_mps.z(),
+      row.state.yaw_rad,          row.state.tilt_rad,         row.pose_age_s};
   for (int i = 0; i < 9; ++i) {
     out << ',';
     put(out, s || i == 8 ? state[i] : nan);
   }
-  const double commands[10] = {row.pilot.roll_rad,     row.pilot.pitch_rad,
+  const double commands[10] = {row.pilot.roll_rad,       row.pilot.pitch_rad,
                                row.pilot.yaw_rate_radps, row.pilot.thrust_pwm,
-                               row.pilot_thrust_n,     row.command.roll_rad,
-                               row.command.pitch_rad,  row.command.yaw_rate_radps,
-                               row.command.thrust_pwm, row.command_thrust_n};
+                               row.pilot_thrust_n,       row.command.roll_rad,
+                               row.command.pitch_rad,    row.command.yaw_rate_radps,
+                               row.command.thrust_pwm,   row.command_thrust_n};
   for (double v : commands) {
     out << ',';
     put(out, v);
@@ -1400,8 +1464,7 @@ void writeReplayCsvRow(std::ostream& out, const ReplayRow& row,
   }
   for (std::size_t i = 0; i < names.size(); ++i) {
     out << ','
-        << (row.rectified && static_cast<int>(i) < r.num_barriers && r.barriers[i].active ? 1
-                                                                                          : 0);
+        << (row.rectified && static_cast<int>(i) < r.num_barriers && r.barriers[i].active ? 1 : 0);
   }
   if (truth) {
     for (int i = 0; i < 3; ++i) {
@@ -1426,15 +1489,9 @@ void emitExpertise(YAML::Emitter& y, const Expertise& e) {
   y << YAML::EndMap;
 }
 
-void emitConstraints(YAML::Emitter& y, const std::vector<ConstraintReport>& reports,
-                     const std::vector<NamedBarrier>* skip_speed) {
+void emitConstraints(YAML::Emitter& y, const std::vector<ConstraintReport>& reports) {
   y << YAML::BeginMap;
-  for (std::size_t i = 0; i < reports.size(); ++i) {
-    const ConstraintReport& r = reports[i];
-    if (skip_speed != nullptr && i < skip_speed->size() &&
-        (*skip_speed)[i].barrier.shape == BarrierShape::kHorizontalSpeed) {
-      continue;
-    }
+  for (const ConstraintReport& r : reports) {
     y << YAML::Key << r.name << YAML::Value << YAML::BeginMap;
     y << YAML::Key << "engaged" << YAML::Value << r.engaged;
     y << YAML::Key << "min_h" << YAML::Value;
@@ -1477,21 +1534,22 @@ std::string replayReportYaml(const ReplayReport& report, const ReplayOptions& op
   y << YAML::Key << "deepest_violation" << YAML::Value << s.deepest_violation;
   y << YAML::Key << "deepest_constraint" << YAML::Value << s.deepest_constraint;
   y << YAML::Key << "constraints" << YAML::Value;
-  emitConstraints(y, s.constraints, nullptr);
+  emitConstraints(y, s.constraints);
   y << YAML::Key << "expertise" << YAML::Value;
   emitExpertise(y, s.expertise);
   if (s.has_truth) {
     y << YAML::Key << "truth" << YAML::Value << YAML::BeginMap;
     y << YAML::Key << "deepest_violation_m" << YAML::Value << s.truth_deepest_violation_m;
     y << YAML::Key << "constraints" << YAML::Value;
-    std::vector<NamedBarrier> none;
-    emitConstraints(y, s.truth_constraints, nullptr);
+    emitConstraints(y, s.truth_constraints);
     y << YAML::EndMap;
   }
   y << YAML::EndMap;
   y << YAML::Key << "comparison" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "result" << YAML::Value
-    << (!c.has_recording ? "not_compared" : c.matched() ? "matched" : "mismatched");
+    << (!c.has_recording ? "not_compared"
+        : c.matched()    ? "matched"
+                         : "mismatched");
   y << YAML::Key << "message" << YAML::Value << c.message;
   y << YAML::Key << "ticks_compared" << YAML::Value << c.ticks_compared;
   y << YAML::Key << "ticks_mismatched" << YAML::Value << c.ticks_mismatched;
@@ -1538,9 +1596,9 @@ std::string formatReplayReport(const ReplayReport& report) {
                 "scenario %s, config from %s, state from %s\n"
                 "%ld ticks over %.2f s, %.2f s armed in %ld flight(s); overridden %.1f %% of "
                 "rectified ticks, QP relaxed on %ld, rectifier failed on %ld\n",
-                report.scenario.c_str(), report.config_source.c_str(),
-                report.state_source.c_str(), s.ticks, s.duration_s, s.armed_s, s.flights,
-                100.0 * s.overriddenFraction(), s.relaxed_ticks, s.failed_ticks);
+                report.scenario.c_str(), report.config_source.c_str(), report.state_source.c_str(),
+                s.ticks, s.duration_s, s.armed_s, s.flights, 100.0 * s.overriddenFraction(),
+                s.relaxed_ticks, s.failed_ticks);
   out << line;
   for (const ConstraintReport& r : s.constraints) {
     if (r.engaged) {

@@ -107,8 +107,7 @@ bool equalityProjection(const Prepared& d, const int* rows, Eigen::Vector3d* x,
 // (over all rows, relative to max(scale, ‖x‖∞)) and normalised negative multiplier (relative to
 // the gradient it balances). Stops early (returning a value > `bound`) once it exceeds `bound`.
 inline double kktResidual(const QpProblem& p, const Prepared& d, const Eigen::Vector3d& x,
-                          const int* rows, int k, const std::array<double, 3>& lam,
-                          double bound) {
+                          const int* rows, int k, const std::array<double, 3>& lam, double bound) {
   if (!x.allFinite()) return std::numeric_limits<double>::infinity();
   const double scale = std::max(d.scale, x.cwiseAbs().maxCoeff());
   double res = 0.0;
@@ -213,8 +212,7 @@ inline ReferenceSolution referenceSolve(const QpProblem& p, double tol = 1e-9,
 ///  - primal feasibility: a_iᵀx − b_i ≤ tol ‖a_i‖ scale for every row;
 ///  - complementarity: each active row is tight, |a_kᵀx − b_k| ≤ tol ‖a_k‖ scale, or has λ_k = 0.
 /// x must be finite.
-inline ::testing::AssertionResult checkKkt(const QpProblem& p, const QpSolution& sol,
-                                           double tol) {
+inline ::testing::AssertionResult checkKkt(const QpProblem& p, const QpSolution& sol, double tol) {
   const Eigen::Vector3d& x = sol.x;
   if (!x.allFinite()) return ::testing::AssertionFailure() << "x is not finite";
   const double scale = std::max(problemScale(p), x.cwiseAbs().maxCoeff());

@@ -13,6 +13,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
+#include <cstring>
 #include <functional>
 #include <limits>
 #include <new>
@@ -22,6 +23,7 @@
 #include <utility>
 #include <vector>
 
+#include "../../bench/qp_instances.h"
 #include "qp_reference.h"
 
 // Counts heap allocations while g_count_allocations is set (QpNoAllocation test).
@@ -81,7 +83,9 @@ class Rng {
       if (v.norm() > 1e-3) return v.normalized();
     }
   }
-  double logUniform(double lo_exp, double hi_exp) { return std::pow(10.0, uniform(lo_exp, hi_exp)); }
+  double logUniform(double lo_exp, double hi_exp) {
+    return std::pow(10.0, uniform(lo_exp, hi_exp));
+  }
   std::mt19937_64& engine() { return gen_; }
 
  private:
@@ -89,7 +93,6 @@ class Rng {
 };
 
 enum class Expect { kUnknown, kFeasible, kInfeasible };
-
 
 struct Instance {
   QpProblem problem;
@@ -190,8 +193,8 @@ Instance exactActive(Rng& rng, int n, int m, const Vector3d& weight) {
     double quality = 1.0;  // |det| of the unit normals: well away from dependent.
     if (m == 2) quality = normals[0].normalized().cross(normals[1].normalized()).norm();
     if (m == 3) {
-      quality = std::abs(normals[0].normalized().dot(
-          normals[1].normalized().cross(normals[2].normalized())));
+      quality = std::abs(
+          normals[0].normalized().dot(normals[1].normalized().cross(normals[2].normalized())));
     }
     if (quality > 0.1) break;
   }
@@ -428,7 +431,8 @@ void checkAgainstReference(const Instance& inst, int index, Report& report) {
       return report.fail(index, "ambiguous instance: " + describe(p, sol));
     }
     const ::testing::AssertionResult kkt = checkKkt(p, sol, kKktTol);
-    if (!kkt) return report.fail(index, std::string("KKT: ") + kkt.message() + "; " + describe(p, sol));
+    if (!kkt)
+      return report.fail(index, std::string("KKT: ") + kkt.message() + "; " + describe(p, sol));
     return;
   }
   if (!ref.feasible) {
@@ -443,7 +447,8 @@ void checkAgainstReference(const Instance& inst, int index, Report& report) {
     return report.fail(index, "expected optimal; " + describe(p, sol));
   }
   const ::testing::AssertionResult kkt = checkKkt(p, sol, kKktTol);
-  if (!kkt) return report.fail(index, std::string("KKT: ") + kkt.message() + "; " + describe(p, sol));
+  if (!kkt)
+    return report.fail(index, std::string("KKT: ") + kkt.message() + "; " + describe(p, sol));
   const double x_scale = std::max(scale, ref.x.cwiseAbs().maxCoeff());
   const double dx = (sol.x - ref.x).cwiseAbs().maxCoeff();
   const double x_tol = inst.x_tol * x_scale;
@@ -484,11 +489,11 @@ void runFamily(std::uint64_t seed, int count, const std::function<Instance(Rng&,
   }
 }
 
-#define EXPECT_REPORT_CLEAN(report)                                                  \
+#define EXPECT_REPORT_CLEAN(report)                                                    \
   EXPECT_EQ((report).failures, 0) << (report).failures << " of " << (report).instances \
-                                  << " instances failed:\n"                          \
-                                  << (report).messages;                               \
-  EXPECT_LE((report).ambiguous * 200, (report).instances);                            \
+                                  << " instances failed:\n"                            \
+                                  << (report).messages;                                \
+  EXPECT_LE((report).ambiguous * 200, (report).instances);                             \
   EXPECT_LE((report).backward_only * 200, (report).instances)
 
 TEST(QpRandom, RandomRowsAroundTarget) {
@@ -510,8 +515,9 @@ TEST(QpRandom, PolytopesContainingAPoint) {
 TEST(QpRandom, ExactlyZeroToThreeActiveRows) {
   for (int m = 0; m <= 3; ++m) {
     Report report;
-    runFamily(0x1003 + m, 5000,
-              [m](Rng& rng, int n) { return exactActive(rng, n, m, Vector3d::Ones()); }, report);
+    runFamily(
+        0x1003 + m, 5000, [m](Rng& rng, int n) { return exactActive(rng, n, m, Vector3d::Ones()); },
+        report);
     EXPECT_REPORT_CLEAN(report) << "m = " << m;
   }
 }
@@ -596,8 +602,7 @@ TEST(QpRandom, NonUnitWeights) {
 TEST(QpRandom, InfeasibleSets) {
   Report report;
   runFamily(
-      0x1017, 8000, [](Rng& rng, int n) { return farkasInfeasible(rng, std::max(n, 2)); },
-      report);
+      0x1017, 8000, [](Rng& rng, int n) { return farkasInfeasible(rng, std::max(n, 2)); }, report);
   EXPECT_REPORT_CLEAN(report);
   EXPECT_EQ(report.infeasible, report.instances);
 }
@@ -663,8 +668,8 @@ TEST(QpCases, WeightedMultipliersInProblemScaling) {
 
 TEST(QpCases, EmptySlabIsInfeasible) {
   QpProblem p;
-  p.addRow(Vector3d(0, 0, 1), 1.0);     // z ≤ 1
-  p.addRow(Vector3d(0, 0, -2), -2.2);   // z ≥ 1.1
+  p.addRow(Vector3d(0, 0, 1), 1.0);    // z ≤ 1
+  p.addRow(Vector3d(0, 0, -2), -2.2);  // z ≥ 1.1
   const QpSolution sol = solveQp(p);
   EXPECT_EQ(sol.status, QpStatus::kInfeasible);
   EXPECT_TRUE(sol.x.allFinite());
@@ -961,10 +966,35 @@ TEST(QpWarmStart, InfeasibleStepsInASequence) {
   EXPECT_GT(infeasible, 500);
 }
 
+TEST(QpWarmStart, FeasibleTargetIsReturnedBitForBitWhateverTheWarmSet) {
+  Rng rng(0x3005);
+  for (int k = 0; k < 2000; ++k) {
+    const Instance inst = exactActive(rng, rng.integer(1, 20), rng.integer(1, 3), Vector3d::Ones());
+    const QpSolution constrained = solveQp(inst.problem);
+    ASSERT_EQ(constrained.status, QpStatus::kOptimal);
+    ASSERT_GT(constrained.active.size, 0);
+    // The same rows with the target moved inside (or onto the boundary, at the minimiser).
+    QpProblem p = inst.problem;
+    p.target = rng.chance(0.5) ? inst.solution : constrained.x;
+    if (rng.chance(0.5)) {
+      for (int i = 0; i < p.num_rows; ++i) p.b[i] += 0.01 * rowOf(p, i).norm();
+    }
+    if (solveQp(p).status != QpStatus::kOptimal || !solveQp(p).x.isApprox(p.target, 1e-12)) {
+      continue;  // the (rounded) minimiser may violate a row by an ulp; nothing to check then
+    }
+    const QpSolution sol = solveQp(p, QpSettings(), &constrained.active);
+    ASSERT_EQ(sol.status, QpStatus::kOptimal);
+    EXPECT_EQ(sol.x, p.target);  // exactly
+    EXPECT_EQ(sol.active.size, 0);
+    EXPECT_EQ(sol.iterations, 0);
+  }
+}
+
 TEST(QpWarmStart, GarbageWarmSetsGiveTheColdAnswer) {
   Rng rng(0x3004);
   for (int k = 0; k < 5000; ++k) {
-    Instance inst = rng.chance(0.5) ? randomRows(rng, drawRows(rng)) : duplicates(rng, drawRows(rng));
+    Instance inst =
+        rng.chance(0.5) ? randomRows(rng, drawRows(rng)) : duplicates(rng, drawRows(rng));
     const QpProblem& p = inst.problem;
     const QpSolution cold = solveQp(p);
     QpActiveSet warm;
@@ -1083,6 +1113,71 @@ TEST(QpRelaxed, AllSoftRowsAndHardRowsInfeasible) {
   sol = solveQpRelaxed(p, 2);
   EXPECT_EQ(sol.status, QpStatus::kInfeasible);
   EXPECT_TRUE(sol.x.allFinite());
+}
+
+// ----- Benchmark instances (bench/qp_instances.h, also used by external comparisons) ---------
+
+TEST(QpBenchInstances, DeterministicWithTheConstructedMinimiser) {
+  for (const int rows : {1, 6, 12, 20, 32}) {
+    const auto a = bench::makeQpInstances(rows, 400, 77 + rows);
+    const auto b = bench::makeQpInstances(rows, 400, 77 + rows);
+    ASSERT_EQ(a.size(), 400u);
+    int by_count[4] = {0, 0, 0, 0};
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const QpProblem& p = a[i].problem;
+      ASSERT_EQ(std::memcmp(static_cast<const void*>(&p), static_cast<const void*>(&b[i].problem),
+                            sizeof(QpProblem)),
+                0);
+      ASSERT_EQ(p.num_rows, rows);
+      ASSERT_EQ(a[i].active_rows, std::min<int>(rows, static_cast<int>(i % 4)));
+      ++by_count[a[i].active_rows];
+      const QpSolution sol = solveQp(p);
+      ASSERT_EQ(sol.status, QpStatus::kOptimal);
+      EXPECT_LE((sol.x - a[i].solution).cwiseAbs().maxCoeff(), 1e-12 * problemScale(p));
+      EXPECT_TRUE(checkKkt(p, sol, 1e-12));
+      // The constructed certificate: at least m rows tight at x*; with none (m = 0) x* = u is
+      // feasible and returned as is. (Weakly active rows can make the multipliers non-unique,
+      // so the solver's positive multipliers need not be exactly m.)
+      int tight = 0;
+      for (int r = 0; r < rows; ++r) {
+        tight += std::abs(rowOf(p, r).dot(a[i].solution) - p.b[r]) <= 1e-12 * rowOf(p, r).norm();
+      }
+      EXPECT_GE(tight, a[i].active_rows);
+      if (a[i].active_rows == 0) {
+        EXPECT_EQ(sol.x, p.target);
+        EXPECT_EQ(sol.iterations, 0);
+      } else {
+        EXPECT_GT(sol.active.size, 0);
+      }
+    }
+    if (rows >= 3) {
+      for (const int count : by_count) EXPECT_EQ(count, 100);
+    }
+  }
+  // A different seed gives different problems.
+  const auto c = bench::makeQpInstances(6, 1, 1);
+  const auto d = bench::makeQpInstances(6, 1, 2);
+  EXPECT_NE(c[0].problem.target, d[0].problem.target);
+}
+
+TEST(QpBenchInstances, SequenceChangesSlowlyAndStaysFeasible) {
+  const std::vector<QpProblem> seq = bench::makeQpSequence(12, 2000, 5);
+  ASSERT_EQ(seq.size(), 2000u);
+  int constrained = 0, changes = 0;
+  QpActiveSet previous;
+  for (std::size_t k = 0; k < seq.size(); ++k) {
+    const QpSolution sol = solveQp(seq[k]);
+    ASSERT_EQ(sol.status, QpStatus::kOptimal);
+    constrained += sol.active.size > 0;
+    if (k > 0) {
+      EXPECT_LT((seq[k].target - seq[k - 1].target).norm(), 0.05);
+      changes += sol.active.size != previous.size || sol.active.rows != previous.rows;
+    }
+    previous = sol.active;
+  }
+  EXPECT_GT(constrained, 200);
+  EXPECT_GT(changes, 10);
+  EXPECT_LT(changes, 400);
 }
 
 // ----- Allocation freedom ---------------------------------------------------------------------

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cbf_teleop/core/expertise.h"
+#include "cbf_teleop/core/flight_monitor.h"
 #include "cbf_teleop/core/flight_supervisor.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/wrapper/config.h"
@@ -26,8 +27,8 @@ struct ReplayOptions {
   /// YAML files merged in order as rosparam loads them (keys of later files win, mergeYaml) and
   /// loaded with loadNodeConfig(). Empty: the parameter tree the node published on config_topic.
   std::vector<std::string> config_files;
-  std::string joy_topic = "/joy";    ///< sensor_msgs/Joy, required.
-  std::string pose_topic = "/pose";  ///< geometry_msgs/PoseStamped, required.
+  std::string joy_topic = "/joy";      ///< sensor_msgs/Joy, required.
+  std::string pose_topic = "/pose";    ///< geometry_msgs/PoseStamped, required.
   std::string cmd_topic = "/cmd_vel";  ///< geometry_msgs/Twist, optional (cross-check).
   std::string status_topic = "/rectifier_node/status";  ///< RectifierStatus, optional.
   std::string config_topic = "/rectifier_node/config";  ///< std_msgs/String, optional.
@@ -61,10 +62,10 @@ const char* toString(ReplayError error);
 
 /// One replayed control step: the inputs the rectifier saw and what it decided.
 struct ReplayRow {
-  long index = 0;         ///< Position in the replay, from 0.
+  long index = 0;          ///< Position in the replay, from 0.
   std::uint32_t tick = 0;  ///< The node's step number (status), or the synthesised one.
-  double stamp_s = 0.0;   ///< Tick time, ROS time [s].
-  double t_s = 0.0;       ///< Since the first replayed tick [s].
+  double stamp_s = 0.0;    ///< Tick time, ROS time [s].
+  double t_s = 0.0;        ///< Since the first replayed tick [s].
   FlightMode mode = FlightMode::kDisarmed;
   const char* reason = "";  ///< Static text of the supervisor.
   bool just_armed = false;
@@ -73,11 +74,11 @@ struct ReplayRow {
   bool estimator_initialized = false;
   VehicleState state;  ///< What the rectifier saw (world ENU; zero while not initialised).
   double pose_age_s = std::numeric_limits<double>::infinity();
-  CrazyflieCommand pilot;    ///< What the supervisor gave the rectifier (pilot + yaw hold).
-  CrazyflieCommand command;  ///< The final command (what cmd_vel carried).
+  CrazyflieCommand pilot;         ///< What the supervisor gave the rectifier (pilot + yaw hold).
+  CrazyflieCommand command;       ///< The final command (what cmd_vel carried).
   double pilot_thrust_n = 0.0;    ///< eq. (13) of pilot.thrust_pwm [N].
   double command_thrust_n = 0.0;  ///< eq. (13) of command.thrust_pwm [N].
-  bool rectified = false;  ///< The rectifier ran; `result` is valid.
+  bool rectified = false;         ///< The rectifier ran; `result` is valid.
   RectifierResult result;
   /// h of every barrier at `state` [m, or m/s for a speed limit] (NaN without a state): the
   /// position barriers at the estimated position, a speed limit at the estimated velocity.
@@ -93,8 +94,8 @@ struct ConstraintReport {
   std::string name;
   bool engaged = false;  ///< h ≥ 0 was seen while armed (from then on a violation counts).
   double min_h = std::numeric_limits<double>::infinity();  ///< [m] (speed limit: [m/s]).
-  double min_h_t_s = 0.0;             ///< When, since the first replayed tick [s].
-  double time_in_violation_s = 0.0;   ///< Armed time with h < 0 once engaged (zero-order hold).
+  double min_h_t_s = 0.0;            ///< When, since the first replayed tick [s].
+  double time_in_violation_s = 0.0;  ///< Armed time with h < 0 once engaged (zero-order hold).
 };
 
 /// What a replayed flight came to.
@@ -103,9 +104,9 @@ struct ReplaySummary {
   double armed_s = 0.0;     ///< Time in ARMED (zero-order hold per tick).
   long ticks = 0;
   long armed_ticks = 0;
-  long flights = 0;                   ///< Arming periods.
+  long flights = 0;                           ///< Arming periods.
   std::vector<ConstraintReport> constraints;  ///< At the estimate (see ReplayRow::h).
-  double deepest_violation = 0.0;     ///< max(0, −min h) over engaged constraints.
+  double deepest_violation = 0.0;             ///< max(0, −min h) over engaged constraints.
   std::string deepest_constraint;
   long rectified_ticks = 0;   ///< ARMED ticks the rectifier ran on (FlightMonitor::steps).
   long overridden_ticks = 0;  ///< Of those, ticks whose command differs from the pilot's.
@@ -117,7 +118,7 @@ struct ReplaySummary {
   /// eq. (21) over every ARMED tick, as the node accumulates it (ExpertiseAccumulator, reset
   /// at arming); several flights combine as Σ∫ / Σ duration. acceleration_m2ps4 is the total.
   Expertise expertise;
-  bool has_truth = false;     ///< Ground truth was in the bag: truth_constraints are valid.
+  bool has_truth = false;  ///< Ground truth was in the bag: truth_constraints are valid.
   std::vector<ConstraintReport> truth_constraints;  ///< Position barriers on ground truth.
   double truth_deepest_violation_m = 0.0;
 };
@@ -126,17 +127,18 @@ struct ReplaySummary {
 class FlightAnalyzer {
  public:
   /// `names`: the barriers in the order of ReplayRow::h. `truth_barriers` (optional, same order)
-  /// evaluates ground truth; pass an empty list to skip it.
+  /// evaluates ground truth with a FlightMonitor; pass an empty list to skip it.
   FlightAnalyzer(std::vector<std::string> names, std::vector<NamedBarrier> truth_barriers);
 
   void add(const ReplayRow& row);
   ReplaySummary summary() const;
 
  private:
-  void tally(std::vector<ConstraintReport>* reports, std::size_t i, double h, double t_s,
-             double dt_s);
+  void tally(std::vector<ConstraintReport>* reports, std::size_t i, double h, double t_s);
 
   std::vector<NamedBarrier> truth_barriers_;
+  std::unique_ptr<FlightMonitor> truth_monitor_;  ///< Closest approach on ground truth.
+  std::vector<double> truth_violation_s_;
   ReplaySummary summary_;
   bool has_previous_ = false;
   ReplayRow previous_;  ///< Holds from its tick to the next (zero-order hold).
@@ -201,8 +203,10 @@ struct ReplayReport {
 ///
 /// How a recorded tick k (a ~status message) is replayed:
 ///  * Time: t = header.stamp of the status (the node's `now`).
-///  * Poses: the node fused poses_fused poses so far, the last with header.seq pose_seq; the new
-///    ones since the previous tick are taken from the bag in order, located by that seq.
+///  * Poses: the node had fused poses_fused poses so far, the last with header.seq pose_seq;
+///    the ones it fused since the previous tick are the last (difference of the counts) bag
+///    messages up to that seq. More in the bag than that means the node's subscriber queue
+///    dropped the oldest while it was stalled, as roscpp does, and they are skipped too.
 ///  * Joystick: the joy_received_this_tick messages ending at joy_seq, each decoded with
 ///    mapJoystick() as the callback does (invalid ones dropped, buttons OR-ed, the latest kept),
 ///    with the recorded joy_receive_stamp as receive time.
@@ -210,18 +214,22 @@ struct ReplayReport {
 ///    latency_compensation_s, as the node does; this needs every pose the node fused, from its
 ///    start, in the bag. kRecorded takes the estimate the status carries (the same doubles). kAuto
 ///    picks kEstimator when the bag has that history, else kRecorded (a recorder started after
-///    the mocap; the estimator's own parameters are then not checked).
-///  * Start: at the node's first tick (tick 0) from fresh objects; or, when the bag starts later
-///    or ticks are missing, at the next tick at which the node was DISARMED: nothing the
-///    supervisor or the rectifier remembers then matters except the last joystick message (the
-///    arm button's edge), which is replayed into a fresh supervisor first. Ticks before such a
-///    point are skipped (ReplayReport::skipped_ticks, notes).
+///    the mocap; the estimator's own parameters are then not checked), and falls back to
+///    kRecorded from the tick on which the bag lacks a pose the node fused.
+///  * Start: at the node's first tick (tick 0) from fresh objects; or, when the bag starts later,
+///    ticks are missing or the recorder lost joystick messages the node got, at the next tick at
+///    which the node was DISARMED and its inputs are in the bag: nothing the supervisor or the
+///    rectifier remembers then matters except the last joystick reading (the arm button's edge),
+///    which is replayed into a fresh supervisor first. Ticks before such a point are skipped
+///    (ReplayReport::skipped_ticks, notes). Missing ticks or joystick messages while the node was
+///    not disarmed cannot be reconstructed: a mismatch ("ticks", "inputs.joy").
 ///  * Compared per tick, bit for bit: the mode and the command (roll, pitch, yaw rate, thrust
 ///    PWM), and with kEstimator the estimate (position, velocity, yaw, tilt); each recorded
 ///    cmd_vel is checked against the replayed Twists nearby in bag time.
 /// Without ~status the ticks are synthesised at node.rate_hz from the first message, and the
 /// inputs are those the recorder had received by each tick (bag time); nothing is compared.
 /// Restarts of the node in the bag (the tick counter going back) start a new session.
+/// The bag's messages of the topics above are held in memory (~100 bytes each).
 class BagReplay {
  public:
   explicit BagReplay(ReplayOptions options);

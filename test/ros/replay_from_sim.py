@@ -1,0 +1,107 @@
+#!/usr/bin/env python3
+"""rostest: a bag recorded from the simulated closed loop replays to identical commands.
+
+Starts `rosbag record` (joy, pose, cmd_vel, the rectifier's status and config, ground truth),
+waits until it is registered, flies `roslaunch cbf_teleop sim.launch ... duration_s:=...` against
+this test's master, stops the recorder, and runs `rectifier_replay` on the bag: it must exit
+with 0 (every recorded tick and cmd_vel reproduced bit for bit) after comparing the whole armed
+flight. No wall-clock assertions: only generous timeouts, so a loaded machine passes too.
+"""
+import os
+import shutil
+import signal
+import subprocess
+import tempfile
+import time
+import unittest
+
+import rosgraph
+import roslib.packages
+import rospy
+import rostest
+import yaml
+
+TOPICS = ["/joy", "/pose", "/cmd_vel", "/rectifier_node/status", "/rectifier_node/config",
+          "/ground_truth"]
+RECORDER = "/replay_from_sim_recorder"
+
+
+def find(package, executable):
+    found = roslib.packages.find_node(package, executable)
+    return found[0] if found else None
+
+
+def registered(name):
+    try:
+        state = rosgraph.Master("/replay_from_sim").getSystemState()
+    except Exception:  # the master may be busy on a loaded machine
+        return False
+    return any(name in nodes for _, nodes in state[1])  # [1]: subscriptions
+
+
+class ReplayFromSim(unittest.TestCase):
+    def setUp(self):
+        self.work = tempfile.mkdtemp(prefix="replay_from_sim.")
+        self.keep = False
+
+    def tearDown(self):
+        if self.keep:
+            print("replay_from_sim: files kept in", self.work)
+        else:
+            shutil.rmtree(self.work, ignore_errors=True)
+
+    def log(self, name):
+        return open(os.path.join(self.work, name), "w")
+
+    def test_recorded_flight_replays_bit_for_bit(self):
+        rospy.init_node("replay_from_sim")
+        scenario = rospy.get_param("~scenario", "box")
+        pilot = rospy.get_param("~pilot", "wall_pusher")
+        duration = float(rospy.get_param("~duration_s", 12.0))
+        bag = os.path.join(self.work, "flight.bag")
+        replay = find("cbf_teleop", "rectifier_replay")
+        self.assertIsNotNone(replay, "rectifier_replay is not built")
+        record = find("rosbag", "record")
+        command = [record] if record else ["rosbag", "record"]
+        self.keep = True  # until it passed
+
+        recorder = subprocess.Popen(command + ["-O", bag] + TOPICS + ["__name:=" + RECORDER[1:]],
+                                    stdout=self.log("record.log"), stderr=subprocess.STDOUT)
+        try:
+            deadline = time.time() + 120.0
+            while not registered(RECORDER) and time.time() < deadline:
+                time.sleep(0.2)
+            self.assertTrue(registered(RECORDER), "rosbag record did not subscribe")
+            flight = subprocess.run(
+                ["roslaunch", "cbf_teleop", "sim.launch", "scenario:=" + scenario,
+                 "pilot:=" + pilot, "duration_s:=%g" % duration, "output:=log"],
+                stdout=self.log("launch.log"), stderr=subprocess.STDOUT, timeout=300)
+            self.assertEqual(flight.returncode, 0, "sim.launch failed (launch.log)")
+        finally:
+            recorder.send_signal(signal.SIGINT)
+            try:
+                recorder.wait(timeout=120)
+            except subprocess.TimeoutExpired:
+                recorder.kill()
+                recorder.wait()
+        self.assertTrue(os.path.exists(bag), "no bag was written (record.log)")
+
+        summary = os.path.join(self.work, "flight.yaml")
+        result = subprocess.run([replay, bag, "--csv", os.path.join(self.work, "flight.csv"),
+                                 "--summary", summary, "--no-progress"],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                timeout=300)
+        self.assertEqual(result.returncode, 0, "rectifier_replay:\n" + result.stdout)
+        with open(summary) as f:
+            s = yaml.safe_load(f)
+        c = s["comparison"]
+        self.assertEqual(c["result"], "matched", result.stdout)
+        self.assertGreater(s["summary"]["armed_ticks"], 100, "the pilot hardly flew")
+        self.assertGreater(s["summary"]["overridden_ticks"], 0, "the rectifier never acted")
+        self.assertGreater(c["ticks_compared"], 50 * duration)
+        self.assertEqual(c["cmd_vel_matched"], c["cmd_vel_checked"])
+        self.keep = False
+
+
+if __name__ == "__main__":
+    rostest.rosrun("cbf_teleop", "replay_from_sim", ReplayFromSim)
