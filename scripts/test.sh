@@ -7,7 +7,12 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 cbf_install_deps
 
-echo "== core alone: plain CMake, no ROS package looked for"
+echo "== core alone: no ROS include, then plain CMake with no ROS package looked for"
+if grep -rnE '#include *[<"](ros/|[a-z_]+_msgs/|tf2_ros/|rosbag/|xmlrpcpp/)' \
+     "$CBF_SRC/include/cbf_teleop/core" "$CBF_SRC/src/core"; then
+  echo "the ROS-free core includes ROS headers (above)" >&2
+  exit 1
+fi
 cmake -S "$CBF_SRC" -B "$CBF_WS/core_only" -DCBF_TELEOP_CORE_ONLY=ON -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$CBF_WS/core_only" -j"$CBF_JOBS" --target cbf_teleop_core
 
