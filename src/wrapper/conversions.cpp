@@ -15,7 +15,7 @@ geometry_msgs::Twist toTwist(const CrazyflieCommand& command) {
   twist.linear.y = command.roll_rad * kRadToDeg;
   twist.linear.z = command.thrust_pwm;
   // crazyflie_ros counts yaw rate clockwise positive (seen from above), REP-103 the other way.
-  twist.angular.z = -command.yaw_rate_radps * kRadToDeg;
+  twist.angular.z = 0.0 - command.yaw_rate_radps * kRadToDeg;  // 0.0 - x: no "-0" for zero
   return twist;
 }
 
