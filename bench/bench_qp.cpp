@@ -175,15 +175,24 @@ void printPercentiles() {
   }
   std::sort(empty.begin(), empty.end());
   const std::uint64_t overhead = empty[empty.size() / 2];
+  // Resolution: the smallest non-zero step of the counter (virtual machines may advance the TSC
+  // in coarse steps, which then quantises every sample).
+  std::uint64_t step = ~std::uint64_t{0};
+  for (int k = 0; k < 10000; ++k) {
+    const std::uint64_t t0 = ticks();
+    std::uint64_t t1 = ticks();
+    while (t1 == t0) t1 = ticks();
+    step = std::min(step, t1 - t0);
+  }
   std::printf(
-      "\nPer-call latency of solveQp() [ns] (%d calls per line, timer overhead %.1f ns "
-      "subtracted)\n",
-      kCalls, ns_per_tick * static_cast<double>(overhead));
-  std::printf("%-9s %5s %8s %8s %8s %9s %11s\n", "mode", "rows", "p50", "p90", "p99", "max",
+      "\nPer-call latency of solveQp() [ns]: %d calls per line, timer overhead %.1f ns "
+      "subtracted, timer resolution %.1f ns\n",
+      kCalls, ns_per_tick * static_cast<double>(overhead), ns_per_tick * static_cast<double>(step));
+  std::printf("%-10s %5s %8s %8s %8s %9s %11s\n", "mode", "rows", "p50", "p90", "p99", "max",
               "iterations");
   auto line = [](const char* mode, int rows, const Latency& l) {
-    std::printf("%-9s %5d %8.1f %8.1f %8.1f %9.1f %11.2f\n", mode, rows, l.p50, l.p90, l.p99, l.max,
-                l.mean_iterations);
+    std::printf("%-10s %5d %8.1f %8.1f %8.1f %9.1f %11.2f\n", mode, rows, l.p50, l.p90, l.p99,
+                l.max, l.mean_iterations);
   };
   for (const int rows : kRowCounts) {
     const auto& instances = pool(rows);
@@ -192,6 +201,20 @@ void printPercentiles() {
            benchmark::DoNotOptimize(sol);
            return sol.iterations;
          }));
+  }
+  // The same pools split by the number of active rows m (instance i has m = i mod 4): the spread
+  // of the cold distribution is mostly this mix.
+  char mode[16];
+  for (const int rows : kRowCounts) {
+    const auto& instances = pool(rows);
+    for (int m = 0; m <= std::min(3, rows); ++m) {
+      std::snprintf(mode, sizeof mode, "cold m=%d", m);
+      line(mode, rows, measure(kCalls / 4, ns_per_tick, overhead, [&](int k) {
+             const QpSolution sol = solveQp(instances[(4 * k + m) & (kPoolSize - 1)].problem);
+             benchmark::DoNotOptimize(sol);
+             return sol.iterations;
+           }));
+    }
   }
   for (const int rows : kRowCounts) {
     const auto& problems = sequence(rows);

@@ -121,7 +121,7 @@ def finish(fig, out, title):
     directory = os.path.dirname(os.path.abspath(out))
     os.makedirs(directory, exist_ok=True)
     temp = out + ".tmp.png"
-    fig.savefig(temp, dpi=130)
+    fig.savefig(temp, dpi=130, bbox_inches="tight")
     os.replace(temp, out)
     plt.close(fig)
     print("wrote", out)
@@ -193,7 +193,7 @@ def plot_box(args):
     ax.set_ylabel("y [m]")
     ax.set_zlabel("z [m]")
     ax.set_zlim(0.0, 1.2)
-    ax.set_box_aspect((1.0, 1.0, 0.5))
+    ax.set_box_aspect((1.0, 1.0, 0.5), zoom=0.88)
     ax.legend(loc="upper left", fontsize=8)
     title = args.title or ("Trajectories inside the virtual box (Fig. 5, %s)\n"
                            "dotted: takeoff into the box" % source)
@@ -206,7 +206,7 @@ def plot_box(args):
 
 def plot_tube(args):
     scenario = load_scenario(args.scenario or "tube", args.scenario_file)
-    fig, ax = plt.subplots(figsize=(7.5, 7))
+    fig, ax = plt.subplots(figsize=(10, 7))
     phi = np.linspace(0.0, 2.0 * math.pi, 400)
     for tube in constraints_of(scenario, "tube"):
         cx, cy = tube["center_xy_m"]
@@ -224,7 +224,7 @@ def plot_tube(args):
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
     title = args.title or ("Trajectories in the virtual tube, from above (Fig. 6, %s)\n"
                            "dotted: takeoff into the tube" % source)
     finish(fig, args.output, title)
@@ -244,33 +244,43 @@ def superellipse(cx, cy, a, b, r, n=400):
 
 def plot_obstacle(args):
     scenario = load_scenario(args.scenario or "obstacle", args.scenario_file)
-    fig, ax = plt.subplots(figsize=(7.5, 7.5))
+    fig, ax = plt.subplots(figsize=(10.5, 7.5))
+    flights = []
+    for path in args.csv:
+        c = read_csv(path)
+        flights.append((path,) + tuple(trajectory(c)))
+    heights = np.concatenate([xyz[2] for _, xyz, _, _ in flights]) if flights else np.array([])
+    z = float(np.median(heights)) if heights.size else None
     for o in constraints_of(scenario, "super_ellipsoid"):
-        cx, cy, _ = o["center_m"]
-        a, b, _ = o["half_extents_m"]
+        cx, cy, cz = o["center_m"]
+        a, b, c = o["half_extents_m"]
         d = o["clearance_m"]
-        r = o["exponent_r"]
+        r, n = o["exponent_r"], o["exponent_n"]
         x, y = superellipse(cx, cy, a, b, r)
-        ax.fill(x, y, color="0.55", label="obstacle (r = n = %g)" % r)
+        ax.fill(x, y, color="0.55", label="obstacle, footprint (r = %g, n = %g)" % (r, n))
         x, y = superellipse(cx, cy, a + d, b + d, r)
-        ax.plot(x, y, "r--", lw=1.5, label="safety margin d_s = %.2f m" % d)
+        ax.plot(x, y, color="0.4", ls=":", lw=1.0,
+                label="h = 0 at its widest (d_s = %.2f m)" % d)
+        if z is not None and abs(z - cz) < c + d:
+            # The zero set of h at height z: |x/a'|^r + |y/b'|^r = (1 - |dz/c'|^n)^(r/n).
+            scale = (1.0 - (abs(z - cz) / (c + d)) ** n) ** (1.0 / n)
+            x, y = superellipse(cx, cy, scale * (a + d), scale * (b + d), r)
+            ax.plot(x, y, "r--", lw=1.5, label="h = 0 at the flight height z = %.2f m" % z)
     for b in constraints_of(scenario, "box"):
         lo, hi = b["min_m"], b["max_m"]
         ax.plot([lo[0], hi[0], hi[0], lo[0], lo[0]], [lo[1], lo[1], hi[1], hi[1], lo[1]], "k-",
                 lw=1.2, label="outer box")
     source = None
-    for path in args.csv:
-        c = read_csv(path)
-        (x, y, _), (ax_, ay, _), source = trajectory(c)
+    for path, (x, y, _), (ax_, ay, _), source in flights:
         line, = ax.plot(x, y, lw=0.9, label=label_of(path))
         ax.plot(ax_, ay, lw=0.6, ls=":", color=line.get_color())
     ax.set_aspect("equal")
     ax.set_xlabel("x [m]")
     ax.set_ylabel("y [m]")
     ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper right", fontsize=8)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
     title = args.title or ("Trajectories around the obstacle, from above (Fig. 7, %s)\n"
-                           "outlines at the obstacle's widest; dotted: takeoff" % source)
+                           "safety margin: the zero set of the barrier; dotted: takeoff" % source)
     finish(fig, args.output, title)
 
 
@@ -328,7 +338,9 @@ def plot_expertise(args):
         for values, offset, _, _ in sets:
             for xi, e in zip(x + offset, values):
                 if e is not None and e[key] <= ZERO:
-                    ax.annotate("0", (xi, lo), ha="center", va="bottom", fontsize=8)
+                    ax.annotate("0", (xi, lo * 1.15), ha="center", va="bottom", fontsize=8,
+                                annotation_clip=False)
+        ax.set_xlim(-0.6, len(labels) - 0.4)
         ax.set_xticks(x)
         ax.set_xticklabels(labels, rotation=30, ha="right", fontsize=8)
         ax.set_ylabel(ylabel)

@@ -160,7 +160,7 @@ for ((s = 0; s < parallel; ++s)); do
   pids+=($!)
 done
 for p in "${pids[@]}"; do wait "$p"; done
-echo "== flown and replayed in $((SECONDS - start)) s"
+echo "== done with the flights in $((SECONDS - start)) s"
 
 # Outputs of one scenario in the order of FLIGHTS: files scenario extension
 files() {

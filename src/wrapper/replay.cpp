@@ -101,10 +101,11 @@ bool sameBits(double a, double b) {
   return x == y;
 }
 
+/// cmd_vel is compared by value (IEEE ==): −0 and +0 are the same command for crazyflie_server,
+/// and versions of toTwist() differ in it. The status' command is compared bit for bit.
 bool sameTwist(const geometry_msgs::Twist& a, const geometry_msgs::Twist& b) {
-  return sameBits(a.linear.x, b.linear.x) && sameBits(a.linear.y, b.linear.y) &&
-         sameBits(a.linear.z, b.linear.z) && sameBits(a.angular.x, b.angular.x) &&
-         sameBits(a.angular.y, b.angular.y) && sameBits(a.angular.z, b.angular.z);
+  return a.linear.x == b.linear.x && a.linear.y == b.linear.y && a.linear.z == b.linear.z &&
+         a.angular.x == b.angular.x && a.angular.y == b.angular.y && a.angular.z == b.angular.z;
 }
 
 std::string num(double v) {
@@ -1624,6 +1625,14 @@ std::string formatReplayReport(const ReplayReport& report) {
   for (const std::string& d : report.config_differences) out << "config differs: " << d << "\n";
   if (!c.has_recording) {
     out << c.message << "\n";
+  } else if (c.has_mismatch && c.first.field == "cmd_vel") {
+    std::snprintf(line, sizeof(line),
+                  "MISMATCH: every tick matches its status, but %ld of %ld recorded cmd_vel "
+                  "messages match no replayed command nearby; first near tick %u (stamp %.9f): "
+                  "recorded %s, replayed %s\n",
+                  c.cmd_vel_checked - c.cmd_vel_matched, c.cmd_vel_checked, c.first.tick,
+                  c.first.stamp_s, c.first.recorded.c_str(), c.first.replayed.c_str());
+    out << line;
   } else if (c.has_mismatch) {
     std::snprintf(line, sizeof(line),
                   "MISMATCH: %ld of %ld ticks differ; first at tick %u (row %ld, stamp %.9f, "

@@ -1062,7 +1062,6 @@ TEST(QpRelaxed, FeasibleProblemsMatchSolveQp) {
 TEST(QpRelaxed, InfeasibleProblemsGetTheLeastUniformRelaxation) {
   Rng rng(0x4002);
   int count = 0;
-  const QpSettings settings;
   for (int k = 0; k < 3000; ++k) {
     const int hard = 6;
     const Instance inst = relaxationInstance(rng, rng.integer(1, 8));

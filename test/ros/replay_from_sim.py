@@ -31,6 +31,18 @@ def find(package, executable):
     return found[0] if found else None
 
 
+def stop(process):
+    """SIGINT (roslaunch stops its nodes, the recorder closes its bag), then SIGKILL."""
+    if process.poll() is not None:
+        return
+    process.send_signal(signal.SIGINT)
+    try:
+        process.wait(timeout=60)
+    except subprocess.TimeoutExpired:
+        process.kill()
+        process.wait()
+
+
 def registered(name):
     try:
         state = rosgraph.Master("/replay_from_sim").getSystemState()
@@ -72,18 +84,18 @@ class ReplayFromSim(unittest.TestCase):
             while not registered(RECORDER) and time.time() < deadline:
                 time.sleep(0.2)
             self.assertTrue(registered(RECORDER), "rosbag record did not subscribe")
-            flight = subprocess.run(
+            flight = subprocess.Popen(
                 ["roslaunch", "cbf_teleop", "sim.launch", "scenario:=" + scenario,
                  "pilot:=" + pilot, "duration_s:=%g" % duration, "output:=log"],
-                stdout=self.log("launch.log"), stderr=subprocess.STDOUT, timeout=300)
+                stdout=self.log("launch.log"), stderr=subprocess.STDOUT)
+            try:
+                flight.wait(timeout=300)  # the simulator ends the launch after duration_s
+            except subprocess.TimeoutExpired:
+                stop(flight)
+                self.fail("sim.launch did not end (launch.log)")
             self.assertEqual(flight.returncode, 0, "sim.launch failed (launch.log)")
         finally:
-            recorder.send_signal(signal.SIGINT)
-            try:
-                recorder.wait(timeout=120)
-            except subprocess.TimeoutExpired:
-                recorder.kill()
-                recorder.wait()
+            stop(recorder)
         self.assertTrue(os.path.exists(bag), "no bag was written (record.log)")
 
         summary = os.path.join(self.work, "flight.yaml")

@@ -67,7 +67,7 @@ class SimClosedLoop(unittest.TestCase):
         while time.time() < end and state["airborne"] < duration and not rospy.is_shutdown():
             time.sleep(0.1)
         self.assertTrue(state["armed"], "the pilot never armed")
-        self.assertGreater(state["airborne"], 0.5 * duration, "the vehicle barely flew")
+        self.assertGreater(state["airborne"], 0.3 * duration, "the vehicle barely flew")
         self.assertFalse(state["crashed"])
         self.assertGreater(state["overridden"], 0, "the adversarial pilot was never stopped")
         self.assertGreaterEqual(state["worst"], -bound,

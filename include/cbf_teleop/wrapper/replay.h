@@ -38,7 +38,7 @@ struct ReplayOptions {
   enum class StateSource { kAuto, kEstimator, kRecorded };
   StateSource state_source = StateSource::kAuto;
   /// A recorded cmd_vel counts as reproduced when a replayed tick whose status the recorder
-  /// received within this many seconds of it commanded the same Twist, bit for bit [s].
+  /// received within this many seconds of it commanded an equal Twist (IEEE ==) [s].
   double cmd_match_window_s = 0.5;
   /// Called now and then with the fraction done, in [0, 1] (reading is the first half).
   std::function<void(double fraction)> progress;
@@ -225,7 +225,7 @@ struct ReplayReport {
 ///    not disarmed cannot be reconstructed: a mismatch ("ticks", "inputs.joy").
 ///  * Compared per tick, bit for bit: the mode and the command (roll, pitch, yaw rate, thrust
 ///    PWM), and with kEstimator the estimate (position, velocity, yaw, tilt); each recorded
-///    cmd_vel is checked against the replayed Twists nearby in bag time.
+///    cmd_vel is checked against the replayed Twists nearby in bag time (by value: −0 = +0).
 /// Without ~status the ticks are synthesised at node.rate_hz from the first message, and the
 /// inputs are those the recorder had received by each tick (bag time); nothing is compared.
 /// Restarts of the node in the bag (the tick counter going back) start a new session.
