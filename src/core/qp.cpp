@@ -612,16 +612,15 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
       s.k = warm->size;
       factorise(s);
       if (s.k == 2) {
-        ok = sq(s.c) > kWarmDependenceTolSq * s.g0 * sq(s.n[1]);
+        ok = sq(s.c) > kWarmDependenceTolSq * s.nn[0] * s.nn[1];
       } else if (s.k == 3) {
-        const double det = 1.0 / s.inv_det;
-        ok = std::isfinite(s.inv_det) &&
-             det * det > kWarmDependenceTolSq * s.g0 * sq(s.n[1]) * sq(s.n[2]);
+        ok = s.det * s.det > kWarmDependenceTolSq * s.nn[0] * s.nn[1] * s.nn[2];
       }
       if (ok) {
         for (int i = 0; i < s.k; ++i) weight[s.row[i]] = 0.0;
         y = project(s, v);
-        iterations += restoreDualFeasibility(s, v, y, weight);
+        if (clearlyNegative(s, v, y)) iterations += restoreDualFeasibility(s, v, y, weight);
+        for (int i = 0; i < 3; ++i) s.lam[i] = std::max(s.lam[i], 0.0);
         if (s.k > 0) {
           x = toX(y);
           max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
