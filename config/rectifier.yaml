@@ -19,8 +19,10 @@ rectifier:
 
 estimator:
   position_noise_m: 0.001        # mocap noise
-  acceleration_noise_mps2: 1.5   # white-acceleration process noise of the velocity filter
+  acceleration_noise_mps2: 1.0   # white-acceleration process noise of the velocity filter
                                  # (lower: smoother velocity, fewer needless overrides)
+  tilt_acceleration: true        # predict with the acceleration the measured tilt gives in
+                                 # level flight (without it the velocity lags in every turn)
   max_speed_mps: 6.0             # a pose implying faster motion is a mocap glitch
   jump_margin_m: 0.05
   max_gap_s: 0.2                 # a longer gap restarts the filter

@@ -14,6 +14,16 @@ bool positiveFinite(double x) { return std::isfinite(x) && x > 0.0; }
 /// Prior velocity σ [m/s] when a filter (re)starts: the vehicle may already be moving.
 constexpr double kInitialVelocitySigma_mps = 1.0;
 
+/// cos 45°: beyond this tilt the level-flight model is not used (StateEstimatorParams).
+constexpr double kMaxModelTiltCos = 0.70710678118654752;
+
+/// StateEstimatorParams::tilt_acceleration: g·(Re₃)_xy / (Re₃)_z, zero beyond 45° of tilt.
+Eigen::Vector3d levelFlightAcceleration(const Eigen::Matrix3d& rotation) {
+  const Eigen::Vector3d e3 = rotation.col(2);
+  if (!(e3.z() >= kMaxModelTiltCos)) return Eigen::Vector3d::Zero();
+  return Eigen::Vector3d(kGravity_mps2 * e3.x() / e3.z(), kGravity_mps2 * e3.y() / e3.z(), 0.0);
+}
+
 }  // namespace
 
 const char* toString(PoseCheck check) {
@@ -80,12 +90,15 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
   if (!has_pose_ || dt > params_.max_gap_s) {
     position_m_ = position_m;
     velocity_mps_.setZero();
+    input_acceleration_mps2_.setZero();
     covariance_ << r, 0.0, 0.0, kInitialVelocitySigma_mps * kInitialVelocitySigma_mps;
     accepted_since_start_ = 1;
   } else {
-    // Predict: x ← F x, P ← F P Fᵀ + Q, discrete white-noise acceleration.
+    // Predict: x ← F x + G a, P ← F P Fᵀ + Q, discrete white-noise acceleration; a is the input
+    // of the previous pose's attitude (zero without tilt_acceleration).
     const double q = params_.acceleration_noise_mps2 * params_.acceleration_noise_mps2;
-    position_m_ += velocity_mps_ * dt;
+    position_m_ += velocity_mps_ * dt + 0.5 * dt * dt * input_acceleration_mps2_;
+    velocity_mps_ += dt * input_acceleration_mps2_;
     Eigen::Matrix2d f;
     f << 1.0, dt, 0.0, 1.0;
     Eigen::Matrix2d process;
@@ -104,6 +117,7 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
   const Eigen::Matrix3d rotation = orientation.normalized().toRotationMatrix();
   yaw_rad_ = eulerZxyFromRotation(rotation).z();
   tilt_rad_ = tiltAngle(rotation);
+  if (params_.tilt_acceleration) input_acceleration_mps2_ = levelFlightAcceleration(rotation);
   last_measurement_m_ = position_m;
   last_stamp_s_ = stamp_s;
   has_pose_ = true;
@@ -113,8 +127,8 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
 VehicleState StateEstimator::predict(double t_s) const {
   VehicleState state;
   const double dt = std::isfinite(t_s) ? std::max(0.0, t_s - last_stamp_s_) : 0.0;
-  state.position_m = position_m_ + velocity_mps_ * dt;
-  state.velocity_mps = velocity_mps_;
+  state.position_m = position_m_ + velocity_mps_ * dt + 0.5 * dt * dt * input_acceleration_mps2_;
+  state.velocity_mps = velocity_mps_ + dt * input_acceleration_mps2_;
   state.yaw_rad = yaw_rad_;
   state.tilt_rad = tilt_rad_;
   return state;

@@ -131,6 +131,7 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   config.estimator.max_speed_mps = est.number("max_speed_mps");
   config.estimator.jump_margin_m = est.number("jump_margin_m");
   config.estimator.max_gap_s = est.number("max_gap_s");
+  config.estimator.tilt_acceleration = est.boolean("tilt_acceleration", false);
   config.latency_compensation_s = est.number("latency_compensation_s");
   if (!(config.latency_compensation_s >= 0.0 && config.latency_compensation_s <= 0.2)) {
     est.fail("latency_compensation_s", "must be in [0, 0.2]");

@@ -96,7 +96,8 @@ inline std::vector<NamedBarrier> scenarioBarriers(const std::string& name) {
 inline StateEstimatorParams estimatorParams() {
   StateEstimatorParams p;
   p.position_noise_m = 0.001;
-  p.acceleration_noise_mps2 = 1.5;
+  p.acceleration_noise_mps2 = 1.0;
+  p.tilt_acceleration = true;
   p.max_speed_mps = 6.0;
   p.jump_margin_m = 0.05;
   p.max_gap_s = 0.2;

@@ -4,8 +4,7 @@
 // mocap (100 Hz, 10 ms latency, 1 mm noise) → state estimator — in lock-step simulated time,
 // WHEN every pilot profile flies each of the paper's three scenarios for 60 s,
 // THEN from the moment a constraint is first satisfied the true position never leaves the safe
-// set by more than 2 cm (3 cm in the tube: see below), nothing crashes, and the expert is never
-// overridden.
+// set by more than 2 cm, nothing crashes, and the expert is never overridden.
 // CBF_TELEOP_SEEDS="a,b,…" runs extra seeds (the reviewers' "pilots and seeds not in the
 // repository"); the default seeds are fixed so the test is repeatable.
 #include <gtest/gtest.h>
@@ -52,7 +51,7 @@ ClosedLoopConfig flightDay(const std::string& scenario, PilotProfile profile, st
 }
 
 std::vector<std::uint64_t> seeds() {
-  std::vector<std::uint64_t> out = {1};
+  std::vector<std::uint64_t> out = {1, 2, 3, 4, 5, 6, 7, 8, 9, 10};
   if (const char* extra = std::getenv("CBF_TELEOP_SEEDS")) {
     std::stringstream list(extra);
     std::string item;
@@ -78,11 +77,7 @@ TEST(ClosedLoopSim, EveryPilotStaysWithinTwoCentimetresWithoutCrashing) {
             scenario, toString(profile), static_cast<unsigned long long>(seed),
             s.deepest_violation_m, s.deepest_barrier.c_str(), 100 * s.overriddenFraction(),
             s.relaxed_steps, s.airborne_s);
-        // The issue's bar is 2 cm everywhere. The 0.2 m wide tube does not meet it yet: the
-        // attitude lag turns commanded centripetal acceleration into motion along and across
-        // the tube, and the worst seeds leave it by 2-3 cm (README, "Known limits").
-        const double bound_m = std::string(scenario) == "tube" ? 0.03 : 0.02;
-        EXPECT_LE(s.deepest_violation_m, bound_m) << what << "\n" << s.format();
+        EXPECT_LE(s.deepest_violation_m, 0.02) << what << "\n" << s.format();
         EXPECT_FALSE(s.crashed) << what << ": " << s.crash;
         EXPECT_GT(s.airborne_s, 40.0) << what << ": the pilot must actually fly";
         if (profile == PilotProfile::kExpert) {

@@ -1,5 +1,6 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-// StateEstimator: constant-velocity Kalman filter on mocap poses, outlier gate, restarts.
+// StateEstimator: Kalman filter on mocap poses (constant velocity, optionally with the tilt's
+// level-flight acceleration as input), outlier gate, restarts.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -101,6 +102,93 @@ TEST(StateEstimator, PredictBeforeTheLastStampReturnsTheFilteredState) {
   EXPECT_EQ(before.position_m, at.position_m);
   EXPECT_EQ(before.velocity_mps, at.velocity_mps);
   EXPECT_NEAR(at.position_m.x(), 0.5, 1e-8);
+}
+
+/// Feeds a level turn at 100 Hz: radius r about the origin, speed v, height 0.8 m, attitude
+/// tilted so that thrust = m·g vertically supplies the centripetal acceleration. Returns the
+/// true velocity at t_end.
+Eigen::Vector3d feedLevelTurn(StateEstimator* est, double radius_m, double speed_mps,
+                              double t_end) {
+  const double w = speed_mps / radius_m;
+  const int n = static_cast<int>(std::lround(t_end / kDt));
+  Eigen::Vector3d v;
+  for (int k = 0; k <= n; ++k) {
+    const double t = k * kDt;
+    const Eigen::Vector3d radial(std::cos(w * t), std::sin(w * t), 0.0);
+    const Eigen::Vector3d p = radius_m * radial + Eigen::Vector3d(0.0, 0.0, 0.8);
+    v = speed_mps * Eigen::Vector3d(-radial.y(), radial.x(), 0.0);
+    const Eigen::Vector3d thrust_dir =
+        (-speed_mps * w * radial + kGravity_mps2 * Eigen::Vector3d::UnitZ()).normalized();
+    const Eigen::Quaterniond q =
+        Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), thrust_dir);
+    EXPECT_EQ(est->addPose(t, p, q), PoseCheck::kAccepted) << "k = " << k;
+  }
+  return v;
+}
+
+TEST(StateEstimator, TiltAccelerationRemovesTheVelocityLagInATurn) {
+  // The tube's case: 0.5 m/s on a 0.6 m radius (0.42 m/s² centripetal).
+  StateEstimatorParams with = params();
+  with.tilt_acceleration = true;
+  StateEstimator cv(params()), tilt(with);
+  const Eigen::Vector3d v_cv = feedLevelTurn(&cv, 0.6, 0.5, 3.0);
+  const Eigen::Vector3d v_tilt = feedLevelTurn(&tilt, 0.6, 0.5, 3.0);
+  const double w = 0.5 / 0.6;
+  const Eigen::Vector3d radial(std::cos(w * 3.0), std::sin(w * 3.0), 0.0);
+  // Constant velocity: the estimate points where the vehicle was, i.e. outwards at the current
+  // position: the inner wall looks to recede.
+  const double outward_cv = (cv.predict(3.0).velocity_mps - v_cv).dot(radial);
+  EXPECT_GT(outward_cv, 0.005);
+  // With the attitude as input the lag is gone (to the filter's discretisation).
+  EXPECT_LT((tilt.predict(3.0).velocity_mps - v_tilt).norm(), 0.2 * outward_cv);
+  EXPECT_LT((tilt.predict(3.0).velocity_mps - v_tilt).norm(), 0.002);
+}
+
+TEST(StateEstimator, TiltAccelerationPredictsAheadWithTheInput) {
+  StateEstimatorParams with = params();
+  with.tilt_acceleration = true;
+  StateEstimator est(with);
+  feedLevelTurn(&est, 0.6, 0.5, 1.0);
+  const VehicleState now = est.predict(1.0);
+  const VehicleState ahead = est.predict(1.1);
+  const double w = 0.5 / 0.6;
+  const Eigen::Vector3d inward = -Eigen::Vector3d(std::cos(w * 1.0), std::sin(w * 1.0), 0.0);
+  // Δv = a·Δt with a = 0.42 m/s² towards the centre; Δp = v Δt + ½ a Δt².
+  const Eigen::Vector3d a = 0.5 * w * inward;
+  EXPECT_LT((ahead.velocity_mps - now.velocity_mps - 0.1 * a).norm(), 1e-6);
+  EXPECT_LT((ahead.position_m - now.position_m - 0.1 * now.velocity_mps - 0.005 * a).norm(), 1e-6);
+}
+
+TEST(StateEstimator, TiltAccelerationIsTheConstantVelocityFilterWhenLevel) {
+  StateEstimatorParams with = params();
+  with.tilt_acceleration = true;
+  StateEstimator cv(params()), tilt(with);
+  std::mt19937_64 rng_a(7), rng_b(7);
+  feedConstantVelocity(&cv, Eigen::Vector3d(0.1, 0.2, 0.8), Eigen::Vector3d(0.4, -0.2, 0.1), 1.0,
+                       0.001, &rng_a);
+  feedConstantVelocity(&tilt, Eigen::Vector3d(0.1, 0.2, 0.8), Eigen::Vector3d(0.4, -0.2, 0.1), 1.0,
+                       0.001, &rng_b);
+  EXPECT_EQ(cv.predict(1.05).position_m, tilt.predict(1.05).position_m);
+  EXPECT_EQ(cv.predict(1.05).velocity_mps, tilt.predict(1.05).velocity_mps);
+}
+
+TEST(StateEstimator, TiltAccelerationIsNotUsedBeyondFortyFiveDegrees) {
+  // Upside down or on its side (a crash, a marker set that flipped) must not extrapolate g·tan.
+  StateEstimatorParams with = params();
+  with.tilt_acceleration = true;
+  for (double tilt_deg : {46.0, 89.0, 90.0, 135.0, 180.0}) {
+    SCOPED_TRACE(tilt_deg);
+    StateEstimator est(with);
+    const Eigen::Quaterniond q(
+        Eigen::AngleAxisd(tilt_deg * M_PI / 180.0, Eigen::Vector3d::UnitX()));
+    for (int k = 0; k <= 50; ++k) {
+      ASSERT_EQ(est.addPose(k * kDt, Eigen::Vector3d(0.0, 0.0, 0.5), q), PoseCheck::kAccepted);
+    }
+    const VehicleState s = est.predict(0.6);
+    EXPECT_TRUE(s.velocity_mps.allFinite());
+    EXPECT_LT(s.velocity_mps.norm(), 1e-9);
+    EXPECT_LT((s.position_m - Eigen::Vector3d(0.0, 0.0, 0.5)).norm(), 1e-9);
+  }
 }
 
 TEST(StateEstimator, InitializedAfterTwoPoses) {

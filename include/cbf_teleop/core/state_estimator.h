@@ -20,6 +20,13 @@ struct StateEstimatorParams {
   double max_speed_mps = 0.0;            ///< Jump gate: faster apparent motion is rejected, > 0.
   double jump_margin_m = 0.0;            ///< Slack of the jump gate [m], ≥ 0.
   double max_gap_s = 0.0;                ///< A longer gap between poses restarts the filter, > 0.
+  /// Predict with the horizontal acceleration the measured attitude produces in level flight,
+  /// a_xy = g·(Re₃)_xy / (Re₃)_z (R from the latest pose; none beyond 45° of tilt), instead of
+  /// none. A constant-velocity filter lags a turning vehicle: in a steady turn its velocity
+  /// points where the vehicle went, so it reports motion away from the centre of the turn that
+  /// is not there (about 0.02 m/s at 0.5 m/s on a 0.6 m radius). The tube's inner wall then
+  /// looked farther than it was. The vertical axis stays constant-velocity (thrust is uncertain).
+  bool tilt_acceleration = false;
 
   /// Every violated rule, as "key: rule" (empty when valid).
   std::vector<std::string> validate() const;
@@ -35,8 +42,9 @@ enum class PoseCheck : std::uint8_t {
 };
 const char* toString(PoseCheck check);
 
-/// Position, velocity, yaw and tilt from time-stamped mocap poses: a constant-velocity Kalman
-/// filter per axis (white-noise acceleration, identical covariance for x, y, z), orientation
+/// Position, velocity, yaw and tilt from time-stamped mocap poses: a Kalman filter per axis
+/// (constant velocity plus, optionally, the horizontal acceleration the measured tilt implies as
+/// a known input; white-noise acceleration; identical covariance for x, y, z), orientation
 /// taken from the latest pose (mocap orientation is already precise). Stamps are the pose's own
 /// (mocap) times [s]; nothing reads a clock. No allocation after construction.
 class StateEstimator {
@@ -62,7 +70,7 @@ class StateEstimator {
   /// Consecutive poses rejected since the last accepted one.
   int consecutiveRejections() const { return consecutive_rejections_; }
 
-  /// The state predicted with constant velocity to t_s (≥ the last stamp: latency compensation;
+  /// The state predicted to t_s with the filter's model (≥ the last stamp: latency compensation;
   /// earlier times return the filtered state at the last stamp). Precondition: a pose was accepted.
   VehicleState predict(double t_s) const;
 
@@ -78,6 +86,7 @@ class StateEstimator {
   Eigen::Matrix2d covariance_ = Eigen::Matrix2d::Zero();  ///< Same for every axis.
   double yaw_rad_ = 0.0;
   double tilt_rad_ = 0.0;
+  Eigen::Vector3d input_acceleration_mps2_ = Eigen::Vector3d::Zero();  ///< Known input (model).
 };
 
 }  // namespace cbf_teleop
