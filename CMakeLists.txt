@@ -63,10 +63,10 @@ endif()
 # Catkin package: ROS wrapper, nodes, tools, messages.
 # ---------------------------------------------------------------------------------------------
 set(CBF_TELEOP_ROS_DEPS
-  roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs visualization_msgs
+  roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs rosgraph_msgs visualization_msgs
   diagnostic_msgs diagnostic_updater tf2 tf2_ros message_runtime)
 find_package(catkin REQUIRED COMPONENTS
-  roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs visualization_msgs
+  roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs rosgraph_msgs visualization_msgs
   diagnostic_msgs diagnostic_updater tf2 tf2_ros message_generation)
 
 find_package(yaml-cpp REQUIRED)
@@ -142,8 +142,14 @@ if(CATKIN_ENABLE_TESTING)
   file(GLOB CBF_TELEOP_ROSTESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/ros/*.test)
   foreach(t ${CBF_TELEOP_ROSTESTS})
     get_filename_component(name ${t} NAME_WE)
-    if(NOT EXISTS ${PROJECT_SOURCE_DIR}/test/ros/${name}.cpp)
+    if(NOT EXISTS ${PROJECT_SOURCE_DIR}/test/ros/${name}.cpp AND NOT name STREQUAL "sim_closed_loop")
       add_rostest(test/ros/${name}.test)
     endif()
+  endforeach()
+  # The closed loop through ROS: every scenario with every scripted pilot.
+  foreach(scenario box tube obstacle)
+    foreach(pilot wall_pusher novice circler rammer expert)
+      add_rostest(test/ros/sim_closed_loop.test ARGS scenario:=${scenario} pilot:=${pilot})
+    endforeach()
   endforeach()
 endif()

@@ -14,3 +14,7 @@ sim:
   vehicle_frame: crazyflie
   duration_s: 0.0                # > 0: print the flight summary and stop after this long
   summary_file: ""               # also write the summary there
+  lockstep: false                # true: own /clock (with /use_sim_time) and wait for the
+                                 # rectifier to fuse each pose: as fast as the loop answers,
+                                 # the same on a loaded machine (sim.launch lockstep:=true)
+  lockstep_timeout_s: 2.0        # wall time to wait for the rectifier before advancing anyway

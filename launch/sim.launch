@@ -15,12 +15,17 @@
   <arg name="start" default="$(eval {'box': '[0.0, 0.0, 0.0]', 'tube': '[0.7, 0.0, 0.0]'}.get(scenario, '[0.73, 0.0, 0.0]'))"
        doc="where the vehicle stands on the floor [m]"/>
   <arg name="output" default="screen"/>
+  <arg name="lockstep" default="false"
+       doc="true: simulated time on /clock, each pose waits for the rectifier (tests, fast runs)"/>
+
+  <param if="$(arg lockstep)" name="/use_sim_time" value="true"/>
 
   <include file="$(find cbf_teleop)/launch/rectifier.launch">
     <arg name="scenario" value="$(arg scenario)"/>
     <arg name="joystick" value="$(arg joystick)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="output" value="$(arg output)"/>
+    <arg name="trigger" value="$(eval 'pose' if lockstep else 'timer')"/>
   </include>
 
   <node name="quadrotor_sim_node" pkg="cbf_teleop" type="quadrotor_sim_node" output="screen"
@@ -32,6 +37,7 @@
     <param name="sim/seed" value="$(arg seed)"/>
     <param name="sim/duration_s" value="$(arg duration_s)"/>
     <param name="sim/summary_file" value="$(arg summary_file)"/>
+    <param name="sim/lockstep" value="$(arg lockstep)"/>
     <remap from="rectifier_status" to="rectifier_node/status"/>
   </node>
 

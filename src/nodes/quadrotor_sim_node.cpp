@@ -15,6 +15,6 @@ int main(int argc, char** argv) {
     return 1;
   }
   cbf_teleop::wrapper::SimNode node(nh, pnh, config);
-  ros::spin();
+  node.spin();
   return 0;
 }

@@ -150,9 +150,14 @@ void RectifierNode::fusePendingPoses() {
   num_pending_poses_ = 0;
 }
 
-void RectifierNode::step(const ros::Time& now) {
+void RectifierNode::step(const ros::Time& clock) {
   if (config_.pose_from_tf) lookupTfPose();
   fusePendingPoses();
+  // The step's time: the clock, but never before the previous step or the newest accepted pose.
+  // A pose stamped after the clock means the clock is late (simulated time arrives on its own
+  // TCP connection, mocap may run on another machine's clock); timing the step before its own
+  // input would give the pose a negative age and skip the latency compensation.
+  const ros::Time now = std::max({clock, last_step_time_, last_pose_stamp_});
   const double t = now.toSec();
 
   SupervisorInputs inputs;

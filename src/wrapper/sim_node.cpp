@@ -5,6 +5,9 @@
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <nav_msgs/Odometry.h>
+#include <rosgraph_msgs/Clock.h>
+
+#include <ros/callback_queue.h>
 
 #include <cmath>
 #include <cstdio>
@@ -65,6 +68,15 @@ std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig
   config.vehicle_frame = sim.text("vehicle_frame");
   config.duration_s = sim.number("duration_s");
   config.summary_file = sim.text("summary_file", "");
+  config.lockstep = sim.boolean("lockstep", false);
+  config.lockstep_timeout_s = sim.number("lockstep_timeout_s", 2.0);
+  if (!(config.lockstep_timeout_s > 0.0 && config.lockstep_timeout_s <= 60.0)) {
+    sim.fail("lockstep_timeout_s", "must be in (0, 60]");
+  }
+  config.lockstep_joy_lag_s = sim.number("lockstep_joy_lag_s", 0.04);
+  if (!(config.lockstep_joy_lag_s > 0.0 && config.lockstep_joy_lag_s <= 1.0)) {
+    sim.fail("lockstep_joy_lag_s", "must be in (0, 1]");
+  }
   sim.rejectUnknownKeys();
   config.start_m = top.vector3("start_m");
   config.start_yaw_rad = top.number("start_yaw_deg") * kDegToRad;
@@ -90,31 +102,99 @@ std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig
 
 SimNode::SimNode(ros::NodeHandle nh, ros::NodeHandle pnh, const SimNodeConfig& config)
     : config_(config), nh_(nh), pnh_(pnh), sim_(config.sim), monitor_(config.barriers) {
-  origin_ = ros::Time::now();
+  if (config_.lockstep && !ros::Time::isSimTime()) {
+    ROS_WARN(
+        "quadrotor_sim_node: sim/lockstep without /use_sim_time: the other nodes will not "
+        "follow this node's /clock");
+  }
+  // Simulated time starts at 1 s (0 means "no time" to tf and to ros::Time users).
+  origin_ = config_.lockstep ? ros::Time(1.0) : ros::Time::now();
   sim_.reset(config_.start_m, config_.start_yaw_rad, 0.0);
   const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
   cmd_sub_ = nh_.subscribe("cmd_vel", 10, &SimNode::commandCallback, this, hints);
-  status_sub_ = nh_.subscribe("rectifier_status", 10, &SimNode::statusCallback, this);
+  status_sub_ = nh_.subscribe("rectifier_status", 10, &SimNode::statusCallback, this, hints);
   pose_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("pose", 10);
   truth_pub_ = nh_.advertise<nav_msgs::Odometry>("ground_truth", 10);
   status_pub_ = pnh_.advertise<cbf_teleop::SimStatus>("status", 1);
-  timer_ =
-      nh_.createTimer(ros::Duration(1.0 / config_.physics_rate_hz), &SimNode::timerCallback, this);
+  if (config_.lockstep) {
+    clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
+    joy_sub_ = nh_.subscribe("joy", 10, &SimNode::joyCallback, this, hints);
+  } else {
+    timer_ = nh_.createTimer(ros::Duration(1.0 / config_.physics_rate_hz), &SimNode::timerCallback,
+                             this);
+  }
   ROS_INFO(
       "quadrotor_sim_node: Crazyflie at (%.2f, %.2f, %.2f) m, %zu obstacle(s), mocap %.0f Hz "
-      "+ %.0f ms, seed %llu",
+      "+ %.0f ms, seed %llu%s",
       config_.start_m.x(), config_.start_m.y(), config_.start_m.z(), config_.sim.obstacles.size(),
       config_.sim.mocap_rate_hz, 1e3 * config_.sim.mocap_latency_s,
-      static_cast<unsigned long long>(config_.sim.seed));
+      static_cast<unsigned long long>(config_.sim.seed),
+      config_.lockstep ? ", lock-step on /clock" : "");
+}
+
+void SimNode::spin() {
+  if (config_.lockstep) {
+    spinLockstep();
+  } else {
+    ros::spin();
+  }
+}
+
+void SimNode::spinLockstep() {
+  const double dt = 1.0 / config_.physics_rate_hz;
+  rosgraph_msgs::Clock clock;
+  for (long k = 0; ros::ok() && !finished_; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    clock.clock = origin_ + ros::Duration(t);
+    clock_pub_.publish(clock);
+    if (!joy_heard_) {
+      // Nobody flying yet: real time, so that every node comes up before time runs fast.
+      ros::WallDuration(dt).sleep();
+      ros::getGlobalCallbackQueue()->callAvailable();
+      advance(t);
+      continue;
+    }
+    // The pilot sees this clock and answers within its gamepad period.
+    waitFor([&] { return joy_stamp_s_ >= t - config_.lockstep_joy_lag_s; }, t, "joy");
+    const std::uint32_t fused_before = rectifier_poses_fused_;
+    if (advance(t) > 0) {
+      waitFor([&] { return rectifier_poses_fused_ != fused_before; }, t, "rectifier status");
+    } else {
+      ros::getGlobalCallbackQueue()->callAvailable();
+    }
+  }
+}
+
+template <typename Done>
+void SimNode::waitFor(Done done, double t_s, const char* what) {
+  const ros::WallTime deadline =
+      ros::WallTime::now() + ros::WallDuration(config_.lockstep_timeout_s);
+  while (ros::ok() && !done()) {
+    if (ros::WallTime::now() > deadline) {
+      ++lockstep_timeouts_;
+      ROS_WARN_THROTTLE(1.0,
+                        "quadrotor_sim_node: lock-step: no %s for t = %.3f s within %.1f s of "
+                        "wall time; advancing (%ld time-outs so far)",
+                        what, t_s, config_.lockstep_timeout_s, lockstep_timeouts_);
+      return;
+    }
+    ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.001));
+  }
+}
+
+void SimNode::joyCallback(const sensor_msgs::Joy::ConstPtr& msg) {
+  joy_heard_ = true;
+  joy_stamp_s_ = std::max(joy_stamp_s_, (msg->header.stamp - origin_).toSec());
 }
 
 void SimNode::commandCallback(const geometry_msgs::Twist::ConstPtr& msg) {
   command_ = fromTwist(*msg);
-  command_time_s_ = (ros::Time::now() - origin_).toSec();
+  command_time_s_ = config_.lockstep ? current_t_s_ : (ros::Time::now() - origin_).toSec();
   has_command_ = true;
 }
 
 void SimNode::statusCallback(const cbf_teleop::RectifierStatus::ConstPtr& msg) {
+  rectifier_poses_fused_ = msg->poses_fused;
   if (msg->mode != cbf_teleop::RectifierStatus::MODE_ARMED) return;
   Expertise e;
   e.roll_rad2 = msg->expertise_roll_rad2;
@@ -126,9 +206,13 @@ void SimNode::statusCallback(const cbf_teleop::RectifierStatus::ConstPtr& msg) {
 }
 
 void SimNode::timerCallback(const ros::TimerEvent&) {
-  if (finished_) return;
-  const ros::Time now = ros::Time::now();
-  const double t = (now - origin_).toSec();
+  if (!finished_) advance((ros::Time::now() - origin_).toSec());
+}
+
+int SimNode::advance(double t) {
+  const ros::Time now = origin_ + ros::Duration(t);
+  current_t_s_ = t;
+  int poses = 0;
   if (has_command_) {
     sim_.setCommand(command_, std::max(command_time_s_, sim_.time()));
     has_command_ = false;
@@ -145,6 +229,7 @@ void SimNode::timerCallback(const ros::TimerEvent&) {
     pose.pose.position = toPoint(sample.position_m);
     pose.pose.orientation = toMsg(sample.orientation);
     pose_pub_.publish(pose);
+    ++poses;
     geometry_msgs::TransformStamped tf;
     tf.header = pose.header;
     tf.child_frame_id = config_.vehicle_frame;
@@ -197,10 +282,15 @@ void SimNode::timerCallback(const ros::TimerEvent&) {
     status_pub_.publish(status);
   }
   if (config_.duration_s > 0.0 && t >= config_.duration_s) finish();
+  return poses;
 }
 
 void SimNode::finish() {
   finished_ = true;
+  if (lockstep_timeouts_ > 0) {
+    ROS_WARN("quadrotor_sim_node: lock-step timed out %ld times (the loop was not lock-step then)",
+             lockstep_timeouts_);
+  }
   const std::string text = monitor_.summary().format();
   std::printf("\n==== cbf_teleop flight summary ====\n%s===================================\n",
               text.c_str());

@@ -1,10 +1,11 @@
 #!/usr/bin/env python3
 """rostest: the simulated closed loop through ROS (quadrotor_sim_node + rectifier_node +
-pilot_node). Watches ground truth for `duration_s` of flight and checks: the vehicle armed and
-flew, the rectifier overrode the adversarial pilot, nothing crashed, and the true position
-stayed within `max_violation_m` of the scenario's safe set once inside it. The long, exact
-coverage runs in lock-step in the core (test_closed_loop_sim); this one proves the wiring and
-stays tolerant of a loaded machine (a margin well above the lock-step figure)."""
+pilot_node), in lock-step simulated time. Watches ground truth for `duration_s` simulated seconds from arming and
+checks: the pilot armed and flew (2/3 of it above 0.3 m), nothing crashed, the true
+position never left the scenario's safe set by more than `max_violation_m` once inside it (h below
+is written out independently of the core), the expert was never overridden and every adversary
+was. The long, many-seed coverage runs in the core (test_closed_loop_sim); this one proves the
+wiring, the topics and the conventions give the same flight."""
 import math
 import time
 import unittest
@@ -37,41 +38,79 @@ class SimClosedLoop(unittest.TestCase):
     def test_flight(self):
         rospy.init_node("sim_closed_loop_check")
         scenario = rospy.get_param("~scenario")
+        pilot = rospy.get_param("~pilot")
         duration = rospy.get_param("~duration_s")
+        min_airborne = 2.0 / 3.0 * duration  # the scripts take off, fly, land
         bound = rospy.get_param("~max_violation_m")
+        wall_timeout = rospy.get_param("~wall_timeout_s")
         h = H[scenario]
-        state = {"inside": False, "worst": 0.0, "crashed": False, "armed": False,
-                 "overridden": 0, "airborne": 0.0, "t": None}
+        state = {"inside": False, "worst": 0.0, "worst_at": None, "crashed": "", "armed": False,
+                 "overridden": 0, "steps": 0, "airborne": 0.0, "last_stamp": None, "t": 0.0,
+                 "armed_at": None}
 
         def on_truth(msg):
             p = (msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z)
+            t = msg.header.stamp.to_sec()
+            if state["last_stamp"] is not None and p[2] > 0.3:
+                state["airborne"] += t - state["last_stamp"]
+            state["last_stamp"] = t
+            state["t"] = t
             value = h(p)
             if value >= 0.0:
                 state["inside"] = True
-            if state["inside"]:
-                state["worst"] = min(state["worst"], value)
-            if p[2] > 0.3:
-                state["airborne"] += 0.01
+            if state["inside"] and value < state["worst"]:
+                state["worst"] = value
+                state["worst_at"] = (t, p)
 
         def on_sim(msg):
-            state["crashed"] |= msg.crashed
+            if msg.crashed and not state["crashed"]:
+                state["crashed"] = "%s at %.2f s, %.2f m/s" % (
+                    msg.crash_reason, msg.crash_time_s, msg.crash_speed_mps)
 
         def on_status(msg):
-            state["armed"] |= msg.mode_name == "ARMED"
-            state["overridden"] += 1 if msg.overridden else 0
+            if msg.mode_name == "ARMED":
+                ages.append(msg.pose_age_s)
+                state["armed"] = True
+                if state["armed_at"] is None:
+                    state["armed_at"] = msg.header.stamp.to_sec()
+                state["steps"] += 1
+                state["overridden"] += 1 if msg.overridden else 0
 
-        rospy.Subscriber("ground_truth", Odometry, on_truth)
-        rospy.Subscriber("quadrotor_sim_node/status", SimStatus, on_sim)
-        rospy.Subscriber("rectifier_node/status", RectifierStatus, on_status)
-        end = time.time() + duration + 30.0  # start-up on a loaded machine
-        while time.time() < end and state["airborne"] < duration and not rospy.is_shutdown():
-            time.sleep(0.1)
-        self.assertTrue(state["armed"], "the pilot never armed")
-        self.assertGreater(state["airborne"], 0.3 * duration, "the vehicle barely flew")
-        self.assertFalse(state["crashed"])
-        self.assertGreater(state["overridden"], 0, "the adversarial pilot was never stopped")
-        self.assertGreaterEqual(state["worst"], -bound,
-                                "%s: %.3f m outside the safe set" % (scenario, -state["worst"]))
+        ages = []
+        # queue_size=None: unbounded, so a slow checker lags but never misses a sample.
+        rospy.Subscriber("ground_truth", Odometry, on_truth, queue_size=None)
+        rospy.Subscriber("quadrotor_sim_node/status", SimStatus, on_sim, queue_size=None)
+        rospy.Subscriber("rectifier_node/status", RectifierStatus, on_status, queue_size=None)
+        end = time.time() + wall_timeout
+
+        def flown():
+            return 0.0 if state["armed_at"] is None else state["t"] - state["armed_at"]
+
+        while time.time() < end and flown() < duration and not rospy.is_shutdown():
+            time.sleep(0.05)
+        what = "%s/%s: %.1f s simulated from arming (%.1f s airborne)" % (
+            scenario, pilot, flown(), state["airborne"])
+        if ages:
+            ages.sort()
+            rospy.loginfo("pose age at the rectifier [ms]: min %.1f p1 %.1f median %.1f max %.1f; "
+                          "%d of %d steps saw a pose from the future", 1e3 * ages[0],
+                          1e3 * ages[len(ages) // 100], 1e3 * ages[len(ages) // 2], 1e3 * ages[-1],
+                          sum(1 for a in ages if a < 0.0), len(ages))
+        rospy.loginfo("%s: deepest %.4f m, overridden %d of %d steps", what,
+                      max(0.0, -state["worst"]), state["overridden"], state["steps"])
+        self.assertTrue(state["armed"], what + ": the pilot never armed")
+        self.assertGreaterEqual(flown(), duration,
+                                what + ": not done within %.0f s of wall time" % wall_timeout)
+        self.assertGreaterEqual(state["airborne"], min_airborne, what + ": barely flew")
+        self.assertEqual(state["crashed"], "", what + ": crashed: " + state["crashed"])
+        self.assertGreaterEqual(
+            state["worst"], -bound, "%s: %.4f m outside the safe set at %s" % (
+                what, -state["worst"], state["worst_at"]))
+        if pilot == "expert":
+            self.assertEqual(state["overridden"], 0, "%s: the expert was overridden in %d of %d "
+                             "steps" % (what, state["overridden"], state["steps"]))
+        elif pilot != "novice":
+            self.assertGreater(state["overridden"], 0, what + ": the adversary was never stopped")
 
 
 if __name__ == "__main__":

@@ -4,6 +4,7 @@
 #include <cbf_teleop/RectifierStatus.h>
 #include <geometry_msgs/Twist.h>
 #include <ros/ros.h>
+#include <sensor_msgs/Joy.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <yaml-cpp/yaml.h>
 
@@ -28,6 +29,15 @@ struct SimNodeConfig {
   double start_yaw_rad = 0.0;
   double duration_s = 0.0;
   std::string summary_file;
+  /// Lock-step: the node owns /clock (run everything with /use_sim_time) and, once a gamepad is
+  /// heard on `joy`, advances past a pose only after the rectifier has fused it (its status),
+  /// and past time t only once `joy` has a sample stamped after t − lockstep_joy_lag_s; each
+  /// wait ends after lockstep_timeout_s of wall time at most. Simulated time then runs as fast
+  /// as the loop answers and a loaded machine changes only the wall time. Until the gamepad is
+  /// heard it runs at real time. For scripted pilots (a person cannot fly faster than real time).
+  bool lockstep = false;
+  double lockstep_timeout_s = 0.0;
+  double lockstep_joy_lag_s = 0.0;
   std::vector<NamedBarrier> barriers;  ///< The scenario's, for the summary (ground truth).
 };
 
@@ -43,10 +53,20 @@ class SimNode {
  public:
   SimNode(ros::NodeHandle nh, ros::NodeHandle pnh, const SimNodeConfig& config);
 
+  /// Runs the node until shutdown: ros::spin(), or the lock-step loop (SimNodeConfig::lockstep).
+  void spin();
+
  private:
   void commandCallback(const geometry_msgs::Twist::ConstPtr& msg);
   void statusCallback(const cbf_teleop::RectifierStatus::ConstPtr& msg);
   void timerCallback(const ros::TimerEvent& event);
+  /// Advances the model to t_s after origin_ and publishes what is due; returns the poses sent.
+  int advance(double t_s);
+  void spinLockstep();
+  /// Lock-step: handles callbacks until done() or the wall timeout (then warns about `what`).
+  template <typename Done>
+  void waitFor(Done done, double t_s, const char* what);
+  void joyCallback(const sensor_msgs::Joy::ConstPtr& msg);
   void finish();
 
   SimNodeConfig config_;
@@ -54,9 +74,11 @@ class SimNode {
   ros::NodeHandle pnh_;
   ros::Subscriber cmd_sub_;
   ros::Subscriber status_sub_;
+  ros::Subscriber joy_sub_;  ///< Lock-step only.
   ros::Publisher pose_pub_;
   ros::Publisher truth_pub_;
   ros::Publisher status_pub_;
+  ros::Publisher clock_pub_;
   tf2_ros::TransformBroadcaster tf_;
   ros::Timer timer_;
   QuadrotorSim sim_;
@@ -65,9 +87,14 @@ class SimNode {
   bool has_command_ = false;
   CrazyflieCommand command_;
   double command_time_s_ = 0.0;
+  double current_t_s_ = 0.0;  ///< Simulated time of the last advance() [s after origin_].
   bool crash_logged_ = false;
   bool finished_ = false;
   double last_status_s_ = -1.0;
+  std::uint32_t rectifier_poses_fused_ = 0;  ///< From the newest rectifier status.
+  bool joy_heard_ = false;
+  double joy_stamp_s_ = 0.0;  ///< Newest `joy` stamp [s after origin_].
+  long lockstep_timeouts_ = 0;
 };
 
 }  // namespace wrapper
