@@ -20,19 +20,14 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
-#include <chrono>
 #include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <vector>
 
 #include "cbf_teleop/core/qp.h"
+#include "latency_timer.h"
 #include "qp_instances.h"
-
-#if defined(__x86_64__) || defined(__i386__)
-#include <x86intrin.h>
-#define CBF_TELEOP_BENCH_TSC 1
-#endif
 
 namespace cbf_teleop {
 namespace {
@@ -111,92 +106,22 @@ BENCHMARK(BM_SolveQpSequenceWarm)->Apply(rowArgs);
 
 // ----- Per-call latency ----------------------------------------------------------------------
 
-inline std::uint64_t ticks() {
-#if defined(CBF_TELEOP_BENCH_TSC)
-  _mm_lfence();
-  const std::uint64_t t = __rdtsc();
-  _mm_lfence();
-  return t;
-#else
-  return static_cast<std::uint64_t>(std::chrono::steady_clock::now().time_since_epoch().count());
-#endif
-}
-
-// Nanoseconds per tick.
-double tickPeriodNs() {
-#if defined(CBF_TELEOP_BENCH_TSC)
-  const auto c0 = std::chrono::steady_clock::now();
-  const std::uint64_t t0 = ticks();
-  while (std::chrono::steady_clock::now() - c0 < std::chrono::milliseconds(100)) {
-  }
-  const auto c1 = std::chrono::steady_clock::now();
-  const std::uint64_t t1 = ticks();
-  return std::chrono::duration<double, std::nano>(c1 - c0).count() / static_cast<double>(t1 - t0);
-#else
-  return 1e9 * std::chrono::steady_clock::period::num / std::chrono::steady_clock::period::den;
-#endif
-}
-
-struct Latency {
-  double p50, p90, p99, max, mean_iterations;
-};
-
-// Times `calls` single solves of solve(k) (k = 0, 1, ...); returns percentiles in ns.
-template <typename Solve>
-Latency measure(int calls, double ns_per_tick, std::uint64_t overhead, Solve&& solve) {
-  std::vector<std::uint64_t> samples(static_cast<std::size_t>(calls));
-  long iterations = 0;
-  for (int k = 0; k < calls / 10; ++k) iterations += solve(k);  // warm-up
-  iterations = 0;
-  for (int k = 0; k < calls; ++k) {
-    const std::uint64_t t0 = ticks();
-    const int it = solve(k);
-    const std::uint64_t t1 = ticks();
-    iterations += it;
-    const std::uint64_t dt = t1 - t0;
-    samples[static_cast<std::size_t>(k)] = dt > overhead ? dt - overhead : 0;
-  }
-  std::sort(samples.begin(), samples.end());
-  auto at = [&](double q) {
-    return ns_per_tick * static_cast<double>(samples[static_cast<std::size_t>(q * (calls - 1))]);
-  };
-  return {at(0.5), at(0.9), at(0.99), at(1.0), static_cast<double>(iterations) / calls};
-}
-
 void printPercentiles() {
   constexpr int kCalls = 200000;
-  const double ns_per_tick = tickPeriodNs();
-  // Timer overhead: median of back-to-back measurements around nothing.
-  std::vector<std::uint64_t> empty(100000);
-  for (auto& e : empty) {
-    const std::uint64_t t0 = ticks();
-    const std::uint64_t t1 = ticks();
-    e = t1 - t0;
-  }
-  std::sort(empty.begin(), empty.end());
-  const std::uint64_t overhead = empty[empty.size() / 2];
-  // Resolution: the smallest non-zero step of the counter (virtual machines may advance the TSC
-  // in coarse steps, which then quantises every sample).
-  std::uint64_t step = ~std::uint64_t{0};
-  for (int k = 0; k < 10000; ++k) {
-    const std::uint64_t t0 = ticks();
-    std::uint64_t t1 = ticks();
-    while (t1 == t0) t1 = ticks();
-    step = std::min(step, t1 - t0);
-  }
+  const bench::TimerCalibration timer = bench::calibrateTimer();
   std::printf(
       "\nPer-call latency of solveQp() [ns]: %d calls per line, timer overhead %.1f ns "
       "subtracted, timer resolution %.1f ns\n",
-      kCalls, ns_per_tick * static_cast<double>(overhead), ns_per_tick * static_cast<double>(step));
+      kCalls, timer.overheadNs(), timer.resolutionNs());
   std::printf("%-10s %5s %8s %8s %8s %9s %11s\n", "mode", "rows", "p50", "p90", "p99", "max",
               "iterations");
-  auto line = [](const char* mode, int rows, const Latency& l) {
+  auto line = [](const char* mode, int rows, const bench::Latency& l) {
     std::printf("%-10s %5d %8.1f %8.1f %8.1f %9.1f %11.2f\n", mode, rows, l.p50, l.p90, l.p99,
-                l.max, l.mean_iterations);
+                l.max, l.mean_value);
   };
   for (const int rows : kRowCounts) {
     const auto& instances = pool(rows);
-    line("cold", rows, measure(kCalls, ns_per_tick, overhead, [&](int k) {
+    line("cold", rows, bench::measureLatency(kCalls, timer, [&](int k) {
            const QpSolution sol = solveQp(instances[k & (kPoolSize - 1)].problem);
            benchmark::DoNotOptimize(sol);
            return sol.iterations;
@@ -209,7 +134,7 @@ void printPercentiles() {
     const auto& instances = pool(rows);
     for (int m = 0; m <= std::min(3, rows); ++m) {
       std::snprintf(mode, sizeof mode, "cold m=%d", m);
-      line(mode, rows, measure(kCalls / 4, ns_per_tick, overhead, [&](int k) {
+      line(mode, rows, bench::measureLatency(kCalls / 4, timer, [&](int k) {
              const QpSolution sol = solveQp(instances[(4 * k + m) & (kPoolSize - 1)].problem);
              benchmark::DoNotOptimize(sol);
              return sol.iterations;
@@ -218,14 +143,14 @@ void printPercentiles() {
   }
   for (const int rows : kRowCounts) {
     const auto& problems = sequence(rows);
-    line("seq_cold", rows, measure(kCalls, ns_per_tick, overhead, [&](int k) {
+    line("seq_cold", rows, bench::measureLatency(kCalls, timer, [&](int k) {
            const QpSolution sol = solveQp(problems[k & (kPoolSize - 1)]);
            benchmark::DoNotOptimize(sol);
            return sol.iterations;
          }));
     QpActiveSet warm;
     const QpSettings settings;
-    line("seq_warm", rows, measure(kCalls, ns_per_tick, overhead, [&](int k) {
+    line("seq_warm", rows, bench::measureLatency(kCalls, timer, [&](int k) {
            const QpSolution sol = solveQp(problems[k & (kPoolSize - 1)], settings, &warm);
            benchmark::DoNotOptimize(sol);
            warm = sol.active;

@@ -19,8 +19,10 @@ rectifier:
 
 estimator:
   position_noise_m: 0.001        # mocap noise
-  acceleration_noise_mps2: 1.0   # white-acceleration process noise of the velocity filter
-                                 # (lower: smoother velocity, fewer needless overrides)
+  acceleration_noise_mps2: 1.0   # white-acceleration process noise of the velocity filter, x
+                                 # and y (lower: smoother velocity, fewer needless overrides)
+  vertical_acceleration_noise_mps2: 3.0  # z: thrust steps are not modelled; a slower filter
+                                 # lets the floor and ceiling barriers overshoot
   tilt_acceleration: true        # predict with the acceleration the measured tilt gives in
                                  # level flight (without it the velocity lags in every turn)
   max_speed_mps: 6.0             # a pose implying faster motion is a mocap glitch

@@ -14,7 +14,7 @@ scenario:
     # the centripetal demand v^2/R exceeds what 30 deg of tilt gives (5.7 m/s^2), and then
     # nothing can keep the vehicle inside (DESIGN.md). With the attitude loop's lag, a
     # commanded centripetal acceleration arrives rotated and pushes along the tube; at 0.5 m/s
-    # that error stays small (measured: <= 3 cm outside the 0.2 m wide tube, see README).
+    # that error stays small (measured: <= 2 cm outside the 0.2 m wide tube, see README).
     - type: speed_limit
       name: speed_limit
       max_horizontal_speed_mps: 0.5

@@ -48,6 +48,10 @@ std::vector<std::string> StateEstimatorParams::validate() const {
   if (!positiveFinite(acceleration_noise_mps2)) {
     errors.push_back("acceleration_noise_mps2: must be > 0");
   }
+  if (!(vertical_acceleration_noise_mps2 == 0.0 ||
+        positiveFinite(vertical_acceleration_noise_mps2))) {
+    errors.push_back("vertical_acceleration_noise_mps2: must be > 0 (or 0: as horizontal)");
+  }
   if (!positiveFinite(max_speed_mps)) errors.push_back("max_speed_mps: must be > 0");
   if (!(std::isfinite(jump_margin_m) && jump_margin_m >= 0.0)) {
     errors.push_back("jump_margin_m: must be >= 0");
@@ -91,27 +95,33 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
     position_m_ = position_m;
     velocity_mps_.setZero();
     input_acceleration_mps2_.setZero();
-    covariance_ << r, 0.0, 0.0, kInitialVelocitySigma_mps * kInitialVelocitySigma_mps;
+    for (Eigen::Matrix2d& p : covariance_) {
+      p << r, 0.0, 0.0, kInitialVelocitySigma_mps * kInitialVelocitySigma_mps;
+    }
     accepted_since_start_ = 1;
   } else {
     // Predict: x ← F x + G a, P ← F P Fᵀ + Q, discrete white-noise acceleration; a is the input
     // of the previous pose's attitude (zero without tilt_acceleration).
-    const double q = params_.acceleration_noise_mps2 * params_.acceleration_noise_mps2;
     position_m_ += velocity_mps_ * dt + 0.5 * dt * dt * input_acceleration_mps2_;
     velocity_mps_ += dt * input_acceleration_mps2_;
     Eigen::Matrix2d f;
     f << 1.0, dt, 0.0, 1.0;
     Eigen::Matrix2d process;
     process << 0.25 * dt * dt * dt * dt, 0.5 * dt * dt * dt, 0.5 * dt * dt * dt, dt * dt;
-    covariance_ = f * covariance_ * f.transpose() + q * process;
-    // Update with the position measurement (H = [1 0]); one gain serves every axis.
-    const double s = covariance_(0, 0) + r;
-    const Eigen::Vector2d gain = covariance_.col(0) / s;
     const Eigen::Vector3d innovation = position_m - position_m_;
-    position_m_ += gain(0) * innovation;
-    velocity_mps_ += gain(1) * innovation;
-    covariance_ -= gain * covariance_.row(0);
-    covariance_ = 0.5 * (covariance_ + covariance_.transpose()).eval();
+    const double sigma_a[2] = {params_.acceleration_noise_mps2, verticalAccelerationNoise()};
+    for (int group = 0; group < 2; ++group) {
+      // Update with the position measurement (H = [1 0]); one gain serves x and y, one z.
+      Eigen::Matrix2d& p = covariance_[group];
+      p = f * p * f.transpose() + sigma_a[group] * sigma_a[group] * process;
+      const Eigen::Vector2d gain = p.col(0) / (p(0, 0) + r);
+      for (int axis = group == 0 ? 0 : 2; axis < (group == 0 ? 2 : 3); ++axis) {
+        position_m_[axis] += gain(0) * innovation[axis];
+        velocity_mps_[axis] += gain(1) * innovation[axis];
+      }
+      p -= gain * p.row(0);
+      p = 0.5 * (p + p.transpose()).eval();
+    }
     ++accepted_since_start_;
   }
   const Eigen::Matrix3d rotation = orientation.normalized().toRotationMatrix();

@@ -128,6 +128,8 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   YamlReader est = top.child("estimator");
   config.estimator.position_noise_m = est.number("position_noise_m");
   config.estimator.acceleration_noise_mps2 = est.number("acceleration_noise_mps2");
+  config.estimator.vertical_acceleration_noise_mps2 =
+      est.number("vertical_acceleration_noise_mps2", 0.0);
   config.estimator.max_speed_mps = est.number("max_speed_mps");
   config.estimator.jump_margin_m = est.number("jump_margin_m");
   config.estimator.max_gap_s = est.number("max_gap_s");

@@ -97,6 +97,7 @@ inline StateEstimatorParams estimatorParams() {
   StateEstimatorParams p;
   p.position_noise_m = 0.001;
   p.acceleration_noise_mps2 = 1.0;
+  p.vertical_acceleration_noise_mps2 = 3.0;
   p.tilt_acceleration = true;
   p.max_speed_mps = 6.0;
   p.jump_margin_m = 0.05;

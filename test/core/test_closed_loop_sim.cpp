@@ -2,7 +2,8 @@
 // GIVEN the full chain of flight day — scripted pilot → gamepad axes → joystick map →
 // supervisor → rectifier → Crazyflie firmware-like attitude loop and nonlinear rigid body →
 // mocap (100 Hz, 10 ms latency, 1 mm noise) → state estimator — in lock-step simulated time,
-// WHEN every pilot profile flies each of the paper's three scenarios for 60 s,
+// WHEN every pilot profile flies each of the paper's three scenarios for 90 s (the rostests watch
+// 60 s from arming, which comes after 1-7 s),
 // THEN from the moment a constraint is first satisfied the true position never leaves the safe
 // set by more than 2 cm, nothing crashes, and the expert is never overridden.
 // CBF_TELEOP_SEEDS="a,b,…" runs extra seeds (the reviewers' "pilots and seeds not in the
@@ -43,7 +44,7 @@ ClosedLoopConfig flightDay(const std::string& scenario, PilotProfile profile, st
   c.joystick = xbox360Mapping();
   c.pilot = crazyfliePilotParams(profile, paperPilotScene(sceneKind(scenario)), seed);
   c.control_rate_hz = 100.0;
-  c.duration_s = 60.0;
+  c.duration_s = 90.0;
   c.start_m = scenario == "box"    ? Eigen::Vector3d(0.0, 0.0, 0.0)
               : scenario == "tube" ? Eigen::Vector3d(0.7, 0.0, 0.0)
                                    : Eigen::Vector3d(-0.7, 0.0, 0.0);
@@ -79,7 +80,7 @@ TEST(ClosedLoopSim, EveryPilotStaysWithinTwoCentimetresWithoutCrashing) {
             s.relaxed_steps, s.airborne_s);
         EXPECT_LE(s.deepest_violation_m, 0.02) << what << "\n" << s.format();
         EXPECT_FALSE(s.crashed) << what << ": " << s.crash;
-        EXPECT_GT(s.airborne_s, 40.0) << what << ": the pilot must actually fly";
+        EXPECT_GT(s.airborne_s, 70.0) << what << ": the pilot must actually fly";
         if (profile == PilotProfile::kExpert) {
           EXPECT_EQ(s.overridden_steps, 0) << what << "\n" << s.format();
         } else if (profile != PilotProfile::kNovice) {

@@ -191,6 +191,32 @@ TEST(StateEstimator, TiltAccelerationIsNotUsedBeyondFortyFiveDegrees) {
   }
 }
 
+TEST(StateEstimator, VerticalProcessNoiseIsItsOwn) {
+  // A thrust step: 3 m/s² up from rest, noise-free, with x moving at constant velocity. The
+  // vertical filter with more process noise follows the climb closer; x is untouched by it.
+  StateEstimatorParams slow = params(), fast = params();
+  slow.acceleration_noise_mps2 = fast.acceleration_noise_mps2 = 1.0;
+  fast.vertical_acceleration_noise_mps2 = 3.0;
+  StateEstimator a(slow), b(fast);
+  for (int k = 0; k <= 50; ++k) {
+    const double t = k * kDt;
+    const Eigen::Vector3d p(0.2 * t, 0.0, 0.8 + 1.5 * t * t);
+    ASSERT_EQ(a.addPose(t, p, kLevel), PoseCheck::kAccepted);
+    ASSERT_EQ(b.addPose(t, p, kLevel), PoseCheck::kAccepted);
+  }
+  const double vz_true = 3.0 * 0.5;
+  const double lag_slow = vz_true - a.predict(0.5).velocity_mps.z();
+  const double lag_fast = vz_true - b.predict(0.5).velocity_mps.z();
+  EXPECT_GT(lag_slow, 0.0);
+  EXPECT_LT(lag_fast, 0.6 * lag_slow);
+  EXPECT_EQ(a.predict(0.5).velocity_mps.x(), b.predict(0.5).velocity_mps.x());
+  EXPECT_EQ(a.predict(0.5).position_m.head<2>(), b.predict(0.5).position_m.head<2>());
+  // 0 means "as horizontal": the same filter as leaving it out.
+  StateEstimatorParams zero = slow;
+  zero.vertical_acceleration_noise_mps2 = 0.0;
+  EXPECT_TRUE(zero.validate().empty());
+}
+
 TEST(StateEstimator, InitializedAfterTwoPoses) {
   StateEstimator est(params());
   EXPECT_FALSE(est.initialized());
@@ -507,6 +533,9 @@ TEST(StateEstimatorParams, EachBadFieldAlone) {
       {"acceleration_noise_mps2",
        &StateEstimatorParams::acceleration_noise_mps2,
        {0.0, -1.0, kNan, kInf}},
+      {"vertical_acceleration_noise_mps2",
+       &StateEstimatorParams::vertical_acceleration_noise_mps2,
+       {-1.0, kNan, kInf}},
       {"max_speed_mps", &StateEstimatorParams::max_speed_mps, {0.0, -1.0, kNan, kInf}},
       {"jump_margin_m", &StateEstimatorParams::jump_margin_m, {-1e-3, kNan, kInf}},
       {"max_gap_s", &StateEstimatorParams::max_gap_s, {0.0, -0.1, kNan, kInf}},

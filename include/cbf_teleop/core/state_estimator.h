@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <string>
@@ -17,9 +18,13 @@ namespace cbf_teleop {
 struct StateEstimatorParams {
   double position_noise_m = 0.0;         ///< Mocap position noise σ [m], > 0.
   double acceleration_noise_mps2 = 0.0;  ///< Process noise: white acceleration σ [m/s²], > 0.
-  double max_speed_mps = 0.0;            ///< Jump gate: faster apparent motion is rejected, > 0.
-  double jump_margin_m = 0.0;            ///< Slack of the jump gate [m], ≥ 0.
-  double max_gap_s = 0.0;                ///< A longer gap between poses restarts the filter, > 0.
+  /// The same for z, > 0, or 0: as acceleration_noise_mps2. Thrust changes the vertical
+  /// acceleration by g within a motor lag, which the filter does not model (no thrust input),
+  /// while the horizontal one follows the attitude loop and, with tilt_acceleration, its input.
+  double vertical_acceleration_noise_mps2 = 0.0;
+  double max_speed_mps = 0.0;  ///< Jump gate: faster apparent motion is rejected, > 0.
+  double jump_margin_m = 0.0;  ///< Slack of the jump gate [m], ≥ 0.
+  double max_gap_s = 0.0;      ///< A longer gap between poses restarts the filter, > 0.
   /// Predict with the horizontal acceleration the measured attitude produces in level flight,
   /// a_xy = g·(Re₃)_xy / (Re₃)_z (R from the latest pose; none beyond 45° of tilt), instead of
   /// none. A constant-velocity filter lags a turning vehicle: in a steady turn its velocity
@@ -44,7 +49,7 @@ const char* toString(PoseCheck check);
 
 /// Position, velocity, yaw and tilt from time-stamped mocap poses: a Kalman filter per axis
 /// (constant velocity plus, optionally, the horizontal acceleration the measured tilt implies as
-/// a known input; white-noise acceleration; identical covariance for x, y, z), orientation
+/// a known input; white-noise acceleration, one level for x and y and one for z), orientation
 /// taken from the latest pose (mocap orientation is already precise). Stamps are the pose's own
 /// (mocap) times [s]; nothing reads a clock. No allocation after construction.
 class StateEstimator {
@@ -83,7 +88,12 @@ class StateEstimator {
   Eigen::Vector3d last_measurement_m_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d position_m_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d velocity_mps_ = Eigen::Vector3d::Zero();
-  Eigen::Matrix2d covariance_ = Eigen::Matrix2d::Zero();  ///< Same for every axis.
+  /// Position/velocity covariance: [0] of x and of y (the same), [1] of z.
+  std::array<Eigen::Matrix2d, 2> covariance_{Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
+  double verticalAccelerationNoise() const {
+    return params_.vertical_acceleration_noise_mps2 > 0.0 ? params_.vertical_acceleration_noise_mps2
+                                                          : params_.acceleration_noise_mps2;
+  }
   double yaw_rad_ = 0.0;
   double tilt_rad_ = 0.0;
   Eigen::Vector3d input_acceleration_mps2_ = Eigen::Vector3d::Zero();  ///< Known input (model).

@@ -32,7 +32,9 @@ namespace wrapper {
 ///   max_compensated_tilt_deg: 40.0
 ///   qp_weight: [1.0, 1.0, 1.0]       # optional
 ///   poles: {horizontal_per_s: [1.5, 1.5], vertical_per_s: [8.0, 8.0]}
-/// estimator: {position_noise_m: 0.001, acceleration_noise_mps2: 1.0, max_speed_mps: 6.0,
+/// estimator: {position_noise_m: 0.001, acceleration_noise_mps2: 1.0,
+///             vertical_acceleration_noise_mps2: 3.0,  # optional, 0 or absent: as horizontal
+///             max_speed_mps: 6.0,
 ///             jump_margin_m: 0.05, max_gap_s: 0.2, latency_compensation_s: 0.01,
 ///             tilt_acceleration: true}           # optional, default false
 /// scenario:
