@@ -154,11 +154,16 @@ void SimNode::spinLockstep() {
       advance(t);
       continue;
     }
-    // The pilot sees this clock and answers within its gamepad period.
-    waitFor([&] { return joy_stamp_s_ >= t - config_.lockstep_joy_lag_s; }, t, "joy");
+    // The pilot sees this clock and answers within its gamepad period. A silent gamepad or
+    // rectifier is not waited for again until it is heard again (real time, or not waiting).
+    if (!waitFor([&] { return joy_stamp_s_ >= t - config_.lockstep_joy_lag_s; }, t, "joy")) {
+      joy_heard_ = false;
+    }
     const std::uint32_t fused_before = rectifier_poses_fused_;
-    if (advance(t) > 0) {
-      waitFor([&] { return rectifier_poses_fused_ != fused_before; }, t, "rectifier status");
+    if (advance(t) > 0 && rectifier_heard_) {
+      if (!waitFor([&] { return rectifier_poses_fused_ != fused_before; }, t, "rectifier status")) {
+        rectifier_heard_ = false;
+      }
     } else {
       ros::getGlobalCallbackQueue()->callAvailable();
     }
@@ -166,7 +171,7 @@ void SimNode::spinLockstep() {
 }
 
 template <typename Done>
-void SimNode::waitFor(Done done, double t_s, const char* what) {
+bool SimNode::waitFor(Done done, double t_s, const char* what) {
   const ros::WallTime deadline =
       ros::WallTime::now() + ros::WallDuration(config_.lockstep_timeout_s);
   while (ros::ok() && !done()) {
@@ -176,10 +181,11 @@ void SimNode::waitFor(Done done, double t_s, const char* what) {
                         "quadrotor_sim_node: lock-step: no %s for t = %.3f s within %.1f s of "
                         "wall time; advancing (%ld time-outs so far)",
                         what, t_s, config_.lockstep_timeout_s, lockstep_timeouts_);
-      return;
+      return false;
     }
     ros::getGlobalCallbackQueue()->callAvailable(ros::WallDuration(0.001));
   }
+  return true;
 }
 
 void SimNode::joyCallback(const sensor_msgs::Joy::ConstPtr& msg) {
@@ -195,6 +201,7 @@ void SimNode::commandCallback(const geometry_msgs::Twist::ConstPtr& msg) {
 
 void SimNode::statusCallback(const cbf_teleop::RectifierStatus::ConstPtr& msg) {
   rectifier_poses_fused_ = msg->poses_fused;
+  rectifier_heard_ = true;
   if (msg->mode != cbf_teleop::RectifierStatus::MODE_ARMED) return;
   Expertise e;
   e.roll_rad2 = msg->expertise_roll_rad2;

@@ -32,9 +32,11 @@ struct SimNodeConfig {
   /// Lock-step: the node owns /clock (run everything with /use_sim_time) and, once a gamepad is
   /// heard on `joy`, advances past a pose only after the rectifier has fused it (its status),
   /// and past time t only once `joy` has a sample stamped after t − lockstep_joy_lag_s; each
-  /// wait ends after lockstep_timeout_s of wall time at most. Simulated time then runs as fast
-  /// as the loop answers and a loaded machine changes only the wall time. Until the gamepad is
-  /// heard it runs at real time. For scripted pilots (a person cannot fly faster than real time).
+  /// wait ends after lockstep_timeout_s of wall time at most, and a node that timed out is not
+  /// waited for until it is heard again (a silent gamepad: real time again). Simulated time then
+  /// runs as fast as the loop answers and a loaded machine changes only the wall time. Until the
+  /// gamepad is heard it runs at real time. For scripted pilots (a person cannot fly faster than
+  /// real time).
   bool lockstep = false;
   double lockstep_timeout_s = 0.0;
   double lockstep_joy_lag_s = 0.0;
@@ -63,9 +65,10 @@ class SimNode {
   /// Advances the model to t_s after origin_ and publishes what is due; returns the poses sent.
   int advance(double t_s);
   void spinLockstep();
-  /// Lock-step: handles callbacks until done() or the wall timeout (then warns about `what`).
+  /// Lock-step: handles callbacks until done() (true) or the wall timeout (false, and a warning
+  /// about `what`).
   template <typename Done>
-  void waitFor(Done done, double t_s, const char* what);
+  bool waitFor(Done done, double t_s, const char* what);
   void joyCallback(const sensor_msgs::Joy::ConstPtr& msg);
   void finish();
 
@@ -92,8 +95,9 @@ class SimNode {
   bool finished_ = false;
   double last_status_s_ = -1.0;
   std::uint32_t rectifier_poses_fused_ = 0;  ///< From the newest rectifier status.
-  bool joy_heard_ = false;
-  double joy_stamp_s_ = 0.0;  ///< Newest `joy` stamp [s after origin_].
+  bool joy_heard_ = false;        ///< Lock-step: a `joy` since start or since the last time-out.
+  bool rectifier_heard_ = false;  ///< Lock-step: a status since start or the last time-out.
+  double joy_stamp_s_ = 0.0;      ///< Newest `joy` stamp [s after origin_].
   long lockstep_timeouts_ = 0;
 };
 
