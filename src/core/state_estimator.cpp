@@ -109,13 +109,19 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
     Eigen::Matrix2d process;
     process << 0.25 * dt * dt * dt * dt, 0.5 * dt * dt * dt, 0.5 * dt * dt * dt, dt * dt;
     const Eigen::Vector3d innovation = position_m - position_m_;
-    const double sigma_a[2] = {params_.acceleration_noise_mps2, verticalAccelerationNoise()};
+    // Axis groups: x and y share covariance_[0] (and one gain), z has covariance_[1].
+    const double sigma_xy = params_.acceleration_noise_mps2;
+    const double sigma_z = params_.vertical_acceleration_noise_mps2 > 0.0
+                               ? params_.vertical_acceleration_noise_mps2
+                               : sigma_xy;
+    const double sigma_a[2] = {sigma_xy, sigma_z};
+    const int first_axis[2] = {0, 2}, end_axis[2] = {2, 3};
     for (int group = 0; group < 2; ++group) {
-      // Update with the position measurement (H = [1 0]); one gain serves x and y, one z.
+      // Update with the position measurement (H = [1 0]).
       Eigen::Matrix2d& p = covariance_[group];
       p = f * p * f.transpose() + sigma_a[group] * sigma_a[group] * process;
       const Eigen::Vector2d gain = p.col(0) / (p(0, 0) + r);
-      for (int axis = group == 0 ? 0 : 2; axis < (group == 0 ? 2 : 3); ++axis) {
+      for (int axis = first_axis[group]; axis < end_axis[group]; ++axis) {
         position_m_[axis] += gain(0) * innovation[axis];
         velocity_mps_[axis] += gain(1) * innovation[axis];
       }

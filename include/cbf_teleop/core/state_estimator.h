@@ -90,10 +90,6 @@ class StateEstimator {
   Eigen::Vector3d velocity_mps_ = Eigen::Vector3d::Zero();
   /// Position/velocity covariance: [0] of x and of y (the same), [1] of z.
   std::array<Eigen::Matrix2d, 2> covariance_{Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
-  double verticalAccelerationNoise() const {
-    return params_.vertical_acceleration_noise_mps2 > 0.0 ? params_.vertical_acceleration_noise_mps2
-                                                          : params_.acceleration_noise_mps2;
-  }
   double yaw_rad_ = 0.0;
   double tilt_rad_ = 0.0;
   Eigen::Vector3d input_acceleration_mps2_ = Eigen::Vector3d::Zero();  ///< Known input (model).
