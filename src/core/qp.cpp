@@ -122,7 +122,7 @@ struct ActiveSet {
 };
 
 CBF_TELEOP_QP_INLINE void factorise1(ActiveSet& s) {
-  s.g0 = sq(s.n[0]);
+  s.g0 = s.nn[0];
   s.inv_g0 = 1.0 / s.g0;
   s.dep_scale = kDependenceTolSq;
 }
@@ -134,7 +134,7 @@ CBF_TELEOP_QP_INLINE void factorise2(ActiveSet& s) {
   // n₁·d₁ = ‖c‖² in exact arithmetic; this form is the one project() divides by.
   s.cc = dot(s.n[1], s.d1);
   s.inv_cc = 1.0 / s.cc;
-  s.g1 = sq(s.n[1]);
+  s.g1 = s.nn[1];
   s.dep_scale = kDependenceTolSq * s.g0 * s.g1 * s.inv_cc;
 }
 
@@ -215,12 +215,13 @@ CBF_TELEOP_QP_INLINE void removeActive(ActiveSet& s, int j, double* weight) {
   if (j <= 1 && s.k >= 2) factorise2(s);
 }
 
-CBF_TELEOP_QP_INLINE void appendActive(ActiveSet& s, int row, V3 n, double b, double* weight) {
+CBF_TELEOP_QP_INLINE void appendActive(ActiveSet& s, int row, V3 n, double nn, double b,
+                                       double* weight) {
   s.row[s.k] = row;
   s.n[s.k] = n;
   s.b[s.k] = b;
   s.lam[s.k] = 0.0;
-  s.nn[s.k] = sq(n);
+  s.nn[s.k] = nn;
   s.saved_weight[s.k] = weight[row];
   // Active rows are tight by construction; a zero selection weight keeps rounding noise in their
   // residual from ever selecting them again.
@@ -528,7 +529,7 @@ CBF_TELEOP_QP_INLINE bool clearlyNegative(const ActiveSet& s, V3 v, V3 y) {
 // Dual feasibility is the invariant of the method: drops the most negative multiplier (and
 // re-projects) until none is negative beyond rounding, and returns the number of rows dropped.
 // A multiplier that is zero up to rounding (a weakly active row) is set to zero instead.
-int restoreDualFeasibility(ActiveSet& s, V3 v, V3& y, double* weight) {
+__attribute__((noinline)) int restoreDualFeasibility(ActiveSet& s, V3 v, V3& y, double* weight) {
   int dropped = 0;
   for (;;) {
     const double dual_tol = kDualTol * maxAbs(v - y);
@@ -550,6 +551,123 @@ int restoreDualFeasibility(ActiveSet& s, V3 v, V3& y, double* weight) {
   return dropped;
 }
 
+// After a full step: in exact arithmetic the multipliers are ≥ 0. Among nearly dependent normals
+// a dual step taken as if they were dependent can leave one clearly negative; that row is dropped
+// (a later pass adds it back if it is violated), which keeps the returned multipliers consistent
+// with x. Rounding noise below zero is clamped. Returns the number of rows dropped.
+CBF_TELEOP_QP_INLINE int settleMultipliers(ActiveSet& s, V3 v, V3& y, double* weight) {
+  const int dropped = clearlyNegative(s, v, y) ? restoreDualFeasibility(s, v, y, weight) : 0;
+  for (int i = 0; i < 3; ++i) s.lam[i] = std::max(s.lam[i], 0.0);
+  return dropped;
+}
+
+// Whether adding the row with normal np is a full step along a primal direction from the current
+// active set (k = 1 or 2): np has a component z orthogonal to the active normals (not dependent)
+// and no active multiplier reaches zero first (no blocking row). If so, takes it: appends the row
+// and projects. Tests with the quantities of the current k only; generalStep() does the rest.
+CBF_TELEOP_QP_INLINE bool tryFullStep(ActiveSet& s, int row, V3 np, double bp, double nnp, V3 v,
+                                      V3& y, double* weight) {
+  const double viol = dot(np, y) - bp;
+  bool full;
+  if (s.k == 1) {
+    const double r = dot(s.n[0], np) * s.inv_g0;
+    const double zz = sq(np - r * s.n[0]);
+    full = (zz > s.dep_scale * nnp) & !((r > 0.0) & (s.lam[0] * zz < viol * r));
+  } else if (s.k == 2) {
+    const double cn = dot(s.c, np) * s.inv_cc;
+    const double zz = cn * cn * s.cc;
+    const double r0 = dot(np, cross(s.n[1], s.c)) * s.inv_cc;  // d₀ = n₁ × c
+    const double r1 = dot(np, s.d1) * s.inv_cc;
+    full = (zz > s.dep_scale * nnp) & !((r0 > 0.0) & (s.lam[0] * zz < viol * r0)) &
+           !((r1 > 0.0) & (s.lam[1] * zz < viol * r1));
+  } else {
+    full = s.k == 0;
+  }
+  if (!full) return false;
+  appendActive(s, row, np, nnp, bp, weight);
+  y = project(s, v);
+  return true;
+}
+
+// Adds the row with normal np in general (the Goldfarb–Idnani add step): a full step makes it
+// active; a partial step (a multiplier reaches zero first) or a dual-only step (np depends on
+// the active normals) drops the blocking row and tries again with the smaller active set.
+// Counts every change in `iterations`; returns kInfeasible when the dual is unbounded (the rows
+// have no common point) and kIterationLimit at max_iterations.
+__attribute__((noinline)) QpStatus generalStep(ActiveSet& s, int row, V3 np, double bp, double nnp,
+                                               V3 v, V3& y, double* weight, int max_iterations,
+                                               int& iterations) {
+  for (;;) {
+    if (iterations >= max_iterations) return QpStatus::kIterationLimit;
+    if (s.k == 0) {
+      appendActive(s, row, np, nnp, bp, weight);
+      y = project(s, v);
+      s.lam[0] = std::max(s.lam[0], 0.0);
+      ++iterations;
+      return QpStatus::kOptimal;
+    }
+    // np = z + N r with z ⊥ span(N); a step of length t moves y by −t z and λ by −t r (and
+    // the new multiplier by +t).
+    V3 z = {0.0, 0.0, 0.0};
+    double r0, r1 = 0.0, r2 = 0.0;
+    bool dependent;
+    if (s.k == 1) {
+      r0 = dot(s.n[0], np) * s.inv_g0;
+      z = np - r0 * s.n[0];
+      dependent = sq(z) <= s.dep_scale * nnp;
+    } else if (s.k == 2) {
+      r0 = dot(np, cross(s.n[1], s.c)) * s.inv_cc;  // d₀ = n₁ × c
+      r1 = dot(np, s.d1) * s.inv_cc;
+      z = (dot(s.c, np) * s.inv_cc) * s.c;
+      dependent = sq(z) <= s.dep_scale * nnp;
+    } else {
+      r0 = dot(np, s.e0) * s.inv_det;
+      r1 = dot(np, s.e1) * s.inv_det;
+      r2 = dot(np, s.c) * s.inv_det;
+      dependent = true;
+    }
+    // Blocking row: the smallest λ_j / r_j over r_j > 0, compared without division (the
+    // sentinel 1/0 stands for +∞; unused entries have r = 0). Selects rather than branches:
+    // the outcome is data-dependent.
+    int j = -1;
+    double lj = 1.0, rj = 0.0;
+    auto consider = [&](int i, double r) {
+      const bool take = (r > 0.0) & (s.lam[i] * rj < lj * r);
+      j = take ? i : j;
+      lj = select(take, s.lam[i], lj);
+      rj = select(take, r, rj);
+    };
+    consider(0, r0);
+    consider(1, r1);
+    consider(2, r2);
+    if (dependent) {
+      // No primal direction: only a dual step, limited by a blocking row. Without one the
+      // dual is unbounded along this ray, so the rows have no common point.
+      if (j < 0) return QpStatus::kInfeasible;
+    } else {
+      const double viol = dot(np, y) - bp;
+      // With no blocking row (j = −1, lj = 1, rj = 0) this is never true.
+      const bool partial = lj * sq(z) < viol * rj;
+      if (!partial) {
+        // Full step. y and λ follow from the new active set alone (the projection of v onto
+        // its affine hull), recomputed in closed form rather than updated, so rounding does
+        // not accumulate over iterations.
+        appendActive(s, row, np, nnp, bp, weight);
+        y = project(s, v);
+        iterations += 1 + settleMultipliers(s, v, y, weight);
+        return QpStatus::kOptimal;
+      }
+      // Partial step: a multiplier reaches zero before `row` becomes tight.
+      y = y - (lj / rj) * z;
+    }
+    const double t = lj / rj;
+    s.lam[0] -= t * r0;
+    s.lam[1] -= t * r1;
+    s.lam[2] -= t * r2;
+    removeActive(s, j, weight);
+    ++iterations;
+  }
+}
 // The dual active-set method of Goldfarb and Idnani (Math. Programming 27, 1983) for
 // min ½‖y − v‖² s.t. n_iᵀ y ≤ b_i, n_i = W^{-1/2} a_i, y = W^{1/2} x. The multipliers of the
 // scaled problem equal those of W(x − u) + Σ λ a = 0, so they need no conversion.
@@ -619,8 +737,7 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
       if (ok) {
         for (int i = 0; i < s.k; ++i) weight[s.row[i]] = 0.0;
         y = project(s, v);
-        if (clearlyNegative(s, v, y)) iterations += restoreDualFeasibility(s, v, y, weight);
-        for (int i = 0; i < 3; ++i) s.lam[i] = std::max(s.lam[i], 0.0);
+        iterations += settleMultipliers(s, v, y, weight);
         if (s.k > 0) {
           x = toX(y);
           max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
@@ -642,107 +759,39 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
       done = true;
     } else {
       const int row = first_row;
-      appendActive(s, row, normal(row), p.b[row], weight);
+      const V3 np = normal(row);
+      appendActive(s, row, np, sq(np), p.b[row], weight);
       y = project(s, v);
       s.lam[0] = std::max(s.lam[0], 0.0);
       ++iterations;
       x = toX(y);
-      max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
+      // With every row active there is nothing left to test (the 1-row problem).
+      done = s.k == n;
+      if (!done) {
+        max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
+      }
     }
   }
   while (!done) {
     const double thr = tol + kRoundingAllowance * maxAbs(x);
     const int row = selectRow<Kernels>(p, weight, score, n, x, thr, max_score);
     if (row < 0) break;
+    if (iterations >= settings.max_iterations) {
+      status = QpStatus::kIterationLimit;
+      break;
+    }
     const V3 np = normal(row);
     const double bp = p.b[row];
     const double nnp = sq(np);
-    // Add `row`: a full step makes it active; a partial or dual-only step drops a blocking row
-    // and tries again with the smaller active set.
-    for (;;) {
-      if (iterations >= settings.max_iterations) {
-        status = QpStatus::kIterationLimit;
-        break;
-      }
-      if (s.k == 0) {
-        appendActive(s, row, np, bp, weight);
-        y = project(s, v);
-        s.lam[0] = std::max(s.lam[0], 0.0);
-        ++iterations;
-        break;
-      }
-      // np = z + N r with z ⊥ span(N); a step of length t moves y by −t z and λ by −t r (and
-      // the new multiplier by +t).
-      V3 z = {0.0, 0.0, 0.0};
-      double r0, r1 = 0.0, r2 = 0.0;
-      bool dependent;
-      if (s.k == 1) {
-        r0 = dot(s.n[0], np) * s.inv_g0;
-        z = np - r0 * s.n[0];
-        dependent = sq(z) <= s.dep_scale * nnp;
-      } else if (s.k == 2) {
-        r0 = dot(np, cross(s.n[1], s.c)) * s.inv_cc;  // d₀ = n₁ × c
-        r1 = dot(np, s.d1) * s.inv_cc;
-        z = (dot(s.c, np) * s.inv_cc) * s.c;
-        dependent = sq(z) <= s.dep_scale * nnp;
-      } else {
-        r0 = dot(np, s.e0) * s.inv_det;
-        r1 = dot(np, s.e1) * s.inv_det;
-        r2 = dot(np, s.c) * s.inv_det;
-        dependent = true;
-      }
-      // Blocking row: the smallest λ_j / r_j over r_j > 0, compared without division (the
-      // sentinel 1/0 stands for +∞; unused entries have r = 0). Selects rather than branches:
-      // the outcome is data-dependent.
-      int j = -1;
-      double lj = 1.0, rj = 0.0;
-      auto consider = [&](int i, double r) {
-        const bool take = (r > 0.0) & (s.lam[i] * rj < lj * r);
-        j = take ? i : j;
-        lj = select(take, s.lam[i], lj);
-        rj = select(take, r, rj);
-      };
-      consider(0, r0);
-      consider(1, r1);
-      consider(2, r2);
-      if (dependent) {
-        // No primal direction: only a dual step, limited by a blocking row. Without one the
-        // dual is unbounded along this ray, so the rows have no common point.
-        if (j < 0) {
-          status = QpStatus::kInfeasible;
-          break;
-        }
-      } else {
-        const double viol = dot(np, y) - bp;
-        // With no blocking row (j = −1, lj = 1, rj = 0) this is never true.
-        const bool partial = lj * sq(z) < viol * rj;
-        if (!partial) {
-          // Full step. y and λ follow from the new active set alone (the projection of v onto
-          // its affine hull), recomputed in closed form rather than updated, so rounding does
-          // not accumulate over iterations.
-          appendActive(s, row, np, bp, weight);
-          y = project(s, v);
-          ++iterations;
-          // In exact arithmetic the multipliers are ≥ 0 here. Among nearly dependent normals a
-          // dual step taken as if they were dependent can leave one clearly negative; that row
-          // is dropped (a later pass adds it back if it is violated), which keeps the returned
-          // multipliers consistent with x.
-          if (clearlyNegative(s, v, y)) iterations += restoreDualFeasibility(s, v, y, weight);
-          for (int i = 0; i < 3; ++i) s.lam[i] = std::max(s.lam[i], 0.0);
-          break;
-        }
-        // Partial step: a multiplier reaches zero before `row` becomes tight.
-        y = y - (lj / rj) * z;
-      }
-      const double t = lj / rj;
-      s.lam[0] -= t * r0;
-      s.lam[1] -= t * r1;
-      s.lam[2] -= t * r2;
-      removeActive(s, j, weight);
-      ++iterations;
+    // The common case inline: a full step along a primal direction. Everything else (a blocking
+    // row, no primal direction, three rows already active) takes the general step.
+    if (tryFullStep(s, row, np, bp, nnp, v, y, weight)) {
+      iterations += 1 + settleMultipliers(s, v, y, weight);
+    } else {
+      status = generalStep(s, row, np, bp, nnp, v, y, weight, settings.max_iterations, iterations);
     }
     x = toX(y);
-    if (status != QpStatus::kOptimal) break;
+    if (status != QpStatus::kOptimal || s.k == n) break;
     max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
   }
 
@@ -769,6 +818,16 @@ QpSolution dispatchWeight(const QpProblem& p, const QpSettings& settings, const 
   }
   return solveImpl<true, Kernels>(p, settings, warm);
 }
+
+#if defined(CBF_TELEOP_QP_AVX2)
+// The whole solver compiled for AVX2 (flatten inlines the passes, which a function without the
+// target cannot inline).
+__attribute__((target("avx2"), flatten)) QpSolution solveAvx2(const QpProblem& p,
+                                                              const QpSettings& settings,
+                                                              const QpActiveSet* warm) {
+  return dispatchWeight<Avx2Kernels>(p, settings, warm);
+}
+#endif
 
 }  // namespace
 
@@ -816,7 +875,7 @@ QpSolution solveQp(const QpProblem& problem, const QpSettings& settings, const Q
   if (!valid) return QpSolution();
 #if defined(CBF_TELEOP_QP_AVX2)
   static const bool avx2 = cpuHasAvx2();
-  if (avx2) return dispatchWeight<Avx2Kernels>(problem, settings, warm);
+  if (avx2) return solveAvx2(problem, settings, warm);
 #endif
 #if defined(CBF_TELEOP_QP_SSE2)
   return dispatchWeight<Sse2Kernels>(problem, settings, warm);
