@@ -127,22 +127,59 @@ CBF_TELEOP_QP_INLINE void factorise1(ActiveSet& s) {
   s.dep_scale = kDependenceTolSq;
 }
 
-CBF_TELEOP_QP_INLINE void factorise2(ActiveSet& s) {
-  s.c = cross(s.n[0], s.n[1]);
-  s.d1 = cross(s.c, s.n[0]);
-  s.g01 = dot(s.n[0], s.n[1]);
+// The factors of two rows (see ActiveSet), computed in registers; setLine() stores them.
+struct LineFactors {
+  V3 c, d1;
+  double g01, cc, inv_cc;
+};
+
+CBF_TELEOP_QP_INLINE LineFactors lineFactors(V3 n0, V3 n1) {
+  LineFactors f;
+  f.c = cross(n0, n1);
+  f.d1 = cross(f.c, n0);
+  f.g01 = dot(n0, n1);
   // n₁·d₁ = ‖c‖² in exact arithmetic; this form is the one project() divides by.
-  s.cc = dot(s.n[1], s.d1);
-  s.inv_cc = 1.0 / s.cc;
+  f.cc = dot(n1, f.d1);
+  f.inv_cc = 1.0 / f.cc;
+  return f;
+}
+
+CBF_TELEOP_QP_INLINE void setLine(ActiveSet& s, const LineFactors& f) {
+  s.c = f.c;
+  s.d1 = f.d1;
+  s.g01 = f.g01;
+  s.cc = f.cc;
+  s.inv_cc = f.inv_cc;
   s.g1 = s.nn[1];
   s.dep_scale = kDependenceTolSq * s.g0 * s.g1 * s.inv_cc;
 }
 
+CBF_TELEOP_QP_INLINE void factorise2(ActiveSet& s) { setLine(s, lineFactors(s.n[0], s.n[1])); }
+
+// The factors of three rows, given the line direction c = n₀ × n₁; setVertex() stores them.
+struct VertexFactors {
+  V3 e0, e1;
+  double det, inv_det;
+};
+
+CBF_TELEOP_QP_INLINE VertexFactors vertexFactors(V3 n0, V3 n1, V3 n2, V3 c) {
+  VertexFactors f;
+  f.e0 = cross(n1, n2);
+  f.e1 = cross(n2, n0);
+  f.det = dot(n2, c);
+  f.inv_det = 1.0 / f.det;
+  return f;
+}
+
+CBF_TELEOP_QP_INLINE void setVertex(ActiveSet& s, const VertexFactors& f) {
+  s.e0 = f.e0;
+  s.e1 = f.e1;
+  s.det = f.det;
+  s.inv_det = f.inv_det;
+}
+
 CBF_TELEOP_QP_INLINE void factorise3(ActiveSet& s) {
-  s.e0 = cross(s.n[1], s.n[2]);
-  s.e1 = cross(s.n[2], s.n[0]);
-  s.det = dot(s.n[2], s.c);
-  s.inv_det = 1.0 / s.det;
+  setVertex(s, vertexFactors(s.n[0], s.n[1], s.n[2], s.c));
 }
 
 CBF_TELEOP_QP_INLINE void factorise(ActiveSet& s) {
@@ -175,23 +212,30 @@ CBF_TELEOP_QP_INLINE void vertexMultipliers(ActiveSet& s, V3 v, V3 y) {
 // the Gram matrix), this keeps the residuals of the active rows at rounding level even for nearly
 // parallel normals, where those forms cancel to ~ε/sin θ; a larger residual would make the
 // near-copies of an active row look violated and the method cycle.
+// One stage of project(): moves y along d onto the plane n·y = b, where inv = 1/(n·d); returns
+// the step length.
+CBF_TELEOP_QP_INLINE double stepOnto(V3& y, V3 n, double b, double inv, V3 d) {
+  const double t = (dot(n, y) - b) * inv;
+  y = y - t * d;
+  return t;
+}
+
 CBF_TELEOP_QP_INLINE V3 project(ActiveSet& s, V3 v) {
   if (s.k == 0) return v;
-  const double alpha = (dot(s.n[0], v) - s.b[0]) * s.inv_g0;
-  V3 y = v - alpha * s.n[0];
+  V3 y = v;
+  const double alpha = stepOnto(y, s.n[0], s.b[0], s.inv_g0, s.n[0]);
   if (s.k == 1) {
     s.lam[0] = alpha;
     return y;
   }
   // d₁ = c × n₀ = g₀ n₁ − g₀₁ n₀, so a step −t d₁ adds t g₀ to λ₁ and −t g₀₁ to λ₀.
-  const double t = (dot(s.n[1], y) - s.b[1]) * s.inv_cc;
-  y = y - t * s.d1;
+  const double t = stepOnto(y, s.n[1], s.b[1], s.inv_cc, s.d1);
   if (s.k == 2) {
     s.lam[0] = alpha - t * s.g01;
     s.lam[1] = t * s.g0;
     return y;
   }
-  y = y - ((dot(s.n[2], y) - s.b[2]) * s.inv_det) * s.c;
+  stepOnto(y, s.n[2], s.b[2], s.inv_det, s.c);
   vertexMultipliers(s, v, y);
   return y;
 }
@@ -215,8 +259,9 @@ CBF_TELEOP_QP_INLINE void removeActive(ActiveSet& s, int j, double* weight) {
   if (j <= 1 && s.k >= 2) factorise2(s);
 }
 
-CBF_TELEOP_QP_INLINE void appendActive(ActiveSet& s, int row, V3 n, double nn, double b,
-                                       double* weight) {
+// Stores a row as active slot s.k and increments k, without the factors.
+CBF_TELEOP_QP_INLINE void placeActive(ActiveSet& s, int row, V3 n, double nn, double b,
+                                      double* weight) {
   s.row[s.k] = row;
   s.n[s.k] = n;
   s.b[s.k] = b;
@@ -227,6 +272,11 @@ CBF_TELEOP_QP_INLINE void appendActive(ActiveSet& s, int row, V3 n, double nn, d
   // residual from ever selecting them again.
   weight[row] = 0.0;
   ++s.k;
+}
+
+CBF_TELEOP_QP_INLINE void appendActive(ActiveSet& s, int row, V3 n, double nn, double b,
+                                       double* weight) {
+  placeActive(s, row, n, nn, b, weight);
   if (s.k == 1) factorise1(s);
   if (s.k == 2) factorise2(s);
   if (s.k == 3) factorise3(s);
@@ -567,23 +617,46 @@ CBF_TELEOP_QP_INLINE int settleMultipliers(ActiveSet& s, V3 v, V3& y, double* we
 // and projects. Tests with the quantities of the current k only; generalStep() does the rest.
 CBF_TELEOP_QP_INLINE bool tryFullStep(ActiveSet& s, int row, V3 np, double bp, double nnp, V3 v,
                                       V3& y, double* weight) {
+  // The new factors, y and λ are computed in registers (the same arithmetic as appendActive()
+  // and project()) and stored afterwards, off the path to the next pass.
   const double viol = dot(np, y) - bp;
-  bool full;
   if (s.k == 1) {
-    const double r = dot(s.n[0], np) * s.inv_g0;
-    const double zz = sq(np - r * s.n[0]);
-    full = (zz > s.dep_scale * nnp) & !((r > 0.0) & (s.lam[0] * zz < viol * r));
-  } else if (s.k == 2) {
+    const V3 n0 = s.n[0];
+    const double r = dot(n0, np) * s.inv_g0;
+    const double zz = sq(np - r * n0);
+    const bool full = (zz > s.dep_scale * nnp) & !((r > 0.0) & (s.lam[0] * zz < viol * r));
+    if (!full) return false;
+    const LineFactors f = lineFactors(n0, np);
+    V3 w = v;
+    const double alpha = stepOnto(w, n0, s.b[0], s.inv_g0, n0);
+    const double t = stepOnto(w, np, bp, f.inv_cc, f.d1);
+    y = w;
+    placeActive(s, row, np, nnp, bp, weight);
+    setLine(s, f);
+    s.lam[0] = alpha - t * f.g01;
+    s.lam[1] = t * s.g0;
+    return true;
+  }
+  if (s.k == 2) {
     const double cn = dot(s.c, np) * s.inv_cc;
     const double zz = cn * cn * s.cc;
     const double r0 = dot(np, cross(s.n[1], s.c)) * s.inv_cc;  // d₀ = n₁ × c
     const double r1 = dot(np, s.d1) * s.inv_cc;
-    full = (zz > s.dep_scale * nnp) & !((r0 > 0.0) & (s.lam[0] * zz < viol * r0)) &
-           !((r1 > 0.0) & (s.lam[1] * zz < viol * r1));
-  } else {
-    full = s.k == 0;
+    const bool full = (zz > s.dep_scale * nnp) & !((r0 > 0.0) & (s.lam[0] * zz < viol * r0)) &
+                      !((r1 > 0.0) & (s.lam[1] * zz < viol * r1));
+    if (!full) return false;
+    const VertexFactors f = vertexFactors(s.n[0], s.n[1], np, s.c);
+    V3 w = v;
+    stepOnto(w, s.n[0], s.b[0], s.inv_g0, s.n[0]);
+    stepOnto(w, s.n[1], s.b[1], s.inv_cc, s.d1);
+    stepOnto(w, np, bp, f.inv_det, s.c);
+    y = w;
+    placeActive(s, row, np, nnp, bp, weight);
+    setVertex(s, f);
+    vertexMultipliers(s, v, w);
+    return true;
   }
-  if (!full) return false;
+  if (s.k != 0) return false;
   appendActive(s, row, np, nnp, bp, weight);
   y = project(s, v);
   return true;
