@@ -99,35 +99,7 @@ inline double select(bool take, double a, double b) {
 
 // ----- Active set -------------------------------------------------------------------------------
 
-// The active set in the scaled variables y = W^{1/2} x (identity Hessian), with the closed-form
-// factorisation of its normals n_k (columns of N). For k ≥ 1: g₀ = ‖n₀‖². For k ≥ 2:
-// c = n₀ × n₁ (direction of the line of rows 0, 1), d₀ = n₁ × c and d₁ = c × n₀, so that
-// n_i·d_j = ‖c‖² δ_ij, and g₀₁ = n₀·n₁. For k = 3: e_i = n_{i+1} × n_{i+2}, the rows of
-// det(N) N⁻¹, with det(N) = n₂·c (e₂ = c).
-struct ActiveSet {
-  int k = 0;
-  int row[3] = {-1, -1, -1};
-  V3 n[3];
-  double b[3];
-  double lam[3] = {0.0, 0.0, 0.0};
-  double nn[3] = {0.0, 0.0, 0.0};  // ‖n_k‖²
-  double saved_weight[3];  // The row's selection weight while it is active (see appendActive()).
-  // Factors, valid for the current k only (zero-initialised so that no path reads garbage).
-  double g0 = 0.0, inv_g0 = 0.0;  // k ≥ 1
-  V3 c = {}, d1 = {};             // k ≥ 2 (d₀ is formed where it is needed)
-  double g1 = 0.0, g01 = 0.0, cc = 0.0, inv_cc = 0.0;
-  double dep_scale = 0.0;  // k = 1, 2: dependence test ‖z‖² ≤ dep_scale ‖n_p‖².
-  V3 e0 = {}, e1 = {};     // k = 3
-  double det = 0.0, inv_det = 0.0;
-};
-
-CBF_TELEOP_QP_INLINE void factorise1(ActiveSet& s) {
-  s.g0 = s.nn[0];
-  s.inv_g0 = 1.0 / s.g0;
-  s.dep_scale = kDependenceTolSq;
-}
-
-// The factors of two rows (see ActiveSet), computed in registers; setLine() stores them.
+// The factors of two active rows n₀, n₁ (see ActiveSet below).
 struct LineFactors {
   V3 c, d1;
   double g01, cc, inv_cc;
@@ -144,19 +116,7 @@ CBF_TELEOP_QP_INLINE LineFactors lineFactors(V3 n0, V3 n1) {
   return f;
 }
 
-CBF_TELEOP_QP_INLINE void setLine(ActiveSet& s, const LineFactors& f) {
-  s.c = f.c;
-  s.d1 = f.d1;
-  s.g01 = f.g01;
-  s.cc = f.cc;
-  s.inv_cc = f.inv_cc;
-  s.g1 = s.nn[1];
-  s.dep_scale = kDependenceTolSq * s.g0 * s.g1 * s.inv_cc;
-}
-
-CBF_TELEOP_QP_INLINE void factorise2(ActiveSet& s) { setLine(s, lineFactors(s.n[0], s.n[1])); }
-
-// The factors of three rows, given the line direction c = n₀ × n₁; setVertex() stores them.
+// The factors of three active rows, given the line direction c = n₀ × n₁ of the first two.
 struct VertexFactors {
   V3 e0, e1;
   double det, inv_det;
@@ -171,15 +131,43 @@ CBF_TELEOP_QP_INLINE VertexFactors vertexFactors(V3 n0, V3 n1, V3 n2, V3 c) {
   return f;
 }
 
-CBF_TELEOP_QP_INLINE void setVertex(ActiveSet& s, const VertexFactors& f) {
-  s.e0 = f.e0;
-  s.e1 = f.e1;
-  s.det = f.det;
-  s.inv_det = f.inv_det;
+// The active set in the scaled variables y = W^{1/2} x (identity Hessian), with the closed-form
+// factorisation of its normals n_k (columns of N). For k ≥ 1: g₀ = ‖n₀‖². For k ≥ 2:
+// c = n₀ × n₁ (direction of the line of rows 0, 1), d₀ = n₁ × c and d₁ = c × n₀, so that
+// n_i·d_j = ‖c‖² δ_ij, and g₀₁ = n₀·n₁. For k = 3: e_i = n_{i+1} × n_{i+2}, the rows of
+// det(N) N⁻¹, with det(N) = n₂·c (e₂ = c).
+struct ActiveSet {
+  int k = 0;
+  int row[3] = {-1, -1, -1};
+  V3 n[3];
+  double b[3];
+  double lam[3] = {0.0, 0.0, 0.0};
+  double nn[3] = {0.0, 0.0, 0.0};  // ‖n_k‖²
+  double saved_weight[3];  // The row's selection weight while it is active (see appendActive()).
+  // Factors, valid for the current k only (zero-initialised so that no path reads garbage).
+  double g0 = 0.0, inv_g0 = 0.0;  // k ≥ 1
+  LineFactors line = {};          // k ≥ 2 (d₀ is formed where it is needed)
+  double g1 = 0.0;                // k ≥ 2: ‖n₁‖²
+  double dep_scale = 0.0;         // k = 1, 2: dependence test ‖z‖² ≤ dep_scale ‖n_p‖².
+  VertexFactors vertex = {};      // k = 3
+};
+
+CBF_TELEOP_QP_INLINE void factorise1(ActiveSet& s) {
+  s.g0 = s.nn[0];
+  s.inv_g0 = 1.0 / s.g0;
+  s.dep_scale = kDependenceTolSq;
 }
 
+CBF_TELEOP_QP_INLINE void setLine(ActiveSet& s, const LineFactors& f) {
+  s.line = f;
+  s.g1 = s.nn[1];
+  s.dep_scale = kDependenceTolSq * s.g0 * s.g1 * f.inv_cc;
+}
+
+CBF_TELEOP_QP_INLINE void factorise2(ActiveSet& s) { setLine(s, lineFactors(s.n[0], s.n[1])); }
+
 CBF_TELEOP_QP_INLINE void factorise3(ActiveSet& s) {
-  setVertex(s, vertexFactors(s.n[0], s.n[1], s.n[2], s.c));
+  s.vertex = vertexFactors(s.n[0], s.n[1], s.n[2], s.line.c);
 }
 
 CBF_TELEOP_QP_INLINE void factorise(ActiveSet& s) {
@@ -193,15 +181,15 @@ CBF_TELEOP_QP_INLINE void factorise(ActiveSet& s) {
 // rounding level.
 CBF_TELEOP_QP_INLINE void vertexMultipliers(ActiveSet& s, V3 v, V3 y) {
   const V3 g = v - y;
-  s.lam[0] = dot(g, s.e0) * s.inv_det;
-  s.lam[1] = dot(g, s.e1) * s.inv_det;
-  s.lam[2] = dot(g, s.c) * s.inv_det;
+  s.lam[0] = dot(g, s.vertex.e0) * s.vertex.inv_det;
+  s.lam[1] = dot(g, s.vertex.e1) * s.vertex.inv_det;
+  s.lam[2] = dot(g, s.line.c) * s.vertex.inv_det;
   // Needed only when the normals are far from orthogonal: det² < 1e-4 ‖n₀‖²‖n₁‖²‖n₂‖².
-  if (s.det * s.det < 1e-4 * s.g0 * s.g1 * s.nn[2]) {
+  if (s.vertex.det * s.vertex.det < 1e-4 * s.g0 * s.g1 * s.nn[2]) {
     const V3 r = g - s.lam[0] * s.n[0] - s.lam[1] * s.n[1] - s.lam[2] * s.n[2];
-    s.lam[0] += dot(r, s.e0) * s.inv_det;
-    s.lam[1] += dot(r, s.e1) * s.inv_det;
-    s.lam[2] += dot(r, s.c) * s.inv_det;
+    s.lam[0] += dot(r, s.vertex.e0) * s.vertex.inv_det;
+    s.lam[1] += dot(r, s.vertex.e1) * s.vertex.inv_det;
+    s.lam[2] += dot(r, s.line.c) * s.vertex.inv_det;
   }
 }
 
@@ -229,13 +217,13 @@ CBF_TELEOP_QP_INLINE V3 project(ActiveSet& s, V3 v) {
     return y;
   }
   // d₁ = c × n₀ = g₀ n₁ − g₀₁ n₀, so a step −t d₁ adds t g₀ to λ₁ and −t g₀₁ to λ₀.
-  const double t = stepOnto(y, s.n[1], s.b[1], s.inv_cc, s.d1);
+  const double t = stepOnto(y, s.n[1], s.b[1], s.line.inv_cc, s.line.d1);
   if (s.k == 2) {
-    s.lam[0] = alpha - t * s.g01;
+    s.lam[0] = alpha - t * s.line.g01;
     s.lam[1] = t * s.g0;
     return y;
   }
-  stepOnto(y, s.n[2], s.b[2], s.inv_det, s.c);
+  stepOnto(y, s.n[2], s.b[2], s.vertex.inv_det, s.line.c);
   vertexMultipliers(s, v, y);
   return y;
 }
@@ -638,21 +626,21 @@ CBF_TELEOP_QP_INLINE bool tryFullStep(ActiveSet& s, int row, V3 np, double bp, d
     return true;
   }
   if (s.k == 2) {
-    const double cn = dot(s.c, np) * s.inv_cc;
-    const double zz = cn * cn * s.cc;
-    const double r0 = dot(np, cross(s.n[1], s.c)) * s.inv_cc;  // d₀ = n₁ × c
-    const double r1 = dot(np, s.d1) * s.inv_cc;
+    const double cn = dot(s.line.c, np) * s.line.inv_cc;
+    const double zz = cn * cn * s.line.cc;
+    const double r0 = dot(np, cross(s.n[1], s.line.c)) * s.line.inv_cc;  // d₀ = n₁ × c
+    const double r1 = dot(np, s.line.d1) * s.line.inv_cc;
     const bool full = (zz > s.dep_scale * nnp) & !((r0 > 0.0) & (s.lam[0] * zz < viol * r0)) &
                       !((r1 > 0.0) & (s.lam[1] * zz < viol * r1));
     if (!full) return false;
-    const VertexFactors f = vertexFactors(s.n[0], s.n[1], np, s.c);
+    const VertexFactors f = vertexFactors(s.n[0], s.n[1], np, s.line.c);
     V3 w = v;
     stepOnto(w, s.n[0], s.b[0], s.inv_g0, s.n[0]);
-    stepOnto(w, s.n[1], s.b[1], s.inv_cc, s.d1);
-    stepOnto(w, np, bp, f.inv_det, s.c);
+    stepOnto(w, s.n[1], s.b[1], s.line.inv_cc, s.line.d1);
+    stepOnto(w, np, bp, f.inv_det, s.line.c);
     y = w;
     placeActive(s, row, np, nnp, bp, weight);
-    setVertex(s, f);
+    s.vertex = f;
     vertexMultipliers(s, v, w);
     return true;
   }
@@ -689,14 +677,14 @@ __attribute__((noinline)) QpStatus generalStep(ActiveSet& s, int row, V3 np, dou
       z = np - r0 * s.n[0];
       dependent = sq(z) <= s.dep_scale * nnp;
     } else if (s.k == 2) {
-      r0 = dot(np, cross(s.n[1], s.c)) * s.inv_cc;  // d₀ = n₁ × c
-      r1 = dot(np, s.d1) * s.inv_cc;
-      z = (dot(s.c, np) * s.inv_cc) * s.c;
+      r0 = dot(np, cross(s.n[1], s.line.c)) * s.line.inv_cc;  // d₀ = n₁ × c
+      r1 = dot(np, s.line.d1) * s.line.inv_cc;
+      z = (dot(s.line.c, np) * s.line.inv_cc) * s.line.c;
       dependent = sq(z) <= s.dep_scale * nnp;
     } else {
-      r0 = dot(np, s.e0) * s.inv_det;
-      r1 = dot(np, s.e1) * s.inv_det;
-      r2 = dot(np, s.c) * s.inv_det;
+      r0 = dot(np, s.vertex.e0) * s.vertex.inv_det;
+      r1 = dot(np, s.vertex.e1) * s.vertex.inv_det;
+      r2 = dot(np, s.line.c) * s.vertex.inv_det;
       dependent = true;
     }
     // Blocking row: the smallest λ_j / r_j over r_j > 0, compared without division (the
@@ -803,9 +791,9 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
       s.k = warm->size;
       factorise(s);
       if (s.k == 2) {
-        ok = sq(s.c) > kWarmDependenceTolSq * s.nn[0] * s.nn[1];
+        ok = sq(s.line.c) > kWarmDependenceTolSq * s.nn[0] * s.nn[1];
       } else if (s.k == 3) {
-        ok = s.det * s.det > kWarmDependenceTolSq * s.nn[0] * s.nn[1] * s.nn[2];
+        ok = s.vertex.det * s.vertex.det > kWarmDependenceTolSq * s.nn[0] * s.nn[1] * s.nn[2];
       }
       if (ok) {
         for (int i = 0; i < s.k; ++i) weight[s.row[i]] = 0.0;
