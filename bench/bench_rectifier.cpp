@@ -19,6 +19,12 @@ namespace {
 std::atomic<long> g_allocations{0};
 }  // namespace
 
+// Counting replacements of the global allocation functions. GCC 12 warns (-Wmismatched-new-delete)
+// at every inlined delete that frees with std::free() what this operator new took from
+// std::malloc(): a false positive for replaced operators, silenced for this file only.
+#if defined(__GNUC__) && !defined(__clang__)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+#endif
 void* operator new(std::size_t size) {
   g_allocations.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(size)) return p;
