@@ -627,7 +627,7 @@ CBF_TELEOP_QP_INLINE bool tryFullStep(ActiveSet& s, int row, V3 np, double bp, d
   }
   if (s.k == 2) {
     const double cn = dot(s.line.c, np) * s.line.inv_cc;
-    const double zz = cn * cn * s.line.cc;
+    const double zz = sq(cn * s.line.c);  // ‖z‖², z = (c·n_p / ‖c‖²) c, as generalStep() forms it
     const double r0 = dot(np, cross(s.n[1], s.line.c)) * s.line.inv_cc;  // d₀ = n₁ × c
     const double r1 = dot(np, s.line.d1) * s.line.inv_cc;
     const bool full = (zz > s.dep_scale * nnp) & !((r0 > 0.0) & (s.lam[0] * zz < viol * r0)) &
