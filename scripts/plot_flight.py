@@ -201,6 +201,30 @@ def plot_box(args):
 
 
 # ---------------------------------------------------------------------------------------------
+# Fig. 6, 7: flights seen from above
+# ---------------------------------------------------------------------------------------------
+
+def read_flights(paths):
+    """(path, xyz, approach xyz, source) of each CSV, as trajectory() splits it."""
+    return [(path,) + tuple(trajectory(read_csv(path))) for path in paths]
+
+
+def plot_from_above(ax, flights):
+    """Each flight's (x, y), dotted before it first entered the safe set, on equal axes with a
+    legend; returns the source of the last flight (for the title), None without flights."""
+    source = None
+    for path, (x, y, _), (ax_, ay, _), source in flights:
+        line, = ax.plot(x, y, lw=0.9, label=label_of(path))
+        ax.plot(ax_, ay, lw=0.6, ls=":", color=line.get_color())
+    ax.set_aspect("equal")
+    ax.set_xlabel("x [m]")
+    ax.set_ylabel("y [m]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
+    return source
+
+
+# ---------------------------------------------------------------------------------------------
 # Fig. 6: the tube from above
 # ---------------------------------------------------------------------------------------------
 
@@ -214,17 +238,7 @@ def plot_tube(args):
                                (tube["outer_radius_m"], "-", "outer wall R_max")):
             ax.plot(cx + r * np.cos(phi), cy + r * np.sin(phi), "k" + style, lw=1.5,
                     label="%s = %.2f m" % (name, r))
-    source = None
-    for path in args.csv:
-        c = read_csv(path)
-        (x, y, _), (ax_, ay, _), source = trajectory(c)
-        line, = ax.plot(x, y, lw=0.9, label=label_of(path))
-        ax.plot(ax_, ay, lw=0.6, ls=":", color=line.get_color())
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
+    source = plot_from_above(ax, read_flights(args.csv))
     title = args.title or ("Trajectories in the virtual tube, from above (Fig. 6, %s)\n"
                            "dotted: takeoff into the tube" % source)
     finish(fig, args.output, title)
@@ -245,10 +259,7 @@ def superellipse(cx, cy, a, b, r, n=400):
 def plot_obstacle(args):
     scenario = load_scenario(args.scenario or "obstacle", args.scenario_file)
     fig, ax = plt.subplots(figsize=(10.5, 7.5))
-    flights = []
-    for path in args.csv:
-        c = read_csv(path)
-        flights.append((path,) + tuple(trajectory(c)))
+    flights = read_flights(args.csv)
     heights = np.concatenate([xyz[2] for _, xyz, _, _ in flights]) if flights else np.array([])
     z = float(np.median(heights)) if heights.size else None
     for o in constraints_of(scenario, "super_ellipsoid"):
@@ -270,15 +281,7 @@ def plot_obstacle(args):
         lo, hi = b["min_m"], b["max_m"]
         ax.plot([lo[0], hi[0], hi[0], lo[0], lo[0]], [lo[1], lo[1], hi[1], hi[1], lo[1]], "k-",
                 lw=1.2, label="outer box")
-    source = None
-    for path, (x, y, _), (ax_, ay, _), source in flights:
-        line, = ax.plot(x, y, lw=0.9, label=label_of(path))
-        ax.plot(ax_, ay, lw=0.6, ls=":", color=line.get_color())
-    ax.set_aspect("equal")
-    ax.set_xlabel("x [m]")
-    ax.set_ylabel("y [m]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8)
+    source = plot_from_above(ax, flights)
     title = args.title or ("Trajectories around the obstacle, from above (Fig. 7, %s)\n"
                            "safety margin: the zero set of the barrier; dotted: takeoff" % source)
     finish(fig, args.output, title)
