@@ -4,7 +4,6 @@
 #include <cmath>
 #include <cstdio>
 
-#include "cbf_teleop/core/attitude_map.h"
 #include "cbf_teleop/core/expertise.h"
 
 namespace cbf_teleop {
@@ -39,11 +38,8 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
     }
 
     const QuadrotorState& truth = sim.state();
-    PilotObservation seen;
-    seen.position_m = truth.position_m;
-    seen.velocity_mps = truth.velocity_mps;
-    seen.yaw_rad = eulerZxyFromRotation(truth.orientation.toRotationMatrix()).z();
-    const PilotOutput out = pilot.update(t, seen);
+    const PilotOutput out =
+        pilot.update(t, observeVehicle(truth.position_m, truth.velocity_mps, truth.orientation));
     bool joystick_new = false;
     if (out.new_sample) {
       // Through the gamepad's axes, as rectifier_node sees a `joy` message.

@@ -1022,4 +1022,14 @@ void Pilot::finishSample() {
   c.thrust_pwm = quantise(stick_thrust_, 0.0) * params_.thrust_pwm_max;
 }
 
+PilotObservation observeVehicle(const Eigen::Vector3d& position_m,
+                                const Eigen::Vector3d& velocity_mps,
+                                const Eigen::Quaterniond& orientation) {
+  PilotObservation seen;
+  seen.position_m = position_m;
+  seen.velocity_mps = velocity_mps;
+  seen.yaw_rad = eulerZxyFromRotation(orientation.toRotationMatrix()).z();
+  return seen;
+}
+
 }  // namespace cbf_teleop

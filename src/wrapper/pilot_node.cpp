@@ -6,7 +6,6 @@
 #include <cmath>
 #include <limits>
 
-#include "cbf_teleop/core/attitude_map.h"
 #include "cbf_teleop/wrapper/config.h"
 #include "cbf_teleop/wrapper/conversions.h"
 #include "cbf_teleop/wrapper/yaml_reader.h"
@@ -88,9 +87,7 @@ void PilotNode::truthCallback(const nav_msgs::Odometry::ConstPtr& msg) {
   const Eigen::Quaterniond q = toEigen(msg->pose.pose.orientation);
   const Eigen::Vector3d v_body(msg->twist.twist.linear.x, msg->twist.twist.linear.y,
                                msg->twist.twist.linear.z);
-  seen_.position_m = toEigen(msg->pose.pose.position);
-  seen_.velocity_mps = q * v_body;
-  seen_.yaw_rad = eulerZxyFromRotation(q.toRotationMatrix()).z();
+  seen_ = observeVehicle(toEigen(msg->pose.pose.position), q * v_body, q);
   has_seen_ = true;
 }
 

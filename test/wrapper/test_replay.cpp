@@ -269,11 +269,8 @@ Flight fly(const std::string& bag_path, const NodeConfig& config, const std::str
     }
     if (us % 1000 == 0) {
       const QuadrotorState& truth = sim.state();
-      PilotObservation seen;
-      seen.position_m = truth.position_m;
-      seen.velocity_mps = truth.velocity_mps;
-      seen.yaw_rad = eulerZxyFromRotation(truth.orientation.toRotationMatrix()).z();
-      const PilotOutput out = pilot.update(t, seen);
+      const PilotOutput out =
+          pilot.update(t, observeVehicle(truth.position_m, truth.velocity_mps, truth.orientation));
       if (out.new_sample) {
         sensor_msgs::Joy joy;
         joy.header.seq = joy_seq++;

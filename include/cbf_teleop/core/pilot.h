@@ -8,6 +8,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <Eigen/Geometry>
 
 #include "cbf_teleop/core/command.h"
 #include "cbf_teleop/core/thrust_map.h"
@@ -185,6 +186,12 @@ struct PilotObservation {
   Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;  ///< ψ of eq. (1), REP-103.
 };
+
+/// The observation of a vehicle at `position_m` moving at `velocity_mps` (world ENU) with body
+/// attitude `orientation` (body → world): its yaw is the ψ of the ZXY Euler angles of eq. (1).
+PilotObservation observeVehicle(const Eigen::Vector3d& position_m,
+                                const Eigen::Vector3d& velocity_mps,
+                                const Eigen::Quaterniond& orientation);
 
 /// Where the pilot is in its script.
 enum class PilotPhase { kIdle, kArming, kTakeoff, kFlying, kLanding, kDone };
