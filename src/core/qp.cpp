@@ -727,6 +727,12 @@ __attribute__((noinline)) QpStatus generalStep(ActiveSet& s, int row, V3 np, dou
     s.lam[2] -= t * r2;
     removeActive(s, j, weight);
     ++iterations;
+    // The common continuation, a swap (the row now enters with a full step), takes the inline
+    // full step; the same decisions in the same arithmetic as the loop's.
+    if (s.k > 0 && iterations < max_iterations && tryFullStep(s, row, np, bp, nnp, v, y, weight)) {
+      iterations += 1 + settleMultipliers(s, v, y, weight);
+      return QpStatus::kOptimal;
+    }
   }
 }
 // The dual active-set method of Goldfarb and Idnani (Math. Programming 27, 1983) for
