@@ -58,7 +58,7 @@ string qp_status          # optimal, relaxed, infeasible, iteration_limit, inval
 int32 qp_iterations
 int32 qp_rows
 float64 qp_relaxation     # uniform relaxation of the barrier rows when relaxed [m/s^2]
-float64 qp_solve_time_s   # wall time of the rectifier step
+float64 qp_solve_time_s   # wall time of the step (estimate, supervisor, rectifier)
 
 # Running expertise of eq. (21) since arming (smaller is better)
 float64 expertise_roll_rad2

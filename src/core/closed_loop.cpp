@@ -4,19 +4,14 @@
 #include <cmath>
 #include <cstdio>
 
-#include "cbf_teleop/core/expertise.h"
-
 namespace cbf_teleop {
 
 FlightSummary runClosedLoop(const ClosedLoopConfig& config,
                             const std::function<void(const ClosedLoopStep&)>& on_step) {
   QuadrotorSim sim(config.sim);
-  Rectifier rectifier(config.rectifier, config.barriers);
-  StateEstimator estimator(config.estimator);
-  FlightSupervisor supervisor(config.supervisor, config.rectifier.thrust_map,
-                              config.rectifier.acceleration_map.mass_kg, true);
+  SupervisedRectifier rectifier(config.rectifier, config.barriers, config.estimator,
+                                config.supervisor, config.latency_compensation_s);
   Pilot pilot(config.pilot);
-  ExpertiseAccumulator expertise;
   FlightMonitor monitor(config.barriers);
 
   sim.reset(config.start_m, config.start_yaw_rad, 0.0);
@@ -24,8 +19,6 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
   const int num_buttons = config.joystick.requiredButtons();
   std::vector<float> axes(num_axes, 0.0f);
   std::vector<std::int32_t> buttons(num_buttons, 0);
-  JoystickReading reading;
-  RectifierResult result;
 
   const double dt = 1.0 / config.control_rate_hz;
   const long steps = std::lround(config.duration_s * config.control_rate_hz);
@@ -34,43 +27,29 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
     sim.stepTo(t);
     MocapSample sample;
     while (sim.popMocap(t, &sample)) {
-      estimator.addPose(sample.delivery_time_s, sample.position_m, sample.orientation);
+      rectifier.addPose(sample.delivery_time_s, sample.position_m, sample.orientation);
     }
 
     const QuadrotorState& truth = sim.state();
     const PilotOutput out =
         pilot.update(t, observeVehicle(truth.position_m, truth.velocity_mps, truth.orientation));
-    bool joystick_new = false;
     if (out.new_sample) {
       // Through the gamepad's axes, as rectifier_node sees a `joy` message.
       encodeJoystick(config.joystick, out.command, out.arm, out.disarm, out.emergency, axes.data(),
                      num_axes, buttons.data(), num_buttons);
-      reading = mapJoystick(config.joystick, axes.data(), num_axes, buttons.data(), num_buttons);
-      joystick_new = true;
+      rectifier.receiveJoystick(
+          mapJoystick(config.joystick, axes.data(), num_axes, buttons.data(), num_buttons), t);
     }
 
-    SupervisorInputs inputs;
-    inputs.joystick = joystick_new ? &reading : nullptr;
-    inputs.joystick_receive_s = t;
-    inputs.estimator_initialized = estimator.initialized();
-    inputs.pose_age_s = estimator.ageS(t);
-    if (estimator.initialized())
-      inputs.state = estimator.predict(t + config.latency_compensation_s);
-    const SupervisorDecision& pre = supervisor.preStep(t, inputs);
-    if (pre.just_armed) {
-      rectifier.reset();
-      expertise.reset();
-    }
-    const bool rectified = pre.rectify;
-    if (rectified) rectifier.step(pre.command, inputs.state, t, &result);
-    const SupervisorDecision& decision = supervisor.postStep(rectified ? &result : nullptr);
+    const SupervisedStep& step = rectifier.step(t);
+    const SupervisorDecision& decision = *step.decision;
     sim.setCommand(decision.command, t);
 
     monitor.addTruth(t, truth.position_m);
-    if (rectified && decision.mode == FlightMode::kArmed) {
-      expertise.add(t, result.pilot, result.rectified, result.u_mps2, result.u_hat_mps2);
-      monitor.addRectifierStep(result.overridden, result.qp.status == QpStatus::kRelaxed,
-                               expertise.value());
+    if (step.rectified && decision.mode == FlightMode::kArmed) {
+      monitor.addRectifierStep(step.result->overridden,
+                               step.result->qp.status == QpStatus::kRelaxed,
+                               rectifier.expertise().value());
     }
     if (sim.crash().crashed) {
       const CrashReport& c = sim.crash();
@@ -86,7 +65,7 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
       s.truth = &truth;
       s.pilot = &out;
       s.decision = &decision;
-      s.result = rectified ? &result : nullptr;
+      s.result = step.result;
       on_step(s);
     }
   }

@@ -20,10 +20,8 @@ RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const Node
       nh_(nh),
       pnh_(pnh),
       diagnostics_(nh, pnh),
-      rectifier_(config.rectifier.rectifier, config.rectifier.barriers),
-      estimator_(config.rectifier.estimator),
-      supervisor_(config.supervisor, config.rectifier.rectifier.thrust_map,
-                  config.rectifier.rectifier.acceleration_map.mass_kg, true) {
+      core_(config.rectifier.rectifier, config.rectifier.barriers, config.rectifier.estimator,
+            config.supervisor, config.rectifier.latency_compensation_s) {
   cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 1);
   // A deep queue: a recorder stalled for a moment must not lose ticks, or the bag cannot be
   // replayed exactly past them (rectifier_replay needs every armed tick's status).
@@ -76,22 +74,14 @@ void RectifierNode::joyCallback(const sensor_msgs::Joy::ConstPtr& msg) {
   const JoystickReading reading =
       mapJoystick(config_.joystick, msg->axes.data(), static_cast<int>(msg->axes.size()),
                   msg->buttons.data(), static_cast<int>(msg->buttons.size()));
-  if (!reading.valid) {
+  const ros::Time received = ros::Time::now();
+  if (!core_.receiveJoystick(reading, received.toSec())) {
     ++rejected_joy_;
     ROS_WARN_THROTTLE(1.0, "rectifier_node: joystick message rejected: %s (axes %zu, buttons %zu)",
                       reading.message, msg->axes.size(), msg->buttons.size());
     return;
   }
-  // Latest-only, but a short button press between two steps must not be lost.
-  const bool arm = reading.arm || (joy_pending_ && joy_reading_.arm);
-  const bool disarm = reading.disarm || (joy_pending_ && joy_reading_.disarm);
-  const bool emergency = reading.emergency || (joy_pending_ && joy_reading_.emergency);
-  joy_reading_ = reading;
-  joy_reading_.arm = arm;
-  joy_reading_.disarm = disarm;
-  joy_reading_.emergency = emergency;
-  joy_pending_ = true;
-  joy_receive_time_ = ros::Time::now();
+  joy_receive_time_ = received;
   joy_stamp_ = msg->header.stamp;
   joy_rate_->tick();
 }
@@ -136,7 +126,7 @@ void RectifierNode::lookupTfPose() {
 void RectifierNode::fusePendingPoses() {
   for (int i = 0; i < num_pending_poses_; ++i) {
     const PendingPose& p = pending_poses_[i];
-    const PoseCheck check = estimator_.addPose(p.stamp.toSec(), p.position_m, p.orientation);
+    const PoseCheck check = core_.addPose(p.stamp.toSec(), p.position_m, p.orientation);
     ++poses_fused_;
     last_pose_seq_ = p.seq;
     if (check == PoseCheck::kAccepted) {
@@ -145,7 +135,6 @@ void RectifierNode::fusePendingPoses() {
       ++rejected_poses_;
       ROS_WARN_THROTTLE(1.0, "rectifier_node: pose rejected: %s", toString(check));
     }
-    last_pose_check_ = check;
   }
   num_pending_poses_ = 0;
 }
@@ -158,44 +147,22 @@ void RectifierNode::step(const ros::Time& clock) {
   // TCP connection, mocap may run on another machine's clock); timing the step before its own
   // input would give the pose a negative age and skip the latency compensation.
   const ros::Time now = std::max({clock, last_step_time_, last_pose_stamp_});
-  const double t = now.toSec();
-
-  SupervisorInputs inputs;
-  inputs.joystick = joy_pending_ ? &joy_reading_ : nullptr;
-  inputs.joystick_receive_s = joy_receive_time_.toSec();
-  inputs.estimator_initialized = estimator_.initialized();
-  inputs.pose_age_s = estimator_.ageS(t);
-  inputs.last_pose_check = last_pose_check_;
-  if (estimator_.initialized()) {
-    inputs.state = estimator_.predict(t + config_.rectifier.latency_compensation_s);
-  }
-  joy_pending_ = false;
 
   const auto start = std::chrono::steady_clock::now();
-  const SupervisorDecision& pre = supervisor_.preStep(t, inputs);
-  if (pre.just_armed) {
-    rectifier_.reset();
-    expertise_.reset();
-  }
-  have_result_ = pre.rectify;
-  rectifier_input_ = pre.command;
-  if (pre.rectify) rectifier_.step(pre.command, inputs.state, t, &result_);
-  const SupervisorDecision& out = supervisor_.postStep(have_result_ ? &result_ : nullptr);
-  const double solve_time_s =
+  const SupervisedStep& step = core_.step(now.toSec());
+  const double step_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  max_solve_time_s_ = std::max(max_solve_time_s_, solve_time_s);
+  max_step_time_s_ = std::max(max_step_time_s_, step_time_s);
+  const SupervisorDecision& out = *step.decision;
 
   cmd_pub_.publish(toTwist(out.command));
 
-  if (have_result_ && out.mode == FlightMode::kArmed) {
-    expertise_.add(t, result_.pilot, result_.rectified, result_.u_mps2, result_.u_hat_mps2);
-  }
   relaxed_steps_ += out.qp_relaxed ? 1 : 0;
   failed_steps_ += out.rectifier_failed ? 1 : 0;
   logEvents(out);
   if (out.mode == FlightMode::kEmergency) callEmergencyService();
-  publishStatus(now, out, solve_time_s);
-  markers_->update(now, inputs.state, have_result_ ? &result_ : nullptr, out, expertise_.value());
+  publishStatus(now, step, step_time_s);
+  markers_->update(now, step.state, step.result, out, core_.expertise().value());
   last_step_time_ = now;
   ++tick_;
   joy_received_this_tick_ = 0;
@@ -236,8 +203,10 @@ void RectifierNode::callEmergencyService() {
   }
 }
 
-void RectifierNode::publishStatus(const ros::Time& now, const SupervisorDecision& d,
-                                  double solve_time_s) {
+void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& step,
+                                  double step_time_s) {
+  const SupervisorDecision& d = *step.decision;
+  const StateEstimator& estimator = core_.estimator();
   if (status_pub_.getNumSubscribers() == 0) return;
   cbf_teleop::RectifierStatus s;
   s.header.stamp = now;
@@ -258,17 +227,17 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisorDecision
   s.joy_receive_stamp = joy_receive_time_;
   s.pose_stamp = last_pose_stamp_;
   s.joy_age_s = d.joystick_age_s;
-  s.pose_age_s = estimator_.ageS(now.toSec());
+  s.pose_age_s = estimator.ageS(now.toSec());
   s.tick = tick_;
   s.poses_fused = poses_fused_;
   s.pose_seq = last_pose_seq_;
   s.joy_received = joy_received_;
   s.joy_received_this_tick = joy_received_this_tick_;
   s.joy_seq = last_joy_seq_;
-  s.estimator_initialized = estimator_.initialized();
-  if (estimator_.initialized()) {
+  s.estimator_initialized = estimator.initialized();
+  if (estimator.initialized()) {
     const VehicleState state =
-        estimator_.predict(now.toSec() + config_.rectifier.latency_compensation_s);
+        estimator.predict(now.toSec() + config_.rectifier.latency_compensation_s);
     s.position.x = state.position_m.x();
     s.position.y = state.position_m.y();
     s.position.z = state.position_m.z();
@@ -283,11 +252,12 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisorDecision
   s.yaw_rate_radps = d.command.yaw_rate_radps;
   s.thrust_pwm = d.command.thrust_pwm;
   s.thrust_n = pwmToThrust(config_.rectifier.rectifier.thrust_map, d.command.thrust_pwm);
-  if (have_result_) {
-    const RectifierResult& r = result_;
-    const auto& barriers = rectifier_.barriers();
-    s.pilot_roll_rad = rectifier_input_.roll_rad;
-    s.pilot_pitch_rad = rectifier_input_.pitch_rad;
+  const CrazyflieCommand& input = step.rectifier_input;
+  if (step.rectified) {
+    const RectifierResult& r = *step.result;
+    const auto& barriers = core_.rectifier().barriers();
+    s.pilot_roll_rad = input.roll_rad;
+    s.pilot_pitch_rad = input.pitch_rad;
     s.pilot_thrust_n = r.pilot.thrust_n;
     s.u.x = r.u_mps2.x();
     s.u.y = r.u_mps2.y();
@@ -314,10 +284,10 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisorDecision
   }
   // What the rectifier was given: the pilot's command (yaw rate from the yaw hold) when ARMED,
   // the failsafe's command in a joystick-lost hold.
-  s.pilot_yaw_rate_radps = rectifier_input_.yaw_rate_radps;
-  s.pilot_thrust_pwm = rectifier_input_.thrust_pwm;
-  s.qp_solve_time_s = solve_time_s;
-  const Expertise e = expertise_.value();
+  s.pilot_yaw_rate_radps = input.yaw_rate_radps;
+  s.pilot_thrust_pwm = input.thrust_pwm;
+  s.qp_solve_time_s = step_time_s;
+  const Expertise e = core_.expertise().value();
   s.expertise_roll_rad2 = e.roll_rad2;
   s.expertise_pitch_rad2 = e.pitch_rad2;
   s.expertise_thrust_n2 = e.thrust_n2;
@@ -327,11 +297,11 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisorDecision
 }
 
 void RectifierNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
-  const FlightMode mode = supervisor_.mode();
+  const FlightMode mode = core_.supervisor().mode();
   if (mode == FlightMode::kEmergency) {
     status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "EMERGENCY (zero thrust latched)");
   } else if (mode == FlightMode::kFailsafe) {
-    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, supervisor_.decision().reason);
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, core_.supervisor().decision().reason);
   } else if (failed_steps_ > 0 || overruns_ > 0) {
     status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "QP failures or loop overruns");
   } else {
@@ -344,7 +314,7 @@ void RectifierNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   status.add("rejected poses", rejected_poses_);
   status.add("dropped poses", dropped_poses_);
   status.add("rejected joystick messages", rejected_joy_);
-  status.add("max step time [s]", max_solve_time_s_);
+  status.add("max step time [s]", max_step_time_s_);
 }
 
 }  // namespace wrapper

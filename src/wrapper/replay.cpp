@@ -27,6 +27,7 @@
 #include "cbf_teleop/core/barrier.h"
 #include "cbf_teleop/core/flight_monitor.h"
 #include "cbf_teleop/core/state_estimator.h"
+#include "cbf_teleop/core/supervised_rectifier.h"
 #include "cbf_teleop/core/thrust_map.h"
 #include "cbf_teleop/wrapper/conversions.h"
 
@@ -199,130 +200,71 @@ void barrierValues(const std::vector<NamedBarrier>& barriers, bool have_state,
   }
 }
 
-/// The estimate a status carries (the node computed it with the same predict() call it fed
-/// the rectifier, so the doubles are the rectifier's input).
-struct RecordedEstimate {
-  bool initialized = false;
-  double pose_age_s = 0.0;
-  VehicleState state;
-};
-
-/// RectifierNode's step, callbacks and objects, without ROS: the same core calls in the same
-/// order (see rectifier_node.cpp; keep the two in step).
+/// RectifierNode's step (the same SupervisedRectifier) with the node's bookkeeping that a replay
+/// needs: bag samples in, a ReplayRow out.
 class NodeMirror {
  public:
   explicit NodeMirror(const NodeConfig& config)
       : config_(config),
-        rectifier_(config.rectifier.rectifier, config.rectifier.barriers),
-        estimator_(config.rectifier.estimator) {
-    resetSupervisor();
-  }
+        core_(config.rectifier.rectifier, config.rectifier.barriers, config.rectifier.estimator,
+              config.supervisor, config.rectifier.latency_compensation_s) {}
 
-  /// A fresh supervisor and rectifier, no pending joystick message: the node's state at a
-  /// DISARMED tick as far as anything later depends on it (bar the last joystick reading,
-  /// see preRoll()).
-  void resetSupervisor() {
-    supervisor_ = std::make_unique<FlightSupervisor>(
-        config_.supervisor, config_.rectifier.rectifier.thrust_map,
-        config_.rectifier.rectifier.acceleration_map.mass_kg, true);
-    rectifier_.reset();
-    joy_pending_ = false;
-  }
+  /// A fresh supervisor and rectifier, no pending joystick message (see
+  /// SupervisedRectifier::resetSupervision()).
+  void resetSupervisor() { core_.resetSupervision(); }
 
   /// Gives a fresh supervisor the joystick reading the node had before a sync tick, so that the
   /// arm button's edge is judged as the node judged it.
   void preRoll(const ros::Time& now, const JoystickReading& reading, const ros::Time& received) {
-    SupervisorInputs inputs;
-    inputs.joystick = &reading;
-    inputs.joystick_receive_s = received.toSec();
-    supervisor_->preStep(now.toSec(), inputs);
-    supervisor_->postStep(nullptr);
+    core_.preRoll(now.toSec(), reading, received.toSec());
   }
 
   /// RectifierNode::fusePendingPoses() for one pose.
   void fusePose(const PoseSample& p) {
-    const PoseCheck check = estimator_.addPose(p.stamp.toSec(), p.position_m, p.orientation);
-    if (check == PoseCheck::kAccepted) last_pose_stamp_ = p.stamp;
-    last_pose_check_ = check;
+    core_.addPose(p.stamp.toSec(), p.position_m, p.orientation);
   }
 
   /// RectifierNode::joyCallback() with the receive time the node recorded.
   void receiveJoy(const JoySample& j, const ros::Time& received) {
-    const JoystickReading reading =
+    core_.receiveJoystick(
         mapJoystick(config_.joystick, j.axes.data(), static_cast<int>(j.axes.size()),
-                    j.buttons.data(), static_cast<int>(j.buttons.size()));
-    if (!reading.valid) return;
-    const bool arm = reading.arm || (joy_pending_ && joy_reading_.arm);
-    const bool disarm = reading.disarm || (joy_pending_ && joy_reading_.disarm);
-    const bool emergency = reading.emergency || (joy_pending_ && joy_reading_.emergency);
-    joy_reading_ = reading;
-    joy_reading_.arm = arm;
-    joy_reading_.disarm = disarm;
-    joy_reading_.emergency = emergency;
-    joy_pending_ = true;
-    joy_receive_time_ = received;
+                    j.buttons.data(), static_cast<int>(j.buttons.size())),
+        received.toSec());
   }
 
   /// For a sync tick: the receive time the node had for its last valid message.
-  void setJoyReceiveTime(const ros::Time& received) { joy_receive_time_ = received; }
+  void setJoyReceiveTime(const ros::Time& received) {
+    core_.setJoystickReceiveTime(received.toSec());
+  }
 
-  /// RectifierNode::step() at `now`; with `recorded`, the estimate is the recorded one.
-  void step(const ros::Time& now, const RecordedEstimate* recorded, ReplayRow* row) {
-    const double t = now.toSec();
-    SupervisorInputs inputs;
-    inputs.joystick = joy_pending_ ? &joy_reading_ : nullptr;
-    inputs.joystick_receive_s = joy_receive_time_.toSec();
-    if (recorded != nullptr) {
-      inputs.estimator_initialized = recorded->initialized;
-      inputs.pose_age_s = recorded->pose_age_s;
-      inputs.last_pose_check = PoseCheck::kAccepted;  // log text only
-      inputs.state = recorded->state;
-    } else {
-      inputs.estimator_initialized = estimator_.initialized();
-      inputs.pose_age_s = estimator_.ageS(t);
-      inputs.last_pose_check = last_pose_check_;
-      if (estimator_.initialized()) {
-        inputs.state = estimator_.predict(t + config_.rectifier.latency_compensation_s);
-      }
-    }
-    joy_pending_ = false;
-
-    const SupervisorDecision& pre = supervisor_->preStep(t, inputs);
-    const bool just_armed = pre.just_armed;
-    if (just_armed) rectifier_.reset();
-    const bool have_result = pre.rectify;
-    const CrazyflieCommand rectifier_input = pre.command;
-    if (have_result) rectifier_.step(rectifier_input, inputs.state, t, &row->result);
-    const SupervisorDecision& out = supervisor_->postStep(have_result ? &row->result : nullptr);
-
+  /// RectifierNode::step() at `now`; with `recorded`, the estimate is the recorded one (the node
+  /// computed it with the same predict() call it fed the rectifier, so the doubles are the
+  /// rectifier's input).
+  void step(const ros::Time& now, const GivenEstimate* recorded, ReplayRow* row) {
+    const SupervisedStep& step = core_.step(now.toSec(), recorded);
+    const SupervisorDecision& out = *step.decision;
     const ThrustMapParams& tm = config_.rectifier.rectifier.thrust_map;
-    row->stamp_s = t;
+    row->stamp_s = step.t_s;
     row->mode = out.mode;
     row->reason = out.reason;
-    row->just_armed = just_armed;
+    row->just_armed = step.just_armed;
     row->qp_relaxed = out.qp_relaxed;
     row->rectifier_failed = out.rectifier_failed;
-    row->estimator_initialized = inputs.estimator_initialized;
-    row->state = inputs.state;
-    row->pose_age_s = inputs.pose_age_s;
-    row->pilot = rectifier_input;
+    row->estimator_initialized = step.estimator_initialized;
+    row->state = step.state;
+    row->pose_age_s = step.pose_age_s;
+    row->pilot = step.rectifier_input;
     row->command = out.command;
-    row->pilot_thrust_n = pwmToThrust(tm, rectifier_input.thrust_pwm);
+    row->pilot_thrust_n = pwmToThrust(tm, step.rectifier_input.thrust_pwm);
     row->command_thrust_n = pwmToThrust(tm, out.command.thrust_pwm);
-    row->rectified = have_result;
-    barrierValues(config_.rectifier.barriers, inputs.estimator_initialized, inputs.state, &row->h);
+    row->rectified = step.rectified;
+    if (step.rectified) row->result = *step.result;
+    barrierValues(config_.rectifier.barriers, step.estimator_initialized, step.state, &row->h);
   }
 
  private:
   const NodeConfig& config_;
-  Rectifier rectifier_;
-  StateEstimator estimator_;
-  std::unique_ptr<FlightSupervisor> supervisor_;
-  bool joy_pending_ = false;
-  JoystickReading joy_reading_;
-  ros::Time joy_receive_time_;
-  ros::Time last_pose_stamp_;
-  PoseCheck last_pose_check_ = PoseCheck::kAccepted;
+  SupervisedRectifier core_;
 };
 
 }  // namespace
@@ -1215,7 +1157,7 @@ void BagReplay::Impl::runRecorded(const std::function<void(const ReplayRow&)>& o
       in.joys_mirrored = s.joy_received;
       in.last_joy_seq = s.joy_seq;
 
-      RecordedEstimate recorded{s.estimator_initialized, s.pose_age_s, s.state};
+      const GivenEstimate recorded{s.estimator_initialized, s.pose_age_s, s.state};
       mirror.step(s.stamp, use_estimator ? nullptr : &recorded, &row);
       if (!std::isfinite(first_stamp)) first_stamp = row.stamp_s;
       row.index = index;

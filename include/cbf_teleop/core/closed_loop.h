@@ -13,6 +13,7 @@
 #include "cbf_teleop/core/quadrotor_sim.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/core/state_estimator.h"
+#include "cbf_teleop/core/supervised_rectifier.h"
 
 namespace cbf_teleop {
 

@@ -14,10 +14,7 @@
 #include <memory>
 #include <string>
 
-#include "cbf_teleop/core/expertise.h"
-#include "cbf_teleop/core/flight_supervisor.h"
-#include "cbf_teleop/core/rectifier.h"
-#include "cbf_teleop/core/state_estimator.h"
+#include "cbf_teleop/core/supervised_rectifier.h"
 #include "cbf_teleop/wrapper/config.h"
 #include "cbf_teleop/wrapper/marker_publisher.h"
 
@@ -25,10 +22,10 @@ namespace cbf_teleop {
 namespace wrapper {
 
 /// The live rectifier: `joy` + `pose` (or tf) in, `cmd_vel` (crazyflie_ros convention), `~status`,
-/// `~markers`, `~config` and diagnostics out. A thin shell: callbacks convert and store, one step
-/// (from the timer, and with trigger: pose also on every pose) runs estimator → supervisor →
-/// rectifier → supervisor and publishes. All parameters are loaded and validated before
-/// construction (loadNodeConfig); nothing is read afterwards.
+/// `~markers`, `~config` and diagnostics out. A thin shell around SupervisedRectifier: callbacks
+/// convert and hand over, one step (from the timer, and with trigger: pose also on every pose)
+/// runs it and publishes. All parameters are loaded and validated before construction
+/// (loadNodeConfig); nothing is read afterwards.
 class RectifierNode {
  public:
   /// `config_yaml` is the parameter tree as YAML, published latched on ~config for replay.
@@ -53,7 +50,7 @@ class RectifierNode {
   void fusePendingPoses();
   void logEvents(const SupervisorDecision& decision);
   void callEmergencyService();
-  void publishStatus(const ros::Time& now, const SupervisorDecision& decision, double solve_time_s);
+  void publishStatus(const ros::Time& now, const SupervisedStep& step, double step_time_s);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
 
   NodeConfig config_;
@@ -74,17 +71,9 @@ class RectifierNode {
   std::unique_ptr<diagnostic_updater::FrequencyStatus> pose_rate_;
   std::unique_ptr<MarkerPublisher> markers_;
 
-  Rectifier rectifier_;
-  StateEstimator estimator_;
-  FlightSupervisor supervisor_;
-  ExpertiseAccumulator expertise_;
-  RectifierResult result_;
-  CrazyflieCommand rectifier_input_;
-  bool have_result_ = false;
+  SupervisedRectifier core_;
 
   // Stored by the callbacks, consumed by step().
-  bool joy_pending_ = false;
-  JoystickReading joy_reading_;
   ros::Time joy_receive_time_;
   ros::Time joy_stamp_;
   std::array<PendingPose, kPoseQueue> pending_poses_{};
@@ -102,14 +91,13 @@ class RectifierNode {
   // Bookkeeping for the status, diagnostics and throttled logs.
   ros::Time last_step_time_;
   ros::Time last_pose_stamp_;
-  PoseCheck last_pose_check_ = PoseCheck::kAccepted;
   long rejected_poses_ = 0;
   long dropped_poses_ = 0;
   long rejected_joy_ = 0;
   long relaxed_steps_ = 0;
   long failed_steps_ = 0;
   long overruns_ = 0;
-  double max_solve_time_s_ = 0.0;
+  double max_step_time_s_ = 0.0;
   bool emergency_called_ = false;
   ArmRefusal last_refusal_ = ArmRefusal::kNone;
   ros::Time last_refusal_time_;

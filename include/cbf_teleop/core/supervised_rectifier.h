@@ -1,0 +1,104 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+
+#include <limits>
+#include <vector>
+
+#include "cbf_teleop/core/expertise.h"
+#include "cbf_teleop/core/flight_supervisor.h"
+#include "cbf_teleop/core/joystick_map.h"
+#include "cbf_teleop/core/rectifier.h"
+#include "cbf_teleop/core/state_estimator.h"
+
+namespace cbf_teleop {
+
+/// An estimate taken as given instead of the estimator's (a replay on the recorded estimate).
+struct GivenEstimate {
+  bool initialized = false;
+  double pose_age_s = std::numeric_limits<double>::infinity();
+  VehicleState state;
+};
+
+/// What one SupervisedRectifier::step() did. The pointers are into the SupervisedRectifier and
+/// stay valid until its next step.
+struct SupervisedStep {
+  double t_s = 0.0;
+  bool estimator_initialized = false;  ///< What the supervisor was given.
+  double pose_age_s = std::numeric_limits<double>::infinity();
+  VehicleState state;                ///< The estimate at t_s + latency compensation (zero if none).
+  bool just_armed = false;           ///< Armed at this step (rectifier and expertise were reset).
+  bool rectified = false;            ///< The rectifier ran; `result` is this step's.
+  CrazyflieCommand rectifier_input;  ///< What the supervisor gave the rectifier (pilot + yaw hold).
+  const SupervisorDecision* decision = nullptr;  ///< Final (after postStep()); never null.
+  const RectifierResult* result = nullptr;       ///< Null unless `rectified`.
+};
+
+/// rectifier_node's pipeline without ROS: mocap poses into the state estimator, the gamepad's
+/// latest reading, and one step estimator → supervisor → rectifier → supervisor, with the
+/// expertise of eq. (21) over the ARMED steps. rectifier_node, the bag replay
+/// (rectifier_replay) and the lock-step closed loop all fly through this one object, so what is
+/// replayed and what is simulated is what flies.
+///
+/// Between two steps any number of poses (all fused, in order) and joystick readings (the latest
+/// is used, with the arm, disarm and emergency buttons ORed over the readings it replaced, so a
+/// press shorter than a step is not lost) may arrive.
+class SupervisedRectifier {
+ public:
+  /// Preconditions: every parameter struct validates, barriers from buildBarriers(), and
+  /// rectifier.thrust_map reaches m·g (as FlightSupervisor requires).
+  SupervisedRectifier(const RectifierParams& rectifier, std::vector<NamedBarrier> barriers,
+                      const StateEstimatorParams& estimator, const SupervisorParams& supervisor,
+                      double latency_compensation_s);
+
+  /// Fuses a pose stamped stamp_s [s] (StateEstimator::addPose()).
+  PoseCheck addPose(double stamp_s, const Eigen::Vector3d& position_m,
+                    const Eigen::Quaterniond& orientation);
+
+  /// Takes a decoded joystick message received at receive_s [s] (the clock of step()) for the
+  /// next step. Returns false, and ignores it, when it is invalid (reading.valid false).
+  bool receiveJoystick(const JoystickReading& reading, double receive_s);
+
+  /// One control step at t_s [s] (non-decreasing). With `given`, the supervisor and rectifier
+  /// get that estimate instead of the estimator's prediction.
+  const SupervisedStep& step(double t_s, const GivenEstimate* given = nullptr);
+
+  /// A fresh supervisor, rectifier and expertise, no pending joystick reading (the state of a
+  /// DISARMED step as far as anything later depends on it, bar the button baseline: preRoll()).
+  /// The estimator is kept.
+  void resetSupervision();
+
+  /// Gives the supervisor `reading` (received at receive_s) as the previous message, so that an
+  /// arm press after it is judged as an edge from it, without a step's other effects.
+  void preRoll(double t_s, const JoystickReading& reading, double receive_s);
+
+  /// Sets the receive time of the last joystick reading [s] (a replay starting mid-flight).
+  void setJoystickReceiveTime(double receive_s) { joystick_receive_s_ = receive_s; }
+
+  const StateEstimator& estimator() const { return estimator_; }
+  const Rectifier& rectifier() const { return rectifier_; }
+  const FlightSupervisor& supervisor() const { return supervisor_; }
+  const ExpertiseAccumulator& expertise() const { return expertise_; }
+  PoseCheck lastPoseCheck() const { return last_pose_check_; }
+  double latencyCompensationS() const { return latency_compensation_s_; }
+
+ private:
+  Rectifier rectifier_;
+  StateEstimator estimator_;
+  SupervisorParams supervisor_params_;
+  FlightSupervisor supervisor_;
+  ExpertiseAccumulator expertise_;
+  double latency_compensation_s_;
+
+  bool joystick_pending_ = false;
+  JoystickReading joystick_;
+  double joystick_receive_s_ = 0.0;
+  PoseCheck last_pose_check_ = PoseCheck::kAccepted;
+
+  RectifierResult result_;
+  SupervisedStep step_;
+};
+
+}  // namespace cbf_teleop

@@ -1,0 +1,98 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/core/supervised_rectifier.h"
+
+#include <utility>
+
+namespace cbf_teleop {
+
+SupervisedRectifier::SupervisedRectifier(const RectifierParams& rectifier,
+                                         std::vector<NamedBarrier> barriers,
+                                         const StateEstimatorParams& estimator,
+                                         const SupervisorParams& supervisor,
+                                         double latency_compensation_s)
+    : rectifier_(rectifier, std::move(barriers)),
+      estimator_(estimator),
+      supervisor_params_(supervisor),
+      supervisor_(supervisor, rectifier.thrust_map, rectifier.acceleration_map.mass_kg, true),
+      latency_compensation_s_(latency_compensation_s) {
+  step_.decision = &supervisor_.decision();
+}
+
+PoseCheck SupervisedRectifier::addPose(double stamp_s, const Eigen::Vector3d& position_m,
+                                       const Eigen::Quaterniond& orientation) {
+  last_pose_check_ = estimator_.addPose(stamp_s, position_m, orientation);
+  return last_pose_check_;
+}
+
+bool SupervisedRectifier::receiveJoystick(const JoystickReading& reading, double receive_s) {
+  if (!reading.valid) return false;
+  const bool arm = reading.arm || (joystick_pending_ && joystick_.arm);
+  const bool disarm = reading.disarm || (joystick_pending_ && joystick_.disarm);
+  const bool emergency = reading.emergency || (joystick_pending_ && joystick_.emergency);
+  joystick_ = reading;
+  joystick_.arm = arm;
+  joystick_.disarm = disarm;
+  joystick_.emergency = emergency;
+  joystick_pending_ = true;
+  joystick_receive_s_ = receive_s;
+  return true;
+}
+
+const SupervisedStep& SupervisedRectifier::step(double t_s, const GivenEstimate* given) {
+  SupervisorInputs inputs;
+  inputs.joystick = joystick_pending_ ? &joystick_ : nullptr;
+  inputs.joystick_receive_s = joystick_receive_s_;
+  if (given != nullptr) {
+    inputs.estimator_initialized = given->initialized;
+    inputs.pose_age_s = given->pose_age_s;
+    inputs.last_pose_check = PoseCheck::kAccepted;  // log text only
+    inputs.state = given->state;
+  } else {
+    inputs.estimator_initialized = estimator_.initialized();
+    inputs.pose_age_s = estimator_.ageS(t_s);
+    inputs.last_pose_check = last_pose_check_;
+    if (estimator_.initialized()) inputs.state = estimator_.predict(t_s + latency_compensation_s_);
+  }
+  joystick_pending_ = false;
+
+  const SupervisorDecision& pre = supervisor_.preStep(t_s, inputs);
+  step_.t_s = t_s;
+  step_.estimator_initialized = inputs.estimator_initialized;
+  step_.pose_age_s = inputs.pose_age_s;
+  step_.state = inputs.state;
+  step_.just_armed = pre.just_armed;
+  step_.rectified = pre.rectify;
+  step_.rectifier_input = pre.command;
+  if (pre.just_armed) {
+    rectifier_.reset();
+    expertise_.reset();
+  }
+  if (step_.rectified) rectifier_.step(step_.rectifier_input, inputs.state, t_s, &result_);
+  step_.result = step_.rectified ? &result_ : nullptr;
+  const SupervisorDecision& out = supervisor_.postStep(step_.result);
+  step_.decision = &out;
+  if (step_.rectified && out.mode == FlightMode::kArmed) {
+    expertise_.add(t_s, result_.pilot, result_.rectified, result_.u_mps2, result_.u_hat_mps2);
+  }
+  return step_;
+}
+
+void SupervisedRectifier::resetSupervision() {
+  const RectifierParams& p = rectifier_.params();
+  supervisor_ =
+      FlightSupervisor(supervisor_params_, p.thrust_map, p.acceleration_map.mass_kg, true);
+  rectifier_.reset();
+  expertise_.reset();
+  joystick_pending_ = false;
+  step_.decision = &supervisor_.decision();
+}
+
+void SupervisedRectifier::preRoll(double t_s, const JoystickReading& reading, double receive_s) {
+  SupervisorInputs inputs;
+  inputs.joystick = &reading;
+  inputs.joystick_receive_s = receive_s;
+  supervisor_.preStep(t_s, inputs);
+  supervisor_.postStep(nullptr);
+}
+
+}  // namespace cbf_teleop

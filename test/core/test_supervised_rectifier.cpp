@@ -1,0 +1,180 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+// SupervisedRectifier is the one pipeline rectifier_node, rectifier_replay and the lock-step
+// closed loop fly through. These tests pin what it adds to its parts: how joystick readings
+// between two steps are merged, that invalid ones are ignored, the given-estimate path of a
+// replay, the expertise over ARMED steps and resetSupervision().
+#include "cbf_teleop/core/supervised_rectifier.h"
+
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cmath>
+#include <limits>
+
+#include "scenarios.h"
+
+namespace cbf_teleop {
+namespace {
+
+constexpr double kDt = 0.01;
+
+class SupervisedRectifierTest : public ::testing::Test {
+ protected:
+  SupervisedRectifierTest()
+      : core_(test::crazyflieRectifier(AttitudeModel::kExact, true), test::scenarioBarriers("box"),
+              test::estimatorParams(), test::supervisorParams(), test::kLatencyCompensation_s),
+        mapping_(xbox360Mapping()) {}
+
+  JoystickReading reading(const CrazyflieCommand& sticks, bool arm, bool disarm = false,
+                          bool emergency = false) const {
+    std::array<float, 8> axes;
+    std::array<std::int32_t, 11> buttons;
+    EXPECT_TRUE(encodeJoystick(mapping_, sticks, arm, disarm, emergency, axes.data(), 8,
+                               buttons.data(), 11));
+    return mapJoystick(mapping_, axes.data(), 8, buttons.data(), 11);
+  }
+
+  // A vehicle hovering at `position` as mocap sees it (a pose per step).
+  void pose(const Eigen::Vector3d& position) {
+    EXPECT_EQ(core_.addPose(t_, position, Eigen::Quaterniond::Identity()), PoseCheck::kAccepted);
+  }
+
+  const SupervisedStep& step() {
+    const SupervisedStep& s = core_.step(t_);
+    t_ += kDt;
+    return s;
+  }
+
+  // Poses and an idle gamepad until the estimator is initialised and the buttons have a
+  // baseline; DISARMED throughout.
+  void settle() {
+    for (int i = 0; i < 5; ++i) {
+      pose(hover_);
+      EXPECT_TRUE(core_.receiveJoystick(reading(kIdle, false), t_));
+      EXPECT_EQ(step().decision->mode, FlightMode::kDisarmed);
+    }
+  }
+
+  // Arms with a press and release that both arrive between two steps.
+  const SupervisedStep& arm() {
+    pose(hover_);
+    EXPECT_TRUE(core_.receiveJoystick(reading(kIdle, true), t_));
+    EXPECT_TRUE(core_.receiveJoystick(reading(kIdle, false), t_));
+    return step();
+  }
+
+  static constexpr CrazyflieCommand kIdle{0.0, 0.0, 0.0, 0.0};
+  SupervisedRectifier core_;
+  JoystickMapping mapping_;
+  double t_ = 10.0;
+  Eigen::Vector3d hover_{0.0, 0.0, 0.8};
+};
+
+TEST_F(SupervisedRectifierTest, AnArmPressShorterThanAStepStillArms) {
+  settle();
+  const SupervisedStep& s = arm();
+  EXPECT_TRUE(s.just_armed);
+  EXPECT_EQ(s.decision->mode, FlightMode::kArmed);
+  EXPECT_TRUE(s.rectified);
+  ASSERT_NE(s.result, nullptr);
+  EXPECT_TRUE(s.estimator_initialized);
+  EXPECT_NEAR(s.state.position_m.z(), 0.8, 1e-6);
+}
+
+TEST_F(SupervisedRectifierTest, AnEmergencyPressShorterThanAStepIsNotLost) {
+  settle();
+  arm();
+  pose(hover_);
+  ASSERT_TRUE(core_.receiveJoystick(reading(kIdle, false, false, true), t_));
+  ASSERT_TRUE(core_.receiveJoystick(reading(kIdle, false), t_));
+  const SupervisedStep& s = step();
+  EXPECT_EQ(s.decision->mode, FlightMode::kEmergency);
+  EXPECT_EQ(s.decision->command.thrust_pwm, 0.0);
+  EXPECT_FALSE(s.rectified);
+  EXPECT_EQ(s.result, nullptr);
+}
+
+TEST_F(SupervisedRectifierTest, InvalidReadingsAreIgnoredAndTheJoystickGoesStale) {
+  settle();
+  arm();
+  JoystickReading bad = reading(kIdle, false);
+  bad.valid = false;
+  // Only invalid messages: the last valid one ages out after joy_timeout_s (0.5 s), then the
+  // joystick-lost failsafe takes over.
+  FlightMode mode = FlightMode::kArmed;
+  double lost_after_s = -1.0;
+  for (double elapsed = 0.0; elapsed < 1.0 && lost_after_s < 0.0; elapsed += kDt) {
+    pose(hover_);
+    EXPECT_FALSE(core_.receiveJoystick(bad, t_));
+    mode = step().decision->mode;
+    if (mode != FlightMode::kArmed) lost_after_s = elapsed;
+  }
+  EXPECT_EQ(mode, FlightMode::kFailsafe);
+  EXPECT_GT(lost_after_s, 0.45);
+  EXPECT_LT(lost_after_s, 0.55);
+}
+
+TEST_F(SupervisedRectifierTest, AGivenEstimateReplacesTheEstimator) {
+  settle();
+  GivenEstimate given;
+  given.initialized = true;
+  given.pose_age_s = 0.004;
+  given.state.position_m = Eigen::Vector3d(0.3, -0.2, 1.1);
+  given.state.velocity_mps = Eigen::Vector3d(0.1, 0.0, -0.2);
+  const SupervisedStep& s = core_.step(t_, &given);
+  EXPECT_EQ(s.state.position_m, given.state.position_m);
+  EXPECT_EQ(s.state.velocity_mps, given.state.velocity_mps);
+  EXPECT_EQ(s.pose_age_s, 0.004);
+  // Without it the estimator's own prediction is used.
+  const SupervisedStep& e = core_.step(t_ + kDt);
+  EXPECT_NEAR(e.state.position_m.z(), 0.8, 1e-6);
+  EXPECT_NEAR(e.pose_age_s, 2 * kDt, 1e-9);  // the last pose was at the step before
+}
+
+TEST_F(SupervisedRectifierTest, ExpertiseCountsArmedStepsAndRestartsAtArming) {
+  // Full thrust 5 cm below the box's ceiling (z = 1 m): the rectifier overrides.
+  hover_ = Eigen::Vector3d(0.0, 0.0, 0.95);
+  settle();
+  EXPECT_EQ(core_.expertise().value().duration_s, 0.0);
+  arm();
+  const CrazyflieCommand push{0.0, 0.0, 0.0, 60000.0};
+  for (int i = 0; i < 50; ++i) {
+    pose(hover_);
+    core_.receiveJoystick(reading(push, false), t_);
+    step();
+  }
+  const Expertise e = core_.expertise().value();
+  EXPECT_NEAR(e.duration_s, 50 * kDt, 1e-9);
+  EXPECT_GT(e.acceleration_m2ps4, 0.0);
+
+  // Disarm, re-arm: the integral starts again.
+  pose(hover_);
+  core_.receiveJoystick(reading(kIdle, false, true), t_);
+  EXPECT_EQ(step().decision->mode, FlightMode::kDisarmed);
+  pose(hover_);
+  core_.receiveJoystick(reading(kIdle, false), t_);
+  step();
+  EXPECT_TRUE(arm().just_armed);
+  EXPECT_EQ(core_.expertise().value().duration_s, 0.0);
+}
+
+TEST_F(SupervisedRectifierTest, ResetSupervisionDisarmsAndForgetsThePendingReading) {
+  settle();
+  arm();
+  pose(hover_);
+  core_.receiveJoystick(reading(kIdle, false), t_);
+  core_.resetSupervision();
+  EXPECT_EQ(core_.supervisor().mode(), FlightMode::kDisarmed);
+  // The reading received before the reset is gone, so this step has no joystick message and
+  // the fresh supervisor has no button baseline: a press in the next message is not an edge.
+  EXPECT_EQ(step().decision->mode, FlightMode::kDisarmed);
+  EXPECT_FALSE(arm().just_armed);
+  // With the baseline given by preRoll() it is.
+  core_.resetSupervision();
+  core_.preRoll(t_, reading(kIdle, false), t_);
+  EXPECT_TRUE(arm().just_armed);
+  EXPECT_TRUE(core_.estimator().initialized());  // kept
+}
+
+}  // namespace
+}  // namespace cbf_teleop
