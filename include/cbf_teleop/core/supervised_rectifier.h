@@ -22,8 +22,8 @@ struct GivenEstimate {
   VehicleState state;
 };
 
-/// What one SupervisedRectifier::step() did. The pointers are into the SupervisedRectifier and
-/// stay valid until its next step.
+/// What one SupervisedRectifier::step() did. The pointers are into the SupervisedRectifier; what
+/// they point to changes at its next step() or resetSupervision().
 struct SupervisedStep {
   double t_s = 0.0;
   bool estimator_initialized = false;  ///< What the supervisor was given.
