@@ -9,8 +9,8 @@ namespace cbf_teleop {
 FlightSummary runClosedLoop(const ClosedLoopConfig& config,
                             const std::function<void(const ClosedLoopStep&)>& on_step) {
   QuadrotorSim sim(config.sim);
-  SupervisedRectifier rectifier(config.rectifier, config.barriers, config.estimator,
-                                config.supervisor, config.latency_compensation_s);
+  SupervisedRectifier supervised(config.rectifier, config.barriers, config.estimator,
+                                 config.supervisor, config.latency_compensation_s);
   Pilot pilot(config.pilot);
   FlightMonitor monitor(config.barriers);
 
@@ -27,7 +27,7 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
     sim.stepTo(t);
     MocapSample sample;
     while (sim.popMocap(t, &sample)) {
-      rectifier.addPose(sample.delivery_time_s, sample.position_m, sample.orientation);
+      supervised.addPose(sample.delivery_time_s, sample.position_m, sample.orientation);
     }
 
     const QuadrotorState& truth = sim.state();
@@ -37,11 +37,11 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
       // Through the gamepad's axes, as rectifier_node sees a `joy` message.
       encodeJoystick(config.joystick, out.command, out.arm, out.disarm, out.emergency, axes.data(),
                      num_axes, buttons.data(), num_buttons);
-      rectifier.receiveJoystick(
+      supervised.receiveJoystick(
           mapJoystick(config.joystick, axes.data(), num_axes, buttons.data(), num_buttons), t);
     }
 
-    const SupervisedStep& step = rectifier.step(t);
+    const SupervisedStep& step = supervised.step(t);
     const SupervisorDecision& decision = *step.decision;
     sim.setCommand(decision.command, t);
 
@@ -49,7 +49,7 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
     if (step.rectified && decision.mode == FlightMode::kArmed) {
       monitor.addRectifierStep(step.result->overridden,
                                step.result->qp.status == QpStatus::kRelaxed,
-                               rectifier.expertise().value());
+                               supervised.expertise().value());
     }
     if (sim.crash().crashed) {
       const CrashReport& c = sim.crash();

@@ -206,7 +206,6 @@ void RectifierNode::callEmergencyService() {
 void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& step,
                                   double step_time_s) {
   const SupervisorDecision& d = *step.decision;
-  const StateEstimator& estimator = core_.estimator();
   if (status_pub_.getNumSubscribers() == 0) return;
   cbf_teleop::RectifierStatus s;
   s.header.stamp = now;
@@ -227,17 +226,17 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
   s.joy_receive_stamp = joy_receive_time_;
   s.pose_stamp = last_pose_stamp_;
   s.joy_age_s = d.joystick_age_s;
-  s.pose_age_s = estimator.ageS(now.toSec());
+  s.pose_age_s = step.pose_age_s;
   s.tick = tick_;
   s.poses_fused = poses_fused_;
   s.pose_seq = last_pose_seq_;
   s.joy_received = joy_received_;
   s.joy_received_this_tick = joy_received_this_tick_;
   s.joy_seq = last_joy_seq_;
-  s.estimator_initialized = estimator.initialized();
-  if (estimator.initialized()) {
-    const VehicleState state =
-        estimator.predict(now.toSec() + config_.rectifier.latency_compensation_s);
+  // The estimate the step used (predicted to now + latency_compensation_s).
+  s.estimator_initialized = step.estimator_initialized;
+  if (step.estimator_initialized) {
+    const VehicleState& state = step.state;
     s.position.x = state.position_m.x();
     s.position.y = state.position_m.y();
     s.position.z = state.position_m.z();

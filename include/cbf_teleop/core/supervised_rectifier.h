@@ -81,8 +81,6 @@ class SupervisedRectifier {
   const Rectifier& rectifier() const { return rectifier_; }
   const FlightSupervisor& supervisor() const { return supervisor_; }
   const ExpertiseAccumulator& expertise() const { return expertise_; }
-  PoseCheck lastPoseCheck() const { return last_pose_check_; }
-  double latencyCompensationS() const { return latency_compensation_s_; }
 
  private:
   Rectifier rectifier_;
