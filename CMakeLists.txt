@@ -178,4 +178,6 @@ if(CATKIN_ENABLE_TESTING)
       add_rostest(test/ros/sim_closed_loop.test ARGS scenario:=${scenario} pilot:=${pilot})
     endforeach()
   endforeach()
+  add_rostest(test/ros/sim_closed_loop.test
+              ARGS scenario:=box pilot:=circler duration_s:=20 rectifier_late_s:=4)
 endif()

@@ -17,8 +17,10 @@
   <arg name="cmd_vel_topic" default="cmd_vel"/>
   <arg name="output" default="screen"/>
   <arg name="trigger" default="timer" doc="timer | pose (also step on every pose, cuts latency)"/>
+  <arg name="launch_prefix" default="" doc="e.g. 'gdb -ex run --args' or 'valgrind'"/>
 
   <node name="rectifier_node" pkg="cbf_teleop" type="rectifier_node" output="$(arg output)"
+        launch-prefix="$(arg launch_prefix)"
         required="true">
     <rosparam command="load" file="$(arg vehicle_file)"/>
     <rosparam command="load" file="$(arg rectifier_file)"/>

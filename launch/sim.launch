@@ -15,6 +15,7 @@
   <arg name="start" default="$(eval {'box': '[0.0, 0.0, 0.0]', 'tube': '[0.7, 0.0, 0.0]'}.get(scenario, '[0.73, 0.0, 0.0]'))"
        doc="where the vehicle stands on the floor [m]"/>
   <arg name="output" default="screen"/>
+  <arg name="rectifier_launch_prefix" default="" doc="launch-prefix of rectifier_node (gdb, ...)"/>
   <arg name="lockstep" default="false"
        doc="true: simulated time on /clock, each pose waits for the rectifier (tests, fast runs)"/>
 
@@ -26,6 +27,7 @@
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="output" value="$(arg output)"/>
     <arg name="trigger" value="$(eval 'pose' if lockstep else 'timer')"/>
+    <arg name="launch_prefix" value="$(arg rectifier_launch_prefix)"/>
   </include>
 
   <node name="quadrotor_sim_node" pkg="cbf_teleop" type="quadrotor_sim_node" output="screen"
@@ -48,5 +50,6 @@
     <rosparam command="load" file="$(find cbf_teleop)/config/scenarios/$(arg scenario).yaml"/>
     <param name="pilot/profile" value="$(arg pilot)"/>
     <param name="pilot/seed" value="$(arg seed)"/>
+    <remap from="rectifier_status" to="rectifier_node/status"/>
   </node>
 </launch>

@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Prints every failed test case of a catkin test_results folder and a closing
-'N passed, N failed, N skipped' line. Exits 1 if a test failed or none ran."""
+"""Prints every failed test case of a catkin test_results folder, with the last lines of its
+failure message, and a closing 'N passed, N failed, N skipped' line. Exits 1 if a test failed
+or none ran."""
 import pathlib
 import sys
 import xml.etree.ElementTree as ET
@@ -17,9 +18,17 @@ def main(folder):
             continue
         for case in root.iter("testcase"):
             name = f"{case.get('classname')}.{case.get('name')}"
-            if case.find("failure") is not None or case.find("error") is not None:
+            problem = case.find("failure")
+            if problem is None:
+                problem = case.find("error")
+            if problem is not None:
                 failed += 1
                 print(f"FAILED {name} ({path.name})")
+                # What went wrong, so that a CI log that shows only its tail still says it.
+                text = "\n".join(t for t in (problem.get("message"), problem.text) if t)
+                text = text.replace("<![CDATA[", "").replace("]]>", "")  # rosunit escapes it
+                for line in text.strip().splitlines()[-12:]:
+                    print(f"    {line}")
             elif case.find("skipped") is not None:
                 skipped += 1
             else:

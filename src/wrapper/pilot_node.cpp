@@ -76,6 +76,7 @@ std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeCo
 PilotNode::PilotNode(ros::NodeHandle nh, const PilotNodeConfig& config)
     : config_(config), nh_(nh), pilot_(config.pilot) {
   truth_sub_ = nh_.subscribe("ground_truth", 1, &PilotNode::truthCallback, this);
+  status_sub_ = nh_.subscribe("rectifier_status", 10, &PilotNode::statusCallback, this);
   joy_pub_ = nh_.advertise<sensor_msgs::Joy>("joy", 1);
   timer_ =
       nh_.createTimer(ros::Duration(1.0 / config_.pilot.rate_hz), &PilotNode::timerCallback, this);
@@ -91,20 +92,40 @@ void PilotNode::truthCallback(const nav_msgs::Odometry::ConstPtr& msg) {
   has_seen_ = true;
 }
 
+void PilotNode::statusCallback(const cbf_teleop::RectifierStatus::ConstPtr& msg) {
+  if (rectifier_ready_) return;
+  if (msg->mode == cbf_teleop::RectifierStatus::MODE_DISARMED && msg->estimator_initialized &&
+      msg->joy_received > 0) {
+    rectifier_ready_ = true;
+    ROS_INFO("pilot_node: the rectifier is ready to arm; starting the script");
+  }
+}
+
 void PilotNode::timerCallback(const ros::TimerEvent&) {
   if (!has_seen_) return;  // the pilot waits until the vehicle is on the mocap
   const ros::Time now = ros::Time::now();
+  if (!rectifier_ready_) {
+    ROS_INFO_ONCE("pilot_node: gamepad at rest until rectifier_status says DISARMED with a pose "
+                  "and this gamepad");
+    publish(CrazyflieCommand{}, false, false, false, now);
+    return;
+  }
   if (origin_.isZero()) origin_ = now;
   const PilotOutput out = pilot_.update((now - origin_).toSec(), seen_);
   if (out.phase != last_phase_) {
     ROS_INFO("pilot_node: %s", toString(out.phase));
     last_phase_ = out.phase;
   }
+  publish(out.command, out.arm, out.disarm, out.emergency, now);
+}
+
+void PilotNode::publish(const CrazyflieCommand& command, bool arm, bool disarm, bool emergency,
+                        const ros::Time& stamp) {
   sensor_msgs::Joy joy;
-  joy.header.stamp = now;
+  joy.header.stamp = stamp;
   joy.axes.assign(config_.joystick.requiredAxes(), 0.0f);
   joy.buttons.assign(config_.joystick.requiredButtons(), 0);
-  encodeJoystick(config_.joystick, out.command, out.arm, out.disarm, out.emergency, joy.axes.data(),
+  encodeJoystick(config_.joystick, command, arm, disarm, emergency, joy.axes.data(),
                  static_cast<int>(joy.axes.size()), joy.buttons.data(),
                  static_cast<int>(joy.buttons.size()));
   joy_pub_.publish(joy);

@@ -147,20 +147,21 @@ void SimNode::spinLockstep() {
     const double t = static_cast<double>(k) * dt;
     clock.clock = origin_ + ros::Duration(t);
     clock_pub_.publish(clock);
-    if (!joy_heard_) {
-      // Nobody flying yet: real time, so that every node comes up before time runs fast.
+    if (!joy_heard_ || !rectifier_heard_) {
+      // Not everyone is up yet (or one went silent): real time, so that no node's start-up
+      // falls behind a clock running fast without it.
       ros::WallDuration(dt).sleep();
       ros::getGlobalCallbackQueue()->callAvailable();
       advance(t);
       continue;
     }
-    // The pilot sees this clock and answers within its gamepad period. A silent gamepad or
-    // rectifier is not waited for again until it is heard again (real time, or not waiting).
+    // The pilot sees this clock and answers within its gamepad period. A gamepad or rectifier
+    // that timed out is not waited for again until it is heard again (real time until then).
     if (!waitFor([&] { return joy_stamp_s_ >= t - config_.lockstep_joy_lag_s; }, t, "joy")) {
       joy_heard_ = false;
     }
     const std::uint32_t fused_before = rectifier_poses_fused_;
-    if (advance(t) > 0 && rectifier_heard_) {
+    if (advance(t) > 0) {
       if (!waitFor([&] { return rectifier_poses_fused_ != fused_before; }, t, "rectifier status")) {
         rectifier_heard_ = false;
       }

@@ -43,10 +43,11 @@ class SimClosedLoop(unittest.TestCase):
         min_airborne = 2.0 / 3.0 * duration  # the scripts take off, fly, land
         bound = rospy.get_param("~max_violation_m")
         wall_timeout = rospy.get_param("~wall_timeout_s")
+        arm_within_s = 20.0  # simulated seconds from the rectifier's first status
         h = H[scenario]
         state = {"inside": False, "worst": 0.0, "worst_at": None, "crashed": "", "armed": False,
                  "overridden": 0, "steps": 0, "airborne": 0.0, "last_stamp": None, "t": 0.0,
-                 "armed_at": None}
+                 "armed_at": None, "heard_at": None, "last_mode": "no status heard"}
 
         def on_truth(msg):
             p = (msg.pose.pose.position.x, msg.pose.pose.position.y, msg.pose.pose.position.z)
@@ -68,6 +69,9 @@ class SimClosedLoop(unittest.TestCase):
                     msg.crash_reason, msg.crash_time_s, msg.crash_speed_mps)
 
         def on_status(msg):
+            if state["heard_at"] is None:
+                state["heard_at"] = msg.header.stamp.to_sec()
+            state["last_mode"] = "%s (%s)" % (msg.mode_name, msg.reason)
             if msg.mode_name == "ARMED":
                 ages.append(msg.pose_age_s)
                 state["armed"] = True
@@ -86,10 +90,17 @@ class SimClosedLoop(unittest.TestCase):
         def flown():
             return 0.0 if state["armed_at"] is None else state["t"] - state["armed_at"]
 
-        while time.time() < end and flown() < duration and not rospy.is_shutdown():
+        def arming_overdue():
+            # The pilot arms 1 s after the rectifier is ready (DISARMED, pose and gamepad
+            # heard), and the rectifier is ready a few poses after it first speaks.
+            return (state["armed_at"] is None and state["heard_at"] is not None
+                    and state["t"] - state["heard_at"] > arm_within_s)
+
+        while (time.time() < end and flown() < duration and not arming_overdue()
+               and not rospy.is_shutdown()):
             time.sleep(0.05)
-        what = "%s/%s: %.1f s simulated from arming (%.1f s airborne)" % (
-            scenario, pilot, flown(), state["airborne"])
+        what = "%s/%s: %.1f s simulated from arming (%.1f s airborne; rectifier last said %s)" % (
+            scenario, pilot, flown(), state["airborne"], state["last_mode"])
         if ages:
             ages.sort()
             rospy.loginfo("pose age at the rectifier [ms]: min %.1f p1 %.1f median %.1f max %.1f; "
@@ -98,7 +109,9 @@ class SimClosedLoop(unittest.TestCase):
                           sum(1 for a in ages if a < 0.0), len(ages))
         rospy.loginfo("%s: deepest %.4f m, overridden %d of %d steps", what,
                       max(0.0, -state["worst"]), state["overridden"], state["steps"])
-        self.assertTrue(state["armed"], what + ": the pilot never armed")
+        self.assertTrue(state["armed"], what + ": the pilot had not armed %.0f s (simulated) "
+                        "after the rectifier's first status" % arm_within_s
+                        if state["heard_at"] is not None else what + ": the pilot never armed")
         self.assertGreaterEqual(flown(), duration,
                                 what + ": not done within %.0f s of wall time" % wall_timeout)
         self.assertGreaterEqual(state["airborne"], min_airborne, what + ": barely flew")

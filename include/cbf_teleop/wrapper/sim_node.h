@@ -29,14 +29,15 @@ struct SimNodeConfig {
   double start_yaw_rad = 0.0;
   double duration_s = 0.0;
   std::string summary_file;
-  /// Lock-step: the node owns /clock (run everything with /use_sim_time) and, once a gamepad is
-  /// heard on `joy`, advances past a pose only after the rectifier has fused it (its status),
-  /// and past time t only once `joy` has a sample stamped after t − lockstep_joy_lag_s; each
-  /// wait ends after lockstep_timeout_s of wall time at most, and a node that timed out is not
-  /// waited for until it is heard again (a silent gamepad: real time again). Simulated time then
-  /// runs as fast as the loop answers and a loaded machine changes only the wall time. Until the
-  /// gamepad is heard it runs at real time. For scripted pilots (a person cannot fly faster than
-  /// real time).
+  /// Lock-step: the node owns /clock (run everything with /use_sim_time) and, once both a
+  /// gamepad on `joy` and the rectifier's status are heard, advances past a pose only after the
+  /// rectifier has fused it (its status), and past time t only once `joy` has a sample stamped
+  /// after t − lockstep_joy_lag_s; each wait ends after lockstep_timeout_s of wall time at most,
+  /// and a node that timed out is not waited for until it is heard again. Simulated time then
+  /// runs as fast as the loop answers and a loaded machine changes only the wall time. Until
+  /// both are heard, and while either is silent, it runs at real time, so that a node starting
+  /// late on a loaded machine finds the flight where it would be in real time. For scripted
+  /// pilots (a person cannot fly faster than real time).
   bool lockstep = false;
   double lockstep_timeout_s = 0.0;
   double lockstep_joy_lag_s = 0.0;
