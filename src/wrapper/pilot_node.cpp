@@ -105,8 +105,9 @@ void PilotNode::timerCallback(const ros::TimerEvent&) {
   if (!has_seen_) return;  // the pilot waits until the vehicle is on the mocap
   const ros::Time now = ros::Time::now();
   if (!rectifier_ready_) {
-    ROS_INFO_ONCE("pilot_node: gamepad at rest until rectifier_status says DISARMED with a pose "
-                  "and this gamepad");
+    ROS_INFO_ONCE(
+        "pilot_node: gamepad at rest until rectifier_status says DISARMED with a pose "
+        "and this gamepad");
     publish(CrazyflieCommand{}, false, false, false, now);
     return;
   }
