@@ -109,9 +109,9 @@ class SimClosedLoop(unittest.TestCase):
                           sum(1 for a in ages if a < 0.0), len(ages))
         rospy.loginfo("%s: deepest %.4f m, overridden %d of %d steps", what,
                       max(0.0, -state["worst"]), state["overridden"], state["steps"])
-        self.assertTrue(state["armed"], what + ": the pilot had not armed %.0f s (simulated) "
-                        "after the rectifier's first status" % arm_within_s
-                        if state["heard_at"] is not None else what + ": the pilot never armed")
+        self.assertTrue(state["armed"], what + ": the pilot never armed" + (
+            " (no rectifier status)" if state["heard_at"] is None else
+            " within %.0f simulated s of the rectifier's first status" % arm_within_s))
         self.assertGreaterEqual(flown(), duration,
                                 what + ": not done within %.0f s of wall time" % wall_timeout)
         self.assertGreaterEqual(state["airborne"], min_airborne, what + ": barely flew")
