@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cbf_teleop/wrapper/replay.h"
+#include "cbf_teleop/wrapper/replay_writers.h"
 
 namespace {
 
@@ -157,11 +158,11 @@ bool parse(int argc, char** argv, Arguments* args) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  using cbf_teleop::ReplayRow;
   using cbf_teleop::wrapper::AtomicFileWriter;
   using cbf_teleop::wrapper::BagReplay;
   using cbf_teleop::wrapper::ReplayError;
   using cbf_teleop::wrapper::ReplayReport;
-  using cbf_teleop::wrapper::ReplayRow;
 
   Arguments args;
   if (!parse(argc, argv, &args)) return 1;

@@ -1,21 +1,22 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #pragma once
 
-#include <Eigen/Core>
-
+#include <algorithm>
 #include <cstdint>
 #include <functional>
-#include <iosfwd>
-#include <limits>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "cbf_teleop/core/expertise.h"
-#include "cbf_teleop/core/flight_monitor.h"
-#include "cbf_teleop/core/flight_supervisor.h"
-#include "cbf_teleop/core/rectifier.h"
+#include "cbf_teleop/core/flight_analysis.h"
 #include "cbf_teleop/wrapper/config.h"
+
+// The offline replay of rectifier_node on a bag (rectifier_replay): its options, errors and
+// report, and BagReplay, which runs it. The parts, one job each: replay_bag.h reads the bag,
+// replay_config.h picks the configuration, replay_engine.h re-runs and compares the steps,
+// core/flight_analysis.h sums a flight up, replay_writers.h writes the CSV, the summary and the
+// text report.
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -42,6 +43,10 @@ struct ReplayOptions {
   double cmd_match_window_s = 0.5;
   /// Called now and then with the fraction done, in [0, 1] (reading is the first half).
   std::function<void(double fraction)> progress;
+  /// Calls `progress` (if set) with the fraction clamped to [0, 1].
+  void reportProgress(double fraction) const {
+    if (progress) progress(std::clamp(fraction, 0.0, 1.0));
+  }
   /// Free text stored in the summary as `label` (e.g. "expert, seed 2"), for the figures.
   std::string label;
 };
@@ -59,95 +64,6 @@ enum class ReplayError : std::uint8_t {
 };
 /// "missing file", "corrupt bag", ...: a static string.
 const char* toString(ReplayError error);
-
-/// One replayed control step: the inputs the rectifier saw and what it decided.
-struct ReplayRow {
-  long index = 0;          ///< Position in the replay, from 0.
-  std::uint32_t tick = 0;  ///< The node's step number (status), or the synthesised one.
-  double stamp_s = 0.0;    ///< Tick time, ROS time [s].
-  double t_s = 0.0;        ///< Since the first replayed tick [s].
-  FlightMode mode = FlightMode::kDisarmed;
-  const char* reason = "";  ///< Static text of the supervisor.
-  bool just_armed = false;
-  bool qp_relaxed = false;        ///< SupervisorDecision::qp_relaxed.
-  bool rectifier_failed = false;  ///< SupervisorDecision::rectifier_failed.
-  bool estimator_initialized = false;
-  VehicleState state;  ///< What the rectifier saw (world ENU; zero while not initialised).
-  double pose_age_s = std::numeric_limits<double>::infinity();
-  CrazyflieCommand pilot;         ///< What the supervisor gave the rectifier (pilot + yaw hold).
-  CrazyflieCommand command;       ///< The final command (what cmd_vel carried).
-  double pilot_thrust_n = 0.0;    ///< eq. (13) of pilot.thrust_pwm [N].
-  double command_thrust_n = 0.0;  ///< eq. (13) of command.thrust_pwm [N].
-  bool rectified = false;         ///< The rectifier ran; `result` is valid.
-  RectifierResult result;
-  /// h of every barrier at `state` [m, or m/s for a speed limit] (NaN without a state): the
-  /// position barriers at the estimated position, a speed limit at the estimated velocity.
-  std::vector<double> h;
-  bool has_truth = false;  ///< The bag has ground truth; truth_position_m is the latest one.
-  Eigen::Vector3d truth_position_m = Eigen::Vector3d::Zero();
-  /// 1: equal to the recorded status bit for bit, 0: differs, −1: nothing recorded to compare.
-  int matches = -1;
-};
-
-/// Closest approach to one barrier while ARMED, from the first armed step at which h ≥ 0.
-struct ConstraintReport {
-  std::string name;
-  bool engaged = false;  ///< h ≥ 0 was seen while armed (from then on a violation counts).
-  double min_h = std::numeric_limits<double>::infinity();  ///< [m] (speed limit: [m/s]).
-  double min_h_t_s = 0.0;            ///< When, since the first replayed tick [s].
-  double time_in_violation_s = 0.0;  ///< Armed time with h < 0 once engaged (zero-order hold).
-};
-
-/// What a replayed flight came to.
-struct ReplaySummary {
-  double duration_s = 0.0;  ///< First to last replayed tick.
-  double armed_s = 0.0;     ///< Time in ARMED (zero-order hold per tick).
-  long ticks = 0;
-  long armed_ticks = 0;
-  long flights = 0;                           ///< Arming periods.
-  std::vector<ConstraintReport> constraints;  ///< At the estimate (see ReplayRow::h).
-  double deepest_violation = 0.0;             ///< max(0, −min h) over engaged constraints.
-  std::string deepest_constraint;
-  long rectified_ticks = 0;   ///< ARMED ticks the rectifier ran on (FlightMonitor::steps).
-  long overridden_ticks = 0;  ///< Of those, ticks whose command differs from the pilot's.
-  long relaxed_ticks = 0;     ///< QP infeasible, rows relaxed.
-  long failed_ticks = 0;      ///< Rectifier result unusable (supervisor substituted).
-  double overriddenFraction() const {
-    return rectified_ticks > 0 ? static_cast<double>(overridden_ticks) / rectified_ticks : 0.0;
-  }
-  /// eq. (21) over every ARMED tick, as the node accumulates it (ExpertiseAccumulator, reset
-  /// at arming); several flights combine as Σ∫ / Σ duration. acceleration_m2ps4 is the total.
-  Expertise expertise;
-  bool has_truth = false;  ///< Ground truth was in the bag: truth_constraints are valid.
-  std::vector<ConstraintReport> truth_constraints;  ///< Position barriers on ground truth.
-  double truth_deepest_violation_m = 0.0;
-};
-
-/// Accumulates a ReplaySummary from rows (one per tick, in order). Offline only: allocates.
-class FlightAnalyzer {
- public:
-  /// `names`: the barriers in the order of ReplayRow::h. `truth_barriers` (optional, same order)
-  /// evaluates ground truth with a FlightMonitor; pass an empty list to skip it.
-  FlightAnalyzer(std::vector<std::string> names, std::vector<NamedBarrier> truth_barriers);
-
-  void add(const ReplayRow& row);
-  ReplaySummary summary() const;
-
- private:
-  void tally(std::vector<ConstraintReport>* reports, std::size_t i, double h, double t_s);
-
-  std::vector<NamedBarrier> truth_barriers_;
-  std::unique_ptr<FlightMonitor> truth_monitor_;  ///< Closest approach on ground truth.
-  std::vector<double> truth_violation_s_;
-  ReplaySummary summary_;
-  bool has_previous_ = false;
-  ReplayRow previous_;  ///< Holds from its tick to the next (zero-order hold).
-  double first_stamp_s_ = 0.0;
-  ExpertiseAccumulator expertise_;
-  double past_integral_[4] = {0.0, 0.0, 0.0, 0.0};  ///< ∫ of finished flights.
-  double past_duration_s_ = 0.0;
-  long past_flights_with_time_ = 0;
-};
 
 /// The first difference between the replay and the recording.
 struct ReplayMismatch {
@@ -255,46 +171,6 @@ class BagReplay {
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
-};
-
-/// The CSV columns (one line, with newline): tick, stamp_s, t_s, mode, the state, pilot and
-/// final commands (rad, rad/s, PWM, N), u and û [m/s²], rectified, overridden, QP status,
-/// iterations and relaxation, the active set ("|"-separated names), h_<name> and
-/// active_<name> per barrier, truth_x/y/z_m if `truth`, and match (1, 0 or empty).
-void writeReplayCsvHeader(std::ostream& out, const std::vector<std::string>& barrier_names,
-                          bool truth);
-/// One row in the columns of writeReplayCsvHeader() (numbers %.17g, "nan" when undefined).
-void writeReplayCsvRow(std::ostream& out, const ReplayRow& row,
-                       const std::vector<std::string>& barrier_names, bool truth);
-
-/// The report as YAML (summary, comparison with the first mismatch, performance), for
-/// --summary and for scripts/plot_flight.py.
-std::string replayReportYaml(const ReplayReport& report, const ReplayOptions& options);
-/// A few lines for people: the comparison verdict (and first mismatch), the summary.
-std::string formatReplayReport(const ReplayReport& report);
-
-/// Writes a file by writing `path`.tmp.<pid> and renaming it on commit(), so that a failed run
-/// never leaves a half-written file under the real name (the temporary is removed).
-class AtomicFileWriter {
- public:
-  explicit AtomicFileWriter(std::string path);
-  ~AtomicFileWriter();
-  AtomicFileWriter(const AtomicFileWriter&) = delete;
-  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
-
-  /// False (and a message in error()) when the temporary file cannot be created.
-  bool open();
-  std::ostream& stream();
-  /// Flushes, closes and renames; false (temporary removed, error() set) on any failure.
-  bool commit();
-  const std::string& error() const { return error_; }
-
- private:
-  std::string path_;
-  std::string temp_path_;
-  std::unique_ptr<std::ofstream> file_;
-  bool committed_ = false;
-  std::string error_;
 };
 
 }  // namespace wrapper
