@@ -27,7 +27,7 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
     sim.stepTo(t);
     MocapSample sample;
     while (sim.popMocap(t, &sample)) {
-      supervised.addPose(sample.delivery_time_s, sample.position_m, sample.orientation);
+      supervised.addPose(sample.delivery_time_s, sample.position_m, sample.orientation, t);
     }
 
     const QuadrotorState& truth = sim.state();

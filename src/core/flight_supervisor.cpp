@@ -270,8 +270,13 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
   // Joystick: only valid messages refresh the age and carry buttons (policy (d)).
   bool new_valid = false;
   bool arm_edge = false;
+  bool emergency_request = false;
+  bool disarm_request = false;
   if (inputs.joystick != nullptr) {
     const JoystickReading& r = *inputs.joystick;
+    // Emergency and disarm act from any message, even one with broken sticks (policy (d)).
+    emergency_request = r.emergency;
+    disarm_request = r.disarm;
     if (!r.valid) {
       d.joystick_rejected = true;
       d.joystick_error = r.error;
@@ -290,15 +295,14 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
   d.pose_fresh = inputs.estimator_initialized &&
                  std::fabs(inputs.pose_age_s) <= params_.pose_timeout_s && finite(inputs.state);
 
-  // Buttons of this step's valid message.
-  if (new_valid && joystick_.emergency && mode_ != FlightMode::kEmergency) {
+  // Buttons of this step's message.
+  if (emergency_request && mode_ != FlightMode::kEmergency) {
     mode_ = FlightMode::kEmergency;
     cause_ = FailsafeCause::kNone;
     phase_ = FailsafePhase::kNone;
     addEvent(SupervisorEvent::kEmergency, "emergency button: zero thrust latched until restart");
   }
-  if (new_valid && joystick_.disarm &&
-      (mode_ == FlightMode::kArmed || mode_ == FlightMode::kFailsafe)) {
+  if (disarm_request && (mode_ == FlightMode::kArmed || mode_ == FlightMode::kFailsafe)) {
     enterDisarmed(SupervisorEvent::kDisarmedByButton, "disarmed by the disarm button");
   }
 

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace cbf_teleop {
 namespace {
@@ -14,10 +15,26 @@ constexpr double kPwmUpperLimit = 65535.0;
 
 bool inRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
+bool validIndex(int index) { return index >= 0 && index <= kMaxJoystickIndex; }
+
+void checkIndex(const char* key, int index, std::vector<std::string>* errors) {
+  if (!validIndex(index)) errors->push_back(std::string(key) + ": must be in [0, 255]");
+}
+
 void checkAxis(const char* index_key, int index, const char* sign_key, int sign,
                std::vector<std::string>* errors) {
-  if (index < 0) errors->push_back(std::string(index_key) + ": must be >= 0");
+  checkIndex(index_key, index, errors);
   if (sign != 1 && sign != -1) errors->push_back(std::string(sign_key) + ": must be 1 or -1");
+}
+
+/// 1 + max_index without overflowing int.
+int countFor(int max_index) {
+  return max_index < std::numeric_limits<int>::max() ? max_index + 1 : max_index;
+}
+
+/// buttons[index] != 0 when index is inside the array; false otherwise.
+bool pressed(const std::int32_t* buttons, int num_buttons, int index) {
+  return buttons != nullptr && index >= 0 && index < num_buttons && buttons[index] != 0;
 }
 
 double applyDeadzone(double s, double deadzone) {
@@ -41,8 +58,7 @@ double thrustFromStick(const JoystickMapping& m, double s) {
 
 double finiteOrZero(double v) { return std::isfinite(v) ? v : 0.0; }
 
-JoystickReading invalid(JoystickError error, const char* message, int index) {
-  JoystickReading r;
+JoystickReading invalid(JoystickReading r, JoystickError error, const char* message, int index) {
   r.valid = false;
   r.error = error;
   r.message = message;
@@ -93,9 +109,9 @@ std::vector<std::string> JoystickMapping::validate() const {
     errors.emplace_back("thrust_exponent: must be in [0.2, 5]");
   }
 
-  if (arm_button < 0) errors.emplace_back("arm_button: must be >= 0");
-  if (disarm_button < 0) errors.emplace_back("disarm_button: must be >= 0");
-  if (emergency_button < 0) errors.emplace_back("emergency_button: must be >= 0");
+  checkIndex("arm_button", arm_button, &errors);
+  checkIndex("disarm_button", disarm_button, &errors);
+  checkIndex("emergency_button", emergency_button, &errors);
   if (arm_button == disarm_button || arm_button == emergency_button ||
       disarm_button == emergency_button) {
     errors.emplace_back(
@@ -105,11 +121,11 @@ std::vector<std::string> JoystickMapping::validate() const {
 }
 
 int JoystickMapping::requiredAxes() const {
-  return 1 + std::max(std::max(roll_axis, pitch_axis), std::max(yaw_rate_axis, thrust_axis));
+  return countFor(std::max(std::max(roll_axis, pitch_axis), std::max(yaw_rate_axis, thrust_axis)));
 }
 
 int JoystickMapping::requiredButtons() const {
-  return 1 + std::max(arm_button, std::max(disarm_button, emergency_button));
+  return countFor(std::max(arm_button, std::max(disarm_button, emergency_button)));
 }
 
 JoystickMapping xbox360Mapping() {
@@ -166,39 +182,52 @@ const char* toString(JoystickError error) {
 
 JoystickReading mapJoystick(const JoystickMapping& mapping, const float* axes, int num_axes,
                             const std::int32_t* buttons, int num_buttons) {
-  if (axes == nullptr || num_axes < mapping.requiredAxes()) {
-    return invalid(JoystickError::kTooFewAxes, "joystick: too few axes for the mapping", -1);
-  }
-  if (buttons == nullptr || num_buttons < mapping.requiredButtons()) {
-    return invalid(JoystickError::kTooFewButtons, "joystick: too few buttons for the mapping", -1);
-  }
+  // The buttons first: an invalid message still carries its emergency and disarm requests.
+  JoystickReading buttons_only;
+  buttons_only.arm = pressed(buttons, num_buttons, mapping.arm_button);
+  buttons_only.disarm = pressed(buttons, num_buttons, mapping.disarm_button);
+  buttons_only.emergency = pressed(buttons, num_buttons, mapping.emergency_button);
   const int indices[4] = {mapping.roll_axis, mapping.pitch_axis, mapping.yaw_rate_axis,
                           mapping.thrust_axis};
+  bool axes_readable = axes != nullptr;
+  for (int index : indices) axes_readable = axes_readable && index >= 0 && index < num_axes;
+  if (!axes_readable) {
+    return invalid(buttons_only, JoystickError::kTooFewAxes,
+                   "joystick: too few axes for the mapping", -1);
+  }
+  const int button_indices[3] = {mapping.arm_button, mapping.disarm_button,
+                                 mapping.emergency_button};
+  bool buttons_readable = buttons != nullptr;
+  for (int index : button_indices) {
+    buttons_readable = buttons_readable && index >= 0 && index < num_buttons;
+  }
+  if (!buttons_readable) {
+    return invalid(buttons_only, JoystickError::kTooFewButtons,
+                   "joystick: too few buttons for the mapping", -1);
+  }
   const int signs[4] = {mapping.roll_sign, mapping.pitch_sign, mapping.yaw_rate_sign,
                         mapping.thrust_sign};
   double s[4];
   for (int k = 0; k < 4; ++k) {
     const double raw = axes[indices[k]];
     if (!std::isfinite(raw)) {
-      return invalid(JoystickError::kNonFiniteAxis, "joystick: NaN or infinite axis", indices[k]);
+      return invalid(buttons_only, JoystickError::kNonFiniteAxis, "joystick: NaN or infinite axis",
+                     indices[k]);
     }
     if (std::fabs(raw) > kJoystickAxisTolerance) {
-      return invalid(JoystickError::kAxisOutOfRange, "joystick: axis outside [-1.05, 1.05]",
-                     indices[k]);
+      return invalid(buttons_only, JoystickError::kAxisOutOfRange,
+                     "joystick: axis outside [-1.05, 1.05]", indices[k]);
     }
     s[k] = signs[k] * std::clamp(raw, -1.0, 1.0);
   }
 
-  JoystickReading r;
+  JoystickReading r = buttons_only;
   r.valid = true;
   r.pilot.roll_rad = mapping.max_roll_rad * applyDeadzone(s[0], mapping.deadzone);
   r.pilot.pitch_rad = mapping.max_pitch_rad * applyDeadzone(s[1], mapping.deadzone);
   r.pilot.yaw_rate_radps = mapping.max_yaw_rate_radps * applyDeadzone(s[2], mapping.deadzone);
   r.pilot.thrust_pwm = thrustFromStick(mapping, s[3]);
   r.thrust_stick_low = r.pilot.thrust_pwm == 0.0;
-  r.arm = buttons[mapping.arm_button] != 0;
-  r.disarm = buttons[mapping.disarm_button] != 0;
-  r.emergency = buttons[mapping.emergency_button] != 0;
   return r;
 }
 

@@ -38,6 +38,8 @@ const char* toString(PoseCheck check) {
       return "stamp not newer than the last pose";
     case PoseCheck::kJump:
       return "position jump no vehicle can make";
+    case PoseCheck::kAheadOfClock:
+      return "stamp ahead of the clock by more than max_stamp_lead_s";
   }
   return "unknown";
 }
@@ -57,6 +59,9 @@ std::vector<std::string> StateEstimatorParams::validate() const {
     errors.push_back("jump_margin_m: must be >= 0");
   }
   if (!positiveFinite(max_gap_s)) errors.push_back("max_gap_s: must be > 0");
+  if (!(std::isfinite(max_stamp_lead_s) && max_stamp_lead_s >= 0.0 && max_stamp_lead_s <= 0.5)) {
+    errors.push_back("max_stamp_lead_s: must be in [0, 0.5]");
+  }
   return errors;
 }
 
@@ -138,6 +143,16 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
   last_stamp_s_ = stamp_s;
   has_pose_ = true;
   return PoseCheck::kAccepted;
+}
+
+PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& position_m,
+                                  const Eigen::Quaterniond& orientation, double clock_s) {
+  // `!(≤)`: a NaN clock rejects too (a NaN stamp is kNonFinite below either way).
+  if (std::isfinite(stamp_s) && !(stamp_s <= clock_s + params_.max_stamp_lead_s)) {
+    ++consecutive_rejections_;
+    return PoseCheck::kAheadOfClock;
+  }
+  return addPose(stamp_s, position_m, orientation);
 }
 
 VehicleState StateEstimator::predict(double t_s) const {

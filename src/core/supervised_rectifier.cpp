@@ -19,13 +19,28 @@ SupervisedRectifier::SupervisedRectifier(const RectifierParams& rectifier,
 }
 
 PoseCheck SupervisedRectifier::addPose(double stamp_s, const Eigen::Vector3d& position_m,
-                                       const Eigen::Quaterniond& orientation) {
-  last_pose_check_ = estimator_.addPose(stamp_s, position_m, orientation);
+                                       const Eigen::Quaterniond& orientation, double clock_s) {
+  last_pose_check_ = estimator_.addPose(stamp_s, position_m, orientation, clock_s);
   return last_pose_check_;
 }
 
 bool SupervisedRectifier::receiveJoystick(const JoystickReading& reading, double receive_s) {
-  if (!reading.valid) return false;
+  if (!reading.valid) {
+    // Its sticks and arm button are ignored, but an emergency or disarm request must reach the
+    // supervisor: ORed into the pending reading, or pending on its own (invalid, so the
+    // supervisor takes only those two buttons from it).
+    if (!reading.emergency && !reading.disarm) return false;
+    if (joystick_pending_) {
+      joystick_.emergency = joystick_.emergency || reading.emergency;
+      joystick_.disarm = joystick_.disarm || reading.disarm;
+    } else {
+      joystick_ = reading;
+      joystick_.arm = false;
+      joystick_pending_ = true;
+    }
+    return false;
+  }
+  // A pending invalid reading's arm flag is false, so only valid messages' presses arm.
   const bool arm = reading.arm || (joystick_pending_ && joystick_.arm);
   const bool disarm = reading.disarm || (joystick_pending_ && joystick_.disarm);
   const bool emergency = reading.emergency || (joystick_pending_ && joystick_.emergency);

@@ -1,6 +1,8 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #include "cbf_teleop/wrapper/config.h"
 
+#include <ros/names.h>
+
 #include <cmath>
 
 namespace cbf_teleop {
@@ -133,6 +135,7 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   config.estimator.max_speed_mps = est.number("max_speed_mps");
   config.estimator.jump_margin_m = est.number("jump_margin_m");
   config.estimator.max_gap_s = est.number("max_gap_s");
+  config.estimator.max_stamp_lead_s = est.number("max_stamp_lead_s");
   config.estimator.tilt_acceleration = est.boolean("tilt_acceleration", false);
   config.latency_compensation_s = est.number("latency_compensation_s");
   if (!(config.latency_compensation_s >= 0.0 && config.latency_compensation_s <= 0.2)) {
@@ -222,6 +225,11 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
     node.fail("marker_rate_hz", "must be in [1, 60]");
   }
   config.emergency_service = node.text("emergency_service", "emergency");
+  std::string name_error;
+  if (!ros::names::validate(config.emergency_service, name_error)) {
+    // Checked here, at start-up: resolving it when B is pressed would throw in the loop.
+    node.fail("emergency_service", "must be a valid ROS name or empty (" + name_error + ")");
+  }
   node.rejectUnknownKeys();
 
   YamlReader sup = top.child("supervisor");
@@ -250,6 +258,11 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   yaw.rejectUnknownKeys();
   sup.rejectUnknownKeys();
   prefixed(p.validate(), "supervisor.", &errors);
+  const double lead_s = config.rectifier.estimator.max_stamp_lead_s;
+  if (std::isfinite(lead_s) && std::isfinite(p.pose_timeout_s) && lead_s >= p.pose_timeout_s) {
+    // A pose accepted that far ahead would have an age of −lead_s: already stale.
+    errors.emplace_back("estimator.max_stamp_lead_s: must be below supervisor.pose_timeout_s");
+  }
 
   config.joystick = readJoystickMapping(top.child("joystick"));
   prefixed(config.joystick.validate(), "joystick.", &errors);

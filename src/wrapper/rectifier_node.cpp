@@ -74,8 +74,10 @@ void RectifierNode::joyCallback(const sensor_msgs::Joy::ConstPtr& msg) {
   const JoystickReading reading =
       mapJoystick(config_.joystick, msg->axes.data(), static_cast<int>(msg->axes.size()),
                   msg->buttons.data(), static_cast<int>(msg->buttons.size()));
-  const ros::Time received = ros::Time::now();
-  if (!core_.receiveJoystick(reading, received.toSec())) {
+  const ros::Time clock = ros::Time::now();
+  const double received_s = step_clock_.update(clock.toSec());
+  const ros::Time received = rosStamp(clock, received_s);
+  if (!core_.receiveJoystick(reading, received_s)) {
     ++rejected_joy_;
     ROS_WARN_THROTTLE(1.0, "rectifier_node: joystick message rejected: %s (axes %zu, buttons %zu)",
                       reading.message, msg->axes.size(), msg->buttons.size());
@@ -123,10 +125,11 @@ void RectifierNode::lookupTfPose() {
   pose_rate_->tick();
 }
 
-void RectifierNode::fusePendingPoses() {
+void RectifierNode::fusePendingPoses(double t_s) {
   for (int i = 0; i < num_pending_poses_; ++i) {
     const PendingPose& p = pending_poses_[i];
-    const PoseCheck check = core_.addPose(p.stamp.toSec(), p.position_m, p.orientation);
+    const PoseCheck check =
+        core_.addPose(step_clock_.toStepTime(p.stamp.toSec()), p.position_m, p.orientation, t_s);
     ++poses_fused_;
     last_pose_seq_ = p.seq;
     if (check == PoseCheck::kAccepted) {
@@ -140,16 +143,17 @@ void RectifierNode::fusePendingPoses() {
 }
 
 void RectifierNode::step(const ros::Time& clock) {
+  // The step's time is the node's clock, kept running through backward jumps (StepClock); no
+  // message moves it. A pose stamped more than max_stamp_lead_s after it is rejected (a wrong
+  // mocap clock), so one bad stamp can neither freeze the failsafes' timers nor age every later
+  // pose; a pose a little ahead (a late clock) is fused with a negative age.
+  const double t_s = step_clock_.update(clock.toSec());
+  const ros::Time now = rosStamp(clock, t_s);
   if (config_.pose_from_tf) lookupTfPose();
-  fusePendingPoses();
-  // The step's time: the clock, but never before the previous step or the newest accepted pose.
-  // A pose stamped after the clock means the clock is late (simulated time arrives on its own
-  // TCP connection, mocap may run on another machine's clock); timing the step before its own
-  // input would give the pose a negative age and skip the latency compensation.
-  const ros::Time now = std::max({clock, last_step_time_, last_pose_stamp_});
+  fusePendingPoses(t_s);
 
   const auto start = std::chrono::steady_clock::now();
-  const SupervisedStep& step = core_.step(now.toSec());
+  const SupervisedStep& step = core_.step(t_s);
   const double step_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   max_step_time_s_ = std::max(max_step_time_s_, step_time_s);
@@ -163,9 +167,14 @@ void RectifierNode::step(const ros::Time& clock) {
   if (out.mode == FlightMode::kEmergency) callEmergencyService();
   publishStatus(now, step, step_time_s);
   markers_->update(now, step.state, step.result, out, core_.expertise().value());
-  last_step_time_ = now;
   ++tick_;
   joy_received_this_tick_ = 0;
+}
+
+ros::Time RectifierNode::rosStamp(const ros::Time& clock, double t_s) const {
+  // The clock itself while the step clock equals it, so a replay reads back the very double the
+  // step used; after a backward jump the step time (the clock + StepClock's offset).
+  return step_clock_.offsetS() == 0.0 && clock.toSec() == t_s ? clock : ros::Time(t_s);
 }
 
 void RectifierNode::logEvents(const SupervisorDecision& decision) {
@@ -192,14 +201,22 @@ void RectifierNode::logEvents(const SupervisorDecision& decision) {
 void RectifierNode::callEmergencyService() {
   if (emergency_called_ || config_.emergency_service.empty()) return;
   emergency_called_ = true;
-  const std::string name = nh_.resolveName(config_.emergency_service);
-  if (!ros::service::exists(name, false)) {
-    ROS_WARN("rectifier_node: EMERGENCY: zero thrust latched; no service %s to call", name.c_str());
-    return;
-  }
-  std_srvs::Empty srv;
-  if (!ros::service::call(name, srv)) {
-    ROS_ERROR("rectifier_node: EMERGENCY: the call to %s failed", name.c_str());
+  // loadNodeConfig() validated the name; still, nothing in the loop may throw: zero thrust is
+  // latched whatever happens to the call.
+  try {
+    const std::string name = nh_.resolveName(config_.emergency_service);
+    if (!ros::service::exists(name, false)) {
+      ROS_WARN("rectifier_node: EMERGENCY: zero thrust latched; no service %s to call",
+               name.c_str());
+      return;
+    }
+    std_srvs::Empty srv;
+    if (!ros::service::call(name, srv)) {
+      ROS_ERROR("rectifier_node: EMERGENCY: the call to %s failed", name.c_str());
+    }
+  } catch (const ros::Exception& e) {
+    ROS_ERROR("rectifier_node: EMERGENCY: zero thrust latched; calling '%s' failed: %s",
+              config_.emergency_service.c_str(), e.what());
   }
 }
 

@@ -219,9 +219,9 @@ class NodeMirror {
     core_.preRoll(now.toSec(), reading, received.toSec());
   }
 
-  /// RectifierNode::fusePendingPoses() for one pose.
-  void fusePose(const PoseSample& p) {
-    core_.addPose(p.stamp.toSec(), p.position_m, p.orientation);
+  /// RectifierNode::fusePendingPoses() for one pose, before the step at `step_time`.
+  void fusePose(const PoseSample& p, const ros::Time& step_time) {
+    core_.addPose(p.stamp.toSec(), p.position_m, p.orientation, step_time.toSec());
   }
 
   /// RectifierNode::joyCallback() with the receive time the node recorded.
@@ -889,7 +889,8 @@ void BagReplay::Impl::runSynthesised(const std::function<void(const ReplayRow&)>
   ReplayRow row;
   for (long k = 0; k < num_ticks; ++k) {
     const ros::Time now = t0 + ros::Duration(static_cast<double>(k) * period);
-    while (pose_i < poses.size() && poses[pose_i].bag_time <= now) mirror.fusePose(poses[pose_i++]);
+    while (pose_i < poses.size() && poses[pose_i].bag_time <= now)
+      mirror.fusePose(poses[pose_i++], now);
     while (joy_i < joys.size() && joys[joy_i].bag_time <= now) {
       mirror.receiveJoy(joys[joy_i], joys[joy_i].bag_time);
       ++joy_i;
@@ -932,7 +933,7 @@ bool BagReplay::Impl::fusePoses(const StatusSample& s, NodeMirror* mirror, Sessi
   if (in->poses_mirrored > 0 && first > in->pose_cursor + 1) {
     dropped_by_node_poses += first - in->pose_cursor - 1;
   }
-  for (long j = first; j <= last; ++j) mirror->fusePose(poses[j]);
+  for (long j = first; j <= last; ++j) mirror->fusePose(poses[j], s.stamp);
   in->pose_cursor = last;
   in->poses_mirrored = s.poses_fused;
   return true;

@@ -610,11 +610,58 @@ TEST(FlightSupervisor, InvalidJoystickDoesNotRefreshAge) {
   }
   EXPECT_EQ(d.cause, FailsafeCause::kJoystickLost);
   EXPECT_NEAR(ticks * kDt, 0.5, 2 * kDt);
-  // Emergency in a corrupt message is ignored (the message is), in a valid one it is not.
+  // Emergency acts even in a corrupt message (an emergency request is never dropped).
   h.emergency = true;
-  EXPECT_EQ(h.tick().mode, FlightMode::kFailsafe);
-  h.joystick_corrupt = false;
   EXPECT_EQ(h.tick().mode, FlightMode::kEmergency);
+}
+
+// Issue 14 item 7: B (emergency) and Back (disarm) in a message whose axes are invalid used to be
+// dropped with the message, and the emergency waited for the joystick-lost landing.
+TEST(FlightSupervisor, EmergencyAndDisarmActFromAMessageWithInvalidAxes) {
+  {
+    Harness h;
+    h.armNow();
+    h.sticks.thrust_pwm = 42000.0;
+    h.run(5);
+    h.joystick_corrupt = true;  // NaN thrust axis
+    h.disarm = true;
+    const SupervisorDecision d = h.tick();
+    EXPECT_TRUE(d.joystick_rejected);
+    EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+    EXPECT_TRUE(h.saw(SupervisorEvent::kDisarmedByButton));
+    EXPECT_EQ(d.command.thrust_pwm, 0.0);
+    // The arm button of a corrupt message never arms (its sticks are unknown).
+    h.disarm = false;
+    h.sticks.thrust_pwm = 0.0;
+    h.run(2);
+    h.arm = true;
+    EXPECT_EQ(h.tick().mode, FlightMode::kDisarmed);
+    EXPECT_EQ(std::count(h.events.begin(), h.events.end(), SupervisorEvent::kArmed), 1);
+  }
+  {
+    Harness h;
+    h.armNow();
+    h.sticks.thrust_pwm = 42000.0;
+    h.run(5);
+    h.joystick_corrupt = true;
+    h.emergency = true;
+    const SupervisorDecision d = h.tick();
+    EXPECT_EQ(d.mode, FlightMode::kEmergency);
+    EXPECT_EQ(d.command.thrust_pwm, 0.0);
+    EXPECT_TRUE(h.saw(SupervisorEvent::kEmergency));
+  }
+  {
+    // The same from the joystick-lost hold, where the emergency used to wait for the landing.
+    Harness h;
+    h.armNow();
+    h.sticks.thrust_pwm = 42000.0;
+    h.joystick_corrupt = true;
+    SupervisorDecision d = h.run(60);
+    ASSERT_EQ(d.cause, FailsafeCause::kJoystickLost);
+    h.emergency = true;
+    d = h.tick();
+    EXPECT_EQ(d.mode, FlightMode::kEmergency);
+  }
 }
 
 TEST(FlightSupervisor, PoseLostDuringJoystickHoldSwitchesToOpenLoopDescent) {

@@ -299,7 +299,7 @@ TEST(JoystickErrors, TooFewAxes) {
   EXPECT_FALSE(r.valid);
   EXPECT_EQ(r.error, JoystickError::kTooFewAxes);
   EXPECT_STRNE(r.message, "");
-  EXPECT_FALSE(r.arm);
+  EXPECT_TRUE(r.arm);  // buttons are read even so (the supervisor never arms on this one)
   EXPECT_EQ(r.pilot.thrust_pwm, 0.0);
   EXPECT_EQ(mapJoystick(xbox360Mapping(), nullptr, 0, pad.buttons.data(), kXboxButtons).error,
             JoystickError::kTooFewAxes);
@@ -307,9 +307,15 @@ TEST(JoystickErrors, TooFewAxes) {
 
 TEST(JoystickErrors, TooFewButtons) {
   Pad pad(kXboxAxes, 7);  // Start is index 7
+  pad.buttons[1] = 1;     // B: inside the short array, so still read
+  pad.buttons[6] = 1;     // Back
   const JoystickReading r = pad.read(xbox360Mapping());
   EXPECT_FALSE(r.valid);
   EXPECT_EQ(r.error, JoystickError::kTooFewButtons);
+  EXPECT_TRUE(r.emergency);
+  EXPECT_TRUE(r.disarm);
+  EXPECT_FALSE(r.arm);  // not in the array
+  EXPECT_EQ(r.pilot.thrust_pwm, 0.0);
   EXPECT_EQ(mapJoystick(xbox360Mapping(), pad.axes.data(), kXboxAxes, nullptr, 0).error,
             JoystickError::kTooFewButtons);
 }
@@ -326,13 +332,50 @@ TEST(JoystickErrors, NonFiniteMappedAxisRejectedUnmappedIgnored) {
       EXPECT_FALSE(r.valid);
       EXPECT_EQ(r.error, JoystickError::kNonFiniteAxis);
       EXPECT_EQ(r.error_index, axis);
-      EXPECT_FALSE(r.emergency);
+      EXPECT_TRUE(r.emergency);  // issue 14 item 7: B is not dropped with the sticks
       EXPECT_EQ(r.pilot.thrust_pwm, 0.0);
     }
     Pad pad(kXboxAxes, kXboxButtons);
     pad.axes[2] = bad;  // LT: not mapped
     EXPECT_TRUE(pad.read(xbox360Mapping()).valid);
   }
+}
+
+// Issue 14 item 3: an index of 2147483647 overflowed 1 + max(index) in requiredAxes(), so the
+// length check passed and mapJoystick() read 8 GB past the array (a segfault at the first
+// message). validate() bounds the indices, and nothing is read out of bounds even without it.
+TEST(JoystickErrors, HugeOrNegativeIndicesNeverReadOutOfBounds) {
+  const auto has = [](const JoystickMapping& m, const std::string& key) {
+    const std::vector<std::string> errors = m.validate();
+    return std::any_of(errors.begin(), errors.end(),
+                       [&](const std::string& e) { return e.rfind(key + ": ", 0) == 0; });
+  };
+  const int kIntMax = std::numeric_limits<int>::max();
+  for (int index : {kIntMax, kIntMax - 1, kMaxJoystickIndex + 1, -1, -kIntMax - 1}) {
+    JoystickMapping axis = xbox360Mapping();
+    axis.roll_axis = index;
+    EXPECT_TRUE(has(axis, "roll_axis")) << index;
+    JoystickMapping button = xbox360Mapping();
+    button.emergency_button = index;
+    EXPECT_TRUE(has(button, "emergency_button")) << index;
+    if (index >= 0) {
+      EXPECT_GE(axis.requiredAxes(), index) << index;  // no overflow to a negative count
+      EXPECT_GE(button.requiredButtons(), index) << index;
+    }
+    Pad pad(kXboxAxes, kXboxButtons);
+    pad.buttons[1] = 1;
+    const JoystickReading a = pad.read(axis);
+    EXPECT_FALSE(a.valid) << index;
+    EXPECT_EQ(a.error, JoystickError::kTooFewAxes) << index;
+    const JoystickReading b = pad.read(button);
+    EXPECT_FALSE(b.valid) << index;
+    EXPECT_EQ(b.error, JoystickError::kTooFewButtons) << index;
+    EXPECT_FALSE(b.emergency) << index;  // its index is outside the array: not pressed
+  }
+  JoystickMapping largest = xbox360Mapping();
+  largest.emergency_button = kMaxJoystickIndex;
+  EXPECT_TRUE(largest.validate().empty());
+  EXPECT_EQ(largest.requiredButtons(), kMaxJoystickIndex + 1);
 }
 
 TEST(JoystickErrors, OutOfRangeRejectedWithinToleranceClamped) {

@@ -26,6 +26,7 @@ StateEstimatorParams params() {
   p.max_speed_mps = 5.0;
   p.jump_margin_m = 0.02;
   p.max_gap_s = 0.1;
+  p.max_stamp_lead_s = 0.05;
   return p;
 }
 
@@ -324,6 +325,30 @@ TEST(StateEstimator, RejectsDuplicateAndOutOfOrderStamps) {
   EXPECT_EQ(est.addPose(0.51, Eigen::Vector3d(0.2, -0.1, 0.8), kLevel), PoseCheck::kAccepted);
 }
 
+TEST(StateEstimator, RejectsStampsTooFarAheadOfTheClock) {
+  // One pose stamped 1 h ahead (a mocap machine with a wrong clock) must not become the newest
+  // stamp: every later pose would then be "not newer" and the pose lost for an hour.
+  StateEstimator est = settled();
+  const VehicleState before = est.predict(0.5);
+  const Eigen::Vector3d p(0.2, -0.1, 0.8);
+  EXPECT_EQ(est.addPose(0.51 + 3600.0, p, kLevel, 0.51), PoseCheck::kAheadOfClock);
+  EXPECT_EQ(est.addPose(0.52 + 0.3, p, kLevel, 0.52), PoseCheck::kAheadOfClock);  // 0.3 s ahead
+  EXPECT_EQ(est.addPose(0.53 + 0.05 + 1e-9, p, kLevel, 0.53), PoseCheck::kAheadOfClock);
+  EXPECT_EQ(est.consecutiveRejections(), 3);
+  expectStateUnchanged(est, before, 0.5);
+  EXPECT_NEAR(est.ageS(0.53), 0.03, 1e-12);  // the last accepted stamp is still 0.5
+  // The next pose on the right clock is accepted; so is one within max_stamp_lead_s (a clock a
+  // little late), which then has a negative age.
+  EXPECT_EQ(est.addPose(0.54, p, kLevel, 0.54), PoseCheck::kAccepted);
+  EXPECT_EQ(est.addPose(0.55 + 0.05, p, kLevel, 0.55), PoseCheck::kAccepted);
+  EXPECT_NEAR(est.ageS(0.55), -0.05, 1e-12);
+  // A non-finite clock rejects as ahead; a non-finite stamp stays non-finite.
+  EXPECT_EQ(est.addPose(0.7, p, kLevel, kNan), PoseCheck::kAheadOfClock);
+  EXPECT_EQ(est.addPose(kNan, p, kLevel, 0.7), PoseCheck::kNonFinite);
+  // Stamps behind the clock are not this check's business (they only age).
+  EXPECT_EQ(est.addPose(0.61, p, kLevel, 100.0), PoseCheck::kAccepted);
+}
+
 TEST(StateEstimator, RejectsJumps) {
   StateEstimator est = settled();
   const VehicleState before = est.predict(0.5);
@@ -430,7 +455,7 @@ TEST(StateEstimator, ResetForgetsEverything) {
 
 TEST(StateEstimator, PoseCheckNames) {
   const PoseCheck all[] = {PoseCheck::kAccepted, PoseCheck::kNonFinite, PoseCheck::kBadQuaternion,
-                           PoseCheck::kNotNewer, PoseCheck::kJump};
+                           PoseCheck::kNotNewer, PoseCheck::kJump,      PoseCheck::kAheadOfClock};
   std::vector<std::string> names;
   for (PoseCheck c : all) {
     const std::string name = toString(c);
@@ -539,6 +564,7 @@ TEST(StateEstimatorParams, EachBadFieldAlone) {
       {"max_speed_mps", &StateEstimatorParams::max_speed_mps, {0.0, -1.0, kNan, kInf}},
       {"jump_margin_m", &StateEstimatorParams::jump_margin_m, {-1e-3, kNan, kInf}},
       {"max_gap_s", &StateEstimatorParams::max_gap_s, {0.0, -0.1, kNan, kInf}},
+      {"max_stamp_lead_s", &StateEstimatorParams::max_stamp_lead_s, {-1e-3, 0.51, kNan, kInf}},
   };
   for (const Case& c : cases) {
     for (double v : c.bad) {

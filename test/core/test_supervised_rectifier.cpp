@@ -36,7 +36,8 @@ class SupervisedRectifierTest : public ::testing::Test {
 
   // A vehicle hovering at `position` as mocap sees it (a pose per step).
   void pose(const Eigen::Vector3d& position) {
-    EXPECT_EQ(core_.addPose(t_, position, Eigen::Quaterniond::Identity()), PoseCheck::kAccepted);
+    EXPECT_EQ(core_.addPose(t_, position, Eigen::Quaterniond::Identity(), t_),
+              PoseCheck::kAccepted);
   }
 
   const SupervisedStep& step() {
@@ -112,6 +113,54 @@ TEST_F(SupervisedRectifierTest, InvalidReadingsAreIgnoredAndTheJoystickGoesStale
   EXPECT_EQ(mode, FlightMode::kFailsafe);
   EXPECT_GT(lost_after_s, 0.45);
   EXPECT_LT(lost_after_s, 0.55);
+}
+
+// Issue 14 item 7: B in a message with broken sticks reaches the supervisor, alone or between
+// two valid messages of the same step.
+TEST_F(SupervisedRectifierTest, AnEmergencyInAnInvalidMessageIsNotDropped) {
+  for (bool valid_before : {false, true}) {
+    core_.resetSupervision();
+    settle();
+    arm();
+    pose(hover_);
+    if (valid_before) ASSERT_TRUE(core_.receiveJoystick(reading(kIdle, false), t_));
+    JoystickReading bad = reading(kIdle, false, false, true);
+    bad.valid = false;
+    bad.error = JoystickError::kNonFiniteAxis;
+    EXPECT_FALSE(core_.receiveJoystick(bad, t_));  // still rejected (counted as such)
+    const SupervisedStep& s = step();
+    EXPECT_EQ(s.decision->mode, FlightMode::kEmergency) << valid_before;
+    EXPECT_EQ(s.decision->command.thrust_pwm, 0.0);
+  }
+}
+
+TEST_F(SupervisedRectifierTest, TheArmButtonOfAnInvalidMessageDoesNotArm) {
+  settle();
+  JoystickReading bad = reading(kIdle, true);
+  bad.valid = false;
+  pose(hover_);
+  EXPECT_FALSE(core_.receiveJoystick(bad, t_));
+  EXPECT_TRUE(core_.receiveJoystick(reading(kIdle, false), t_));
+  EXPECT_EQ(step().decision->mode, FlightMode::kDisarmed);
+}
+
+// Issue 14 item 1: a pose stamped 1 h (or 0.3 s) ahead of the step clock is rejected, and the
+// steps, their failsafe timers and the estimate carry on with the poses that follow.
+TEST_F(SupervisedRectifierTest, APoseFromTheFutureIsRejectedAndFlightGoesOn) {
+  settle();
+  arm();
+  for (double lead_s : {3600.0, 0.3}) {
+    EXPECT_EQ(core_.addPose(t_ + lead_s, hover_, Eigen::Quaterniond::Identity(), t_),
+              PoseCheck::kAheadOfClock);
+    for (int k = 0; k < 300; ++k) {  // 3 s: longer than pose_timeout_s and descent_duration_s
+      pose(hover_);
+      EXPECT_TRUE(core_.receiveJoystick(reading(kIdle, false), t_));
+      const SupervisedStep& s = step();
+      ASSERT_EQ(s.decision->mode, FlightMode::kArmed) << lead_s << " s ahead, step " << k;
+      ASSERT_GE(s.pose_age_s, 0.0);
+      ASSERT_LT(s.pose_age_s, kDt);
+    }
+  }
 }
 
 TEST_F(SupervisedRectifierTest, AGivenEstimateReplacesTheEstimator) {

@@ -122,9 +122,9 @@ constexpr int kMaxSupervisorEvents = 4;
 
 /// What the node hands the supervisor each timer step.
 struct SupervisorInputs {
-  /// The joystick message received since the last step, decoded by mapJoystick(), or null. (With
-  /// a latest-only queue the node should OR the three button flags of messages it overwrote, so
-  /// a short press is not lost.)
+  /// The joystick message received since the last step, decoded by mapJoystick(), or null; an
+  /// invalid one still carries its emergency and disarm buttons. (With a latest-only queue the
+  /// node should OR the button flags of messages it overwrote, so a short press is not lost.)
   const JoystickReading* joystick = nullptr;
   double joystick_receive_s = 0.0;     ///< Its receive time [s], on the clock of t_s.
   bool estimator_initialized = false;  ///< StateEstimator::initialized().
@@ -170,10 +170,11 @@ struct SupervisorDecision {
 ///
 /// Policies (each tested in test_flight_supervisor.cpp):
 ///  * Start: DISARMED, zero thrust every step (the firmware's thrust lock needs a 0 first).
-///  * Buttons: the first valid message only sets the button baseline. Emergency held →
-///    EMERGENCY from any mode, zero thrust latched; nothing leaves it. Disarm held → DISARMED at
-///    once from ARMED or FAILSAFE. Arm press (edge) in DISARMED → ARMED with just_armed, unless
-///    refused (ArmRefusal, checked in its order); the yaw hold is reset to its setpoint then.
+///  * Buttons: the first valid message only sets the arm button's baseline. Emergency held (in
+///    any message, valid or not) → EMERGENCY from any mode, zero thrust latched; nothing leaves
+///    it. Disarm held (in any message) → DISARMED at once from ARMED or FAILSAFE. Arm press (edge
+///    between valid messages) in DISARMED → ARMED with just_armed, unless refused (ArmRefusal,
+///    checked in its order); the yaw hold is reset to its setpoint then.
 ///  * ARMED: the latest valid pilot command with its yaw rate replaced by the yaw hold
 ///    (stick centred: PID to the setpoint; deflected: the stick's rate), rectified.
 ///  * (a) Pose lost while ARMED (not initialised, age > pose_timeout_s or a non-finite state), or
@@ -193,8 +194,9 @@ struct SupervisorDecision {
 ///    false, kInfeasible, kIterationLimit, kInvalidInput or a non-finite command) → that step:
 ///    level, zero yaw rate, the open-loop descent thrust; rectifier_failed set. Unusable results
 ///    for rectifier_failure_timeout_s in a row → FAILSAFE kRectifierFailed (as (a)).
-///  * (d) An invalid joystick message is ignored (buttons too) and does not refresh the joystick
-///    age, so a persistently bad joystick leads to (b); joystick_rejected is set for the log.
+///  * (d) An invalid joystick message is ignored (sticks and arm button) and does not refresh the
+///    joystick age, so a persistently bad joystick leads to (b); joystick_rejected is set for the
+///    log. Its emergency and disarm buttons act: an emergency request is never dropped.
 ///    Between messages, and over rejected ones, ARMED flies the last valid command until
 ///    joy_timeout_s.
 ///  * Every command is finite with thrust in [0, pwm_max] (a final guard replaces a non-finite

@@ -13,6 +13,10 @@ namespace cbf_teleop {
 /// clamped to ±1; a larger magnitude makes the whole message invalid.
 constexpr double kJoystickAxisTolerance = 1.05;
 
+/// Largest axis or button index a mapping may use. The Linux joystick API counts axes and buttons
+/// in a byte (JSIOCGAXES, JSIOCGBUTTONS), so no gamepad has more than 256 of either.
+constexpr int kMaxJoystickIndex = 255;
+
 /// Gamepad → pilot command, as sensor_msgs/Joy carries it (ROS `joy` driver convention: every
 /// axis in [−1, 1], stick left = +1 and stick up = +1, buttons 0/1).
 ///
@@ -28,13 +32,13 @@ constexpr double kJoystickAxisTolerance = 1.05;
 /// xbox360Mapping() or f310DirectInputMapping() as a starting point. validate() messages name the
 /// YAML keys the wrapper loads (angles there in degrees, like RectifierParams).
 struct JoystickMapping {
-  int roll_axis = -1;      ///< Index into Joy.axes, ≥ 0.
+  int roll_axis = -1;      ///< Index into Joy.axes, in [0, kMaxJoystickIndex].
   int roll_sign = 0;       ///< +1 or −1: roll = roll_sign · axis · max_roll_rad.
-  int pitch_axis = -1;     ///< Index into Joy.axes, ≥ 0.
+  int pitch_axis = -1;     ///< Index into Joy.axes, in [0, kMaxJoystickIndex].
   int pitch_sign = 0;      ///< +1 or −1.
-  int yaw_rate_axis = -1;  ///< Index into Joy.axes, ≥ 0.
+  int yaw_rate_axis = -1;  ///< Index into Joy.axes, in [0, kMaxJoystickIndex].
   int yaw_rate_sign = 0;   ///< +1 or −1; yaw rate counter-clockwise positive (REP-103).
-  int thrust_axis = -1;    ///< Index into Joy.axes, ≥ 0.
+  int thrust_axis = -1;    ///< Index into Joy.axes, in [0, kMaxJoystickIndex].
   int thrust_sign = 0;     ///< +1 or −1.
 
   double max_roll_rad = 0.0;        ///< Roll at full stick [rad], in (0, 60°].
@@ -50,17 +54,19 @@ struct JoystickMapping {
   double thrust_pwm_max = 0.0;         ///< PWM at full stick, in (0, 65535].
   double thrust_exponent = 1.0;        ///< Shape of the thrust curve, in [0.2, 5]; 1 = linear.
 
-  int arm_button = -1;        ///< Index into Joy.buttons, ≥ 0; a press (edge) requests arming.
-  int disarm_button = -1;     ///< Index into Joy.buttons, ≥ 0; held = disarmed.
-  int emergency_button = -1;  ///< Index into Joy.buttons, ≥ 0; latches the emergency stop.
+  /// Index into Joy.buttons, in [0, kMaxJoystickIndex]; a press (edge) requests arming.
+  int arm_button = -1;
+  int disarm_button = -1;  ///< Index into Joy.buttons, in [0, kMaxJoystickIndex]; held = disarmed.
+  int emergency_button = -1;  ///< The same; latches the emergency stop.
 
-  /// Every violated rule, as "key: rule" (empty when valid): indices ≥ 0, the four axes distinct,
-  /// the three buttons distinct, signs ±1, the ranges above (all finite).
+  /// Every violated rule, as "key: rule" (empty when valid): indices in [0, kMaxJoystickIndex],
+  /// the four axes distinct, the three buttons distinct, signs ±1, the ranges above (all finite).
   std::vector<std::string> validate() const;
 
-  /// Smallest Joy.axes length this mapping can read: 1 + the largest axis index.
+  /// Smallest Joy.axes length this mapping can read: 1 + the largest axis index (computed
+  /// without overflow: INT_MAX for an index of INT_MAX, which validate() rejects).
   int requiredAxes() const;
-  /// Smallest Joy.buttons length this mapping can read: 1 + the largest button index.
+  /// Smallest Joy.buttons length this mapping can read: 1 + the largest button index (as above).
   int requiredButtons() const;
 };
 
@@ -113,9 +119,13 @@ const char* toString(JoystickError error);
 struct JoystickReading {
   bool valid = false;  ///< False: ignore everything below.
   JoystickError error = JoystickError::kNone;
-  const char* message = "";       ///< Static text describing the error ("" if valid).
-  int error_index = -1;           ///< The offending axis index, or −1.
-  CrazyflieCommand pilot;         ///< Zero when invalid.
+  const char* message = "";  ///< Static text describing the error ("" if valid).
+  int error_index = -1;      ///< The offending axis index, or −1.
+  CrazyflieCommand pilot;    ///< Zero when invalid.
+  /// The buttons are read even when the message is invalid (valid false: bad or missing axes),
+  /// each one whose index is inside the message's button array: an emergency or disarm request
+  /// must not be lost to a broken stick. FlightSupervisor acts on emergency and disarm of an
+  /// invalid message, never on arm.
   bool arm = false;               ///< Arm button held.
   bool disarm = false;            ///< Disarm button held.
   bool emergency = false;         ///< Emergency button held.
@@ -124,10 +134,11 @@ struct JoystickReading {
 
 /// Decodes one sensor_msgs/Joy message (float32 axes, int32 buttons) with `mapping`.
 /// Only the mapped axes are checked and used; other axes are ignored. Axes within
-/// ±kJoystickAxisTolerance are clamped to ±1. An invalid message yields valid = false, a zero
-/// command and no button pressed (the whole message is ignored, buttons included).
-/// Precondition: mapping.validate() is empty; `axes`/`buttons` point to num_axes/num_buttons
-/// values (may be null when the count is 0). No allocation, no exceptions.
+/// ±kJoystickAxisTolerance are clamped to ±1. An invalid message yields valid = false and a zero
+/// command; its buttons are still read (JoystickReading::arm). Every index is checked against
+/// the array it reads, so even a mapping that fails validate() reads nothing out of bounds
+/// (the message is then invalid). `axes`/`buttons` point to num_axes/num_buttons values (may be
+/// null when the count is 0). No allocation, no exceptions.
 JoystickReading mapJoystick(const JoystickMapping& mapping, const float* axes, int num_axes,
                             const std::int32_t* buttons, int num_buttons);
 

@@ -25,6 +25,11 @@ struct StateEstimatorParams {
   double max_speed_mps = 0.0;  ///< Jump gate: faster apparent motion is rejected, > 0.
   double jump_margin_m = 0.0;  ///< Slack of the jump gate [m], ≥ 0.
   double max_gap_s = 0.0;      ///< A longer gap between poses restarts the filter, > 0.
+  /// How far [s] a pose's stamp may lead the clock it is fused on (addPose() with clock_s), in
+  /// [0, 0.5]; a pose further ahead is rejected (kAheadOfClock). Mocap on another machine, or
+  /// simulated time arriving on its own connection, can lead by a few milliseconds; a stamp far
+  /// ahead is a wrong clock, and fusing it would make every later pose "not newer".
+  double max_stamp_lead_s = 0.0;
   /// Predict with the horizontal acceleration the measured attitude produces in level flight,
   /// a_xy = g·(Re₃)_xy / (Re₃)_z (R from the latest pose; none beyond 45° of tilt), instead of
   /// none. A constant-velocity filter lags a turning vehicle: in a steady turn its velocity
@@ -44,6 +49,7 @@ enum class PoseCheck : std::uint8_t {
   kBadQuaternion,  ///< Norm far from 1 (|‖q‖ − 1| > 0.1) or zero.
   kNotNewer,       ///< Stamp not later than the last accepted one (duplicate, out of order).
   kJump,           ///< Moved more than max_speed·Δt + jump_margin since the last accepted pose.
+  kAheadOfClock,   ///< Stamp more than max_stamp_lead_s after the clock it was fused on.
 };
 const char* toString(PoseCheck check);
 
@@ -60,9 +66,16 @@ class StateEstimator {
   /// Forgets everything (then initialized() is false and ageS() is +∞).
   void reset();
 
-  /// Checks a pose and, if accepted, fuses it. orientation is world ← body.
+  /// Checks a pose and, if accepted, fuses it. orientation is world ← body. No check against a
+  /// clock (the overload below is the one for live data).
   PoseCheck addPose(double stamp_s, const Eigen::Vector3d& position_m,
                     const Eigen::Quaterniond& orientation);
+
+  /// The same, fused at clock_s [s] (the time of the step that will use it, on the stamps' time
+  /// base): a stamp later than clock_s + max_stamp_lead_s is rejected (kAheadOfClock) before any
+  /// other check, so it never becomes the newest stamp.
+  PoseCheck addPose(double stamp_s, const Eigen::Vector3d& position_m,
+                    const Eigen::Quaterniond& orientation, double clock_s);
 
   /// True after two accepted poses since the last (re)start, so that velocity is observed.
   bool initialized() const { return accepted_since_start_ >= 2; }

@@ -53,12 +53,15 @@ class SupervisedRectifier {
                       const StateEstimatorParams& estimator, const SupervisorParams& supervisor,
                       double latency_compensation_s);
 
-  /// Fuses a pose stamped stamp_s [s] (StateEstimator::addPose()).
+  /// Fuses a pose stamped stamp_s [s] before the step at clock_s [s] (StateEstimator::addPose()
+  /// with the clock: a stamp more than max_stamp_lead_s ahead of clock_s is rejected). Stamps
+  /// and clock_s are on the time base of step().
   PoseCheck addPose(double stamp_s, const Eigen::Vector3d& position_m,
-                    const Eigen::Quaterniond& orientation);
+                    const Eigen::Quaterniond& orientation, double clock_s);
 
   /// Takes a decoded joystick message received at receive_s [s] (the clock of step()) for the
-  /// next step. Returns false, and ignores it, when it is invalid (reading.valid false).
+  /// next step. Returns false when it is invalid (reading.valid false): then only its emergency
+  /// and disarm buttons are kept for the next step, so an emergency request is never dropped.
   bool receiveJoystick(const JoystickReading& reading, double receive_s);
 
   /// One control step at t_s [s] (non-decreasing). With `given`, the supervisor and rectifier

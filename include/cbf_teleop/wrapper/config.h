@@ -35,7 +35,8 @@ namespace wrapper {
 /// estimator: {position_noise_m: 0.001, acceleration_noise_mps2: 1.0,
 ///             vertical_acceleration_noise_mps2: 3.0,  # optional, 0 or absent: as horizontal
 ///             max_speed_mps: 6.0,
-///             jump_margin_m: 0.05, max_gap_s: 0.2, latency_compensation_s: 0.01,
+///             jump_margin_m: 0.05, max_gap_s: 0.2, max_stamp_lead_s: 0.05,
+///             latency_compensation_s: 0.01,
 ///             tilt_acceleration: true}           # optional, default false
 /// scenario:
 ///   name: box
@@ -75,7 +76,8 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
 ///   world_frame: world          # frames of the tf lookup (pose_source: tf) and of the markers
 ///   vehicle_frame: crazyflie
 ///   marker_rate_hz: 20          # moving rviz markers, [1, 60]
-///   emergency_service: emergency  # crazyflie_ros service called on EMERGENCY ("" = none)
+///   emergency_service: emergency  # crazyflie_ros service called on EMERGENCY ("" = none);
+///                                 # a valid ROS name (ros::names::validate), checked here
 /// supervisor: {pose_timeout_s: 0.1, joy_timeout_s: 0.5, ..., yaw_hold: {...}}
 /// joystick: {roll_axis: 3, roll_sign: -1, ..., max_roll_deg: 30, ...}
 /// ```

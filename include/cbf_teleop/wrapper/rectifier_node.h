@@ -14,6 +14,7 @@
 #include <memory>
 #include <string>
 
+#include "cbf_teleop/core/step_clock.h"
 #include "cbf_teleop/core/supervised_rectifier.h"
 #include "cbf_teleop/wrapper/config.h"
 #include "cbf_teleop/wrapper/marker_publisher.h"
@@ -47,7 +48,10 @@ class RectifierNode {
   void timerCallback(const ros::TimerEvent& event);
   void step(const ros::Time& now);
   void lookupTfPose();
-  void fusePendingPoses();
+  /// Fuses the queued poses before the step at t_s (the step clock; stamps mapped onto it).
+  void fusePendingPoses(double t_s);
+  /// The step time t_s as a message stamp (see the definition).
+  ros::Time rosStamp(const ros::Time& clock, double t_s) const;
   void logEvents(const SupervisorDecision& decision);
   void callEmergencyService();
   void publishStatus(const ros::Time& now, const SupervisedStep& step, double step_time_s);
@@ -72,6 +76,7 @@ class RectifierNode {
   std::unique_ptr<MarkerPublisher> markers_;
 
   SupervisedRectifier core_;
+  StepClock step_clock_;  ///< The steps' and callbacks' time base.
 
   // Stored by the callbacks, consumed by step().
   ros::Time joy_receive_time_;
@@ -89,7 +94,6 @@ class RectifierNode {
   uint32_t last_joy_seq_ = 0;
 
   // Bookkeeping for the status, diagnostics and throttled logs.
-  ros::Time last_step_time_;
   ros::Time last_pose_stamp_;
   long rejected_poses_ = 0;
   long dropped_poses_ = 0;
