@@ -28,10 +28,12 @@ GOOD = [config("crazyflie2.yaml"), config("rectifier.yaml"), config("joystick/xb
 
 
 class BadParams(unittest.TestCase):
-    def run_node(self, namespace, files):
+    def run_node(self, namespace, files, overrides=None):
         for f in files:
             for params, ns in rosparam.load_file(f, default_namespace=namespace):
                 rosparam.upload_params(ns, params)
+        for key, value in (overrides or {}).items():
+            rospy.set_param(namespace + "/" + key, value)
         node = subprocess.run(
             [NODE, "__name:=" + namespace.strip("/")],
             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=60, text=True)
@@ -65,6 +67,29 @@ class BadParams(unittest.TestCase):
         self.assertIn("box.max_m", out)
         self.assertIn("tube.outer_radius_m", out)
         self.assertIn("constraints[2].type", out)
+
+    def test_invalid_emergency_service_name_is_refused_at_start_up(self):
+        # Resolving it only when B is pressed threw ros::InvalidNameException in the loop
+        # (SIGABRT mid-flight); now it is a configuration error.
+        code, out = self.run_node("/bad_service", GOOD,
+                                  {"node/emergency_service": "9 lives!"})
+        self.assertNotEqual(code, 0, out)
+        self.assertIn("node.emergency_service", out)
+
+    def test_overflowing_joystick_index_is_refused_at_start_up(self):
+        # 2147483647 overflowed 1 + max(index) and segfaulted at the first joy message.
+        code, out = self.run_node("/bad_index", GOOD,
+                                  {"joystick/roll_axis": 2147483647,
+                                   "joystick/emergency_button": 2147483647})
+        self.assertNotEqual(code, 0, out)
+        self.assertIn("joystick.roll_axis", out)
+        self.assertIn("joystick.emergency_button", out)
+
+    def test_stamp_lead_at_or_above_the_pose_timeout_is_refused(self):
+        # A pose accepted that far ahead of the clock would already count as stale.
+        code, out = self.run_node("/bad_lead", GOOD, {"estimator/max_stamp_lead_s": 0.1})
+        self.assertNotEqual(code, 0, out)
+        self.assertIn("estimator.max_stamp_lead_s: must be below supervisor.pose_timeout_s", out)
 
     def test_missing_files_name_the_sections(self):
         code, out = self.run_node("/nothing", [])
