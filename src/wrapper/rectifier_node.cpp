@@ -149,6 +149,13 @@ void RectifierNode::step(const ros::Time& clock) {
   // pose; a pose a little ahead (a late clock) is fused with a negative age.
   const double t_s = step_clock_.update(clock.toSec());
   const ros::Time now = rosStamp(clock, t_s);
+  if (step_clock_.backwardJumps() != clock_jumps_logged_) {
+    clock_jumps_logged_ = step_clock_.backwardJumps();
+    ROS_WARN_THROTTLE(1.0,
+                      "rectifier_node: ROS time jumped backwards (%ld times so far); the step "
+                      "clock runs on, %.3f s ahead of it",
+                      clock_jumps_logged_, step_clock_.offsetS());
+  }
   if (config_.pose_from_tf) lookupTfPose();
   fusePendingPoses(t_s);
 
@@ -331,6 +338,7 @@ void RectifierNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   status.add("dropped poses", dropped_poses_);
   status.add("rejected joystick messages", rejected_joy_);
   status.add("max step time [s]", max_step_time_s_);
+  status.add("backward jumps of ROS time", step_clock_.backwardJumps());
 }
 
 }  // namespace wrapper

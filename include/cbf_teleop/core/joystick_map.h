@@ -117,7 +117,7 @@ const char* toString(JoystickError error);
 
 /// One decoded joystick message.
 struct JoystickReading {
-  bool valid = false;  ///< False: ignore everything below.
+  bool valid = false;  ///< False: the sticks are unusable (`error`); the buttons are still read.
   JoystickError error = JoystickError::kNone;
   const char* message = "";  ///< Static text describing the error ("" if valid).
   int error_index = -1;      ///< The offending axis index, or −1.

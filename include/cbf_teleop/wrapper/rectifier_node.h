@@ -102,6 +102,7 @@ class RectifierNode {
   long failed_steps_ = 0;
   long overruns_ = 0;
   double max_step_time_s_ = 0.0;
+  long clock_jumps_logged_ = 0;
   bool emergency_called_ = false;
   ArmRefusal last_refusal_ = ArmRefusal::kNone;
   ros::Time last_refusal_time_;
