@@ -86,9 +86,9 @@ class NodeMirror {
     core_.preRoll(now.toSec(), reading, received.toSec());
   }
 
-  /// RectifierNode::fusePendingPoses() for one pose.
-  void fusePose(const PoseSample& p) {
-    core_.addPose(p.stamp.toSec(), p.position_m, p.orientation);
+  /// RectifierNode::fusePendingPoses() for one pose, before the step at `step_time`.
+  void fusePose(const PoseSample& p, const ros::Time& step_time) {
+    core_.addPose(p.stamp.toSec(), p.position_m, p.orientation, step_time.toSec());
   }
 
   /// RectifierNode::joyCallback() with the receive time the node recorded.
@@ -186,7 +186,7 @@ bool RecordedReplay::fusePoses(const StatusSample& s, NodeMirror* mirror, Sessio
   if (in->poses_mirrored > 0 && first > in->pose_cursor + 1) {
     dropped_by_node_poses += first - in->pose_cursor - 1;
   }
-  for (long j = first; j <= last; ++j) mirror->fusePose(bag.poses[j]);
+  for (long j = first; j <= last; ++j) mirror->fusePose(bag.poses[j], s.stamp);
   in->pose_cursor = last;
   in->poses_mirrored = s.poses_fused;
   return true;
@@ -608,7 +608,7 @@ void replaySynthesisedTicks(const ReplayOptions& options, const RecordedBag& bag
   for (long k = 0; k < num_ticks; ++k) {
     const ros::Time now = t0 + ros::Duration(static_cast<double>(k) * period);
     while (pose_i < bag.poses.size() && bag.poses[pose_i].bag_time <= now)
-      mirror.fusePose(bag.poses[pose_i++]);
+      mirror.fusePose(bag.poses[pose_i++], now);
     while (joy_i < bag.joys.size() && bag.joys[joy_i].bag_time <= now) {
       mirror.receiveJoy(bag.joys[joy_i], bag.joys[joy_i].bag_time);
       ++joy_i;
