@@ -10,24 +10,29 @@ rectifier:
   # the last command (about 0.1-0.15 s on a Crazyflie): the lag, not the double integrator, is
   # what breaks eq. (10) on a real vehicle. 0 = the paper's instantaneous model.
   attitude_lag_compensation_s: 0.1
-  qp_weight: [1.0, 1.0, 1.0]     # diagonal weight of |u_hat - u|^2 (eq. (11))
+  # Diagonal weight of |u_hat - u|^2 (eq. (11)), the QP's Hessian: each entry in [1e-3, 1e3] and
+  # max/min <= 1e3 (its condition number).
+  qp_weight: [1.0, 1.0, 1.0]
   # ECBF poles of eq. (10), by barrier direction: horizontal barriers slow relative to the
   # attitude lag, floor and ceiling fast (DESIGN.md). A scenario file may override them.
+  # Each pole > 0 and <= 0.2 * node.rate_hz (20 /s at 100 Hz): the barrier condition holds only
+  # at the control steps.
   poles:
     horizontal_per_s: [1.5, 1.5]
     vertical_per_s: [8.0, 8.0]
 
 estimator:
-  position_noise_m: 0.001        # mocap noise
+  position_noise_m: 0.001        # mocap noise, (0, 0.1]
   acceleration_noise_mps2: 1.0   # white-acceleration process noise of the velocity filter, x
-                                 # and y (lower: smoother velocity, fewer needless overrides)
+                                 # and y (lower: smoother velocity, fewer needless overrides),
+                                 # (0, 100]
   vertical_acceleration_noise_mps2: 3.0  # z: thrust steps are not modelled; a slower filter
-                                 # lets the floor and ceiling barriers overshoot
+                                 # lets the floor and ceiling barriers overshoot; (0, 100]
   tilt_acceleration: true        # predict with the acceleration the measured tilt gives in
                                  # level flight (without it the velocity lags in every turn)
-  max_speed_mps: 6.0             # a pose implying faster motion is a mocap glitch
-  jump_margin_m: 0.05
-  max_gap_s: 0.2                 # a longer gap restarts the filter
+  max_speed_mps: 6.0             # a pose implying faster motion is a mocap glitch, (0, 20]
+  jump_margin_m: 0.05            # [0, 1]
+  max_gap_s: 0.2                 # a longer gap restarts the filter, (0, 1]
   latency_compensation_s: 0.01   # predict the state this far ahead (mocap latency)
 
 supervisor:
@@ -39,10 +44,10 @@ supervisor:
   # Joystick lost: hold the height, then land on the mocap height, then disarm.
   joy_lost_hold_s: 2.0
   descent_speed_mps: 0.3
-  landed_height_m: 0.08
+  landed_height_m: 0.08          # (0, 2] and below the scenario's lowest floor
   descent_timeout_s: 10.0
-  hold_kp_per_s2: 4.0
-  hold_kd_per_s: 3.0
+  hold_kp_per_s2: 4.0            # (0, 100]
+  hold_kd_per_s: 3.0             # (0, 20]
   hold_max_accel_mps2: 3.0
   rectifier_failure_timeout_s: 0.2
   yaw_hold:                      # the paper's yaw PID: holds yaw at the setpoint

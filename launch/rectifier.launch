@@ -19,9 +19,11 @@
   <arg name="trigger" default="timer" doc="timer | pose (also step on every pose, cuts latency)"/>
   <arg name="launch_prefix" default="" doc="e.g. 'gdb -ex run --args' or 'valgrind'"/>
 
+  <!-- clear_params: a parameter this launch does not set must not survive from an earlier run on
+       the same roscore (a deleted mass_kg would otherwise start with the old value). -->
   <node name="rectifier_node" pkg="cbf_teleop" type="rectifier_node" output="$(arg output)"
         launch-prefix="$(arg launch_prefix)"
-        required="true">
+        required="true" clear_params="true">
     <rosparam command="load" file="$(arg vehicle_file)"/>
     <rosparam command="load" file="$(arg rectifier_file)"/>
     <rosparam command="load" file="$(arg joystick_file)"/>
@@ -32,6 +34,6 @@
     <remap from="cmd_vel" to="$(arg cmd_vel_topic)"/>
   </node>
 
-  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz"
+  <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" clear_params="true"
         args="-d $(find cbf_teleop)/config/cbf_teleop.rviz"/>
 </launch>

@@ -23,6 +23,7 @@
   <param name="use_sim_time" value="true"/>
 
   <node name="replay_player" pkg="rosbag" type="play" output="$(arg output)" required="true"
+        clear_params="true"
         args="--clock --rate=$(arg rate) --start=$(arg start_s) $(arg bag)
               /rectifier_node/status:=$(arg recorded_ns)/rectifier_node/status
               /rectifier_node/config:=$(arg recorded_ns)/rectifier_node/config

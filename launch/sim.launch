@@ -31,7 +31,7 @@
   </include>
 
   <node name="quadrotor_sim_node" pkg="cbf_teleop" type="quadrotor_sim_node" output="screen"
-        required="true">
+        required="true" clear_params="true">
     <rosparam command="load" file="$(find cbf_teleop)/config/sim.yaml"/>
     <rosparam command="load" file="$(find cbf_teleop)/config/scenarios/$(arg scenario).yaml"/>
     <rosparam param="start_m" subst_value="true">$(arg start)</rosparam>
@@ -44,7 +44,7 @@
   </node>
 
   <node unless="$(eval pilot == 'none')" name="pilot_node" pkg="cbf_teleop" type="pilot_node"
-        output="$(arg output)">
+        output="$(arg output)" clear_params="true">
     <rosparam command="load" file="$(find cbf_teleop)/config/crazyflie2.yaml"/>
     <rosparam command="load" file="$(find cbf_teleop)/config/joystick/$(arg joystick).yaml"/>
     <rosparam command="load" file="$(find cbf_teleop)/config/scenarios/$(arg scenario).yaml"/>

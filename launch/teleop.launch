@@ -27,12 +27,13 @@
       <arg name="tf_prefix" value="crazyflie"/>
     </include>
 
-    <node if="$(arg use_joy_package)" name="joy" pkg="joy" type="joy_node" output="screen">
+    <node if="$(arg use_joy_package)" name="joy" pkg="joy" type="joy_node" output="screen"
+          clear_params="true">
       <param name="dev" value="$(arg joy_dev)"/>
       <param name="autorepeat_rate" value="50"/>
     </node>
     <node unless="$(arg use_joy_package)" name="joystick_node" pkg="cbf_teleop"
-          type="joystick_node" output="screen">
+          type="joystick_node" output="screen" clear_params="true">
       <param name="dev" value="$(arg joy_dev)"/>
       <param name="autorepeat_rate_hz" value="50"/>
     </node>

@@ -1,4 +1,7 @@
 # Scenario 1 of the paper: teleoperated flight inside a virtual box, eq. (14)-(16).
+# Every coordinate, size and offset within +-100 m (a flight room); speed limits (0, 20] m/s,
+# rates and poles (0, 0.2 * node.rate_hz] 1/s; the supervisor's landed_height_m below the
+# lowest floor.
 scenario:
   name: box
   constraints:

@@ -7,6 +7,9 @@
 # approximates it. d_s = 0.25 m is a true clearance: the barrier's zero set is the
 # super-ellipsoid with half extents + d_s, so the vehicle keeps 0.25 m from every face, and its
 # top (0.8 + 0.25 = 1.05 m) is above the ceiling: the pilot must fly around it, as in Fig. 7.
+# Every coordinate, size and offset within +-100 m (a flight room); speed limits (0, 20] m/s,
+# rates and poles (0, 0.2 * node.rate_hz] 1/s; the supervisor's landed_height_m below the
+# lowest floor.
 scenario:
   name: obstacle
   constraints:

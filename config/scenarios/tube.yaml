@@ -1,5 +1,8 @@
 # Scenario 2 of the paper: a virtual tube (annulus) about the z axis, eq. (17), with the box's
 # z bounds.
+# Every coordinate, size and offset within +-100 m (a flight room); speed limits (0, 20] m/s,
+# rates and poles (0, 0.2 * node.rate_hz] 1/s; the supervisor's landed_height_m below the
+# lowest floor.
 scenario:
   name: tube
   constraints:

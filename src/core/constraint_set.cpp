@@ -1,13 +1,25 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #include "cbf_teleop/core/constraint_set.h"
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <limits>
 #include <set>
 
 namespace cbf_teleop {
 namespace {
 
 bool finite(const Eigen::Vector3d& v) { return v.allFinite(); }
+
+/// Finite and within ±kMaxRoomExtent_m on every axis (1e308 corners overflow max − min).
+template <typename Vector>
+bool inRoom(const Vector& v) {
+  return v.allFinite() && v.cwiseAbs().maxCoeff() <= kMaxRoomExtent_m;
+}
+bool inRoom(double v) { return std::isfinite(v) && std::abs(v) <= kMaxRoomExtent_m; }
+
+const std::string kRoomRule = "finite and within +-100 m (kMaxRoomExtent_m, a flight room)";
 
 class ErrorList {
  public:
@@ -32,15 +44,17 @@ struct SpecValidator {
   void operator()(const BoxSpec& s) const {
     checkName(s.name, errors);
     ErrorList e(s.name, errors);
-    e.check(finite(s.min_m), "min_m", "must be finite");
-    e.check(finite(s.max_m), "max_m", "must be finite");
+    e.check(inRoom(s.min_m), "min_m", "must be " + kRoomRule);
+    e.check(inRoom(s.max_m), "max_m", "must be " + kRoomRule);
     e.check((s.min_m.array() < s.max_m.array()).all(), "max_m",
             "must be greater than min_m on every axis");
   }
   void operator()(const TubeSpec& s) const {
     checkName(s.name, errors);
     ErrorList e(s.name, errors);
-    e.check(s.center_xy_m.allFinite(), "center_xy_m", "must be finite");
+    e.check(inRoom(s.center_xy_m), "center_xy_m", "must be " + kRoomRule);
+    e.check(inRoom(s.outer_radius_m) && inRoom(s.z_min_m) && inRoom(s.z_max_m), "outer_radius_m",
+            "outer_radius_m, z_min_m and z_max_m must be " + kRoomRule);
     e.check(std::isfinite(s.inner_radius_m) && s.inner_radius_m > 0.0, "inner_radius_m",
             "must be finite and > 0");
     e.check(std::isfinite(s.outer_radius_m) && s.outer_radius_m > s.inner_radius_m,
@@ -51,42 +65,50 @@ struct SpecValidator {
   void operator()(const SuperEllipsoidSpec& s) const {
     checkName(s.name, errors);
     ErrorList e(s.name, errors);
-    e.check(finite(s.center_m), "center_m", "must be finite");
-    e.check(finite(s.half_extents_m) && (s.half_extents_m.array() > 0.0).all(), "half_extents_m",
-            "must be finite and > 0 on every axis");
+    e.check(inRoom(s.center_m), "center_m", "must be " + kRoomRule);
+    e.check(inRoom(s.half_extents_m) && (s.half_extents_m.array() > 0.0).all(), "half_extents_m",
+            "must be > 0 on every axis and " + kRoomRule);
     e.check(std::isfinite(s.exponent_r) && s.exponent_r >= 2.0 && s.exponent_r <= 16.0,
             "exponent_r", "must be in [2, 16] (the barrier must be twice differentiable)");
     e.check(std::isfinite(s.exponent_n) && s.exponent_n >= 2.0 && s.exponent_n <= 16.0,
             "exponent_n", "must be in [2, 16] (the barrier must be twice differentiable)");
-    e.check(std::isfinite(s.clearance_m) && s.clearance_m >= 0.0, "clearance_m",
-            "must be finite and >= 0");
+    e.check(inRoom(s.clearance_m) && s.clearance_m >= 0.0, "clearance_m",
+            "must be >= 0 and " + kRoomRule);
   }
   void operator()(const HalfSpaceSpec& s) const {
     checkName(s.name, errors);
     ErrorList e(s.name, errors);
     e.check(finite(s.normal) && s.normal.norm() > 1e-9, "normal", "must be finite and non-zero");
-    e.check(std::isfinite(s.offset_m), "offset_m", "must be finite");
+    e.check(std::isfinite(s.offset_m) && finite(s.normal) &&
+                std::abs(s.offset_m) <= kMaxRoomExtent_m * s.normal.norm(),
+            "offset_m", "offset_m / |normal| must be " + kRoomRule);
   }
   void operator()(const SphereSpec& s) const {
     checkName(s.name, errors);
     ErrorList e(s.name, errors);
-    e.check(finite(s.center_m), "center_m", "must be finite");
-    e.check(std::isfinite(s.radius_m) && s.radius_m > 0.0, "radius_m", "must be finite and > 0");
+    e.check(inRoom(s.center_m), "center_m", "must be " + kRoomRule);
+    e.check(inRoom(s.radius_m) && s.radius_m > 0.0, "radius_m", "must be > 0 and " + kRoomRule);
   }
   void operator()(const SpeedLimitSpec& s) const {
     checkName(s.name, errors);
     ErrorList e(s.name, errors);
-    e.check(std::isfinite(s.max_horizontal_speed_mps) && s.max_horizontal_speed_mps > 0.0,
-            "max_horizontal_speed_mps", "must be finite and > 0");
-    e.check(std::isfinite(s.rate_per_s) && s.rate_per_s > 0.0, "rate_per_s",
-            "must be finite and > 0");
+    e.check(std::isfinite(s.max_horizontal_speed_mps) && s.max_horizontal_speed_mps > 0.0 &&
+                s.max_horizontal_speed_mps <= kMaxSpeedLimit_mps,
+            "max_horizontal_speed_mps", "must be in (0, 20] (kMaxSpeedLimit_mps)");
+    e.check(std::isfinite(s.rate_per_s) && s.rate_per_s > 0.0 && s.rate_per_s <= kMaxPole_per_s,
+            "rate_per_s", "must be in (0, 200] [1/s] (kMaxPole_per_s)");
   }
 };
 
 void checkPoles(const PolePair& p, const std::string& key, std::vector<std::string>* errors) {
   const bool ok = std::isfinite(p.p1_per_s) && std::isfinite(p.p2_per_s) && p.p1_per_s > 0.0 &&
                   p.p2_per_s > 0.0;
-  if (!ok) errors->push_back(key + ": both poles must be finite and > 0 [1/s]");
+  if (!ok) {
+    errors->push_back(key + ": both poles must be finite and > 0 [1/s]");
+  } else if (std::max(p.p1_per_s, p.p2_per_s) > kMaxPole_per_s) {
+    errors->push_back(key + ": both poles must be <= 200 [1/s] (kMaxPole_per_s: " +
+                      "kMaxPoleTimesStep at the fastest node.rate_hz, 1000 Hz)");
+  }
 }
 
 /// Appends barriers for one spec; gains chosen by direction.
@@ -166,6 +188,34 @@ std::vector<std::string> buildBarriers(const std::vector<ConstraintSpec>& specs,
     }
   }
   if (errors.empty() && out != nullptr) *out = std::move(barriers);
+  return errors;
+}
+
+double lowestFloor_m(const std::vector<NamedBarrier>& barriers) {
+  double floor_m = std::numeric_limits<double>::infinity();
+  for (const NamedBarrier& b : barriers) {
+    const Barrier& h = b.barrier;
+    // Floors: half-spaces n·r ≥ d whose unit normal is within 45° of +z (as vertical poles).
+    if (h.shape == BarrierShape::kHalfSpace && h.normal.z() > std::sqrt(0.5)) {
+      floor_m = std::min(floor_m, h.offset_m / h.normal.z());
+    }
+  }
+  return floor_m;
+}
+
+std::vector<std::string> checkPolesForRate(const PoleConfig& poles, double rate_hz) {
+  std::vector<std::string> errors;
+  const double max_pole_per_s = kMaxPoleTimesStep * rate_hz;
+  const std::pair<const PolePair*, const char*> pairs[] = {
+      {&poles.horizontal, "poles.horizontal_per_s"}, {&poles.vertical, "poles.vertical_per_s"}};
+  for (const auto& [pair, key] : pairs) {
+    if (std::max(pair->p1_per_s, pair->p2_per_s) > max_pole_per_s) {
+      char bound[32];
+      std::snprintf(bound, sizeof(bound), "%g", max_pole_per_s);
+      errors.push_back(std::string(key) + ": both poles must be <= " + bound +
+                       " [1/s] (kMaxPoleTimesStep = 0.2 times node.rate_hz)");
+    }
+  }
   return errors;
 }
 

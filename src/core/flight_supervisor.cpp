@@ -51,12 +51,10 @@ std::vector<std::string> SupervisorParams::validate() const {
   requireRange("descent_speed_mps", descent_speed_mps, 0.0, 2.0, true, ": must be in (0, 2]", &e);
   requireRange("landed_height_m", landed_height_m, 0.0, 2.0, true, ": must be in (0, 2]", &e);
   requireRange("descent_timeout_s", descent_timeout_s, 0.0, 60.0, true, ": must be in (0, 60]", &e);
-  if (!(std::isfinite(hold_kp_per_s2) && hold_kp_per_s2 > 0.0)) {
-    e.emplace_back("hold_kp_per_s2: must be finite and > 0");
-  }
-  if (!(std::isfinite(hold_kd_per_s) && hold_kd_per_s > 0.0)) {
-    e.emplace_back("hold_kd_per_s: must be finite and > 0");
-  }
+  // The height hold's poles (roots of s² + kd s + kp) must stay slow against the 10 Hz slowest
+  // control rate and the attitude loop: kp ≤ 100 (10 rad/s), kd ≤ 20.
+  requireRange("hold_kp_per_s2", hold_kp_per_s2, 0.0, 100.0, true, ": must be in (0, 100]", &e);
+  requireRange("hold_kd_per_s", hold_kd_per_s, 0.0, 20.0, true, ": must be in (0, 20]", &e);
   if (!(inRange(hold_max_accel_mps2, 0.0, kGravity_mps2) && hold_max_accel_mps2 > 0.0 &&
         hold_max_accel_mps2 < kGravity_mps2)) {
     e.emplace_back("hold_max_accel_mps2: must be in (0, 9.81)");

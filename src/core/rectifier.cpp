@@ -38,6 +38,14 @@ std::vector<std::string> RectifierParams::validate() const {
   }
   if (!(qp_weight.allFinite() && (qp_weight.array() > 0.0).all())) {
     errors.push_back("rectifier.qp_weight: every entry must be finite and > 0");
+  } else if (!((qp_weight.array() >= 1.0 / kMaxQpWeightRatio).all() &&
+               (qp_weight.array() <= kMaxQpWeightRatio).all() &&
+               qp_weight.maxCoeff() <= kMaxQpWeightRatio * qp_weight.minCoeff())) {
+    // W is the QP's Hessian: its condition number is max/min, and [1e300, 1e-300, 1] leaves
+    // the solver's tolerances meaningless (an invalid QP at the first armed step).
+    errors.push_back(
+        "rectifier.qp_weight: every entry must be in [1e-3, 1e3] and max/min <= 1e3 "
+        "(the condition number of the QP's Hessian)");
   }
   if (!(std::isfinite(attitude_lag_compensation_s) && attitude_lag_compensation_s >= 0.0 &&
         attitude_lag_compensation_s <= 0.5)) {

@@ -43,20 +43,32 @@ const char* toString(PoseCheck check) {
 }
 
 std::vector<std::string> StateEstimatorParams::validate() const {
+  // Upper bounds from physics: beyond them the filter no longer filters (a σ of metres trusts
+  // no pose, so the estimator never settles and the vehicle never arms) and the jump gate no
+  // longer gates (1e300 m/s fuses a 100 m mocap glitch). Each is generous for any indoor
+  // quadrotor with a mocap system.
   std::vector<std::string> errors;
-  if (!positiveFinite(position_noise_m)) errors.push_back("position_noise_m: must be > 0");
-  if (!positiveFinite(acceleration_noise_mps2)) {
-    errors.push_back("acceleration_noise_mps2: must be > 0");
+  if (!(positiveFinite(position_noise_m) && position_noise_m <= kMaxPositionNoise_m)) {
+    errors.push_back("position_noise_m: must be in (0, 0.1] (mocap noise, m)");
+  }
+  if (!(positiveFinite(acceleration_noise_mps2) &&
+        acceleration_noise_mps2 <= kMaxAccelerationNoise_mps2)) {
+    errors.push_back("acceleration_noise_mps2: must be in (0, 100] (10 g)");
   }
   if (!(vertical_acceleration_noise_mps2 == 0.0 ||
-        positiveFinite(vertical_acceleration_noise_mps2))) {
-    errors.push_back("vertical_acceleration_noise_mps2: must be > 0 (or 0: as horizontal)");
+        (positiveFinite(vertical_acceleration_noise_mps2) &&
+         vertical_acceleration_noise_mps2 <= kMaxAccelerationNoise_mps2))) {
+    errors.push_back("vertical_acceleration_noise_mps2: must be in (0, 100] (or 0: as horizontal)");
   }
-  if (!positiveFinite(max_speed_mps)) errors.push_back("max_speed_mps: must be > 0");
-  if (!(std::isfinite(jump_margin_m) && jump_margin_m >= 0.0)) {
-    errors.push_back("jump_margin_m: must be >= 0");
+  if (!(positiveFinite(max_speed_mps) && max_speed_mps <= kMaxSpeedGate_mps)) {
+    errors.push_back("max_speed_mps: must be in (0, 20] (no indoor quadrotor flies faster)");
   }
-  if (!positiveFinite(max_gap_s)) errors.push_back("max_gap_s: must be > 0");
+  if (!(std::isfinite(jump_margin_m) && jump_margin_m >= 0.0 && jump_margin_m <= 1.0)) {
+    errors.push_back("jump_margin_m: must be in [0, 1]");
+  }
+  if (!(positiveFinite(max_gap_s) && max_gap_s <= 1.0)) {
+    errors.push_back("max_gap_s: must be in (0, 1]");
+  }
   return errors;
 }
 

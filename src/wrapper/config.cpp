@@ -2,6 +2,7 @@
 #include "cbf_teleop/wrapper/config.h"
 
 #include <cmath>
+#include <sstream>
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -195,6 +196,7 @@ JoystickMapping readJoystickMapping(YamlReader j) {
 std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out) {
   NodeConfig config;
   std::vector<std::string> errors = loadRectifierConfig(root, &config.rectifier);
+  const bool rectifier_loaded = errors.empty();
   YamlReader top(root, "", &errors);
   // The keys loadRectifierConfig() read; listed so that rejectUnknownKeys() accepts them.
   for (const char* key : {"vehicle", "rectifier", "estimator", "scenario"}) top.optionalChild(key);
@@ -250,6 +252,21 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   yaw.rejectUnknownKeys();
   sup.rejectUnknownKeys();
   prefixed(p.validate(), "supervisor.", &errors);
+  if (rectifier_loaded) {
+    // Rules across files: they need the scenario's barriers and poles, and the node's rate.
+    const double floor_m = lowestFloor_m(config.rectifier.barriers);
+    if (std::isfinite(p.landed_height_m) && p.landed_height_m >= floor_m) {
+      std::ostringstream rule;
+      rule << "must be below the lowest floor of the scenario (" << floor_m
+           << " m), or the joystick-lost landing disarms in the air";
+      sup.fail("landed_height_m", rule.str());
+    }
+    const bool scenario_poles = root["scenario"].IsMap() && root["scenario"]["poles"].IsDefined();
+    if (config.rate_hz >= 10.0 && config.rate_hz <= 1000.0) {  // else rate_hz is reported
+      prefixed(checkPolesForRate(config.rectifier.poles, config.rate_hz),
+               scenario_poles ? "scenario." : "rectifier.", &errors);
+    }
+  }
 
   config.joystick = readJoystickMapping(top.child("joystick"));
   prefixed(config.joystick.validate(), "joystick.", &errors);

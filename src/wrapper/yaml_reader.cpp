@@ -34,7 +34,8 @@ YAML::Node YamlReader::get(const std::string& key) {
 YamlReader YamlReader::child(const std::string& key) {
   const YAML::Node n = get(key);
   if (!n.IsDefined() || !n.IsMap()) {
-    fail(key, n.IsDefined() ? "must be a map" : "required (a map), missing");
+    // A null value (`key: ~`, an empty file) is missing, as has() says.
+    fail(key, n.IsDefined() && !n.IsNull() ? "must be a map" : "required (a map), missing");
     return YamlReader(YAML::Node(YAML::NodeType::Map), where(key), errors_);
   }
   return YamlReader(n, where(key), errors_);

@@ -442,6 +442,36 @@ std::vector<BadCase> badCases() {
                                   {"speed.rate_per_s"}));
   c.push_back(bad<SpeedLimitSpec>("speed empty name", speedLimit(),
                                   [](SpeedLimitSpec* s) { s->name.clear(); }, {"name"}));
+  // Values that are finite but disable the constraint: outside any flight room, faster than
+  // any indoor quadrotor, a rate no control step can follow.
+  c.push_back(bad<BoxSpec>("box corners +-1e308", box(),
+                           [](BoxSpec* s) {
+                             s->min_m = V::Constant(-1e308);
+                             s->max_m = V::Constant(1e308);
+                           },
+                           {"box.min_m", "box.max_m"}));
+  c.push_back(bad<BoxSpec>("box max 101 m", box(), [](BoxSpec* s) { s->max_m.x() = 101.0; },
+                           {"box.max_m"}));
+  c.push_back(bad<TubeSpec>("tube outer 1e300", tube(),
+                            [](TubeSpec* s) { s->outer_radius_m = 1e300; },
+                            {"tube.outer_radius_m"}));
+  c.push_back(bad<TubeSpec>("tube centre 1e6", tube(),
+                            [](TubeSpec* s) { s->center_xy_m.y() = 1e6; }, {"tube.center_xy_m"}));
+  c.push_back(bad<SE>("se half extent 1e300", obstacle(),
+                      [](SE* s) { s->half_extents_m.x() = 1e300; }, {"obstacle.half_extents_m"}));
+  c.push_back(bad<SE>("se clearance 101", obstacle(), [](SE* s) { s->clearance_m = 101.0; },
+                      {"obstacle.clearance_m"}));
+  c.push_back(bad<HalfSpaceSpec>("hs offset -1e308", halfSpace(),
+                                 [](HalfSpaceSpec* s) { s->offset_m = -1e308; },
+                                 {"wall.offset_m"}));
+  c.push_back(bad<SphereSpec>("sphere radius 1e300", sphere(),
+                              [](SphereSpec* s) { s->radius_m = 1e300; }, {"ball.radius_m"}));
+  c.push_back(bad<SpeedLimitSpec>("speed 1e300", speedLimit(),
+                                  [](SpeedLimitSpec* s) { s->max_horizontal_speed_mps = 1e300; },
+                                  {"speed.max_horizontal_speed_mps"}));
+  c.push_back(bad<SpeedLimitSpec>("rate 1e300", speedLimit(),
+                                  [](SpeedLimitSpec* s) { s->rate_per_s = 1e300; },
+                                  {"speed.rate_per_s"}));
   return c;
 }
 
@@ -486,8 +516,8 @@ TEST(ConstraintSetValidate, ManyBadFieldsAreAllReported) {
 }
 
 TEST(ConstraintSetValidate, BadPolesAreReported) {
-  const PolePair bad_pairs[] = {{0.0, 1.0},  {1.0, 0.0},  {-1.0, 2.0}, {1.0, -0.5},
-                                {kNan, 1.0}, {1.0, kInf}, {0.0, 0.0}};
+  const PolePair bad_pairs[] = {{0.0, 1.0},  {1.0, 0.0}, {-1.0, 2.0},  {1.0, -0.5}, {kNan, 1.0},
+                                {1.0, kInf}, {0.0, 0.0}, {1e300, 1.0}, {1.0, 201.0}};
   for (const PolePair& p : bad_pairs) {
     SCOPED_TRACE("poles " + std::to_string(p.p1_per_s) + ", " + std::to_string(p.p2_per_s));
     {
@@ -583,6 +613,35 @@ TEST(ConstraintSetValidate, AtMostKMaxBarriers) {
   EXPECT_TRUE(hasError(errors, {"constraints", std::to_string(kMaxBarriers + 1)}))
       << joined(errors);
   EXPECT_TRUE(out.empty());
+}
+
+TEST(ConstraintSetValidate, PolesAreBoundedByTheControlRate) {
+  PoleConfig poles = distinctPoles();                   // fastest pole 5 /s
+  EXPECT_TRUE(checkPolesForRate(poles, 25.0).empty());  // 0.2 * 25 Hz = 5 /s
+  EXPECT_TRUE(checkPolesForRate(poles, 1000.0).empty());
+  const std::vector<std::string> errors = checkPolesForRate(poles, 24.0);
+  ASSERT_EQ(errors.size(), 1u) << joined(errors);
+  EXPECT_TRUE(hasError(errors, {"poles.vertical_per_s", "4.8"})) << joined(errors);
+  poles.horizontal.p2_per_s = 6.0;
+  EXPECT_EQ(checkPolesForRate(poles, 24.0).size(), 2u);
+}
+
+TEST(ConstraintSet, LowestFloorIsTheLowestUpwardHalfSpace) {
+  EXPECT_TRUE(std::isinf(lowestFloor_m(build({sphere()}))));  // no floor at all
+  EXPECT_DOUBLE_EQ(lowestFloor_m(build({box()})), 0.6);
+  TubeSpec t = tube();
+  t.z_min_m = 0.4;
+  EXPECT_DOUBLE_EQ(lowestFloor_m(build({box(), t})), 0.4);
+  HalfSpaceSpec floor = halfSpace();
+  floor.name = "floor";
+  floor.normal = Eigen::Vector3d(0.0, 0.0, 2.0);  // not unit: the height is offset / |n|
+  floor.offset_m = 0.5;
+  EXPECT_DOUBLE_EQ(lowestFloor_m(build({box(), floor})), 0.25);
+  HalfSpaceSpec ceiling = floor;
+  ceiling.name = "ceiling";
+  ceiling.normal = -Eigen::Vector3d::UnitZ();
+  ceiling.offset_m = -0.1;  // z <= 0.1: a ceiling, not a floor
+  EXPECT_DOUBLE_EQ(lowestFloor_m(build({box(), ceiling})), 0.6);
 }
 
 }  // namespace

@@ -210,6 +210,12 @@ TEST(SupervisorParams, ZeroStructFailsValidStructPasses) {
   p = supervisorParams();
   p.pose_timeout_s = kNaN;
   EXPECT_FALSE(p.validate().empty());
+  p = supervisorParams();
+  p.hold_kp_per_s2 = 1e300;  // a height hold no vehicle can follow
+  EXPECT_EQ(p.validate(), std::vector<std::string>{"hold_kp_per_s2: must be in (0, 100]"});
+  p = supervisorParams();
+  p.hold_kd_per_s = 21.0;
+  EXPECT_EQ(p.validate(), std::vector<std::string>{"hold_kd_per_s: must be in (0, 20]"});
 }
 
 TEST(FlightSupervisor, StartsDisarmedWithZeroThrust) {

@@ -529,16 +529,18 @@ TEST(StateEstimatorParams, EachBadFieldAlone) {
     std::vector<double> bad;
   };
   const Case cases[] = {
-      {"position_noise_m", &StateEstimatorParams::position_noise_m, {0.0, -1.0, kNan, kInf}},
+      {"position_noise_m",
+       &StateEstimatorParams::position_noise_m,
+       {0.0, -1.0, kNan, kInf, 0.11, 1e300}},
       {"acceleration_noise_mps2",
        &StateEstimatorParams::acceleration_noise_mps2,
-       {0.0, -1.0, kNan, kInf}},
+       {0.0, -1.0, kNan, kInf, 101.0, 1e300}},
       {"vertical_acceleration_noise_mps2",
        &StateEstimatorParams::vertical_acceleration_noise_mps2,
-       {-1.0, kNan, kInf}},
-      {"max_speed_mps", &StateEstimatorParams::max_speed_mps, {0.0, -1.0, kNan, kInf}},
-      {"jump_margin_m", &StateEstimatorParams::jump_margin_m, {-1e-3, kNan, kInf}},
-      {"max_gap_s", &StateEstimatorParams::max_gap_s, {0.0, -0.1, kNan, kInf}},
+       {-1.0, kNan, kInf, 101.0, 1e300}},
+      {"max_speed_mps", &StateEstimatorParams::max_speed_mps, {0.0, -1.0, kNan, kInf, 20.5, 1e300}},
+      {"jump_margin_m", &StateEstimatorParams::jump_margin_m, {-1e-3, kNan, kInf, 1.5}},
+      {"max_gap_s", &StateEstimatorParams::max_gap_s, {0.0, -0.1, kNan, kInf, 1.5}},
   };
   for (const Case& c : cases) {
     for (double v : c.bad) {

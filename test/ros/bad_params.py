@@ -66,6 +66,17 @@ class BadParams(unittest.TestCase):
         self.assertIn("tube.outer_radius_m", out)
         self.assertIn("constraints[2].type", out)
 
+    def test_stale_parameter_does_not_fill_in_a_deleted_key(self):
+        # A previous run on this roscore left vehicle/mass_kg; rectifier.launch clears the
+        # node's namespace first (clear_params), so the file's missing key is reported.
+        rosparam.upload_params("/rectifier_node/vehicle/mass_kg", 0.033)
+        launch = subprocess.run(
+            ["roslaunch", os.path.join(PKG, "launch", "rectifier.launch"),
+             "vehicle_file:=" + fixture("vehicle_without_mass.yaml")],
+            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, timeout=60, text=True)
+        self.assertIn("vehicle.mass_kg: required", launch.stdout)
+        self.assertFalse(rospy.has_param("/rectifier_node/vehicle/mass_kg"))
+
     def test_missing_files_name_the_sections(self):
         code, out = self.run_node("/nothing", [])
         self.assertNotEqual(code, 0, out)

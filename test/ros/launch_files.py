@@ -3,6 +3,7 @@
 import os
 import subprocess
 import unittest
+from xml.etree import ElementTree
 
 import rospkg
 import rostest
@@ -46,6 +47,17 @@ class LaunchFiles(unittest.TestCase):
         if not os.path.exists(path):
             self.skipTest("no replay.launch yet")
         self.check("replay.launch", ["/rectifier_node"], "bag:=/tmp/none.bag")
+
+    def test_every_node_clears_its_parameters(self):
+        # Stale parameters from an earlier run on the same roscore must not fill in keys that a
+        # file no longer has (bad_params.py checks the effect on rectifier_node).
+        for launch in sorted(os.listdir(os.path.join(PKG, "launch"))):
+            if not launch.endswith(".launch"):
+                continue
+            root = ElementTree.parse(os.path.join(PKG, "launch", launch)).getroot()
+            for node in root.iter("node"):
+                self.assertEqual(node.get("clear_params"), "true", "%s: node %s has no "
+                                 "clear_params=\"true\"" % (launch, node.get("name")))
 
     def test_every_launch_file_is_checked(self):
         checked = {"rectifier.launch", "sim.launch", "teleop.launch", "replay.launch"}

@@ -17,6 +17,19 @@ constexpr int kInputLimitRows = 6;
 /// Most scalar barriers one rectifier can enforce: the QP rows left after the input limits.
 constexpr int kMaxBarriers = kQpMaxRows - kInputLimitRows;
 
+/// Largest |coordinate| or size of a constraint [m]: a flight room (a mocap hall is < 100 m).
+/// Beyond it a "constraint" constrains nothing, and ±1e308 corners overflow max − min.
+constexpr double kMaxRoomExtent_m = 100.0;
+/// Largest speed a speed_limit constraint may allow [m/s]: faster than any indoor quadrotor.
+constexpr double kMaxSpeedLimit_mps = 20.0;
+/// Largest pole·step product: the ECBF condition (10) is enforced only at the control steps,
+/// with the command held in between, so a pole p must stay slow against the step Δt; with
+/// p·Δt ≤ 0.2 the barrier moves by at most ~20 % of its decay per step (e^{-0.2} = 0.82).
+constexpr double kMaxPoleTimesStep = 0.2;
+/// Largest pole any configuration may use [1/s]: kMaxPoleTimesStep at 1000 Hz, the fastest
+/// node.rate_hz. checkPolesForRate() applies the node's own rate.
+constexpr double kMaxPole_per_s = 200.0;
+
 /// ECBF poles [1/s] for eq. (10): the closed loop ḧ + k₁ḣ + k₀h = 0 has poles −p1, −p2.
 struct PolePair {
   double p1_per_s = 0.0;
@@ -94,7 +107,8 @@ using ConstraintSpec =
 
 /// Every rule the spec breaks, as "<name>.<field>: rule" (empty when valid): finite numbers,
 /// min < max, 0 < R_min < R_max, positive half extents, exponents ≥ 2, clearance ≥ 0, non-zero
-/// normal, positive radius, positive speed and rate, a non-empty name.
+/// normal, positive radius, positive speed and rate, a non-empty name; every coordinate, size
+/// and offset within ±kMaxRoomExtent_m, speeds ≤ kMaxSpeedLimit_mps, rates ≤ kMaxPole_per_s.
 std::vector<std::string> validate(const ConstraintSpec& spec);
 
 /// A scalar barrier with its name ("box/x_max", "tube/outer", …) and gains, ready for the QP.
@@ -106,9 +120,20 @@ struct NamedBarrier {
 };
 
 /// Expands specs into scalar barriers with gains from `poles`. Returns every error of every spec
-/// (and of the poles: finite and > 0; and the total count ≤ kMaxBarriers, names unique); `out`
+/// (and of the poles: finite, > 0 and ≤ kMaxPole_per_s; and the total count ≤ kMaxBarriers,
+/// names unique); `out`
 /// is filled only when there is none. Start-up only: allocates.
 std::vector<std::string> buildBarriers(const std::vector<ConstraintSpec>& specs,
                                        const PoleConfig& poles, std::vector<NamedBarrier>* out);
+
+/// Height [m] of the lowest floor among `barriers`: min of d/n_z over the half-spaces n·r ≥ d
+/// whose unit normal is within 45° of +z (for a tilted floor, its height above the world
+/// origin); +∞ when there is none. The supervisor's landed_height_m must be below it, or the
+/// joystick-lost landing would disarm in the air.
+double lowestFloor_m(const std::vector<NamedBarrier>& barriers);
+
+/// The poles' bound for a node stepping at rate_hz [Hz]: every pole ≤ kMaxPoleTimesStep ·
+/// rate_hz. Returns "poles.<direction>_per_s: rule" for each pair that breaks it.
+std::vector<std::string> checkPolesForRate(const PoleConfig& poles, double rate_hz);
 
 }  // namespace cbf_teleop

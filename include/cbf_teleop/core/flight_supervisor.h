@@ -35,13 +35,15 @@ struct SupervisorParams {
   /// Joystick lost: hold the height this long [s] before descending, in [0, 30].
   double joy_lost_hold_s = 0.0;
   double descent_speed_mps = 0.0;  ///< Joystick lost: descent speed of the reference [m/s], (0, 2].
-  double landed_height_m = 0.0;    ///< Joystick lost: z below this [m, world] = landed, (0, 2].
+  /// Joystick lost: z below this [m, world] = landed, (0, 2]; loadNodeConfig() also requires it
+  /// below the scenario's lowest floor (lowestFloor_m()).
+  double landed_height_m = 0.0;
   /// Joystick lost: the descent ends (motors off) after this long [s] even if z never fell below
   /// landed_height_m, in (0, 60].
   double descent_timeout_s = 0.0;
-  double hold_kp_per_s2 =
-      0.0;  ///< Height PD: a_z = kp·(z_ref − z) + kd·(vz_ref − vz); [1/s²], > 0.
-  double hold_kd_per_s = 0.0;  ///< [1/s], > 0.
+  /// Height PD: a_z = kp·(z_ref − z) + kd·(vz_ref − vz); [1/s²], in (0, 100].
+  double hold_kp_per_s2 = 0.0;
+  double hold_kd_per_s = 0.0;  ///< [1/s], in (0, 20].
   /// |a_z| of the height PD is clamped to this [m/s²], in (0, g): the thrust stays positive.
   double hold_max_accel_mps2 = 0.0;
   /// A rectifier failure (see FlightSupervisor) lasting this long [s] starts the rectifier

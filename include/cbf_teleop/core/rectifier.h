@@ -15,6 +15,10 @@
 
 namespace cbf_teleop {
 
+/// Bound on rectifier.qp_weight: each entry within [1/this, this] and max/min ≤ this, so the
+/// QP's Hessian has a condition number the solver's tolerances are meaningful for.
+constexpr double kMaxQpWeightRatio = 1e3;
+
 /// Everything the rectifier needs to know about the vehicle and the QP. Physical and safety
 /// values have no usable defaults: validate() rejects the zero-initialised struct.
 struct RectifierParams {
@@ -30,7 +34,9 @@ struct RectifierParams {
   /// through a first-order lag τ (what the vehicle is producing). 0 = the paper's instantaneous
   /// double integrator.
   double attitude_lag_compensation_s = 0.0;
-  Eigen::Vector3d qp_weight = Eigen::Vector3d::Ones();  ///< Diagonal weight of ‖û − u‖² (eq. (11)).
+  /// Diagonal weight of ‖û − u‖² (eq. (11)): entries in [1/kMaxQpWeightRatio,
+  /// kMaxQpWeightRatio], max/min ≤ kMaxQpWeightRatio (it is the QP's Hessian).
+  Eigen::Vector3d qp_weight = Eigen::Vector3d::Ones();
   QpSettings qp;
 
   /// Every violated rule, as "key: rule" (empty when valid), the keys named as in the YAML

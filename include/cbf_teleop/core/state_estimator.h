@@ -14,17 +14,28 @@
 
 namespace cbf_teleop {
 
+/// Largest mocap position noise σ validate() accepts [m]: beyond it the barriers (tens of cm)
+/// drown in noise and the estimator never settles.
+constexpr double kMaxPositionNoise_m = 0.1;
+/// Largest process noise σ validate() accepts [m/s²] (10 g, beyond any quadrotor's thrust).
+constexpr double kMaxAccelerationNoise_mps2 = 100.0;
+/// Largest jump-gate speed validate() accepts [m/s]: faster than any indoor quadrotor flies.
+constexpr double kMaxSpeedGate_mps = 20.0;
+
 /// Tuning of the mocap state estimator. No defaults: validate() rejects the zero struct.
 struct StateEstimatorParams {
-  double position_noise_m = 0.0;         ///< Mocap position noise σ [m], > 0.
-  double acceleration_noise_mps2 = 0.0;  ///< Process noise: white acceleration σ [m/s²], > 0.
-  /// The same for z, > 0, or 0: as acceleration_noise_mps2. Thrust changes the vertical
-  /// acceleration by g within a motor lag, which the filter does not model (no thrust input),
-  /// while the horizontal one follows the attitude loop and, with tilt_acceleration, its input.
+  double position_noise_m = 0.0;  ///< Mocap position noise σ [m], in (0, kMaxPositionNoise_m].
+  /// Process noise: white acceleration σ [m/s²], in (0, kMaxAccelerationNoise_mps2].
+  double acceleration_noise_mps2 = 0.0;
+  /// The same for z, in (0, kMaxAccelerationNoise_mps2], or 0: as acceleration_noise_mps2. Thrust
+  /// changes the vertical acceleration by g within a motor lag, which the filter does not model (no
+  /// thrust input), while the horizontal one follows the attitude loop and, with tilt_acceleration,
+  /// its input.
   double vertical_acceleration_noise_mps2 = 0.0;
-  double max_speed_mps = 0.0;  ///< Jump gate: faster apparent motion is rejected, > 0.
-  double jump_margin_m = 0.0;  ///< Slack of the jump gate [m], ≥ 0.
-  double max_gap_s = 0.0;      ///< A longer gap between poses restarts the filter, > 0.
+  /// Jump gate: faster apparent motion is rejected [m/s], in (0, kMaxSpeedGate_mps].
+  double max_speed_mps = 0.0;
+  double jump_margin_m = 0.0;  ///< Slack of the jump gate [m], in [0, 1].
+  double max_gap_s = 0.0;      ///< A longer gap between poses restarts the filter [s], in (0, 1].
   /// Predict with the horizontal acceleration the measured attitude produces in level flight,
   /// a_xy = g·(Re₃)_xy / (Re₃)_z (R from the latest pose; none beyond 45° of tilt), instead of
   /// none. A constant-velocity filter lags a turning vehicle: in a steady turn its velocity

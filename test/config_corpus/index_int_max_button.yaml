@@ -1,0 +1,4 @@
+# Button index 2147483647
+# expect: joystick.emergency_button: must be
+joystick:
+  emergency_button: 2147483647

@@ -1,0 +1,4 @@
+# Infinite tilt
+# expect: vehicle.max_tilt_deg: must be a finite number
+vehicle:
+  max_tilt_deg: .inf

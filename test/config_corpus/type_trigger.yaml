@@ -1,0 +1,4 @@
+# An unknown trigger
+# expect: node.trigger: must be timer or pose
+node:
+  trigger: sometimes
