@@ -14,6 +14,23 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 
+# Sanitizer and fuzzing builds (scripts/test_sanitized.sh; README, "Sanitizers and fuzzers").
+# Both are off by default and change every target of this directory.
+option(CBF_TELEOP_SANITIZE "Build everything with AddressSanitizer and UBSan (-O1 -g)" OFF)
+option(CBF_TELEOP_FUZZ "Also build the libFuzzer targets of test/fuzz (clang only)" OFF)
+if(CBF_TELEOP_SANITIZE OR CBF_TELEOP_FUZZ)
+  add_compile_options(-O1 -g -fno-omit-frame-pointer -fsanitize=address,undefined
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+if(CBF_TELEOP_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "CBF_TELEOP_FUZZ needs clang (e.g. -DCMAKE_CXX_COMPILER=clang++)")
+  endif()
+  # Coverage for libFuzzer in every library; only the fuzz targets link libFuzzer's main.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+endif()
+
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 # ---------------------------------------------------------------------------------------------
@@ -55,6 +72,19 @@ function(cbf_teleop_add_qp_kernel_tests catkin)
   endforeach()
 endfunction()
 
+# One libFuzzer executable per test/fuzz/<name>.cpp, linked to `library`.
+function(cbf_teleop_add_fuzzers library)
+  if(NOT CBF_TELEOP_FUZZ)
+    return()
+  endif()
+  foreach(name ${ARGN})
+    add_executable(${name} ${PROJECT_SOURCE_DIR}/test/fuzz/${name}.cpp)
+    target_link_libraries(${name} ${library})
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+    target_compile_definitions(${name} PRIVATE CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  endforeach()
+endfunction()
+
 find_package(benchmark QUIET)
 function(cbf_teleop_add_benchmarks)
   if(NOT benchmark_FOUND)
@@ -81,6 +111,7 @@ if(CBF_TELEOP_CORE_ONLY)
   endforeach()
   cbf_teleop_add_qp_kernel_tests(FALSE)
   cbf_teleop_add_benchmarks()
+  cbf_teleop_add_fuzzers(cbf_teleop_core fuzz_qp fuzz_joystick_map)
   return()
 endif()
 
@@ -129,6 +160,8 @@ foreach(src ${CBF_TELEOP_EXECUTABLES})
 endforeach()
 
 cbf_teleop_add_benchmarks()
+cbf_teleop_add_fuzzers(cbf_teleop_wrapper fuzz_qp fuzz_joystick_map fuzz_js_event fuzz_config
+                       fuzz_bag)
 
 install(TARGETS cbf_teleop_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
