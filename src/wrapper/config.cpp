@@ -4,6 +4,7 @@
 #include <ros/names.h>
 
 #include <cmath>
+#include <sstream>
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -198,6 +199,7 @@ JoystickMapping readJoystickMapping(YamlReader j) {
 std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out) {
   NodeConfig config;
   std::vector<std::string> errors = loadRectifierConfig(root, &config.rectifier);
+  const bool rectifier_loaded = errors.empty();
   YamlReader top(root, "", &errors);
   // The keys loadRectifierConfig() read; listed so that rejectUnknownKeys() accepts them.
   for (const char* key : {"vehicle", "rectifier", "estimator", "scenario"}) top.optionalChild(key);
@@ -262,6 +264,21 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   if (std::isfinite(lead_s) && std::isfinite(p.pose_timeout_s) && lead_s >= p.pose_timeout_s) {
     // A pose accepted that far ahead would have an age of −lead_s: already stale.
     errors.emplace_back("estimator.max_stamp_lead_s: must be below supervisor.pose_timeout_s");
+  }
+  if (rectifier_loaded) {
+    // Rules across files: they need the scenario's barriers and poles, and the node's rate.
+    const double floor_m = lowestFloor_m(config.rectifier.barriers);
+    if (std::isfinite(p.landed_height_m) && p.landed_height_m >= floor_m) {
+      std::ostringstream rule;
+      rule << "must be below the lowest floor of the scenario (" << floor_m
+           << " m), or the joystick-lost landing disarms in the air";
+      sup.fail("landed_height_m", rule.str());
+    }
+    const bool scenario_poles = root["scenario"].IsMap() && root["scenario"]["poles"].IsDefined();
+    if (config.rate_hz >= 10.0 && config.rate_hz <= 1000.0) {  // else rate_hz is reported
+      prefixed(checkPolesForRate(config.rectifier.poles, config.rate_hz),
+               scenario_poles ? "scenario." : "rectifier.", &errors);
+    }
   }
 
   config.joystick = readJoystickMapping(top.child("joystick"));
