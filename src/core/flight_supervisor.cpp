@@ -64,7 +64,36 @@ std::vector<std::string> SupervisorParams::validate() const {
   requireRange("rectifier_failure_timeout_s", rectifier_failure_timeout_s, 0.0, 1.0, true,
                ": must be in (0, 1]", &e);
   for (const std::string& y : yaw_hold.validate()) e.push_back("yaw_hold." + y);
+  requireRange("link_timeout_s", link_timeout_s, 0.0, 2.0, true, ": must be in (0, 2]", &e);
+  requireRange("arm_thrust_slew_pwm_per_s", arm_thrust_slew_pwm_per_s, 1000.0, 1e6, false,
+               ": must be in [1000, 1e6]", &e);
   return e;
+}
+
+LinkState judgeLink(const LinkObservation& link, double link_timeout_s) {
+  if (!link.checked) return LinkState::kNotChecked;
+  if (link.cmd_subscribers <= 0) return LinkState::kNoSubscriber;
+  if (link.message_required) {
+    if (!std::isfinite(link.message_age_s)) return LinkState::kNoDriverMessage;
+    if (link.message_age_s > link_timeout_s) return LinkState::kDriverMessageStale;
+  }
+  return LinkState::kPresent;
+}
+
+const char* toString(LinkState state) {
+  switch (state) {
+    case LinkState::kPresent:
+      return "present";
+    case LinkState::kNotChecked:
+      return "not checked";
+    case LinkState::kNoSubscriber:
+      return "cmd_vel has no subscriber (no driver, or it has not added the vehicle)";
+    case LinkState::kNoDriverMessage:
+      return "no message from the driver yet (link_topic)";
+    case LinkState::kDriverMessageStale:
+      return "driver silent for longer than link_timeout_s (link_topic)";
+  }
+  return "unknown";
 }
 
 const char* toString(FlightMode mode) {
@@ -91,6 +120,8 @@ const char* toString(FailsafeCause cause) {
       return "joystick lost";
     case FailsafeCause::kRectifierFailed:
       return "rectifier failed";
+    case FailsafeCause::kLinkLost:
+      return "link lost";
   }
   return "unknown";
 }
@@ -115,6 +146,11 @@ const char* toString(ArmRefusal refusal) {
       return "arm refused: pose stale or invalid";
     case ArmRefusal::kThrustStickNotLow:
       return "arm refused: thrust stick not low";
+    case ArmRefusal::kNoLink:
+      return "arm refused: no link to the vehicle";
+    case ArmRefusal::kThrustStickNotSeenLow:
+      return "arm refused: thrust stick not seen at its bottom since the gamepad opened (pull it "
+             "fully down once)";
   }
   return "unknown";
 }
@@ -145,6 +181,10 @@ const char* toString(SupervisorEvent event) {
       return "descent timed out";
     case SupervisorEvent::kDescentFinished:
       return "descent finished";
+    case SupervisorEvent::kFailsafeLinkLost:
+      return "failsafe link lost";
+    case SupervisorEvent::kLinkBack:
+      return "link back";
   }
   return "unknown";
 }
@@ -194,7 +234,9 @@ ArmRefusal FlightSupervisor::armRefusal(const JoystickReading& reading,
   if (!decision_.joystick_fresh) return ArmRefusal::kJoystickStale;
   if (!inputs.estimator_initialized) return ArmRefusal::kNoPose;
   if (!decision_.pose_fresh) return ArmRefusal::kPoseStale;
+  if (!linkPresent(decision_.link)) return ArmRefusal::kNoLink;
   if (!reading.thrust_stick_low) return ArmRefusal::kThrustStickNotLow;
+  if (!thrust_seen_low_) return ArmRefusal::kThrustStickNotSeenLow;
   return ArmRefusal::kNone;
 }
 
@@ -229,6 +271,9 @@ void FlightSupervisor::setReason() {
         case FailsafeCause::kRectifierFailed:
           reason = "failsafe: rectifier failed, open-loop descent";
           break;
+        case FailsafeCause::kLinkLost:
+          reason = "failsafe: link lost, open-loop descent; disarms when the link returns";
+          break;
         case FailsafeCause::kPoseLost:
         case FailsafeCause::kNone:
           reason = "failsafe: pose lost, open-loop descent";
@@ -258,6 +303,8 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
   d.joystick_error = JoystickError::kNone;
   d.qp_relaxed = false;
   d.rectifier_failed = false;
+  d.not_ready = ArmRefusal::kNone;
+  d.thrust_slew_limited = false;
   d.num_events = 0;
 
   if (t - relaxed_window_start_s_ >= 1.0) {
@@ -285,6 +332,13 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
   }
   d.joystick_age_s = has_joystick_ ? t - joystick_s_ : std::numeric_limits<double>::infinity();
   d.joystick_fresh = has_joystick_ && d.joystick_age_s <= params_.joy_timeout_s;
+  // A stale joystick may be a gamepad that is being reopened, and `joy` reports 0.0 for every
+  // axis after a reopen until it moves: only a reading at the stick's bottom since then counts.
+  if (!d.joystick_fresh) thrust_seen_low_ = false;
+  if (new_valid && joystick_.thrust_stick_bottom) thrust_seen_low_ = true;
+  d.thrust_stick_seen_low = thrust_seen_low_;
+  d.link = judgeLink(inputs.link, params_.link_timeout_s);
+  const bool link_present = linkPresent(d.link);
   // A pose stamped far in the future means the clocks disagree, and then staleness cannot be
   // judged: it counts as not fresh too.
   d.pose_fresh = inputs.estimator_initialized &&
@@ -304,7 +358,17 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
 
   // Monitoring and failsafe phases.
   const VehicleState& s = inputs.state;
-  if (mode_ == FlightMode::kArmed) {
+  const bool link_failsafe = mode_ == FlightMode::kFailsafe && cause_ == FailsafeCause::kLinkLost;
+  if (link_failsafe && link_present) {
+    enterDisarmed(SupervisorEvent::kLinkBack,
+                  "link back during the link-lost failsafe: disarmed (zero thrust), arm again");
+  } else if (!link_present && !link_failsafe &&
+             (mode_ == FlightMode::kArmed || mode_ == FlightMode::kFailsafe)) {
+    enterFailsafe(FailsafeCause::kLinkLost, FailsafePhase::kDescent,
+                  SupervisorEvent::kFailsafeLinkLost,
+                  "failsafe: link to the vehicle lost, open-loop descent (disarms when the link "
+                  "returns)");
+  } else if (mode_ == FlightMode::kArmed) {
     if (!d.pose_fresh) {
       enterFailsafe(FailsafeCause::kPoseLost, FailsafePhase::kDescent,
                     SupervisorEvent::kFailsafePoseLost, poseLostMessage(inputs));
@@ -354,6 +418,7 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
       cause_ = FailsafeCause::kNone;
       phase_ = FailsafePhase::kNone;
       d.just_armed = true;
+      armed_s_ = t;
       failing_ = false;
       yaw_hold_.reset();
       addEvent(SupervisorEvent::kArmed, "armed");
@@ -362,11 +427,18 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
     }
   }
 
+  if (mode_ == FlightMode::kDisarmed) d.not_ready = armRefusal(joystick_, inputs);
+
   // The command of the mode.
   CrazyflieCommand& c = d.command;
   if (mode_ == FlightMode::kArmed) {
     c = joystick_.pilot;
     c.yaw_rate_radps = yaw_hold_.update(t, s.yaw_rad, joystick_.pilot.yaw_rate_radps);
+    const double slew_cap_pwm = params_.arm_thrust_slew_pwm_per_s * (t - armed_s_);
+    if (c.thrust_pwm > slew_cap_pwm) {
+      c.thrust_pwm = slew_cap_pwm;
+      d.thrust_slew_limited = true;
+    }
     d.rectify = true;
   } else if (mode_ == FlightMode::kFailsafe) {
     if (cause_ == FailsafeCause::kJoystickLost) {
@@ -438,6 +510,7 @@ void FlightSupervisor::finalGuard() {
   if (!std::isfinite(c.yaw_rate_radps)) c.yaw_rate_radps = 0.0;
   if (!std::isfinite(c.thrust_pwm)) c.thrust_pwm = descent_pwm_;
   c.thrust_pwm = std::clamp(c.thrust_pwm, 0.0, thrust_map_.pwm_max);
+  if (c.thrust_pwm < kFirmwareThrustDeadbandPwm) c.thrust_pwm = 0.0;
 }
 
 }  // namespace cbf_teleop

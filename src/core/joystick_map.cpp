@@ -10,7 +10,8 @@ namespace {
 constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kMaxTilt_rad = 60.0 * kDegToRad;
 constexpr double kMaxYawRate_radps = 2.0 * M_PI;
-constexpr double kPwmUpperLimit = 65535.0;
+// crazyflie_server clamps cmd_vel's linear.z to 60000.
+constexpr double kPwmUpperLimit = 60000.0;
 
 bool inRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
@@ -83,7 +84,7 @@ std::vector<std::string> JoystickMapping::validate() const {
     errors.emplace_back("thrust_zero_below: must be in [-1, 1)");
   }
   const bool max_ok = inRange(thrust_pwm_max, 0.0, kPwmUpperLimit) && thrust_pwm_max > 0.0;
-  if (!max_ok) errors.emplace_back("thrust_pwm_max: must be in (0, 65535]");
+  if (!max_ok) errors.emplace_back("thrust_pwm_max: must be in (0, 60000]");
   if (!std::isfinite(thrust_pwm_min_flying) || thrust_pwm_min_flying < 0.0) {
     errors.emplace_back("thrust_pwm_min_flying: must be finite and >= 0");
   } else if (max_ok && thrust_pwm_min_flying > thrust_pwm_max) {
@@ -196,6 +197,7 @@ JoystickReading mapJoystick(const JoystickMapping& mapping, const float* axes, i
   r.pilot.yaw_rate_radps = mapping.max_yaw_rate_radps * applyDeadzone(s[2], mapping.deadzone);
   r.pilot.thrust_pwm = thrustFromStick(mapping, s[3]);
   r.thrust_stick_low = r.pilot.thrust_pwm == 0.0;
+  r.thrust_stick_bottom = s[3] <= kThrustStickBottom;
   r.arm = buttons[mapping.arm_button] != 0;
   r.disarm = buttons[mapping.disarm_button] != 0;
   r.emergency = buttons[mapping.emergency_button] != 0;

@@ -42,6 +42,7 @@ const SupervisedStep& SupervisedRectifier::step(double t_s, const GivenEstimate*
   SupervisorInputs inputs;
   inputs.joystick = joystick_pending_ ? &joystick_ : nullptr;
   inputs.joystick_receive_s = joystick_receive_s_;
+  inputs.link = link_;
   if (given != nullptr) {
     inputs.estimator_initialized = given->initialized;
     inputs.pose_age_s = given->pose_age_s;

@@ -7,7 +7,8 @@
 namespace cbf_teleop {
 namespace {
 
-constexpr double kPwmUpperLimit = 65535.0;
+// crazyflie_server clamps cmd_vel's linear.z to 60000 (crazyflie_ros, cmdVelChanged()).
+constexpr double kPwmUpperLimit = 60000.0;
 
 double rotorThrust(const ThrustMapParams& p, double pwm) {
   // Horner form of eq. (13).
@@ -40,7 +41,7 @@ std::vector<std::string> ThrustMapParams::validate() const {
   if (!max_finite) {
     errors.emplace_back("pwm_max: must be finite");
   } else if (pwm_max > kPwmUpperLimit) {
-    errors.emplace_back("pwm_max: must be at most 65535");
+    errors.emplace_back("pwm_max: must be at most 60000 (crazyflie_server's clamp)");
   }
   const bool range_ok = min_finite && max_finite && pwm_max > pwm_min;
   if (min_finite && max_finite && !range_ok) {

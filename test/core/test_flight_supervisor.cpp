@@ -57,6 +57,8 @@ SupervisorParams supervisorParams() {
   p.yaw_hold.max_integral_radps = 20.0 * kDeg;
   p.yaw_hold.stick_threshold_radps = 5.0 * kDeg;
   p.yaw_hold.max_dt_s = 0.1;
+  p.link_timeout_s = 0.5;
+  p.arm_thrust_slew_pwm_per_s = 60000.0;
   return p;
 }
 
@@ -79,6 +81,12 @@ class Harness {
   bool joystick_corrupt = false;  // NaN in the thrust axis
   double joystick_delay_s = 0.0;  // receive time = t - delay
 
+  // Raw thrust axis (axes[1] of the Xbox mapping) sent instead of the encoded sticks when set:
+  // what `joy` reports for an axis that has not moved since it opened the pad is exactly 0.0.
+  bool raw_thrust_axis = false;
+  float thrust_axis = 0.0f;
+  LinkObservation link;  // not checked unless a test sets it
+
   bool estimator_initialized = true;
   double pose_age_s = 0.005;
   PoseCheck last_check = PoseCheck::kAccepted;
@@ -100,6 +108,7 @@ class Harness {
       EXPECT_TRUE(encodeJoystick(mapping_, sticks, arm, disarm, emergency, axes.data(), 8,
                                  buttons.data(), 11));
       if (joystick_corrupt) axes[1] = std::numeric_limits<float>::quiet_NaN();
+      if (raw_thrust_axis) axes[1] = thrust_axis;
       reading = mapJoystick(mapping_, axes.data(), 8, buttons.data(), 11);
       joy = &reading;
     }
@@ -110,6 +119,7 @@ class Harness {
     in.pose_age_s = pose_age_s;
     in.last_pose_check = last_check;
     in.state = state;
+    in.link = link;
 
     const SupervisorDecision& pre = supervisor_.preStep(t, in);
     if (pre.just_armed) ++rectifier_resets;
@@ -156,6 +166,13 @@ class Harness {
     ASSERT_TRUE(d.just_armed);
     arm = false;
     sticks = saved;
+  }
+
+  // Arms, then waits until the post-arm thrust slew no longer caps any thrust.
+  void armAndRamp() {
+    armNow();
+    const SupervisorParams p = supervisorParams();
+    run(static_cast<int>(std::ceil(thrustMap().pwm_max / p.arm_thrust_slew_pwm_per_s / kDt)) + 1);
   }
 
   bool saw(SupervisorEvent e) const {
@@ -310,7 +327,7 @@ TEST(FlightSupervisor, ArmRefusedForEachReason) {
 
 TEST(FlightSupervisor, ArmFliesRectifiedPilotCommandThenDisarm) {
   Harness h;
-  h.armNow();
+  h.armAndRamp();
   EXPECT_EQ(h.rectifier_resets, 1);
   EXPECT_TRUE(h.saw(SupervisorEvent::kArmed));
   h.sticks = CrazyflieCommand{10.0 * kDeg, -5.0 * kDeg, 0.0, 45000.0};
@@ -593,7 +610,7 @@ TEST(FlightSupervisor, JoystickReturningDuringHoldRearmsNotDuringDescent) {
 
 TEST(FlightSupervisor, InvalidJoystickDoesNotRefreshAge) {
   Harness h;
-  h.armNow();
+  h.armAndRamp();
   h.sticks.thrust_pwm = 42000.0;
   h.run(5);
   h.joystick_corrupt = true;
@@ -740,6 +757,210 @@ TEST(FlightSupervisor, FuzzEveryOutputFiniteAndInRange) {
       EXPECT_GT(armed_ticks, 100) << seed;  // the fuzz reaches the armed mode
     }
   }
+}
+
+}  // namespace
+}  // namespace cbf_teleop
+
+namespace cbf_teleop {
+namespace {
+
+LinkObservation linkWith(int subscribers, bool message_required, double message_age_s) {
+  LinkObservation l;
+  l.checked = true;
+  l.cmd_subscribers = subscribers;
+  l.message_required = message_required;
+  l.message_age_s = message_age_s;
+  return l;
+}
+
+TEST(JudgeLink, EachState) {
+  const double inf = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(judgeLink(LinkObservation{}, 0.5), LinkState::kNotChecked);
+  EXPECT_EQ(judgeLink(linkWith(0, false, 0.0), 0.5), LinkState::kNoSubscriber);
+  EXPECT_EQ(judgeLink(linkWith(0, true, 0.0), 0.5), LinkState::kNoSubscriber);
+  EXPECT_EQ(judgeLink(linkWith(1, false, inf), 0.5), LinkState::kPresent);
+  EXPECT_EQ(judgeLink(linkWith(1, true, inf), 0.5), LinkState::kNoDriverMessage);
+  EXPECT_EQ(judgeLink(linkWith(1, true, kNaN), 0.5), LinkState::kNoDriverMessage);
+  EXPECT_EQ(judgeLink(linkWith(2, true, 0.5), 0.5), LinkState::kPresent);
+  EXPECT_EQ(judgeLink(linkWith(2, true, 0.51), 0.5), LinkState::kDriverMessageStale);
+  EXPECT_TRUE(linkPresent(LinkState::kNotChecked));
+  EXPECT_FALSE(linkPresent(LinkState::kDriverMessageStale));
+}
+
+TEST(SupervisorParams, LinkTimeoutAndThrustSlewRanges) {
+  SupervisorParams p = supervisorParams();
+  p.link_timeout_s = 0.0;
+  p.arm_thrust_slew_pwm_per_s = 999.0;
+  const std::vector<std::string> e = p.validate();
+  ASSERT_EQ(e.size(), 2u);
+  EXPECT_EQ(e[0], "link_timeout_s: must be in (0, 2]");
+  EXPECT_EQ(e[1], "arm_thrust_slew_pwm_per_s: must be in [1000, 1e6]");
+  p.link_timeout_s = 2.0;
+  p.arm_thrust_slew_pwm_per_s = 1e6;
+  EXPECT_TRUE(p.validate().empty());
+}
+
+// Defect 1 of issue 13: armed with no vehicle, then a late connection flew the armed command.
+TEST(FlightSupervisor, NoLinkRefusesArmingAndSaysWhy) {
+  Harness h;
+  h.link = linkWith(0, false, 0.0);
+  SupervisorDecision d = h.run(3);
+  EXPECT_EQ(d.link, LinkState::kNoSubscriber);
+  EXPECT_EQ(d.not_ready, ArmRefusal::kNoLink);
+  h.arm = true;
+  d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  EXPECT_EQ(d.arm_refusal, ArmRefusal::kNoLink);
+  h.arm = false;
+  h.run(2);
+  // The driver subscribes but its required topic has not published.
+  h.link = linkWith(1, true, std::numeric_limits<double>::infinity());
+  d = h.run(2);
+  EXPECT_EQ(d.not_ready, ArmRefusal::kNoLink);
+  EXPECT_EQ(d.link, LinkState::kNoDriverMessage);
+  h.link = linkWith(1, true, 0.01);
+  d = h.run(2);
+  EXPECT_EQ(d.not_ready, ArmRefusal::kNone);
+  h.armNow();
+}
+
+TEST(FlightSupervisor, LinkLostWhileArmedDescendsAndALinkThatReturnsGetsZero) {
+  Harness h;
+  h.link = linkWith(1, false, 0.0);
+  h.armNow();
+  h.sticks.thrust_pwm = 40000.0;
+  SupervisorDecision d = h.run(150);  // past the post-arm slew
+  ASSERT_EQ(d.mode, FlightMode::kArmed);
+  EXPECT_NEAR(d.command.thrust_pwm, 40000.0, 1.0);
+
+  h.link = linkWith(0, false, 0.0);  // crazyflie_server gone
+  d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kFailsafe);
+  EXPECT_EQ(d.cause, FailsafeCause::kLinkLost);
+  EXPECT_TRUE(h.saw(SupervisorEvent::kFailsafeLinkLost));
+  EXPECT_FALSE(d.rectify);
+  EXPECT_EQ(d.command.thrust_pwm, h.supervisor().descentPwm());
+  EXPECT_EQ(d.command.roll_rad, 0.0);
+  const int calls = h.rectifier_calls;
+  d = h.run(50);
+  EXPECT_EQ(d.cause, FailsafeCause::kLinkLost);
+  EXPECT_EQ(h.rectifier_calls, calls);
+  // Arming is refused during it, whatever the sticks.
+  h.sticks.thrust_pwm = 0.0;
+  h.arm = true;
+  d = h.tick();
+  EXPECT_EQ(d.arm_refusal, ArmRefusal::kInFailsafe);
+  h.arm = false;
+  h.sticks.thrust_pwm = 40000.0;
+
+  // The vehicle reconnects: the first step with the link sends zero, never the pilot's 40000.
+  h.link = linkWith(1, false, 0.0);
+  d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  EXPECT_TRUE(h.saw(SupervisorEvent::kLinkBack));
+  d = h.run(100);
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+}
+
+TEST(FlightSupervisor, LinkLostDescentEndsDisarmedAndOverridesOtherFailsafes) {
+  Harness h;
+  h.link = linkWith(1, false, 0.0);
+  h.armNow();
+  h.joystick_connected = false;  // joystick-lost hold first
+  SupervisorDecision d = h.run(60);
+  ASSERT_EQ(d.cause, FailsafeCause::kJoystickLost);
+  h.link = linkWith(1, true, 0.6);  // the driver's topic goes stale
+  d = h.tick();
+  EXPECT_EQ(d.cause, FailsafeCause::kLinkLost);
+  EXPECT_EQ(d.link, LinkState::kDriverMessageStale);
+  d = h.run(static_cast<int>(supervisorParams().descent_duration_s / kDt) + 2);
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  EXPECT_TRUE(h.saw(SupervisorEvent::kDescentFinished));
+}
+
+// Defect 2 of issue 13: `joy` reports 0.0 for an axis until it moves, so a stick held at 60 %
+// read as "low" and armed.
+TEST(FlightSupervisor, ArmingNeedsTheThrustStickSeenAtItsBottom) {
+  Harness h;
+  h.raw_thrust_axis = true;
+  h.thrust_axis = 0.0f;  // joy's made-up value; the stick is really at 60 %
+  SupervisorDecision d = h.run(3);
+  EXPECT_FALSE(d.thrust_stick_seen_low);
+  EXPECT_EQ(d.not_ready, ArmRefusal::kThrustStickNotSeenLow);
+  h.arm = true;
+  d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  EXPECT_EQ(d.arm_refusal, ArmRefusal::kThrustStickNotSeenLow);
+  h.arm = false;
+  h.tick();
+  // Near the bottom but not at it is still no evidence...
+  h.thrust_axis = -0.85f;
+  d = h.run(2);
+  EXPECT_FALSE(d.thrust_stick_seen_low);
+  // ... at the bottom is; back to rest (0.0, thrust 0) it may arm.
+  h.thrust_axis = -1.0f;
+  h.tick();
+  h.thrust_axis = 0.0f;
+  d = h.run(2);
+  EXPECT_TRUE(d.thrust_stick_seen_low);
+  EXPECT_EQ(d.not_ready, ArmRefusal::kNone);
+  h.arm = true;
+  d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kArmed);
+  h.arm = false;
+  h.disarm = true;
+  h.tick();
+  h.disarm = false;
+  h.tick();
+  // The pad goes silent (joy reopening it) and comes back reporting 0.0: evidence gone.
+  h.joystick_connected = false;
+  h.run(static_cast<int>(supervisorParams().joy_timeout_s / kDt) + 5);
+  h.joystick_connected = true;
+  d = h.run(3);
+  EXPECT_FALSE(d.thrust_stick_seen_low);
+  h.arm = true;
+  d = h.tick();
+  EXPECT_EQ(d.arm_refusal, ArmRefusal::kThrustStickNotSeenLow);
+}
+
+TEST(FlightSupervisor, ThrustRampsAfterArmingAndDeadBandIsZero) {
+  Harness h;
+  h.armNow();
+  const double rate = supervisorParams().arm_thrust_slew_pwm_per_s;
+  h.sticks.thrust_pwm = 40000.0;
+  double previous = 0.0;
+  double t_reached = -1.0;
+  const double t_armed = h.t - kDt;
+  for (int i = 0; i < 120; ++i) {
+    const SupervisorDecision d = h.tick();
+    ASSERT_EQ(d.mode, FlightMode::kArmed);
+    const double pwm = h.last_rectifier_input.thrust_pwm;
+    // The cap rises by rate·dt a step; the dead band holds the first 1000 PWM at 0.
+    EXPECT_LE(pwm - previous, rate * kDt + kFirmwareThrustDeadbandPwm + 1e-6) << "step " << i;
+    EXPECT_TRUE(pwm == 0.0 || pwm >= kFirmwareThrustDeadbandPwm);
+    EXPECT_LE(pwm, rate * (h.t - kDt - t_armed) + 1e-6);
+    if (pwm >= 40000.0 && t_reached < 0.0) t_reached = h.t - kDt - t_armed;
+    previous = pwm;
+  }
+  EXPECT_NEAR(t_reached, 40000.0 / rate, 1.5 * kDt);
+  // The pilot's thrust is no longer capped, falling or rising.
+  h.sticks.thrust_pwm = 20000.0;
+  h.tick();
+  EXPECT_NEAR(h.last_rectifier_input.thrust_pwm, 20000.0, 1.0);
+  h.sticks.thrust_pwm = 50000.0;
+  const SupervisorDecision d = h.tick();
+  EXPECT_NEAR(d.command.thrust_pwm, 50000.0, 1.0);
+  EXPECT_FALSE(d.thrust_slew_limited);
+  // Below the firmware's dead band the command is exactly 0.
+  h.sticks.thrust_pwm = 600.0;
+  const SupervisorDecision low = h.tick();
+  EXPECT_EQ(low.mode, FlightMode::kArmed);
+  EXPECT_EQ(low.command.thrust_pwm, 0.0);
+  h.sticks.thrust_pwm = 1000.0;
+  EXPECT_NEAR(h.tick().command.thrust_pwm, 1000.0, 1.0);
 }
 
 }  // namespace

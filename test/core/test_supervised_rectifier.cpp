@@ -137,14 +137,15 @@ TEST_F(SupervisedRectifierTest, ExpertiseCountsArmedStepsAndRestartsAtArming) {
   settle();
   EXPECT_EQ(core_.expertise().value().duration_s, 0.0);
   arm();
+  // 150 steps: the post-arm thrust slew (60000 PWM/s) keeps the push below hover for 0.7 s.
   const CrazyflieCommand push{0.0, 0.0, 0.0, 60000.0};
-  for (int i = 0; i < 50; ++i) {
+  for (int i = 0; i < 150; ++i) {
     pose(hover_);
     core_.receiveJoystick(reading(push, false), t_);
     step();
   }
   const Expertise e = core_.expertise().value();
-  EXPECT_NEAR(e.duration_s, 50 * kDt, 1e-9);
+  EXPECT_NEAR(e.duration_s, 150 * kDt, 1e-9);
   EXPECT_GT(e.acceleration_m2ps4, 0.0);
 
   // Disarm, re-arm: the integral starts again.

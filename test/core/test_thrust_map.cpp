@@ -168,7 +168,7 @@ TEST(ThrustMap, ValidateNamesTheKeyAndRule) {
   EXPECT_TRUE(contains(p.validate(), "pwm_min: must be finite"));
   p = paperParams();
   p.pwm_max = 70000.0;
-  EXPECT_TRUE(contains(p.validate(), "pwm_max: must be at most 65535"));
+  EXPECT_TRUE(contains(p.validate(), "pwm_max: must be at most 60000 (crazyflie_server's clamp)"));
   p = paperParams();
   p.pwm_max = kInf;
   EXPECT_TRUE(contains(p.validate(), "pwm_max: must be finite"));
@@ -217,7 +217,7 @@ TEST(ThrustMap, ValidateReportsAllErrorsAtOnce) {
   EXPECT_TRUE(contains(errors, "c0_n: must be finite"));
   EXPECT_TRUE(contains(errors, "num_rotors: must be at least 1"));
   EXPECT_TRUE(contains(errors, "pwm_min: must be at least 0"));
-  EXPECT_TRUE(contains(errors, "pwm_max: must be at most 65535"));
+  EXPECT_TRUE(contains(errors, "pwm_max: must be at most 60000 (crazyflie_server's clamp)"));
   EXPECT_EQ(errors.size(), 6u);
   for (const std::string& e : errors) EXPECT_NE(e.find(": "), std::string::npos) << e;
 

@@ -48,6 +48,14 @@ struct SupervisorParams {
   /// failsafe, in (0, 1].
   double rectifier_failure_timeout_s = 0.0;
   YawHoldParams yaw_hold;  ///< The paper's yaw PID (Sec. IV).
+  /// A configured driver topic (LinkObservation::message_required) silent for longer than this
+  /// [s] counts as no link, in (0, 2].
+  double link_timeout_s = 0.0;
+  /// After arming, the pilot's thrust is capped at this rate times the time since arming
+  /// [PWM/s], in [1000, 1e6]: no step jumps from 0 to cruise (a `joy` axis that reported 0.0
+  /// until it first moved, a stick bumped at the arm press). 60000 reaches full thrust 1 s after
+  /// arming and a Crazyflie's hover (about 36000) after 0.6 s.
+  double arm_thrust_slew_pwm_per_s = 0.0;
 
   /// Every violated rule, as "key: rule" (empty when valid); yaw_hold's keys get "yaw_hold.".
   std::vector<std::string> validate() const;
@@ -67,6 +75,10 @@ enum class FailsafeCause : std::uint8_t {
   kPoseLost,         ///< Open-loop descent, then disarmed.
   kJoystickLost,     ///< Height hold, then closed-loop descent, then disarmed.
   kRectifierFailed,  ///< Open-loop descent (like kPoseLost), then disarmed.
+  /// The link to the vehicle went away (see LinkState): open-loop descent thrust (heard only if
+  /// the link was in fact there), DISARMED after descent_duration_s or at once when the link
+  /// comes back, so a vehicle that reconnects never gets a flying command.
+  kLinkLost,
 };
 
 /// Phase of a failsafe.
@@ -87,7 +99,42 @@ enum class ArmRefusal : std::uint8_t {
   kNoPose,             ///< The estimator is not initialised.
   kPoseStale,          ///< Pose older than pose_timeout_s, or a non-finite state.
   kThrustStickNotLow,  ///< The thrust stick must be at zero thrust.
+  kNoLink,             ///< No link to the vehicle (LinkState other than kPresent/kNotChecked).
+  /// The thrust stick has not been seen at its bottom (kThrustStickBottom) since the gamepad
+  /// (re)opened, i.e. since the joystick was last stale: `joy` reports 0.0 for an axis until it
+  /// moves, so "low" alone is no evidence of where the stick is.
+  kThrustStickNotSeenLow,
 };
+
+/// What rectifier_node sees of the radio link each step (crazyflie_server subscribes to cmd_vel
+/// when its vehicle is added; with logging on it publishes e.g. `rssi` on every radio ack).
+struct LinkObservation {
+  /// False: no link check (simulations, bags recorded before it): the link counts as present.
+  bool checked = false;
+  int cmd_subscribers = 0;        ///< Subscribers of cmd_vel.
+  bool message_required = false;  ///< A driver topic is configured and must be fresh.
+  /// Time since the driver topic's last message [s] (∞ if none yet).
+  double message_age_s = std::numeric_limits<double>::infinity();
+};
+
+/// The link as judged from a LinkObservation.
+enum class LinkState : std::uint8_t {
+  kPresent = 0,         ///< Checked and present.
+  kNotChecked,          ///< Not checked; counts as present.
+  kNoSubscriber,        ///< cmd_vel has no subscriber: no driver, or it has not added the vehicle.
+  kNoDriverMessage,     ///< The required driver topic has not published yet.
+  kDriverMessageStale,  ///< The required driver topic is silent for longer than link_timeout_s.
+};
+
+/// Judges a link observation: kNotChecked unless `checked`; then kNoSubscriber without a cmd_vel
+/// subscriber; then, with message_required, kNoDriverMessage for an infinite (or NaN) age and
+/// kDriverMessageStale for an age > link_timeout_s [s]; else kPresent.
+LinkState judgeLink(const LinkObservation& link, double link_timeout_s);
+
+/// True for kPresent and kNotChecked.
+inline bool linkPresent(LinkState state) {
+  return state == LinkState::kPresent || state == LinkState::kNotChecked;
+}
 
 /// Things that happened in a step, one each time they happen (the node logs each once).
 enum class SupervisorEvent : std::uint8_t {
@@ -103,6 +150,8 @@ enum class SupervisorEvent : std::uint8_t {
   kLanded,                   ///< Joystick-lost descent reached landed_height_m → DISARMED.
   kDescentTimedOut,          ///< Joystick-lost descent hit descent_timeout_s → DISARMED.
   kDescentFinished,          ///< Open-loop descent ran descent_duration_s → DISARMED.
+  kFailsafeLinkLost,         ///< ARMED/FAILSAFE → FAILSAFE kLinkLost.
+  kLinkBack,                 ///< The link came back during FAILSAFE kLinkLost → DISARMED.
 };
 
 /// Static names for logs and status messages (modes in capitals: DISARMED, ARMED, ...).
@@ -110,12 +159,17 @@ const char* toString(FlightMode mode);
 const char* toString(FailsafeCause cause);
 const char* toString(ArmRefusal refusal);
 const char* toString(SupervisorEvent event);
+const char* toString(LinkState state);
 
 /// One event with its log text (a static string).
 struct SupervisorEventRecord {
   SupervisorEvent event = SupervisorEvent::kArmed;
   const char* message = "";
 };
+
+/// The Crazyflie firmware treats a thrust command of 1..999 as 0; the supervisor sends exactly 0
+/// below it, so what the status says is what the motors get.
+constexpr double kFirmwareThrustDeadbandPwm = 1000.0;
 
 /// At most this many events per step (more cannot happen; extra ones would be dropped).
 constexpr int kMaxSupervisorEvents = 4;
@@ -132,7 +186,8 @@ struct SupervisorInputs {
   /// rejects everything makes the pose stale within pose_timeout_s.
   double pose_age_s = std::numeric_limits<double>::infinity();
   PoseCheck last_pose_check = PoseCheck::kAccepted;  ///< For the log text only.
-  VehicleState state;  ///< StateEstimator::predict(t_s), when initialised.
+  VehicleState state;    ///< StateEstimator::predict(t_s), when initialised.
+  LinkObservation link;  ///< The radio link; the default (not checked) counts as present.
 };
 
 /// One step's decision. After preStep(): `command` is what the rectifier gets when `rectify`,
@@ -155,6 +210,14 @@ struct SupervisorDecision {
   bool qp_relaxed = false;            ///< The rectifier's QP was infeasible and relaxed (kRelaxed).
   bool rectifier_failed = false;      ///< The rectifier's result was unusable; substituted.
   int relaxed_steps_last_second = 0;  ///< kRelaxed steps in the last complete 1 s window.
+  LinkState link = LinkState::kNotChecked;  ///< This step's link.
+  /// The thrust stick was seen at its bottom since the gamepad (re)opened (see
+  /// ArmRefusal::kThrustStickNotSeenLow).
+  bool thrust_stick_seen_low = false;
+  /// In DISARMED: what an arm press would get now (kNone = ready), so the status can say what
+  /// is missing before anyone presses; kNone in the other modes.
+  ArmRefusal not_ready = ArmRefusal::kNone;
+  bool thrust_slew_limited = false;  ///< The pilot's thrust was capped by the post-arm slew.
   int num_events = 0;
   std::array<SupervisorEventRecord, kMaxSupervisorEvents> events{};
 };
@@ -197,8 +260,18 @@ struct SupervisorDecision {
 ///    age, so a persistently bad joystick leads to (b); joystick_rejected is set for the log.
 ///    Between messages, and over rejected ones, ARMED flies the last valid command until
 ///    joy_timeout_s.
+///  * (e) The link (judgeLink()) is needed to arm (kNoLink). Lost in ARMED or any other failsafe
+///    → FAILSAFE kLinkLost: level, zero yaw rate, the open-loop descent thrust, not rectified,
+///    for descent_duration_s, then DISARMED; a link that comes back during it → DISARMED at once
+///    (kLinkBack), so a vehicle that reconnects (its firmware cut the motors 2 s after the last
+///    setpoint, and crazyflie_server's own zero setpoints released its thrust lock) gets zero
+///    thrust, never the armed command or a failsafe's.
+///  * (f) Arming needs the thrust stick low now and seen at its bottom since the gamepad opened
+///    (the joystick was last stale); after arming the pilot's thrust is capped at
+///    arm_thrust_slew_pwm_per_s · (t − t_armed).
 ///  * Every command is finite with thrust in [0, pwm_max] (a final guard replaces a non-finite
-///    angle by 0 and a non-finite thrust by the descent thrust in the flying modes).
+///    angle by 0 and a non-finite thrust by the descent thrust in the flying modes), and a
+///    thrust below the firmware's dead band (kFirmwareThrustDeadbandPwm) is sent as 0.
 class FlightSupervisor {
  public:
   /// Preconditions: params.validate() and thrust_map.validate() are empty, mass_kg > 0 and the
@@ -255,6 +328,9 @@ class FlightSupervisor {
   double relaxed_window_start_s_ = 0.0;
   int relaxed_in_window_ = 0;
   int relaxed_last_second_ = 0;
+
+  bool thrust_seen_low_ = false;  ///< Since the joystick was last stale.
+  double armed_s_ = 0.0;          ///< Time of the last arming (post-arm thrust slew).
 
   SupervisorDecision decision_;
 };

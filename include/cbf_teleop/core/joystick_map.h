@@ -13,6 +13,11 @@ namespace cbf_teleop {
 /// clamped to ±1; a larger magnitude makes the whole message invalid.
 constexpr double kJoystickAxisTolerance = 1.05;
 
+/// The thrust stick counts as at its bottom when s = thrust_sign · axis ≤ this (the last 5 % of
+/// its travel). The ROS `joy` driver reports 0.0 for an axis until it first moves, so only a
+/// reading at the bottom proves where the stick is (FlightSupervisor's arming check).
+constexpr double kThrustStickBottom = -0.9;
+
 /// Gamepad → pilot command, as sensor_msgs/Joy carries it (ROS `joy` driver convention: every
 /// axis in [−1, 1], stick left = +1 and stick up = +1, buttons 0/1).
 ///
@@ -47,7 +52,7 @@ struct JoystickMapping {
   /// Stick values s ≤ this give 0 PWM, in [−1, 1). Default 0: the lower half of the stick.
   double thrust_zero_below = 0.0;
   double thrust_pwm_min_flying = 0.0;  ///< PWM just above thrust_zero_below, [0, thrust_pwm_max].
-  double thrust_pwm_max = 0.0;         ///< PWM at full stick, in (0, 65535].
+  double thrust_pwm_max = 0.0;         ///< PWM at full stick, in (0, 60000].
   double thrust_exponent = 1.0;        ///< Shape of the thrust curve, in [0.2, 5]; 1 = linear.
 
   int arm_button = -1;        ///< Index into Joy.buttons, ≥ 0; a press (edge) requests arming.
@@ -120,6 +125,8 @@ struct JoystickReading {
   bool disarm = false;            ///< Disarm button held.
   bool emergency = false;         ///< Emergency button held.
   bool thrust_stick_low = false;  ///< pilot.thrust_pwm == 0 (stick at or below thrust_zero_below).
+  /// The thrust stick at its bottom, s ≤ kThrustStickBottom: a value `joy` cannot make up.
+  bool thrust_stick_bottom = false;
 };
 
 /// Decodes one sensor_msgs/Joy message (float32 axes, int32 buttons) with `mapping`.

@@ -74,6 +74,10 @@ class SupervisedRectifier {
   /// arm press after it is judged as an edge from it, without a step's other effects.
   void preRoll(double t_s, const JoystickReading& reading, double receive_s);
 
+  /// The link observation for the next steps (FlightSupervisor policy (e)); until called, the
+  /// link is not checked and counts as present.
+  void setLink(const LinkObservation& link) { link_ = link; }
+
   /// Sets the receive time of the last joystick reading [s] (a replay starting mid-flight).
   void setJoystickReceiveTime(double receive_s) { joystick_receive_s_ = receive_s; }
 
@@ -94,6 +98,7 @@ class SupervisedRectifier {
   JoystickReading joystick_;
   double joystick_receive_s_ = 0.0;
   PoseCheck last_pose_check_ = PoseCheck::kAccepted;
+  LinkObservation link_;
 
   RectifierResult result_;
   SupervisedStep step_;

@@ -19,7 +19,9 @@ struct ThrustMapParams {
   double pwm_max = 0.0;  ///< Highest PWM sent [PWM units]; crazyflie_ros: 60000.
 
   /// Every rule this struct breaks, as "key: rule" messages (empty when valid), all of them at
-  /// once: coefficients finite, 0 ≤ pwm_min < pwm_max ≤ 65535 (all finite), num_rotors ≥ 1, and
+  /// once: coefficients finite, 0 ≤ pwm_min < pwm_max ≤ 60000 (all finite; crazyflie_server clamps
+  /// linear.z at 60000, so a larger maximum would be a thrust the rectifier believes in and the
+  /// vehicle never gets), num_rotors ≥ 1, and
   /// (checked once the former hold) the map strictly increasing on [pwm_min, pwm_max], i.e.
   /// 2·c2·PWM + c1 > 0 at both ends, with a non-negative thrust at pwm_min.
   std::vector<std::string> validate() const;
