@@ -418,7 +418,9 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
       cause_ = FailsafeCause::kNone;
       phase_ = FailsafePhase::kNone;
       d.just_armed = true;
-      armed_s_ = t;
+      slew_active_ = true;
+      slew_pwm_ = 0.0;
+      slew_s_ = t;
       failing_ = false;
       yaw_hold_.reset();
       addEvent(SupervisorEvent::kArmed, "armed");
@@ -434,10 +436,15 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
   if (mode_ == FlightMode::kArmed) {
     c = joystick_.pilot;
     c.yaw_rate_radps = yaw_hold_.update(t, s.yaw_rad, joystick_.pilot.yaw_rate_radps);
-    const double slew_cap_pwm = params_.arm_thrust_slew_pwm_per_s * (t - armed_s_);
-    if (c.thrust_pwm > slew_cap_pwm) {
-      c.thrust_pwm = slew_cap_pwm;
-      d.thrust_slew_limited = true;
+    if (slew_active_) {
+      const double cap_pwm = slew_pwm_ + params_.arm_thrust_slew_pwm_per_s * (t - slew_s_);
+      if (c.thrust_pwm > cap_pwm) {
+        c.thrust_pwm = cap_pwm;
+        d.thrust_slew_limited = true;
+      }
+      slew_pwm_ = c.thrust_pwm;
+      slew_s_ = t;
+      if (c.thrust_pwm >= hover_pwm_) slew_active_ = false;
     }
     d.rectify = true;
   } else if (mode_ == FlightMode::kFailsafe) {

@@ -168,11 +168,14 @@ class Harness {
     sticks = saved;
   }
 
-  // Arms, then waits until the post-arm thrust slew no longer caps any thrust.
+  // Arms, then climbs through the hover thrust, which ends the post-arm thrust slew.
   void armAndRamp() {
     armNow();
-    const SupervisorParams p = supervisorParams();
-    run(static_cast<int>(std::ceil(thrustMap().pwm_max / p.arm_thrust_slew_pwm_per_s / kDt)) + 1);
+    const CrazyflieCommand saved = sticks;
+    sticks.thrust_pwm = 60000.0;
+    for (int i = 0; i < 200 && tick().thrust_slew_limited; ++i) {
+    }
+    sticks = saved;
   }
 
   bool saw(SupervisorEvent e) const {
@@ -930,23 +933,29 @@ TEST(FlightSupervisor, ThrustRampsAfterArmingAndDeadBandIsZero) {
   Harness h;
   h.armNow();
   const double rate = supervisorParams().arm_thrust_slew_pwm_per_s;
-  h.sticks.thrust_pwm = 40000.0;
+  const double hover = h.supervisor().hoverPwm();
+  // The stick jumps long after arming: still a ramp (the slew ends at the first hover thrust).
+  h.run(200);
+  h.sticks.thrust_pwm = hover + 3000.0;
   double previous = 0.0;
   double t_reached = -1.0;
-  const double t_armed = h.t - kDt;
+  const double t_jump = h.t;
   for (int i = 0; i < 120; ++i) {
     const SupervisorDecision d = h.tick();
     ASSERT_EQ(d.mode, FlightMode::kArmed);
     const double pwm = h.last_rectifier_input.thrust_pwm;
-    // The cap rises by rate·dt a step; the dead band holds the first 1000 PWM at 0.
-    EXPECT_LE(pwm - previous, rate * kDt + kFirmwareThrustDeadbandPwm + 1e-6) << "step " << i;
+    // Up to the hover thrust it rises by rate·dt a step (the dead band holds the first
+    // 1000 PWM at 0); the step that reaches hover ends the slew.
+    if (previous < hover) {
+      EXPECT_LE(pwm - previous, rate * kDt + kFirmwareThrustDeadbandPwm + 1e-6) << "step " << i;
+    }
     EXPECT_TRUE(pwm == 0.0 || pwm >= kFirmwareThrustDeadbandPwm);
-    EXPECT_LE(pwm, rate * (h.t - kDt - t_armed) + 1e-6);
-    if (pwm >= 40000.0 && t_reached < 0.0) t_reached = h.t - kDt - t_armed;
+    if (pwm >= hover && t_reached < 0.0) t_reached = h.t - kDt - t_jump;
     previous = pwm;
   }
-  EXPECT_NEAR(t_reached, 40000.0 / rate, 1.5 * kDt);
-  // The pilot's thrust is no longer capped, falling or rising.
+  EXPECT_NEAR(t_reached, hover / rate, 1.5 * kDt);
+  EXPECT_NEAR(previous, hover + 3000.0, 1.0);
+  // Past the hover thrust the slew is over: the pilot's thrust falls and rises at once.
   h.sticks.thrust_pwm = 20000.0;
   h.tick();
   EXPECT_NEAR(h.last_rectifier_input.thrust_pwm, 20000.0, 1.0);

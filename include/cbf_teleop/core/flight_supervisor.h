@@ -51,10 +51,11 @@ struct SupervisorParams {
   /// A configured driver topic (LinkObservation::message_required) silent for longer than this
   /// [s] counts as no link, in (0, 2].
   double link_timeout_s = 0.0;
-  /// After arming, the pilot's thrust is capped at this rate times the time since arming
-  /// [PWM/s], in [1000, 1e6]: no step jumps from 0 to cruise (a `joy` axis that reported 0.0
-  /// until it first moved, a stick bumped at the arm press). 60000 reaches full thrust 1 s after
-  /// arming and a Crazyflie's hover (about 36000) after 0.6 s.
+  /// After arming, the pilot's thrust may rise at most this fast [PWM/s], in [1000, 1e6], until
+  /// it first reaches the hover thrust (the vehicle is then flying and the limit ends): no step
+  /// jumps from 0 to cruise, however late after arming the stick moves (a `joy` axis that
+  /// reported 0.0 until it first moved, a stick bumped at the arm press). Falls are not limited.
+  /// 60000 takes a Crazyflie from 0 to hover (about 36000-42000) in 0.6-0.7 s.
   double arm_thrust_slew_pwm_per_s = 0.0;
 
   /// Every violated rule, as "key: rule" (empty when valid); yaw_hold's keys get "yaw_hold.".
@@ -217,7 +218,7 @@ struct SupervisorDecision {
   /// In DISARMED: what an arm press would get now (kNone = ready), so the status can say what
   /// is missing before anyone presses; kNone in the other modes.
   ArmRefusal not_ready = ArmRefusal::kNone;
-  bool thrust_slew_limited = false;  ///< The pilot's thrust was capped by the post-arm slew.
+  bool thrust_slew_limited = false;  ///< The pilot's thrust was held back by the post-arm slew.
   int num_events = 0;
   std::array<SupervisorEventRecord, kMaxSupervisorEvents> events{};
 };
@@ -267,8 +268,8 @@ struct SupervisorDecision {
 ///    setpoint, and crazyflie_server's own zero setpoints released its thrust lock) gets zero
 ///    thrust, never the armed command or a failsafe's.
 ///  * (f) Arming needs the thrust stick low now and seen at its bottom since the gamepad opened
-///    (the joystick was last stale); after arming the pilot's thrust is capped at
-///    arm_thrust_slew_pwm_per_s · (t − t_armed).
+///    (the joystick was last stale); after arming the pilot's thrust rises at most at
+///    arm_thrust_slew_pwm_per_s until it first reaches hoverPwm(), falls unlimited.
 ///  * Every command is finite with thrust in [0, pwm_max] (a final guard replaces a non-finite
 ///    angle by 0 and a non-finite thrust by the descent thrust in the flying modes), and a
 ///    thrust below the firmware's dead band (kFirmwareThrustDeadbandPwm) is sent as 0.
@@ -330,7 +331,9 @@ class FlightSupervisor {
   int relaxed_last_second_ = 0;
 
   bool thrust_seen_low_ = false;  ///< Since the joystick was last stale.
-  double armed_s_ = 0.0;          ///< Time of the last arming (post-arm thrust slew).
+  bool slew_active_ = false;      ///< Post-arm thrust slew: from arming to the first hover thrust.
+  double slew_pwm_ = 0.0;         ///< The slewed thrust of the previous ARMED step [PWM].
+  double slew_s_ = 0.0;           ///< Its time [s].
 
   SupervisorDecision decision_;
 };
