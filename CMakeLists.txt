@@ -89,10 +89,10 @@ endif()
 # ---------------------------------------------------------------------------------------------
 set(CBF_TELEOP_ROS_DEPS
   roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs rosgraph_msgs visualization_msgs
-  diagnostic_msgs diagnostic_updater tf2 tf2_ros message_runtime)
+  diagnostic_msgs diagnostic_updater tf2 tf2_ros topic_tools message_runtime)
 find_package(catkin REQUIRED COMPONENTS
   roscpp rosbag std_msgs std_srvs sensor_msgs geometry_msgs nav_msgs rosgraph_msgs visualization_msgs
-  diagnostic_msgs diagnostic_updater tf2 tf2_ros message_generation)
+  diagnostic_msgs diagnostic_updater tf2 tf2_ros topic_tools message_generation)
 
 find_package(yaml-cpp REQUIRED)
 

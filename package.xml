@@ -27,11 +27,17 @@
   <depend>diagnostic_updater</depend>
   <depend>tf2</depend>
   <depend>tf2_ros</depend>
+  <depend>topic_tools</depend>
   <depend>yaml-cpp</depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
+  <!-- Flight day (teleop.launch): not in Debian; scripts/get_drivers.sh builds them at the
+       commits of config/drivers.rosinstall. Run-time only: the build, the tests and the
+       simulator do not need them. -->
+  <exec_depend>crazyflie_driver</exec_depend>
+  <exec_depend>joy</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
 </package>

@@ -45,6 +45,11 @@ supervisor:
   hold_kd_per_s: 3.0
   hold_max_accel_mps2: 3.0
   rectifier_failure_timeout_s: 0.2
+  # node.link_topic silent this long = no link (crazyflie_server's rssi comes with every radio
+  # ack, hundreds per second while linked)
+  link_timeout_s: 0.5
+  # After arming the pilot's thrust may rise this fast at most: hover (~36000) 0.6 s after arming
+  arm_thrust_slew_pwm_per_s: 60000.0
   yaw_hold:                      # the paper's yaw PID: holds yaw at the setpoint
     kp_per_s: 3.0
     ki_per_s2: 0.5
@@ -63,3 +68,10 @@ node:
   vehicle_frame: crazyflie
   marker_rate_hz: 20.0
   emergency_service: emergency
+  emergency_timeout_s: 1.0       # the call runs beside the loop; no answer by then is an ERROR
+  # The link to the vehicle is needed to arm, and its loss is a failsafe: cmd_vel_subscriber
+  # (crazyflie_server subscribes when it adds the vehicle), plus link_topic if set (a topic the
+  # driver publishes only while linked: crazyflie_ros' rssi with enable_logging). none: no check.
+  link_check: cmd_vel_subscriber
+  link_topic: ""
+  shutdown_zero_s: 0.5           # SIGINT / SIGTERM / rosnode kill: zero thrust this long, then exit

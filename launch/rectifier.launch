@@ -18,15 +18,25 @@
   <arg name="output" default="screen"/>
   <arg name="trigger" default="timer" doc="timer | pose (also step on every pose, cuts latency)"/>
   <arg name="launch_prefix" default="" doc="e.g. 'gdb -ex run --args' or 'valgrind'"/>
+  <arg name="link_check" default="cmd_vel_subscriber"
+       doc="cmd_vel_subscriber | none: the link to the vehicle is needed to arm, its loss is a failsafe"/>
+  <arg name="link_topic" default=""
+       doc="a topic the driver publishes only while linked (crazyflie_ros: rssi), or empty"/>
+  <arg name="emergency_service" default="emergency" doc="called on EMERGENCY; empty: none"/>
+  <arg name="required" default="true" doc="true: the launch ends when the rectifier ends"/>
+  <arg name="respawn" default="false" doc="true: restarted (DISARMED, zero thrust) if it dies"/>
 
   <node name="rectifier_node" pkg="cbf_teleop" type="rectifier_node" output="$(arg output)"
         launch-prefix="$(arg launch_prefix)"
-        required="true">
+        required="$(arg required)" respawn="$(arg respawn)">
     <rosparam command="load" file="$(arg vehicle_file)"/>
     <rosparam command="load" file="$(arg rectifier_file)"/>
     <rosparam command="load" file="$(arg joystick_file)"/>
     <rosparam command="load" file="$(arg scenario_file)"/>
     <param name="node/trigger" value="$(arg trigger)"/>
+    <param name="node/link_check" value="$(arg link_check)"/>
+    <param name="node/link_topic" value="$(arg link_topic)"/>
+    <param name="node/emergency_service" value="$(arg emergency_service)"/>
     <remap from="joy" to="$(arg joy_topic)"/>
     <remap from="pose" to="$(arg pose_topic)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel_topic)"/>

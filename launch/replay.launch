@@ -39,5 +39,8 @@
     <arg name="joy_topic" value="$(arg joy_topic)"/>
     <arg name="pose_topic" value="$(arg pose_topic)"/>
     <arg name="output" value="$(arg output)"/>
+    <!-- Nothing flies: no link to wait for, no driver to call. -->
+    <arg name="link_check" value="none"/>
+    <arg name="emergency_service" value=""/>
   </include>
 </launch>

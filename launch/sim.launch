@@ -28,6 +28,8 @@
     <arg name="output" value="$(arg output)"/>
     <arg name="trigger" value="$(eval 'pose' if lockstep else 'timer')"/>
     <arg name="launch_prefix" value="$(arg rectifier_launch_prefix)"/>
+    <!-- The simulator subscribes to cmd_vel (the link) and has no emergency service. -->
+    <arg name="emergency_service" value=""/>
   </include>
 
   <node name="quadrotor_sim_node" pkg="cbf_teleop" type="quadrotor_sim_node" output="screen"

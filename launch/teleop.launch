@@ -1,15 +1,32 @@
 <?xml version="1.0"?>
 <!-- Flight day: a real Crazyflie through crazyflie_ros, a real gamepad through the `joy` driver,
-     and a mocap driver publishing geometry_msgs/PoseStamped. None of these packages is in
-     Debian; install them in your workspace. The rectifier sits between the gamepad and
-     crazyflie_server:
+     and a mocap driver publishing geometry_msgs/PoseStamped. crazyflie_ros and joy are not in
+     Debian: scripts/get_drivers.sh puts them in your workspace (README, "Flying for real").
        roslaunch cbf_teleop teleop.launch scenario:=box uri:=radio://0/80/2M
-     The joy driver must run with autorepeat_rate >= 20 Hz (it publishes nothing while the sticks
-     are still, and the rectifier treats a silent gamepad as lost). -->
+     flight_day_check prints one line for each piece that is not installed and, after 10 s, for
+     each connection that is not there; the rectifier refuses to arm without the link.
+
+     Who stops first, and what the vehicle does (README, "Flying for real"):
+     * the rectifier (Ctrl-C, rosnode kill, a crash): not required here, so the driver stays up.
+       On SIGINT/SIGTERM/rosnode kill it publishes zero thrust for node.shutdown_zero_s (0.5 s)
+       before it exits; after a crash it sends nothing, the firmware levels out after 0.5 s and
+       stops the motors after 2 s, and the respawned rectifier (DISARMED) sends zero as soon as
+       it is up.
+     * the driver: the rectifier sees cmd_vel lose its subscriber (link lost failsafe, and with
+       link_topic the rssi stop) and disarms when a link comes back, so a restarted driver gets
+       zero thrust. A driver patched by scripts/get_drivers.sh sends zero thrust on its way out;
+       an unpatched one sends nothing (firmware: level after 0.5 s, motors off after 2 s).
+     * the gamepad driver: joystick-lost failsafe (hold the height, land, disarm).
+     * roslaunch stop (Ctrl-C here): roslaunch signals every node at once, so which of the above
+       happens first is a race; the patched driver's own zero covers it. Stop the rectifier first
+       (rosnode kill /crazyflie/rectifier_node) to land on its zero. -->
 <launch>
   <arg name="scenario" default="box"/>
   <arg name="uri" default="radio://0/80/2M"/>
   <arg name="joy_dev" default="/dev/input/js0"/>
+  <arg name="joy_dev_ff" default=""
+       doc="joy's force-feedback device; empty: the pad's own event device, if it has one (joy's
+            default /dev/input/event0 may be any other input device)"/>
   <arg name="joystick" default="xbox360" doc="xbox360 | f310_directinput"/>
   <arg name="pose_topic" default="/vrpn_client_node/crazyflie/pose"
        doc="the mocap driver's PoseStamped topic (vrpn_client_ros, mocap_optitrack, ...)"/>
@@ -18,18 +35,41 @@
   <arg name="rviz" default="false"/>
   <arg name="crazyflie_driver" default="true"
        doc="false: start everything but crazyflie_ros (e.g. to check this file without it)"/>
+  <arg name="link_topic" default="rssi"
+       doc="a topic crazyflie_server publishes only while linked (rssi: every radio ack, needs
+            enable_logging); empty: the cmd_vel subscriber alone"/>
 
-  <include if="$(arg crazyflie_driver)" file="$(find crazyflie_driver)/launch/crazyflie_server.launch"/>
+  <!-- crazyflie_ros' own crazyflie_server.launch and crazyflie_add.launch, written out so that
+       a missing crazyflie_driver is one error line instead of a launch that does not parse.
+       The driver's trims stay 0: crazyflie_server would add them after the rectifier. -->
+  <node if="$(arg crazyflie_driver)" pkg="crazyflie_driver" type="crazyflie_server"
+        name="crazyflie_server" output="screen"/>
 
   <group ns="crazyflie">
-    <include if="$(arg crazyflie_driver)" file="$(find crazyflie_driver)/launch/crazyflie_add.launch">
-      <arg name="uri" value="$(arg uri)"/>
-      <arg name="tf_prefix" value="crazyflie"/>
-    </include>
+    <node if="$(arg crazyflie_driver)" pkg="crazyflie_driver" type="crazyflie_add"
+          name="crazyflie_add" output="screen">
+      <param name="uri" value="$(arg uri)"/>
+      <param name="tf_prefix" value="crazyflie"/>
+      <param name="roll_trim" value="0"/>
+      <param name="pitch_trim" value="0"/>
+      <param name="enable_logging" value="true"/>
+      <param name="use_ros_time" value="true"/>
+      <param name="enable_logging_imu" value="false"/>
+      <param name="enable_logging_temperature" value="false"/>
+      <param name="enable_logging_magnetic_field" value="false"/>
+      <param name="enable_logging_pressure" value="false"/>
+      <param name="enable_logging_battery" value="true"/>
+      <param name="enable_logging_pose" value="false"/>
+      <param name="enable_logging_packets" value="false"/>
+    </node>
 
     <node if="$(arg use_joy_package)" name="joy" pkg="joy" type="joy_node" output="screen">
       <param name="dev" value="$(arg joy_dev)"/>
+      <param name="dev_ff" value="$(arg joy_dev_ff)"/>
       <param name="autorepeat_rate" value="50"/>
+      <!-- Report the sticks' positions at open instead of 0.0 until they move (the rectifier
+           still requires the thrust stick seen at its bottom before it arms). -->
+      <param name="default_trig_val" value="true"/>
     </node>
     <node unless="$(arg use_joy_package)" name="joystick_node" pkg="cbf_teleop"
           type="joystick_node" output="screen">
@@ -37,11 +77,21 @@
       <param name="autorepeat_rate_hz" value="50"/>
     </node>
 
+    <!-- Not required: a rectifier that dies must not take the driver with it (nobody could
+         send the zero then). Respawned, it starts DISARMED and publishes zero thrust. -->
     <include file="$(find cbf_teleop)/launch/rectifier.launch">
       <arg name="scenario" value="$(arg scenario)"/>
       <arg name="joystick" value="$(arg joystick)"/>
       <arg name="pose_topic" value="$(arg pose_topic)"/>
       <arg name="rviz" value="$(arg rviz)"/>
+      <arg name="link_topic" value="$(eval link_topic if crazyflie_driver else '')"/>
+      <arg name="required" value="false"/>
+      <arg name="respawn" value="true"/>
     </include>
+
+    <node name="flight_day_check" pkg="cbf_teleop" type="flight_day_check.py" output="screen"
+          args="--crazyflie-driver $(arg crazyflie_driver) --joy-package $(arg use_joy_package)
+                --cmd-vel /crazyflie/cmd_vel --emergency /crazyflie/emergency
+                --pose $(arg pose_topic) --joy /crazyflie/joy"/>
   </group>
 </launch>

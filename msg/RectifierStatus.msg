@@ -66,3 +66,17 @@ float64 expertise_pitch_rad2
 float64 expertise_thrust_n2
 float64 expertise_acceleration_m2ps4
 float64 expertise_duration_s
+
+# The link to the vehicle (FlightSupervisor policy (e)): what the node observed, and the verdict
+bool link_checked           # node.link_check is not none
+int32 link_cmd_subscribers  # subscribers of cmd_vel
+bool link_message_required  # node.link_topic is set
+float64 link_message_age_s  # since link_topic's last message [s] (inf: none yet)
+string link_state           # present, not checked, or what is missing
+# Readiness: why an arm press would be refused now (empty when ready or not DISARMED)
+string not_ready
+bool thrust_stick_seen_low  # seen at its bottom since the gamepad opened
+bool thrust_slew_limited    # the pilot's thrust is capped by the post-arm slew
+# The emergency service call (made beside the control loop): "", calling, answered, failed,
+# no answer within emergency_timeout_s, no such service
+string emergency_call

@@ -13,7 +13,7 @@ export PATH="/usr/bin:$PATH"
 CBF_APT_PACKAGES=(
   build-essential cmake catkin python3-catkin-pkg ros-core-dev libroscpp-dev librosbag-dev
   librostest-dev python3-rostest python3-rosbag python3-roslaunch
-  libtf2-ros-dev libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libros-rosgraph-msgs-dev
+  libtf2-ros-dev libtopic-tools-dev libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libros-rosgraph-msgs-dev
   libvisualization-msgs-dev libdiagnostic-msgs-dev libdiagnostic-updater-dev libstd-srvs-dev
   ros-message-generation libeigen3-dev libgtest-dev libbenchmark-dev
   libyaml-cpp-dev python3-yaml python3-matplotlib python3-numpy

@@ -222,6 +222,20 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
     node.fail("marker_rate_hz", "must be in [1, 60]");
   }
   config.emergency_service = node.text("emergency_service", "emergency");
+  config.emergency_timeout_s = node.number("emergency_timeout_s");
+  if (!(config.emergency_timeout_s > 0.0 && config.emergency_timeout_s <= 5.0)) {
+    node.fail("emergency_timeout_s", "must be in (0, 5]");
+  }
+  const std::string link_check = node.text("link_check");
+  if (link_check != "cmd_vel_subscriber" && link_check != "none") {
+    node.fail("link_check", "must be cmd_vel_subscriber or none");
+  }
+  config.link_check = link_check == "cmd_vel_subscriber";
+  config.link_topic = node.text("link_topic", "");
+  config.shutdown_zero_s = node.number("shutdown_zero_s");
+  if (!(config.shutdown_zero_s >= 0.1 && config.shutdown_zero_s <= 5.0)) {
+    node.fail("shutdown_zero_s", "must be in [0.1, 5]");
+  }
   node.rejectUnknownKeys();
 
   YamlReader sup = top.child("supervisor");
@@ -238,6 +252,8 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   p.hold_kd_per_s = sup.number("hold_kd_per_s");
   p.hold_max_accel_mps2 = sup.number("hold_max_accel_mps2");
   p.rectifier_failure_timeout_s = sup.number("rectifier_failure_timeout_s");
+  p.link_timeout_s = sup.number("link_timeout_s");
+  p.arm_thrust_slew_pwm_per_s = sup.number("arm_thrust_slew_pwm_per_s");
   YamlReader yaw = sup.child("yaw_hold");
   p.yaw_hold.kp_per_s = yaw.number("kp_per_s");
   p.yaw_hold.ki_per_s2 = yaw.number("ki_per_s2");

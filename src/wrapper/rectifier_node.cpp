@@ -4,10 +4,10 @@
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <std_msgs/String.h>
-#include <std_srvs/Empty.h>
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 
 #include "cbf_teleop/wrapper/conversions.h"
 
@@ -56,6 +56,15 @@ RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const Node
   diagnostics_.add(*joy_rate_);
   diagnostics_.add(*pose_rate_);
   diagnostics_.add("rectifier", this, &RectifierNode::diagnose);
+  diagnostics_.add("driver and gamepad", this, &RectifierNode::diagnoseFlightDay);
+
+  if (!config_.link_topic.empty()) {
+    link_sub_ = nh_.subscribe(config_.link_topic, 1, &RectifierNode::linkCallback, this, hints);
+  }
+  if (!config_.emergency_service.empty()) {
+    emergency_ =
+        std::make_unique<BackgroundServiceCall>(nh_.resolveName(config_.emergency_service));
+  }
 
   markers_ =
       std::make_unique<MarkerPublisher>(pnh_, config_.world_frame, config_.marker_rate_hz,
@@ -97,6 +106,34 @@ void RectifierNode::poseCallback(const geometry_msgs::PoseStamped::ConstPtr& msg
                   toEigen(msg->pose.orientation)};
   pose_rate_->tick();
   if (config_.trigger_on_pose) step(ros::Time::now());
+}
+
+void RectifierNode::linkCallback(const topic_tools::ShapeShifter::ConstPtr& /*msg*/) {
+  has_link_message_ = true;
+  link_message_time_ = ros::Time::now();
+}
+
+LinkObservation RectifierNode::observeLink(const ros::Time& now) const {
+  LinkObservation link;
+  link.checked = config_.link_check;
+  link.cmd_subscribers = static_cast<int>(cmd_pub_.getNumSubscribers());
+  link.message_required = !config_.link_topic.empty();
+  link.message_age_s = has_link_message_ ? std::max(0.0, (now - link_message_time_).toSec())
+                                         : std::numeric_limits<double>::infinity();
+  return link;
+}
+
+void RectifierNode::publishZeroOnExit() {
+  timer_.stop();
+  ROS_INFO("rectifier_node: shutting down: zero thrust on %s for %.2f s",
+           cmd_pub_.getTopic().c_str(), config_.shutdown_zero_s);
+  const geometry_msgs::Twist zero;
+  ros::WallRate rate(config_.rate_hz);
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(config_.shutdown_zero_s);
+  while (ros::WallTime::now() < end) {
+    cmd_pub_.publish(zero);
+    rate.sleep();
+  }
 }
 
 void RectifierNode::timerCallback(const ros::TimerEvent& event) {
@@ -148,6 +185,8 @@ void RectifierNode::step(const ros::Time& clock) {
   // input would give the pose a negative age and skip the latency compensation.
   const ros::Time now = std::max({clock, last_step_time_, last_pose_stamp_});
 
+  link_ = observeLink(now);
+  core_.setLink(link_);
   const auto start = std::chrono::steady_clock::now();
   const SupervisedStep& step = core_.step(now.toSec());
   const double step_time_s =
@@ -160,7 +199,9 @@ void RectifierNode::step(const ros::Time& clock) {
   relaxed_steps_ += out.qp_relaxed ? 1 : 0;
   failed_steps_ += out.rectifier_failed ? 1 : 0;
   logEvents(out);
-  if (out.mode == FlightMode::kEmergency) callEmergencyService();
+  // The zero thrust is already published; the call runs on its own thread.
+  if (out.mode == FlightMode::kEmergency && emergency_) emergency_->request();
+  logLinkAndEmergency(out);
   publishStatus(now, step, step_time_s);
   markers_->update(now, step.state, step.result, out, core_.expertise().value());
   last_step_time_ = now;
@@ -189,19 +230,49 @@ void RectifierNode::logEvents(const SupervisorDecision& decision) {
   }
 }
 
-void RectifierNode::callEmergencyService() {
-  if (emergency_called_ || config_.emergency_service.empty()) return;
-  emergency_called_ = true;
-  const std::string name = nh_.resolveName(config_.emergency_service);
-  if (!ros::service::exists(name, false)) {
-    ROS_WARN("rectifier_node: EMERGENCY: zero thrust latched; no service %s to call", name.c_str());
-    return;
+void RectifierNode::logLinkAndEmergency(const SupervisorDecision& decision) {
+  if (!link_logged_ || decision.link != link_state_) {
+    if (linkPresent(decision.link)) {
+      if (link_logged_)
+        ROS_INFO("rectifier_node: link to the vehicle: %s", toString(decision.link));
+    } else {
+      ROS_WARN("rectifier_node: no link to the vehicle: %s; arming is refused",
+               toString(decision.link));
+    }
+    link_state_ = decision.link;
+    link_logged_ = true;
   }
-  std_srvs::Empty srv;
-  if (!ros::service::call(name, srv)) {
-    ROS_ERROR("rectifier_node: EMERGENCY: the call to %s failed", name.c_str());
+  if (!emergency_) return;
+  const BackgroundServiceCall::State state = emergency_->state();
+  if (state != emergency_logged_) {
+    if (state == BackgroundServiceCall::State::kAnswered) {
+      ROS_INFO("rectifier_node: EMERGENCY: %s answered", emergency_->name().c_str());
+    } else if (state != BackgroundServiceCall::State::kCalling) {
+      ROS_ERROR("rectifier_node: EMERGENCY: zero thrust latched; %s: %s",
+                emergency_->name().c_str(), toString(state));
+    }
+    emergency_logged_ = state;
+  }
+  if (state == BackgroundServiceCall::State::kCalling && !emergency_timeout_logged_ &&
+      emergency_->secondsSinceRequest() > config_.emergency_timeout_s) {
+    ROS_ERROR(
+        "rectifier_node: EMERGENCY: zero thrust latched; %s has not answered within %.1f s "
+        "(emergency_timeout_s); the call goes on beside the loop",
+        emergency_->name().c_str(), config_.emergency_timeout_s);
+    emergency_timeout_logged_ = true;
   }
 }
+
+namespace {
+
+// "arm refused: X" → "X".
+const char* refusalText(ArmRefusal refusal) {
+  const char* text = toString(refusal);
+  const std::string prefix = "arm refused: ";
+  return std::string(text).rfind(prefix, 0) == 0 ? text + prefix.size() : text;
+}
+
+}  // namespace
 
 void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& step,
                                   double step_time_s) {
@@ -218,9 +289,16 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
     last_refusal_ = d.arm_refusal;
     last_refusal_time_ = now;
   }
-  if (last_refusal_ != ArmRefusal::kNone && d.mode == FlightMode::kDisarmed &&
-      (now - last_refusal_time_).toSec() < 3.0) {
+  const bool refusal_shown = last_refusal_ != ArmRefusal::kNone &&
+                             d.mode == FlightMode::kDisarmed &&
+                             (now - last_refusal_time_).toSec() < 3.0;
+  if (refusal_shown) {
     s.reason += std::string("; ") + toString(last_refusal_);
+  } else if (d.not_ready != ArmRefusal::kNone) {
+    s.reason += std::string("; not ready: ") + refusalText(d.not_ready);
+  }
+  if ((refusal_shown ? last_refusal_ : d.not_ready) == ArmRefusal::kNoLink) {
+    s.reason += std::string(" (") + toString(d.link) + ")";
   }
   s.joy_stamp = joy_stamp_;
   s.joy_receive_stamp = joy_receive_time_;
@@ -292,6 +370,19 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
   s.expertise_thrust_n2 = e.thrust_n2;
   s.expertise_acceleration_m2ps4 = e.acceleration_m2ps4;
   s.expertise_duration_s = e.duration_s;
+  s.link_checked = link_.checked;
+  s.link_cmd_subscribers = link_.cmd_subscribers;
+  s.link_message_required = link_.message_required;
+  s.link_message_age_s = link_.message_age_s;
+  s.link_state = toString(d.link);
+  s.not_ready = d.not_ready == ArmRefusal::kNone ? "" : refusalText(d.not_ready);
+  s.thrust_stick_seen_low = d.thrust_stick_seen_low;
+  s.thrust_slew_limited = d.thrust_slew_limited;
+  if (emergency_) s.emergency_call = toString(emergency_->state());
+  if (emergency_ && emergency_->state() == BackgroundServiceCall::State::kCalling &&
+      emergency_->secondsSinceRequest() > config_.emergency_timeout_s) {
+    s.emergency_call = "no answer within emergency_timeout_s";
+  }
   status_pub_.publish(s);
 }
 
@@ -314,6 +405,35 @@ void RectifierNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status
   status.add("dropped poses", dropped_poses_);
   status.add("rejected joystick messages", rejected_joy_);
   status.add("max step time [s]", max_step_time_s_);
+}
+
+void RectifierNode::diagnoseFlightDay(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  const SupervisorDecision& d = core_.supervisor().decision();
+  std::string problems;
+  auto add = [&problems](const std::string& p) { problems += (problems.empty() ? "" : "; ") + p; };
+  if (!linkPresent(d.link)) add(std::string("no link: ") + toString(d.link));
+  if (emergency_ && config_.link_check && emergency_->checked() && !emergency_->exists()) {
+    add("no service " + emergency_->name());
+  }
+  if (!d.joystick_fresh) {
+    add("gamepad: no valid joy message within joy_timeout_s");
+  } else if (!d.thrust_stick_seen_low && d.mode == FlightMode::kDisarmed) {
+    add("gamepad: no real reading yet (thrust stick never at its bottom; joy reports 0 until a "
+        "stick moves)");
+  }
+  if (problems.empty()) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, "driver linked, gamepad live");
+  } else {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, problems);
+  }
+  status.add("link", toString(d.link));
+  status.add("cmd_vel subscribers", link_.cmd_subscribers);
+  status.add("link topic", config_.link_topic.empty() ? "(none)" : config_.link_topic);
+  status.add("link topic age [s]", link_.message_age_s);
+  status.add("emergency service", emergency_ ? emergency_->name() : "(none)");
+  status.add("emergency service exists", emergency_ && emergency_->exists());
+  status.add("emergency call", emergency_ ? toString(emergency_->state()) : "");
+  status.add("thrust stick seen low", d.thrust_stick_seen_low);
 }
 
 }  // namespace wrapper

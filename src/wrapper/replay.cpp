@@ -78,6 +78,7 @@ struct StatusSample {
   double pose_age_s = 0.0;
   CrazyflieCommand command;
   Expertise expertise;
+  LinkObservation link;
 };
 
 struct CmdSample {
@@ -240,7 +241,9 @@ class NodeMirror {
   /// RectifierNode::step() at `now`; with `recorded`, the estimate is the recorded one (the node
   /// computed it with the same predict() call it fed the rectifier, so the doubles are the
   /// rectifier's input).
-  void step(const ros::Time& now, const GivenEstimate* recorded, ReplayRow* row) {
+  void step(const ros::Time& now, const GivenEstimate* recorded, const LinkObservation& link,
+            ReplayRow* row) {
+    core_.setLink(link);
     const SupervisedStep& step = core_.step(now.toSec(), recorded);
     const SupervisorDecision& out = *step.decision;
     const ThrustMapParams& tm = config_.rectifier.rectifier.thrust_map;
@@ -728,6 +731,10 @@ ReplayError BagReplay::Impl::readBag(YAML::Node* recorded_tree) {
         s.expertise.thrust_n2 = msg->expertise_thrust_n2;
         s.expertise.acceleration_m2ps4 = msg->expertise_acceleration_m2ps4;
         s.expertise.duration_s = msg->expertise_duration_s;
+        s.link.checked = msg->link_checked;
+        s.link.cmd_subscribers = msg->link_cmd_subscribers;
+        s.link.message_required = msg->link_message_required;
+        s.link.message_age_s = msg->link_message_age_s;
         statuses.push_back(s);
       } else if (topic == options.config_topic) {
         const auto msg = m.instantiate<std_msgs::String>();
@@ -894,7 +901,7 @@ void BagReplay::Impl::runSynthesised(const std::function<void(const ReplayRow&)>
       mirror.receiveJoy(joys[joy_i], joys[joy_i].bag_time);
       ++joy_i;
     }
-    mirror.step(now, nullptr, &row);
+    mirror.step(now, nullptr, LinkObservation{}, &row);  // no status: the link is unknown
     row.index = k;
     row.tick = static_cast<std::uint32_t>(k);
     row.t_s = now.toSec() - begin;
@@ -1158,7 +1165,7 @@ void BagReplay::Impl::runRecorded(const std::function<void(const ReplayRow&)>& o
       in.last_joy_seq = s.joy_seq;
 
       const GivenEstimate recorded{s.estimator_initialized, s.pose_age_s, s.state};
-      mirror.step(s.stamp, use_estimator ? nullptr : &recorded, &row);
+      mirror.step(s.stamp, use_estimator ? nullptr : &recorded, s.link, &row);
       if (!std::isfinite(first_stamp)) first_stamp = row.stamp_s;
       row.index = index;
       row.tick = s.tick;

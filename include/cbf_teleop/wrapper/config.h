@@ -76,6 +76,10 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
 ///   vehicle_frame: crazyflie
 ///   marker_rate_hz: 20          # moving rviz markers, [1, 60]
 ///   emergency_service: emergency  # crazyflie_ros service called on EMERGENCY ("" = none)
+///   emergency_timeout_s: 1.0    # the call runs off the control loop; no answer by then = ERROR
+///   link_check: cmd_vel_subscriber  # cmd_vel_subscriber | none (simulations without a driver)
+///   link_topic: ""              # any topic the driver publishes only while linked (rssi), or ""
+///   shutdown_zero_s: 0.5        # on SIGINT/SIGTERM/rosnode kill publish zero thrust this long
 /// supervisor: {pose_timeout_s: 0.1, joy_timeout_s: 0.5, ..., yaw_hold: {...}}
 /// joystick: {roll_axis: 3, roll_sign: -1, ..., max_roll_deg: 30, ...}
 /// ```
@@ -90,6 +94,10 @@ struct NodeConfig {
   std::string vehicle_frame;
   double marker_rate_hz = 0.0;
   std::string emergency_service;
+  double emergency_timeout_s = 0.0;  ///< (0, 5]
+  bool link_check = true;            ///< Judge the link (FlightSupervisor policy (e)).
+  std::string link_topic;            ///< Driver topic that must be fresh ("" = subscriber only).
+  double shutdown_zero_s = 0.0;      ///< Zero thrust published on the way out [s], [0.1, 5].
 };
 
 /// Loads and validates a NodeConfig; every error as "key: rule".

@@ -9,12 +9,14 @@
 #include <sensor_msgs/Joy.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
+#include <topic_tools/shape_shifter.h>
 
 #include <array>
 #include <memory>
 #include <string>
 
 #include "cbf_teleop/core/supervised_rectifier.h"
+#include "cbf_teleop/wrapper/background_service_call.h"
 #include "cbf_teleop/wrapper/config.h"
 #include "cbf_teleop/wrapper/marker_publisher.h"
 
@@ -32,6 +34,13 @@ class RectifierNode {
   RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeConfig& config,
                 const std::string& config_yaml);
 
+  /// The way out (SIGINT, SIGTERM, `rosnode kill`, roslaunch stop): stops the control step and
+  /// publishes zero thrust on cmd_vel at rate_hz for node.shutdown_zero_s (wall time), so that
+  /// crazyflie_server, which repeats nothing, forwards a zero instead of leaving the last
+  /// setpoint in the vehicle. Call it with no callback running (after the spinner stopped) and
+  /// before ros::shutdown().
+  void publishZeroOnExit();
+
  private:
   /// Poses received between two steps, fused in order at the next step.
   static constexpr int kPoseQueue = 32;
@@ -44,12 +53,15 @@ class RectifierNode {
 
   void joyCallback(const sensor_msgs::Joy::ConstPtr& msg);
   void poseCallback(const geometry_msgs::PoseStamped::ConstPtr& msg);
+  void linkCallback(const topic_tools::ShapeShifter::ConstPtr& msg);
+  LinkObservation observeLink(const ros::Time& now) const;
+  void logLinkAndEmergency(const SupervisorDecision& decision);
+  void diagnoseFlightDay(diagnostic_updater::DiagnosticStatusWrapper& status);
   void timerCallback(const ros::TimerEvent& event);
   void step(const ros::Time& now);
   void lookupTfPose();
   void fusePendingPoses();
   void logEvents(const SupervisorDecision& decision);
-  void callEmergencyService();
   void publishStatus(const ros::Time& now, const SupervisedStep& step, double step_time_s);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
 
@@ -58,6 +70,7 @@ class RectifierNode {
   ros::NodeHandle pnh_;
   ros::Subscriber joy_sub_;
   ros::Subscriber pose_sub_;
+  ros::Subscriber link_sub_;
   ros::Publisher cmd_pub_;
   ros::Publisher status_pub_;
   ros::Publisher config_pub_;
@@ -98,9 +111,18 @@ class RectifierNode {
   long failed_steps_ = 0;
   long overruns_ = 0;
   double max_step_time_s_ = 0.0;
-  bool emergency_called_ = false;
   ArmRefusal last_refusal_ = ArmRefusal::kNone;
   ros::Time last_refusal_time_;
+
+  // The link (FlightSupervisor policy (e)) and the emergency call, as last observed.
+  bool has_link_message_ = false;
+  ros::Time link_message_time_;
+  LinkObservation link_;
+  LinkState link_state_ = LinkState::kNotChecked;
+  bool link_logged_ = false;
+  std::unique_ptr<BackgroundServiceCall> emergency_;  ///< Null without node.emergency_service.
+  BackgroundServiceCall::State emergency_logged_ = BackgroundServiceCall::State::kIdle;
+  bool emergency_timeout_logged_ = false;
 };
 
 }  // namespace wrapper

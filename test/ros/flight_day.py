@@ -1,0 +1,276 @@
+#!/usr/bin/env python3
+"""rostests of issue 13's flight-day defects 1-5, against stand-ins of crazyflie_server and joy.
+
+  flight_day.py late_link | joy_zero_axes | shutdown_zero | missing_driver | late_emergency
+
+What the vehicle would get is what crazyflie_server_standin forwards (~forwarded); this process
+never subscribes to cmd_vel itself, since a subscriber is what the rectifier takes for the link.
+Every check waits for a condition with a generous timeout, and timing bars are far from the
+values they separate (a loaded 2-core machine must not make them flaky). Fields added to
+RectifierStatus by issue 13 are read with getattr, so the same file runs against the code before
+it (which is how each case was shown to fail there)."""
+import os
+import signal
+import sys
+import threading
+import time
+import unittest
+import xmlrpc.client
+
+import rosgraph
+import rospy
+import rostest
+from cbf_teleop.msg import RectifierStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseStamped, Twist
+from sensor_msgs.msg import Joy
+from std_msgs.msg import Bool
+
+THRUST_AXIS, START, BACK, B = 1, 7, 6, 1  # config/joystick/xbox360.yaml
+PWM_MAX = 60000.0
+SLEW_PWM_PER_S = 60000.0  # config/rectifier.yaml supervisor.arm_thrust_slew_pwm_per_s
+DEADBAND_PWM = 1000.0
+
+
+class Flight:
+    """Mocap, the gamepad's physical sticks, and what comes back."""
+
+    def __init__(self):
+        self.lock = threading.Lock()
+        self.statuses = []   # (wall receive time, RectifierStatus)
+        self.forwarded = []  # (wall receive time, Twist)
+        self.diagnostics = []
+        # The pad as it is when the gamepad driver opens it (joy_standin's ~initial_axes).
+        self.axes = [float(a) for a in rospy.get_param("/joy/initial_axes", [0.0] * 8)]
+        self.buttons = [0] * 11
+        self.pose_pub = rospy.Publisher("pose", PoseStamped, queue_size=10)
+        self.pad_pub = rospy.Publisher("joy/physical", Joy, queue_size=10)
+        self.link_pub = rospy.Publisher("crazyflie_server_standin/link", Bool, queue_size=1,
+                                        latch=True)
+        rospy.Subscriber("rectifier_node/status", RectifierStatus, self.on_status,
+                         queue_size=1000)
+        rospy.Subscriber("crazyflie_server_standin/forwarded", Twist, self.on_forwarded,
+                         queue_size=1000)
+        rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics)
+        threading.Thread(target=self.run, daemon=True).start()
+
+    def on_status(self, msg):
+        with self.lock:
+            self.statuses.append((time.time(), msg))
+
+    def on_forwarded(self, msg):
+        with self.lock:
+            self.forwarded.append((time.time(), msg))
+
+    def on_diagnostics(self, msg):
+        with self.lock:
+            self.diagnostics.extend(msg.status)
+
+    def run(self):
+        k = 0
+        while not rospy.is_shutdown():
+            pose = PoseStamped()
+            pose.header.stamp = rospy.Time.now()
+            pose.header.frame_id = "world"
+            pose.pose.position.z = 0.8
+            pose.pose.orientation.w = 1.0
+            self.pose_pub.publish(pose)
+            if k % 5 == 0:
+                with self.lock:
+                    pad = Joy(axes=list(self.axes), buttons=list(self.buttons))
+                self.pad_pub.publish(pad)
+            k += 1
+            time.sleep(0.01)
+
+    def stick(self, thrust):
+        with self.lock:
+            self.axes[THRUST_AXIS] = thrust
+
+    def press(self, button):
+        time.sleep(0.2)
+        with self.lock:
+            self.buttons[button] = 1
+        time.sleep(0.4)
+        with self.lock:
+            self.buttons[button] = 0
+        time.sleep(0.2)
+
+    def status(self):
+        with self.lock:
+            return self.statuses[-1][1] if self.statuses else None
+
+    def forwarded_since(self, t):
+        with self.lock:
+            return [m for (s, m) in self.forwarded if s >= t]
+
+
+class FlightDay(unittest.TestCase):
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node("flight_day")
+        cls.f = Flight()
+
+    def wait_for(self, predicate, timeout=20.0, what=""):
+        end = time.time() + timeout
+        while time.time() < end and not rospy.is_shutdown():
+            s = self.f.status()
+            if s is not None and predicate(s):
+                return s
+            time.sleep(0.02)
+        s = self.f.status()
+        self.fail("timed out waiting for %s; last status: %s (%s)" % (
+            what, s.mode_name if s else None, s.reason if s else None))
+
+    def wait_until(self, condition, timeout=20.0, what=""):
+        end = time.time() + timeout
+        while time.time() < end and not rospy.is_shutdown():
+            if condition():
+                return
+            time.sleep(0.02)
+        self.fail("timed out waiting for " + what)
+
+    def ready(self):
+        return self.wait_for(lambda s: s.pose_age_s < 0.1 and s.mode_name == "DISARMED",
+                             what="DISARMED with a fresh pose")
+
+    def arm(self):
+        self.f.stick(-1.0)  # the thrust stick at its bottom, seen by the gamepad driver
+        time.sleep(0.3)
+        self.f.press(START)
+        return self.wait_for(lambda s: s.mode_name == "ARMED", what="ARMED")
+
+    def linked(self):
+        self.wait_until(lambda: len(self.f.forwarded_since(0.0)) > 0, what="the driver's link")
+
+    # Defect 1: armed with no vehicle, then a late connection flew the armed command.
+    def test_late_link(self):
+        self.ready()
+        self.f.stick(-1.0)
+        time.sleep(0.3)
+        self.f.press(START)
+        time.sleep(0.5)
+        s = self.f.status()
+        self.assertEqual(s.mode_name, "DISARMED", "armed with nobody on cmd_vel: " + s.reason)
+        self.assertIn("no link", s.reason)
+        self.f.stick(0.6)  # 36000 PWM if it were armed
+        self.linked()
+        time.sleep(1.0)
+        thrusts = [m.linear.z for m in self.f.forwarded_since(0.0)]
+        self.assertGreater(len(thrusts), 20)
+        self.assertEqual(max(thrusts), 0.0, "the late link was fed thrust")
+        # A link lost while ARMED is a failsafe; the link coming back gets zero.
+        self.arm()
+        self.f.stick(0.7)
+        self.wait_until(lambda: any(m.linear.z > 20000.0 for m in self.f.forwarded_since(0.0)),
+                        what="flying thrust forwarded")
+        self.f.link_pub.publish(Bool(False))
+        s = self.wait_for(lambda s: s.mode_name == "FAILSAFE", what="FAILSAFE")
+        self.assertIn("link", s.reason)
+        time.sleep(0.5)
+        t_back = time.time()
+        self.f.link_pub.publish(Bool(True))
+        self.wait_until(lambda: len(self.f.forwarded_since(t_back)) > 20, what="the link back")
+        self.assertEqual(self.f.status().mode_name, "DISARMED")
+        self.assertEqual(max(m.linear.z for m in self.f.forwarded_since(t_back)), 0.0)
+
+    # Defect 2: joy reports 0.0 for an axis until it moves; a stick held at 60 % armed.
+    def test_joy_zero_axes(self):
+        self.ready()
+        self.linked()
+        self.f.stick(0.6)  # as held since the pad opened: joy still reports 0.0
+        self.f.press(START)
+        time.sleep(0.5)
+        s = self.f.status()
+        self.assertEqual(s.mode_name, "DISARMED", "armed on joy's made-up 0.0: " + s.reason)
+        self.assertIn("bottom", s.reason)
+        t_move = time.time()
+        self.f.stick(0.61)  # the first tiny movement: joy reports the real value from now on
+        time.sleep(1.0)
+        self.assertEqual(max(m.linear.z for m in self.f.forwarded_since(t_move)), 0.0)
+        # Armed properly, the thrust ramps: no step jumps from 0 to cruise.
+        self.f.stick(-1.0)
+        time.sleep(0.3)
+        self.f.stick(0.0)
+        time.sleep(0.3)
+        self.f.press(START)
+        armed = self.wait_for(lambda s: s.mode_name == "ARMED", what="ARMED")
+        self.f.stick(0.6)
+        # The pilot's thrust as the rectifier gets it (its own output may add thrust: the pose
+        # is 0.8 m up, above the box's floor).
+        self.wait_for(lambda s: s.pilot_thrust_pwm > 35000.0, what="the pilot's cruise thrust")
+        with self.f.lock:
+            flying = [m for (_, m) in self.f.statuses if m.header.stamp >= armed.header.stamp]
+        for a, b in zip(flying, flying[1:]):
+            dt = (b.header.stamp - a.header.stamp).to_sec()
+            self.assertLessEqual(b.pilot_thrust_pwm - a.pilot_thrust_pwm,
+                                 SLEW_PWM_PER_S * dt + DEADBAND_PWM + 1.0,
+                                 "thrust jumped %.0f -> %.0f in %.3f s" % (
+                                     a.pilot_thrust_pwm, b.pilot_thrust_pwm, dt))
+
+    # Defect 3: nothing sent zero thrust when the rectifier stopped.
+    def test_shutdown_zero(self):
+        self.ready()
+        self.linked()
+        self.arm()
+        self.f.stick(0.7)
+        self.wait_until(lambda: any(m.linear.z > 30000.0 for m in self.f.forwarded_since(0.0)),
+                        what="flying thrust forwarded")
+        master = rosgraph.Master("/flight_day")
+        api = master.lookupNode("/rectifier_node")
+        pid = xmlrpc.client.ServerProxy(api).getPid("/flight_day")[2]
+        t_kill = time.time()
+        os.kill(pid, signal.SIGINT)  # what Ctrl-C and roslaunch stop send
+
+        def gone():
+            try:
+                os.kill(pid, 0)
+                return False
+            except OSError:
+                return True
+        self.wait_until(gone, timeout=20.0, what="the rectifier to exit")
+        time.sleep(0.5)
+        after = self.f.forwarded_since(t_kill)
+        self.assertTrue(after, "nothing reached the vehicle after SIGINT")
+        self.assertEqual(after[-1].linear.z, 0.0, "the vehicle keeps %.0f PWM" % after[-1].linear.z)
+        self.assertGreaterEqual(sum(1 for m in after if m.linear.z == 0.0), 10)
+
+    # Defect 4: a missing driver was nearly invisible.
+    def test_missing_driver(self):
+        s = self.ready()
+        time.sleep(2.0)  # a diagnostics period and a status with the not-ready reason
+        s = self.f.status()
+        self.assertIn("no link", s.reason)
+        self.assertIn("no subscriber", getattr(s, "link_state", ""))
+        with self.f.lock:
+            errors = [d.message for d in self.f.diagnostics if d.level == DiagnosticStatus.ERROR]
+        text = " | ".join(errors)
+        self.assertIn("no link", text)
+        self.assertIn("no service", text)
+        self.assertIn("gamepad", text)  # joy's 0.0 is not a real reading yet
+
+    # Defect 5: the emergency call blocked the control loop until the driver answered.
+    def test_late_emergency(self):
+        self.ready()
+        self.linked()
+        self.arm()
+        self.f.stick(0.7)
+        time.sleep(0.5)
+        t_press = time.time()
+        self.f.press(B)
+        self.wait_for(lambda s: s.mode_name == "EMERGENCY", what="EMERGENCY")
+        time.sleep(4.0)  # the stand-in answers after 3 s
+        with self.f.lock:
+            times = [t for (t, _) in self.f.statuses if t >= t_press]
+            last = self.f.statuses[-1][1]
+        gaps = [b - a for a, b in zip(times, times[1:])]
+        self.assertGreater(len(times), 100)
+        self.assertLess(max(gaps), 0.5, "the loop stalled %.2f s in the emergency call" %
+                        max(gaps))
+        self.assertEqual(last.thrust_pwm, 0.0)
+        self.assertEqual(max(m.linear.z for m in self.f.forwarded_since(time.time() - 3.0)), 0.0)
+        self.assertEqual(getattr(last, "emergency_call", "answered"), "answered")
+
+
+if __name__ == "__main__":
+    CASE = [a for a in rospy.myargv(sys.argv)[1:] if not a.startswith("--")][0]
+    rostest.rosrun("cbf_teleop", "flight_day_" + CASE, "__main__.FlightDay.test_" + CASE)
