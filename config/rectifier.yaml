@@ -75,3 +75,9 @@ node:
   link_check: cmd_vel_subscriber
   link_topic: ""
   shutdown_zero_s: 0.5           # SIGINT / SIGTERM / rosnode kill: zero thrust this long, then exit
+  # Trims [deg] added to cmd_vel's roll (linear.y) and pitch (linear.x) while thrust > 0, as
+  # crazyflie_add's roll_trim / pitch_trim would be (teleop.launch keeps those at 0: the driver
+  # would add them after the rectifier, which would not know). identify_vehicle measures the
+  # angle the vehicle holds at zero command.
+  roll_trim_deg: 0.0
+  pitch_trim_deg: 0.0

@@ -25,6 +25,8 @@
   <arg name="emergency_service" default="emergency" doc="called on EMERGENCY; empty: none"/>
   <arg name="required" default="true" doc="true: the launch ends when the rectifier ends"/>
   <arg name="respawn" default="false" doc="true: restarted (DISARMED, zero thrust) if it dies"/>
+  <arg name="roll_trim_deg" default="0.0" doc="added to cmd_vel's roll while thrust > 0 [deg]"/>
+  <arg name="pitch_trim_deg" default="0.0" doc="added to cmd_vel's pitch while thrust > 0 [deg]"/>
 
   <node name="rectifier_node" pkg="cbf_teleop" type="rectifier_node" output="$(arg output)"
         launch-prefix="$(arg launch_prefix)"
@@ -37,6 +39,8 @@
     <param name="node/link_check" value="$(arg link_check)"/>
     <param name="node/link_topic" value="$(arg link_topic)"/>
     <param name="node/emergency_service" value="$(arg emergency_service)"/>
+    <param name="node/roll_trim_deg" value="$(arg roll_trim_deg)"/>
+    <param name="node/pitch_trim_deg" value="$(arg pitch_trim_deg)"/>
     <remap from="joy" to="$(arg joy_topic)"/>
     <remap from="pose" to="$(arg pose_topic)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel_topic)"/>

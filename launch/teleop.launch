@@ -35,13 +35,17 @@
   <arg name="rviz" default="false"/>
   <arg name="crazyflie_driver" default="true"
        doc="false: start everything but crazyflie_ros (e.g. to check this file without it)"/>
+  <arg name="roll_trim_deg" default="0.0"
+       doc="crazyflie_add's roll_trim, given to the rectifier instead (it adds it to cmd_vel)"/>
+  <arg name="pitch_trim_deg" default="0.0" doc="crazyflie_add's pitch_trim, likewise"/>
   <arg name="link_topic" default="rssi"
        doc="a topic crazyflie_server publishes only while linked (rssi: every radio ack, needs
             enable_logging); empty: the cmd_vel subscriber alone"/>
 
   <!-- crazyflie_ros' own crazyflie_server.launch and crazyflie_add.launch, written out so that
        a missing crazyflie_driver is one error line instead of a launch that does not parse.
-       The driver's trims stay 0: crazyflie_server would add them after the rectifier. -->
+       The driver's trims stay 0: crazyflie_server would add them after the rectifier, which
+       would not know; roll_trim_deg / pitch_trim_deg go to the rectifier instead. -->
   <node if="$(arg crazyflie_driver)" pkg="crazyflie_driver" type="crazyflie_server"
         name="crazyflie_server" output="screen"/>
 
@@ -87,6 +91,8 @@
       <arg name="link_topic" value="$(eval link_topic if crazyflie_driver else '')"/>
       <arg name="required" value="false"/>
       <arg name="respawn" value="true"/>
+      <arg name="roll_trim_deg" value="$(arg roll_trim_deg)"/>
+      <arg name="pitch_trim_deg" value="$(arg pitch_trim_deg)"/>
     </include>
 
     <node name="flight_day_check" pkg="cbf_teleop" type="flight_day_check.py" output="screen"

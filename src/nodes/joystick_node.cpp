@@ -2,9 +2,10 @@
 // joystick_node: a gamepad through the Linux joystick API → sensor_msgs/Joy "joy", for machines
 // without the `joy` package. Same axis conventions as `joy`. Parameters (private):
 //   dev (string, /dev/input/js0), deadzone (0.05), autorepeat_rate_hz (50; the rectifier needs
-//   >= 20 because it treats a silent gamepad as lost), coalesce_interval_s (0.001).
-// If the device is missing or unplugged it says so once a second and keeps trying; it publishes
-// nothing meanwhile (the rectifier's joystick failsafe takes over).
+//   >= 20 because it treats a silent gamepad as lost).
+// If the device is missing or unplugged it says so once, reminds every 30 s, and keeps trying
+// every 0.2 s; it publishes nothing meanwhile (the rectifier's joystick failsafe takes over and
+// its status says the gamepad is stale).
 #include <fcntl.h>
 #include <linux/joystick.h>
 #include <poll.h>
@@ -40,16 +41,27 @@ int main(int argc, char** argv) {
   ros::Publisher pub = nh.advertise<sensor_msgs::Joy>("joy", 1);
   cbf_teleop::wrapper::JoystickState state;
   int fd = -1;
+  bool open_failed = false;  // since the last successful open
+  ros::WallTime last_reminder;
   ros::WallTime last_publish;
   while (ros::ok()) {
     if (fd < 0) {
       fd = open(dev.c_str(), O_RDONLY | O_NONBLOCK);
       if (fd < 0) {
-        ROS_ERROR_THROTTLE(1.0, "joystick_node: cannot open %s: %s", dev.c_str(),
-                           std::strerror(errno));
+        const ros::WallTime now = ros::WallTime::now();
+        if (!open_failed) {
+          ROS_ERROR("joystick_node: cannot open %s: %s; retrying every 0.2 s", dev.c_str(),
+                    std::strerror(errno));
+          open_failed = true;
+          last_reminder = now;
+        } else if ((now - last_reminder).toSec() >= 30.0) {
+          ROS_WARN("joystick_node: still cannot open %s: %s", dev.c_str(), std::strerror(errno));
+          last_reminder = now;
+        }
         ros::WallDuration(0.2).sleep();
         continue;
       }
+      open_failed = false;
       ROS_INFO("joystick_node: reading %s", dev.c_str());
       state = cbf_teleop::wrapper::JoystickState();
     }

@@ -232,6 +232,13 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   }
   config.link_check = link_check == "cmd_vel_subscriber";
   config.link_topic = node.text("link_topic", "");
+  auto trim_deg = [&node](const char* key) {
+    const double v = node.number(key);
+    if (!(v >= -10.0 && v <= 10.0)) node.fail(key, "must be in [-10, 10]");
+    return v;
+  };
+  config.trim.roll_deg = trim_deg("roll_trim_deg");
+  config.trim.pitch_deg = trim_deg("pitch_trim_deg");
   config.shutdown_zero_s = node.number("shutdown_zero_s");
   if (!(config.shutdown_zero_s >= 0.1 && config.shutdown_zero_s <= 5.0)) {
     node.fail("shutdown_zero_s", "must be in [0.1, 5]");

@@ -19,6 +19,15 @@ geometry_msgs::Twist toTwist(const CrazyflieCommand& command) {
   return twist;
 }
 
+geometry_msgs::Twist toTwist(const CrazyflieCommand& command, const CmdVelTrim& trim) {
+  geometry_msgs::Twist twist = toTwist(command);
+  if (command.thrust_pwm > 0.0) {
+    twist.linear.y += trim.roll_deg;
+    twist.linear.x += trim.pitch_deg;
+  }
+  return twist;
+}
+
 CrazyflieCommand fromTwist(const geometry_msgs::Twist& twist) {
   CrazyflieCommand command;
   command.pitch_rad = twist.linear.x / kRadToDeg;

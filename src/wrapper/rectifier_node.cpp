@@ -194,7 +194,7 @@ void RectifierNode::step(const ros::Time& clock) {
   max_step_time_s_ = std::max(max_step_time_s_, step_time_s);
   const SupervisorDecision& out = *step.decision;
 
-  cmd_pub_.publish(toTwist(out.command));
+  cmd_pub_.publish(toTwist(out.command, config_.trim));
 
   relaxed_steps_ += out.qp_relaxed ? 1 : 0;
   failed_steps_ += out.rectifier_failed ? 1 : 0;

@@ -1222,7 +1222,7 @@ void BagReplay::Impl::runRecorded(const std::function<void(const ReplayRow&)>& o
         cmp.recorded_expertise = s.expertise;
       }
 
-      replayed_cmds.emplace_back(s.bag_time, toTwist(row.command));
+      replayed_cmds.emplace_back(s.bag_time, toTwist(row.command, config.trim));
       ReplayMismatch where;
       where.index = index;
       where.tick = tick;

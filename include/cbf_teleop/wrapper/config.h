@@ -11,6 +11,7 @@
 #include "cbf_teleop/core/joystick_map.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/core/state_estimator.h"
+#include "cbf_teleop/wrapper/conversions.h"
 #include "cbf_teleop/wrapper/yaml_reader.h"
 
 namespace cbf_teleop {
@@ -80,6 +81,8 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
 ///   link_check: cmd_vel_subscriber  # cmd_vel_subscriber | none (simulations without a driver)
 ///   link_topic: ""              # any topic the driver publishes only while linked (rssi), or ""
 ///   shutdown_zero_s: 0.5        # on SIGINT/SIGTERM/rosnode kill publish zero thrust this long
+///   roll_trim_deg: 0.0          # added to cmd_vel when thrust > 0 (crazyflie_add's trims), [-10,
+///   10] pitch_trim_deg: 0.0
 /// supervisor: {pose_timeout_s: 0.1, joy_timeout_s: 0.5, ..., yaw_hold: {...}}
 /// joystick: {roll_axis: 3, roll_sign: -1, ..., max_roll_deg: 30, ...}
 /// ```
@@ -98,6 +101,7 @@ struct NodeConfig {
   bool link_check = true;            ///< Judge the link (FlightSupervisor policy (e)).
   std::string link_topic;            ///< Driver topic that must be fresh ("" = subscriber only).
   double shutdown_zero_s = 0.0;      ///< Zero thrust published on the way out [s], [0.1, 5].
+  CmdVelTrim trim;  ///< node.roll_trim_deg, node.pitch_trim_deg, each in [-10, 10].
 };
 
 /// Loads and validates a NodeConfig; every error as "key: rule".

@@ -17,6 +17,19 @@ namespace wrapper {
 /// positive), linear.z = thrust [PWM]. Every other field is zero.
 geometry_msgs::Twist toTwist(const CrazyflieCommand& command);
 
+/// Roll and pitch trims [deg], added to cmd_vel's linear.y and linear.x exactly as crazyflie_server
+/// adds crazyflie_add's roll_trim and pitch_trim. teleop.launch keeps the driver's at 0 and gives
+/// them to the rectifier (node.roll_trim_deg, node.pitch_trim_deg), which adds them at this
+/// boundary and records them in ~config, so replay and status know what the vehicle was sent.
+struct CmdVelTrim {
+  double roll_deg = 0.0;
+  double pitch_deg = 0.0;
+};
+
+/// toTwist() plus the trims, for commands with thrust > 0 only: a zero-thrust command (DISARMED,
+/// EMERGENCY, the end of a descent) stays all zeros.
+geometry_msgs::Twist toTwist(const CrazyflieCommand& command, const CmdVelTrim& trim);
+
 /// The inverse of toTwist() (for the simulator and the replay tool).
 CrazyflieCommand fromTwist(const geometry_msgs::Twist& twist);
 
