@@ -1,7 +1,8 @@
 #!/usr/bin/env python3
 """rostests of issue 13's flight-day defects 1-5, against stand-ins of crazyflie_server and joy.
 
-  flight_day.py late_link | joy_zero_axes | shutdown_zero | missing_driver | late_emergency
+  flight_day.py late_link | joy_zero_axes | shutdown_zero | rosnode_kill_zero | missing_driver |
+                late_emergency
 
 What the vehicle would get is what crazyflie_server_standin forwards (~forwarded); this process
 never subscribes to cmd_vel itself, since a subscriber is what the rectifier takes for the link.
@@ -18,6 +19,7 @@ import unittest
 import xmlrpc.client
 
 import rosgraph
+import rosnode
 import rospy
 import rostest
 from cbf_teleop.msg import RectifierStatus
@@ -207,8 +209,8 @@ class FlightDay(unittest.TestCase):
                                  "thrust jumped %.0f -> %.0f in %.3f s" % (
                                      a.pilot_thrust_pwm, b.pilot_thrust_pwm, dt))
 
-    # Defect 3: nothing sent zero thrust when the rectifier stopped.
-    def test_shutdown_zero(self):
+    def shutdown_leaves_zero(self, stop):
+        """Flies, stops the rectifier with stop(pid), checks what the vehicle was left with."""
         self.ready()
         self.linked()
         self.arm()
@@ -219,7 +221,7 @@ class FlightDay(unittest.TestCase):
         api = master.lookupNode("/rectifier_node")
         pid = xmlrpc.client.ServerProxy(api).getPid("/flight_day")[2]
         t_kill = time.time()
-        os.kill(pid, signal.SIGINT)  # what Ctrl-C and roslaunch stop send
+        stop(pid)
 
         def gone():
             try:
@@ -230,9 +232,17 @@ class FlightDay(unittest.TestCase):
         self.wait_until(gone, timeout=20.0, what="the rectifier to exit")
         time.sleep(0.5)
         after = self.f.forwarded_since(t_kill)
-        self.assertTrue(after, "nothing reached the vehicle after SIGINT")
+        self.assertTrue(after, "nothing reached the vehicle after the stop")
         self.assertEqual(after[-1].linear.z, 0.0, "the vehicle keeps %.0f PWM" % after[-1].linear.z)
         self.assertGreaterEqual(sum(1 for m in after if m.linear.z == 0.0), 10)
+
+    # Defect 3: nothing sent zero thrust when the rectifier stopped (Ctrl-C, roslaunch stop).
+    def test_shutdown_zero(self):
+        self.shutdown_leaves_zero(lambda pid: os.kill(pid, signal.SIGINT))
+
+    # The same through the master's shutdown call.
+    def test_rosnode_kill_zero(self):
+        self.shutdown_leaves_zero(lambda pid: rosnode.kill_nodes(["/rectifier_node"]))
 
     # Defect 4: a missing driver was nearly invisible.
     def test_missing_driver(self):
