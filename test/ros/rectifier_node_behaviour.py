@@ -158,8 +158,10 @@ class RectifierNodeBehaviour(unittest.TestCase):
         self.arm()
         thrust_stick = self.hover_thrust_stick()
         self.sticks(roll=0.1, pitch=0.2, thrust=thrust_stick)
-        s = self.wait_for(lambda s: abs(s.pilot_pitch_rad - math.radians(0.2 * MAX_DEG)) < 1e-4,
-                          what="the pilot's pitch")
+        # The thrust ramps after arming (supervisor.arm_thrust_slew_pwm_per_s): wait for it.
+        s = self.wait_for(lambda s: abs(s.pilot_pitch_rad - math.radians(0.2 * MAX_DEG)) < 1e-4 and
+                          abs(s.pilot_thrust_pwm - thrust_stick * PWM_MAX) < 1.0,
+                          what="the pilot's pitch and thrust")
         self.assertFalse(s.overridden, s.reason)
         time.sleep(0.2)
         cmd = self.cmd
