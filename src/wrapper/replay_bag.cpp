@@ -196,6 +196,10 @@ ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* out, std::s
         s.expertise.thrust_n2 = msg->expertise_thrust_n2;
         s.expertise.acceleration_m2ps4 = msg->expertise_acceleration_m2ps4;
         s.expertise.duration_s = msg->expertise_duration_s;
+        s.link.checked = msg->link_checked;
+        s.link.cmd_subscribers = msg->link_cmd_subscribers;
+        s.link.message_required = msg->link_message_required;
+        s.link.message_age_s = msg->link_message_age_s;
         out->statuses.push_back(s);
       } else if (topic == options.config_topic) {
         const auto msg = m.instantiate<std_msgs::String>();

@@ -107,7 +107,9 @@ class NodeMirror {
   /// RectifierNode::step() at `now`; with `recorded`, the estimate is the recorded one (the node
   /// computed it with the same predict() call it fed the rectifier, so the doubles are the
   /// rectifier's input).
-  void step(const ros::Time& now, const GivenEstimate* recorded, ReplayRow* row) {
+  void step(const ros::Time& now, const GivenEstimate* recorded, const LinkObservation& link,
+            ReplayRow* row) {
+    core_.setLink(link);
     const SupervisedStep& step = core_.step(now.toSec(), recorded);
     const SupervisorDecision& out = *step.decision;
     const ThrustMapParams& tm = config_.rectifier.rectifier.thrust_map;
@@ -411,7 +413,7 @@ void RecordedReplay::run(const ReplayRowCallback& on_row, ReplayReport* report) 
       in.last_joy_seq = s.joy_seq;
 
       const GivenEstimate recorded{s.estimator_initialized, s.pose_age_s, s.state};
-      mirror.step(s.stamp, use_estimator ? nullptr : &recorded, &row);
+      mirror.step(s.stamp, use_estimator ? nullptr : &recorded, s.link, &row);
       if (!std::isfinite(first_stamp)) first_stamp = row.stamp_s;
       row.index = index;
       row.tick = s.tick;
@@ -469,7 +471,7 @@ void RecordedReplay::run(const ReplayRowCallback& on_row, ReplayReport* report) 
         cmp.recorded_expertise = s.expertise;
       }
 
-      replayed_cmds.emplace_back(s.bag_time, toTwist(row.command));
+      replayed_cmds.emplace_back(s.bag_time, toTwist(row.command, config.trim));
       ReplayMismatch where;
       where.index = index;
       where.tick = tick;
@@ -613,7 +615,7 @@ void replaySynthesisedTicks(const ReplayOptions& options, const RecordedBag& bag
       mirror.receiveJoy(bag.joys[joy_i], bag.joys[joy_i].bag_time);
       ++joy_i;
     }
-    mirror.step(now, nullptr, &row);
+    mirror.step(now, nullptr, LinkObservation{}, &row);  // no status: the link is unknown
     row.index = k;
     row.tick = static_cast<std::uint32_t>(k);
     row.t_s = now.toSec() - begin;

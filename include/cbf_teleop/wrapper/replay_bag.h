@@ -14,6 +14,7 @@
 
 #include "cbf_teleop/core/command.h"
 #include "cbf_teleop/core/expertise.h"
+#include "cbf_teleop/core/flight_supervisor.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/wrapper/replay.h"
 
@@ -59,6 +60,7 @@ struct StatusSample {
   double pose_age_s = 0.0;
   CrazyflieCommand command;
   Expertise expertise;
+  LinkObservation link;
 };
 
 /// A geometry_msgs/Twist (cmd_vel) as recorded.
