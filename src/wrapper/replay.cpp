@@ -1271,11 +1271,25 @@ void BagReplay::Impl::checkCmdVel(
   const double w = options.cmd_match_window_s;
   const double first = replayed.front().first.toSec();
   const double last = replayed.back().first.toSec();
+  const double exit_gap_s = 2.0 / configs.front()->rate_hz;
+  const geometry_msgs::Twist zero;
   for (const CmdSample& c : cmds) {
     const double t = c.bag_time.toSec();
     // cmd_vel of tick k is published just before its status: those of skipped ticks before
     // the first replayed one are left out.
     if (t < first - 1e-3 || t > last + w) continue;
+    // The node's zero thrust on its way out follows its last tick with no tick after it.
+    if (sameTwist(c.twist, zero)) {
+      const auto next =
+          std::upper_bound(replayed.begin(), replayed.end(), t,
+                           [](double v, const std::pair<ros::Time, geometry_msgs::Twist>& a) {
+                             return v < a.first.toSec();
+                           });
+      if (next == replayed.end() || next->first.toSec() > t + exit_gap_s) {
+        ++cmp->cmd_vel_exit_zeros;
+        continue;
+      }
+    }
     ++cmp->cmd_vel_checked;
     auto lo = std::lower_bound(replayed.begin(), replayed.end(), t - w,
                                [](const std::pair<ros::Time, geometry_msgs::Twist>& a, double v) {
@@ -1506,6 +1520,7 @@ std::string replayReportYaml(const ReplayReport& report, const ReplayOptions& op
   y << YAML::Key << "skipped_ticks" << YAML::Value << report.skipped_ticks;
   y << YAML::Key << "cmd_vel_checked" << YAML::Value << c.cmd_vel_checked;
   y << YAML::Key << "cmd_vel_matched" << YAML::Value << c.cmd_vel_matched;
+  y << YAML::Key << "cmd_vel_exit_zeros" << YAML::Value << c.cmd_vel_exit_zeros;
   if (c.has_mismatch) {
     y << YAML::Key << "first_mismatch" << YAML::Value << YAML::BeginMap;
     y << YAML::Key << "index" << YAML::Value << c.first.index;

@@ -201,6 +201,9 @@ struct Recording {
   int node_drops_joy_every = 0;
   /// The recorder loses the joy messages published in between [µs].
   std::int64_t recorder_loses_joy_from_us = -1, recorder_loses_joy_to_us = -1;
+  /// Zero cmd_vel messages at 100 Hz after the last tick: RectifierNode::publishZeroOnExit().
+  int exit_zeros = 0;
+  std::int64_t stray_zero_at_us = -1;  ///< One zero cmd_vel that no tick sent, at this time.
 };
 
 /// One input the node received, or one of its ticks, for re-running it with another config.
@@ -318,6 +321,10 @@ Flight fly(const std::string& bag_path, const NodeConfig& config, const std::str
       events.erase(events.begin());
       action();
     }
+    if (us == rec.stray_zero_at_us) record(us + 50, "/cmd_vel", geometry_msgs::Twist());
+  }
+  for (int k = 0; k < rec.exit_zeros; ++k) {
+    bag.write("/cmd_vel", rosTime(end_us + 1000 + 10000 * k), geometry_msgs::Twist());
   }
   bag.close();
   return flight;
@@ -392,6 +399,32 @@ TEST_F(ReplayTest, ReplaysAFlightRecordedFromTheStartBitForBitWithTheEstimator) 
   bool noted = false;
   for (const std::string& n : r.report.notes) noted |= n.find("dropped") != std::string::npos;
   EXPECT_TRUE(noted) << "the node's dropped messages are reported";
+}
+
+TEST_F(ReplayTest, TheNodesZeroThrustOnItsWayOutIsNotAMismatchAZeroInFlightIs) {
+  const std::string bag = dir_.file("exit.bag");
+  Recording rec;
+  rec.duration_s = 6.0;
+  rec.exit_zeros = 50;  // node.shutdown_zero_s 0.5 at 100 Hz
+  const Flight flight = fly(bag, config_, yamlText(tree_), rec);
+  ASSERT_EQ(flight.ticks.back().mode, cbf_teleop::RectifierStatus::MODE_ARMED);
+  const Replayed r = replay(optionsFor(bag));
+  ASSERT_EQ(r.error, ReplayError::kNone) << r.message;
+  const ReplayComparison& c = r.report.comparison;
+  EXPECT_TRUE(c.matched()) << c.first.field << ": recorded " << c.first.recorded << ", replayed "
+                           << c.first.replayed;
+  EXPECT_EQ(c.cmd_vel_exit_zeros, 50);
+  EXPECT_EQ(c.cmd_vel_matched, c.cmd_vel_checked);
+
+  // A zero that a tick is about to follow is compared like any other.
+  const std::string stray = dir_.file("stray.bag");
+  rec.stray_zero_at_us = 5000000;
+  fly(stray, config_, yamlText(tree_), rec);
+  const Replayed s = replay(optionsFor(stray));
+  ASSERT_EQ(s.error, ReplayError::kNone) << s.message;
+  EXPECT_FALSE(s.report.comparison.matched());
+  EXPECT_EQ(s.report.comparison.first.field, "cmd_vel");
+  EXPECT_EQ(s.report.comparison.cmd_vel_exit_zeros, 50);
 }
 
 TEST_F(ReplayTest, ABagStartedLateReplaysBitForBitOnTheRecordedEstimate) {

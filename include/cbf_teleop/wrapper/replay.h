@@ -171,6 +171,9 @@ struct ReplayComparison {
   ReplayMismatch first;
   long cmd_vel_checked = 0;  ///< Recorded cmd_vel messages within the replayed ticks.
   long cmd_vel_matched = 0;
+  /// All-zero cmd_vel after a session's last tick (no tick within 2 periods after it): the node's
+  /// zero thrust on the way out (RectifierNode::publishZeroOnExit()), not compared.
+  long cmd_vel_exit_zeros = 0;
   /// "reproduced bit for bit", "mismatch", "no recorded commands to compare".
   std::string message;
   bool matched() const { return has_recording && !has_mismatch && ticks_compared > 0; }
