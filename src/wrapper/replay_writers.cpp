@@ -185,6 +185,7 @@ std::string replayReportYaml(const ReplayReport& report, const ReplayOptions& op
   y << YAML::Key << "skipped_ticks" << YAML::Value << report.skipped_ticks;
   y << YAML::Key << "cmd_vel_checked" << YAML::Value << c.cmd_vel_checked;
   y << YAML::Key << "cmd_vel_matched" << YAML::Value << c.cmd_vel_matched;
+  y << YAML::Key << "cmd_vel_exit_zeros" << YAML::Value << c.cmd_vel_exit_zeros;
   if (c.has_mismatch) {
     y << YAML::Key << "first_mismatch" << YAML::Value << YAML::BeginMap;
     y << YAML::Key << "index" << YAML::Value << c.first.index;
