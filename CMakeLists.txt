@@ -129,6 +129,10 @@ foreach(src ${CBF_TELEOP_EXECUTABLES})
 endforeach()
 
 cbf_teleop_add_benchmarks()
+# The bare relay bench/node_latency.py measures rectifier_node against (a Twist per pose).
+add_executable(bench_relay_node bench/relay_node.cpp)
+target_include_directories(bench_relay_node PRIVATE ${catkin_INCLUDE_DIRS})
+target_link_libraries(bench_relay_node ${catkin_LIBRARIES})
 
 install(TARGETS cbf_teleop_core
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}

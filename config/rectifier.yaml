@@ -57,7 +57,7 @@ supervisor:
 
 node:
   rate_hz: 100.0
-  trigger: timer                 # timer | pose
+  trigger: pose                  # pose: step on every pose, the timer a heartbeat | timer
   pose_source: topic             # topic | tf
   world_frame: world
   vehicle_frame: crazyflie

@@ -16,7 +16,8 @@
   <arg name="pose_topic" default="pose"/>
   <arg name="cmd_vel_topic" default="cmd_vel"/>
   <arg name="output" default="screen"/>
-  <arg name="trigger" default="timer" doc="timer | pose (also step on every pose, cuts latency)"/>
+  <arg name="trigger" default="pose"
+       doc="pose (step on every pose; the timer steps when poses stop) | timer (rate_hz only)"/>
   <arg name="launch_prefix" default="" doc="e.g. 'gdb -ex run --args' or 'valgrind'"/>
 
   <node name="rectifier_node" pkg="cbf_teleop" type="rectifier_node" output="$(arg output)"

@@ -26,7 +26,6 @@
     <arg name="joystick" value="$(arg joystick)"/>
     <arg name="rviz" value="$(arg rviz)"/>
     <arg name="output" value="$(arg output)"/>
-    <arg name="trigger" value="$(eval 'pose' if lockstep else 'timer')"/>
     <arg name="launch_prefix" value="$(arg rectifier_launch_prefix)"/>
   </include>
 

@@ -100,8 +100,18 @@ void RectifierNode::poseCallback(const geometry_msgs::PoseStamped::ConstPtr& msg
 }
 
 void RectifierNode::timerCallback(const ros::TimerEvent& event) {
-  if (event.profile.last_duration.toSec() > 1.0 / config_.rate_hz) ++overruns_;
-  step(ros::Time::now());
+  const double period_s = 1.0 / config_.rate_hz;
+  if (event.profile.last_duration.toSec() > period_s) ++overruns_;
+  const ros::Time clock = ros::Time::now();
+  // With trigger: pose the poses step the node and the timer is the heartbeat: it steps only
+  // when no step has run for 1.5 periods (mocap late or lost), so that stale input still fails
+  // safe on time, without a second step for every pose (1.5: a pose a little late under load
+  // is not stepped twice; a clock that went back, e.g. simulated time restarted, steps).
+  const bool pose_steps = config_.trigger_on_pose && !config_.pose_from_tf;
+  if (!pose_steps || clock < last_step_clock_ ||
+      (clock - last_step_clock_).toSec() >= 1.5 * period_s) {
+    step(clock);
+  }
   diagnostics_.update();
 }
 
@@ -164,6 +174,7 @@ void RectifierNode::step(const ros::Time& clock) {
   publishStatus(now, step, step_time_s);
   markers_->update(now, step.state, step.result, out, core_.expertise().value());
   last_step_time_ = now;
+  last_step_clock_ = clock;
   ++tick_;
   joy_received_this_tick_ = 0;
 }

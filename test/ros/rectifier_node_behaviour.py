@@ -142,6 +142,26 @@ class RectifierNodeBehaviour(unittest.TestCase):
         if self.status.mode_name != "DISARMED" and self.status.mode_name != "EMERGENCY":
             self.disarm()
 
+    def test_0_the_timer_does_not_step_again_between_poses_but_does_when_they_stop(self):
+        # trigger: pose (the default): a step per pose (~90 Hz here), not one per pose and one
+        # per 100 Hz timer tick as well (that would be ~2 steps per pose; trigger: timer makes
+        # ~1.1 per pose).
+        a = self.wait_for(lambda s: True, what="a status")
+        time.sleep(2.0)
+        b = self.status
+        poses, ticks = b.poses_fused - a.poses_fused, b.tick - a.tick
+        self.assertGreater(poses, 20, "poses stopped reaching the node")
+        self.assertLessEqual(ticks, 1.25 * poses + 5, "%d steps for %d poses" % (ticks, poses))
+        # No poses: the timer is the heartbeat (every other 100 Hz tick, 1.5 periods apart).
+        self.inputs.set(send_pose=False)
+        time.sleep(0.3)
+        c = self.status
+        time.sleep(1.0)
+        d = self.status
+        self.inputs.set(send_pose=True)
+        self.assertEqual(d.poses_fused, c.poses_fused)
+        self.assertGreater(d.tick - c.tick, 20, "the node went silent without poses")
+
     def test_1_starts_disarmed_with_zero_thrust(self):
         s = self.wait_for(lambda s: True, what="a status")
         self.assertEqual(s.mode_name, "DISARMED")

@@ -70,7 +70,8 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
 /// ```yaml
 /// node:
 ///   rate_hz: 100                # timer rate of the control step, [10, 1000]
-///   trigger: timer              # timer | pose (also step on every new pose, to cut latency)
+///   trigger: pose               # pose: step on every pose, the timer (rate_hz) steps only
+///                               # when none has for 1.5 periods | timer: rate_hz only
 ///   pose_source: topic          # topic (geometry_msgs/PoseStamped "pose") | tf
 ///   world_frame: world          # frames of the tf lookup (pose_source: tf) and of the markers
 ///   vehicle_frame: crazyflie

@@ -23,9 +23,10 @@ namespace wrapper {
 
 /// The live rectifier: `joy` + `pose` (or tf) in, `cmd_vel` (crazyflie_ros convention), `~status`,
 /// `~markers`, `~config` and diagnostics out. A thin shell around SupervisedRectifier: callbacks
-/// convert and hand over, one step (from the timer, and with trigger: pose also on every pose)
-/// runs it and publishes. All parameters are loaded and validated before construction
-/// (loadNodeConfig); nothing is read afterwards.
+/// convert and hand over, one step runs it and publishes: on every pose (trigger: pose, the
+/// default) with the timer as a heartbeat that steps when no pose has for 1.5 periods, or on
+/// the timer alone (trigger: timer, and always with pose_source: tf). All parameters are
+/// loaded and validated before construction (loadNodeConfig); nothing is read afterwards.
 class RectifierNode {
  public:
   /// `config_yaml` is the parameter tree as YAML, published latched on ~config for replay.
@@ -90,6 +91,7 @@ class RectifierNode {
 
   // Bookkeeping for the status, diagnostics and throttled logs.
   ros::Time last_step_time_;
+  ros::Time last_step_clock_;  ///< The clock at the last step (the timer's heartbeat test).
   ros::Time last_pose_stamp_;
   long rejected_poses_ = 0;
   long dropped_poses_ = 0;
