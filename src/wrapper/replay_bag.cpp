@@ -140,11 +140,11 @@ ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* out, std::s
     query.push_back(*w.name);
   }
 
+  long count = 0;  // messages read so far, for the message of a bag unreadable in the middle
   try {
     rosbag::View view(bag, rosbag::TopicQuery(query));
     const double begin = view.getBeginTime().toSec();
     const double span = std::max(1e-9, view.getEndTime().toSec() - begin);
-    long count = 0;
     for (const rosbag::MessageInstance& m : view) {
       ++count;
       const std::string& topic = m.getTopic();
@@ -218,8 +218,8 @@ ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* out, std::s
     out->messages_read = count;
   } catch (const rosbag::BagException& e) {
     return fail(ReplayError::kCorruptBag, options.bag_path + ": unreadable after " +
-                                              std::to_string(out->messages_read) + " messages (" +
-                                              e.what() + ")");
+                                              std::to_string(count) + " messages (" + e.what() +
+                                              ")");
   } catch (const ros::Exception& e) {
     return fail(ReplayError::kCorruptBag, options.bag_path + ": unreadable (" + e.what() + ")");
   }
