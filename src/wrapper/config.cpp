@@ -293,7 +293,11 @@ YAML::Node mergeYaml(const YAML::Node& base, const YAML::Node& overlay) {
   if (!base.IsMap() || !overlay.IsMap()) return YAML::Clone(overlay);
   YAML::Node merged = YAML::Clone(base);
   for (const auto& entry : overlay) {
-    const std::string key = entry.first.as<std::string>();
+    if (!entry.first.IsScalar()) {  // kept as it is, for YamlReader to report
+      merged.force_insert(YAML::Clone(entry.first), YAML::Clone(entry.second));
+      continue;
+    }
+    const std::string key = entry.first.Scalar();
     merged[key] =
         merged[key].IsDefined() ? mergeYaml(merged[key], entry.second) : YAML::Clone(entry.second);
   }

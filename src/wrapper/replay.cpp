@@ -153,8 +153,9 @@ void yamlDifferences(const YAML::Node& a, const YAML::Node& b, const std::string
   }
   if (a.IsMap() && b.IsMap()) {
     std::map<std::string, bool> keys;
-    for (const auto& e : a) keys[e.first.as<std::string>()] = true;
-    for (const auto& e : b) keys[e.first.as<std::string>()] = true;
+    // A map or list as a key (as<std::string>() would throw) compares as one placeholder.
+    for (const auto& e : a) keys[e.first.IsScalar() ? e.first.Scalar() : "(non-scalar key)"] = true;
+    for (const auto& e : b) keys[e.first.IsScalar() ? e.first.Scalar() : "(non-scalar key)"] = true;
     for (const auto& k : keys) {
       yamlDifferences(a[k.first], b[k.first], path.empty() ? k.first : path + "." + k.first, out);
     }

@@ -187,7 +187,13 @@ std::vector<YamlReader> YamlReader::sequence(const std::string& key) {
 void YamlReader::rejectUnknownKeys() {
   if (!node_.IsMap()) return;
   for (const auto& entry : node_) {
-    const std::string key = entry.first.as<std::string>();
+    // YAML allows a map or a list as a key ("? [a, b]: 1"); as<std::string>() would throw.
+    if (!entry.first.IsScalar()) {
+      errors_->push_back((path_.empty() ? std::string("(root)") : path_) +
+                         ": every key must be a plain string (found a map or a list as a key)");
+      continue;
+    }
+    const std::string key = entry.first.Scalar();
     if (read_->count(key) == 0) fail(key, "unknown key (a typo?)");
   }
 }

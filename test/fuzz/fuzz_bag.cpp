@@ -51,7 +51,7 @@ std::string goodConfigYaml() {
   return out.c_str();
 }
 
-/// 0.5 s of a vehicle standing on the floor with the sticks centred, as the node would have
+/// 0.2 s of a vehicle standing on the floor with the sticks centred, as the node would have
 /// recorded it (counts and sequence numbers consistent).
 void writeValidBag(const std::string& path) {
   rosbag::Bag bag(path, rosbag::bagmode::Write);
@@ -60,7 +60,7 @@ void writeValidBag(const std::string& path) {
   config.data = goodConfigYaml();
   bag.write("/rectifier_node/config", t0, config);
   std::uint32_t pose_seq = 0, joy_seq = 0, joy_received = 0, joy_this_tick = 0;
-  for (int ms = 0; ms <= 500; ms += 5) {
+  for (int ms = 0; ms <= 200; ms += 5) {
     const ros::Time t = t0 + ros::Duration(ms * 1e-3);
     if (ms % 10 == 0) {
       geometry_msgs::PoseStamped pose;
@@ -109,12 +109,15 @@ std::uint32_t le32(const std::uint8_t* p) {
 
 }  // namespace
 
+void removeBag() { std::remove(g_bag_path.c_str()); }
+
 extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
   ros::Time::init();
   const char* tmp = std::getenv("TMPDIR");
   g_bag_path = std::string(tmp != nullptr ? tmp : "/tmp") + "/cbf_teleop_fuzz_bag." +
                std::to_string(::getpid()) + ".bag";
   writeValidBag(g_bag_path);
+  std::atexit(removeBag);
   std::ifstream in(g_bag_path, std::ios::binary);
   g_valid_bag.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
   return 0;
