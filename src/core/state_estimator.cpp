@@ -38,6 +38,8 @@ const char* toString(PoseCheck check) {
       return "stamp not newer than the last pose";
     case PoseCheck::kJump:
       return "position jump no vehicle can make";
+    case PoseCheck::kAheadOfClock:
+      return "stamp ahead of the clock by more than max_stamp_lead_s";
   }
   return "unknown";
 }
@@ -68,6 +70,9 @@ std::vector<std::string> StateEstimatorParams::validate() const {
   }
   if (!(positiveFinite(max_gap_s) && max_gap_s <= 1.0)) {
     errors.push_back("max_gap_s: must be in (0, 1]");
+  }
+  if (!(std::isfinite(max_stamp_lead_s) && max_stamp_lead_s >= 0.0 && max_stamp_lead_s <= 0.5)) {
+    errors.push_back("max_stamp_lead_s: must be in [0, 0.5]");
   }
   return errors;
 }
@@ -150,6 +155,16 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
   last_stamp_s_ = stamp_s;
   has_pose_ = true;
   return PoseCheck::kAccepted;
+}
+
+PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& position_m,
+                                  const Eigen::Quaterniond& orientation, double clock_s) {
+  // `!(≤)`: a NaN clock rejects too (a NaN stamp is kNonFinite below either way).
+  if (std::isfinite(stamp_s) && !(stamp_s <= clock_s + params_.max_stamp_lead_s)) {
+    ++consecutive_rejections_;
+    return PoseCheck::kAheadOfClock;
+  }
+  return addPose(stamp_s, position_m, orientation);
 }
 
 VehicleState StateEstimator::predict(double t_s) const {

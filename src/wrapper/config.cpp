@@ -1,6 +1,8 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #include "cbf_teleop/wrapper/config.h"
 
+#include <ros/names.h>
+
 #include <cmath>
 #include <sstream>
 
@@ -134,6 +136,7 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   config.estimator.max_speed_mps = est.number("max_speed_mps");
   config.estimator.jump_margin_m = est.number("jump_margin_m");
   config.estimator.max_gap_s = est.number("max_gap_s");
+  config.estimator.max_stamp_lead_s = est.number("max_stamp_lead_s");
   config.estimator.tilt_acceleration = est.boolean("tilt_acceleration", false);
   config.latency_compensation_s = est.number("latency_compensation_s");
   if (!(config.latency_compensation_s >= 0.0 && config.latency_compensation_s <= 0.2)) {
@@ -224,6 +227,35 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
     node.fail("marker_rate_hz", "must be in [1, 60]");
   }
   config.emergency_service = node.text("emergency_service", "emergency");
+  std::string name_error;
+  if (!ros::names::validate(config.emergency_service, name_error)) {
+    // Checked here, at start-up: resolving it when B is pressed would throw in the loop.
+    node.fail("emergency_service", "must be a valid ROS name or empty (" + name_error + ")");
+  }
+  config.emergency_timeout_s = node.number("emergency_timeout_s");
+  if (!(config.emergency_timeout_s > 0.0 && config.emergency_timeout_s <= 5.0)) {
+    node.fail("emergency_timeout_s", "must be in (0, 5]");
+  }
+  const std::string link_check = node.text("link_check");
+  if (link_check != "cmd_vel_subscriber" && link_check != "none") {
+    node.fail("link_check", "must be cmd_vel_subscriber or none");
+  }
+  config.link_check = link_check == "cmd_vel_subscriber";
+  config.link_topic = node.text("link_topic", "");
+  if (!config.link_topic.empty() && !ros::names::validate(config.link_topic, name_error)) {
+    node.fail("link_topic", "must be a valid ROS name or empty (" + name_error + ")");
+  }
+  auto trim_deg = [&node](const char* key) {
+    const double v = node.number(key);
+    if (!(v >= -10.0 && v <= 10.0)) node.fail(key, "must be in [-10, 10]");
+    return v;
+  };
+  config.trim.roll_deg = trim_deg("roll_trim_deg");
+  config.trim.pitch_deg = trim_deg("pitch_trim_deg");
+  config.shutdown_zero_s = node.number("shutdown_zero_s");
+  if (!(config.shutdown_zero_s >= 0.1 && config.shutdown_zero_s <= 5.0)) {
+    node.fail("shutdown_zero_s", "must be in [0.1, 5]");
+  }
   node.rejectUnknownKeys();
 
   YamlReader sup = top.child("supervisor");
@@ -240,6 +272,8 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   p.hold_kd_per_s = sup.number("hold_kd_per_s");
   p.hold_max_accel_mps2 = sup.number("hold_max_accel_mps2");
   p.rectifier_failure_timeout_s = sup.number("rectifier_failure_timeout_s");
+  p.link_timeout_s = sup.number("link_timeout_s");
+  p.arm_thrust_slew_pwm_per_s = sup.number("arm_thrust_slew_pwm_per_s");
   YamlReader yaw = sup.child("yaw_hold");
   p.yaw_hold.kp_per_s = yaw.number("kp_per_s");
   p.yaw_hold.ki_per_s2 = yaw.number("ki_per_s2");
@@ -252,6 +286,11 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   yaw.rejectUnknownKeys();
   sup.rejectUnknownKeys();
   prefixed(p.validate(), "supervisor.", &errors);
+  const double lead_s = config.rectifier.estimator.max_stamp_lead_s;
+  if (std::isfinite(lead_s) && std::isfinite(p.pose_timeout_s) && lead_s >= p.pose_timeout_s) {
+    // A pose accepted that far ahead would have an age of −lead_s: already stale.
+    errors.emplace_back("estimator.max_stamp_lead_s: must be below supervisor.pose_timeout_s");
+  }
   if (rectifier_loaded) {
     // Rules across files: they need the scenario's barriers and poles, and the node's rate.
     const double floor_m = lowestFloor_m(config.rectifier.barriers);

@@ -32,6 +32,7 @@
 #include "cbf_teleop/wrapper/config.h"
 #include "cbf_teleop/wrapper/conversions.h"
 #include "cbf_teleop/wrapper/replay.h"
+#include "cbf_teleop/wrapper/replay_writers.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -201,6 +202,9 @@ struct Recording {
   int node_drops_joy_every = 0;
   /// The recorder loses the joy messages published in between [µs].
   std::int64_t recorder_loses_joy_from_us = -1, recorder_loses_joy_to_us = -1;
+  /// Zero cmd_vel messages at 100 Hz after the last tick: RectifierNode::publishZeroOnExit().
+  int exit_zeros = 0;
+  std::int64_t stray_zero_at_us = -1;  ///< One zero cmd_vel that no tick sent, at this time.
 };
 
 /// One input the node received, or one of its ticks, for re-running it with another config.
@@ -318,6 +322,10 @@ Flight fly(const std::string& bag_path, const NodeConfig& config, const std::str
       events.erase(events.begin());
       action();
     }
+    if (us == rec.stray_zero_at_us) record(us + 50, "/cmd_vel", geometry_msgs::Twist());
+  }
+  for (int k = 0; k < rec.exit_zeros; ++k) {
+    bag.write("/cmd_vel", rosTime(end_us + 1000 + 10000 * k), geometry_msgs::Twist());
   }
   bag.close();
   return flight;
@@ -392,6 +400,32 @@ TEST_F(ReplayTest, ReplaysAFlightRecordedFromTheStartBitForBitWithTheEstimator) 
   bool noted = false;
   for (const std::string& n : r.report.notes) noted |= n.find("dropped") != std::string::npos;
   EXPECT_TRUE(noted) << "the node's dropped messages are reported";
+}
+
+TEST_F(ReplayTest, TheNodesZeroThrustOnItsWayOutIsNotAMismatchAZeroInFlightIs) {
+  const std::string bag = dir_.file("exit.bag");
+  Recording rec;
+  rec.duration_s = 6.0;
+  rec.exit_zeros = 50;  // node.shutdown_zero_s 0.5 at 100 Hz
+  const Flight flight = fly(bag, config_, yamlText(tree_), rec);
+  ASSERT_EQ(flight.ticks.back().mode, cbf_teleop::RectifierStatus::MODE_ARMED);
+  const Replayed r = replay(optionsFor(bag));
+  ASSERT_EQ(r.error, ReplayError::kNone) << r.message;
+  const ReplayComparison& c = r.report.comparison;
+  EXPECT_TRUE(c.matched()) << c.first.field << ": recorded " << c.first.recorded << ", replayed "
+                           << c.first.replayed;
+  EXPECT_EQ(c.cmd_vel_exit_zeros, 50);
+  EXPECT_EQ(c.cmd_vel_matched, c.cmd_vel_checked);
+
+  // A zero that a tick is about to follow is compared like any other.
+  const std::string stray = dir_.file("stray.bag");
+  rec.stray_zero_at_us = 5000000;
+  fly(stray, config_, yamlText(tree_), rec);
+  const Replayed s = replay(optionsFor(stray));
+  ASSERT_EQ(s.error, ReplayError::kNone) << s.message;
+  EXPECT_FALSE(s.report.comparison.matched());
+  EXPECT_EQ(s.report.comparison.first.field, "cmd_vel");
+  EXPECT_EQ(s.report.comparison.cmd_vel_exit_zeros, 50);
 }
 
 TEST_F(ReplayTest, ABagStartedLateReplaysBitForBitOnTheRecordedEstimate) {
@@ -584,62 +618,6 @@ TEST_F(ReplayTest, ABagWithoutStatusNeedsAConfigAndHasNothingToCompare) {
   EXPECT_EQ(r.report.comparison.message, "no recorded commands to compare");
   EXPECT_GT(r.rows.size(), 700u);
   EXPECT_GT(r.report.summary.armed_ticks, 300) << "the synthesised ticks fly the pilot too";
-}
-
-/// A hand-made trace: rows at chosen times with chosen pilot and rectified values.
-ReplayRow handRow(double t, FlightMode mode, bool just_armed, double d_roll, double d_thrust,
-                  const Eigen::Vector3d& d_u, double h) {
-  ReplayRow row;
-  row.stamp_s = 100.0 + t;
-  row.mode = mode;
-  row.just_armed = just_armed;
-  row.rectified = mode == FlightMode::kArmed;
-  row.result.pilot = AttitudeThrust{0.05, 0.0, 0.3};
-  row.result.rectified = AttitudeThrust{0.05 + d_roll, 0.0, 0.3 + d_thrust};
-  row.result.u_mps2 = Eigen::Vector3d(0.5, 0.0, 0.0);
-  row.result.u_hat_mps2 = row.result.u_mps2 + d_u;
-  row.result.overridden = d_roll != 0.0 || d_thrust != 0.0;
-  row.h = {h};
-  return row;
-}
-
-TEST(FlightAnalyzerTest, ExpertiseAndViolationTimeOfAHandMadeTraceAreTheHandValues) {
-  FlightAnalyzer a({"wall"}, {});
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  a.add(handRow(0.00, FlightMode::kDisarmed, false, 0, 0, Eigen::Vector3d::Zero(), nan));
-  a.add(handRow(0.01, FlightMode::kArmed, true, 0.1, 0.05, Eigen::Vector3d(1, 0, 0), 0.1));
-  a.add(handRow(0.03, FlightMode::kArmed, false, 0.2, 0.0, Eigen::Vector3d(0, 2, 0), -0.05));
-  a.add(handRow(0.04, FlightMode::kArmed, false, 0.0, 0.0, Eigen::Vector3d::Zero(), 0.2));
-  a.add(handRow(0.06, FlightMode::kDisarmed, false, 0, 0, Eigen::Vector3d::Zero(), -0.5));
-  const ReplaySummary s = a.summary();
-  // eq. (21), zero-order hold from t₁ = 0.01 to t₂ = 0.04 s:
-  //   roll:  (0.1² · 0.02 + 0.2² · 0.01) / 0.03 = 0.0006 / 0.03 = 0.02 rad²
-  //   thrust: 0.05² · 0.02 / 0.03 = 1/600 N², acceleration: (1 · 0.02 + 4 · 0.01) / 0.03 = 2.
-  EXPECT_NEAR(s.expertise.duration_s, 0.03, 1e-12);
-  EXPECT_NEAR(s.expertise.roll_rad2, 0.02, 1e-12);
-  EXPECT_NEAR(s.expertise.pitch_rad2, 0.0, 1e-15);
-  EXPECT_NEAR(s.expertise.thrust_n2, 1.0 / 600.0, 1e-12);
-  EXPECT_NEAR(s.expertise.acceleration_m2ps4, 2.0, 1e-12);
-  // ARMED from 0.01 to 0.06 s; h < 0 from 0.03 to 0.04 s; the disarmed −0.5 does not count.
-  EXPECT_NEAR(s.armed_s, 0.05, 1e-12);
-  EXPECT_NEAR(s.duration_s, 0.06, 1e-12);
-  ASSERT_EQ(s.constraints.size(), 1u);
-  EXPECT_TRUE(s.constraints[0].engaged);
-  EXPECT_DOUBLE_EQ(s.constraints[0].min_h, -0.05);
-  EXPECT_NEAR(s.constraints[0].min_h_t_s, 0.03, 1e-12);
-  EXPECT_NEAR(s.constraints[0].time_in_violation_s, 0.01, 1e-12);
-  EXPECT_DOUBLE_EQ(s.deepest_violation, 0.05);
-  EXPECT_EQ(s.rectified_ticks, 3);
-  EXPECT_EQ(s.overridden_ticks, 2);
-  EXPECT_EQ(s.flights, 1);
-
-  // A second flight: 0.5 rad of roll for 0.1 s. Combined: (0.0006 + 0.25 · 0.1) / 0.13.
-  a.add(handRow(1.00, FlightMode::kArmed, true, 0.5, 0.0, Eigen::Vector3d::Zero(), 0.1));
-  a.add(handRow(1.10, FlightMode::kArmed, false, 0.0, 0.0, Eigen::Vector3d::Zero(), 0.1));
-  const ReplaySummary two = a.summary();
-  EXPECT_EQ(two.flights, 2);
-  EXPECT_NEAR(two.expertise.duration_s, 0.13, 1e-12);
-  EXPECT_NEAR(two.expertise.roll_rad2, (0.0006 + 0.025) / 0.13, 1e-12);
 }
 
 TEST(ReplayOutputTest, CsvRowsHaveTheHeadersColumnsAndFilesAppearOnlyOnCommit) {

@@ -53,12 +53,15 @@ class SupervisedRectifier {
                       const StateEstimatorParams& estimator, const SupervisorParams& supervisor,
                       double latency_compensation_s);
 
-  /// Fuses a pose stamped stamp_s [s] (StateEstimator::addPose()).
+  /// Fuses a pose stamped stamp_s [s] before the step at clock_s [s] (StateEstimator::addPose()
+  /// with the clock: a stamp more than max_stamp_lead_s ahead of clock_s is rejected). Stamps
+  /// and clock_s are on the time base of step().
   PoseCheck addPose(double stamp_s, const Eigen::Vector3d& position_m,
-                    const Eigen::Quaterniond& orientation);
+                    const Eigen::Quaterniond& orientation, double clock_s);
 
   /// Takes a decoded joystick message received at receive_s [s] (the clock of step()) for the
-  /// next step. Returns false, and ignores it, when it is invalid (reading.valid false).
+  /// next step. Returns false when it is invalid (reading.valid false): then only its emergency
+  /// and disarm buttons are kept for the next step, so an emergency request is never dropped.
   bool receiveJoystick(const JoystickReading& reading, double receive_s);
 
   /// One control step at t_s [s] (non-decreasing). With `given`, the supervisor and rectifier
@@ -73,6 +76,10 @@ class SupervisedRectifier {
   /// Gives the supervisor `reading` (received at receive_s) as the previous message, so that an
   /// arm press after it is judged as an edge from it, without a step's other effects.
   void preRoll(double t_s, const JoystickReading& reading, double receive_s);
+
+  /// The link observation for the next steps (FlightSupervisor policy (e)); until called, the
+  /// link is not checked and counts as present.
+  void setLink(const LinkObservation& link) { link_ = link; }
 
   /// Sets the receive time of the last joystick reading [s] (a replay starting mid-flight).
   void setJoystickReceiveTime(double receive_s) { joystick_receive_s_ = receive_s; }
@@ -94,6 +101,7 @@ class SupervisedRectifier {
   JoystickReading joystick_;
   double joystick_receive_s_ = 0.0;
   PoseCheck last_pose_check_ = PoseCheck::kAccepted;
+  LinkObservation link_;
 
   RectifierResult result_;
   SupervisedStep step_;

@@ -11,6 +11,7 @@
 #include "cbf_teleop/core/joystick_map.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/core/state_estimator.h"
+#include "cbf_teleop/wrapper/conversions.h"
 #include "cbf_teleop/wrapper/yaml_reader.h"
 
 namespace cbf_teleop {
@@ -35,7 +36,8 @@ namespace wrapper {
 /// estimator: {position_noise_m: 0.001, acceleration_noise_mps2: 1.0,
 ///             vertical_acceleration_noise_mps2: 3.0,  # optional, 0 or absent: as horizontal
 ///             max_speed_mps: 6.0,
-///             jump_margin_m: 0.05, max_gap_s: 0.2, latency_compensation_s: 0.01,
+///             jump_margin_m: 0.05, max_gap_s: 0.2, max_stamp_lead_s: 0.05,
+///             latency_compensation_s: 0.01,
 ///             tilt_acceleration: true}           # optional, default false
 /// scenario:
 ///   name: box
@@ -75,7 +77,14 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
 ///   world_frame: world          # frames of the tf lookup (pose_source: tf) and of the markers
 ///   vehicle_frame: crazyflie
 ///   marker_rate_hz: 20          # moving rviz markers, [1, 60]
-///   emergency_service: emergency  # crazyflie_ros service called on EMERGENCY ("" = none)
+///   emergency_service: emergency  # crazyflie_ros service called on EMERGENCY ("" = none);
+///                                 # a valid ROS name (ros::names::validate), checked here
+///   emergency_timeout_s: 1.0    # the call runs off the control loop; no answer by then = ERROR
+///   link_check: cmd_vel_subscriber  # cmd_vel_subscriber | none (simulations without a driver)
+///   link_topic: ""              # any topic the driver publishes only while linked (rssi), or ""
+///   shutdown_zero_s: 0.5        # on SIGINT/SIGTERM/rosnode kill publish zero thrust this long
+///   roll_trim_deg: 0.0          # added to cmd_vel when thrust > 0 (crazyflie_add's trims), [-10,
+///   10] pitch_trim_deg: 0.0
 /// supervisor: {pose_timeout_s: 0.1, joy_timeout_s: 0.5, ..., yaw_hold: {...}}
 /// joystick: {roll_axis: 3, roll_sign: -1, ..., max_roll_deg: 30, ...}
 /// ```
@@ -90,6 +99,11 @@ struct NodeConfig {
   std::string vehicle_frame;
   double marker_rate_hz = 0.0;
   std::string emergency_service;
+  double emergency_timeout_s = 0.0;  ///< (0, 5]
+  bool link_check = true;            ///< Judge the link (FlightSupervisor policy (e)).
+  std::string link_topic;            ///< Driver topic that must be fresh ("" = subscriber only).
+  double shutdown_zero_s = 0.0;      ///< Zero thrust published on the way out [s], [0.1, 5].
+  CmdVelTrim trim;  ///< node.roll_trim_deg, node.pitch_trim_deg, each in [-10, 10].
 };
 
 /// Loads and validates a NodeConfig; every error as "key: rule".
