@@ -226,4 +226,36 @@ EcbfRow speedLimitRow(const Barrier& barrier, const Eigen::Vector3d& velocity_mp
   return row;
 }
 
+double brakingSpeed(const BrakingGains& gains, double h_m, double* slope_per_s) {
+  const double k = gains.wall_gain_per_s;
+  const double v0 = gains.braking_mps2 / k;
+  double speed = k * h_m;
+  double slope = k;
+  if (h_m > 0.0) {
+    const double root = std::sqrt(2.0 * gains.braking_mps2 * h_m + v0 * v0);
+    speed = root - v0;
+    slope = gains.braking_mps2 / root;
+  }
+  if (slope_per_s != nullptr) *slope_per_s = slope;
+  return speed;
+}
+
+EcbfRow brakingRow(const BarrierValue& value, const Eigen::Vector3d& velocity_mps,
+                   const BrakingGains& gains) {
+  double slope = 0.0;
+  const double v_max = brakingSpeed(gains, value.h, &slope);
+  EcbfRow row;
+  row.a = -value.gradient;
+  row.h = value.h;
+  row.h_dot = value.gradient.dot(velocity_mps);
+  const double v_n = -row.h_dot;
+  row.b = velocity_mps.dot(value.hessian * velocity_mps) - slope * v_n +
+          gains.rate_per_s * (v_max - v_n);
+  return row;
+}
+
+double curvedWallSpeedLimit(double max_accel_mps2, double braking_mps2, double radius_m) {
+  return std::sqrt((max_accel_mps2 - braking_mps2) * radius_m);
+}
+
 }  // namespace cbf_teleop

@@ -3,12 +3,20 @@
 
 #include <algorithm>
 #include <cmath>
+#include <string>
 #include <utility>
 
 namespace cbf_teleop {
 namespace {
 
 constexpr double kMaxTiltLimit_rad = 60.0 * M_PI / 180.0;
+
+/// How far a curved wall's normal may turn while a command is in flight (speed·D/R) [rad]. The
+/// delay model (CommandHistory) is exact for straight motion; along a curved wall the attitude
+/// loop's real response (not a pure delay) turns the delivered acceleration away from the one
+/// needed. Measured in the tube (R 0.8 m, D 0.15 s, rammer, 3 seeds): a speed limit of 0.5 m/s
+/// left it by 5.9 mm, 0.7 by 10, 0.9 by 20, 1.1 by 25; 0.1 rad gives 0.53 m/s.
+constexpr double kMaxWallTurnOverDelay_rad = 0.1;
 
 bool finite(const CrazyflieCommand& c) {
   return std::isfinite(c.roll_rad) && std::isfinite(c.pitch_rad) &&
@@ -43,6 +51,47 @@ std::vector<std::string> RectifierParams::validate() const {
         attitude_lag_compensation_s <= 0.5)) {
     errors.push_back("rectifier.attitude_lag_compensation_s: must be in [0, 0.5]");
   }
+  if (barrier_model == BarrierModel::kBraking) {
+    const BrakingModelParams& b = braking;
+    const auto in = [](double x, double lo, double hi) {
+      return std::isfinite(x) && x >= lo && x <= hi;
+    };
+    if (!in(b.attitude_time_constant_s, 0.01, 0.3)) {
+      errors.push_back("vehicle.attitude_time_constant_s: must be in [0.01, 0.3]");
+    }
+    if (!in(b.motor_time_constant_s, 0.0, 0.2)) {
+      errors.push_back("vehicle.motor_time_constant_s: must be in [0, 0.2]");
+    }
+    if (!in(b.radio_latency_s, 0.0, 0.1)) {
+      errors.push_back("rectifier.radio_latency_s: must be in [0, 0.1]");
+    }
+    for (const auto& [value, name] : {std::pair<double, const char*>{b.horizontal_budget_fraction,
+                                                                      "horizontal_budget_fraction"},
+                                      {b.vertical_budget_fraction, "vertical_budget_fraction"}}) {
+      if (!(in(value, 0.0, 1.0) && value > 0.0 && value < 1.0)) {
+        errors.push_back(std::string("rectifier.braking.") + name + ": must be in (0, 1)");
+      }
+    }
+    const double gains[4] = {b.horizontal_wall_gain_per_s, b.horizontal_rate_per_s,
+                             b.vertical_wall_gain_per_s, b.vertical_rate_per_s};
+    const char* names[4] = {"horizontal_wall_gain_per_s", "horizontal_rate_per_s",
+                            "vertical_wall_gain_per_s", "vertical_rate_per_s"};
+    for (int i = 0; i < 4; ++i) {
+      if (!(in(gains[i], 0.0, 100.0) && gains[i] > 0.0)) {
+        errors.push_back(std::string("rectifier.braking.") + names[i] + ": must be in (0, 100]");
+      }
+    }
+  }
+  if (barrier_model == BarrierModel::kBraking) {
+    const double t = braking.disturbance_time_constant_s;
+    if (!(std::isfinite(t) && (t == 0.0 || (t >= 0.05 && t <= 10.0)))) {
+      errors.push_back("rectifier.braking.disturbance_time_constant_s: must be 0 or in [0.05, 10]");
+    }
+    const double d = braking.max_disturbance_mps2;
+    if (!(std::isfinite(d) && d >= 0.0 && d <= 5.0)) {
+      errors.push_back("rectifier.braking.max_disturbance_mps2: must be in [0, 5]");
+    }
+  }
   if (qp.max_iterations < 4) errors.push_back("rectifier.qp.max_iterations: must be >= 4");
   if (!(std::isfinite(qp.feasibility_tolerance) && qp.feasibility_tolerance >= 0.0 &&
         qp.feasibility_tolerance < 1e-3)) {
@@ -74,10 +123,69 @@ Rectifier::Rectifier(const RectifierParams& params, std::vector<NamedBarrier> ba
   thrust_min_n_ = pwmToThrust(params_.thrust_map, params_.thrust_map.pwm_min);
   thrust_max_n_ = pwmToThrust(params_.thrust_map, params_.thrust_map.pwm_max);
   hover_pwm_ = thrustToPwm(params_.thrust_map, params_.acceleration_map.mass_kg * kGravity_mps2);
+  if (params_.barrier_model == BarrierModel::kBraking) setUpBraking();
   reset();
 }
 
+void Rectifier::setUpBraking() {
+  const BrakingModelParams& p = params_.braking;
+  const double m = params_.acceleration_map.mass_kg;
+  const double horizontal = kGravity_mps2 * std::tan(params_.max_tilt_rad);
+  const double up = thrust_max_n_ * std::cos(params_.max_tilt_rad) / m - kGravity_mps2;
+  const double down = kGravity_mps2 - thrust_min_n_ / m;
+  const BrakingGains horizontal_gains{p.horizontal_budget_fraction * horizontal, p.horizontal_wall_gain_per_s,
+                                      p.horizontal_rate_per_s};
+  const int given = static_cast<int>(barriers_.size());
+  for (int i = 0; i < given; ++i) {
+    const NamedBarrier& nb = barriers_[i];
+    if (nb.vertical) {
+      const bool floor = nb.barrier.normal.z() > 0.0;
+      braking_[i] = BrakingGains{p.vertical_budget_fraction * (floor ? up : down),
+                                 p.vertical_wall_gain_per_s, p.vertical_rate_per_s};
+    } else {
+      braking_[i] = horizontal_gains;
+    }
+  }
+  // A keep-in cylinder's wall curves round the vehicle: flying along it takes v²/R of the budget
+  // (the row's vᵀ∇²h·v), which the braking curve does not bound. Limit the speed so that braking
+  // at a_b and turning with the wall together stay within g·tan(max tilt), and so that the wall
+  // turns little while a command is in flight (kMaxWallTurnOverDelay_rad).
+  for (int i = 0; i < given && static_cast<int>(barriers_.size()) < kMaxBarriers; ++i) {
+    const Barrier& b = barriers_[i].barrier;
+    if (b.shape != BarrierShape::kVerticalCylinder || b.keep_out) continue;
+    const double v_max =
+        std::min(curvedWallSpeedLimit(horizontal, horizontal_gains.braking_mps2, b.radius_m),
+                 kMaxWallTurnOverDelay_rad * b.radius_m / p.horizontalDelayS());
+    NamedBarrier limit;
+    limit.name = barriers_[i].name + "/speed_limit";
+    limit.barrier = Barrier::horizontalSpeedLimit(v_max, p.horizontal_rate_per_s);
+    barriers_.push_back(limit);
+  }
+}
+
+void Rectifier::updateDisturbance(const Eigen::Vector3d& velocity_mps, double t_s) {
+  const BrakingModelParams& p = params_.braking;
+  if (p.disturbance_time_constant_s <= 0.0) return;
+  if (observer_started_ && t_s > observer_t_s_) {
+    const double dt = t_s - observer_t_s_;
+    // What the estimate says the vehicle did, minus what the delayed commands made it do.
+    const Eigen::Vector3d measured = (velocity_mps - observer_velocity_mps_) / dt;
+    const Eigen::Vector3d commanded =
+        history_.actingAt(t_s, p.horizontalDelayS(), p.verticalDelayS());
+    const double gain = std::min(1.0, dt / p.disturbance_time_constant_s);
+    disturbance_mps2_ += gain * (measured - commanded - disturbance_mps2_);
+    const double d_max = p.max_disturbance_mps2;
+    disturbance_mps2_ = disturbance_mps2_.cwiseMax(-d_max).cwiseMin(d_max);
+  }
+  observer_velocity_mps_ = velocity_mps;
+  observer_t_s_ = t_s;
+  observer_started_ = true;
+}
+
 void Rectifier::reset() {
+  history_.reset();
+  disturbance_mps2_.setZero();
+  observer_started_ = false;
   engaged_.fill(false);
   last_u_hat_mps2_.setZero();
   lagged_accel_xy_mps2_.setZero();
@@ -145,7 +253,9 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
     r.num_qp_rows = 0;
     for (int i = 0; i < r.num_barriers; ++i) r.barriers[i] = BarrierStatus{};
     r.overridden = true;
+    r.tilt_clamped = false;
     has_warm_ = false;
+    if (params_.barrier_model == BarrierModel::kBraking) history_.push(t_s, r.u_hat_mps2);
     return;
   }
 
@@ -163,24 +273,53 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
   // then: carried by the horizontal acceleration it is actually producing, modelled as û passed
   // through a first-order lag of τ. (Predicting with the raw last û instead closes an algebraic
   // loop through the rows that is unstable for fast poles.)
-  const double lag = params_.attitude_lag_compensation_s;
-  if (lag > 0.0 && has_last_step_ && t_s > last_step_s_) {
-    const double alpha = std::min(1.0, (t_s - last_step_s_) / lag);
-    lagged_accel_xy_mps2_ += alpha * (last_u_hat_mps2_.head<2>() - lagged_accel_xy_mps2_);
-  }
-  has_last_step_ = true;
-  last_step_s_ = t_s;
-  Eigen::Vector3d position = state.position_m + state.velocity_mps * lag;
+  const bool braking = params_.barrier_model == BarrierModel::kBraking;
+  Eigen::Vector3d position = state.position_m;
   Eigen::Vector3d velocity = state.velocity_mps;
-  position.head<2>() += 0.5 * lagged_accel_xy_mps2_ * lag * lag;
-  velocity.head<2>() += lagged_accel_xy_mps2_ * lag;
-  position.z() = state.position_m.z();
+  if (braking) {
+    // Predictor feedback: where the commands already sent take the vehicle once they have all
+    // arrived; the command of this step acts there without delay (CommandHistory).
+    const BrakingModelParams& bp = params_.braking;
+    r.prediction_horizon_xy_s = bp.horizontalDelayS();
+    r.prediction_horizon_z_s = bp.verticalDelayS();
+    updateDisturbance(state.velocity_mps, t_s);
+    history_.predict(t_s, r.prediction_horizon_xy_s, r.prediction_horizon_z_s, state.position_m,
+                     state.velocity_mps, &position, &velocity);
+    // The bias acts over the whole horizon on top of the commands.
+    const Eigen::Vector3d d = disturbance_mps2_;
+    const Eigen::Vector3d horizon(r.prediction_horizon_xy_s, r.prediction_horizon_xy_s,
+                                  r.prediction_horizon_z_s);
+    position += 0.5 * d.cwiseProduct(horizon).cwiseProduct(horizon);
+    velocity += d.cwiseProduct(horizon);
+  } else {
+    const double lag = params_.attitude_lag_compensation_s;
+    if (lag > 0.0 && has_last_step_ && t_s > last_step_s_) {
+      const double alpha = std::min(1.0, (t_s - last_step_s_) / lag);
+      lagged_accel_xy_mps2_ += alpha * (last_u_hat_mps2_.head<2>() - lagged_accel_xy_mps2_);
+    }
+    has_last_step_ = true;
+    last_step_s_ = t_s;
+    position += state.velocity_mps * lag;
+    position.head<2>() += 0.5 * lagged_accel_xy_mps2_ * lag * lag;
+    velocity.head<2>() += lagged_accel_xy_mps2_ * lag;
+    position.z() = state.position_m.z();
+    r.prediction_horizon_xy_s = lag;
+    r.prediction_horizon_z_s = lag;
+  }
+  r.predicted_position_m = position;
+  r.predicted_velocity_mps = velocity;
+  r.disturbance_mps2 = braking ? disturbance_mps2_ : Eigen::Vector3d::Zero();
   bool layout_changed = false;
   for (int i = 0; i < r.num_barriers; ++i) {
     const NamedBarrier& nb = barriers_[i];
-    const EcbfRow row = nb.barrier.shape == BarrierShape::kHorizontalSpeed
-                            ? speedLimitRow(nb.barrier, velocity)
-                            : ecbfRow(evaluateBarrier(nb.barrier, position), velocity, nb.gains);
+    EcbfRow row;
+    if (nb.barrier.shape == BarrierShape::kHorizontalSpeed) {
+      row = speedLimitRow(nb.barrier, velocity);
+    } else if (braking) {
+      row = brakingRow(evaluateBarrier(nb.barrier, position), velocity, braking_[i]);
+    } else {
+      row = ecbfRow(evaluateBarrier(nb.barrier, position), velocity, nb.gains);
+    }
     BarrierStatus& status = r.barriers[i];
     status = BarrierStatus{};
     status.h_m = row.h;
@@ -194,7 +333,8 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
     // changed by û: leaving it out is exact when b ≥ 0 and the only choice when b < 0.
     if (engaged_[i] && row.a.squaredNorm() > 1e-24) {
       row_to_barrier_[problem.num_rows] = i;
-      problem.addRow(row.a, row.b);
+      // The vehicle's acceleration is û + d̂: a·(û + d̂) ≤ b.
+      problem.addRow(row.a, row.b - row.a.dot(r.disturbance_mps2));
     }
   }
   r.num_qp_rows = problem.num_rows;
@@ -221,6 +361,8 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
     r.command.thrust_pwm =
         std::clamp(pilot.thrust_pwm, params_.thrust_map.pwm_min, params_.thrust_map.pwm_max);
     r.overridden = r.command.thrust_pwm != pilot.thrust_pwm;
+    r.tilt_clamped = false;
+    if (braking) history_.push(t_s, r.u_hat_mps2);
     return;
   }
   r.u_hat_mps2 = r.qp.x;
@@ -235,8 +377,19 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
       r.thrust_saturated = true;
     }
   }
-  last_u_hat_mps2_ = r.u_hat_mps2;
   r.rectified = map.toAttitude(r.u_hat_mps2, state.yaw_rad, state.tilt_rad);
+  // The exact model's pitch rows admit up to atan(tan θ_max / cos θ_max) (see RectifierParams):
+  // never send more than θ_max; û is then what the clamped angles give.
+  const double max_tilt = params_.max_tilt_rad;
+  r.tilt_clamped = std::fabs(r.rectified.roll_rad) > max_tilt ||
+                   std::fabs(r.rectified.pitch_rad) > max_tilt;
+  if (r.tilt_clamped) {
+    r.rectified.roll_rad = std::clamp(r.rectified.roll_rad, -max_tilt, max_tilt);
+    r.rectified.pitch_rad = std::clamp(r.rectified.pitch_rad, -max_tilt, max_tilt);
+    r.u_hat_mps2 = map.toAcceleration(r.rectified, state.yaw_rad, state.tilt_rad);
+  }
+  last_u_hat_mps2_ = r.u_hat_mps2;
+  if (braking) history_.push(t_s, r.u_hat_mps2);
   r.command.roll_rad = r.rectified.roll_rad;
   r.command.pitch_rad = r.rectified.pitch_rad;
   r.command.yaw_rate_radps = pilot.yaw_rate_radps;

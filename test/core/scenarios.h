@@ -18,8 +18,28 @@ namespace test {
 
 inline ThrustMapParams crazyflieThrustMap() { return crazyflie2ThrustMap(); }
 
-inline RectifierParams crazyflieRectifier(AttitudeModel model, bool measured_tilt) {
+/// config/crazyflie2.yaml (time constants) and config/rectifier.yaml (braking section).
+inline BrakingModelParams crazyflieBraking() {
+  BrakingModelParams b;
+  b.attitude_time_constant_s = 0.15;
+  b.motor_time_constant_s = 0.03;
+  b.radio_latency_s = 0.0;
+  b.horizontal_budget_fraction = 0.6;
+  b.vertical_budget_fraction = 0.4;
+  b.horizontal_wall_gain_per_s = 3.0;
+  b.horizontal_rate_per_s = 2.0;
+  b.vertical_wall_gain_per_s = 12.0;
+  b.vertical_rate_per_s = 12.0;
+  b.disturbance_time_constant_s = 1.0;
+  b.max_disturbance_mps2 = 2.0;
+  return b;
+}
+
+inline RectifierParams crazyflieRectifier(AttitudeModel model, bool measured_tilt,
+                                          BarrierModel barrier_model = BarrierModel::kPaperEcbf) {
   RectifierParams p;
+  p.barrier_model = barrier_model;
+  p.braking = crazyflieBraking();
   p.acceleration_map.model = model;
   p.acceleration_map.mass_kg = 0.033;
   p.acceleration_map.thrust_from_measured_tilt = measured_tilt;
@@ -79,16 +99,21 @@ inline SpeedLimitSpec tubeSpeedLimit() {
   return s;
 }
 
-inline std::vector<ConstraintSpec> scenarioSpecs(const std::string& name) {
+/// The scenario's constraints; the tube with the hand-set speed limit that the paper's ECBF
+/// needs (BarrierModel::kBraking derives its own).
+inline std::vector<ConstraintSpec> scenarioSpecs(const std::string& name,
+                                                 bool hand_set_speed_limit = true) {
   if (name == "box") return {paperBox()};
-  if (name == "tube") return {paperTube(), tubeSpeedLimit()};
+  if (name == "tube" && hand_set_speed_limit) return {paperTube(), tubeSpeedLimit()};
+  if (name == "tube") return {paperTube()};
   return {paperObstacle(), paperBox()};
 }
 
-inline std::vector<NamedBarrier> scenarioBarriers(const std::string& name) {
+inline std::vector<NamedBarrier> scenarioBarriers(const std::string& name,
+                                                  bool hand_set_speed_limit = true) {
   std::vector<NamedBarrier> barriers;
   const std::vector<std::string> errors =
-      buildBarriers(scenarioSpecs(name), splitPoles(), &barriers);
+      buildBarriers(scenarioSpecs(name, hand_set_speed_limit), splitPoles(), &barriers);
   return errors.empty() ? barriers : std::vector<NamedBarrier>{};
 }
 

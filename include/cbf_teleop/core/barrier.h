@@ -114,4 +114,36 @@ EcbfRow speedLimitRow(const Barrier& barrier, const Eigen::Vector3d& velocity_mp
 EcbfRow ecbfRow(const BarrierValue& value, const Eigen::Vector3d& velocity_mps,
                 const EcbfGains& gains);
 
+/// Gains of the braking barrier (the ArduPilot AC_Avoid braking curve made a first-order CBF).
+/// For a position barrier h with gradient ∇h the approach speed is v_n = −∇hᵀv, and the braking
+/// curve is the approach speed from which a constant deceleration a_b stops at the zero set,
+///   v_max(h) = √(2·a_b·h + v₀²) − v₀  (h ≥ 0),   v_max(h) = k·h  (h < 0),   v₀ = a_b/k,
+/// (the offset v₀ makes it C¹ with slope k at h = 0, so outside the set it asks for a return at
+/// speed k·|h| instead of dividing by zero). The barrier ψ = v_max(h) − v_n ≥ 0 has relative
+/// degree one in û everywhere: with ḣ = −v_n and v̇_n = −(∇hᵀû + vᵀ∇²h·v),
+///   ψ̇ + α·ψ ≥ 0  ⇔  (−∇h)ᵀû ≤ vᵀ∇²h·v − v_max'(h)·v_n + α·ψ.
+/// On the curve (ψ = 0, h ≥ 0) the braking it asks for along ∇h is v_max'·v_max − vᵀ∇²h·v =
+/// a_b·v_max/(v_max + v₀) − vᵀ∇²h·v < a_b − vᵀ∇²h·v: never more than a_b on a flat wall, so with
+/// a_b a fraction of what the tilt (or thrust) limit gives the QP's answer is reachable.
+struct BrakingGains {
+  double braking_mps2 = 0.0;     ///< a_b [m/s²], > 0.
+  double wall_gain_per_s = 0.0;  ///< k = v_max'(0) [1/s], > 0.
+  double rate_per_s = 0.0;       ///< α [1/s], > 0.
+};
+
+/// v_max(h) [m/s] of BrakingGains at h_m [m]; *slope_per_s (if not null) gets v_max'(h) [1/s].
+/// Precondition: gains > 0.
+double brakingSpeed(const BrakingGains& gains, double h_m, double* slope_per_s);
+
+/// The braking barrier's row (see BrakingGains) at world-frame velocity velocity_mps [m/s]:
+/// a = −∇h, b [m/s²] as above; h is the position barrier's h [m], h_dot = ∇hᵀv [m/s].
+EcbfRow brakingRow(const BarrierValue& value, const Eigen::Vector3d& velocity_mps,
+                   const BrakingGains& gains);
+
+/// The horizontal speed [m/s] at which a wall of radius R curving round the vehicle (a keep-in
+/// cylinder or sphere, vᵀ∇²h·v = −v²/R) takes, on the braking curve, the whole acceleration
+/// budget a_max [m/s²] that braking at a_b [m/s²] leaves: a_b + v²/R ≤ a_max ⇔
+/// v ≤ √((a_max − a_b)·R). Precondition: a_max > a_b > 0, R > 0.
+double curvedWallSpeedLimit(double max_accel_mps2, double braking_mps2, double radius_m);
+
 }  // namespace cbf_teleop
