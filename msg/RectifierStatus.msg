@@ -50,6 +50,18 @@ float64 thrust_n
 geometry_msgs/Vector3 u
 geometry_msgs/Vector3 u_hat
 bool overridden           # the command differs from the pilot's
+bool tilt_clamped         # the rectified roll or pitch was clamped to vehicle/max_tilt_deg
+
+# What the barriers assumed (rectifier/barrier_model): how far ahead they judged the state, the
+# latencies that make it up and the disturbance observer's bias. The pose's age is pose_age_s;
+# estimator/latency_compensation_s is added to it before the prediction.
+string barrier_model              # braking | paper_ecbf
+float64 mocap_latency_s           # estimator/latency_compensation_s
+float64 radio_latency_s           # rectifier/radio_latency_s (braking)
+float64 prediction_horizon_xy_s   # braking: radio latency + attitude time constant
+float64 prediction_horizon_z_s    # braking: radio latency + motor time constant
+geometry_msgs/Point predicted_position    # where the barriers were judged [m]
+geometry_msgs/Vector3 disturbance         # observer bias d [m/s^2] (braking)
 
 ConstraintState[] constraints
 

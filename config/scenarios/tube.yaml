@@ -10,12 +10,8 @@ scenario:
       outer_radius_m: 0.8
       z_min_m: 0.6
       z_max_m: 1.0
-    # The radial barriers do not limit the speed along the tube: a pilot can accelerate until
-    # the centripetal demand v^2/R exceeds what 30 deg of tilt gives (5.7 m/s^2), and then
-    # nothing can keep the vehicle inside (DESIGN.md). With the attitude loop's lag, a
-    # commanded centripetal acceleration arrives rotated and pushes along the tube; at 0.5 m/s
-    # that error stays small (measured: <= 2 cm outside the 0.2 m wide tube, see README).
-    - type: speed_limit
-      name: speed_limit
-      max_horizontal_speed_mps: 0.5
-      rate_per_s: 2.0
+    # No hand-set speed limit: with barrier_model: braking the rectifier derives one from the
+    # outer radius, min(sqrt((g tan(max tilt) - a_b) R), 0.1 R / D) = min(1.35, 0.53) = 0.53 m/s
+    # for R = 0.8 m, a_b = 3.4 m/s^2 and the delay D = 0.15 s (README, "Safety envelope").
+    # paper_ecbf needs one: add
+    #   - {type: speed_limit, name: speed_limit, max_horizontal_speed_mps: 0.5, rate_per_s: 2.0}

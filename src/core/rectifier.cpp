@@ -66,7 +66,7 @@ std::vector<std::string> RectifierParams::validate() const {
       errors.push_back("rectifier.radio_latency_s: must be in [0, 0.1]");
     }
     for (const auto& [value, name] : {std::pair<double, const char*>{b.horizontal_budget_fraction,
-                                                                      "horizontal_budget_fraction"},
+                                                                     "horizontal_budget_fraction"},
                                       {b.vertical_budget_fraction, "vertical_budget_fraction"}}) {
       if (!(in(value, 0.0, 1.0) && value > 0.0 && value < 1.0)) {
         errors.push_back(std::string("rectifier.braking.") + name + ": must be in (0, 1)");
@@ -133,8 +133,8 @@ void Rectifier::setUpBraking() {
   const double horizontal = kGravity_mps2 * std::tan(params_.max_tilt_rad);
   const double up = thrust_max_n_ * std::cos(params_.max_tilt_rad) / m - kGravity_mps2;
   const double down = kGravity_mps2 - thrust_min_n_ / m;
-  const BrakingGains horizontal_gains{p.horizontal_budget_fraction * horizontal, p.horizontal_wall_gain_per_s,
-                                      p.horizontal_rate_per_s};
+  const BrakingGains horizontal_gains{p.horizontal_budget_fraction * horizontal,
+                                      p.horizontal_wall_gain_per_s, p.horizontal_rate_per_s};
   const int given = static_cast<int>(barriers_.size());
   for (int i = 0; i < given; ++i) {
     const NamedBarrier& nb = barriers_[i];
@@ -335,6 +335,17 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
       row_to_barrier_[problem.num_rows] = i;
       // The vehicle's acceleration is û + d̂: a·(û + d̂) ≤ b.
       problem.addRow(row.a, row.b - row.a.dot(r.disturbance_mps2));
+      // The predictor makes the state D ahead safe; where the delay model is not exact (the
+      // attitude loop is no pure delay) the path to it can dip across a curved zero set (a
+      // vehicle sliding along the obstacle at 0.9 m/s was 2.4 cm inside it with the predicted
+      // state on its surface). The same barrier at the state now bounds that (2.1 mm).
+      if (braking && nb.barrier.shape != BarrierShape::kHorizontalSpeed &&
+          problem.num_rows < kQpMaxRows) {
+        const EcbfRow now = brakingRow(evaluateBarrier(nb.barrier, state.position_m),
+                                       state.velocity_mps, braking_[i]);
+        row_to_barrier_[problem.num_rows] = i;
+        problem.addRow(now.a, now.b - now.a.dot(r.disturbance_mps2));
+      }
     }
   }
   r.num_qp_rows = problem.num_rows;
@@ -381,8 +392,8 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
   // The exact model's pitch rows admit up to atan(tan θ_max / cos θ_max) (see RectifierParams):
   // never send more than θ_max; û is then what the clamped angles give.
   const double max_tilt = params_.max_tilt_rad;
-  r.tilt_clamped = std::fabs(r.rectified.roll_rad) > max_tilt ||
-                   std::fabs(r.rectified.pitch_rad) > max_tilt;
+  r.tilt_clamped =
+      std::fabs(r.rectified.roll_rad) > max_tilt || std::fabs(r.rectified.pitch_rad) > max_tilt;
   if (r.tilt_clamped) {
     r.rectified.roll_rad = std::clamp(r.rectified.roll_rad, -max_tilt, max_tilt);
     r.rectified.pitch_rad = std::clamp(r.rectified.pitch_rad, -max_tilt, max_tilt);

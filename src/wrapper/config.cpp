@@ -97,6 +97,9 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   config.rectifier.acceleration_map.mass_kg = vehicle.number("mass_kg");
   config.rectifier.max_tilt_rad = vehicle.number("max_tilt_deg") * kDegToRad;
   config.rectifier.thrust_map = readThrustMap(vehicle.child("thrust_map"));
+  BrakingModelParams& braking = config.rectifier.braking;
+  braking.attitude_time_constant_s = vehicle.number("attitude_time_constant_s");
+  braking.motor_time_constant_s = vehicle.number("motor_time_constant_s");
   vehicle.rejectUnknownKeys();
 
   YamlReader rect = top.child("rectifier");
@@ -113,6 +116,25 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   config.rectifier.acceleration_map.max_compensated_tilt_rad =
       rect.number("max_compensated_tilt_deg", 40.0) * kDegToRad;
   config.rectifier.attitude_lag_compensation_s = rect.number("attitude_lag_compensation_s");
+  const std::string barrier_model = rect.text("barrier_model");
+  if (barrier_model == "braking") {
+    config.rectifier.barrier_model = BarrierModel::kBraking;
+  } else if (barrier_model == "paper_ecbf") {
+    config.rectifier.barrier_model = BarrierModel::kPaperEcbf;
+  } else {
+    rect.fail("barrier_model", "must be braking or paper_ecbf (got '" + barrier_model + "')");
+  }
+  braking.radio_latency_s = rect.number("radio_latency_s");
+  YamlReader brk = rect.child("braking");
+  braking.horizontal_budget_fraction = brk.number("horizontal_budget_fraction");
+  braking.vertical_budget_fraction = brk.number("vertical_budget_fraction");
+  braking.horizontal_wall_gain_per_s = brk.number("horizontal_wall_gain_per_s");
+  braking.horizontal_rate_per_s = brk.number("horizontal_rate_per_s");
+  braking.vertical_wall_gain_per_s = brk.number("vertical_wall_gain_per_s");
+  braking.vertical_rate_per_s = brk.number("vertical_rate_per_s");
+  braking.disturbance_time_constant_s = brk.number("disturbance_time_constant_s");
+  braking.max_disturbance_mps2 = brk.number("max_disturbance_mps2");
+  brk.rejectUnknownKeys();
   config.rectifier.qp_weight = rect.vector3("qp_weight", Eigen::Vector3d::Ones());
   YamlReader qp = rect.optionalChild("qp");
   config.rectifier.qp.max_iterations =

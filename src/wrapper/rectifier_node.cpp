@@ -252,6 +252,10 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
   s.thrust_pwm = d.command.thrust_pwm;
   s.thrust_n = pwmToThrust(config_.rectifier.rectifier.thrust_map, d.command.thrust_pwm);
   const CrazyflieCommand& input = step.rectifier_input;
+  const RectifierParams& rp = config_.rectifier.rectifier;
+  s.barrier_model = rp.barrier_model == BarrierModel::kBraking ? "braking" : "paper_ecbf";
+  s.mocap_latency_s = config_.rectifier.latency_compensation_s;
+  s.radio_latency_s = rp.barrier_model == BarrierModel::kBraking ? rp.braking.radio_latency_s : 0.0;
   if (step.rectified) {
     const RectifierResult& r = *step.result;
     const auto& barriers = core_.rectifier().barriers();
@@ -265,6 +269,15 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
     s.u_hat.y = r.u_hat_mps2.y();
     s.u_hat.z = r.u_hat_mps2.z();
     s.overridden = r.overridden;
+    s.tilt_clamped = r.tilt_clamped;
+    s.prediction_horizon_xy_s = r.prediction_horizon_xy_s;
+    s.prediction_horizon_z_s = r.prediction_horizon_z_s;
+    s.predicted_position.x = r.predicted_position_m.x();
+    s.predicted_position.y = r.predicted_position_m.y();
+    s.predicted_position.z = r.predicted_position_m.z();
+    s.disturbance.x = r.disturbance_mps2.x();
+    s.disturbance.y = r.disturbance_mps2.y();
+    s.disturbance.z = r.disturbance_mps2.z();
     s.constraints.resize(r.num_barriers);
     for (int i = 0; i < r.num_barriers; ++i) {
       s.constraints[i].name = barriers[i].name;

@@ -23,7 +23,9 @@ enum class BarrierModel : std::uint8_t {
   /// first-order lag prediction of attitude_lag_compensation_s. Kept to reproduce the paper.
   kPaperEcbf,
   /// The braking barrier of BrakingGains on the state predicted over the delay with the
-  /// commands in flight (CommandHistory), a_b a fraction of what the tilt and thrust limits give,
+  /// commands in flight (CommandHistory) and, as a second row, on the state now (which bounds
+  /// how far the path to the predicted state dips across a curved zero set where the delay model
+  /// is not exact), a_b a fraction of what the tilt and thrust limits give,
   /// and a speed limit derived for every keep-in cylinder: min(curvedWallSpeedLimit(), 0.1·R/D),
   /// the latter keeping the wall's turn over the delay D small (0.53 m/s for the paper's tube).
   kBraking,
@@ -131,9 +133,9 @@ struct RectifierResult {
   /// kPaperEcbf: attitude_lag_compensation_s (horizontal and vertical position alike).
   double prediction_horizon_xy_s = 0.0;
   double prediction_horizon_z_s = 0.0;
-  Eigen::Vector3d predicted_position_m = Eigen::Vector3d::Zero();   ///< Where they were judged.
+  Eigen::Vector3d predicted_position_m = Eigen::Vector3d::Zero();    ///< Where they were judged.
   Eigen::Vector3d predicted_velocity_mps = Eigen::Vector3d::Zero();  ///< With this velocity.
-  Eigen::Vector3d disturbance_mps2 = Eigen::Vector3d::Zero();  ///< d̂ used (kBraking only).
+  Eigen::Vector3d disturbance_mps2 = Eigen::Vector3d::Zero();        ///< d̂ used (kBraking only).
 };
 
 /// The supervisory safety rectifier of Fig. 3: pilot command → u (eq. (6)) → ECBF QP (eq. (10),
@@ -177,8 +179,8 @@ class Rectifier {
 
   RectifierParams params_;
   std::vector<NamedBarrier> barriers_;
-  std::array<BrakingGains, kMaxBarriers> braking_{};  ///< Per barrier, kBraking only.
-  CommandHistory history_;                            ///< û sent, kBraking only.
+  std::array<BrakingGains, kMaxBarriers> braking_{};            ///< Per barrier, kBraking only.
+  CommandHistory history_;                                      ///< û sent, kBraking only.
   Eigen::Vector3d disturbance_mps2_ = Eigen::Vector3d::Zero();  ///< d̂.
   Eigen::Vector3d observer_velocity_mps_ = Eigen::Vector3d::Zero();
   double observer_t_s_ = 0.0;

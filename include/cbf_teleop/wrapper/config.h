@@ -24,9 +24,17 @@ namespace wrapper {
 /// vehicle:
 ///   mass_kg: 0.033
 ///   max_tilt_deg: 30.0
+///   attitude_time_constant_s: 0.15   # the onboard loops' time constants (barrier_model: braking)
+///   motor_time_constant_s: 0.03
 ///   thrust_map: {c2_n_per_pwm2: 2.130295e-11, c1_n_per_pwm: 1.032633e-6, c0_n: 5.48456e-4,
 ///                num_rotors: 4, pwm_min: 0.0, pwm_max: 60000.0}
 /// rectifier:
+///   barrier_model: braking           # or paper_ecbf (eq. (10))
+///   radio_latency_s: 0.0
+///   braking: {horizontal_budget_fraction: 0.6, vertical_budget_fraction: 0.4,
+///             horizontal_wall_gain_per_s: 3, horizontal_rate_per_s: 2,
+///             vertical_wall_gain_per_s: 12, vertical_rate_per_s: 12,
+///             disturbance_time_constant_s: 1.0, max_disturbance_mps2: 2.0}
 ///   attitude_model: exact            # or small_angle
 ///   thrust_from_measured_tilt: true
 ///   max_compensated_tilt_deg: 40.0
