@@ -562,5 +562,84 @@ TEST(Barrier, FactoriesSetTheShape) {
   EXPECT_EQ(evaluateBarrier(degenerate, Eigen::Vector3d(1, 2, 3)).h, -0.5);
 }
 
+// ---------------------------------------------------------------------------------------------
+// The braking barrier (BrakingGains): the braking curve and what its row asks for.
+// ---------------------------------------------------------------------------------------------
+
+const BrakingGains kBraking{3.4, 3.0, 2.0};  // a_b [m/s²], k [1/s], α [1/s]
+
+TEST(BrakingBarrier, CurveIsZeroAtTheWallWithSlopeKAndContinuouslyDifferentiable) {
+  double slope = 0.0;
+  EXPECT_EQ(brakingSpeed(kBraking, 0.0, &slope), 0.0);
+  EXPECT_EQ(slope, kBraking.wall_gain_per_s);
+  const double e = 1e-7;
+  double slope_in = 0.0, slope_out = 0.0;
+  const double in = brakingSpeed(kBraking, e, &slope_in);
+  const double out = brakingSpeed(kBraking, -e, &slope_out);
+  EXPECT_NEAR(in / e, kBraking.wall_gain_per_s, 1e-5);
+  EXPECT_NEAR(out / -e, kBraking.wall_gain_per_s, 1e-12);
+  EXPECT_NEAR(slope_in, slope_out, 1e-5);
+  // Far from the wall: the speed from which a_b stops within h, less the offset v₀ = a_b/k.
+  const double v0 = kBraking.braking_mps2 / kBraking.wall_gain_per_s;
+  EXPECT_NEAR(brakingSpeed(kBraking, 1.0, nullptr), std::sqrt(2.0 * 3.4 + v0 * v0) - v0, 1e-12);
+}
+
+TEST(BrakingBarrier, OnTheCurveAFlatWallAsksForLessThanTheBrakingBudget) {
+  // Flying at v_max(h) straight at the x_max face of the box: the row −∇hᵀû ≤ b needs braking
+  // ∇hᵀû ≥ −b along the inward normal; on the curve that is < a_b, and tends to a_b far away.
+  const Barrier wall = Barrier::halfSpace(-Eigen::Vector3d::UnitX(), -1.0);
+  double worst = 0.0;
+  for (double h = 1e-4; h < 200.0; h *= 1.2) {
+    const Eigen::Vector3d r(1.0 - h, 0.0, 0.8);
+    const double v_n = brakingSpeed(kBraking, h, nullptr);
+    const EcbfRow row =
+        brakingRow(evaluateBarrier(wall, r), Eigen::Vector3d(v_n, 0.0, 0.0), kBraking);
+    const double demand = -row.b;  // along ∇h = −x: braking of û_x ≤ −demand
+    EXPECT_LT(demand, kBraking.braking_mps2) << "h " << h;
+    EXPECT_GT(demand, 0.0) << "h " << h;
+    worst = std::max(worst, demand);
+  }
+  EXPECT_GT(worst, 0.95 * kBraking.braking_mps2);  // far away the bound is nearly used
+}
+
+TEST(BrakingBarrier, InsideTheCurveItAsksForLessAndOutsideTheSetForAReturn) {
+  const Barrier wall = Barrier::halfSpace(-Eigen::Vector3d::UnitX(), -1.0);
+  // At rest 0.1 m inside: no braking needed (b > 0, the row allows moving towards the wall).
+  EXPECT_GT(brakingRow(evaluateBarrier(wall, {0.9, 0, 0.8}), Eigen::Vector3d::Zero(), kBraking).b,
+            0.0);
+  // At rest 2 cm outside: it asks for acceleration back inside, α·k·|h| = 0.12 m/s².
+  const EcbfRow out =
+      brakingRow(evaluateBarrier(wall, {1.02, 0, 0.8}), Eigen::Vector3d::Zero(), kBraking);
+  EXPECT_NEAR(-out.b, kBraking.rate_per_s * kBraking.wall_gain_per_s * 0.02, 1e-12);
+}
+
+TEST(BrakingBarrier, AtTheCurvedWallSpeedLimitTheTubeAsksForNoMoreThanTheTilt) {
+  // Keep-in cylinder R = 0.8 m: flying tangentially at the derived limit while closing on the
+  // wall on the braking curve, the radial acceleration asked for is braking + v²/R ≤ a_max.
+  const double a_max = 9.81 * std::tan(30.0 * kPi / 180.0);
+  const double radius = 0.8;
+  const double v_t = curvedWallSpeedLimit(a_max, kBraking.braking_mps2, radius);
+  EXPECT_NEAR(v_t * v_t / radius, a_max - kBraking.braking_mps2, 1e-12);
+  const Barrier outer = Barrier::verticalCylinder(Eigen::Vector3d::Zero(), radius, false);
+  for (double h = 1e-3; h < 0.1; h *= 1.5) {
+    // h = (R² − ρ²)/(2R) ⇒ ρ = √(R² − 2Rh); position on +x, inward normal −x.
+    const double rho = std::sqrt(radius * radius - 2.0 * radius * h);
+    const BarrierValue value = evaluateBarrier(outer, {rho, 0.0, 0.8});
+    const double v_n = brakingSpeed(kBraking, h, nullptr) / value.gradient.norm();
+    const EcbfRow row = brakingRow(value, Eigen::Vector3d(v_n, v_t, 0.0), kBraking);
+    // The row in terms of û_x: (−∇h)ₓ·û_x ≤ b with (−∇h)ₓ = ρ/R.
+    const double radial_demand = -row.b / (rho / radius);
+    EXPECT_LE(radial_demand, a_max + 1e-9) << "h " << h;
+  }
+}
+
+TEST(BrakingBarrier, RowMakesNoAllocation) {
+  const Barrier wall = Barrier::halfSpace(Eigen::Vector3d::UnitX(), -1.0);
+  const long before = g_allocations.load();
+  const EcbfRow row = brakingRow(evaluateBarrier(wall, {0.5, 0.2, 0.8}), {1, 0, 0}, kBraking);
+  EXPECT_EQ(g_allocations.load(), before);
+  EXPECT_TRUE(std::isfinite(row.b));
+}
+
 }  // namespace
 }  // namespace cbf_teleop

@@ -110,12 +110,9 @@ std::vector<std::string> activeBarriers(const Rectifier& rect, const RectifierRe
   return names;
 }
 
-/// Largest pitch a rectified command may have (RectifierParams::max_tilt_rad): θ_max for the
-/// small-angle model, atan(tan θ_max / cos θ_max) at zero roll for the exact one.
-double pitchLimit(const RectifierParams& p) {
-  if (p.acceleration_map.model == AttitudeModel::kSmallAngle) return p.max_tilt_rad;
-  return std::atan(std::tan(p.max_tilt_rad) / std::cos(p.max_tilt_rad));
-}
+/// Largest pitch a rectified command may have: RectifierParams::max_tilt_rad for every model
+/// (the exact model's rows alone would admit atan(tan θ_max / cos θ_max), 33.7° for 30°).
+double pitchLimit(const RectifierParams& p) { return p.max_tilt_rad; }
 
 /// Empty when the command is finite and within the tilt and PWM limits; else what is wrong.
 std::string limitViolation(const CrazyflieCommand& c, const RectifierParams& p) {
@@ -876,6 +873,183 @@ TEST(RectifierParams, VehicleThatCannotHoverAtMaxTiltIsRejected) {
   errors = p.validate();
   ASSERT_EQ(errors.size(), 1u) << joined(errors);
   EXPECT_TRUE(hasError(errors, "pwm_max")) << joined(errors);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Issue 14 item 4: the commanded tilt never exceeds the configured limit.
+// ---------------------------------------------------------------------------------------------
+
+TEST(RectifierTiltLimit, FullStickIntoAWallAtSpeedNeverCommandsMoreThanMaxTilt) {
+  // Exact model, 2.5 m/s towards the +x face with full forward stick: the QP's braking answer
+  // sits on the pitch row, which alone allows 33.7°; the command must stop at 30°.
+  for (bool measured_tilt : {true, false}) {
+    RectifierParams p = test::crazyflieRectifier(AttitudeModel::kExact, measured_tilt);
+    p.attitude_lag_compensation_s = 0.0;
+    Rectifier rect(p, boxBarriers());
+    RectifierResult r;
+    rect.step(pilotCommand(0.0, 30.0, 0.0, kHoverPwm), vehicle({0.5, 0.0, 0.8}, {2.5, 0, 0}), 0.0,
+              &r);
+    EXPECT_TRUE(r.overridden);
+    EXPECT_TRUE(r.tilt_clamped);
+    EXPECT_NEAR(r.command.pitch_rad, -p.max_tilt_rad, 1e-12) << "measured tilt " << measured_tilt;
+    EXPECT_LE(std::fabs(r.command.roll_rad), p.max_tilt_rad);
+    // û is what the clamped command gives.
+    const Eigen::Vector3d a = p.acceleration_map.toAcceleration(r.rectified, 0.0, 0.0);
+    EXPECT_LT((a - r.u_hat_mps2).norm(), 1e-9);
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// BarrierModel::kBraking.
+// ---------------------------------------------------------------------------------------------
+
+RectifierParams brakingParams() {
+  return test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
+}
+
+TEST(RectifierBraking, SafePilotPassesBitForBit) {
+  Rectifier rect(brakingParams(), boxBarriers());
+  RectifierResult r;
+  const CrazyflieCommand pilot = pilotCommand(3.0, -4.0, 0.2, kHoverPwm);
+  rect.step(pilot, vehicle({0.0, 0.1, 0.8}, {0.2, -0.1, 0.0}), 0.0, &r);
+  EXPECT_FALSE(r.overridden);
+  EXPECT_EQ(r.command.roll_rad, pilot.roll_rad);
+  EXPECT_EQ(r.command.pitch_rad, pilot.pitch_rad);
+  EXPECT_EQ(r.command.thrust_pwm, pilot.thrust_pwm);
+}
+
+TEST(RectifierBraking, BrakesBeforeTheWallWithinTheBudgetAndReportsTheHorizon) {
+  const RectifierParams p = brakingParams();
+  Rectifier rect(p, boxBarriers());
+  RectifierResult r;
+  rect.step(pilotCommand(0.0, 20.0, 0.0, kHoverPwm), vehicle({0.5, 0.0, 0.8}, {1.2, 0, 0}), 0.0,
+            &r);
+  EXPECT_TRUE(r.overridden);
+  EXPECT_EQ(r.qp.status, QpStatus::kOptimal);
+  EXPECT_LT(r.u_hat_mps2.x(), 0.0);  // braking
+  EXPECT_FALSE(r.tilt_clamped);
+  EXPECT_DOUBLE_EQ(r.prediction_horizon_xy_s, p.braking.horizontalDelayS());
+  EXPECT_DOUBLE_EQ(r.prediction_horizon_z_s, p.braking.verticalDelayS());
+  // No command sent yet: the prediction is constant velocity over the horizon.
+  EXPECT_NEAR(r.predicted_position_m.x(), 0.5 + 1.2 * p.braking.horizontalDelayS(), 1e-12);
+}
+
+TEST(RectifierBraking, TheCommandsInFlightMoveThePrediction) {
+  const RectifierParams p = brakingParams();
+  Rectifier rect(p, boxBarriers());
+  RectifierResult r;
+  const VehicleState s = vehicle({0.0, 0.0, 0.8}, Eigen::Vector3d::Zero());
+  const CrazyflieCommand push = pilotCommand(0.0, 20.0, 0.0, kHoverPwm);
+  // Ten commands sent at 0.00..0.09 s, each held 0.01 s; at t = 0.10 all of them are still in
+  // flight (D = 0.15 s) and act over the last 0.10 s of the horizon.
+  double dv = 0.0, dp = 0.0;
+  const double d = p.braking.horizontalDelayS();
+  ASSERT_GT(d, 0.1);
+  for (int k = 0; k < 10; ++k) {
+    rect.step(push, s, 0.01 * k, &r);
+    const double a = r.u_hat_mps2.x();
+    const double tau0 = d - 0.1 + 0.01 * k;  // when it starts acting, from the window's start
+    dv += a * 0.01;
+    dp += 0.5 * a * ((d - tau0) * (d - tau0) - (d - tau0 - 0.01) * (d - tau0 - 0.01));
+  }
+  rect.step(push, s, 0.1, &r);
+  EXPECT_GT(dv, 0.2);  // 20° of pitch, partly limited by the first-order rate
+  EXPECT_NEAR(r.predicted_velocity_mps.x(), dv, 1e-12);
+  EXPECT_NEAR(r.predicted_position_m.x(), dp, 1e-12);
+}
+
+TEST(RectifierBraking, TheTubeGetsASpeedLimitFromItsRadiusTheTiltAndTheDelay) {
+  const RectifierParams p = brakingParams();
+  Rectifier rect(p, test::scenarioBarriers("tube", false));
+  ASSERT_EQ(rect.barriers().size(), 5u);
+  const NamedBarrier& limit = rect.barriers().back();
+  EXPECT_EQ(limit.name, "tube/outer/speed_limit");
+  EXPECT_EQ(limit.barrier.shape, BarrierShape::kHorizontalSpeed);
+  // min(√((g tan 30° − 0.6 g tan 30°)·0.8), 0.1·0.8/0.15) = min(1.35, 0.533).
+  const double a_max = kGravity_mps2 * std::tan(30.0 * kDeg);
+  EXPECT_NEAR(std::sqrt(0.4 * a_max * 0.8), 1.346, 1e-3);
+  EXPECT_NEAR(limit.barrier.max_speed_mps, 0.1 * 0.8 / 0.15, 1e-12);
+  // The paper's model adds nothing.
+  Rectifier paper(test::crazyflieRectifier(AttitudeModel::kExact, true),
+                  test::scenarioBarriers("tube"));
+  EXPECT_EQ(paper.barriers().size(), 5u);  // tube (4) + its hand-set speed limit
+  EXPECT_EQ(paper.barriers().back().name, "speed_limit");
+}
+
+TEST(RectifierBraking, TheObserverLearnsAConstantVerticalError) {
+  // A vehicle 15 % heavier than configured hovers at the rectifier's hover command but sinks at
+  // g·(1 − 1/1.15) = 1.28 m/s²: feed the estimator's view of that and watch d̂_z converge.
+  // (Faces 100 m away, so that no barrier changes the hover command.)
+  RectifierParams p = brakingParams();
+  Rectifier rect(p, hugeBoxBarriers());
+  RectifierResult r;
+  const double sink = kGravity_mps2 * (1.0 - 1.0 / 1.15);
+  const CrazyflieCommand hover = pilotCommand(0.0, 0.0, 0.0, kHoverPwm);
+  for (int k = 0; k <= 600; ++k) {
+    const double t = 0.01 * k;
+    rect.step(hover, vehicle({0.0, 0.0, 0.8 - 0.5 * sink * t * t}, {0.0, 0.0, -sink * t}), t, &r);
+    ASSERT_FALSE(r.overridden) << t;
+  }
+  // T = 1 s, 6 s of data: e^−6 of the error is left.
+  EXPECT_NEAR(r.disturbance_mps2.z(), -sink, 0.01 * sink);
+  EXPECT_NEAR(r.disturbance_mps2.x(), 0.0, 1e-9);
+  // Without the observer the bias stays zero.
+  p.braking.disturbance_time_constant_s = 0.0;
+  Rectifier off(p, hugeBoxBarriers());
+  for (int k = 0; k <= 100; ++k) {
+    off.step(hover, vehicle({0.0, 0.0, 0.8}, {0.0, 0.0, -sink * 0.01 * k}), 0.01 * k, &r);
+  }
+  EXPECT_EQ(r.disturbance_mps2.z(), 0.0);
+}
+
+TEST(RectifierBraking, ResetForgetsTheCommandsAndTheBias) {
+  Rectifier rect(brakingParams(), boxBarriers());
+  RectifierResult first, again;
+  const VehicleState s = vehicle({0.0, 0.0, 0.8}, {0.3, 0.0, 0.0});
+  const CrazyflieCommand push = pilotCommand(0.0, 20.0, 0.0, kHoverPwm);
+  rect.step(push, s, 0.0, &first);
+  for (int k = 1; k < 50; ++k) rect.step(push, s, 0.01 * k, &again);
+  rect.reset();
+  rect.step(push, s, 1.0, &again);
+  EXPECT_EQ(again.predicted_position_m, first.predicted_position_m);
+  EXPECT_EQ(again.disturbance_mps2, first.disturbance_mps2);
+  EXPECT_EQ(again.command.pitch_rad, first.command.pitch_rad);
+}
+
+TEST(RectifierParams, BrakingParamsAreValidatedWithNamedKeys) {
+  struct Case {
+    std::string key;
+    std::function<void(BrakingModelParams*)> breakIt;
+  };
+  const std::vector<Case> cases = {
+      {"vehicle.attitude_time_constant_s",
+       [](BrakingModelParams* b) { b->attitude_time_constant_s = 0.0; }},
+      {"vehicle.motor_time_constant_s",
+       [](BrakingModelParams* b) { b->motor_time_constant_s = kNan; }},
+      {"rectifier.radio_latency_s", [](BrakingModelParams* b) { b->radio_latency_s = 0.5; }},
+      {"horizontal_budget_fraction",
+       [](BrakingModelParams* b) { b->horizontal_budget_fraction = 1.0; }},
+      {"vertical_budget_fraction",
+       [](BrakingModelParams* b) { b->vertical_budget_fraction = 0.0; }},
+      {"horizontal_wall_gain_per_s",
+       [](BrakingModelParams* b) { b->horizontal_wall_gain_per_s = 0.0; }},
+      {"horizontal_rate_per_s", [](BrakingModelParams* b) { b->horizontal_rate_per_s = 1e300; }},
+      {"vertical_wall_gain_per_s",
+       [](BrakingModelParams* b) { b->vertical_wall_gain_per_s = -1.0; }},
+      {"vertical_rate_per_s", [](BrakingModelParams* b) { b->vertical_rate_per_s = kInf; }},
+      {"disturbance_time_constant_s",
+       [](BrakingModelParams* b) { b->disturbance_time_constant_s = 0.01; }},
+      {"max_disturbance_mps2", [](BrakingModelParams* b) { b->max_disturbance_mps2 = 9.81; }},
+  };
+  EXPECT_TRUE(brakingParams().validate().empty()) << joined(brakingParams().validate());
+  for (const Case& c : cases) {
+    RectifierParams p = brakingParams();
+    c.breakIt(&p.braking);
+    EXPECT_TRUE(hasError(p.validate(), c.key)) << c.key << joined(p.validate());
+    // The paper's model does not use them.
+    p.barrier_model = BarrierModel::kPaperEcbf;
+    EXPECT_TRUE(p.validate().empty()) << c.key << joined(p.validate());
+  }
 }
 
 }  // namespace
