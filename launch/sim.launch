@@ -6,7 +6,7 @@
 <launch>
   <arg name="scenario" default="box" doc="box | tube | obstacle"/>
   <arg name="pilot" default="wall_pusher"
-       doc="wall_pusher | novice | circler | rammer | expert | none (joy from elsewhere)"/>
+       doc="wall_pusher | novice | circler | rammer | expert | bang_bang | none (joy from elsewhere)"/>
   <arg name="seed" default="1"/>
   <arg name="duration_s" default="0" doc="> 0: print the flight summary and stop after this long"/>
   <arg name="summary_file" default=""/>

@@ -109,12 +109,27 @@ ProfileTraits traits(PilotProfile profile) {
       return {1.5, 3.0, 2.5, 1.2, 0.1, 0.01, 0.1};
     case PilotProfile::kCircler:
       return {1.0, 4.0, 3.0, 2.0, 0.05, 0.005, 0.0};
+    case PilotProfile::kBangBang:
+    case PilotProfile::kScript:
+      // Blind sticks, no noise; the gains fly the common takeoff and landing.
+      return {1.0, 4.0, 3.0, 2.0, 0.0, 0.0, 0.0};
     case PilotProfile::kWallPusher:
     case PilotProfile::kRammer:
       break;
   }
   return {1.0, 4.0, 3.0, 2.0, 0.02, 0.005, 0.0};
 }
+
+// Uniform in [0, 1) from the engine's top 53 bits (the same numbers with every library).
+double uniform01(std::mt19937_64* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
+
+// −1, 0 or +1 with probability 1/3 each.
+double ternary(std::mt19937_64* rng) { return std::floor(3.0 * uniform01(rng)) - 1.0; }
+
+// The bang_bang pilot's own stream: a fixed function of the seed, apart from the noise stream.
+std::uint64_t segmentSeed(std::uint64_t seed) { return seed ^ 0xB4A6B4A6B4A6B4A6ULL; }
+
+constexpr std::size_t kMaxScriptSegments = 100000;
 
 // The eight compass directions, counter-clockwise from +x.
 Eigen::Vector2d compass(int k) {
@@ -134,7 +149,8 @@ Eigen::Vector2d compass(int k) {
 bool parsePilotProfile(const std::string& name, PilotProfile* profile) {
   if (profile == nullptr) return false;
   for (PilotProfile p : {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
-                         PilotProfile::kRammer, PilotProfile::kExpert}) {
+                         PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang,
+                         PilotProfile::kScript}) {
     if (name == toString(p)) {
       *profile = p;
       return true;
@@ -155,6 +171,10 @@ const char* toString(PilotProfile profile) {
       return "rammer";
     case PilotProfile::kExpert:
       return "expert";
+    case PilotProfile::kBangBang:
+      return "bang_bang";
+    case PilotProfile::kScript:
+      return "script";
   }
   return "unknown";
 }
@@ -199,6 +219,47 @@ const char* toString(PilotPhase phase) {
       return "done";
   }
   return "unknown";
+}
+
+// ------------------------------------------------------------------------------------------
+// Stick sequences.
+
+std::vector<std::string> StickSegment::validate() const {
+  std::vector<std::string> e;
+  if (!(std::isfinite(duration_s) && duration_s > 0.0 && duration_s <= 60.0)) {
+    e.emplace_back("duration_s: must be in (0, 60]");
+  }
+  auto stick = [&e](double x, double lo, const char* key) {
+    if (!(std::isfinite(x) && x >= lo && x <= 1.0)) {
+      e.push_back(std::string(key) + (lo < 0.0 ? ": must be in [-1, 1]" : ": must be in [0, 1]"));
+    }
+  };
+  stick(roll, -1.0, "roll");
+  stick(pitch, -1.0, "pitch");
+  stick(yaw, -1.0, "yaw");
+  stick(thrust, 0.0, "thrust");
+  return e;
+}
+
+StickSegment drawBangBangSegment(std::mt19937_64* rng) {
+  StickSegment s;
+  s.duration_s = kBangBangMinHold_s + (kBangBangMaxHold_s - kBangBangMinHold_s) * uniform01(rng);
+  s.roll = ternary(rng);
+  s.pitch = ternary(rng);
+  s.thrust = uniform01(rng);
+  s.yaw = kBangBangYawStick * ternary(rng);
+  return s;
+}
+
+std::vector<StickSegment> bangBangScript(std::uint64_t seed, double total_s) {
+  std::mt19937_64 rng(segmentSeed(seed));
+  std::vector<StickSegment> script;
+  double t = 0.0;
+  do {
+    script.push_back(drawBangBangSegment(&rng));
+    t += script.back().duration_s;
+  } while (std::isfinite(total_s) && t < total_s);
+  return script;
 }
 
 // ------------------------------------------------------------------------------------------
@@ -273,6 +334,16 @@ std::vector<std::string> PilotParams::validate() const {
   } else if (std::isfinite(rate_hz) && rate_hz > 0.0 &&
              !(1.5 * reaction_time_s * rate_hz < Pilot::kHistorySize - 1)) {
     e.emplace_back("reaction_time_s: 1.5 * reaction_time_s * rate_hz must be below 127 samples");
+  }
+  if (profile == PilotProfile::kScript) {
+    if (script.empty() || script.size() > kMaxScriptSegments) {
+      e.emplace_back("script: the script profile needs 1 to 100000 segments");
+    }
+    for (std::size_t i = 0; i < script.size() && i < kMaxScriptSegments; ++i) {
+      for (const std::string& m : script[i].validate()) {
+        e.push_back("script[" + std::to_string(i) + "]." + m);
+      }
+    }
   }
   if (!(duration_s >= kPilotFlightStart_s)) {  // +inf passes, NaN fails.
     e.emplace_back("duration_s: must be at least 5.5 s (the end of the takeoff), or +inf");
@@ -647,6 +718,13 @@ void Pilot::reset() {
   circler_direction_ = uniform() < 0.5 ? 1.0 : -1.0;
   circler_gain_ = 0.7 + 0.6 * uniform();
   circler_lean_ = 0.7 + 0.4 * uniform();
+  segment_rng_.seed(segmentSeed(params_.seed));
+  segment_ = StickSegment();
+  segment_index_ = 0;
+  segment_end_s_ = 0.0;
+  if (params_.profile == PilotProfile::kBangBang) segment_ = drawBangBangSegment(&segment_rng_);
+  if (params_.profile == PilotProfile::kScript) segment_ = params_.script.front();
+  segment_end_s_ = segment_.duration_s;
   noise_roll_ = noise_pitch_ = noise_yaw_ = noise_thrust_ = NoiseFilter();
 
   started_ = false;
@@ -800,7 +878,29 @@ void Pilot::flyProfile(double tau_s, const PilotObservation& seen) {
     case PilotProfile::kCircler:
       flyCircler(tau_s, seen);
       return;
+    case PilotProfile::kBangBang:
+    case PilotProfile::kScript:
+      flySticks(tau_s);
+      return;
   }
+}
+
+void Pilot::flySticks(double tau_s) {
+  // Samples only move forward in time: advance segment by segment (a long gap in the calls
+  // walks through the segments it skipped, so the sequence does not depend on the call times).
+  while (tau_s >= segment_end_s_) {
+    if (params_.profile == PilotProfile::kBangBang) {
+      segment_ = drawBangBangSegment(&segment_rng_);
+    } else {
+      segment_index_ = (segment_index_ + 1) % params_.script.size();
+      segment_ = params_.script[segment_index_];
+    }
+    segment_end_s_ += segment_.duration_s;
+  }
+  stick_roll_ = segment_.roll;
+  stick_pitch_ = segment_.pitch;
+  stick_yaw_ = segment_.yaw;
+  stick_thrust_ = segment_.thrust;
 }
 
 void Pilot::flyManoeuvres(double tau_s, const PilotObservation& seen) {

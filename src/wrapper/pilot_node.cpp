@@ -20,8 +20,8 @@ std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeCo
   const std::string profile_name = p.text("profile");
   PilotProfile profile = PilotProfile::kExpert;
   if (!parsePilotProfile(profile_name, &profile)) {
-    p.fail("profile",
-           "must be wall_pusher, novice, circler, rammer or expert (got '" + profile_name + "')");
+    p.fail("profile", "must be wall_pusher, novice, circler, rammer, expert or bang_bang (got '" +
+                          profile_name + "')");
   }
   const std::uint64_t seed = static_cast<std::uint64_t>(p.integer("seed"));
   const double duration_s = p.number("duration_s", std::numeric_limits<double>::infinity());

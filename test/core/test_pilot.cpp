@@ -41,8 +41,9 @@ constexpr double kMass_kg = 0.033;
 constexpr double kPlantStep_s = 0.002;
 
 const PilotProfile kProfiles[] = {PilotProfile::kWallPusher, PilotProfile::kNovice,
-                                  PilotProfile::kCircler, PilotProfile::kRammer,
-                                  PilotProfile::kExpert};
+                                  PilotProfile::kCircler,    PilotProfile::kRammer,
+                                  PilotProfile::kExpert,     PilotProfile::kBangBang,
+                                  PilotProfile::kScript};
 const PilotSceneKind kScenes[] = {PilotSceneKind::kBox, PilotSceneKind::kTube,
                                   PilotSceneKind::kObstacle};
 
@@ -101,7 +102,10 @@ Eigen::Vector3d startFor(PilotSceneKind kind) {
 }
 
 PilotParams paramsFor(PilotProfile profile, PilotSceneKind kind, std::uint64_t seed = 1) {
-  return crazyfliePilotParams(profile, paperPilotScene(kind), seed);
+  PilotParams p = crazyfliePilotParams(profile, paperPilotScene(kind), seed);
+  // A 10 s script, flown cyclically (the bang_bang sticks of the same seed).
+  if (profile == PilotProfile::kScript) p.script = bangBangScript(seed, 10.0);
+  return p;
 }
 
 /// Calls the pilot every plant step, like a lock-step simulation; `each` sees every step.
@@ -309,7 +313,8 @@ TEST(Pilot, OutputsFiniteLimitedQuantised) {
       EXPECT_EQ(bad, 0) << what;
       EXPECT_EQ(unquantised, 0) << what;
       EXPECT_GT(max_thrust, 0.5 * params.thrust_pwm_max) << what;  // It flew.
-      if (profile == PilotProfile::kWallPusher || profile == PilotProfile::kRammer) {
+      if (profile == PilotProfile::kWallPusher || profile == PilotProfile::kRammer ||
+          profile == PilotProfile::kBangBang || profile == PilotProfile::kScript) {
         EXPECT_EQ(max_tilt, params.max_tilt_rad) << what;  // Full stick is exactly full.
       }
     }
@@ -627,6 +632,140 @@ TEST(Novice, WandersToTheWallsAndBack) {
 }
 
 // After duration_s the pilot descends, cuts thrust and holds disarm; the vehicle lands gently.
+// GIVEN the bang_bang pilot for 120 s of flight THEN after the takeoff roll and pitch are only
+// ever −1, 0 or +1 full stick, every one of the 9 combinations (4 of them full diagonals) is
+// flown, yaw is only 0 or ±50 %, thrust covers [0, 1] of full stick, and the sticks change
+// only at segment ends, each held 0.3–2 s (to the 50 Hz sample); and seeds differ.
+TEST(BangBang, SlamsTheSticksHoldingEachSegmentForAWhile) {
+  PilotParams params = paramsFor(PilotProfile::kBangBang, PilotSceneKind::kBox, 4);
+  params.duration_s = kPilotFlightStart_s + 120.0;
+  Pilot pilot(params);
+  Plant plant;
+  const double res = params.stick_resolution;
+  int bad_tilt = 0, bad_yaw = 0, combos[3][3] = {}, changes = 0;
+  double thrust_min = 1.0, thrust_max = 0.0, hold_min = 1e9, hold_max = 0.0, last_change = -1.0;
+  CrazyflieCommand last;
+  fly(&pilot, &plant, params.duration_s, [&](double t, const PilotOutput& out, Plant*) {
+    if (t < kPilotFlightStart_s || !out.new_sample) return;
+    const CrazyflieCommand& c = out.command;
+    const double roll = c.roll_rad / params.max_tilt_rad, pitch = c.pitch_rad / params.max_tilt_rad;
+    const double yaw = c.yaw_rate_radps / params.max_yaw_rate_radps;
+    const double thrust = c.thrust_pwm / params.thrust_pwm_max;
+    auto isTernary = [](double x) { return x == -1.0 || x == 0.0 || x == 1.0; };
+    if (!isTernary(roll) || !isTernary(pitch)) {
+      ++bad_tilt;
+    } else {
+      ++combos[static_cast<int>(roll) + 1][static_cast<int>(pitch) + 1];
+    }
+    if (!(yaw == 0.0 || std::fabs(std::fabs(yaw) - 0.5) <= res)) ++bad_yaw;
+    thrust_min = std::min(thrust_min, thrust);
+    thrust_max = std::max(thrust_max, thrust);
+    const bool changed = c.roll_rad != last.roll_rad || c.pitch_rad != last.pitch_rad ||
+                         c.yaw_rate_radps != last.yaw_rate_radps || c.thrust_pwm != last.thrust_pwm;
+    if (changed) {
+      if (last_change >= 0.0) {
+        hold_min = std::min(hold_min, t - last_change);
+        hold_max = std::max(hold_max, t - last_change);
+      }
+      last_change = t;
+      ++changes;
+    }
+    last = c;
+  });
+  EXPECT_EQ(bad_tilt, 0);
+  EXPECT_EQ(bad_yaw, 0);
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j)
+      EXPECT_GT(combos[i][j], 0) << "roll " << i - 1 << " pitch " << j - 1;
+  }
+  EXPECT_LT(thrust_min, 0.05);
+  EXPECT_GT(thrust_max, 0.95);
+  const double sample_s = 1.0 / params.rate_hz;
+  EXPECT_GE(hold_min, kBangBangMinHold_s - sample_s - 1e-9);
+  EXPECT_LE(hold_max, kBangBangMaxHold_s + sample_s + 1e-9);
+  EXPECT_GT(changes, 120.0 / kBangBangMaxHold_s);  // 60 to 260 segments in 120 s.
+  EXPECT_LT(changes, 120.0 / kBangBangMinHold_s);
+
+  // Other seeds, other sticks.
+  const std::vector<StickSegment> a = bangBangScript(4, 30.0), b = bangBangScript(5, 30.0);
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  EXPECT_NE(a[0].duration_s, b[0].duration_s);
+  double total = 0.0;
+  for (const StickSegment& s : a) {
+    EXPECT_TRUE(s.validate().empty());
+    total += s.duration_s;
+  }
+  EXPECT_GE(total, 30.0);
+  EXPECT_LT(total - a.back().duration_s, 30.0);  // No more segments than needed.
+}
+
+// GIVEN a script pilot flying bangBangScript(seed, T) THEN for T seconds of flight its output
+// is bit for bit the bang_bang pilot's with that seed; after the script's end it starts over.
+TEST(ScriptPilot, FliesTheBangBangSticksAndRepeats) {
+  const double flight_s = 40.0;
+  PilotParams bang = paramsFor(PilotProfile::kBangBang, PilotSceneKind::kTube, 21);
+  PilotParams script = bang;
+  script.profile = PilotProfile::kScript;
+  script.script = bangBangScript(21, flight_s);
+  Pilot pb(bang), ps(script);
+  Plant plant_b, plant_s;
+  plant_b.r = plant_s.r = startFor(PilotSceneKind::kTube);
+  int mismatches = 0;
+  const int steps = static_cast<int>((kPilotFlightStart_s + flight_s) / kPlantStep_s);
+  for (int k = 0; k < steps; ++k) {
+    const double t = k * kPlantStep_s;
+    const PilotOutput ob = pb.update(t, plant_b.observe());
+    const PilotOutput os = ps.update(t, plant_s.observe());
+    if (!sameOutput(ob, os)) ++mismatches;
+    plant_b.step(ob.command, bang.thrust_map, kPlantStep_s);
+    plant_s.step(os.command, script.thrust_map, kPlantStep_s);
+  }
+  EXPECT_EQ(mismatches, 0);
+
+  // Two segments, 0.5 s and 1 s: at flight time τ the sticks are segment ⌊τ mod 1.5⌋'s.
+  PilotParams two = paramsFor(PilotProfile::kScript, PilotSceneKind::kBox, 1);
+  two.script.assign(2, StickSegment());
+  two.script[0] = {0.5, 1.0, 0.0, 0.0, 0.2};
+  two.script[1] = {1.0, 0.0, -1.0, 0.5, 0.9};
+  Pilot pilot(two);
+  Plant plant;
+  int wrong = 0, checked = 0;
+  fly(&pilot, &plant, kPilotFlightStart_s + 6.0, [&](double t, const PilotOutput& out, Plant*) {
+    const double tau = t - kPilotFlightStart_s;
+    if (tau < 0.0 || !out.new_sample) return;
+    const double phase = std::fmod(tau + 1e-9, 1.5);
+    if (std::fabs(phase - 0.5) < 0.03 || phase < 0.03 || phase > 1.47) return;  // Edges.
+    const StickSegment& want = phase < 0.5 ? two.script[0] : two.script[1];
+    ++checked;
+    if (std::fabs(out.command.roll_rad - want.roll * two.max_tilt_rad) > 1e-4 ||
+        std::fabs(out.command.pitch_rad - want.pitch * two.max_tilt_rad) > 1e-4 ||
+        std::fabs(out.command.thrust_pwm - want.thrust * two.thrust_pwm_max) > 2.0) {
+      ++wrong;
+    }
+  });
+  EXPECT_GT(checked, 250);
+  EXPECT_EQ(wrong, 0);
+}
+
+TEST(ScriptPilot, RejectsAMissingOrBadScriptByName) {
+  PilotParams p = paramsFor(PilotProfile::kScript, PilotSceneKind::kBox);
+  p.script.clear();
+  std::vector<std::string> errors = p.validate();
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0].rfind("script:", 0), 0u) << errors[0];
+  p.script.assign(3, StickSegment{1.0, 0.0, 0.0, 0.0, 0.5});
+  EXPECT_TRUE(p.validate().empty());
+  p.script[2].thrust = 1.5;
+  p.script[1].duration_s = 0.0;
+  errors = p.validate();
+  ASSERT_EQ(errors.size(), 2u);
+  EXPECT_EQ(errors[0], "script[1].duration_s: must be in (0, 60]");
+  EXPECT_EQ(errors[1], "script[2].thrust: must be in [0, 1]");
+  p.profile = PilotProfile::kBangBang;  // The other profiles ignore the script.
+  EXPECT_TRUE(p.validate().empty());
+}
+
 TEST(Pilot, LandsAndDisarmsAfterDuration) {
   PilotParams params = paramsFor(PilotProfile::kExpert, PilotSceneKind::kBox, 1);
   params.duration_s = 15.0;

@@ -93,13 +93,52 @@ enum class PilotProfile {
   /// 0.27/0.38 m in x, 0.23/0.32 m in y — the 0.55 m y gap cannot give 0.25 and 0.35 m). The
   /// paper's box is 0.4 m tall: the vertical margin is 0.2 m at best (~0.18 m flown).
   kExpert,
+  /// [—] The new user who slams the sticks (issue 12): blind to the vehicle, a seeded sequence of
+  /// segments, each held for a duration uniform in [0.3, 2] s, in which roll and pitch are each
+  /// independently full stick −1, 0 or +1 (so a third of the pushes are on one axis and four
+  /// ninths full diagonals), thrust is uniform anywhere in [0, 1] of full stick and yaw is −50 %,
+  /// 0 or +50 % of full yaw rate; no noise. The sequence is bangBangScript(seed, ·): a script
+  /// pilot flying that script flies the same sticks.
+  kBangBang,
+  /// [—] Flies PilotParams::script (piecewise-constant sticks, see StickSegment) blind, from the
+  /// start of the flight, and starts it over when it ends. What the falsifier's worst flights are
+  /// replayed with.
+  kScript,
 };
 
-/// "wall_pusher", "novice", "circler", "rammer", "expert" → profile. False (and *profile
-/// untouched) for anything else or a null pointer.
+/// "wall_pusher", "novice", "circler", "rammer", "expert", "bang_bang", "script" → profile.
+/// False (and *profile untouched) for anything else or a null pointer.
 bool parsePilotProfile(const std::string& name, PilotProfile* profile);
 /// The name parsePilotProfile() accepts; never null.
 const char* toString(PilotProfile profile);
+
+/// One piece of a piecewise-constant stick sequence (profiles bang_bang and script), in
+/// normalised sticks: roll = roll_rad / max_tilt_rad, pitch = pitch_rad / max_tilt_rad (REP-103
+/// signs: +roll banks right, towards body −y; +pitch noses down, towards body +x), yaw =
+/// yaw_rate / max_yaw_rate_radps, thrust = thrust_pwm / thrust_pwm_max.
+struct StickSegment {
+  double duration_s = 0.0;  ///< How long the sticks are held [s], in (0, 60].
+  double roll = 0.0;        ///< In [−1, 1].
+  double pitch = 0.0;       ///< In [−1, 1].
+  double yaw = 0.0;         ///< In [−1, 1].
+  double thrust = 0.0;      ///< In [0, 1].
+
+  /// Every violated rule as "key: rule" (empty when valid).
+  std::vector<std::string> validate() const;
+};
+
+/// Bounds of the bang_bang pilot's hold time [s] and yaw stick.
+constexpr double kBangBangMinHold_s = 0.3;
+constexpr double kBangBangMaxHold_s = 2.0;
+constexpr double kBangBangYawStick = 0.5;
+
+/// The next bang_bang segment from `rng` (see PilotProfile::kBangBang): five draws, in the order
+/// duration, roll, pitch, thrust, yaw, each from the engine's top 53 bits.
+StickSegment drawBangBangSegment(std::mt19937_64* rng);
+
+/// The first segments of the bang_bang pilot with this seed, at least total_s long in all
+/// (total_s ≥ 0 and finite): what Pilot flies for PilotProfile::kBangBang with that seed.
+std::vector<StickSegment> bangBangScript(std::uint64_t seed, double total_s);
 
 /// Which of the paper's scenarios the pilot aims at.
 enum class PilotSceneKind {
@@ -168,6 +207,9 @@ struct PilotParams {
   double flight_height_m = 0.0;
   /// Landing starts this long after the first update [s]; ≥ kPilotFlightStart_s, may be +∞.
   double duration_s = 0.0;
+  /// PilotProfile::kScript only: the sticks it flies from kPilotFlightStart_s on, cyclically;
+  /// at least one segment, at most 100,000, each valid. Ignored by the other profiles.
+  std::vector<StickSegment> script;
 
   /// Every violated rule as "key: rule" (empty when valid), all at once; thrust map messages
   /// are prefixed "thrust_map.", scene messages "scene.".
@@ -300,6 +342,7 @@ class Pilot {
   void flyManoeuvres(double tau_s, const PilotObservation& seen);
   void flyPath(double tau_s, const PilotObservation& seen);
   void flyCircler(double tau_s, const PilotObservation& seen);
+  void flySticks(double tau_s);
   Eigen::Vector2d gentleTo(const Eigen::Vector2d& target_xy, const PilotObservation& seen) const;
   double altitudeAcceleration(double z_ref_m, double vz_ref_mps, double az_ff_mps2,
                               const PilotObservation& seen, bool integrate);
@@ -330,6 +373,11 @@ class Pilot {
   double noise_gain_ = 0.0;  ///< Makes their output unit-variance.
   double circler_speed_mps_ = 0.0, circler_direction_ = 1.0;
   double circler_gain_ = 1.0, circler_lean_ = 1.0;
+  /// bang_bang: its own stream, so its sticks do not depend on the noise draws.
+  std::mt19937_64 segment_rng_;
+  StickSegment segment_;           ///< bang_bang, script: the segment being flown.
+  std::size_t segment_index_ = 0;  ///< script: index of segment_ in params_.script.
+  double segment_end_s_ = 0.0;     ///< Flight time at which segment_ ends [s].
 
   // Script state.
   bool started_ = false;
