@@ -22,8 +22,21 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
 
   const double dt = 1.0 / config.control_rate_hz;
   const long steps = std::lround(config.duration_s * config.control_rate_hz);
+  // Commands on their way over the radio, oldest first (a ring: no allocation in the loop).
+  struct InFlight {
+    double arrival_s;
+    CrazyflieCommand command;
+  };
+  std::vector<InFlight> radio(
+      static_cast<std::size_t>(std::ceil(config.radio_latency_s * config.control_rate_hz)) + 2);
+  std::size_t radio_head = 0, radio_count = 0;
   for (long k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * dt;
+    while (radio_count > 0 && radio[radio_head].arrival_s <= t + 1e-9) {
+      sim.setCommand(radio[radio_head].command, radio[radio_head].arrival_s);
+      radio_head = (radio_head + 1) % radio.size();
+      --radio_count;
+    }
     sim.stepTo(t);
     MocapSample sample;
     while (sim.popMocap(t, &sample)) {
@@ -43,7 +56,13 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
 
     const SupervisedStep& step = supervised.step(t);
     const SupervisorDecision& decision = *step.decision;
-    sim.setCommand(decision.command, t);
+    if (config.radio_latency_s > 0.0 && radio_count < radio.size()) {
+      radio[(radio_head + radio_count) % radio.size()] = {t + config.radio_latency_s,
+                                                          decision.command};
+      ++radio_count;
+    } else {
+      sim.setCommand(decision.command, t);
+    }
 
     monitor.addTruth(t, truth.position_m);
     if (step.rectified && decision.mode == FlightMode::kArmed) {

@@ -103,6 +103,10 @@ std::vector<std::string> QuadrotorSimParams::validate() const {
   }
   checkNonNegative(torque_to_thrust_ratio_m, "torque_to_thrust_ratio_m", &e);
   checkPositive(motor_time_constant_s, "motor_time_constant_s", &e);
+  if (!thrust_axis_tilt_rad.allFinite() ||
+      !(thrust_axis_tilt_rad.cwiseAbs().maxCoeff() <= 10.0 * kDegToRad)) {
+    e.push_back("thrust_axis_tilt_rad: each component must be in [-10 deg, 10 deg]");
+  }
 
   if (!finite(physics_step_s) || !(physics_step_s > 0.0) || !(physics_step_s <= 0.01)) {
     e.push_back("physics_step_s: must be in (0, 0.01]");
@@ -176,6 +180,10 @@ std::vector<std::string> QuadrotorSimParams::validate() const {
   }
   checkNonNegative(mocap_position_noise_std_m, "mocap_position_noise_std_m", &e);
   checkNonNegative(mocap_orientation_noise_std_rad, "mocap_orientation_noise_std_rad", &e);
+  if (!finite(mocap_dropout_fraction) || !(mocap_dropout_fraction >= 0.0) ||
+      !(mocap_dropout_fraction <= 0.9)) {
+    e.push_back("mocap_dropout_fraction: must be in [0, 0.9]");
+  }
   return e;
 }
 
@@ -228,6 +236,20 @@ QuadrotorSimParams crazyflie2SimParams() {
   p.mocap_orientation_noise_std_rad = 0.003;
   p.seed = 1;
   return p;
+}
+
+AttitudeControllerGains scaleAttitudeResponse(const AttitudeControllerGains& gains,
+                                              double time_scale) {
+  // With t' = s·t, J·θ̈ = k_r·(k_a·(θ_ref − θ) − θ̇) + … keeps its form when both proportional
+  // gains scale by 1/s, the integral gains by 1/s² and the derivative gain not at all.
+  AttitudeControllerGains g = gains;
+  const double s = time_scale;
+  g.angle_kp_per_s /= s;
+  g.angle_ki_per_s2 /= s * s;
+  g.angle_integral_limit_rad_s *= s;
+  g.rate_kp_pwm_s_per_rad /= s;
+  g.rate_ki_pwm_per_rad /= s * s;
+  return g;
 }
 
 const char* crashReasonName(CrashReason reason) {
@@ -300,6 +322,7 @@ void QuadrotorSim::resetCommon(double t_s) {
   std::uint64_t s = params_.seed;
   wind_rng_.seed(splitMix64(&s));
   mocap_rng_.seed(splitMix64(&s));
+  dropout_rng_.seed(splitMix64(&s));
   wind_has_spare_ = mocap_has_spare_ = false;
   wind_spare_ = mocap_spare_ = 0.0;
   mocap_head_ = mocap_count_ = 0;
@@ -504,6 +527,8 @@ void QuadrotorSim::integrateFlight() {
   const Eigen::Vector4d thrust0 = state_.motor_thrust_n;
   const Eigen::Vector4d target = motor_target_thrust_n_;
   const Eigen::Vector3d wind = state_.wind_force_n;
+  const Eigen::Vector3d thrust_axis =
+      rotationZxy(params_.thrust_axis_tilt_rad.x(), params_.thrust_axis_tilt_rad.y(), 0.0).col(2);
 
   // The motor lag has a closed form for a held input; RK4 samples it at its stage times.
   auto thrustAt = [&](double t) -> Eigen::Vector4d {
@@ -517,8 +542,8 @@ void QuadrotorSim::integrateFlight() {
     d.position = x.velocity;
     const Eigen::Vector3d drag =
         -rot * params_.body_linear_drag_n_per_mps.cwiseProduct(rot.transpose() * x.velocity);
-    d.velocity =
-        (rot.col(2) * f.sum() + wind + drag) / m - Eigen::Vector3d(0.0, 0.0, params_.gravity_mps2);
+    d.velocity = (rot * thrust_axis * f.sum() + wind + drag) / m -
+                 Eigen::Vector3d(0.0, 0.0, params_.gravity_mps2);
     // q̇ = ½·q ⊗ (0, Ω), eq. (4).
     const Eigen::Vector3d& w = x.body_rate;
     const Eigen::Vector4d& qc = x.quaternion;
@@ -644,6 +669,9 @@ void QuadrotorSim::sampleMocap() {
   s.orientation =
       (state_.orientation * quaternionExp(params_.mocap_orientation_noise_std_rad * noise))
           .normalized();
+  // Drawn for every sample, so the stream does not depend on which samples were lost.
+  const double u = static_cast<double>(dropout_rng_() >> 11) * 0x1.0p-53;
+  if (u < params_.mocap_dropout_fraction) return;
   if (mocap_count_ == kMocapBufferSize) {
     mocap_head_ = (mocap_head_ + 1) % kMocapBufferSize;
     --mocap_count_;

@@ -29,7 +29,11 @@ struct ClosedLoopConfig {
   SupervisorParams supervisor;
   JoystickMapping joystick;
   PilotParams pilot;
-  double control_rate_hz = 100.0;                     ///< rectifier_node's rate_hz.
+  double control_rate_hz = 100.0;  ///< rectifier_node's rate_hz.
+  /// Radio latency [s], in [0, 0.5]: a command sent at t reaches the vehicle's firmware at
+  /// t + this (the crazyradio link and the firmware's setpoint queue). The rectifier is not
+  /// told; latency_compensation_s is what it assumes of all latencies.
+  double radio_latency_s = 0.0;
   double duration_s = 60.0;                           ///< Simulated time [s].
   Eigen::Vector3d start_m = Eigen::Vector3d::Zero();  ///< On the floor.
   double start_yaw_rad = 0.0;
@@ -45,7 +49,8 @@ struct ClosedLoopStep {
 };
 
 /// Flies it. Mocap poses are stamped with their delivery time (as vrpn_client_ros does by
-/// default), so the estimator sees the latency only through latency_compensation_s.
+/// default), so the estimator sees the latency only through latency_compensation_s. Commands
+/// reach the simulator radio_latency_s after they were computed, in order.
 /// `on_step` (optional) sees every control step. Preconditions: every part validates.
 FlightSummary runClosedLoop(const ClosedLoopConfig& config,
                             const std::function<void(const ClosedLoopStep&)>& on_step = nullptr);

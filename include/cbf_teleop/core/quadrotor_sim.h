@@ -71,6 +71,11 @@ struct QuadrotorSimParams {
   /// First-order lag of each rotor's thrust towards eq. (13) of its PWM [s]: τ·Ḟ_i = F_i* − F_i.
   /// ≥ physics_step_s.
   double motor_time_constant_s = 0.0;
+  /// Misalignment of the thrust axis in the body frame that mocap sees (markers or motors
+  /// mounted askew): roll, pitch [rad] about body x, y, each in [−10°, 10°]. The rotors push
+  /// along rotationZxy(roll, pitch, 0)·e₃ in body axes, so a vehicle the attitude loop holds
+  /// level drifts at g·tan of the tilt (a trim error). 0 = aligned.
+  Eigen::Vector2d thrust_axis_tilt_rad = Eigen::Vector2d::Zero();
 
   // --- Integration and controller timing ---
   double physics_step_s = 0.0;      ///< Fixed RK4 step [s], in (0, 0.01].
@@ -104,6 +109,9 @@ struct QuadrotorSimParams {
   double mocap_latency_s = 0.0;  ///< Sample taken at t is delivered at t + latency, ≥ 0.
   double mocap_position_noise_std_m = 0.0;       ///< Gaussian, per axis, ≥ 0.
   double mocap_orientation_noise_std_rad = 0.0;  ///< Gaussian rotation vector, per axis, ≥ 0.
+  /// Each sample is lost (never delivered) with this probability, in [0, 0.9]; from its own
+  /// random stream, so the noise of the delivered samples does not change. 0 = none.
+  double mocap_dropout_fraction = 0.0;
 
   /// Seed of every random process (wind, mocap noise). Same seed + same calls → bit-identical.
   std::uint64_t seed = 0;
@@ -120,6 +128,16 @@ struct QuadrotorSimParams {
 /// floor crash at > 0.5 m/s or > 45°, no obstacles, no wind, no drag, mocap 100 Hz with 10 ms
 /// latency, 1 mm and 0.003 rad noise, seed 1.
 QuadrotorSimParams crazyflie2SimParams();
+
+/// The attitude-loop gains of `gains` retuned so that the closed attitude loop responds
+/// `time_scale` times slower (> 1) or faster (< 1): angle and rate kp divided by the scale, their
+/// ki by its square, the angle-integral bound multiplied by it, the rate kd and the yaw loop
+/// unchanged. On a rigid body without motor lag and saturation this stretches every attitude
+/// response in time exactly by time_scale; with the Crazyflie's 30 ms motor lag the 63 % time of
+/// a 20° step changes by the scale to within 5 % for scales in [0.7, 1.3] (test_perturbation).
+/// Precondition: time_scale > 0 and finite.
+AttitudeControllerGains scaleAttitudeResponse(const AttitudeControllerGains& gains,
+                                              double time_scale);
 
 /// Exact (ground-truth) state of the simulated vehicle.
 struct QuadrotorState {
@@ -316,6 +334,7 @@ class QuadrotorSim {
   // Random processes: separate streams so that turning wind on does not change mocap noise.
   std::mt19937_64 wind_rng_;
   std::mt19937_64 mocap_rng_;
+  std::mt19937_64 dropout_rng_;
   bool wind_has_spare_ = false, mocap_has_spare_ = false;
   double wind_spare_ = 0.0, mocap_spare_ = 0.0;
 
