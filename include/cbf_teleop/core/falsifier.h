@@ -1,0 +1,87 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <Eigen/Core>
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/closed_loop.h"
+#include "cbf_teleop/core/pilot.h"
+
+namespace cbf_teleop {
+
+/// Settings of the adversarial search (falsify()). No physical defaults to get wrong: the
+/// defaults are the issue-12 falsifier (12 segments of 0.3–2 s, 15 s of flight after the
+/// takeoff, 2000 flights).
+struct FalsifierParams {
+  int segments = 12;             ///< Stick segments per flight, in [1, 200].
+  double min_segment_s = 0.3;    ///< Shortest hold [s], > 0.
+  double max_segment_s = 2.0;    ///< Longest hold [s], ≥ min_segment_s, ≤ 60.
+  double flight_s = 15.0;        ///< Flown after the takeoff script [s], in (0, 600].
+  int budget = 2000;             ///< Flights in all, ≥ 1.
+  int population = 40;           ///< Flights per generation, ≥ 2.
+  int generations = 10;          ///< Generations per restart, ≥ 1.
+  double elite_fraction = 0.15;  ///< Share of a generation the next is fitted to, in (0, 0.5].
+  double smoothing = 0.7;        ///< Weight of the new fit in the mean and std, in (0, 1].
+  double min_std = 0.03;         ///< Floor of the per-coordinate std (unit cube), in [0, 0.5].
+  double yaw_max = 1.0;          ///< |yaw stick| searched, in [0, 1].
+  std::uint64_t seed = 1;        ///< Seeds every restart (std::mt19937_64).
+  int threads = 1;               ///< Flights flown in parallel, in [1, 64]; the result does not
+                                 ///< depend on it.
+
+  /// Every violated rule as "key: rule" (empty when valid).
+  std::vector<std::string> validate() const;
+};
+
+/// How bad one flight was for the safe set, judged on the ground truth by FlightMonitor.
+struct FlightScore {
+  /// max over the barriers that were satisfied once of −min h [m]: > 0 is the depth of the
+  /// deepest exit, ≤ 0 the closest approach from inside. A crash adds kCrashScore_m.
+  double score_m = -1e9;
+  double depth_m = 0.0;  ///< max(0, deepest exit) [m].
+  std::string barrier;   ///< Where (the deepest barrier), "" if none was ever satisfied.
+  double time_s = 0.0;   ///< When, closed-loop time [s].
+  bool crashed = false;
+  std::string crash;
+};
+
+/// Added to a crashed flight's score so the search prefers crashes to any exit [m].
+constexpr double kCrashScore_m = 1.0;
+
+/// The score of a finished flight.
+FlightScore scoreFlight(const FlightSummary& summary);
+
+/// `base` flown by the script pilot with `script` for kPilotFlightStart_s + flight_s of closed
+/// loop (the pilot does not land). Everything else — vehicle, perturbation, seeds — is base's.
+ClosedLoopConfig scriptedFlight(const ClosedLoopConfig& base,
+                                const std::vector<StickSegment>& script, double flight_s);
+
+/// What falsify() found.
+struct FalsifierResult {
+  std::vector<StickSegment> worst_script;  ///< Replay with scriptedFlight(base, ·, flight_s).
+  FlightScore worst;
+  Eigen::Vector3d worst_position_m = Eigen::Vector3d::Zero();  ///< True position at worst.time_s.
+  int flights = 0;                                             ///< Flights flown.
+  int restarts = 0;
+  std::vector<double> restart_best_score_m;  ///< Best score of each restart.
+  /// The first generation of the first restart is bang_bang-like random sticks: its best score,
+  /// to compare the search with random flights of the same count.
+  double first_generation_best_m = -1e9;
+};
+
+/// Searches piecewise-constant stick sequences (roll, pitch, thrust, yaw, and each segment's
+/// hold time) for the deepest exit from base's safe set: the cross-entropy method on the unit
+/// cube of 5·segments coordinates, restarted every `generations` generations with a fresh seed
+/// (seed, restart). Each restart's first generation is bang_bang sticks (drawBangBangSegment(),
+/// its hold mapped onto [min_segment_s, max_segment_s], its yaw clipped to yaw_max); each later one
+/// from independent normals (clipped to the cube) fitted to the previous elite plus the
+/// restart's best, mean and std smoothed. Every flight shares base's simulator seed (the same
+/// noise: common random numbers). Deterministic for a seed whatever `threads`. `progress`
+/// (optional) is called after every generation with (flights so far, best so far).
+FalsifierResult falsify(const ClosedLoopConfig& base, const FalsifierParams& params,
+                        const std::function<void(int, const FlightScore&)>& progress = nullptr);
+
+}  // namespace cbf_teleop
