@@ -1,0 +1,114 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/closed_loop.h"
+#include "cbf_teleop/core/falsifier.h"
+#include "cbf_teleop/core/perturbation.h"
+
+namespace cbf_teleop {
+
+/// A pilot of the envelope run: a profile, or (kScript) a stick script such as the falsifier's
+/// worst flight.
+struct EnvelopePilot {
+  std::string name;  ///< For the table: the profile's name, or e.g. "falsifier:tube:1".
+  PilotProfile profile = PilotProfile::kExpert;
+  std::vector<StickSegment> script;  ///< kScript only.
+};
+
+/// One scenario of the envelope run: its nominal flight (vehicle, rectifier, barriers, start;
+/// the pilot's profile, seed and script are replaced per flight) and the pilots that fly it.
+struct EnvelopeScenario {
+  std::string name;
+  ClosedLoopConfig nominal;
+  std::vector<EnvelopePilot> pilots;
+};
+
+/// What the envelope run flies.
+struct EnvelopeSpec {
+  std::vector<EnvelopeScenario> scenarios;
+  int flights = 0;         ///< In all, ≥ 1.
+  double flight_s = 30.0;  ///< Closed-loop duration of each flight [s], ≥ kPilotFlightStart_s.
+  std::uint64_t seed = 1;  ///< Seeds the perturbations, simulators and pilots.
+  bool perturb = true;     ///< False: every flight nominal (Perturbation()).
+  PerturbationRanges ranges = issue12PerturbationRanges();
+  int threads = 1;  ///< Flights flown in parallel, in [1, 64]; the result does not depend on it.
+
+  /// Every violated rule as "key: rule" (empty when valid).
+  std::vector<std::string> validate() const;
+};
+
+/// One flight of the envelope run.
+struct EnvelopeFlight {
+  int scenario = 0;  ///< Index into EnvelopeSpec::scenarios.
+  int pilot = 0;     ///< Index into that scenario's pilots.
+  bool expert = false;
+  Perturbation perturbation;
+  bool inside_target = false;  ///< insideIssue12Target(perturbation).
+  FlightScore score;
+  long steps = 0;  ///< Rectifier steps while armed.
+  long overridden_steps = 0;
+  double airborne_s = 0.0;
+  bool finite_commands = true;  ///< Every command sent to the vehicle was finite.
+};
+
+/// Flight i flies scenario i mod S, that scenario's pilot (i div S) mod P, a perturbation drawn
+/// with a seed made from (seed, i) (or none), and simulator and pilot seeds made from them too:
+/// any flight can be flown again alone from (spec, i) (envelopeFlightConfig()). `progress`
+/// (optional) is called after every flight with the number done, one call at a time.
+std::vector<EnvelopeFlight> runEnvelope(const EnvelopeSpec& spec,
+                                        const std::function<void(int)>& progress = nullptr);
+
+/// The closed-loop configuration of flight i of runEnvelope() (what it flies), and its
+/// perturbation in *perturbation (if not null).
+ClosedLoopConfig envelopeFlightConfig(const EnvelopeSpec& spec, int i, Perturbation* perturbation);
+
+/// One axis of the table: a perturbation's magnitude along it (|error| for two-sided ones,
+/// |log2| of the motor-lag scale), its bins, and the target's bound (+∞: the target allows the
+/// whole drawn range).
+struct EnvelopeAxis {
+  const char* name;
+  const char* unit;
+  double (*magnitude)(const Perturbation&);
+  std::vector<double> bin_edges;  ///< Increasing; values past the last edge go in the last bin.
+  double target_max;
+};
+
+/// The axes of issue 12's perturbations, in table units (ms, Hz, %, ×, deg, m/s², mm).
+std::vector<EnvelopeAxis> issue12EnvelopeAxes();
+
+/// Flights, exits deeper than exit_m, worst depth, crashes, and the share of the expert's rectifier
+/// steps that were overridden, over a set of flights.
+struct EnvelopeStats {
+  int flights = 0;
+  int exits = 0;
+  double worst_m = 0.0;
+  int crashes = 0;
+  long expert_steps = 0;
+  long expert_overridden = 0;
+  void add(const EnvelopeFlight& f, double exit_m);
+  double expertOverriddenPercent() const;
+};
+
+/// Where the envelope ends along one axis: among the flights whose every other axis is within
+/// the target's bound, the smallest magnitude along this axis of a flight that exited by more
+/// than exit_m or crashed (failed = false when none did: it holds over the whole range flown).
+struct EnvelopeEdge {
+  bool failed = false;
+  double first_failure = 0.0;  ///< In the axis' unit.
+  double largest_flown = 0.0;  ///< Largest magnitude flown among those flights.
+  int flights = 0;
+};
+EnvelopeEdge envelopeEdge(const std::vector<EnvelopeFlight>& flights,
+                          const std::vector<EnvelopeAxis>& axes, std::size_t axis, double exit_m);
+
+/// The table for people (fixed-width text): all flights, inside and outside the target, by
+/// scenario, by pilot, then every axis bin by bin, then the envelope edges.
+std::string formatEnvelopeTable(const EnvelopeSpec& spec,
+                                const std::vector<EnvelopeFlight>& flights, double exit_m = 0.02);
+
+}  // namespace cbf_teleop
