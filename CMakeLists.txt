@@ -127,6 +127,10 @@ foreach(src ${CBF_TELEOP_EXECUTABLES})
   target_link_libraries(${name} cbf_teleop_wrapper)
   install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
+# The closed-loop tools read the package's configuration files from here unless told otherwise.
+foreach(tool falsify envelope)
+  target_compile_definitions(${tool} PRIVATE CBF_TELEOP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
+endforeach()
 
 cbf_teleop_add_benchmarks()
 

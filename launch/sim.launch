@@ -6,8 +6,10 @@
 <launch>
   <arg name="scenario" default="box" doc="box | tube | obstacle"/>
   <arg name="pilot" default="wall_pusher"
-       doc="wall_pusher | novice | circler | rammer | expert | bang_bang | none (joy from elsewhere)"/>
+       doc="wall_pusher | novice | circler | rammer | expert | bang_bang | script (script_file:=…) | none (joy from elsewhere)"/>
   <arg name="seed" default="1"/>
+  <arg name="script_file" default=""
+       doc="pilot:=script: a stick script, e.g. the falsifier's worst flight (falsify --out FILE)"/>
   <arg name="duration_s" default="0" doc="> 0: print the flight summary and stop after this long"/>
   <arg name="summary_file" default=""/>
   <arg name="rviz" default="false"/>
@@ -48,6 +50,7 @@
     <rosparam command="load" file="$(find cbf_teleop)/config/crazyflie2.yaml"/>
     <rosparam command="load" file="$(find cbf_teleop)/config/joystick/$(arg joystick).yaml"/>
     <rosparam command="load" file="$(find cbf_teleop)/config/scenarios/$(arg scenario).yaml"/>
+    <rosparam if="$(eval script_file != '')" command="load" file="$(arg script_file)"/>
     <param name="pilot/profile" value="$(arg pilot)"/>
     <param name="pilot/seed" value="$(arg seed)"/>
     <remap from="rectifier_status" to="rectifier_node/status"/>

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 
+#include "cbf_teleop/wrapper/closed_loop_config.h"
 #include "cbf_teleop/wrapper/config.h"
 #include "cbf_teleop/wrapper/conversions.h"
 #include "cbf_teleop/wrapper/yaml_reader.h"
@@ -20,11 +21,15 @@ std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeCo
   const std::string profile_name = p.text("profile");
   PilotProfile profile = PilotProfile::kExpert;
   if (!parsePilotProfile(profile_name, &profile)) {
-    p.fail("profile", "must be wall_pusher, novice, circler, rammer, expert or bang_bang (got '" +
-                          profile_name + "')");
+    p.fail("profile",
+           "must be wall_pusher, novice, circler, rammer, expert, bang_bang or script (got '" +
+               profile_name + "')");
   }
   const std::uint64_t seed = static_cast<std::uint64_t>(p.integer("seed"));
   const double duration_s = p.number("duration_s", std::numeric_limits<double>::infinity());
+  // A stick script (profile script), e.g. the falsifier's worst flight: falsify --out FILE.
+  const std::vector<StickSegment> script =
+      p.has("script") ? readStickScript(p, "script") : std::vector<StickSegment>();
   p.rejectUnknownKeys();
 
   // The scene the pilot aims at, from the scenario's constraints.
@@ -56,6 +61,7 @@ std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeCo
   PilotNodeConfig config;
   config.pilot = crazyfliePilotParams(profile, scene, seed);
   config.pilot.duration_s = duration_s;
+  config.pilot.script = script;
 
   YamlReader vehicle = top.child("vehicle");
   config.pilot.mass_kg = vehicle.number("mass_kg");

@@ -30,7 +30,7 @@ class LaunchFiles(unittest.TestCase):
 
     def test_sim(self):
         for scenario in ("box", "tube", "obstacle"):
-            for pilot in ("wall_pusher", "novice", "circler", "rammer", "expert"):
+            for pilot in ("wall_pusher", "novice", "circler", "rammer", "expert", "bang_bang"):
                 self.check("sim.launch", ["/rectifier_node", "/quadrotor_sim_node", "/pilot_node"],
                            "scenario:=" + scenario, "pilot:=" + pilot)
         code, out = nodes("sim.launch", "pilot:=none")

@@ -23,8 +23,9 @@ struct PilotNodeConfig {
   JoystickMapping joystick;
 };
 
-/// Loads `pilot: {profile, seed, duration_s}`, `vehicle`, `joystick` and `scenario`; every error
-/// as "key: rule".
+/// Loads `pilot: {profile, seed, duration_s, script}` (script: the stick script of profile
+/// script, readStickScript(); optional otherwise), `vehicle`, `joystick` and `scenario`; every
+/// error as "key: rule".
 std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeConfig* out);
 
 /// A scripted pilot that publishes sensor_msgs/Joy on `joy` like a gamepad (axes in [−1, 1] at

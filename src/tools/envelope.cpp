@@ -1,0 +1,189 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+// envelope: issue 12's envelope run — thousands of lock-step closed-loop flights over the
+// scenarios x pilots (the scripted profiles, bang_bang and the falsifier's worst flights) x
+// perturbations drawn per flight (core/envelope.h) with the package's configuration files;
+// prints the table by perturbation bin and the envelope edges, and writes them to a file.
+// scripts/envelope.sh runs it as the README states. Exit code 0: done, 1: error.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/envelope.h"
+#include "cbf_teleop/wrapper/closed_loop_config.h"
+#include "cbf_teleop/wrapper/config.h"
+
+namespace {
+
+using namespace cbf_teleop;
+
+constexpr char kUsage[] =
+    "usage: envelope [--flights N] [--flight-s T] [--seed S] [--threads N] [--nominal]\n"
+    "                [--scenarios box,tube,obstacle] [--scripts A.yaml,B.yaml,...]\n"
+    "                [--out TABLE.txt] [--csv FLIGHTS.csv] [--config-dir DIR]\n"
+    "Flies N lock-step flights (default 10000 of 30 s) over the scenarios x pilots (wall_pusher,\n"
+    "novice, circler, rammer, expert, bang_bang and each --scripts file, a falsify --out file,\n"
+    "in its own scenario) x a perturbation drawn per flight from issue 12's ranges (--nominal:\n"
+    "none), on --threads threads (default 2), with the configuration in DIR (default: this\n"
+    "package's config/). Prints and writes the table; --csv writes one row per flight.\n";
+
+std::vector<std::string> split(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
+}
+
+/// Reads a falsify --out file's scenario and sticks; false (message printed) on an error.
+bool readScript(const std::string& path, std::string* scenario, std::vector<StickSegment>* script) {
+  YAML::Node root;
+  std::string why;
+  if (!wrapper::loadYamlFile(path, &root, &why)) {
+    std::fprintf(stderr, "envelope: %s\n", why.c_str());
+    return false;
+  }
+  std::vector<std::string> errors;
+  wrapper::YamlReader top(root, "", &errors);
+  *scenario = top.child("falsifier").text("scenario");
+  wrapper::YamlReader pilot = top.child("pilot");
+  *script = wrapper::readStickScript(pilot, "script");
+  for (const std::string& e : errors)
+    std::fprintf(stderr, "envelope: %s: %s\n", path.c_str(), e.c_str());
+  return errors.empty();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  EnvelopeSpec spec;
+  spec.flights = 10000;
+  spec.flight_s = 30.0;
+  spec.threads = 2;
+  std::vector<std::string> scenarios = {"box", "tube", "obstacle"}, scripts;
+  std::string out, csv, config_dir = CBF_TELEOP_CONFIG_DIR;
+  for (int i = 1; i < argc; ++i) {
+    const std::string key = argv[i];
+    if (key == "--nominal") {
+      spec.perturb = false;
+      continue;
+    }
+    if (key == "-h" || key == "--help" || i + 1 >= argc) {
+      std::fprintf(stderr, "%s", kUsage);
+      return 1;
+    }
+    const std::string v = argv[++i];
+    if (key == "--flights") {
+      spec.flights = std::atoi(v.c_str());
+    } else if (key == "--flight-s") {
+      spec.flight_s = std::atof(v.c_str());
+    } else if (key == "--seed") {
+      spec.seed = std::strtoull(v.c_str(), nullptr, 10);
+    } else if (key == "--threads") {
+      spec.threads = std::atoi(v.c_str());
+    } else if (key == "--scenarios") {
+      scenarios = split(v);
+    } else if (key == "--scripts") {
+      scripts = split(v);
+    } else if (key == "--out") {
+      out = v;
+    } else if (key == "--csv") {
+      csv = v;
+    } else if (key == "--config-dir") {
+      config_dir = v;
+    } else {
+      std::fprintf(stderr, "envelope: unknown option %s\n%s", key.c_str(), kUsage);
+      return 1;
+    }
+  }
+
+  for (const std::string& name : scenarios) {
+    EnvelopeScenario s;
+    s.name = name;
+    const std::vector<std::string> errors =
+        wrapper::loadClosedLoopConfig(config_dir, name, PilotProfile::kExpert, 1, &s.nominal);
+    for (const std::string& e : errors) std::fprintf(stderr, "envelope: %s\n", e.c_str());
+    if (!errors.empty()) return 1;
+    for (PilotProfile p : {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
+                           PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang}) {
+      s.pilots.push_back(EnvelopePilot{toString(p), p, {}});
+    }
+    spec.scenarios.push_back(s);
+  }
+  for (const std::string& path : scripts) {
+    std::string scenario;
+    std::vector<StickSegment> script;
+    if (!readScript(path, &scenario, &script)) return 1;
+    bool placed = false;
+    for (EnvelopeScenario& s : spec.scenarios) {
+      if (s.name != scenario) continue;
+      const std::string base = path.substr(path.find_last_of('/') + 1);
+      s.pilots.push_back(EnvelopePilot{"falsifier " + base, PilotProfile::kScript, script});
+      placed = true;
+    }
+    if (!placed)
+      std::fprintf(stderr, "envelope: %s is for %s, not flown\n", path.c_str(), scenario.c_str());
+  }
+  const std::vector<std::string> bad = spec.validate();
+  for (const std::string& e : bad) std::fprintf(stderr, "envelope: %s\n", e.c_str());
+  if (!bad.empty()) return 1;
+
+  std::printf("envelope: %d flights of %.0f s, seed %llu, %s, %d threads\n", spec.flights,
+              spec.flight_s, static_cast<unsigned long long>(spec.seed),
+              spec.perturb ? "perturbations of issue 12's ranges" : "nominal", spec.threads);
+  std::fflush(stdout);
+  const auto start = std::chrono::steady_clock::now();
+  const std::vector<EnvelopeFlight> flights = runEnvelope(spec, [&](int done) {
+    if (done % 100 == 0 || done == spec.flights) {
+      const double s =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      std::fprintf(stderr, "\r%6d / %d flights, %.1f flights/s   ", done, spec.flights, done / s);
+    }
+  });
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::fprintf(stderr, "\n");
+  char header[256];
+  std::snprintf(header, sizeof(header),
+                "%d flights of %.0f s (%.1f h simulated) in %.0f s wall on %d threads: %.1f "
+                "flights/s\n",
+                spec.flights, spec.flight_s, spec.flights * spec.flight_s / 3600.0, wall_s,
+                spec.threads, spec.flights / wall_s);
+  const std::string table = std::string(header) + formatEnvelopeTable(spec, flights);
+  std::printf("%s", table.c_str());
+  if (!out.empty()) {
+    std::ofstream f(out);
+    f << table;
+    if (!f) {
+      std::fprintf(stderr, "envelope: cannot write %s\n", out.c_str());
+      return 1;
+    }
+    std::printf("wrote %s\n", out.c_str());
+  }
+  if (!csv.empty()) {
+    std::ofstream f(csv);
+    f << "flight,scenario,pilot,inside_target,score_m,depth_m,barrier,time_s,crashed,steps,"
+         "overridden_steps,airborne_s,finite_commands,perturbation\n";
+    for (std::size_t i = 0; i < flights.size(); ++i) {
+      const EnvelopeFlight& fl = flights[i];
+      const EnvelopeScenario& s = spec.scenarios[fl.scenario];
+      char row[512];
+      std::snprintf(row, sizeof(row), "%zu,%s,%s,%d,%.6f,%.6f,%s,%.2f,%d,%ld,%ld,%.2f,%d,\"%s\"\n",
+                    i, s.name.c_str(), s.pilots[fl.pilot].name.c_str(), fl.inside_target ? 1 : 0,
+                    fl.score.score_m, fl.score.depth_m, fl.score.barrier.c_str(), fl.score.time_s,
+                    fl.score.crashed ? 1 : 0, fl.steps, fl.overridden_steps, fl.airborne_s,
+                    fl.finite_commands ? 1 : 0, fl.perturbation.format().c_str());
+      f << row;
+    }
+    if (!f) {
+      std::fprintf(stderr, "envelope: cannot write %s\n", csv.c_str());
+      return 1;
+    }
+  }
+  return 0;
+}
