@@ -12,8 +12,8 @@ rectifier:
     vertical_budget_fraction: 0.4    # of the thrust range at the tilt limit (mass +-15 %)
     horizontal_wall_gain_per_s: 3.0  # slope of v_max at the wall: return speed per m outside
     horizontal_rate_per_s: 2.0       # alpha of d/dt(v_max - v_n) >= -alpha (v_max - v_n)
-    vertical_wall_gain_per_s: 12.0
-    vertical_rate_per_s: 12.0
+    vertical_wall_gain_per_s: 8.0
+    vertical_rate_per_s: 8.0
     disturbance_time_constant_s: 1.0 # observer of mass / thrust-map / trim / wind errors; 0 = off
     max_disturbance_mps2: 2.0
   # exact: the thrust direction of eq. (3); small_angle: the paper's eq. (6)/(7) as written.

@@ -28,8 +28,8 @@ inline BrakingModelParams crazyflieBraking() {
   b.vertical_budget_fraction = 0.4;
   b.horizontal_wall_gain_per_s = 3.0;
   b.horizontal_rate_per_s = 2.0;
-  b.vertical_wall_gain_per_s = 12.0;
-  b.vertical_rate_per_s = 12.0;
+  b.vertical_wall_gain_per_s = 8.0;
+  b.vertical_rate_per_s = 8.0;
   b.disturbance_time_constant_s = 1.0;
   b.max_disturbance_mps2 = 2.0;
   return b;
