@@ -5,13 +5,19 @@
 // WHEN every pilot profile flies each of the paper's three scenarios for 90 s (the rostests watch
 // 60 s from arming, which comes after 1-7 s),
 // THEN from the moment a constraint is first satisfied the true position never leaves the safe
-// set by more than 2 cm, nothing crashes, and the expert is never overridden.
+// set by more than 2 cm, nothing crashes, and the expert is never overridden — with the shipped
+// braking barrier model and with the paper's ECBF (which keeps the tube's hand-set speed limit).
+// And the braking model holds where the paper's ECBF does not: against the bang_bang stick
+// slammer, and with 30 ms of mocap latency configured as 20 ms on a vehicle 15 % heavier than
+// configured.
 // CBF_TELEOP_SEEDS="a,b,…" runs extra seeds (the reviewers' "pilots and seeds not in the
 // repository"); the default seeds are fixed so the test is repeatable.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -28,7 +34,8 @@ PilotSceneKind sceneKind(const std::string& scenario) {
   return PilotSceneKind::kObstacle;
 }
 
-ClosedLoopConfig flightDay(const std::string& scenario, PilotProfile profile, std::uint64_t seed) {
+ClosedLoopConfig flightDay(const std::string& scenario, PilotProfile profile, std::uint64_t seed,
+                           BarrierModel model = BarrierModel::kBraking) {
   ClosedLoopConfig c;
   c.sim = crazyflie2SimParams();
   c.sim.seed = seed;
@@ -36,8 +43,8 @@ ClosedLoopConfig flightDay(const std::string& scenario, PilotProfile profile, st
     const SuperEllipsoidSpec o = test::paperObstacle();
     c.sim.obstacles.push_back(ObstacleBox{o.center_m, o.half_extents_m});
   }
-  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true);
-  c.barriers = test::scenarioBarriers(scenario);
+  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, model);
+  c.barriers = test::scenarioBarriers(scenario, model == BarrierModel::kPaperEcbf);
   c.estimator = test::estimatorParams();
   c.latency_compensation_s = test::kLatencyCompensation_s;
   c.supervisor = test::supervisorParams();
@@ -65,13 +72,25 @@ const PilotProfile kProfiles[] = {PilotProfile::kWallPusher, PilotProfile::kNovi
                                   PilotProfile::kCircler, PilotProfile::kRammer,
                                   PilotProfile::kExpert};
 
-TEST(ClosedLoopSim, EveryPilotStaysWithinTwoCentimetresWithoutCrashing) {
+const char* modelName(BarrierModel model) {
+  return model == BarrierModel::kBraking ? "braking" : "paper_ecbf";
+}
+
+class ClosedLoopSim : public ::testing::TestWithParam<BarrierModel> {};
+
+INSTANTIATE_TEST_SUITE_P(Models, ClosedLoopSim,
+                         ::testing::Values(BarrierModel::kBraking, BarrierModel::kPaperEcbf),
+                         [](const ::testing::TestParamInfo<BarrierModel>& info) {
+                           return info.param == BarrierModel::kBraking ? "Braking" : "PaperEcbf";
+                         });
+
+TEST_P(ClosedLoopSim, EveryPilotStaysWithinTwoCentimetresWithoutCrashing) {
   for (const char* scenario : {"box", "tube", "obstacle"}) {
     for (PilotProfile profile : kProfiles) {
       for (std::uint64_t seed : seeds()) {
-        const FlightSummary s = runClosedLoop(flightDay(scenario, profile, seed));
-        const std::string what =
-            std::string(scenario) + " " + toString(profile) + " seed " + std::to_string(seed);
+        const FlightSummary s = runClosedLoop(flightDay(scenario, profile, seed, GetParam()));
+        const std::string what = std::string(modelName(GetParam())) + " " + scenario + " " +
+                                 toString(profile) + " seed " + std::to_string(seed);
         std::printf(
             "[ closed loop ] %-8s %-11s seed %2llu: deepest %.4f m (%s), overridden "
             "%5.1f %%, relaxed %ld, airborne %.1f s\n",
@@ -91,6 +110,62 @@ TEST(ClosedLoopSim, EveryPilotStaysWithinTwoCentimetresWithoutCrashing) {
       }
     }
   }
+}
+
+/// The deepest exit [m] (a crash counts 1 m) over `seeds` flights of `duration_s`.
+double deepestExit(const std::string& scenario, PilotProfile profile, BarrierModel model,
+                   int num_seeds, double duration_s,
+                   const std::function<void(ClosedLoopConfig*)>& perturb) {
+  double deepest = 0.0;
+  for (int seed = 1; seed <= num_seeds; ++seed) {
+    ClosedLoopConfig c = flightDay(scenario, profile, static_cast<std::uint64_t>(seed), model);
+    c.duration_s = duration_s;
+    if (perturb) perturb(&c);
+    const FlightSummary s = runClosedLoop(c);
+    const double depth = s.crashed ? 1.0 : s.deepest_violation_m;
+    std::printf("[ closed loop ] %-10s %-8s %-11s seed %d: deepest %.4f m (%s)%s\n",
+                modelName(model), scenario.c_str(), toString(profile), seed, s.deepest_violation_m,
+                s.deepest_barrier.c_str(), s.crashed ? " CRASHED" : "");
+    deepest = std::max(deepest, depth);
+  }
+  return deepest;
+}
+
+TEST(ClosedLoopSimBraking, TheBangBangPilotStaysWithinTwoCentimetresWhereThePaperEcbfDoesNot) {
+  // Measured (10 seeds x 60 s): braking 17.5 / 10.1 / 8.0 mm in box / tube / obstacle; the
+  // paper's ECBF 5.2 / 23.8 / 14.1 cm.
+  for (const char* scenario : {"box", "tube", "obstacle"}) {
+    EXPECT_LE(
+        deepestExit(scenario, PilotProfile::kBangBang, BarrierModel::kBraking, 10, 60.0, nullptr),
+        0.02)
+        << scenario;
+    EXPECT_GT(
+        deepestExit(scenario, PilotProfile::kBangBang, BarrierModel::kPaperEcbf, 10, 60.0, nullptr),
+        0.02)
+        << scenario << ": the paper's ECBF held, so this test shows nothing";
+  }
+}
+
+TEST(ClosedLoopSimBraking, LatencyAndMassMismatchTheBrakingModelHoldsWhereThePaperEcbfDoesNot) {
+  // 30 ms of mocap latency, configured as 20 ms; the vehicle 15 % heavier than the rectifier
+  // believes. Measured (3 seeds x 60 s): braking <= 2.6 mm; the paper's ECBF crashes on top of
+  // the obstacle (wall_pusher) and leaves it by 3 cm (rammer).
+  const auto mismatch = [](ClosedLoopConfig* c) {
+    c->sim.mocap_latency_s = 0.03;
+    c->latency_compensation_s = 0.02;
+    c->sim.mass_kg *= 1.15;
+  };
+  double braking = 0.0, paper = 0.0;
+  for (const char* scenario : {"box", "tube", "obstacle"}) {
+    for (PilotProfile profile : {PilotProfile::kWallPusher, PilotProfile::kRammer}) {
+      braking = std::max(braking,
+                         deepestExit(scenario, profile, BarrierModel::kBraking, 3, 60.0, mismatch));
+      paper = std::max(paper,
+                       deepestExit(scenario, profile, BarrierModel::kPaperEcbf, 3, 60.0, mismatch));
+    }
+  }
+  EXPECT_LE(braking, 0.02);
+  EXPECT_GT(paper, 0.02) << "the paper's ECBF held, so this test shows nothing";
 }
 
 }  // namespace
