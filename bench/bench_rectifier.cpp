@@ -1,7 +1,8 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-// Rectifier step time for the paper's three scenarios, heap allocations per step, and the
-// lock-step closed loop's speed (simulated seconds per wall second).
-//   bench_rectifier [--benchmark_filter=...]
+// Rectifier step time for the paper's three scenarios and both barrier models (mean, and p50 /
+// p99 / max of single steps timed one by one), heap allocations per step, and the lock-step
+// closed loop's speed (simulated seconds per wall second).
+//   taskset -c 1 bench_rectifier [--benchmark_filter=...]
 #include <benchmark/benchmark.h>
 
 #include <atomic>
@@ -14,6 +15,7 @@
 #include "../test/core/scenarios.h"
 #include "cbf_teleop/core/closed_loop.h"
 #include "cbf_teleop/core/rectifier.h"
+#include "latency_timer.h"
 
 namespace {
 std::atomic<long> g_allocations{0};
@@ -64,9 +66,9 @@ std::vector<Sample> samples(const std::string& scenario) {
   return out;
 }
 
-void rectifierStep(benchmark::State& st, const std::string& scenario) {
-  Rectifier rectifier(test::crazyflieRectifier(AttitudeModel::kExact, true),
-                      test::scenarioBarriers(scenario));
+void rectifierStep(benchmark::State& st, const std::string& scenario, BarrierModel model) {
+  Rectifier rectifier(test::crazyflieRectifier(AttitudeModel::kExact, true, model),
+                      test::scenarioBarriers(scenario, model == BarrierModel::kPaperEcbf));
   const std::vector<Sample> input = samples(scenario);
   RectifierResult out;
   std::size_t i = 0;
@@ -82,17 +84,35 @@ void rectifierStep(benchmark::State& st, const std::string& scenario) {
   st.counters["allocs/step"] = benchmark::Counter(
       static_cast<double>(g_allocations.load() - allocations_before) / st.iterations());
   st.counters["overridden"] = benchmark::Counter(static_cast<double>(overridden) / st.iterations());
+  // Single steps timed one by one.
+  static const bench::TimerCalibration calibration = bench::calibrateTimer();
+  const long before_timed = g_allocations.load();
+  const bench::Latency l = bench::measureLatency(200000, calibration, [&](int k) {
+    const Sample& s = input[static_cast<std::size_t>(k) & 4095];
+    rectifier.step(s.pilot, s.state, t += 0.01, &out);
+    return static_cast<int>(out.overridden);
+  });
+  // measureLatency() allocates its sample buffer once: anything more came from the steps.
+  const long timed_allocs = g_allocations.load() - before_timed - 1;
+  st.counters["p50_us"] = benchmark::Counter(1e-3 * l.p50);
+  st.counters["p99_us"] = benchmark::Counter(1e-3 * l.p99);
+  st.counters["max_us"] = benchmark::Counter(1e-3 * l.max);
+  st.counters["timed_allocs"] = benchmark::Counter(static_cast<double>(timed_allocs));
 }
-BENCHMARK_CAPTURE(rectifierStep, box, std::string("box"));
-BENCHMARK_CAPTURE(rectifierStep, tube, std::string("tube"));
-BENCHMARK_CAPTURE(rectifierStep, obstacle, std::string("obstacle"));
+BENCHMARK_CAPTURE(rectifierStep, box_braking, std::string("box"), BarrierModel::kBraking);
+BENCHMARK_CAPTURE(rectifierStep, box_paper_ecbf, std::string("box"), BarrierModel::kPaperEcbf);
+BENCHMARK_CAPTURE(rectifierStep, tube_braking, std::string("tube"), BarrierModel::kBraking);
+BENCHMARK_CAPTURE(rectifierStep, tube_paper_ecbf, std::string("tube"), BarrierModel::kPaperEcbf);
+BENCHMARK_CAPTURE(rectifierStep, obstacle_braking, std::string("obstacle"), BarrierModel::kBraking);
+BENCHMARK_CAPTURE(rectifierStep, obstacle_paper_ecbf, std::string("obstacle"),
+                  BarrierModel::kPaperEcbf);
 
 /// 20 s of flight-day chain in lock-step; reports simulated seconds per wall second.
 void closedLoop(benchmark::State& st, const std::string& scenario) {
   ClosedLoopConfig c;
   c.sim = crazyflie2SimParams();
-  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true);
-  c.barriers = test::scenarioBarriers(scenario);
+  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
+  c.barriers = test::scenarioBarriers(scenario, false);
   c.estimator = test::estimatorParams();
   c.latency_compensation_s = test::kLatencyCompensation_s;
   c.supervisor = test::supervisorParams();
