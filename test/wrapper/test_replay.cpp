@@ -460,11 +460,11 @@ TEST_F(ReplayTest, AChangedConfigurationIsAMismatchAtTheFirstTickItChanges) {
   const std::string bag = dir_.file("poles.bag");
   const Flight flight = fly(bag, config_, yamlText(tree_), Recording());
 
-  // Stiffer horizontal poles, as an overlay file after the shipped ones.
+  // A stiffer horizontal braking barrier, as an overlay file after the shipped ones.
   const std::string overlay = dir_.file("poles.yaml");
   {
     std::ofstream f(overlay);
-    f << "rectifier:\n  poles:\n    horizontal_per_s: [2.5, 2.5]\n";
+    f << "rectifier:\n  braking:\n    horizontal_rate_per_s: 4.0\n";
   }
   std::vector<std::string> files = boxFiles();
   files.push_back(overlay);
@@ -487,7 +487,7 @@ TEST_F(ReplayTest, AChangedConfigurationIsAMismatchAtTheFirstTickItChanges) {
       expected_tick = was.tick;
     }
   }
-  ASSERT_GT(expected_tick, 0) << "the poles must matter in this flight";
+  ASSERT_GT(expected_tick, 0) << "the barrier's rate must matter in this flight";
 
   ReplayOptions o = optionsFor(bag);
   o.config_files = files;
@@ -501,7 +501,7 @@ TEST_F(ReplayTest, AChangedConfigurationIsAMismatchAtTheFirstTickItChanges) {
   EXPECT_NE(c.first.recorded, c.first.replayed);
   EXPECT_GT(c.ticks_mismatched, 0);
   ASSERT_FALSE(r.report.config_differences.empty());
-  EXPECT_NE(r.report.config_differences.front().find("rectifier.poles.horizontal_per_s"),
+  EXPECT_NE(r.report.config_differences.front().find("rectifier.braking.horizontal_rate_per_s"),
             std::string::npos)
       << r.report.config_differences.front();
 
