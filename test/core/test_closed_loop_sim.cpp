@@ -148,7 +148,7 @@ TEST(ClosedLoopSimBraking, TheBangBangPilotStaysWithinTwoCentimetresWhereThePape
 
 TEST(ClosedLoopSimBraking, LatencyAndMassMismatchTheBrakingModelHoldsWhereThePaperEcbfDoesNot) {
   // 30 ms of mocap latency, configured as 20 ms; the vehicle 15 % heavier than the rectifier
-  // believes. Measured (3 seeds x 60 s): braking <= 2.6 mm; the paper's ECBF crashes on top of
+  // believes. Measured (3 seeds x 60 s): braking <= 4.1 mm; the paper's ECBF crashes on top of
   // the obstacle (wall_pusher) and leaves it by 3 cm (rammer).
   const auto mismatch = [](ClosedLoopConfig* c) {
     c->sim.mocap_latency_s = 0.03;
