@@ -44,6 +44,7 @@ class CommandHistory {
   /// before the first (the oldest kept one once the ring has wrapped).
   Eigen::Vector3d actingAt(double t_s, double delay_xy_s, double delay_z_s) const;
 
+  /// Commands kept (at most kCapacity).
   int size() const { return count_; }
 
  private:
