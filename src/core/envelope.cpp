@@ -6,7 +6,6 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
-#include <limits>
 #include <mutex>
 #include <thread>
 
@@ -14,7 +13,6 @@ namespace cbf_teleop {
 namespace {
 
 constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
-constexpr double kInf = std::numeric_limits<double>::infinity();
 
 std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
   // SplitMix64 of a combination: well-spread seeds from (seed, flight, stream).
@@ -52,11 +50,16 @@ std::vector<std::string> EnvelopeSpec::validate() const {
   if (!(std::isfinite(flight_s) && flight_s >= kPilotFlightStart_s)) {
     e.emplace_back("flight_s: must be finite and >= 5.5 (the takeoff)");
   }
+  if (!(std::isfinite(single_axis_fraction) && single_axis_fraction >= 0.0 &&
+        single_axis_fraction <= 1.0)) {
+    e.emplace_back("single_axis_fraction: must be in [0, 1]");
+  }
   if (!(threads >= 1 && threads <= 64)) e.emplace_back("threads: must be in [1, 64]");
   return e;
 }
 
-ClosedLoopConfig envelopeFlightConfig(const EnvelopeSpec& spec, int i, Perturbation* perturbation) {
+ClosedLoopConfig envelopeFlightConfig(const EnvelopeSpec& spec, int i, Perturbation* perturbation,
+                                      int* single_axis) {
   const int num_scenarios = static_cast<int>(spec.scenarios.size());
   const EnvelopeScenario& scenario = spec.scenarios[i % num_scenarios];
   const int num_pilots = static_cast<int>(scenario.pilots.size());
@@ -69,11 +72,22 @@ ClosedLoopConfig envelopeFlightConfig(const EnvelopeSpec& spec, int i, Perturbat
   c.pilot.script = pilot.script;
   c.duration_s = spec.flight_s;
   c.pilot.duration_s = spec.flight_s + 1.0;  // No landing within the flight.
-  const Perturbation p = spec.perturb
-                             ? drawPerturbation(mix(spec.seed ^ 0x5E5E5E5EULL, index), spec.ranges)
-                             : Perturbation();
+  Perturbation p;
+  int axis = -1;
+  if (spec.perturb) {
+    const Perturbation drawn = drawPerturbation(mix(spec.seed ^ 0x5E5E5E5EULL, index), spec.ranges);
+    // Flights i < fraction·N go one axis at a time (the axes in turn), the rest draw them all.
+    if (i < static_cast<int>(std::lround(spec.single_axis_fraction * spec.flights))) {
+      const std::vector<EnvelopeAxis> axes = issue12EnvelopeAxes();
+      axis = (i / num_scenarios / num_pilots) % static_cast<int>(axes.size());
+      axes[axis].take(drawn, &p);
+    } else {
+      p = drawn;
+    }
+  }
   applyPerturbation(p, &c);
   if (perturbation != nullptr) *perturbation = p;
+  if (single_axis != nullptr) *single_axis = axis;
   return c;
 }
 
@@ -90,8 +104,10 @@ std::vector<EnvelopeFlight> runEnvelope(const EnvelopeSpec& spec,
       const int num_scenarios = static_cast<int>(spec.scenarios.size());
       f.scenario = i % num_scenarios;
       f.pilot = (i / num_scenarios) % static_cast<int>(spec.scenarios[f.scenario].pilots.size());
-      const ClosedLoopConfig c = envelopeFlightConfig(spec, i, &f.perturbation);
+      const ClosedLoopConfig c = envelopeFlightConfig(spec, i, &f.perturbation, &f.single_axis);
       f.expert = c.pilot.profile == PilotProfile::kExpert;
+      f.adversary =
+          c.pilot.profile == PilotProfile::kBangBang || c.pilot.profile == PilotProfile::kScript;
       f.inside_target = insideIssue12Target(f.perturbation);
       const FlightSummary s = runClosedLoop(c, [&f](const ClosedLoopStep& step) {
         if (!finiteCommand(step.decision->command)) f.finite_commands = false;
@@ -118,63 +134,69 @@ std::vector<EnvelopeAxis> issue12EnvelopeAxes() {
       {"mocap latency",
        "ms",
        [](const Perturbation& p) { return 1e3 * p.mocap_latency_s; },
-       {0, 10, 20, 30, 40, 50, 60},
-       30.0},
+       [](const Perturbation& f, Perturbation* t) { t->mocap_latency_s = f.mocap_latency_s; },
+       {0, 10, 20, 30, 40, 50, 60}},
       {"mocap rate",
        "Hz",
        [](const Perturbation& p) { return p.mocap_rate_hz; },
-       {50, 100, 200, 334},
-       kInf},
+       [](const Perturbation& f, Perturbation* t) { t->mocap_rate_hz = f.mocap_rate_hz; },
+       {50, 100, 200, 334}},
       {"pose dropouts",
        "%",
        [](const Perturbation& p) { return 100.0 * p.pose_dropout_fraction; },
-       {0, 5, 10, 15, 20},
-       kInf},
+       [](const Perturbation& f, Perturbation* t) {
+         t->pose_dropout_fraction = f.pose_dropout_fraction;
+       },
+       {0, 5, 10, 15, 20}},
       {"radio latency",
        "ms",
        [](const Perturbation& p) { return 1e3 * p.radio_latency_s; },
-       {0, 5, 10, 15, 20},
-       kInf},
+       [](const Perturbation& f, Perturbation* t) { t->radio_latency_s = f.radio_latency_s; },
+       {0, 5, 10, 15, 20}},
       {"|latency config error|",
        "ms",
        [](const Perturbation& p) { return 1e3 * std::fabs(p.latency_config_error_s); },
-       {0, 5, 10},
-       10.0},
+       [](const Perturbation& f, Perturbation* t) {
+         t->latency_config_error_s = f.latency_config_error_s;
+       },
+       {0, 5, 10}},
       {"|mass error|",
        "%",
        [](const Perturbation& p) { return 100.0 * std::fabs(p.mass_scale - 1.0); },
-       {0, 5, 10, 15},
-       15.0},
+       [](const Perturbation& f, Perturbation* t) { t->mass_scale = f.mass_scale; },
+       {0, 5, 10, 15}},
       {"|thrust map error|",
        "%",
        [](const Perturbation& p) { return 100.0 * std::fabs(p.thrust_scale - 1.0); },
-       {0, 5, 10, 15},
-       15.0},
+       [](const Perturbation& f, Perturbation* t) { t->thrust_scale = f.thrust_scale; },
+       {0, 5, 10, 15}},
       {"motor lag factor",
-       "x (max(s,1/s))",
+       "x",
        [](const Perturbation& p) { return std::max(p.motor_lag_scale, 1.0 / p.motor_lag_scale); },
-       {1, 1.25, 1.5, 1.75, 2},
-       2.0},
+       [](const Perturbation& f, Perturbation* t) { t->motor_lag_scale = f.motor_lag_scale; },
+       {1, 1.25, 1.5, 1.75, 2}},
       {"|attitude time error|",
        "%",
        [](const Perturbation& p) { return 100.0 * std::fabs(p.attitude_time_scale - 1.0); },
-       {0, 10, 20, 30},
-       30.0},
+       [](const Perturbation& f, Perturbation* t) {
+         t->attitude_time_scale = f.attitude_time_scale;
+       },
+       {0, 10, 20, 30}},
       {"trim (larger axis)",
        "deg",
        [](const Perturbation& p) { return kRadToDeg * p.trim_rad.cwiseAbs().maxCoeff(); },
-       {0, 0.5, 1, 1.5, 2},
-       2.0},
+       [](const Perturbation& f, Perturbation* t) { t->trim_rad = f.trim_rad; },
+       {0, 0.5, 1, 1.5, 2}},
       {"wind",
        "m/s^2",
        [](const Perturbation& p) { return p.wind_mps2.norm(); },
-       {0, 0.1, 0.2, 0.3, 0.4, 0.5},
-       0.3},
+       [](const Perturbation& f, Perturbation* t) { t->wind_mps2 = f.wind_mps2; },
+       {0, 0.1, 0.2, 0.3, 0.4, 0.5}},
       {"mocap noise",
        "mm",
        [](const Perturbation& p) { return 1e3 * p.mocap_noise_m; },
-       {0, 1, 2, 3, 4, 5},
-       kInf},
+       [](const Perturbation& f, Perturbation* t) { t->mocap_noise_m = f.mocap_noise_m; },
+       {0, 1, 2, 3, 4, 5}},
   };
 }
 
@@ -194,23 +216,16 @@ double EnvelopeStats::expertOverriddenPercent() const {
 }
 
 EnvelopeEdge envelopeEdge(const std::vector<EnvelopeFlight>& flights,
-                          const std::vector<EnvelopeAxis>& axes, std::size_t axis, double exit_m) {
+                          const std::vector<EnvelopeAxis>& axes, std::size_t axis, bool adversaries,
+                          double exit_m) {
   EnvelopeEdge edge;
-  // The target's bounds are stated to the unit's precision; 1e-9 keeps a value drawn exactly at
-  // a bound inside.
-  const double tol = 1e-9;
   for (const EnvelopeFlight& f : flights) {
-    bool others_inside = true;
-    for (std::size_t a = 0; a < axes.size() && others_inside; ++a) {
-      if (a != axis && axes[a].magnitude(f.perturbation) > axes[a].target_max + tol) {
-        others_inside = false;
-      }
-    }
-    if (!others_inside) continue;
+    if (f.single_axis != static_cast<int>(axis) || f.adversary != adversaries) continue;
     const double m = axes[axis].magnitude(f.perturbation);
     ++edge.flights;
     edge.largest_flown = std::max(edge.largest_flown, m);
     if (f.score.depth_m > exit_m || f.score.crashed) {
+      ++edge.failures;
       edge.first_failure = edge.failed ? std::min(edge.first_failure, m) : m;
       edge.failed = true;
     }
@@ -221,29 +236,53 @@ EnvelopeEdge envelopeEdge(const std::vector<EnvelopeFlight>& flights,
 std::string formatEnvelopeTable(const EnvelopeSpec& spec,
                                 const std::vector<EnvelopeFlight>& flights, double exit_m) {
   std::string out;
-  appendf(&out, "%-34s %8s %8s %9s %7s %9s\n", "flights by", "flights", "exits", "worst cm",
-          "crashes", "expert %");
+  auto header = [&](const char* title) {
+    appendf(&out, "%-40s %8s %8s %9s %7s %9s\n", title, "flights", "exits", "worst cm", "crashes",
+            "expert %");
+  };
   auto row = [&](const std::string& label, const EnvelopeStats& s) {
-    appendf(&out, "%-34s %8d %8d %9.2f %7d %9.2f\n", label.c_str(), s.flights, s.exits,
+    appendf(&out, "%-40s %8d %8d %9.2f %7d %9.2f\n", label.c_str(), s.flights, s.exits,
             100.0 * s.worst_m, s.crashes, s.expertOverriddenPercent());
   };
-  EnvelopeStats all, inside, outside;
-  for (const EnvelopeFlight& f : flights) {
-    all.add(f, exit_m);
-    (f.inside_target ? inside : outside).add(f, exit_m);
-  }
-  row("all", all);
-  row("inside issue 12's target", inside);
-  row("outside it", outside);
-  for (std::size_t s = 0; s < spec.scenarios.size(); ++s) {
-    EnvelopeStats in_scenario, in_scenario_target;
+  // Stats over the flights that pass `keep`.
+  auto stats = [&](const std::function<bool(const EnvelopeFlight&)>& keep) {
+    EnvelopeStats st;
     for (const EnvelopeFlight& f : flights) {
-      if (f.scenario != static_cast<int>(s)) continue;
-      in_scenario.add(f, exit_m);
-      if (f.inside_target) in_scenario_target.add(f, exit_m);
+      if (keep(f)) st.add(f, exit_m);
     }
-    row("scenario " + spec.scenarios[s].name, in_scenario);
-    row("scenario " + spec.scenarios[s].name + ", inside target", in_scenario_target);
+    return st;
+  };
+  const std::vector<EnvelopeAxis> axes = issue12EnvelopeAxes();
+  auto binRows = [&](const EnvelopeAxis& axis,
+                     const std::function<bool(const EnvelopeFlight&)>& keep) {
+    for (std::size_t b = 0; b + 1 < axis.bin_edges.size(); ++b) {
+      const double lo = axis.bin_edges[b], hi = axis.bin_edges[b + 1];
+      const bool last = b + 2 == axis.bin_edges.size();
+      char label[64];
+      std::snprintf(label, sizeof(label), "  %g-%g", lo, hi);
+      row(label, stats([&](const EnvelopeFlight& f) {
+            const double m = axis.magnitude(f.perturbation);
+            return keep(f) && m >= lo && (m < hi || last);
+          }));
+    }
+  };
+
+  auto joint = [](const EnvelopeFlight& f) { return f.single_axis < 0; };
+  header("every axis drawn at once");
+  row("all", stats(joint));
+  row("inside issue 12's target",
+      stats([&](const EnvelopeFlight& f) { return joint(f) && f.inside_target; }));
+  row("outside it", stats([&](const EnvelopeFlight& f) { return joint(f) && !f.inside_target; }));
+  row("pilots other than the adversaries, inside target",
+      stats([&](const EnvelopeFlight& f) { return joint(f) && f.inside_target && !f.adversary; }));
+  for (std::size_t s = 0; s < spec.scenarios.size(); ++s) {
+    const int si = static_cast<int>(s);
+    row("scenario " + spec.scenarios[s].name,
+        stats([&](const EnvelopeFlight& f) { return joint(f) && f.scenario == si; }));
+    row("scenario " + spec.scenarios[s].name + ", inside target",
+        stats([&](const EnvelopeFlight& f) {
+          return joint(f) && f.scenario == si && f.inside_target;
+        }));
   }
   // Pilots by name across scenarios (the falsifier's scripts each under their own name).
   std::vector<std::string> names;
@@ -253,41 +292,50 @@ std::string formatEnvelopeTable(const EnvelopeSpec& spec,
     }
   }
   for (const std::string& name : names) {
-    EnvelopeStats st;
-    for (const EnvelopeFlight& f : flights) {
-      if (spec.scenarios[f.scenario].pilots[f.pilot].name == name) st.add(f, exit_m);
-    }
-    row("pilot " + name, st);
+    row("pilot " + name, stats([&](const EnvelopeFlight& f) {
+          return joint(f) && spec.scenarios[f.scenario].pilots[f.pilot].name == name;
+        }));
+    row("pilot " + name + ", inside target", stats([&](const EnvelopeFlight& f) {
+          return joint(f) && f.inside_target &&
+                 spec.scenarios[f.scenario].pilots[f.pilot].name == name;
+        }));
   }
-  const std::vector<EnvelopeAxis> axes = issue12EnvelopeAxes();
   for (const EnvelopeAxis& axis : axes) {
-    appendf(&out, "%s [%s]:\n", axis.name, axis.unit);
-    for (std::size_t b = 0; b + 1 < axis.bin_edges.size(); ++b) {
-      const double lo = axis.bin_edges[b], hi = axis.bin_edges[b + 1];
-      const bool last = b + 2 == axis.bin_edges.size();
-      EnvelopeStats st;
-      for (const EnvelopeFlight& f : flights) {
-        const double m = axis.magnitude(f.perturbation);
-        if (m >= lo && (m < hi || last)) st.add(f, exit_m);
-      }
-      char label[64];
-      std::snprintf(label, sizeof(label), "  %g-%g", lo, hi);
-      row(label, st);
+    appendf(&out, "%s [%s], every axis drawn:\n", axis.name, axis.unit);
+    binRows(axis, joint);
+  }
+
+  if (stats([](const EnvelopeFlight& f) { return f.single_axis >= 0; }).flights == 0) return out;
+  header("one axis at a time (the others nominal)");
+  for (std::size_t a = 0; a < axes.size(); ++a) {
+    const int ai = static_cast<int>(a);
+    for (bool adversaries : {false, true}) {
+      appendf(&out, "%s [%s], %s:\n", axes[a].name, axes[a].unit,
+              adversaries ? "bang_bang and the falsifier's flights" : "the other pilots");
+      binRows(axes[a], [&](const EnvelopeFlight& f) {
+        return f.single_axis == ai && f.adversary == adversaries;
+      });
     }
   }
   appendf(&out,
-          "envelope edges (flights whose other perturbations are inside the target; failure = "
-          "exit > %.0f cm or crash):\n",
-          100.0 * exit_m);
+          "envelope edges, one axis at a time (failure = exit > %.0f cm or crash):\n"
+          "  %-24s %-40s %s\n",
+          100.0 * exit_m, "axis", "the other pilots", "bang_bang and the falsifier's flights");
   for (std::size_t a = 0; a < axes.size(); ++a) {
-    const EnvelopeEdge e = envelopeEdge(flights, axes, a, exit_m);
-    if (e.failed) {
-      appendf(&out, "  %-24s first failure at %.3g %s (%d flights, up to %.3g)\n", axes[a].name,
-              e.first_failure, axes[a].unit, e.flights, e.largest_flown);
-    } else {
-      appendf(&out, "  %-24s holds up to %.3g %s, the largest flown (%d flights)\n", axes[a].name,
-              e.largest_flown, axes[a].unit, e.flights);
+    std::string cells[2];
+    for (bool adversaries : {false, true}) {
+      const EnvelopeEdge e = envelopeEdge(flights, axes, a, adversaries, exit_m);
+      char cell[96];
+      if (e.failed) {
+        std::snprintf(cell, sizeof(cell), "first failure at %.3g %s (%d/%d failed)",
+                      e.first_failure, axes[a].unit, e.failures, e.flights);
+      } else {
+        std::snprintf(cell, sizeof(cell), "holds to %.3g %s (%d flights)", e.largest_flown,
+                      axes[a].unit, e.flights);
+      }
+      cells[adversaries ? 1 : 0] = cell;
     }
+    appendf(&out, "  %-24s %-40s %s\n", axes[a].name, cells[0].c_str(), cells[1].c_str());
   }
   return out;
 }

@@ -22,13 +22,16 @@ using namespace cbf_teleop;
 
 constexpr char kUsage[] =
     "usage: envelope [--flights N] [--flight-s T] [--seed S] [--threads N] [--nominal]\n"
+    "                [--single-axis FRACTION]\n"
     "                [--scenarios box,tube,obstacle] [--scripts A.yaml,B.yaml,...]\n"
     "                [--out TABLE.txt] [--csv FLIGHTS.csv] [--config-dir DIR]\n"
     "Flies N lock-step flights (default 10000 of 30 s) over the scenarios x pilots (wall_pusher,\n"
     "novice, circler, rammer, expert, bang_bang and each --scripts file, a falsify --out file,\n"
     "in its own scenario) x a perturbation drawn per flight from issue 12's ranges (--nominal:\n"
     "none), on --threads threads (default 2), with the configuration in DIR (default: this\n"
-    "package's config/). Prints and writes the table; --csv writes one row per flight.\n";
+    "package's config/). --single-axis (default 0.5) of the flights perturb one axis at a time\n"
+    "(the envelope edges), the rest every axis at once. Prints and writes the table; --csv\n"
+    "writes one row per flight.\n";
 
 std::vector<std::string> split(const std::string& list) {
   std::vector<std::string> out;
@@ -65,6 +68,7 @@ int main(int argc, char** argv) {
   spec.flights = 10000;
   spec.flight_s = 30.0;
   spec.threads = 2;
+  spec.single_axis_fraction = 0.5;
   std::vector<std::string> scenarios = {"box", "tube", "obstacle"}, scripts;
   std::string out, csv, config_dir = CBF_TELEOP_CONFIG_DIR;
   for (int i = 1; i < argc; ++i) {
@@ -86,6 +90,8 @@ int main(int argc, char** argv) {
       spec.seed = std::strtoull(v.c_str(), nullptr, 10);
     } else if (key == "--threads") {
       spec.threads = std::atoi(v.c_str());
+    } else if (key == "--single-axis") {
+      spec.single_axis_fraction = std::atof(v.c_str());
     } else if (key == "--scenarios") {
       scenarios = split(v);
     } else if (key == "--scripts") {
@@ -167,17 +173,19 @@ int main(int argc, char** argv) {
   }
   if (!csv.empty()) {
     std::ofstream f(csv);
-    f << "flight,scenario,pilot,inside_target,score_m,depth_m,barrier,time_s,crashed,steps,"
+    f << "flight,scenario,pilot,single_axis,inside_target,score_m,depth_m,barrier,time_s,crashed,"
+         "steps,"
          "overridden_steps,airborne_s,finite_commands,perturbation\n";
     for (std::size_t i = 0; i < flights.size(); ++i) {
       const EnvelopeFlight& fl = flights[i];
       const EnvelopeScenario& s = spec.scenarios[fl.scenario];
       char row[512];
-      std::snprintf(row, sizeof(row), "%zu,%s,%s,%d,%.6f,%.6f,%s,%.2f,%d,%ld,%ld,%.2f,%d,\"%s\"\n",
-                    i, s.name.c_str(), s.pilots[fl.pilot].name.c_str(), fl.inside_target ? 1 : 0,
-                    fl.score.score_m, fl.score.depth_m, fl.score.barrier.c_str(), fl.score.time_s,
-                    fl.score.crashed ? 1 : 0, fl.steps, fl.overridden_steps, fl.airborne_s,
-                    fl.finite_commands ? 1 : 0, fl.perturbation.format().c_str());
+      std::snprintf(
+          row, sizeof(row), "%zu,%s,%s,%d,%d,%.6f,%.6f,%s,%.2f,%d,%ld,%ld,%.2f,%d,\"%s\"\n", i,
+          s.name.c_str(), s.pilots[fl.pilot].name.c_str(), fl.single_axis, fl.inside_target ? 1 : 0,
+          fl.score.score_m, fl.score.depth_m, fl.score.barrier.c_str(), fl.score.time_s,
+          fl.score.crashed ? 1 : 0, fl.steps, fl.overridden_steps, fl.airborne_s,
+          fl.finite_commands ? 1 : 0, fl.perturbation.format().c_str());
       f << row;
     }
     if (!f) {

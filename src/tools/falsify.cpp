@@ -97,9 +97,11 @@ bool flight(const std::string& dir, const std::string& scenario, const Perturbat
 }
 
 void printScore(const char* what, const FlightScore& s, const Eigen::Vector3d* where) {
+  // The barrier's value, without the crash bonus: past the zero set it is the depth.
+  const double h_m = -(s.crashed ? s.score_m - kCrashScore_m : s.score_m);
   std::printf("%s: %.2f cm %s %s at t = %.2f s (%.2f s after the takeoff)", what,
-              100.0 * std::fabs(std::min(s.score_m, 1e3)), s.score_m > 0.0 ? "outside" : "inside",
-              s.barrier.c_str(), s.time_s, s.time_s - kPilotFlightStart_s);
+              100.0 * std::fabs(h_m), h_m < 0.0 ? "outside" : "inside", s.barrier.c_str(), s.time_s,
+              s.time_s - kPilotFlightStart_s);
   if (where != nullptr)
     std::printf(", at (%.3f, %.3f, %.3f) m", where->x(), where->y(), where->z());
   std::printf("%s%s\n", s.crashed ? "; CRASH: " : "; no crash", s.crash.c_str());

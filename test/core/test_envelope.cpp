@@ -99,41 +99,69 @@ TEST(Envelope, PerturbedFlightsRepeatWhateverTheThreadsAndAlone) {
   EXPECT_EQ(scoreFlight(runClosedLoop(c)).score_m, one[17].score.score_m);
 }
 
-// GIVEN hand-made flights THEN the edge along mocap latency is the smallest latency of a failed
-// flight among those whose other perturbations are inside the target, and bins count them all.
-TEST(Envelope, EdgesAreTheFirstFailureWithEverythingElseInsideTheTarget) {
+// GIVEN hand-made one-axis flights THEN the edge along an axis is the smallest magnitude of a
+// failed flight of that axis, for the adversaries and the other pilots apart.
+TEST(Envelope, EdgesAreTheFirstOneAxisFailure) {
   const std::vector<EnvelopeAxis> axes = issue12EnvelopeAxes();
-  auto flight = [](double latency_s, double wind_mps2, double depth_m) {
+  EXPECT_EQ(std::string(axes[0].name), "mocap latency");
+  EXPECT_EQ(std::string(axes[10].name), "wind");
+  auto flight = [](int axis, double latency_s, double wind_mps2, double depth_m, bool adversary) {
     EnvelopeFlight f;
+    f.single_axis = axis;
+    f.adversary = adversary;
     f.perturbation.mocap_latency_s = latency_s;
     f.perturbation.wind_mps2 = Eigen::Vector2d(wind_mps2, 0.0);
     f.score.depth_m = depth_m;
-    f.inside_target = insideIssue12Target(f.perturbation);
     return f;
   };
   const std::vector<EnvelopeFlight> flights = {
-      flight(0.005, 0.0, 0.001), flight(0.025, 0.1, 0.019), flight(0.035, 0.2, 0.03),
-      flight(0.045, 0.1, 0.05),  flight(0.015, 0.45, 0.2),  // Wind outside: not the latency's.
+      flight(0, 0.005, 0.0, 0.001, false), flight(0, 0.025, 0.0, 0.019, false),
+      flight(0, 0.045, 0.0, 0.05, false),  flight(0, 0.035, 0.0, 0.03, false),
+      flight(0, 0.015, 0.0, 0.2, true),    flight(10, 0.010, 0.45, 0.2, false),
+      flight(-1, 0.001, 0.0, 0.5, false),  // Every axis drawn: not an edge's.
   };
-  EnvelopeEdge latency = envelopeEdge(flights, axes, 0, 0.02);
+  const EnvelopeEdge latency = envelopeEdge(flights, axes, 0, false, 0.02);
   EXPECT_TRUE(latency.failed);
   EXPECT_NEAR(latency.first_failure, 35.0, 1e-9);
   EXPECT_EQ(latency.flights, 4);
+  EXPECT_EQ(latency.failures, 2);
   EXPECT_NEAR(latency.largest_flown, 45.0, 1e-9);
-  const EnvelopeEdge wind = envelopeEdge(flights, axes, 10, 0.02);  // Latency ≤ 30 ms: 3 flights.
-  EXPECT_EQ(wind.flights, 3);
-  EXPECT_TRUE(wind.failed);
+  const EnvelopeEdge adversary = envelopeEdge(flights, axes, 0, true, 0.02);
+  EXPECT_EQ(adversary.flights, 1);
+  EXPECT_NEAR(adversary.first_failure, 15.0, 1e-9);
+  const EnvelopeEdge wind = envelopeEdge(flights, axes, 10, false, 0.02);
+  EXPECT_EQ(wind.flights, 1);
   EXPECT_NEAR(wind.first_failure, 0.45, 1e-9);
-  const EnvelopeEdge noise = envelopeEdge(flights, axes, 11, 0.02);
-  EXPECT_EQ(noise.flights, 2);  // Latency ≤ 30 ms and wind ≤ 0.3.
+  const EnvelopeEdge noise = envelopeEdge(flights, axes, 11, false, 0.02);
+  EXPECT_EQ(noise.flights, 0);
   EXPECT_FALSE(noise.failed);
-  EXPECT_EQ(std::string(axes[0].name), "mocap latency");
-  EXPECT_EQ(std::string(axes[10].name), "wind");
-  // Every axis' bins together hold every flight.
-  EnvelopeSpec s = spec(1, false);
-  const std::string table = formatEnvelopeTable(s, flights);
-  EXPECT_NE(table.find("mocap latency [ms]:"), std::string::npos);
-  EXPECT_NE(table.find("first failure at 35 ms"), std::string::npos) << table;
+  const std::string table = formatEnvelopeTable(spec(1, false), flights);
+  EXPECT_NE(table.find("first failure at 35 ms (2/4 failed)"), std::string::npos) << table;
+}
+
+// GIVEN half of the flights one axis at a time THEN those perturb only their axis, the
+// axes in turn, and the others draw every axis.
+TEST(Envelope, OneAxisFlightsPerturbOnlyTheirAxis) {
+  EnvelopeSpec s = spec(2 * 12 * 3 * 7, true);  // 3 scenarios x 7 pilots per axis.
+  s.single_axis_fraction = 0.5;
+  const std::vector<EnvelopeAxis> axes = issue12EnvelopeAxes();
+  std::vector<int> per_axis(axes.size(), 0);
+  for (int i = 0; i < s.flights; ++i) {
+    Perturbation p;
+    int axis = -2;
+    envelopeFlightConfig(s, i, &p, &axis);
+    if (i < s.flights / 2) {
+      ASSERT_GE(axis, 0) << i;
+      ++per_axis[axis];
+      for (std::size_t a = 0; a < axes.size(); ++a) {
+        if (static_cast<int>(a) == axis) continue;
+        EXPECT_EQ(axes[a].magnitude(p), axes[a].magnitude(Perturbation())) << i << " " << a;
+      }
+    } else {
+      EXPECT_EQ(axis, -1) << i;
+    }
+  }
+  for (int n : per_axis) EXPECT_EQ(n, s.flights / 2 / static_cast<int>(axes.size()));
 }
 
 TEST(Envelope, RejectsAnEmptySpecByName) {

@@ -35,6 +35,10 @@ struct EnvelopeSpec {
   double flight_s = 30.0;  ///< Closed-loop duration of each flight [s], ≥ kPilotFlightStart_s.
   std::uint64_t seed = 1;  ///< Seeds the perturbations, simulators and pilots.
   bool perturb = true;     ///< False: every flight nominal (Perturbation()).
+  /// Share of the flights, in [0, 1], that perturb one axis of issue12EnvelopeAxes() alone (the
+  /// others nominal), the axes in turn: the one-at-a-time sweeps the envelope edges come from.
+  /// The other flights draw every axis at once.
+  double single_axis_fraction = 0.0;
   PerturbationRanges ranges = issue12PerturbationRanges();
   int threads = 1;  ///< Flights flown in parallel, in [1, 64]; the result does not depend on it.
 
@@ -47,6 +51,8 @@ struct EnvelopeFlight {
   int scenario = 0;  ///< Index into EnvelopeSpec::scenarios.
   int pilot = 0;     ///< Index into that scenario's pilots.
   bool expert = false;
+  bool adversary = false;  ///< The pilot is bang_bang or a stick script (the falsifier's).
+  int single_axis = -1;    ///< The one axis perturbed, or −1: all of them.
   Perturbation perturbation;
   bool inside_target = false;  ///< insideIssue12Target(perturbation).
   FlightScore score;
@@ -63,19 +69,20 @@ struct EnvelopeFlight {
 std::vector<EnvelopeFlight> runEnvelope(const EnvelopeSpec& spec,
                                         const std::function<void(int)>& progress = nullptr);
 
-/// The closed-loop configuration of flight i of runEnvelope() (what it flies), and its
-/// perturbation in *perturbation (if not null).
-ClosedLoopConfig envelopeFlightConfig(const EnvelopeSpec& spec, int i, Perturbation* perturbation);
+/// The closed-loop configuration of flight i of runEnvelope() (what it flies), its perturbation
+/// in *perturbation and the axis it perturbs alone (−1: all) in *single_axis (if not null).
+ClosedLoopConfig envelopeFlightConfig(const EnvelopeSpec& spec, int i, Perturbation* perturbation,
+                                      int* single_axis = nullptr);
 
 /// One axis of the table: a perturbation's magnitude along it (|error| for two-sided ones,
-/// |log2| of the motor-lag scale), its bins, and the target's bound (+∞: the target allows the
-/// whole drawn range).
+/// max(s, 1/s) of the motor-lag scale s) and its bins.
 struct EnvelopeAxis {
   const char* name;
   const char* unit;
   double (*magnitude)(const Perturbation&);
+  /// Copies this axis' fields from one perturbation to another (the one-at-a-time sweeps).
+  void (*take)(const Perturbation& from, Perturbation* to);
   std::vector<double> bin_edges;  ///< Increasing; values past the last edge go in the last bin.
-  double target_max;
 };
 
 /// The axes of issue 12's perturbations, in table units (ms, Hz, %, ×, deg, m/s², mm).
@@ -94,20 +101,24 @@ struct EnvelopeStats {
   double expertOverriddenPercent() const;
 };
 
-/// Where the envelope ends along one axis: among the flights whose every other axis is within
-/// the target's bound, the smallest magnitude along this axis of a flight that exited by more
-/// than exit_m or crashed (failed = false when none did: it holds over the whole range flown).
+/// Where the envelope ends along one axis, from the one-at-a-time flights of that axis (the
+/// others nominal) with the adversaries or the other pilots: the smallest magnitude of a flight
+/// that exited by more than exit_m or crashed (failed = false when none did: it holds over the
+/// whole range flown).
 struct EnvelopeEdge {
   bool failed = false;
   double first_failure = 0.0;  ///< In the axis' unit.
   double largest_flown = 0.0;  ///< Largest magnitude flown among those flights.
   int flights = 0;
+  int failures = 0;
 };
 EnvelopeEdge envelopeEdge(const std::vector<EnvelopeFlight>& flights,
-                          const std::vector<EnvelopeAxis>& axes, std::size_t axis, double exit_m);
+                          const std::vector<EnvelopeAxis>& axes, std::size_t axis, bool adversaries,
+                          double exit_m);
 
-/// The table for people (fixed-width text): all flights, inside and outside the target, by
-/// scenario, by pilot, then every axis bin by bin, then the envelope edges.
+/// The table for people (fixed-width text): the flights that draw every axis (all, inside and
+/// outside the target, by scenario, by pilot, by bin of every axis), then the one-at-a-time
+/// flights by bin of their axis and the envelope edges, for the adversaries and the others.
 std::string formatEnvelopeTable(const EnvelopeSpec& spec,
                                 const std::vector<EnvelopeFlight>& flights, double exit_m = 0.02);
 
