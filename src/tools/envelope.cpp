@@ -174,18 +174,17 @@ int main(int argc, char** argv) {
   if (!csv.empty()) {
     std::ofstream f(csv);
     f << "flight,scenario,pilot,single_axis,inside_target,score_m,depth_m,barrier,time_s,crashed,"
-         "steps,"
-         "overridden_steps,airborne_s,finite_commands,perturbation\n";
+         "steps,overridden_steps,airborne_s,finite_commands,perturbation,crash\n";
     for (std::size_t i = 0; i < flights.size(); ++i) {
       const EnvelopeFlight& fl = flights[i];
       const EnvelopeScenario& s = spec.scenarios[fl.scenario];
-      char row[512];
+      char row[768];
       std::snprintf(
-          row, sizeof(row), "%zu,%s,%s,%d,%d,%.6f,%.6f,%s,%.2f,%d,%ld,%ld,%.2f,%d,\"%s\"\n", i,
-          s.name.c_str(), s.pilots[fl.pilot].name.c_str(), fl.single_axis, fl.inside_target ? 1 : 0,
-          fl.score.score_m, fl.score.depth_m, fl.score.barrier.c_str(), fl.score.time_s,
-          fl.score.crashed ? 1 : 0, fl.steps, fl.overridden_steps, fl.airborne_s,
-          fl.finite_commands ? 1 : 0, fl.perturbation.format().c_str());
+          row, sizeof(row), "%zu,%s,%s,%d,%d,%.6f,%.6f,%s,%.2f,%d,%ld,%ld,%.2f,%d,\"%s\",\"%s\"\n",
+          i, s.name.c_str(), s.pilots[fl.pilot].name.c_str(), fl.single_axis,
+          fl.inside_target ? 1 : 0, fl.score.score_m, fl.score.depth_m, fl.score.barrier.c_str(),
+          fl.score.time_s, fl.score.crashed ? 1 : 0, fl.steps, fl.overridden_steps, fl.airborne_s,
+          fl.finite_commands ? 1 : 0, fl.perturbation.format().c_str(), fl.score.crash.c_str());
       f << row;
     }
     if (!f) {
