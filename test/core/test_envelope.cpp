@@ -25,8 +25,8 @@ EnvelopeSpec spec(int flights, bool perturb) {
       const SuperEllipsoidSpec o = test::paperObstacle();
       c.sim.obstacles.push_back(ObstacleBox{o.center_m, o.half_extents_m});
     }
-    c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true);
-    c.barriers = test::scenarioBarriers(name);
+    c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
+    c.barriers = test::scenarioBarriers(name, false);  // As shipped: no hand-set speed limit.
     c.estimator = test::estimatorParams();
     c.latency_compensation_s = test::kLatencyCompensation_s;
     c.supervisor = test::supervisorParams();

@@ -4,7 +4,7 @@
 // of mocap latency it is not told about) WHEN the falsifier searches 160 flights of sticks THEN
 // it finds an exit deeper than 2 cm, and the flight it reports replays to the same depth; the
 // search is deterministic for a seed whatever the number of threads. It also reports (does not
-// judge) what the same search finds against the shipped configuration, nominal.
+// judge) what the same search finds against the shipped braking barrier and the paper's ECBF.
 #include <gtest/gtest.h>
 
 #include <cstdio>
@@ -16,15 +16,16 @@
 namespace cbf_teleop {
 namespace {
 
-ClosedLoopConfig nominal(const std::string& scenario) {
+/// The shipped configuration (the braking barrier) or the paper's ECBF.
+ClosedLoopConfig nominal(const std::string& scenario, BarrierModel model = BarrierModel::kBraking) {
   ClosedLoopConfig c;
   c.sim = crazyflie2SimParams();
   if (scenario == "obstacle") {
     const SuperEllipsoidSpec o = test::paperObstacle();
     c.sim.obstacles.push_back(ObstacleBox{o.center_m, o.half_extents_m});
   }
-  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true);
-  c.barriers = test::scenarioBarriers(scenario);
+  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, model);
+  c.barriers = test::scenarioBarriers(scenario, model == BarrierModel::kPaperEcbf);
   c.estimator = test::estimatorParams();
   c.latency_compensation_s = test::kLatencyCompensation_s;
   c.supervisor = test::supervisorParams();
@@ -59,7 +60,7 @@ void print(const char* what, const FalsifierResult& r) {
 }
 
 TEST(Falsifier, FindsAnExitOfTheLagBlindRectifierAndReplaysIt) {
-  ClosedLoopConfig weak = nominal("box");
+  ClosedLoopConfig weak = nominal("box", BarrierModel::kPaperEcbf);
   weak.rectifier.attitude_lag_compensation_s = 0.0;
   weak.sim.mocap_latency_s = 0.060;
   const FalsifierParams params = bounded();
@@ -103,14 +104,20 @@ TEST(Falsifier, DeterministicWhateverTheThreads) {
   EXPECT_NE(falsify(c, params).worst.score_m, one.worst.score_m);
 }
 
-// Reported, not judged: the shipped barriers are being redesigned (issue 12).
-TEST(Falsifier, ReportsTheShippedConfiguration) {
-  for (const char* scenario : {"box", "tube", "obstacle"}) {
-    const FalsifierResult r = falsify(nominal(scenario), bounded());
-    print((std::string(scenario) + ", shipped configuration, nominal").c_str(), r);
-    EXPECT_EQ(r.flights, bounded().budget);
-    EXPECT_TRUE(std::isfinite(r.worst.score_m));
-    EXPECT_FALSE(r.worst.barrier.empty());
+// Reported, not judged (the targets are the benchmark's, README): what the same bounded search
+// finds against the shipped braking barrier and against the paper's ECBF, nominal.
+TEST(Falsifier, ReportsBothBarrierModels) {
+  for (BarrierModel model : {BarrierModel::kBraking, BarrierModel::kPaperEcbf}) {
+    for (const char* scenario : {"box", "tube", "obstacle"}) {
+      const FalsifierResult r = falsify(nominal(scenario, model), bounded());
+      print((std::string(scenario) + ", " +
+             (model == BarrierModel::kBraking ? "braking (shipped)" : "paper_ecbf") + ", nominal")
+                .c_str(),
+            r);
+      EXPECT_EQ(r.flights, bounded().budget);
+      EXPECT_TRUE(std::isfinite(r.worst.score_m));
+      EXPECT_FALSE(r.worst.barrier.empty());
+    }
   }
 }
 

@@ -283,6 +283,15 @@ TEST(Perturbation, ApplySetsVehicleMocapRadioAndConfiguredLatency) {
   EXPECT_EQ(c.rectifier.acceleration_map.mass_kg, nominal.rectifier.acceleration_map.mass_kg);
   EXPECT_EQ(c.rectifier.thrust_map.c2_n_per_pwm2, nominal.rectifier.thrust_map.c2_n_per_pwm2);
   EXPECT_TRUE(c.sim.validate().empty());
+
+  // The braking model predicts over the radio latency itself.
+  ClosedLoopConfig b = nominalFlight("box", PilotProfile::kNovice, 1);
+  b.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
+  applyPerturbation(p, &b);
+  EXPECT_DOUBLE_EQ(b.latency_compensation_s, 0.032);
+  EXPECT_DOUBLE_EQ(b.rectifier.braking.radio_latency_s, 0.01);
+  EXPECT_EQ(b.rectifier.braking.attitude_time_constant_s,
+            test::crazyflieBraking().attitude_time_constant_s);
 }
 
 }  // namespace

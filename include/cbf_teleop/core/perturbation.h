@@ -12,10 +12,9 @@
 namespace cbf_teleop {
 
 /// How one flight's vehicle, mocap and radio differ from what the rectifier is configured for
-/// (issue 12's envelope). The rectifier is told none of it except through
-/// latency_config_error_s: its configured latency (ClosedLoopConfig::latency_compensation_s)
-/// becomes the true mocap + radio latency plus that error. The defaults are the nominal flight
-/// of crazyflie2SimParams(): 100 Hz mocap, 10 ms, 1 mm noise, everything else exact.
+/// (issue 12's envelope). The rectifier is told none of it except the latencies, configured
+/// latency_config_error_s off the truth (see applyPerturbation()). The defaults are the nominal
+/// flight of crazyflie2SimParams(): 100 Hz mocap, 10 ms, 1 mm noise, everything else exact.
 struct Perturbation {
   double mocap_latency_s = 0.010;  ///< Capture → delivery [s], in [0, 0.1].
   /// Mocap rate [Hz], in [20, 1000]; its period must be a whole number of the simulator's
@@ -80,8 +79,11 @@ Perturbation drawPerturbation(std::uint64_t seed, const PerturbationRanges& rang
 /// Applies `p` to a nominal flight: the simulator's mocap latency, rate, noise and dropouts, its
 /// mass, eq. (13) coefficients (× thrust_scale), motor time constant, attitude gains
 /// (scaleAttitudeResponse()), thrust-axis tilt and wind; the closed loop's radio latency; and
-/// the rectifier's configured latency (true mocap + radio latency + error, ≥ 0). Everything
-/// else — the rectifier's mass, thrust map and model, the pilot's beliefs — stays as configured.
+/// the rectifier's configured latencies: with BarrierModel::kBraking the estimator's
+/// latency_compensation_s = true mocap latency + error and braking.radio_latency_s = the true
+/// radio latency; with the paper's ECBF (no radio term) latency_compensation_s = mocap + radio +
+/// error; clamped at 0. Everything else — the rectifier's mass, thrust map, time constants and
+/// model, the pilot's beliefs — stays as configured.
 /// Precondition: p.validate() is empty.
 void applyPerturbation(const Perturbation& p, ClosedLoopConfig* config);
 
