@@ -61,6 +61,9 @@ std::vector<std::string> StateEstimatorParams::validate() const {
   if (!positiveFinite(max_gap_s)) errors.push_back("max_gap_s: must be > 0");
   if (!(std::isfinite(max_stamp_lead_s) && max_stamp_lead_s >= 0.0 && max_stamp_lead_s <= 0.5)) {
     errors.push_back("max_stamp_lead_s: must be in [0, 0.5]");
+  } else if (positiveFinite(max_gap_s) && max_stamp_lead_s >= max_gap_s) {
+    // A pose accepted that far ahead of the last one would restart the filter.
+    errors.push_back("max_stamp_lead_s: must be below max_gap_s");
   }
   return errors;
 }

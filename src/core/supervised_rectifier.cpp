@@ -1,6 +1,7 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #include "cbf_teleop/core/supervised_rectifier.h"
 
+#include <algorithm>
 #include <utility>
 
 namespace cbf_teleop {
@@ -53,7 +54,9 @@ bool SupervisedRectifier::receiveJoystick(const JoystickReading& reading, double
   return true;
 }
 
-const SupervisedStep& SupervisedRectifier::step(double t_s, const GivenEstimate* given) {
+const SupervisedStep& SupervisedRectifier::step(double clock_s, const GivenEstimate* given) {
+  const double t_s = std::max({clock_s, last_t_s_, estimator_.lastStampS()});
+  last_t_s_ = t_s;
   SupervisorInputs inputs;
   inputs.joystick = joystick_pending_ ? &joystick_ : nullptr;
   inputs.joystick_receive_s = joystick_receive_s_;

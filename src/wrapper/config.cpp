@@ -258,11 +258,6 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   yaw.rejectUnknownKeys();
   sup.rejectUnknownKeys();
   prefixed(p.validate(), "supervisor.", &errors);
-  const double lead_s = config.rectifier.estimator.max_stamp_lead_s;
-  if (std::isfinite(lead_s) && std::isfinite(p.pose_timeout_s) && lead_s >= p.pose_timeout_s) {
-    // A pose accepted that far ahead would have an age of −lead_s: already stale.
-    errors.emplace_back("estimator.max_stamp_lead_s: must be below supervisor.pose_timeout_s");
-  }
 
   config.joystick = readJoystickMapping(top.child("joystick"));
   prefixed(config.joystick.validate(), "joystick.", &errors);

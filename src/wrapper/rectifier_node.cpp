@@ -143,12 +143,11 @@ void RectifierNode::fusePendingPoses(double t_s) {
 }
 
 void RectifierNode::step(const ros::Time& clock) {
-  // The step's time is the node's clock, kept running through backward jumps (StepClock); no
-  // message moves it. A pose stamped more than max_stamp_lead_s after it is rejected (a wrong
-  // mocap clock), so one bad stamp can neither freeze the failsafes' timers nor age every later
-  // pose; a pose a little ahead (a late clock) is fused with a negative age.
-  const double t_s = step_clock_.update(clock.toSec());
-  const ros::Time now = rosStamp(clock, t_s);
+  // The node's clock, kept running through backward jumps (StepClock); no message moves it. A
+  // pose stamped more than max_stamp_lead_s after it is rejected (a wrong mocap clock), so one
+  // bad stamp can neither freeze the failsafes' timers nor age every later pose. The step is
+  // timed at the clock or, when the clock is late, at the newest pose (at most the lead ahead).
+  const double t_clock_s = step_clock_.update(clock.toSec());
   if (step_clock_.backwardJumps() != clock_jumps_logged_) {
     clock_jumps_logged_ = step_clock_.backwardJumps();
     ROS_WARN_THROTTLE(1.0,
@@ -157,10 +156,10 @@ void RectifierNode::step(const ros::Time& clock) {
                       clock_jumps_logged_, step_clock_.offsetS());
   }
   if (config_.pose_from_tf) lookupTfPose();
-  fusePendingPoses(t_s);
+  fusePendingPoses(t_clock_s);
 
   const auto start = std::chrono::steady_clock::now();
-  const SupervisedStep& step = core_.step(t_s);
+  const SupervisedStep& step = core_.step(t_clock_s);
   const double step_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   max_step_time_s_ = std::max(max_step_time_s_, step_time_s);
@@ -172,6 +171,8 @@ void RectifierNode::step(const ros::Time& clock) {
   failed_steps_ += out.rectifier_failed ? 1 : 0;
   logEvents(out);
   if (out.mode == FlightMode::kEmergency) callEmergencyService();
+  const ros::Time now = rosStamp(clock, step.t_s);
+  last_step_stamp_ = now;
   publishStatus(now, step, step_time_s);
   markers_->update(now, step.state, step.result, out, core_.expertise().value());
   ++tick_;
@@ -179,9 +180,15 @@ void RectifierNode::step(const ros::Time& clock) {
 }
 
 ros::Time RectifierNode::rosStamp(const ros::Time& clock, double t_s) const {
-  // The clock itself while the step clock equals it, so a replay reads back the very double the
-  // step used; after a backward jump the step time (the clock + StepClock's offset).
-  return step_clock_.offsetS() == 0.0 && clock.toSec() == t_s ? clock : ros::Time(t_s);
+  // The stamp t_s came from (the clock, the newest pose or the previous step) while no backward
+  // jump has offset the step clock, so a replay reads back the very double the step used;
+  // otherwise t_s itself.
+  if (step_clock_.offsetS() == 0.0) {
+    for (const ros::Time& source : {clock, last_pose_stamp_, last_step_stamp_}) {
+      if (source.toSec() == t_s) return source;
+    }
+  }
+  return ros::Time(t_s);
 }
 
 void RectifierNode::logEvents(const SupervisorDecision& decision) {

@@ -102,7 +102,7 @@ inline StateEstimatorParams estimatorParams() {
   p.max_speed_mps = 6.0;
   p.jump_margin_m = 0.05;
   p.max_gap_s = 0.2;
-  p.max_stamp_lead_s = 0.05;
+  p.max_stamp_lead_s = 0.15;
   return p;
 }
 constexpr double kLatencyCompensation_s = 0.01;

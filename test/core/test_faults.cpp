@@ -122,19 +122,24 @@ TEST_F(Faults, DropoutAndFrozenDriverLoseThePoseAfterExactlyPoseTimeout) {
   }
 }
 
-// Mocap stamping with another machine's clock: up to max_stamp_lead_s (0.05 s) ahead, or behind
+// Mocap stamping with another machine's clock: up to max_stamp_lead_s (0.15 s) ahead, or behind
 // by less than pose_timeout_s, flies; further ahead every pose is rejected and the pose is lost.
 TEST_F(Faults, MocapClockSkew) {
   armAndHover();
-  for (double skew_s : {0.049, -0.09, 0.0}) {
+  for (double skew_s : {0.149, -0.09, 0.0}) {
     for (int i = 0; i < 300; ++i) {
-      ASSERT_EQ(tick(hover_sticks_, true, skew_s).decision->mode, FlightMode::kArmed) << skew_s;
-      // From +0.049 to −0.09 s the stamps step back 0.139 s: "not newer" for that long.
-      if (i >= 20) ASSERT_EQ(last_check_, PoseCheck::kAccepted) << skew_s;
+      const SupervisedStep& s = tick(hover_sticks_, true, skew_s);
+      ASSERT_EQ(s.decision->mode, FlightMode::kArmed) << skew_s;
+      // Timed at the pose when it leads, but never more than max_stamp_lead_s past the clock.
+      ASSERT_LE(s.t_s - clock_.now(), 0.15 + 1e-9) << skew_s;
+      ASSERT_GE(s.t_s, clock_.now()) << skew_s;
+      // From +0.149 to −0.09 s the stamps step back 0.239 s: "not newer" for that long, while
+      // the step time, which a pose ahead of the clock had moved up to 0.149 s ahead, waits.
+      if (i >= 30) ASSERT_EQ(last_check_, PoseCheck::kAccepted) << skew_s;
     }
   }
   const double lost_after_s = secondsUntilModeLeaves(FlightMode::kArmed, 1.0, [&] {
-    EXPECT_EQ(pose(clock_s_ + 0.051, hover_), PoseCheck::kAheadOfClock);
+    EXPECT_EQ(pose(clock_s_ + 0.151, hover_), PoseCheck::kAheadOfClock);
   });
   EXPECT_NEAR(lost_after_s, 0.1, kDt + 1e-9);
 }

@@ -564,7 +564,7 @@ TEST(StateEstimatorParams, EachBadFieldAlone) {
       {"max_speed_mps", &StateEstimatorParams::max_speed_mps, {0.0, -1.0, kNan, kInf}},
       {"jump_margin_m", &StateEstimatorParams::jump_margin_m, {-1e-3, kNan, kInf}},
       {"max_gap_s", &StateEstimatorParams::max_gap_s, {0.0, -0.1, kNan, kInf}},
-      {"max_stamp_lead_s", &StateEstimatorParams::max_stamp_lead_s, {-1e-3, 0.51, kNan, kInf}},
+      {"max_stamp_lead_s", &StateEstimatorParams::max_stamp_lead_s, {-1e-3, 0.1, 0.51, kNan, kInf}},
   };
   for (const Case& c : cases) {
     for (double v : c.bad) {

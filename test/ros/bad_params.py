@@ -85,11 +85,11 @@ class BadParams(unittest.TestCase):
         self.assertIn("joystick.roll_axis", out)
         self.assertIn("joystick.emergency_button", out)
 
-    def test_stamp_lead_at_or_above_the_pose_timeout_is_refused(self):
-        # A pose accepted that far ahead of the clock would already count as stale.
-        code, out = self.run_node("/bad_lead", GOOD, {"estimator/max_stamp_lead_s": 0.1})
+    def test_stamp_lead_at_or_above_the_gap_is_refused(self):
+        # A pose accepted that far ahead would restart the filter (max_gap_s 0.2).
+        code, out = self.run_node("/bad_lead", GOOD, {"estimator/max_stamp_lead_s": 0.2})
         self.assertNotEqual(code, 0, out)
-        self.assertIn("estimator.max_stamp_lead_s: must be below supervisor.pose_timeout_s", out)
+        self.assertIn("estimator.max_stamp_lead_s: must be below max_gap_s", out)
 
     def test_missing_files_name_the_sections(self):
         code, out = self.run_node("/nothing", [])

@@ -73,7 +73,7 @@ class FaultMocap(unittest.TestCase):
         self.watch.check_serving(self)
 
     def test_3_mocap_clock_skew(self):
-        # Within max_stamp_lead_s (0.05 s) ahead, or a few ms behind: flies as usual.
+        # Within max_stamp_lead_s (0.15 s) ahead, or a few ms behind: flies as usual.
         for skew_s in (0.02, -0.02):
             self.inputs.set(pose_hook=lambda m, d=rospy.Duration(skew_s): [
                 setattr(m.header, "stamp", m.header.stamp + d) or m])

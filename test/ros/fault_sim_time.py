@@ -66,7 +66,7 @@ class FaultSimTime(unittest.TestCase):
         self.clock.jump(-30.0)
         time.sleep(3.0)  # longer than joy_timeout_s, joy_lost_hold_s and pose_timeout_s
         self.assertEqual(set(self.watch.modes_since(mark)), {"ARMED"},
-                         "modes after the jump: %s" % self.watch.modes)
+                         "modes after the jump: %s" % self.watch.modes[-6:])
         s = self.watch.status
         self.assertGreater(s.header.stamp, stamp_before)  # the step time ran on
         self.assertLess(abs(s.pose_age_s), 0.1)

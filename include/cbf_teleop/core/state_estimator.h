@@ -26,9 +26,10 @@ struct StateEstimatorParams {
   double jump_margin_m = 0.0;  ///< Slack of the jump gate [m], ≥ 0.
   double max_gap_s = 0.0;      ///< A longer gap between poses restarts the filter, > 0.
   /// How far [s] a pose's stamp may lead the clock it is fused on (addPose() with clock_s), in
-  /// [0, 0.5]; a pose further ahead is rejected (kAheadOfClock). Mocap on another machine, or
-  /// simulated time arriving on its own connection, can lead by a few milliseconds; a stamp far
-  /// ahead is a wrong clock, and fusing it would make every later pose "not newer".
+  /// [0, 0.5] and below max_gap_s; a pose further ahead is rejected (kAheadOfClock). Mocap on
+  /// another machine, or simulated time arriving on its own connection (in lock-step it lags the
+  /// poses by tens of milliseconds on a loaded machine), can lead; a stamp far ahead is a wrong
+  /// clock, and fusing it would make every later pose "not newer".
   double max_stamp_lead_s = 0.0;
   /// Predict with the horizontal acceleration the measured attitude produces in level flight,
   /// a_xy = g·(Re₃)_xy / (Re₃)_z (R from the latest pose; none beyond 45° of tilt), instead of
@@ -83,6 +84,11 @@ class StateEstimator {
   /// Age [s] of the newest accepted pose at t_now_s; +∞ when there is none.
   double ageS(double t_now_s) const {
     return has_pose_ ? t_now_s - last_stamp_s_ : std::numeric_limits<double>::infinity();
+  }
+
+  /// Stamp [s] of the newest accepted pose; −∞ when there is none.
+  double lastStampS() const {
+    return has_pose_ ? last_stamp_s_ : -std::numeric_limits<double>::infinity();
   }
 
   /// Consecutive poses rejected since the last accepted one.

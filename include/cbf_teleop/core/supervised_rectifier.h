@@ -64,8 +64,12 @@ class SupervisedRectifier {
   /// and disarm buttons are kept for the next step, so an emergency request is never dropped.
   bool receiveJoystick(const JoystickReading& reading, double receive_s);
 
-  /// One control step at t_s [s] (non-decreasing). With `given`, the supervisor and rectifier
-  /// get that estimate instead of the estimator's prediction.
+  /// One control step at the clock t_s [s]. The step is timed at max(t_s, the previous step,
+  /// the newest accepted pose's stamp), reported in SupervisedStep::t_s: a pose may lead the
+  /// clock by up to max_stamp_lead_s when the clock is late (simulated time on its own
+  /// connection), and a step timed before its own input would give it a negative age. No
+  /// message moves it further (addPose() rejects stamps beyond the lead). With `given`, the
+  /// supervisor and rectifier get that estimate instead of the estimator's prediction.
   const SupervisedStep& step(double t_s, const GivenEstimate* given = nullptr);
 
   /// A fresh supervisor, rectifier and expertise, no pending joystick reading (the state of a
@@ -92,6 +96,7 @@ class SupervisedRectifier {
   FlightSupervisor supervisor_;
   ExpertiseAccumulator expertise_;
   double latency_compensation_s_;
+  double last_t_s_ = -std::numeric_limits<double>::infinity();
 
   bool joystick_pending_ = false;
   JoystickReading joystick_;

@@ -95,6 +95,7 @@ class RectifierNode {
 
   // Bookkeeping for the status, diagnostics and throttled logs.
   ros::Time last_pose_stamp_;
+  ros::Time last_step_stamp_;
   long rejected_poses_ = 0;
   long dropped_poses_ = 0;
   long rejected_joy_ = 0;
