@@ -35,7 +35,7 @@ namespace wrapper {
 /// estimator: {position_noise_m: 0.001, acceleration_noise_mps2: 1.0,
 ///             vertical_acceleration_noise_mps2: 3.0,  # optional, 0 or absent: as horizontal
 ///             max_speed_mps: 6.0,
-///             jump_margin_m: 0.05, max_gap_s: 0.2, max_stamp_lead_s: 0.05,
+///             jump_margin_m: 0.05, max_gap_s: 0.2, max_stamp_lead_s: 0.15,
 ///             latency_compensation_s: 0.01,
 ///             tilt_acceleration: true}           # optional, default false
 /// scenario:
