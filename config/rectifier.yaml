@@ -49,8 +49,9 @@ estimator:
   max_speed_mps: 6.0             # a pose implying faster motion is a mocap glitch, (0, 20]
   jump_margin_m: 0.05            # [0, 1]
   max_gap_s: 0.2                 # a longer gap restarts the filter, (0, 1]
-  max_stamp_lead_s: 0.05         # a pose stamped further ahead of the node's clock is rejected
-                                 # (a wrong mocap clock); [0, 0.5], below supervisor.pose_timeout_s
+  max_stamp_lead_s: 0.15         # a pose stamped further ahead of the node's clock is rejected
+                                 # (a wrong mocap clock); [0, 0.5], below max_gap_s. Lock-step
+                                 # simulated time lags the poses by up to ~0.1 s when loaded
   latency_compensation_s: 0.01   # predict the state this far ahead (mocap latency)
 
 supervisor:
