@@ -397,6 +397,13 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
   if (r.tilt_clamped) {
     r.rectified.roll_rad = std::clamp(r.rectified.roll_rad, -max_tilt, max_tilt);
     r.rectified.pitch_rad = std::clamp(r.rectified.pitch_rad, -max_tilt, max_tilt);
+    if (map.model == AttitudeModel::kExact && !map.thrust_from_measured_tilt) {
+      // Here t_z = F·cos φ·cos θ / m: keep the QP's vertical acceleration at the clamped angles
+      // (the same F would climb; in the tube it overshot the ceiling by 1.5 mm).
+      const double share = std::cos(r.rectified.roll_rad) * std::cos(r.rectified.pitch_rad);
+      r.rectified.thrust_n =
+          std::min(thrust_max_n_, map.mass_kg * (r.u_hat_mps2.z() + kGravity_mps2) / share);
+    }
     r.u_hat_mps2 = map.toAcceleration(r.rectified, state.yaw_rad, state.tilt_rad);
   }
   last_u_hat_mps2_ = r.u_hat_mps2;
