@@ -72,8 +72,9 @@ supervisor:
   # node.link_topic silent this long = no link (crazyflie_server's rssi comes with every radio
   # ack, hundreds per second while linked)
   link_timeout_s: 0.5
-  # After arming the pilot's thrust may rise this fast at most: hover (~36000) 0.6 s after arming
-  arm_thrust_slew_pwm_per_s: 60000.0
+  # After arming, until it first reaches hover, the pilot's thrust may rise this fast at most:
+  # hover (~41800) 0.35 s after arming; in [1000, 1e6]
+  arm_thrust_slew_pwm_per_s: 120000.0
   yaw_hold:                      # the paper's yaw PID: holds yaw at the setpoint
     kp_per_s: 3.0
     ki_per_s2: 0.5

@@ -155,7 +155,7 @@ inline SupervisorParams supervisorParams() {
   p.yaw_hold.stick_threshold_radps = 5.0 * M_PI / 180.0;
   p.yaw_hold.max_dt_s = 0.1;
   p.link_timeout_s = 0.5;
-  p.arm_thrust_slew_pwm_per_s = 60000.0;
+  p.arm_thrust_slew_pwm_per_s = 120000.0;
   p.yaw_hold.setpoint_rad = 0.0;
   return p;
 }

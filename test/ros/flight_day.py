@@ -30,7 +30,7 @@ from std_msgs.msg import Bool
 
 THRUST_AXIS, START, BACK, B = 1, 7, 6, 1  # config/joystick/xbox360.yaml
 PWM_MAX = 60000.0
-SLEW_PWM_PER_S = 60000.0  # config/rectifier.yaml supervisor.arm_thrust_slew_pwm_per_s
+SLEW_PWM_PER_S = 120000.0  # config/rectifier.yaml supervisor.arm_thrust_slew_pwm_per_s
 DEADBAND_PWM = 1000.0
 
 

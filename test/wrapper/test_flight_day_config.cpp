@@ -40,7 +40,7 @@ TEST(FlightDayConfig, ShippedFileLoads) {
   EXPECT_DOUBLE_EQ(config.shutdown_zero_s, 0.5);
   EXPECT_DOUBLE_EQ(config.trim.roll_deg, 0.0);
   EXPECT_DOUBLE_EQ(config.supervisor.link_timeout_s, 0.5);
-  EXPECT_DOUBLE_EQ(config.supervisor.arm_thrust_slew_pwm_per_s, 60000.0);
+  EXPECT_DOUBLE_EQ(config.supervisor.arm_thrust_slew_pwm_per_s, 120000.0);
 }
 
 TEST(FlightDayConfig, BadValuesAreRejectedByKey) {
