@@ -52,6 +52,11 @@ constexpr double kMinRowNormSq = 1e-100;
 constexpr double kMaxRowNormSq = 1e100;
 constexpr double kMinWeight = 1e-20;
 constexpr double kMaxWeight = 1e20;
+// |u_j| and |b_i| beyond this are invalid: the violation test squares thr = tol + 64 ε ‖x‖∞,
+// which overflows to +∞ for ‖x‖∞ ≳ 1e166 and then passes every row (found by fuzz_qp: u of
+// −1.8e308 against a row it violates by 1.8e308 came back kOptimal, unchanged). With |b| ≤ 1e100
+// and ‖a‖ ≥ 1e-25 every vertex stays below ~1e135 and thr² finite.
+constexpr double kMaxMagnitude = 1e100;
 
 // A candidate normal is linearly dependent on the active normals when its component orthogonal to
 // them is below 1e-10 of its length; with two active normals at angle θ the computed orthogonal
@@ -832,17 +837,41 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
       s.lam[0] = std::max(s.lam[0], 0.0);
       ++iterations;
       x = toX(y);
-      // With every row active there is nothing left to test (the 1-row problem).
-      done = s.k == n;
-      if (!done) {
-        max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
-      }
+      // Tested even when every row is active: with |u| ≫ |b| the projection's rounding can leave
+      // an active row violated (found by fuzz_qp), and kOptimal must not be claimed then.
+      max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
     }
   }
+  // Whether an active row is violated by more than thr·‖a‖ at x. Active rows are left out of
+  // the score (their weight is parked in the active set) because the projection makes them tight;
+  // but with ‖u‖ ≫ |b| its closed form loses b to rounding (found by fuzz_qp: u_z = 1e50 against
+  // 2z ≤ −4 gave z = 0).
+  auto activeViolated = [&](double thr) {
+    for (int i = 0; i < s.k; ++i) {
+      const int r = s.row[i];
+      const double v = p.ax[r] * x.x + p.ay[r] * x.y + p.az[r] * x.z - p.b[r];
+      const double nn = p.ax[r] * p.ax[r] + p.ay[r] * p.ay[r] + p.az[r] * p.az[r];
+      if (v > 0.0 && v * v > thr * thr * nn) return true;
+    }
+    return false;
+  };
+  bool refined = false;
   while (!done) {
     const double thr = tol + kRoundingAllowance * maxAbs(x);
     const int row = selectRow<Kernels>(p, weight, score, n, x, thr, max_score);
-    if (row < 0) break;
+    if (row < 0) {
+      if (refined || !activeViolated(thr)) break;
+      // Iterative refinement, once: re-project the (now small) iterate onto the active rows'
+      // affine hull, which recovers b to rounding of ‖y‖; projections compose, so the
+      // multipliers add. The other rows are then tested again.
+      refined = true;
+      const double lam[3] = {s.lam[0], s.lam[1], s.lam[2]};
+      y = project(s, y);
+      for (int i = 0; i < 3; ++i) s.lam[i] += lam[i];
+      x = toX(y);
+      max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
+      continue;
+    }
     if (iterations >= settings.max_iterations) {
       status = QpStatus::kIterationLimit;
       break;
@@ -858,8 +887,12 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
       status = generalStep(s, row, np, bp, nnp, v, y, weight, settings.max_iterations, iterations);
     }
     x = toX(y);
-    if (status != QpStatus::kOptimal || s.k == n) break;
+    if (status != QpStatus::kOptimal) break;
     max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
+  }
+
+  if (status == QpStatus::kOptimal && activeViolated(tol + kRoundingAllowance * maxAbs(x))) {
+    status = QpStatus::kIterationLimit;  // beyond what double precision resolves: flagged
   }
 
   // sol is the only object returned, so it is built in place (a copy would reload its byte-wide
@@ -928,17 +961,18 @@ QpSolution solveQp(const QpProblem& problem, const QpSettings& settings, const Q
   const Eigen::Vector3d& u = problem.target;
   const Eigen::Vector3d& w = problem.weight;
   const double tol = settings.feasibility_tolerance;
-  // Accumulated without short-circuits: one branch for all checks. (x − x == 0 is false for ±∞
-  // and NaN.)
+  // Accumulated without short-circuits: one branch for the scalars, one for the rows.
   unsigned valid = problem.num_rows >= 0;
   valid &= problem.num_rows <= kQpMaxRows;
   for (int j = 0; j < 3; ++j) {
-    valid &= u[j] - u[j] == 0.0;
+    valid &= std::abs(u[j]) <= kMaxMagnitude;  // false for NaN and ±∞ too
     valid &= w[j] >= kMinWeight;
     valid &= w[j] <= kMaxWeight;
   }
   valid &= tol >= 0.0;
   valid &= tol < kInf;
+  if (!valid) return QpSolution();
+  for (int i = 0; i < problem.num_rows; ++i) valid &= std::abs(problem.b[i]) <= kMaxMagnitude;
   if (!valid) return QpSolution();
 #if defined(CBF_TELEOP_QP_AVX2)
   static const bool avx2 = cpuHasAvx2();

@@ -805,6 +805,54 @@ TEST(QpInvalidInput, NonFiniteNumbersAnywhere) {
   }
 }
 
+TEST(QpInvalidInput, TargetOrOffsetAbove1e100) {
+  // Found by fuzz_qp (test/fuzz/corpus/fuzz_qp/huge_target_violates_row): u = −1.8e308 violates
+  // −x + y − 4z ≤ −4 by 1.8e308, yet came back kOptimal and unchanged, because the violation
+  // threshold (64 ε ‖u‖∞)² overflowed to +∞.
+  QpProblem p;
+  p.target = Vector3d(-std::numeric_limits<double>::max(), -4.0, -4.0);
+  setRow(p, 0, Vector3d(-1.0, 1.0, -4.0), -4.0);
+  p.num_rows = 1;
+  expectInvalid(p, "target -DBL_MAX");
+  const QpProblem base = boxProblem(Vector3d(2, 0.5, -3), 1.0);
+  for (const double big : {1.01e100, -1e101, 1e300}) {
+    for (int j = 0; j < 3; ++j) {
+      QpProblem q = base;
+      q.target[j] = big;
+      expectInvalid(q, "target " + std::to_string(big));
+    }
+    QpProblem q = base;
+    q.b[2] = big;
+    expectInvalid(q, "b " + std::to_string(big));
+  }
+  // The bound itself is valid.
+  QpProblem q = base;
+  q.target.x() = 1e100;
+  q.b[1] = -1e100;
+  EXPECT_NE(solveQp(q).status, QpStatus::kInvalidInput);
+}
+
+TEST(QpHuge, ActiveRowIsTightEvenWhenTheTargetIsFarAway) {
+  // Found by fuzz_qp: with u_z = 1e50 the projection onto 2z ≤ −4 lost b to rounding and
+  // returned z = 0, violating the row by 4 with status kOptimal. The final iterate is refined.
+  QpProblem p;
+  p.target = Vector3d(4.0, 4.0, 1e50);
+  p.weight = Vector3d(4.0, 4.0, 4.0);
+  setRow(p, 0, Vector3d(0.0, 0.0, 1.0), 2.0);
+  setRow(p, 1, Vector3d(0.0, 0.0, 2.0), -4.0);
+  p.num_rows = 2;
+  for (const bool weighted : {true, false}) {
+    if (!weighted) p.weight = Vector3d::Ones();
+    const QpSolution sol = solveQp(p);
+    ASSERT_EQ(sol.status, QpStatus::kOptimal) << weighted;
+    EXPECT_EQ(sol.x, Vector3d(4.0, 4.0, -2.0)) << weighted;
+    QpActiveSet warm = sol.active;
+    const QpSolution again = solveQp(p, QpSettings(), &warm);
+    EXPECT_EQ(again.status, QpStatus::kOptimal) << weighted;
+    EXPECT_EQ(again.x, Vector3d(4.0, 4.0, -2.0)) << weighted;
+  }
+}
+
 TEST(QpInvalidInput, NonPositiveWeightZeroRowAndRowCount) {
   const QpProblem base = boxProblem(Vector3d(2, 0.5, -3), 1.0);
   for (const double w : {0.0, -1.0, -0.0}) {

@@ -18,10 +18,13 @@ enum class QpStatus : std::uint8_t {
                         ///< solveQpRelaxed()). x satisfies every hard row.
   kInfeasible = 2,      ///< The rows have no common point (solveQp), or the hard rows alone have
                         ///< none (solveQpRelaxed). x is the last dual-feasible iterate.
-  kIterationLimit = 3,  ///< Settings::max_iterations reached. x is the last iterate (finite).
+  kIterationLimit = 3,  ///< Settings::max_iterations reached, or (rarely, with ‖u‖ many orders
+                        ///< above ‖x‖) an active row still violated after refinement. x is the
+                        ///< last iterate (finite).
   kInvalidInput = 4,    ///< A non-finite number, a non-positive weight or a zero row. x = 0.
                         ///< Precisely: num_rows outside [0, kQpMaxRows]; a NaN or ±∞ in A, b or
-                        ///< u; a weight outside [1e-20, 1e20]; a row with ‖a_i‖ outside
+                        ///< u, or |b_i| or |u_j| above 1e100; a weight outside [1e-20, 1e20];
+                        ///< a row with ‖a_i‖ outside
                         ///< [1e-50, 1e50] (these ranges keep the solver's closed forms free of
                         ///< overflow); a negative or non-finite tolerance in QpSettings.
 };
