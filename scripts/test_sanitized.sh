@@ -18,11 +18,29 @@ echo "== sanitizers: build with clang, ASan + UBSan, and the fuzzers ($san_ws)"
 CBF_WS="$san_ws" cbf_build -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++ \
   -DCBF_TELEOP_SANITIZE=ON -DCBF_TELEOP_FUZZ=ON
 
-echo "== sanitizers: gtests"
-rm -rf "$san_ws/build/test_results"
+# The two sweeps that exist for statistics, not for code paths, run in the normal stage only:
+# the QP against its O(n^3) reference on 100,000 random problems, and 150 closed-loop flights.
+# Under ASan they alone would take most of CI's time; the solver and the closed loop still run
+# here under the other tests of the same binaries, and the solver under fuzz_qp.
+export GTEST_FILTER="${CBF_SANITIZED_GTEST_FILTER:--QpRandom.*:ClosedLoopSim.EveryPilot*}"
+echo "== sanitizers: gtests (filter $GTEST_FILTER)"
+(cd "$san_ws" && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 tests -j"$CBF_JOBS")
+results="$san_ws/sanitized_gtests"
+rm -rf "$results"
+mkdir -p "$results"
+export results
 set +e
-(cd "$san_ws" && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 run_tests_cbf_teleop_gtest -j1)
-/usr/bin/python3 "$CBF_SRC/scripts/summarize_test_results.py" "$san_ws/build/test_results"
+# A sanitizer report aborts the binary (no XML): its exit code is what counts.
+find "$san_ws/devel/lib/cbf_teleop" -maxdepth 1 -name 'test_*' -type f -perm -u+x | sort |
+  xargs -P "$CBF_JOBS" -I{} bash -c 'name=$(basename "$1")
+    start=$(date +%s)
+    if "$1" --gtest_output="xml:$results/$name.xml" > "$results/$name.log" 2>&1; then
+      echo "$name: ok ($(( $(date +%s) - start )) s)"
+    else
+      echo "$name: FAILED ($(( $(date +%s) - start )) s), the end of $results/$name.log:"
+      grep -E "ERROR: |SUMMARY: |runtime error|FAILED|Failure" "$results/$name.log" | head -20
+      exit 1
+    fi' _ {}
 gtest_status=$?
 set -e
 
