@@ -47,11 +47,11 @@
        The driver's trims stay 0: crazyflie_server would add them after the rectifier, which
        would not know; roll_trim_deg / pitch_trim_deg go to the rectifier instead. -->
   <node if="$(arg crazyflie_driver)" pkg="crazyflie_driver" type="crazyflie_server"
-        name="crazyflie_server" output="screen"/>
+        name="crazyflie_server" output="screen" clear_params="true"/>
 
   <group ns="crazyflie">
     <node if="$(arg crazyflie_driver)" pkg="crazyflie_driver" type="crazyflie_add"
-          name="crazyflie_add" output="screen">
+          name="crazyflie_add" output="screen" clear_params="true">
       <param name="uri" value="$(arg uri)"/>
       <param name="tf_prefix" value="crazyflie"/>
       <param name="roll_trim" value="0"/>
@@ -99,6 +99,6 @@
     <node name="flight_day_check" pkg="cbf_teleop" type="flight_day_check.py" output="screen"
           args="--crazyflie-driver $(arg crazyflie_driver) --joy-package $(arg use_joy_package)
                 --cmd-vel /crazyflie/cmd_vel --emergency /crazyflie/emergency
-                --pose $(arg pose_topic) --joy /crazyflie/joy"/>
+                --pose $(arg pose_topic) --joy /crazyflie/joy" clear_params="true"/>
   </group>
 </launch>
