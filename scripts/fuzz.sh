@@ -8,6 +8,7 @@
 #   ./scripts/fuzz.sh BIN_DIR [SECONDS_PER_FUZZER]     (default 20)
 #   CBF_FUZZ_OUT=<dir>  where artifacts and new inputs go (default: a new temporary directory)
 #   CBF_FUZZ_JOBS=N     parallel fuzzing processes per target (default 1)
+#   CBF_FUZZ_SKIP="a b" fuzzers not to run (test_sanitized.sh: the ones with an open finding)
 set -euo pipefail
 CBF_SRC="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bin_dir="${1:?usage: fuzz.sh BIN_DIR [SECONDS]}"
@@ -21,6 +22,10 @@ export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 status=0
 for src in "$CBF_SRC"/test/fuzz/fuzz_*.cpp; do
   name="$(basename "$src" .cpp)"
+  if [[ " ${CBF_FUZZ_SKIP:-} " == *" $name "* ]]; then
+    echo "== $name: skipped (CBF_FUZZ_SKIP)"
+    continue
+  fi
   bin="$bin_dir/$name"
   if [ ! -x "$bin" ]; then
     echo "== $name: not built in $bin_dir" >&2

@@ -54,7 +54,9 @@ double thrustFromStick(const JoystickMapping& m, double s) {
   if (s <= m.thrust_zero_below) return 0.0;
   const double x = (s - m.thrust_zero_below) / (1.0 - m.thrust_zero_below);
   const double shaped = m.thrust_exponent == 1.0 ? x : std::pow(x, m.thrust_exponent);
-  return m.thrust_pwm_min_flying + (m.thrust_pwm_max - m.thrust_pwm_min_flying) * shaped;
+  // min(): min + (max − min)·1 can round one ulp above max (found by fuzz_joystick_map).
+  return std::min(m.thrust_pwm_max,
+                  m.thrust_pwm_min_flying + (m.thrust_pwm_max - m.thrust_pwm_min_flying) * shaped);
 }
 
 double finiteOrZero(double v) { return std::isfinite(v) ? v : 0.0; }

@@ -3,7 +3,8 @@
 // arbitrary mappings (any index, sign and range; only those validate() accepts are used, as the
 // node does) and arbitrary joy messages (any length, NaN/Inf/huge axes, any button value).
 // A valid reading must carry a finite command within the mapping's limits; an invalid one a zero
-// command and no button; encode → map must round-trip the buttons. A violation aborts.
+// command (its buttons are still read); encode → map must round-trip the buttons. A violation
+// aborts.
 #include <fuzzer/FuzzedDataProvider.h>
 
 #include <cmath>
@@ -79,13 +80,18 @@ void checkReading(const JoystickMapping& m, const JoystickReading& r) {
   if (!r.valid) {
     if (c.roll_rad != 0.0 || c.pitch_rad != 0.0 || c.yaw_rate_radps != 0.0 || c.thrust_pwm != 0.0)
       fail("invalid reading with a non-zero command");
-    if (r.arm || r.disarm || r.emergency) fail("invalid reading with a button pressed");
+    // Its buttons are still read (an emergency must not be lost to a broken stick): nothing
+    // to check about them beyond what the supervisor does with them.
     return;
   }
   if (!(std::abs(c.roll_rad) <= m.max_roll_rad)) fail("roll beyond max_roll_rad");
   if (!(std::abs(c.pitch_rad) <= m.max_pitch_rad)) fail("pitch beyond max_pitch_rad");
   if (!(std::abs(c.yaw_rate_radps) <= m.max_yaw_rate_radps)) fail("yaw rate beyond its max");
-  if (!(c.thrust_pwm >= 0.0 && c.thrust_pwm <= m.thrust_pwm_max)) fail("thrust out of range");
+  if (!(c.thrust_pwm >= 0.0 && c.thrust_pwm <= m.thrust_pwm_max)) {
+    std::fprintf(stderr, "thrust %.17g PWM, thrust_pwm_max %.17g, min flying %.17g\n", c.thrust_pwm,
+                 m.thrust_pwm_max, m.thrust_pwm_min_flying);
+    fail("thrust out of range");
+  }
   if (r.thrust_stick_low != (c.thrust_pwm == 0.0)) fail("thrust_stick_low disagrees");
 }
 

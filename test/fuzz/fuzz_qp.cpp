@@ -95,9 +95,16 @@ void check(const char* call, const QpProblem& problem, const QpSettings& setting
     const double slack =
         (settings.feasibility_tolerance + 64.0 * eps * s.x.lpNorm<Eigen::Infinity>()) * norm;
     // The row's own rounding (|a|·|x| terms) on top of the documented tolerance.
-    const double rounding = 4.0 * eps *
-                            (std::abs(problem.ax[i] * s.x.x()) + std::abs(problem.ay[i] * s.x.y()) +
-                             std::abs(problem.az[i] * s.x.z()) + std::abs(problem.b[i]));
+    const double rounding =
+        4.0 * eps *
+            (std::abs(problem.ax[i] * s.x.x()) + std::abs(problem.ay[i] * s.x.y()) +
+             std::abs(problem.az[i] * s.x.z()) + std::abs(problem.b[i])) +
+        // In the subnormal range an operation may be off by the smallest
+        // subnormal itself.
+        8.0 * std::numeric_limits<double>::denorm_min() +
+        // Violations below ~1e-150 |a| are not seen: their squares underflow in the solver's
+        // test (documented at QpSettings::feasibility_tolerance).
+        1e-150 * norm;
     if (std::isfinite(lhs) && lhs - problem.b[i] > slack + rounding) {
       std::fprintf(stderr, "row %d: a.x - b = %.17g > %.17g\n", i, lhs - problem.b[i],
                    slack + rounding);

@@ -83,6 +83,8 @@ struct QpSettings {
   /// A row counts as violated when a_iᵀx − b_i > (feasibility_tolerance + 64 ε ‖x‖∞) · ‖a_i‖
   /// (units of x; ε = 2.2e-16). The second term is the rounding error of evaluating a row at a
   /// vertex of others and matters only for ‖x‖ ≳ 1e2 · feasibility_tolerance / ε.
+  /// Violations below ~1e-150 ‖a_i‖ are not detected even with a tolerance of 0 (their squares
+  /// underflow in the test).
   double feasibility_tolerance = 1e-12;
   /// solveQpRelaxed(): bisection stops when the bracket on s is below this [units of x].
   double relaxation_tolerance = 1e-9;
