@@ -11,7 +11,7 @@
 #   CBF_FUZZ_SKIP="a b" fuzzers not to run (test_sanitized.sh: the ones with an open finding)
 set -euo pipefail
 CBF_SRC="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-bin_dir="${1:?usage: fuzz.sh BIN_DIR [SECONDS]}"
+bin_dir="$(cd "${1:?usage: fuzz.sh BIN_DIR [SECONDS]}" && pwd)"
 seconds="${2:-20}"
 out="${CBF_FUZZ_OUT:-$(mktemp -d "${TMPDIR:-/tmp}/cbf_teleop_fuzz.XXXXXX")}"
 jobs="${CBF_FUZZ_JOBS:-1}"
@@ -19,6 +19,10 @@ jobs="${CBF_FUZZ_JOBS:-1}"
 export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}"
 export ASAN_OPTIONS="${ASAN_OPTIONS:-detect_leaks=1}"
 
+# libFuzzer writes fuzz-<n>.log into the current directory with -jobs: not into the checkout.
+mkdir -p "$out"
+out="$(cd "$out" && pwd)"
+cd "$out"
 status=0
 for src in "$CBF_SRC"/test/fuzz/fuzz_*.cpp; do
   name="$(basename "$src" .cpp)"
