@@ -110,7 +110,9 @@ TEST_F(Faults, DropoutAndFrozenDriverLoseThePoseAfterExactlyPoseTimeout) {
     armAndHover();
     const double last_stamp_s = clock_s_ - kDt;
     const double lost_after_s = secondsUntilModeLeaves(FlightMode::kArmed, 1.0, [&] {
-      if (frozen) EXPECT_EQ(pose(last_stamp_s, hover_), PoseCheck::kNotNewer);
+      if (frozen) {
+        EXPECT_EQ(pose(last_stamp_s, hover_), PoseCheck::kNotNewer);
+      }
     });
     // The step at age 0.11 s is the first with age > 0.1 s.
     EXPECT_NEAR(lost_after_s, 0.1, kDt + 1e-9) << frozen;
@@ -135,7 +137,9 @@ TEST_F(Faults, MocapClockSkew) {
       ASSERT_GE(s.t_s, clock_.now()) << skew_s;
       // From +0.149 to −0.09 s the stamps step back 0.239 s: "not newer" for that long, while
       // the step time, which a pose ahead of the clock had moved up to 0.149 s ahead, waits.
-      if (i >= 30) ASSERT_EQ(last_check_, PoseCheck::kAccepted) << skew_s;
+      if (i >= 30) {
+        ASSERT_EQ(last_check_, PoseCheck::kAccepted) << skew_s;
+      }
     }
   }
   const double lost_after_s = secondsUntilModeLeaves(FlightMode::kArmed, 1.0, [&] {

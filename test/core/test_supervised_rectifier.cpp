@@ -123,7 +123,9 @@ TEST_F(SupervisedRectifierTest, AnEmergencyInAnInvalidMessageIsNotDropped) {
     settle();
     arm();
     pose(hover_);
-    if (valid_before) ASSERT_TRUE(core_.receiveJoystick(reading(kIdle, false), t_));
+    if (valid_before) {
+      ASSERT_TRUE(core_.receiveJoystick(reading(kIdle, false), t_));
+    }
     JoystickReading bad = reading(kIdle, false, false, true);
     bad.valid = false;
     bad.error = JoystickError::kNonFiniteAxis;
