@@ -12,7 +12,12 @@
 #include <std_msgs/String.h>
 #include <sys/stat.h>
 
+#include <cstdint>
+#include <cstring>
+#include <fstream>
 #include <map>
+#include <string>
+#include <vector>
 
 #include "cbf_teleop/wrapper/conversions.h"
 
@@ -32,7 +37,140 @@ TopicInfo typeOf() {
                    ros::message_traits::MD5Sum<M>::value()};
 }
 
+/// The fields of one record header (or connection header): each a u32 length, then name=value.
+/// False (and `why`) if a length runs past the header or a field has no '='. `op` and
+/// `compression` get those fields' values when present.
+bool walkHeader(const char* data, std::uint32_t size, int* op, std::string* compression,
+                std::string* why) {
+  std::uint32_t pos = 0;
+  while (pos < size) {
+    std::uint32_t len = 0;
+    if (size - pos < 4) {
+      *why = "a header field's length is cut off";
+      return false;
+    }
+    std::memcpy(&len, data + pos, 4);
+    pos += 4;
+    if (len > size - pos) {
+      *why = "a header field runs past its header";
+      return false;
+    }
+    const char* field = data + pos;
+    const char* eq = static_cast<const char*>(std::memchr(field, '=', len));
+    if (eq == nullptr) {
+      *why = "a header field has no '='";
+      return false;
+    }
+    const std::string name(field, static_cast<std::size_t>(eq - field));
+    const std::string value(eq + 1, static_cast<std::size_t>(field + len - eq - 1));
+    if (name == "op" && value.size() == 1 && op != nullptr) {
+      *op = static_cast<unsigned char>(value[0]);
+    }
+    if (name == "compression" && compression != nullptr) *compression = value;
+    pos += len;
+  }
+  return true;
+}
+
+constexpr int kOpConnection = 0x07;
+constexpr int kOpChunk = 0x05;
+
+/// The records in data[0, size): header length, header, data length, data, one after another.
+/// `in_chunk` records may not be chunks themselves.
+bool walkRecords(const char* data, std::uint64_t size, bool in_chunk, std::string* why) {
+  std::uint64_t pos = 0;
+  while (pos < size) {
+    std::uint32_t header_len = 0, data_len = 0;
+    if (size - pos < 4) {
+      *why = "a record's header length is cut off";
+      return false;
+    }
+    std::memcpy(&header_len, data + pos, 4);
+    pos += 4;
+    if (header_len > size - pos) {
+      *why = "a record header runs past its end";
+      return false;
+    }
+    int op = -1;
+    std::string compression;
+    if (!walkHeader(data + pos, header_len, &op, &compression, why)) return false;
+    pos += header_len;
+    if (size - pos < 4) {
+      *why = "a record's data length is cut off";
+      return false;
+    }
+    std::memcpy(&data_len, data + pos, 4);
+    pos += 4;
+    if (data_len > size - pos) {
+      *why = "a record's data runs past its end";
+      return false;
+    }
+    if (op == kOpConnection && !walkHeader(data + pos, data_len, nullptr, nullptr, why)) {
+      return false;
+    }
+    if (op == kOpChunk) {
+      if (in_chunk) {
+        *why = "a chunk inside a chunk";
+        return false;
+      }
+      if (compression == "none" && !walkRecords(data + pos, data_len, true, why)) return false;
+    }
+    pos += data_len;
+  }
+  return true;
+}
+
 }  // namespace
+
+bool bagStructureIsSound(const std::string& path, std::string* why) {
+  static const char kMagic[] = "#ROSBAG V2.0\n";
+  const std::uint64_t magic_len = sizeof(kMagic) - 1;
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) return true;  // rosbag says why
+  const std::uint64_t file_size = static_cast<std::uint64_t>(in.tellg());
+  in.seekg(0);
+  std::string magic(magic_len, '\0');
+  if (!in.read(&magic[0], static_cast<std::streamsize>(magic_len)) || magic != kMagic) return true;
+  // Top-level records one by one (a bag may be large): headers, connection records and
+  // uncompressed chunks are read and walked, other data is skipped.
+  std::uint64_t pos = magic_len;
+  std::vector<char> buffer;
+  auto readLength = [&in, &pos](std::uint32_t* len) {
+    if (!in.read(reinterpret_cast<char*>(len), 4)) return false;
+    pos += 4;
+    return true;
+  };
+  auto readBlock = [&in, &pos, &buffer](std::uint32_t len) {
+    buffer.resize(len);
+    if (len > 0 && !in.read(buffer.data(), len)) return false;
+    pos += len;
+    return true;
+  };
+  while (pos < file_size) {
+    std::uint32_t header_len = 0, data_len = 0;
+    // A file that ends inside a record is a cut-off recording: rosbag reports it (and says
+    // that `rosbag reindex` may recover it), so the walk stops there.
+    if (!readLength(&header_len) || header_len > file_size - pos || !readBlock(header_len)) {
+      return true;
+    }
+    int op = -1;
+    std::string compression;
+    if (!walkHeader(buffer.data(), header_len, &op, &compression, why)) return false;
+    if (!readLength(&data_len) || data_len > file_size - pos) return true;
+    const bool walk = op == kOpConnection || (op == kOpChunk && compression == "none");
+    if (!walk) {
+      in.seekg(data_len, std::ios::cur);
+      pos += data_len;
+      continue;
+    }
+    if (!readBlock(data_len)) return true;
+    const bool sound = op == kOpConnection
+                           ? walkHeader(buffer.data(), data_len, nullptr, nullptr, why)
+                           : walkRecords(buffer.data(), data_len, true, why);
+    if (!sound) return false;
+  }
+  return true;
+}
 
 bool isRegularFile(const std::string& path, std::string* why) {
   struct stat st;
@@ -56,6 +194,9 @@ ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* out, std::s
   std::string why;
   if (!isRegularFile(options.bag_path, &why)) {
     return fail(ReplayError::kMissingFile, options.bag_path + ": " + why);
+  }
+  if (!bagStructureIsSound(options.bag_path, &why)) {
+    return fail(ReplayError::kCorruptBag, options.bag_path + ": not a readable bag: " + why);
   }
   rosbag::Bag bag;
   try {

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <fstream>
 #include <functional>
 #include <iterator>
@@ -561,6 +562,18 @@ TEST_F(ReplayTest, ACorruptOrMissingBagIsTheDocumentedError) {
   Replayed r = replay(optionsFor(cut));
   EXPECT_EQ(r.error, ReplayError::kCorruptBag);
   EXPECT_NE(r.message.find("cut_half.bag"), std::string::npos) << r.message;
+
+  // A header field whose length runs past its header (what fuzz_bag found: Debian's rosbag
+  // read past the end of the header): refused before rosbag parses it. The first record starts
+  // after the 13-byte magic; its header's first field length is at byte 17.
+  std::string bad_field = bytes;
+  const std::uint32_t huge = 0x7fffff00u;
+  std::memcpy(&bad_field[17], &huge, 4);
+  const std::string field = dir_.file("bad_field.bag");
+  std::ofstream(field, std::ios::binary) << bad_field;
+  r = replay(optionsFor(field));
+  EXPECT_EQ(r.error, ReplayError::kCorruptBag) << r.message;
+  EXPECT_NE(r.message.find("header field runs past its header"), std::string::npos) << r.message;
 
   const std::string text = dir_.file("not_a.bag");
   std::ofstream(text) << "this is not a bag\n";
