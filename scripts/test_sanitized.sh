@@ -44,10 +44,14 @@ find "$san_ws/devel/lib/cbf_teleop" -maxdepth 1 -name 'test_*' -type f -perm -u+
 gtest_status=$?
 set -e
 
-# fuzz_bag has an open finding that is not fixed yet: a corrupt chunk header makes
-# rosbag::Bag::open() overflow a heap buffer inside ros::Header::parse (Debian's
-# librosbag_storage / libcpp_common), input in test/fuzz/open/fuzz_bag/. Until readReplayBag()
-# checks the bag's record structure before rosbag reads it, it would fail most CI runs.
+# fuzz_bag is left out by default. Its finding (a corrupt header field length made
+# rosbag::Bag::open() overflow a heap buffer inside ros::Header::parse) is fixed: readReplayBag()
+# walks the record structure first (bagStructureIsSound), and the input is a regression input in
+# test/fuzz/corpus/fuzz_bag/. But under ASan the harness grows by ~1.4 MB per input and hits
+# libFuzzer's 2 GB limit after about 1,500 inputs (the heap profile there: 250 MB of ASan
+# quarantine, 11,665 atexit registrations made inside the libraries), and a new finding in a
+# 20 s run would fail CI at random: run it by hand,
+# CBF_FUZZ_SKIP= ./scripts/test_sanitized.sh or scripts/fuzz.sh (README).
 export CBF_FUZZ_SKIP="${CBF_FUZZ_SKIP-fuzz_bag}"
 fuzz_status=0
 if [ "${CBF_FUZZ_SECONDS:-20}" != 0 ]; then
