@@ -58,5 +58,16 @@ if [ "${CBF_FUZZ_SECONDS:-20}" != 0 ]; then
   echo "== fuzzers: ${CBF_FUZZ_SECONDS:-20} s each"
   "$CBF_SRC/scripts/fuzz.sh" "$san_ws/devel/lib/cbf_teleop" "${CBF_FUZZ_SECONDS:-20}" ||
     fuzz_status=$?
+  # A skipped fuzzer still replays its committed inputs (regressions and seeds), which is
+  # deterministic: each must run clean under ASan and UBSan.
+  for name in ${CBF_FUZZ_SKIP:-}; do
+    echo "== $name: its corpus replayed ($CBF_SRC/test/fuzz/corpus/$name)"
+    (cd "$(mktemp -d "${TMPDIR:-/tmp}/cbf_teleop_fuzz_replay.XXXXXX")" &&
+      "$san_ws/devel/lib/cbf_teleop/$name" "$CBF_SRC"/test/fuzz/corpus/"$name"/* \
+        > corpus_replay.log 2>&1 ||
+      { echo "$name: a committed input fails: $PWD/corpus_replay.log" >&2
+        grep -E "ERROR|SUMMARY|runtime error" corpus_replay.log | head -5 >&2; exit 1; }) ||
+      fuzz_status=1
+  done
 fi
 [ $gtest_status -eq 0 ] && [ $fuzz_status -eq 0 ]
