@@ -561,6 +561,11 @@ void RecordedReplay::checkCmdVel(
     }
     if (found) {
       ++cmp->cmd_vel_matched;
+    } else if (sameTwist(c.twist, zero) && t >= last - exit_gap_s) {
+      // The first exit zeros can reach the recorder before the last tick's status, which
+      // travels on its own connection: a zero within exit_gap_s of the last tick is one too.
+      --cmp->cmd_vel_checked;
+      ++cmp->cmd_vel_exit_zeros;
     } else if (!cmp->has_mismatch) {
       const auto i = nearest == replayed.end() ? replayed.size() - 1 : nearest - replayed.begin();
       cmp->has_mismatch = true;
