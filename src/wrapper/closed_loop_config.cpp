@@ -96,10 +96,7 @@ std::vector<StickSegment> readStickScript(YamlReader& parent, const std::string&
     s.yaw = item.number("yaw");
     s.thrust = item.number("thrust");
     item.rejectUnknownKeys();
-    for (const std::string& e : s.validate()) {
-      const std::string::size_type colon = e.find(':');
-      item.fail(e.substr(0, colon), e.substr(colon + 2));
-    }
+    item.failEach(s.validate());
     script.push_back(s);
   }
   return script;
@@ -131,10 +128,7 @@ Perturbation readPerturbation(YamlReader& r) {
   p.wind_mps2 = r.vector2("wind_mps2");
   p.mocap_noise_m = r.number("mocap_noise_m");
   r.rejectUnknownKeys();
-  for (const std::string& e : p.validate()) {
-    const std::string::size_type colon = e.find(':');
-    r.fail(e.substr(0, colon), e.substr(colon + 2));
-  }
+  r.failEach(p.validate());
   return p;
 }
 

@@ -21,6 +21,17 @@ void YamlReader::fail(const std::string& key, const std::string& message) {
   errors_->push_back(where(key) + ": " + message);
 }
 
+void YamlReader::failEach(const std::vector<std::string>& key_rules) {
+  for (const std::string& e : key_rules) {
+    const std::string::size_type colon = e.find(": ");
+    if (colon == std::string::npos) {
+      fail(e, "invalid");
+    } else {
+      fail(e.substr(0, colon), e.substr(colon + 2));
+    }
+  }
+}
+
 bool YamlReader::has(const std::string& key) const {
   return node_.IsMap() && node_[key].IsDefined() && !node_[key].IsNull();
 }

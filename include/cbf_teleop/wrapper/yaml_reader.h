@@ -43,6 +43,8 @@ class YamlReader {
 
   /// Adds an error "path.key: message".
   void fail(const std::string& key, const std::string& message);
+  /// fail() for each "key: rule" of a validate() result, the keys relative to this map.
+  void failEach(const std::vector<std::string>& key_rules);
   /// Reports every key of this map that was not read.
   void rejectUnknownKeys();
 
