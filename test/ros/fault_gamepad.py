@@ -6,9 +6,7 @@ axes are invalid. Each test checks the documented behaviour, that no non-finite 
 command was ever published, and that the node still serves afterwards. The emergency latches
 until restart, so the test that presses B runs last."""
 import time
-import unittest
 
-import rospy
 import rostest
 
 import fault_inputs as fi
@@ -19,24 +17,8 @@ def nan_axes(msg):
     return [msg]
 
 
-class FaultGamepad(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        rospy.init_node("fault_gamepad")
-        cls.watch = fi.Watch()
-        cls.inputs = fi.Inputs()
-
-    def setUp(self):
-        fi.settle(self, self.inputs, self.watch)
-
-    def tearDown(self):
-        self.inputs.normal()
-
-    def fly(self):
-        fi.arm(self, self.inputs, self.watch)
-        self.inputs.sticks(thrust=fi.HOVER_STICK)
-        time.sleep(0.3)
-        return self.watch.mark()
+class FaultGamepad(fi.FaultCase):
+    NODE_NAME = "fault_gamepad"
 
     def test_1_unplugged_holds_then_lands_and_disarms(self):
         self.fly()

@@ -8,6 +8,7 @@ import copy
 import math
 import threading
 import time
+import unittest
 
 import rospy
 from cbf_teleop.msg import RectifierStatus
@@ -219,3 +220,29 @@ def settle(test, inputs, watch):
                    timeout=15.0, what="a fresh pose and no failsafe")
     if watch.status.mode_name == "ARMED":
         disarm(test, inputs, watch)
+
+
+class FaultCase(unittest.TestCase):
+    """A rostest case on the synthetic mocap and gamepad, as rospy node NODE_NAME: every test
+    starts settled (DISARMED, inputs normal) and leaves the inputs normal."""
+
+    NODE_NAME = None
+
+    @classmethod
+    def setUpClass(cls):
+        rospy.init_node(cls.NODE_NAME)
+        cls.watch = Watch()
+        cls.inputs = Inputs()
+
+    def setUp(self):
+        settle(self, self.inputs, self.watch)
+
+    def tearDown(self):
+        self.inputs.normal()
+
+    def fly(self):
+        """Arms and hovers; the watch mark from then on."""
+        arm(self, self.inputs, self.watch)
+        self.inputs.sticks(thrust=HOVER_STICK)
+        time.sleep(0.3)
+        return self.watch.mark()

@@ -7,7 +7,6 @@ published, and that the node still serves (and arms) afterwards."""
 import copy
 import math
 import time
-import unittest
 
 import rospy
 import rostest
@@ -15,24 +14,8 @@ import rostest
 import fault_inputs as fi
 
 
-class FaultMocap(unittest.TestCase):
-    @classmethod
-    def setUpClass(cls):
-        rospy.init_node("fault_mocap")
-        cls.watch = fi.Watch()
-        cls.inputs = fi.Inputs()
-
-    def setUp(self):
-        fi.settle(self, self.inputs, self.watch)
-
-    def tearDown(self):
-        self.inputs.normal()
-
-    def fly(self):
-        fi.arm(self, self.inputs, self.watch)
-        self.inputs.sticks(thrust=fi.HOVER_STICK)
-        time.sleep(0.3)
-        return self.watch.mark()
+class FaultMocap(fi.FaultCase):
+    NODE_NAME = "fault_mocap"
 
     def stays_armed(self, mark, seconds, what):
         time.sleep(seconds)
