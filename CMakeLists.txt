@@ -34,18 +34,34 @@ endif()
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
 # ---------------------------------------------------------------------------------------------
-# Core: std + Eigen only. The target is given Eigen's include path and this package's include/
-# directory, never catkin's. Debian installs ROS headers under /usr/include, which the compiler
-# searches anyway, so test/core/test_core_is_ros_free checks the core's #includes as well.
+# Three ROS-free libraries, std + Eigen only, each on the one before it and never the other way
+# (scripts/test.sh checks the #includes):
+#  * cbf_teleop_core (src/core): what flies, what the node needs to turn a pose and a gamepad into
+#    a command;
+#  * cbf_teleop_analysis (src/analysis): what a flight came to (closest approaches, eq. (21) per
+#    channel) and vehicle identification, for the replay tool, the node's reports and the harness;
+#  * cbf_teleop_sim (src/sim): the harness that judges the flight code: simulator, pilots, the
+#    lock-step closed loop, perturbations, falsifier, envelope.
+# Their targets get Eigen's include path and this package's include/ directory, never catkin's.
+# Debian installs ROS headers under /usr/include, which the compiler searches anyway, so
+# scripts/test.sh checks their #includes as well.
 # ---------------------------------------------------------------------------------------------
-file(GLOB CBF_TELEOP_CORE_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/core/*.cpp)
-add_library(cbf_teleop_core ${CBF_TELEOP_CORE_SOURCES})
-target_include_directories(cbf_teleop_core PUBLIC
-  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
-target_link_libraries(cbf_teleop_core PUBLIC Eigen3::Eigen)
-set_target_properties(cbf_teleop_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+function(cbf_teleop_add_core_library name folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${folder}/*.cpp)
+  add_library(${name} ${sources})
+  target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
+  target_link_libraries(${name} PUBLIC Eigen3::Eigen ${ARGN})
+  set_target_properties(${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+endfunction()
+cbf_teleop_add_core_library(cbf_teleop_core core)
+cbf_teleop_add_core_library(cbf_teleop_analysis analysis cbf_teleop_core)
+cbf_teleop_add_core_library(cbf_teleop_sim sim cbf_teleop_analysis)
+set(CBF_TELEOP_CORE_LIBRARIES cbf_teleop_core cbf_teleop_analysis cbf_teleop_sim)
 
-file(GLOB CBF_TELEOP_CORE_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/core/test_*.cpp)
+# The gtests of each library: test/core links the flight code alone; test/analysis and test/sim
+# link the harness (the analysis is tested on flights the simulator makes). test/support holds
+# the fixtures they share.
+set(CBF_TELEOP_CORE_TEST_DIRS core:cbf_teleop_core analysis:cbf_teleop_sim sim:cbf_teleop_sim)
 file(GLOB CBF_TELEOP_BENCHMARKS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/bench_*.cpp)
 
 # test_qp once more for each of the QP's other kernels: the SSE2 passes (what an x86-64 CPU without
@@ -66,7 +82,8 @@ function(cbf_teleop_add_qp_kernel_tests catkin)
       target_link_libraries(${name} GTest::gtest_main)
       add_test(NAME ${name} COMMAND ${name})
     endif()
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/include)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/include
+                                               ${PROJECT_SOURCE_DIR}/test/support)
     target_link_libraries(${name} Eigen3::Eigen)
     target_compile_definitions(${name} PRIVATE ${definition})
   endforeach()
@@ -94,21 +111,36 @@ function(cbf_teleop_add_benchmarks)
   foreach(src ${CBF_TELEOP_BENCHMARKS})
     get_filename_component(name ${src} NAME_WE)
     add_executable(${name} ${src})
-    target_link_libraries(${name} cbf_teleop_core benchmark::benchmark)
+    target_link_libraries(${name} cbf_teleop_sim benchmark::benchmark)
+  endforeach()
+endfunction()
+
+# One gtest per test/<dir>/test_*.cpp, linked to that folder's library.
+function(cbf_teleop_add_core_tests catkin)
+  foreach(entry ${CBF_TELEOP_CORE_TEST_DIRS})
+    string(REGEX REPLACE ":.*" "" dir "${entry}")
+    string(REGEX REPLACE ".*:" "" library "${entry}")
+    file(GLOB tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/${dir}/test_*.cpp)
+    foreach(src ${tests})
+      get_filename_component(name ${src} NAME_WE)
+      if(catkin)
+        catkin_add_gtest(${name} ${src})
+        target_link_libraries(${name} ${library} gtest_main)
+      else()
+        add_executable(${name} ${src})
+        target_link_libraries(${name} ${library} GTest::gtest_main)
+        add_test(NAME ${name} COMMAND ${name})
+      endif()
+      target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test/support)
+      target_compile_definitions(${name} PRIVATE CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    endforeach()
   endforeach()
 endfunction()
 
 if(CBF_TELEOP_CORE_ONLY)
   enable_testing()
   find_package(GTest REQUIRED)
-  foreach(src ${CBF_TELEOP_CORE_TESTS})
-    get_filename_component(name ${src} NAME_WE)
-    add_executable(${name} ${src})
-    target_link_libraries(${name} cbf_teleop_core GTest::gtest_main)
-    target_compile_definitions(${name} PRIVATE
-      CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-    add_test(NAME ${name} COMMAND ${name})
-  endforeach()
+  cbf_teleop_add_core_tests(FALSE)
   cbf_teleop_add_qp_kernel_tests(FALSE)
   cbf_teleop_add_benchmarks()
   cbf_teleop_add_fuzzers(cbf_teleop_core fuzz_qp fuzz_joystick_map)
@@ -132,11 +164,11 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES cbf_teleop_core cbf_teleop_wrapper
+  LIBRARIES ${CBF_TELEOP_CORE_LIBRARIES} cbf_teleop_wrapper
   CATKIN_DEPENDS ${CBF_TELEOP_ROS_DEPS}
   DEPENDS EIGEN3)
 
-set_target_properties(cbf_teleop_core PROPERTIES
+set_target_properties(${CBF_TELEOP_CORE_LIBRARIES} PROPERTIES
   ARCHIVE_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION})
 
@@ -144,7 +176,7 @@ file(GLOB CBF_TELEOP_WRAPPER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src
 if(CBF_TELEOP_WRAPPER_SOURCES)
   add_library(cbf_teleop_wrapper ${CBF_TELEOP_WRAPPER_SOURCES})
   target_include_directories(cbf_teleop_wrapper PUBLIC include ${catkin_INCLUDE_DIRS})
-  target_link_libraries(cbf_teleop_wrapper cbf_teleop_core yaml-cpp ${catkin_LIBRARIES})
+  target_link_libraries(cbf_teleop_wrapper cbf_teleop_sim yaml-cpp ${catkin_LIBRARIES})
   add_dependencies(cbf_teleop_wrapper ${PROJECT_NAME}_generate_messages_cpp
     ${catkin_EXPORTED_TARGETS})
 endif()
@@ -171,7 +203,7 @@ add_executable(bench_relay_node bench/relay_node.cpp)
 target_include_directories(bench_relay_node PRIVATE ${catkin_INCLUDE_DIRS})
 target_link_libraries(bench_relay_node ${catkin_LIBRARIES})
 
-install(TARGETS cbf_teleop_core
+install(TARGETS ${CBF_TELEOP_CORE_LIBRARIES}
   ARCHIVE DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
@@ -183,18 +215,14 @@ if(CBF_TELEOP_SCRIPTS)
 endif()
 
 if(CATKIN_ENABLE_TESTING)
-  foreach(src ${CBF_TELEOP_CORE_TESTS})
-    get_filename_component(name ${src} NAME_WE)
-    catkin_add_gtest(${name} ${src})
-    target_link_libraries(${name} cbf_teleop_core gtest_main)
-    target_compile_definitions(${name} PRIVATE CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  endforeach()
+  cbf_teleop_add_core_tests(TRUE)
   cbf_teleop_add_qp_kernel_tests(TRUE)
   file(GLOB CBF_TELEOP_WRAPPER_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/wrapper/test_*.cpp)
   foreach(src ${CBF_TELEOP_WRAPPER_TESTS})
     get_filename_component(name ${src} NAME_WE)
     catkin_add_gtest(${name} ${src})
     target_link_libraries(${name} cbf_teleop_wrapper gtest_main)
+    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test/support)
     target_compile_definitions(${name} PRIVATE CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
   find_package(rostest REQUIRED)

@@ -12,9 +12,9 @@
 #include <string>
 #include <vector>
 
-#include "../test/core/scenarios.h"
-#include "cbf_teleop/core/closed_loop.h"
+#include "../test/support/scenarios.h"
 #include "cbf_teleop/core/rectifier.h"
+#include "cbf_teleop/sim/closed_loop.h"
 #include "latency_timer.h"
 
 namespace {

@@ -10,14 +10,28 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 cbf_install_deps
 
-echo "== core alone: no ROS include, then plain CMake with no ROS package looked for"
-if grep -rnE '#include *[<"](ros/|[a-z_]+_msgs/|tf2_ros/|rosbag/|xmlrpcpp/)' \
-     "$CBF_SRC/include/cbf_teleop/core" "$CBF_SRC/src/core"; then
-  echo "the ROS-free core includes ROS headers (above)" >&2
+echo "== the ROS-free libraries: no ROS include, each only on the ones below it, then plain CMake"
+ros_free=()
+for lib in core analysis sim; do
+  ros_free+=("$CBF_SRC/include/cbf_teleop/$lib" "$CBF_SRC/src/$lib")
+done
+if grep -rnE '#include *[<"](ros/|[a-z_]+_msgs/|tf2_ros/|rosbag/|xmlrpcpp/|cbf_teleop/wrapper/)' \
+     "${ros_free[@]}"; then
+  echo "the ROS-free libraries include ROS or wrapper headers (above)" >&2
+  exit 1
+fi
+# The flight code (core) never includes the analysis or the harness; the analysis never the
+# harness (sim).
+if grep -rnE '#include *"cbf_teleop/(analysis|sim)/' "$CBF_SRC/include/cbf_teleop/core" \
+     "$CBF_SRC/src/core" ||
+   grep -rnE '#include *"cbf_teleop/sim/' "$CBF_SRC/include/cbf_teleop/analysis" \
+     "$CBF_SRC/src/analysis"; then
+  echo "a library includes one that depends on it (above): core <- analysis <- sim" >&2
   exit 1
 fi
 cmake -S "$CBF_SRC" -B "$CBF_WS/core_only" -DCBF_TELEOP_CORE_ONLY=ON -DCMAKE_BUILD_TYPE=Release >/dev/null
-cmake --build "$CBF_WS/core_only" -j"$CBF_JOBS" --target cbf_teleop_core
+cmake --build "$CBF_WS/core_only" -j"$CBF_JOBS" --target cbf_teleop_core cbf_teleop_analysis \
+  cbf_teleop_sim
 
 echo "== catkin package: build, gtests, rostests"
 cbf_build

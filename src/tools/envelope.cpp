@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/core/envelope.h"
+#include "cbf_teleop/sim/envelope.h"
 #include "cbf_teleop/wrapper/closed_loop_config.h"
 #include "cbf_teleop/wrapper/config.h"
 

@@ -12,7 +12,7 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/core/falsifier.h"
+#include "cbf_teleop/sim/falsifier.h"
 #include "cbf_teleop/wrapper/closed_loop_config.h"
 #include "cbf_teleop/wrapper/config.h"
 

@@ -13,8 +13,8 @@
 #include <cstdio>
 #include <string>
 
-#include "../core/identification_flight.h"
 #include "cbf_teleop/wrapper/conversions.h"
+#include "identification_flight.h"
 
 namespace cbf_teleop {
 namespace wrapper {

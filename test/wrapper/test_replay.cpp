@@ -27,9 +27,9 @@
 #include <vector>
 
 #include "cbf_teleop/core/attitude_map.h"
-#include "cbf_teleop/core/pilot.h"
-#include "cbf_teleop/core/quadrotor_sim.h"
 #include "cbf_teleop/core/state_estimator.h"
+#include "cbf_teleop/sim/pilot.h"
+#include "cbf_teleop/sim/quadrotor_sim.h"
 #include "cbf_teleop/wrapper/config.h"
 #include "cbf_teleop/wrapper/conversions.h"
 #include "cbf_teleop/wrapper/replay.h"

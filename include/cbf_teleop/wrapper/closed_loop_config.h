@@ -7,9 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/core/closed_loop.h"
-#include "cbf_teleop/core/perturbation.h"
-#include "cbf_teleop/core/pilot.h"
+#include "cbf_teleop/sim/closed_loop.h"
+#include "cbf_teleop/sim/perturbation.h"
+#include "cbf_teleop/sim/pilot.h"
 #include "cbf_teleop/wrapper/yaml_reader.h"
 
 namespace cbf_teleop {

@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/core/vehicle_identification.h"
+#include "cbf_teleop/analysis/vehicle_identification.h"
 
 namespace cbf_teleop {
 namespace wrapper {

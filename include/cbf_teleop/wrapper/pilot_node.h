@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "cbf_teleop/core/joystick_map.h"
-#include "cbf_teleop/core/pilot.h"
+#include "cbf_teleop/sim/pilot.h"
 
 namespace cbf_teleop {
 namespace wrapper {

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
+#include "cbf_teleop/analysis/flight_analysis.h"
 #include "cbf_teleop/core/expertise.h"
-#include "cbf_teleop/core/flight_analysis.h"
 #include "cbf_teleop/wrapper/config.h"
 
 // The offline replay of rectifier_node on a bag (rectifier_replay): its options, errors and

@@ -3,7 +3,7 @@
 
 #include <functional>
 
-#include "cbf_teleop/core/flight_analysis.h"
+#include "cbf_teleop/analysis/flight_analysis.h"
 #include "cbf_teleop/wrapper/replay.h"
 #include "cbf_teleop/wrapper/replay_bag.h"
 #include "cbf_teleop/wrapper/replay_config.h"

@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/core/flight_analysis.h"
+#include "cbf_teleop/analysis/flight_analysis.h"
 #include "cbf_teleop/wrapper/replay.h"
 
 // What the offline replay writes: the CSV of its rows, the YAML summary, the text report for

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/core/flight_monitor.h"
-#include "cbf_teleop/core/quadrotor_sim.h"
+#include "cbf_teleop/analysis/flight_monitor.h"
+#include "cbf_teleop/sim/quadrotor_sim.h"
 
 namespace cbf_teleop {
 namespace wrapper {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/core/closed_loop.h"
+#include "cbf_teleop/sim/closed_loop.h"
 
 namespace cbf_teleop {
 

@@ -1,7 +1,7 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 // Tests of the lock-step Crazyflie simulator: rigid body of eq. (2)–(5), motors of eq. (13),
 // the firmware-like attitude loop and command rules, floor and crashes, mocap, determinism.
-#include "cbf_teleop/core/quadrotor_sim.h"
+#include "cbf_teleop/sim/quadrotor_sim.h"
 
 #include <gtest/gtest.h>
 

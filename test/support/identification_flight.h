@@ -9,9 +9,9 @@
 #include <cmath>
 #include <vector>
 
+#include "cbf_teleop/analysis/vehicle_identification.h"
 #include "cbf_teleop/core/attitude_map.h"
-#include "cbf_teleop/core/quadrotor_sim.h"
-#include "cbf_teleop/core/vehicle_identification.h"
+#include "cbf_teleop/sim/quadrotor_sim.h"
 
 namespace cbf_teleop {
 namespace test {

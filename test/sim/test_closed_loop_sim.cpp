@@ -22,7 +22,7 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/core/closed_loop.h"
+#include "cbf_teleop/sim/closed_loop.h"
 #include "scenarios.h"
 
 namespace cbf_teleop {

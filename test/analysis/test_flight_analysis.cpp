@@ -7,7 +7,7 @@
 
 #include <limits>
 
-#include "cbf_teleop/core/flight_analysis.h"
+#include "cbf_teleop/analysis/flight_analysis.h"
 
 namespace cbf_teleop {
 namespace {

@@ -10,7 +10,7 @@
 #include <cstdio>
 #include <string>
 
-#include "cbf_teleop/core/falsifier.h"
+#include "cbf_teleop/sim/falsifier.h"
 #include "scenarios.h"
 
 namespace cbf_teleop {

@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/core/closed_loop.h"
-#include "cbf_teleop/core/pilot.h"
+#include "cbf_teleop/sim/closed_loop.h"
+#include "cbf_teleop/sim/pilot.h"
 
 namespace cbf_teleop {
 

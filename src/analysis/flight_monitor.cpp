@@ -1,5 +1,5 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-#include "cbf_teleop/core/flight_monitor.h"
+#include "cbf_teleop/analysis/flight_monitor.h"
 
 #include <cstdio>
 

@@ -15,8 +15,8 @@
 #include <vector>
 
 #include "cbf_teleop/core/attitude_map.h"
-#include "cbf_teleop/core/pilot.h"
 #include "cbf_teleop/core/thrust_map.h"
+#include "cbf_teleop/sim/pilot.h"
 
 // Counts heap allocations while g_count_allocations is set (this test binary only), to check
 // that Pilot::update() does not allocate.

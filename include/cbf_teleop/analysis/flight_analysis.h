@@ -9,10 +9,10 @@
 #include <string>
 #include <vector>
 
+#include "cbf_teleop/analysis/flight_monitor.h"
 #include "cbf_teleop/core/command.h"
 #include "cbf_teleop/core/constraint_set.h"
 #include "cbf_teleop/core/expertise.h"
-#include "cbf_teleop/core/flight_monitor.h"
 #include "cbf_teleop/core/flight_supervisor.h"
 #include "cbf_teleop/core/rectifier.h"
 

@@ -6,9 +6,9 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/core/closed_loop.h"
-#include "cbf_teleop/core/falsifier.h"
-#include "cbf_teleop/core/perturbation.h"
+#include "cbf_teleop/sim/closed_loop.h"
+#include "cbf_teleop/sim/falsifier.h"
+#include "cbf_teleop/sim/perturbation.h"
 
 namespace cbf_teleop {
 

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "cbf_teleop/core/attitude_map.h"
-#include "cbf_teleop/core/pilot.h"
+#include "cbf_teleop/sim/pilot.h"
 
 namespace cbf_teleop {
 namespace {

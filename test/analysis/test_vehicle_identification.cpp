@@ -1,5 +1,5 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-#include "cbf_teleop/core/vehicle_identification.h"
+#include "cbf_teleop/analysis/vehicle_identification.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <vector>
 
 #include "cbf_teleop/core/attitude_map.h"
-#include "cbf_teleop/core/quadrotor_sim.h"
+#include "cbf_teleop/sim/quadrotor_sim.h"
 #include "identification_flight.h"
 
 namespace cbf_teleop {

@@ -1,5 +1,5 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-#include "cbf_teleop/core/perturbation.h"
+#include "cbf_teleop/sim/perturbation.h"
 
 #include <algorithm>
 #include <cmath>

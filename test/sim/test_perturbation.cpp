@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "cbf_teleop/core/attitude_map.h"
-#include "cbf_teleop/core/perturbation.h"
+#include "cbf_teleop/sim/perturbation.h"
 #include "scenarios.h"
 
 namespace cbf_teleop {

@@ -8,7 +8,7 @@
 #include <cstdio>
 #include <string>
 
-#include "cbf_teleop/core/envelope.h"
+#include "cbf_teleop/sim/envelope.h"
 #include "scenarios.h"
 
 namespace cbf_teleop {

@@ -6,14 +6,14 @@
 #include <functional>
 #include <vector>
 
-#include "cbf_teleop/core/flight_monitor.h"
+#include "cbf_teleop/analysis/flight_monitor.h"
 #include "cbf_teleop/core/flight_supervisor.h"
 #include "cbf_teleop/core/joystick_map.h"
-#include "cbf_teleop/core/pilot.h"
-#include "cbf_teleop/core/quadrotor_sim.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/core/state_estimator.h"
 #include "cbf_teleop/core/supervised_rectifier.h"
+#include "cbf_teleop/sim/pilot.h"
+#include "cbf_teleop/sim/quadrotor_sim.h"
 
 namespace cbf_teleop {
 

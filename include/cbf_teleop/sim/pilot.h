@@ -174,7 +174,7 @@ struct PilotScene {
 
 /// The paper's scenarios: box x, y ∈ [−1, 1], z ∈ [0.6, 1.0]; tube 0.6 ≤ ρ ≤ 0.8 about the z
 /// axis with the same z bounds; obstacle (0.1, 0.2, 0.4) m half extents centred at (0, 0, 0.4)
-/// with 0.25 m clearance, inside the box (as test/core/scenarios.h reads eq. (20)).
+/// with 0.25 m clearance, inside the box (as test/support/scenarios.h reads eq. (20)).
 PilotScene paperPilotScene(PilotSceneKind kind);
 
 /// Every parameter of a Pilot. Physical fields default to 0 (invalid); start from

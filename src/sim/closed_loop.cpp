@@ -1,5 +1,5 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-#include "cbf_teleop/core/closed_loop.h"
+#include "cbf_teleop/sim/closed_loop.h"
 
 #include <cmath>
 #include <cstdio>
