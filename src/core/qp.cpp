@@ -277,13 +277,17 @@ CBF_TELEOP_QP_INLINE void appendActive(ActiveSet& s, int row, V3 n, double nn, d
 
 // ----- Passes over the rows -------------------------------------------------------------------
 //
-// A pass evaluates every row at x and writes its score v_i |v_i| w_i (v_i = a_iᵀx − b_i) to
+// A pass evaluates every row at x and writes its score (v_i w_i) |v_i| (v_i = a_iᵀx − b_i) to
 // score[], returning the largest. The selection weight w_i = 2^-⌊log₂‖a_i‖²⌋ is a power of two
 // with w_i ‖a_i‖² ∈ [1, 2), made from the exponent bits (no division): the score is the signed
 // squared distance of x to the plane, overestimated by less than 2×, which is all the choice of
 // the row to add needs; the tolerance test is then exact (selectRow()). Lanes past n (up to
 // round_up(n, 4), all within the arrays) and active rows have w = 0, so their score is 0, or NaN
 // for garbage, and max(score, m) in the maxpd operand order returns m for a NaN score.
+// Scaling v by the power of two first is exact and keeps the product from underflowing while the
+// distance itself is representable: (v |v|) w would lose a violation of 1e-170 against a row of
+// norm 1e-50 (a distance of 1e-120) to v² = 0. Every test of a violation below is written the
+// same way, so the undetectable violations are the distances below ~1e-162 (QpSettings).
 //
 // The first pass also validates the rows (finite, ‖a_i‖² within range) and writes the weights.
 
@@ -314,7 +318,7 @@ struct ScalarKernels {
             std::abs(p.b[i]) <= std::numeric_limits<double>::max();
       weight[i] = weightOf(nn);
       const double v = p.ax[i] * x[0] + p.ay[i] * x[1] + p.az[i] * x[2] - p.b[i];
-      score[i] = v * std::abs(v) * weight[i];
+      score[i] = (v * weight[i]) * std::abs(v);
       if (score[i] > m) m = score[i];
     }
     *max_score = m;
@@ -325,7 +329,7 @@ struct ScalarKernels {
     double m = 0.0;
     for (int i = 0; i < n4; ++i) {
       const double v = p.ax[i] * x[0] + p.ay[i] * x[1] + p.az[i] * x[2] - p.b[i];
-      score[i] = v * std::abs(v) * weight[i];
+      score[i] = (v * weight[i]) * std::abs(v);
       if (score[i] > m) m = score[i];
     }
     return m;
@@ -380,7 +384,7 @@ struct Sse2Kernels {
       _mm_storeu_pd(weight + i, w);
       const __m128d v = _mm_sub_pd(
           _mm_add_pd(_mm_add_pd(_mm_mul_pd(a0, x0), _mm_mul_pd(a1, x1)), _mm_mul_pd(a2, x2)), bb);
-      const __m128d sc = _mm_mul_pd(_mm_mul_pd(v, _mm_and_pd(v, abs_mask)), w);
+      const __m128d sc = _mm_mul_pd(_mm_mul_pd(v, w), _mm_and_pd(v, abs_mask));
       _mm_storeu_pd(score + i, sc);
       m = _mm_max_pd(sc, m);
     }
@@ -407,7 +411,7 @@ struct Sse2Kernels {
                                               _mm_mul_pd(_mm_loadu_pd(az + i), x2)),
                                    _mm_loadu_pd(b + i));
       const __m128d sc =
-          _mm_mul_pd(_mm_mul_pd(v, _mm_and_pd(v, abs_mask)), _mm_loadu_pd(weight + i));
+          _mm_mul_pd(_mm_mul_pd(v, _mm_loadu_pd(weight + i)), _mm_and_pd(v, abs_mask));
       _mm_storeu_pd(score + i, sc);
       m = _mm_max_pd(sc, m);
     };
@@ -479,7 +483,7 @@ struct Avx2Kernels {
           _mm256_sub_pd(_mm256_add_pd(_mm256_add_pd(_mm256_mul_pd(a0, x0), _mm256_mul_pd(a1, x1)),
                                       _mm256_mul_pd(a2, x2)),
                         bb);
-      const __m256d sc = _mm256_mul_pd(_mm256_mul_pd(v, _mm256_and_pd(v, abs_mask)), w);
+      const __m256d sc = _mm256_mul_pd(_mm256_mul_pd(v, w), _mm256_and_pd(v, abs_mask));
       _mm256_storeu_pd(score + i, sc);
       m = _mm256_max_pd(sc, m);
     }
@@ -507,7 +511,7 @@ struct Avx2Kernels {
                                       _mm256_mul_pd(_mm256_loadu_pd(az + i), x2)),
                         _mm256_loadu_pd(b + i));
       const __m256d sc =
-          _mm256_mul_pd(_mm256_mul_pd(v, _mm256_and_pd(v, abs_mask)), _mm256_loadu_pd(weight + i));
+          _mm256_mul_pd(_mm256_mul_pd(v, _mm256_loadu_pd(weight + i)), _mm256_and_pd(v, abs_mask));
       _mm256_storeu_pd(score + i, sc);
       m = _mm256_max_pd(sc, m);
     }
@@ -549,7 +553,8 @@ CBF_TELEOP_QP_INLINE int selectRow(const QpProblem& p, const double* weight, con
   for (int i = 0; i < n; ++i) {
     const double v = p.ax[i] * x.x + p.ay[i] * x.y + p.az[i] * x.z - p.b[i];
     const double nn = p.ax[i] * p.ax[i] + p.ay[i] * p.ay[i] + p.az[i] * p.az[i];
-    if (weight[i] != 0.0 && v > 0.0 && v * v > thr2 * nn && (row < 0 || score[i] > score[row])) {
+    if (weight[i] != 0.0 && v > 0.0 && (v * weight[i]) * v > thr2 * (nn * weight[i]) &&
+        (row < 0 || score[i] > score[row])) {
       row = i;
     }
   }
@@ -851,7 +856,8 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
       const int r = s.row[i];
       const double v = p.ax[r] * x.x + p.ay[r] * x.y + p.az[r] * x.z - p.b[r];
       const double nn = p.ax[r] * p.ax[r] + p.ay[r] * p.ay[r] + p.az[r] * p.az[r];
-      if (v > 0.0 && v * v > thr * thr * nn) return true;
+      const double w = ScalarKernels::weightOf(nn);
+      if (v > 0.0 && (v * w) * v > thr * thr * (nn * w)) return true;
     }
     return false;
   };
@@ -893,6 +899,12 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
 
   if (status == QpStatus::kOptimal && activeViolated(tol + kRoundingAllowance * maxAbs(x))) {
     status = QpStatus::kIterationLimit;  // beyond what double precision resolves: flagged
+  }
+  // The limit is tested before each addition, but the rows an addition drops (a blocked step, a
+  // multiplier settling below zero, a warm start's rows) are counted after it: a solve that
+  // needed more changes than allowed is never reported optimal.
+  if (status == QpStatus::kOptimal && iterations > settings.max_iterations) {
+    status = QpStatus::kIterationLimit;
   }
 
   // sol is the only object returned, so it is built in place (a copy would reload its byte-wide

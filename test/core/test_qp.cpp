@@ -734,6 +734,51 @@ TEST(QpCases, IterationLimitReturnsFiniteIterate) {
   EXPECT_EQ(solveQp(p, settings).status, QpStatus::kOptimal);
 }
 
+TEST(QpCases, NeverOptimalWithMoreChangesThanTheLimit) {
+  // Found by fuzz_qp (test/fuzz/corpus/fuzz_qp/dropped_rows_past_the_limit): the limit was
+  // tested before each addition, but the rows that an addition dropped were counted after it, so
+  // a solve needing 8 changes came back kOptimal under max_iterations = 7.
+  QpProblem found;
+  found.target = Vector3d(4.0, 1e50, 4.0);
+  found.weight = Vector3d(2.0, 4.0, 4.0);
+  setRow(found, 0, Vector3d(2, 4, 4), 4);
+  setRow(found, 1, Vector3d(4, 4, 4), -2);
+  setRow(found, 2, Vector3d(1, 1, 0.99243271305773129), 0);
+  setRow(found, 3, Vector3d(9.9999999999999995e-21, 0.28528271531649807, -3), -4);
+  setRow(found, 4, Vector3d(-4, 3, -4), -4);
+  setRow(found, 5, Vector3d(8, 16, 16), 4);
+  found.num_rows = 6;
+  std::vector<QpProblem> problems{found};
+  Rng rng(0x2003);
+  for (int k = 0; k < 400; ++k) {
+    problems.push_back(rng.integer(0, 1) == 0 ? apex(rng, rng.integer(4, 32)).problem
+                                              : nearDependent(rng, rng.integer(1, 32)).problem);
+  }
+  for (std::size_t k = 0; k < problems.size(); ++k) {
+    const QpSolution unlimited = solveQp(problems[k]);
+    if (unlimited.status != QpStatus::kOptimal) continue;
+    // Every limit below what the solve needs: the contract holds (kOptimal => within the limit),
+    // and at or above it the answer is the unlimited one.
+    for (int limit = 0; limit <= unlimited.iterations + 1; ++limit) {
+      QpSettings settings;
+      settings.max_iterations = limit;
+      const QpSolution sol = solveQp(problems[k], settings);
+      if (sol.status == QpStatus::kOptimal) {
+        ASSERT_LE(sol.iterations, limit) << "problem " << k << "\n" << describe(problems[k], sol);
+      }
+      if (limit >= unlimited.iterations) {
+        ASSERT_EQ(sol.status, QpStatus::kOptimal) << "problem " << k << " limit " << limit;
+        ASSERT_EQ(sol.x, unlimited.x) << "problem " << k << " limit " << limit;
+      }
+    }
+  }
+  QpSettings seven;
+  seven.max_iterations = 7;
+  const QpSolution limited = solveQp(found, seven);
+  EXPECT_EQ(limited.status, QpStatus::kIterationLimit);
+  EXPECT_TRUE(limited.x.allFinite());
+}
+
 TEST(QpCases, DefaultIterationLimitIsNeverReachedOnRandomInstances) {
   Rng rng(0x2002);
   int worst = 0;
@@ -850,6 +895,32 @@ TEST(QpHuge, ActiveRowIsTightEvenWhenTheTargetIsFarAway) {
     const QpSolution again = solveQp(p, QpSettings(), &warm);
     EXPECT_EQ(again.status, QpStatus::kOptimal) << weighted;
     EXPECT_EQ(again.x, Vector3d(4.0, 4.0, -2.0)) << weighted;
+  }
+}
+
+TEST(QpTiny, ViolationOfATinyRowIsSeenWhereItsDistanceIs) {
+  // Found by fuzz_qp (test/fuzz/corpus/fuzz_qp/tiny_violation_of_a_tiny_row): with tolerance 0,
+  // 1e-50 x <= -1e-170 at x = 0 is violated by 1e-170, a distance of 1e-120 from the plane, but
+  // the violation's square underflowed to 0 in the row selection and x = 0 came back kOptimal.
+  // The tests scale by the row's power-of-two weight before squaring, so what is lost to
+  // underflow is a distance below ~1e-162, whatever the row's norm.
+  QpSettings exact;
+  exact.feasibility_tolerance = 0.0;
+  for (const double norm : {1e-50, 1e-30, 1e-10}) {
+    for (const double distance : {1e-120, 1e-140, 1e-155}) {
+      QpProblem p;
+      setRow(p, 0, Vector3d(norm, 0.0, 0.0), -distance * norm);
+      p.num_rows = 1;
+      const QpSolution sol = solveQp(p, exact);
+      ASSERT_EQ(sol.status, QpStatus::kOptimal) << norm << " " << distance;
+      // On the plane to rounding (before: x = 0, a distance of `distance` outside it).
+      EXPECT_NEAR(sol.x.x(), -distance, 1e-15 * distance) << norm << " " << distance;
+      // The same in a weighted problem.
+      p.weight = Vector3d(4.0, 0.25, 1.0);
+      const QpSolution weighted = solveQp(p, exact);
+      ASSERT_EQ(weighted.status, QpStatus::kOptimal) << norm << " " << distance;
+      EXPECT_NEAR(weighted.x.x(), -distance, 1e-15 * distance) << norm << " " << distance;
+    }
   }
 }
 

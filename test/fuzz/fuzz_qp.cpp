@@ -1,6 +1,7 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 // libFuzzer target: solveQp() and solveQpRelaxed() on arbitrary problems (random, degenerate,
-// NaN/Inf/huge, invalid warm starts and settings). Whatever the input, the solvers must return
+// NaN/Inf/huge, invalid warm starts and settings, the same problem in other units). Whatever the
+// input, the solvers must return
 // a status from the enum with a finite x, respect the iteration limit, and keep kOptimal's
 // postcondition (every row satisfied within the documented tolerance). A violation aborts.
 #include <fuzzer/FuzzedDataProvider.h>
@@ -171,5 +172,23 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t siz
   // The solution's own active set is a valid warm start of the same problem.
   const QpSolution again = cbf_teleop::solveQp(problem, settings, &plain.active);
   check("solveQp from its own active set", problem, settings, again);
+
+  // The same problem in units 2^e times larger (b, u and the tolerance scaled, A and W not): an
+  // exact change of units that reaches the extremes of the exponent range (tiny violations whose
+  // squares underflow, vertices near overflow) which the numbers above rarely combine into. Read
+  // after everything else, so the inputs above decode as they always have.
+  if (data.remaining_bytes() > 0) {
+    const int e = data.ConsumeIntegralInRange<int>(-1074, 1023);
+    QpProblem scaled = problem;
+    for (int i = 0; i < filled; ++i) scaled.b[i] = std::ldexp(problem.b[i], e);
+    for (int j = 0; j < 3; ++j) scaled.target[j] = std::ldexp(problem.target[j], e);
+    QpSettings scaled_settings = settings;
+    scaled_settings.feasibility_tolerance = std::ldexp(settings.feasibility_tolerance, e);
+    check("solveQp, scaled units", scaled, scaled_settings,
+          cbf_teleop::solveQp(scaled, scaled_settings, use_warm ? &warm : nullptr));
+    check("solveQpRelaxed, scaled units", scaled, scaled_settings,
+          cbf_teleop::solveQpRelaxed(scaled, num_hard_rows, scaled_settings,
+                                     use_warm ? &warm : nullptr));
+  }
   return 0;
 }

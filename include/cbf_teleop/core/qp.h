@@ -18,15 +18,15 @@ enum class QpStatus : std::uint8_t {
                         ///< solveQpRelaxed()). x satisfies every hard row.
   kInfeasible = 2,      ///< The rows have no common point (solveQp), or the hard rows alone have
                         ///< none (solveQpRelaxed). x is the last dual-feasible iterate.
-  kIterationLimit = 3,  ///< Settings::max_iterations reached, or (rarely, with ‖u‖ many orders
-                        ///< above ‖x‖) an active row still violated after refinement. x is the
-                        ///< last iterate (finite).
-  kInvalidInput = 4,    ///< A non-finite number, a non-positive weight or a zero row. x = 0.
-                        ///< Precisely: num_rows outside [0, kQpMaxRows]; a NaN or ±∞ in A, b or
-                        ///< u, or |b_i| or |u_j| above 1e100; a weight outside [1e-20, 1e20];
-                        ///< a row with ‖a_i‖ outside
-                        ///< [1e-50, 1e50] (these ranges keep the solver's closed forms free of
-                        ///< overflow); a negative or non-finite tolerance in QpSettings.
+  kIterationLimit = 3,  ///< The answer needed more than Settings::max_iterations active-set
+                        ///< changes, or (rarely, with ‖u‖ many orders above ‖x‖) an active row
+                        ///< is still violated after refinement. x is the last iterate (finite).
+  kInvalidInput = 4,  ///< A non-finite number, a non-positive weight or a zero row. x = 0.
+                      ///< Precisely: num_rows outside [0, kQpMaxRows]; a NaN or ±∞ in A, b or
+                      ///< u, or |b_i| or |u_j| above 1e100; a weight outside [1e-20, 1e20];
+                      ///< a row with ‖a_i‖ outside
+                      ///< [1e-50, 1e50] (these ranges keep the solver's closed forms free of
+                      ///< overflow); a negative or non-finite tolerance in QpSettings.
 };
 
 /// Human-readable name of a status ("optimal", "relaxed", ...).
@@ -83,8 +83,8 @@ struct QpSettings {
   /// A row counts as violated when a_iᵀx − b_i > (feasibility_tolerance + 64 ε ‖x‖∞) · ‖a_i‖
   /// (units of x; ε = 2.2e-16). The second term is the rounding error of evaluating a row at a
   /// vertex of others and matters only for ‖x‖ ≳ 1e2 · feasibility_tolerance / ε.
-  /// Violations below ~1e-150 ‖a_i‖ are not detected even with a tolerance of 0 (their squares
-  /// underflow in the test).
+  /// Violations below ~1e-150 ‖a_i‖ (a distance below ~1e-150 from the plane) are not detected
+  /// even with a tolerance of 0 (their squares underflow in the test).
   double feasibility_tolerance = 1e-12;
   /// solveQpRelaxed(): bisection stops when the bracket on s is below this [units of x].
   double relaxation_tolerance = 1e-9;
