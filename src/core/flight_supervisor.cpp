@@ -286,12 +286,29 @@ void FlightSupervisor::setReason() {
 }
 
 const SupervisorDecision& FlightSupervisor::preStep(double t_s, const SupervisorInputs& inputs) {
-  if (std::isfinite(t_s)) {
-    t_s_ = has_time_ ? std::max(t_s, t_s_) : t_s;
-    if (!has_time_) relaxed_window_start_s_ = t_s_;
-    has_time_ = true;
-  }
-  const double t = t_s_;
+  advanceTime(t_s);
+  beginDecision();
+  const JoystickEvents joystick = readJoystick(inputs);
+  judgeLinkAndPose(inputs);
+  applyButtons(joystick);
+  superviseFlight(inputs, joystick.new_valid);
+  handleArmRequest(joystick.arm_edge, inputs);
+  if (mode_ == FlightMode::kDisarmed) decision_.not_ready = armRefusal(joystick_, inputs);
+  setModeCommand(inputs.state);
+  if (!decision_.rectify) failing_ = false;
+  setReason();
+  finalGuard();
+  return decision_;
+}
+
+void FlightSupervisor::advanceTime(double t_s) {
+  if (!std::isfinite(t_s)) return;
+  t_s_ = has_time_ ? std::max(t_s, t_s_) : t_s;
+  if (!has_time_) relaxed_window_start_s_ = t_s_;
+  has_time_ = true;
+}
+
+void FlightSupervisor::beginDecision() {
   SupervisorDecision& d = decision_;
   d.command = CrazyflieCommand{};
   d.rectify = false;
@@ -305,167 +322,201 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
   d.thrust_slew_limited = false;
   d.num_events = 0;
 
-  if (t - relaxed_window_start_s_ >= 1.0) {
+  if (t_s_ - relaxed_window_start_s_ >= 1.0) {
     relaxed_last_second_ = relaxed_in_window_;
     relaxed_in_window_ = 0;
-    relaxed_window_start_s_ = t;
+    relaxed_window_start_s_ = t_s_;
   }
   d.relaxed_steps_last_second = relaxed_last_second_;
+}
 
-  // Joystick: only valid messages refresh the age and carry buttons (policy (d)).
-  bool new_valid = false;
-  bool arm_edge = false;
-  bool emergency_request = false;
-  bool disarm_request = false;
+FlightSupervisor::JoystickEvents FlightSupervisor::readJoystick(const SupervisorInputs& inputs) {
+  // Only valid messages refresh the age and carry the arm button (policy (d)).
+  SupervisorDecision& d = decision_;
+  JoystickEvents events;
   if (inputs.joystick != nullptr) {
     const JoystickReading& r = *inputs.joystick;
     // Emergency and disarm act from any message, even one with broken sticks (policy (d)).
-    emergency_request = r.emergency;
-    disarm_request = r.disarm;
+    events.emergency_request = r.emergency;
+    events.disarm_request = r.disarm;
     if (!r.valid) {
       d.joystick_rejected = true;
       d.joystick_error = r.error;
     } else {
-      arm_edge = has_joystick_ && r.arm && !joystick_.arm;
+      events.arm_edge = has_joystick_ && r.arm && !joystick_.arm;
       joystick_ = r;
-      joystick_s_ = std::isfinite(inputs.joystick_receive_s) ? inputs.joystick_receive_s : t;
+      joystick_s_ = std::isfinite(inputs.joystick_receive_s) ? inputs.joystick_receive_s : t_s_;
       has_joystick_ = true;
-      new_valid = true;
+      events.new_valid = true;
     }
   }
-  d.joystick_age_s = has_joystick_ ? t - joystick_s_ : std::numeric_limits<double>::infinity();
+  d.joystick_age_s = has_joystick_ ? t_s_ - joystick_s_ : std::numeric_limits<double>::infinity();
   d.joystick_fresh = has_joystick_ && d.joystick_age_s <= params_.joy_timeout_s;
   // A stale joystick may be a gamepad that is being reopened, and `joy` reports 0.0 for every
   // axis after a reopen until it moves: only a reading at the stick's bottom since then counts.
   if (!d.joystick_fresh) thrust_seen_low_ = false;
-  if (new_valid && joystick_.thrust_stick_bottom) thrust_seen_low_ = true;
+  if (events.new_valid && joystick_.thrust_stick_bottom) thrust_seen_low_ = true;
   d.thrust_stick_seen_low = thrust_seen_low_;
+  return events;
+}
+
+void FlightSupervisor::judgeLinkAndPose(const SupervisorInputs& inputs) {
+  SupervisorDecision& d = decision_;
   d.link = judgeLink(inputs.link, params_.link_timeout_s);
-  const bool link_present = linkPresent(d.link);
   // A pose stamped far in the future means the clocks disagree, and then staleness cannot be
   // judged: it counts as not fresh too.
   d.pose_fresh = inputs.estimator_initialized &&
                  std::fabs(inputs.pose_age_s) <= params_.pose_timeout_s && finite(inputs.state);
+}
 
-  // Buttons of this step's message.
-  if (emergency_request && mode_ != FlightMode::kEmergency) {
+void FlightSupervisor::applyButtons(const JoystickEvents& joystick) {
+  if (joystick.emergency_request && mode_ != FlightMode::kEmergency) {
     mode_ = FlightMode::kEmergency;
     cause_ = FailsafeCause::kNone;
     phase_ = FailsafePhase::kNone;
     addEvent(SupervisorEvent::kEmergency, "emergency button: zero thrust latched until restart");
   }
-  if (disarm_request && (mode_ == FlightMode::kArmed || mode_ == FlightMode::kFailsafe)) {
+  if (joystick.disarm_request && (mode_ == FlightMode::kArmed || mode_ == FlightMode::kFailsafe)) {
     enterDisarmed(SupervisorEvent::kDisarmedByButton, "disarmed by the disarm button");
   }
+}
 
-  // Monitoring and failsafe phases.
-  const VehicleState& s = inputs.state;
+void FlightSupervisor::superviseFlight(const SupervisorInputs& inputs, bool joystick_message) {
+  if (superviseLink()) return;
+  if (mode_ == FlightMode::kArmed) {
+    superviseArmed(inputs);
+  } else if (mode_ == FlightMode::kFailsafe) {
+    advanceFailsafe(inputs, joystick_message);
+  }
+}
+
+bool FlightSupervisor::superviseLink() {
+  const bool link_present = linkPresent(decision_.link);
   const bool link_failsafe = mode_ == FlightMode::kFailsafe && cause_ == FailsafeCause::kLinkLost;
   if (link_failsafe && link_present) {
     enterDisarmed(SupervisorEvent::kLinkBack,
                   "link back during the link-lost failsafe: disarmed (zero thrust), arm again");
-  } else if (!link_present && !link_failsafe &&
-             (mode_ == FlightMode::kArmed || mode_ == FlightMode::kFailsafe)) {
+    return true;
+  }
+  if (!link_present && !link_failsafe &&
+      (mode_ == FlightMode::kArmed || mode_ == FlightMode::kFailsafe)) {
     enterFailsafe(FailsafeCause::kLinkLost, FailsafePhase::kDescent,
                   SupervisorEvent::kFailsafeLinkLost,
                   "failsafe: link to the vehicle lost, open-loop descent (disarms when the link "
                   "returns)");
-  } else if (mode_ == FlightMode::kArmed) {
-    if (!d.pose_fresh) {
-      enterFailsafe(FailsafeCause::kPoseLost, FailsafePhase::kDescent,
-                    SupervisorEvent::kFailsafePoseLost, poseLostMessage(inputs));
-    } else if (!d.joystick_fresh) {
-      hold_z_m_ = s.position_m.z();
-      enterFailsafe(FailsafeCause::kJoystickLost, FailsafePhase::kHold,
-                    SupervisorEvent::kFailsafeJoystickLost,
-                    "failsafe: joystick lost (no valid message within joy_timeout_s), holding "
-                    "height");
-    }
-  } else if (mode_ == FlightMode::kFailsafe) {
-    if (cause_ == FailsafeCause::kJoystickLost) {
-      if (!d.pose_fresh) {
-        enterFailsafe(FailsafeCause::kPoseLost, FailsafePhase::kDescent,
-                      SupervisorEvent::kFailsafePoseLost, poseLostMessage(inputs));
-      } else if (phase_ == FailsafePhase::kHold) {
-        if (new_valid) {
-          mode_ = FlightMode::kArmed;
-          cause_ = FailsafeCause::kNone;
-          phase_ = FailsafePhase::kNone;
-          addEvent(SupervisorEvent::kJoystickRecovered,
-                   "joystick back during the height hold: armed again");
-        } else if (t - phase_start_s_ >= params_.joy_lost_hold_s) {
-          phase_ = FailsafePhase::kDescent;
-          phase_start_s_ = t;
-          addEvent(SupervisorEvent::kDescentStarted,
-                   "failsafe: joystick still lost after joy_lost_hold_s, descending");
-        }
-      } else if (s.position_m.z() < params_.landed_height_m) {
-        enterDisarmed(SupervisorEvent::kLanded,
-                      "failsafe: landed (z below landed_height_m), disarmed");
-      } else if (t - phase_start_s_ >= params_.descent_timeout_s) {
-        enterDisarmed(SupervisorEvent::kDescentTimedOut,
-                      "failsafe: descent timed out (descent_timeout_s), disarmed");
-      }
-    } else if (t - phase_start_s_ >= params_.descent_duration_s) {
-      enterDisarmed(SupervisorEvent::kDescentFinished,
-                    "failsafe: open-loop descent finished (descent_duration_s), disarmed");
-    }
+    return true;
   }
+  return false;
+}
 
-  // Arm request.
-  if (arm_edge && mode_ != FlightMode::kArmed) {
-    d.arm_refusal = armRefusal(joystick_, inputs);
-    if (d.arm_refusal == ArmRefusal::kNone) {
+void FlightSupervisor::superviseArmed(const SupervisorInputs& inputs) {
+  if (!decision_.pose_fresh) {
+    enterFailsafe(FailsafeCause::kPoseLost, FailsafePhase::kDescent,
+                  SupervisorEvent::kFailsafePoseLost, poseLostMessage(inputs));
+  } else if (!decision_.joystick_fresh) {
+    hold_z_m_ = inputs.state.position_m.z();
+    enterFailsafe(FailsafeCause::kJoystickLost, FailsafePhase::kHold,
+                  SupervisorEvent::kFailsafeJoystickLost,
+                  "failsafe: joystick lost (no valid message within joy_timeout_s), holding "
+                  "height");
+  }
+}
+
+void FlightSupervisor::advanceFailsafe(const SupervisorInputs& inputs, bool joystick_message) {
+  if (cause_ == FailsafeCause::kJoystickLost) {
+    advanceJoystickLost(inputs, joystick_message);
+  } else if (t_s_ - phase_start_s_ >= params_.descent_duration_s) {
+    enterDisarmed(SupervisorEvent::kDescentFinished,
+                  "failsafe: open-loop descent finished (descent_duration_s), disarmed");
+  }
+}
+
+void FlightSupervisor::advanceJoystickLost(const SupervisorInputs& inputs, bool joystick_message) {
+  if (!decision_.pose_fresh) {
+    enterFailsafe(FailsafeCause::kPoseLost, FailsafePhase::kDescent,
+                  SupervisorEvent::kFailsafePoseLost, poseLostMessage(inputs));
+  } else if (phase_ == FailsafePhase::kHold) {
+    if (joystick_message) {
       mode_ = FlightMode::kArmed;
       cause_ = FailsafeCause::kNone;
       phase_ = FailsafePhase::kNone;
-      d.just_armed = true;
-      slew_active_ = true;
-      slew_pwm_ = 0.0;
-      slew_s_ = t;
-      failing_ = false;
-      yaw_hold_.reset();
-      addEvent(SupervisorEvent::kArmed, "armed");
-    } else {
-      addEvent(SupervisorEvent::kArmRefused, toString(d.arm_refusal));
+      addEvent(SupervisorEvent::kJoystickRecovered,
+               "joystick back during the height hold: armed again");
+    } else if (t_s_ - phase_start_s_ >= params_.joy_lost_hold_s) {
+      phase_ = FailsafePhase::kDescent;
+      phase_start_s_ = t_s_;
+      addEvent(SupervisorEvent::kDescentStarted,
+               "failsafe: joystick still lost after joy_lost_hold_s, descending");
     }
+  } else if (inputs.state.position_m.z() < params_.landed_height_m) {
+    enterDisarmed(SupervisorEvent::kLanded, "failsafe: landed (z below landed_height_m), disarmed");
+  } else if (t_s_ - phase_start_s_ >= params_.descent_timeout_s) {
+    enterDisarmed(SupervisorEvent::kDescentTimedOut,
+                  "failsafe: descent timed out (descent_timeout_s), disarmed");
   }
+}
 
-  if (mode_ == FlightMode::kDisarmed) d.not_ready = armRefusal(joystick_, inputs);
+void FlightSupervisor::handleArmRequest(bool arm_edge, const SupervisorInputs& inputs) {
+  if (!arm_edge || mode_ == FlightMode::kArmed) return;
+  SupervisorDecision& d = decision_;
+  d.arm_refusal = armRefusal(joystick_, inputs);
+  if (d.arm_refusal != ArmRefusal::kNone) {
+    addEvent(SupervisorEvent::kArmRefused, toString(d.arm_refusal));
+    return;
+  }
+  mode_ = FlightMode::kArmed;
+  cause_ = FailsafeCause::kNone;
+  phase_ = FailsafePhase::kNone;
+  d.just_armed = true;
+  slew_active_ = true;
+  slew_pwm_ = 0.0;
+  slew_s_ = t_s_;
+  failing_ = false;
+  yaw_hold_.reset();
+  addEvent(SupervisorEvent::kArmed, "armed");
+}
 
-  // The command of the mode.
-  CrazyflieCommand& c = d.command;
+void FlightSupervisor::setModeCommand(const VehicleState& state) {
   if (mode_ == FlightMode::kArmed) {
-    c = joystick_.pilot;
-    c.yaw_rate_radps = yaw_hold_.update(t, s.yaw_rad, joystick_.pilot.yaw_rate_radps);
-    if (slew_active_) {
-      const double cap_pwm = slew_pwm_ + params_.arm_thrust_slew_pwm_per_s * (t - slew_s_);
-      if (c.thrust_pwm > cap_pwm) {
-        c.thrust_pwm = cap_pwm;
-        d.thrust_slew_limited = true;
-      }
-      slew_pwm_ = c.thrust_pwm;
-      slew_s_ = t;
-      if (c.thrust_pwm >= hover_pwm_) slew_active_ = false;
-    }
-    d.rectify = true;
+    setArmedCommand(state);
   } else if (mode_ == FlightMode::kFailsafe) {
-    if (cause_ == FailsafeCause::kJoystickLost) {
-      const double since = std::max(0.0, t - phase_start_s_);
-      const bool descent = phase_ == FailsafePhase::kDescent;
-      const double z_ref = descent ? hold_z_m_ - params_.descent_speed_mps * since : hold_z_m_;
-      const double vz_ref = descent ? -params_.descent_speed_mps : 0.0;
-      c.yaw_rate_radps = yaw_hold_.update(t, s.yaw_rad, 0.0);
-      c.thrust_pwm = heightPdPwm(z_ref, vz_ref, s);
-      d.rectify = !descent;
-    } else {
-      c.thrust_pwm = descent_pwm_;
-    }
+    setFailsafeCommand(state);
   }
-  if (!d.rectify) failing_ = false;
-  setReason();
-  finalGuard();
-  return d;
+}
+
+void FlightSupervisor::setArmedCommand(const VehicleState& state) {
+  CrazyflieCommand& c = decision_.command;
+  c = joystick_.pilot;
+  c.yaw_rate_radps = yaw_hold_.update(t_s_, state.yaw_rad, joystick_.pilot.yaw_rate_radps);
+  slewArmThrust(&c);
+  decision_.rectify = true;
+}
+
+void FlightSupervisor::slewArmThrust(CrazyflieCommand* command) {
+  if (!slew_active_) return;
+  const double cap_pwm = slew_pwm_ + params_.arm_thrust_slew_pwm_per_s * (t_s_ - slew_s_);
+  if (command->thrust_pwm > cap_pwm) {
+    command->thrust_pwm = cap_pwm;
+    decision_.thrust_slew_limited = true;
+  }
+  slew_pwm_ = command->thrust_pwm;
+  slew_s_ = t_s_;
+  if (command->thrust_pwm >= hover_pwm_) slew_active_ = false;
+}
+
+void FlightSupervisor::setFailsafeCommand(const VehicleState& state) {
+  CrazyflieCommand& c = decision_.command;
+  if (cause_ != FailsafeCause::kJoystickLost) {
+    c.thrust_pwm = descent_pwm_;
+    return;
+  }
+  const double since = std::max(0.0, t_s_ - phase_start_s_);
+  const bool descent = phase_ == FailsafePhase::kDescent;
+  const double z_ref = descent ? hold_z_m_ - params_.descent_speed_mps * since : hold_z_m_;
+  const double vz_ref = descent ? -params_.descent_speed_mps : 0.0;
+  c.yaw_rate_radps = yaw_hold_.update(t_s_, state.yaw_rad, 0.0);
+  c.thrust_pwm = heightPdPwm(z_ref, vz_ref, state);
+  decision_.rectify = !descent;
 }
 
 const SupervisorDecision& FlightSupervisor::postStep(const RectifierResult* result) {

@@ -299,6 +299,47 @@ class FlightSupervisor {
   const YawHold& yawHold() const { return yaw_hold_; }
 
  private:
+  /// What this step's joystick message asks for (readJoystick()).
+  struct JoystickEvents {
+    bool new_valid = false;          ///< A valid message arrived.
+    bool arm_edge = false;           ///< Arm pressed since the previous valid message.
+    bool emergency_request = false;  ///< From any message, valid or not.
+    bool disarm_request = false;     ///< From any message, valid or not.
+  };
+
+  // The phases of preStep(), in their order.
+  /// Takes t_s as the step time unless it is non-finite or earlier than the previous one.
+  void advanceTime(double t_s);
+  /// Clears the per-step outputs and rolls the one-second window of relaxed QP steps.
+  void beginDecision();
+  /// The joystick message: buttons, age, freshness and the thrust stick's bottom (policy (d), (f)).
+  JoystickEvents readJoystick(const SupervisorInputs& inputs);
+  /// This step's link state and whether the pose is fresh.
+  void judgeLinkAndPose(const SupervisorInputs& inputs);
+  /// Emergency (latched, from any mode) and disarm buttons.
+  void applyButtons(const JoystickEvents& joystick);
+  /// Failsafe entries and the progress of a running failsafe: link first, then ARMED's pose
+  /// and joystick, or the running failsafe's phases.
+  void superviseFlight(const SupervisorInputs& inputs, bool joystick_message);
+  /// Policy (e); true when it changed the mode (the rest of superviseFlight() is skipped).
+  bool superviseLink();
+  /// Policy (a) and (b): a lost pose or joystick while ARMED.
+  void superviseArmed(const SupervisorInputs& inputs);
+  /// Ends an open-loop descent after descent_duration_s; the joystick-lost phases.
+  void advanceFailsafe(const SupervisorInputs& inputs, bool joystick_message);
+  /// Policy (b): hold, recovery, descent, landing, timeout; a lost pose ends it as (a).
+  void advanceJoystickLost(const SupervisorInputs& inputs, bool joystick_message);
+  /// An arm press outside ARMED: arms, or refuses with the first failed check.
+  void handleArmRequest(bool arm_edge, const SupervisorInputs& inputs);
+  /// The command of the mode (zero in DISARMED and EMERGENCY) and whether it is rectified.
+  void setModeCommand(const VehicleState& state);
+  /// ARMED: the pilot's command with the yaw hold and the post-arm thrust slew, rectified.
+  void setArmedCommand(const VehicleState& state);
+  /// Policy (f): caps the thrust until it first reaches hoverPwm() after arming.
+  void slewArmThrust(CrazyflieCommand* command);
+  /// FAILSAFE: the open-loop descent thrust, or the joystick-lost height PD.
+  void setFailsafeCommand(const VehicleState& state);
+
   void addEvent(SupervisorEvent event, const char* message);
   void enterFailsafe(FailsafeCause cause, FailsafePhase phase, SupervisorEvent event,
                      const char* message);
