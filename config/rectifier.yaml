@@ -48,16 +48,39 @@ estimator:
                                  # level flight (without it the velocity lags in every turn)
   max_speed_mps: 6.0             # a pose implying faster motion is a mocap glitch, (0, 20]
   jump_margin_m: 0.05            # [0, 1]
-  max_gap_s: 0.2                 # a longer gap restarts the filter, (0, 1]
+  max_rotation_rate_dps: 1000.0  # a pose turned faster than this (plus the margin) since the
+  rotation_jump_margin_deg: 10.0 # last one is a mocap glitch (yaw flipped, body upside down)
+  max_gap_s: 1.0                 # a longer gap restarts the filter (velocity unknown), (0, 1]
+  # Gaps in the poses: beyond coast_after_s the estimate coasts on the model (the commands sent,
+  # the learned disturbance), every barrier gets a margin of 1/2 e t^2 (e below, t the coast's
+  # age), and the pilot's tilt is capped (supervisor.coast_max_tilt_deg) until
+  # supervisor.pose_timeout_s, when the pose-lost landing begins.
+  coast_after_s: 0.1             # (0, max_gap_s]
+  coast_acceleration_error_mps2: 1.0  # how wrong the model may be while coasting, [0, 20]
   max_stamp_lead_s: 0.15         # a pose stamped further ahead of the node's clock is rejected
                                  # (a wrong mocap clock); [0, 0.5], below max_gap_s. Lock-step
                                  # simulated time lags the poses by up to ~0.1 s when loaded
   latency_compensation_s: 0.01   # predict the state this far ahead (mocap latency)
 
 supervisor:
-  pose_timeout_s: 0.1            # 10 frames of 100 Hz mocap
+  pose_timeout_s: 0.5            # no pose this long: the pose-lost landing; <= estimator.max_gap_s
+  coast_max_tilt_deg: 10.0       # the pilot's roll and pitch while coasting through a gap
   joy_timeout_s: 0.5             # needs the joy driver's autorepeat_rate >= 20 Hz
-  # Pose lost: level, open-loop thrust below hover, then motors off (a last resort: no state).
+  # Pose lost (and rectifier failed): land on the estimate, coasting on the model without
+  # poses: brake to rest, level against the learned disturbance, its hover thrust, descend at
+  # descent_speed_mps; motors off on the ground (measured), or touchdown_wait_s after the
+  # model's height fell below landed_height_m.
+  landing_speed_mps: 0.2         # the descent starts at this speed, (0, 1]
+  landing_speed_ramp_mps2: 0.05  # and grows this fast (brings down a vehicle the model thinks
+                                 # is sinking faster than it is), [0, 1]
+  landing_max_speed_mps: 0.4     # up to this, [landing_speed_mps, 1]
+  landing_velocity_gain_per_s: 4.0  # (0, 20]
+  landing_max_tilt_deg: 20.0     # braking tilt, (0, 45]
+  touchdown_wait_s: 3.0          # [0, 10]
+  learning_time_constant_s: 4.0  # the hover thrust and trim flown without poses: the
+                                 # rectifier's disturbance observer averaged this long, [0, 30]
+  # Link lost (and a landing with no state at all): level, open-loop thrust below hover, then
+  # motors off.
   descent_thrust_fraction: 0.93  # of the hover thrust m g: sinks at 0.7 m/s^2
   descent_duration_s: 2.5
   # Joystick lost: hold the height, then land on the mocap height, then disarm.

@@ -9,6 +9,8 @@
 namespace cbf_teleop {
 namespace {
 
+constexpr double kDeg = M_PI / 180.0;
+
 bool inRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
 void requireRange(const char* key, double v, double lo, double hi, bool lo_open, const char* rule,
@@ -29,8 +31,21 @@ bool finite(const VehicleState& s) {
 const char* poseLostMessage(const SupervisorInputs& in) {
   if (!in.estimator_initialized) return "failsafe: pose lost (estimator not initialised)";
   if (!finite(in.state)) return "failsafe: pose lost (non-finite state)";
-  if (in.last_pose_check != PoseCheck::kAccepted) {
-    return "failsafe: pose lost (poses rejected by the estimator)";
+  switch (in.last_pose_check) {
+    case PoseCheck::kAccepted:
+      break;
+    case PoseCheck::kNonFinite:
+      return "failsafe: pose lost (poses rejected: non-finite values)";
+    case PoseCheck::kBadQuaternion:
+      return "failsafe: pose lost (poses rejected: orientation not a unit quaternion)";
+    case PoseCheck::kNotNewer:
+      return "failsafe: pose lost (poses rejected: stamps not newer)";
+    case PoseCheck::kJump:
+      return "failsafe: pose lost (poses rejected: position jumps)";
+    case PoseCheck::kAheadOfClock:
+      return "failsafe: pose lost (poses rejected: stamps ahead of the clock)";
+    case PoseCheck::kOrientationJump:
+      return "failsafe: pose lost (poses rejected: orientation jumps)";
   }
   return "failsafe: pose lost (no fresh pose within pose_timeout_s)";
 }
@@ -40,6 +55,8 @@ const char* poseLostMessage(const SupervisorInputs& in) {
 std::vector<std::string> SupervisorParams::validate() const {
   std::vector<std::string> e;
   requireRange("pose_timeout_s", pose_timeout_s, 0.0, 1.0, true, ": must be in (0, 1]", &e);
+  requireRange("coast_max_tilt_deg", coast_max_tilt_rad, 0.0, kDeg * 60.0, true,
+               ": must be in (0, 60]", &e);
   requireRange("joy_timeout_s", joy_timeout_s, 0.0, 2.0, true, ": must be in (0, 2]", &e);
   if (!(inRange(descent_thrust_fraction, 0.0, 1.0) && descent_thrust_fraction > 0.0 &&
         descent_thrust_fraction < 1.0)) {
@@ -47,6 +64,19 @@ std::vector<std::string> SupervisorParams::validate() const {
   }
   requireRange("descent_duration_s", descent_duration_s, 0.0, 30.0, true, ": must be in (0, 30]",
                &e);
+  requireRange("landing_speed_mps", landing_speed_mps, 0.0, 1.0, true, ": must be in (0, 1]", &e);
+  requireRange("landing_speed_ramp_mps2", landing_speed_ramp_mps2, 0.0, 1.0, false,
+               ": must be in [0, 1]", &e);
+  if (!(inRange(landing_max_speed_mps, 0.0, 1.0) && landing_max_speed_mps >= landing_speed_mps)) {
+    e.emplace_back("landing_max_speed_mps: must be in [landing_speed_mps, 1]");
+  }
+  requireRange("landing_velocity_gain_per_s", landing_velocity_gain_per_s, 0.0, 20.0, true,
+               ": must be in (0, 20]", &e);
+  requireRange("landing_max_tilt_deg", landing_max_tilt_rad, 0.0, kDeg * 45.0, true,
+               ": must be in (0, 45]", &e);
+  requireRange("learning_time_constant_s", learning_time_constant_s, 0.0, 30.0, false,
+               ": must be in [0, 30]", &e);
+  requireRange("touchdown_wait_s", touchdown_wait_s, 0.0, 10.0, false, ": must be in [0, 10]", &e);
   requireRange("joy_lost_hold_s", joy_lost_hold_s, 0.0, 30.0, false, ": must be in [0, 30]", &e);
   requireRange("descent_speed_mps", descent_speed_mps, 0.0, 2.0, true, ": must be in (0, 2]", &e);
   requireRange("landed_height_m", landed_height_m, 0.0, 2.0, true, ": must be in (0, 2]", &e);
@@ -66,6 +96,17 @@ std::vector<std::string> SupervisorParams::validate() const {
   requireRange("arm_thrust_slew_pwm_per_s", arm_thrust_slew_pwm_per_s, 1000.0, 1e6, false,
                ": must be in [1000, 1e6]", &e);
   return e;
+}
+
+LandingParams SupervisorParams::landing() const {
+  LandingParams p;
+  p.start_speed_mps = landing_speed_mps;
+  p.speed_ramp_mps2 = landing_speed_ramp_mps2;
+  p.max_speed_mps = landing_max_speed_mps;
+  p.velocity_gain_per_s = landing_velocity_gain_per_s;
+  p.max_tilt_rad = landing_max_tilt_rad;
+  p.max_vertical_accel_mps2 = hold_max_accel_mps2;
+  return p;
 }
 
 LinkState judgeLink(const LinkObservation& link, double link_timeout_s) {
@@ -183,6 +224,8 @@ const char* toString(SupervisorEvent event) {
       return "failsafe link lost";
     case SupervisorEvent::kLinkBack:
       return "link back";
+    case SupervisorEvent::kPoseBack:
+      return "pose back";
   }
   return "unknown";
 }
@@ -213,6 +256,8 @@ void FlightSupervisor::enterFailsafe(FailsafeCause cause, FailsafePhase phase,
   cause_ = cause;
   phase_ = phase;
   phase_start_s_ = t_s_;
+  touchdown_ = false;
+  landing_on_poses_ = !decision_.coasting && decision_.pose_fresh;
   addEvent(event, message);
 }
 
@@ -231,7 +276,7 @@ ArmRefusal FlightSupervisor::armRefusal(const JoystickReading& reading,
   if (reading.disarm) return ArmRefusal::kDisarmHeld;
   if (!decision_.joystick_fresh) return ArmRefusal::kJoystickStale;
   if (!inputs.estimator_initialized) return ArmRefusal::kNoPose;
-  if (!decision_.pose_fresh) return ArmRefusal::kPoseStale;
+  if (!decision_.pose_fresh || decision_.coasting) return ArmRefusal::kPoseStale;
   if (!linkPresent(decision_.link)) return ArmRefusal::kNoLink;
   if (!reading.thrust_stick_low) return ArmRefusal::kThrustStickNotLow;
   if (!thrust_seen_low_) return ArmRefusal::kThrustStickNotSeenLow;
@@ -255,7 +300,9 @@ void FlightSupervisor::setReason() {
       reason = "disarmed";
       break;
     case FlightMode::kArmed:
-      reason = "armed";
+      reason = decision_.coasting
+                   ? "armed, coasting through a mocap gap (pilot's tilt capped, no yaw)"
+                   : "armed";
       break;
     case FlightMode::kEmergency:
       reason = "emergency stop latched: restart the node";
@@ -267,14 +314,16 @@ void FlightSupervisor::setReason() {
                                                   : "failsafe: joystick lost, descending";
           break;
         case FailsafeCause::kRectifierFailed:
-          reason = "failsafe: rectifier failed, open-loop descent";
+          reason = "failsafe: rectifier failed, landing on the estimate";
           break;
         case FailsafeCause::kLinkLost:
           reason = "failsafe: link lost, open-loop descent; disarms when the link returns";
           break;
         case FailsafeCause::kPoseLost:
         case FailsafeCause::kNone:
-          reason = "failsafe: pose lost, open-loop descent";
+          reason = decision_.coasting || !decision_.pose_fresh
+                       ? "failsafe: pose lost, landing on the model (braking, level, descending)"
+                       : "failsafe: pose lost, landing on the poses that came back";
           break;
       }
       break;
@@ -294,7 +343,7 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
   superviseFlight(inputs, joystick.new_valid);
   handleArmRequest(joystick.arm_edge, inputs);
   if (mode_ == FlightMode::kDisarmed) decision_.not_ready = armRefusal(joystick_, inputs);
-  setModeCommand(inputs.state);
+  setModeCommand(inputs);
   if (!decision_.rectify) failing_ = false;
   setReason();
   finalGuard();
@@ -320,6 +369,7 @@ void FlightSupervisor::beginDecision() {
   d.rectifier_failed = false;
   d.not_ready = ArmRefusal::kNone;
   d.thrust_slew_limited = false;
+  d.pilot_tilt_capped = false;
   d.num_events = 0;
 
   if (t_s_ - relaxed_window_start_s_ >= 1.0) {
@@ -367,6 +417,11 @@ void FlightSupervisor::judgeLinkAndPose(const SupervisorInputs& inputs) {
   // judged: it counts as not fresh too.
   d.pose_fresh = inputs.estimator_initialized &&
                  std::fabs(inputs.pose_age_s) <= params_.pose_timeout_s && finite(inputs.state);
+  d.coasting = inputs.estimator_initialized && inputs.state.coasting;
+  // A state to land on: the estimator has a pose (initialised or not) and the state is finite.
+  has_state_ = std::isfinite(inputs.pose_age_s) && finite(inputs.state);
+  state_ = inputs.state;
+  disturbance_mps2_ = inputs.disturbance_mps2;
 }
 
 void FlightSupervisor::applyButtons(const JoystickEvents& joystick) {
@@ -423,11 +478,40 @@ void FlightSupervisor::superviseArmed(const SupervisorInputs& inputs) {
 }
 
 void FlightSupervisor::advanceFailsafe(const SupervisorInputs& inputs, bool joystick_message) {
+  const bool lands =
+      cause_ == FailsafeCause::kPoseLost || cause_ == FailsafeCause::kRectifierFailed;
   if (cause_ == FailsafeCause::kJoystickLost) {
     advanceJoystickLost(inputs, joystick_message);
+  } else if (lands && has_state_) {
+    advanceLanding(inputs);
   } else if (t_s_ - phase_start_s_ >= params_.descent_duration_s) {
     enterDisarmed(SupervisorEvent::kDescentFinished,
                   "failsafe: open-loop descent finished (descent_duration_s), disarmed");
+  }
+}
+
+void FlightSupervisor::advanceLanding(const SupervisorInputs& inputs) {
+  const VehicleState& s = inputs.state;
+  const bool on_poses = decision_.pose_fresh && !decision_.coasting;
+  if (on_poses && !landing_on_poses_ && cause_ == FailsafeCause::kPoseLost) {
+    addEvent(SupervisorEvent::kPoseBack, "failsafe: poses back, landing on them");
+  }
+  landing_on_poses_ = on_poses;
+  const bool low = s.position_m.z() < params_.landed_height_m;
+  if (on_poses) touchdown_ = false;
+  if (on_poses && low && s.velocity_mps.z() > -0.5 * params_.landing_speed_mps) {
+    enterDisarmed(SupervisorEvent::kLanded,
+                  "failsafe: landed (z below landed_height_m, descent stopped), disarmed");
+  } else if (!on_poses && low && !touchdown_) {
+    touchdown_ = true;
+    touchdown_s_ = t_s_;
+  } else if (!on_poses && touchdown_ && t_s_ - touchdown_s_ >= params_.touchdown_wait_s) {
+    enterDisarmed(SupervisorEvent::kDescentFinished,
+                  "failsafe: landed on the model (touchdown_wait_s after its height fell below "
+                  "landed_height_m), disarmed");
+  } else if (t_s_ - phase_start_s_ >= params_.descent_timeout_s) {
+    enterDisarmed(SupervisorEvent::kDescentTimedOut,
+                  "failsafe: landing timed out (descent_timeout_s), disarmed");
   }
 }
 
@@ -476,18 +560,31 @@ void FlightSupervisor::handleArmRequest(bool arm_edge, const SupervisorInputs& i
   addEvent(SupervisorEvent::kArmed, "armed");
 }
 
-void FlightSupervisor::setModeCommand(const VehicleState& state) {
+void FlightSupervisor::setModeCommand(const SupervisorInputs& inputs) {
   if (mode_ == FlightMode::kArmed) {
-    setArmedCommand(state);
+    setArmedCommand(inputs.state);
   } else if (mode_ == FlightMode::kFailsafe) {
-    setFailsafeCommand(state);
+    setFailsafeCommand(inputs);
   }
+}
+
+double FlightSupervisor::yawRate(const VehicleState& state, double stick_yaw_rate_radps) {
+  // Coasting, the yaw is the last measured one: a yaw hold on it would turn the vehicle, and a
+  // turn the mapping cannot see rotates every later command.
+  if (decision_.coasting) return 0.0;
+  return yaw_hold_.update(t_s_, state.yaw_rad, stick_yaw_rate_radps);
 }
 
 void FlightSupervisor::setArmedCommand(const VehicleState& state) {
   CrazyflieCommand& c = decision_.command;
   c = joystick_.pilot;
-  c.yaw_rate_radps = yaw_hold_.update(t_s_, state.yaw_rad, joystick_.pilot.yaw_rate_radps);
+  c.yaw_rate_radps = yawRate(state, joystick_.pilot.yaw_rate_radps);
+  if (decision_.coasting) {
+    const double cap = params_.coast_max_tilt_rad;
+    decision_.pilot_tilt_capped = std::fabs(c.roll_rad) > cap || std::fabs(c.pitch_rad) > cap;
+    c.roll_rad = std::clamp(c.roll_rad, -cap, cap);
+    c.pitch_rad = std::clamp(c.pitch_rad, -cap, cap);
+  }
   slewArmThrust(&c);
   decision_.rectify = true;
 }
@@ -504,8 +601,13 @@ void FlightSupervisor::slewArmThrust(CrazyflieCommand* command) {
   if (command->thrust_pwm >= hover_pwm_) slew_active_ = false;
 }
 
-void FlightSupervisor::setFailsafeCommand(const VehicleState& state) {
+void FlightSupervisor::setFailsafeCommand(const SupervisorInputs& inputs) {
   CrazyflieCommand& c = decision_.command;
+  const VehicleState& state = inputs.state;
+  if (cause_ == FailsafeCause::kPoseLost || cause_ == FailsafeCause::kRectifierFailed) {
+    c = landing(state, inputs.disturbance_mps2, t_s_ - phase_start_s_);
+    return;
+  }
   if (cause_ != FailsafeCause::kJoystickLost) {
     c.thrust_pwm = descent_pwm_;
     return;
@@ -514,9 +616,17 @@ void FlightSupervisor::setFailsafeCommand(const VehicleState& state) {
   const bool descent = phase_ == FailsafePhase::kDescent;
   const double z_ref = descent ? hold_z_m_ - params_.descent_speed_mps * since : hold_z_m_;
   const double vz_ref = descent ? -params_.descent_speed_mps : 0.0;
-  c.yaw_rate_radps = yaw_hold_.update(t_s_, state.yaw_rad, 0.0);
+  c.yaw_rate_radps = yawRate(state, 0.0);
   c.thrust_pwm = heightPdPwm(z_ref, vz_ref, state);
   decision_.rectify = !descent;
+}
+
+CrazyflieCommand FlightSupervisor::landing(const VehicleState& state,
+                                           const Eigen::Vector3d& disturbance,
+                                           double landing_s) const {
+  if (!has_state_) return CrazyflieCommand{0.0, 0.0, 0.0, descent_pwm_};
+  return landingCommand(params_.landing(), LearnedVehicle::fromDisturbance(mass_kg_, disturbance),
+                        thrust_map_, state, landing_s);
 }
 
 const SupervisorDecision& FlightSupervisor::postStep(const RectifierResult* result) {
@@ -537,10 +647,10 @@ const SupervisorDecision& FlightSupervisor::postStep(const RectifierResult* resu
       ++relaxed_in_window_;
     }
   } else {
-    // A single bad step must not fly the pilot's unchecked command: level, no yaw, and the
-    // descent thrust, which sinks gently if it lasts; a lasting failure becomes a failsafe.
+    // A single bad step must not fly the pilot's unchecked command: the landing's (braking,
+    // level, descending gently if it lasts); a lasting failure becomes a failsafe.
     d.rectifier_failed = true;
-    d.command = CrazyflieCommand{0.0, 0.0, 0.0, descent_pwm_};
+    d.command = landing(state_, disturbance_mps2_, 0.0);
     if (!failing_) {
       failing_ = true;
       failing_since_s_ = t_s_;

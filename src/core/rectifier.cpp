@@ -290,7 +290,13 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
     const BrakingModelParams& bp = params_.braking;
     r.prediction_horizon_xy_s = bp.horizontalDelayS();
     r.prediction_horizon_z_s = bp.verticalDelayS();
-    updateDisturbance(state.velocity_mps, t_s);
+    // A coasting state is the model's own prediction: nothing to learn from, and the velocity
+    // it ends on must not be differenced with one from before the gap.
+    if (state.coasting) {
+      observer_started_ = false;
+    } else {
+      updateDisturbance(state.velocity_mps, t_s);
+    }
     history_.predict(t_s, r.prediction_horizon_xy_s, r.prediction_horizon_z_s, state.position_m,
                      state.velocity_mps, &position, &velocity);
     // The bias acts over the whole horizon on top of the commands.
@@ -318,15 +324,23 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
   r.predicted_velocity_mps = velocity;
   r.disturbance_mps2 = braking ? disturbance_mps2_ : Eigen::Vector3d::Zero();
   bool layout_changed = false;
+  // An uncertain position (VehicleState::barrier_margin_m) moves every position barrier's zero
+  // set inwards by that much.
+  const double margin_m = std::max(0.0, state.barrier_margin_m);
+  const auto judged = [margin_m](const Barrier& barrier, const Eigen::Vector3d& at) {
+    BarrierValue value = evaluateBarrier(barrier, at);
+    value.h -= margin_m;
+    return value;
+  };
   for (int i = 0; i < r.num_barriers; ++i) {
     const NamedBarrier& nb = barriers_[i];
     EcbfRow row;
     if (nb.barrier.shape == BarrierShape::kHorizontalSpeed) {
       row = speedLimitRow(nb.barrier, velocity);
     } else if (braking) {
-      row = brakingRow(evaluateBarrier(nb.barrier, position), velocity, braking_[i]);
+      row = brakingRow(judged(nb.barrier, position), velocity, braking_[i]);
     } else {
-      row = ecbfRow(evaluateBarrier(nb.barrier, position), velocity, nb.gains);
+      row = ecbfRow(judged(nb.barrier, position), velocity, nb.gains);
     }
     BarrierStatus& status = r.barriers[i];
     status = BarrierStatus{};
@@ -349,8 +363,8 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
       // state on its surface). The same barrier at the state now bounds that (2.1 mm).
       if (braking && nb.barrier.shape != BarrierShape::kHorizontalSpeed &&
           problem.num_rows < kQpMaxRows) {
-        const EcbfRow now = brakingRow(evaluateBarrier(nb.barrier, state.position_m),
-                                       state.velocity_mps, braking_[i]);
+        const EcbfRow now =
+            brakingRow(judged(nb.barrier, state.position_m), state.velocity_mps, braking_[i]);
         row_to_barrier_[problem.num_rows] = i;
         problem.addRow(now.a, now.b - now.a.dot(r.disturbance_mps2));
       }

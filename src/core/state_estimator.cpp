@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/yaw_hold.h"
 
 namespace cbf_teleop {
 namespace {
@@ -40,6 +41,8 @@ const char* toString(PoseCheck check) {
       return "position jump no vehicle can make";
     case PoseCheck::kAheadOfClock:
       return "stamp ahead of the clock by more than max_stamp_lead_s";
+    case PoseCheck::kOrientationJump:
+      return "orientation jump no vehicle can make";
   }
   return "unknown";
 }
@@ -68,8 +71,26 @@ std::vector<std::string> StateEstimatorParams::validate() const {
   if (!(std::isfinite(jump_margin_m) && jump_margin_m >= 0.0 && jump_margin_m <= 1.0)) {
     errors.push_back("jump_margin_m: must be in [0, 1]");
   }
+  if (!(positiveFinite(max_rotation_rate_radps) &&
+        max_rotation_rate_radps <= kMaxRotationRateGate_radps)) {
+    errors.push_back("max_rotation_rate_dps: must be in (0, 5000]");
+  }
+  if (!(std::isfinite(rotation_jump_margin_rad) && rotation_jump_margin_rad >= 0.0 &&
+        rotation_jump_margin_rad <= M_PI)) {
+    errors.push_back("rotation_jump_margin_deg: must be in [0, 180]");
+  }
   if (!(positiveFinite(max_gap_s) && max_gap_s <= 1.0)) {
     errors.push_back("max_gap_s: must be in (0, 1]");
+  }
+  if (!positiveFinite(coast_after_s)) {
+    errors.push_back("coast_after_s: must be finite and > 0");
+  } else if (positiveFinite(max_gap_s) && coast_after_s > max_gap_s) {
+    // A coast longer than the gap that restarts the filter would never be fused.
+    errors.push_back("coast_after_s: must be <= max_gap_s");
+  }
+  if (!(std::isfinite(coast_acceleration_error_mps2) && coast_acceleration_error_mps2 >= 0.0 &&
+        coast_acceleration_error_mps2 <= 20.0)) {
+    errors.push_back("coast_acceleration_error_mps2: must be in [0, 20]");
   }
   if (!(std::isfinite(max_stamp_lead_s) && max_stamp_lead_s >= 0.0 && max_stamp_lead_s <= 0.5)) {
     errors.push_back("max_stamp_lead_s: must be in [0, 0.5]");
@@ -86,6 +107,88 @@ void StateEstimator::reset() {
   has_pose_ = false;
   accepted_since_start_ = 0;
   consecutive_rejections_ = 0;
+  input_head_ = 0;
+  input_count_ = 0;
+}
+
+void StateEstimator::addModelInput(double t_s, const VehicleModelInput& model) {
+  if (!std::isfinite(t_s) || !model.acceleration_mps2.allFinite() ||
+      !std::isfinite(model.tilt_rad) || !std::isfinite(model.yaw_rate_radps)) {
+    return;
+  }
+  if (input_count_ > 0) {
+    ModelInput& newest = inputs_[(input_head_ + input_count_ - 1) % kModelInputCapacity];
+    if (t_s < newest.t_s) return;
+    if (t_s == newest.t_s) {
+      newest = ModelInput{t_s, model};
+      return;
+    }
+  }
+  if (input_count_ == kModelInputCapacity) {
+    input_head_ = (input_head_ + 1) % kModelInputCapacity;
+    --input_count_;
+  }
+  inputs_[(input_head_ + input_count_) % kModelInputCapacity] = ModelInput{t_s, model};
+  ++input_count_;
+}
+
+int StateEstimator::inputActingAt(double t_s) const {
+  int i = input_count_ - 1;
+  while (i >= 0 && input(i).t_s > t_s) --i;
+  return i;
+}
+
+void StateEstimator::dropInputsBefore(double t_s) {
+  const int acting = inputActingAt(t_s);
+  if (acting <= 0) return;
+  input_head_ = (input_head_ + acting) % kModelInputCapacity;
+  input_count_ -= acting;
+}
+
+double StateEstimator::coastMarginM(double age_s) const {
+  if (!(age_s > params_.coast_after_s)) return 0.0;
+  const double coast_s = age_s - params_.coast_after_s;
+  return 0.5 * params_.coast_acceleration_error_mps2 * coast_s * coast_s;
+}
+
+void StateEstimator::coast(double from_s, double to_s, Eigen::Vector3d* position_m,
+                           Eigen::Vector3d* velocity_mps) const {
+  Eigen::Vector3d& p = *position_m;
+  Eigen::Vector3d& v = *velocity_mps;
+  const auto carry = [&p, &v](const Eigen::Vector3d& a, double dt) {
+    p += v * dt + 0.5 * dt * dt * a;
+    v += dt * a;
+  };
+  // The latest attitude is the best guess of the acceleration for as long as a pose may be late.
+  double t = std::min(to_s, from_s + params_.coast_after_s);
+  carry(input_acceleration_mps2_, t - from_s);
+  // Then the model: each input acts from its time to the next one's (the latest attitude's
+  // acceleration before the first one).
+  for (int i = inputActingAt(t); t < to_s; ++i) {
+    const Eigen::Vector3d& a = i >= 0 ? input(i).model.acceleration_mps2 : input_acceleration_mps2_;
+    const double end = i + 1 < input_count_ ? std::min(to_s, input(i + 1).t_s) : to_s;
+    carry(a, end - t);
+    t = end;
+  }
+}
+
+double StateEstimator::coastYawRad(double from_s, double to_s) const {
+  double yaw_rad = 0.0;
+  double t = from_s;
+  for (int i = inputActingAt(t); t < to_s; ++i) {
+    const double end = i + 1 < input_count_ ? std::min(to_s, input(i + 1).t_s) : to_s;
+    if (i >= 0) yaw_rad += input(i).model.yaw_rate_radps * (end - t);
+    t = end;
+  }
+  return yaw_rad;
+}
+
+bool StateEstimator::rotationJump(const Eigen::Quaterniond& orientation, double dt_s) const {
+  // The angle of the rotation from the last accepted orientation to this one, in [0, π]
+  // (q and −q are the same rotation).
+  const double cos_half = std::min(1.0, std::fabs(last_orientation_.dot(orientation.normalized())));
+  const double angle_rad = 2.0 * std::acos(cos_half);
+  return angle_rad > params_.max_rotation_rate_radps * dt_s + params_.rotation_jump_margin_rad;
 }
 
 PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& position_m,
@@ -102,6 +205,9 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
              (position_m - last_measurement_m_).norm() >
                  params_.max_speed_mps * (stamp_s - last_stamp_s_) + params_.jump_margin_m) {
     check = PoseCheck::kJump;
+  } else if (has_pose_ && stamp_s - last_stamp_s_ <= params_.max_gap_s &&
+             rotationJump(orientation, stamp_s - last_stamp_s_)) {
+    check = PoseCheck::kOrientationJump;
   }
   if (check != PoseCheck::kAccepted) {
     ++consecutive_rejections_;
@@ -112,8 +218,14 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
   const double r = params_.position_noise_m * params_.position_noise_m;
   const double dt = has_pose_ ? stamp_s - last_stamp_s_ : 0.0;
   if (!has_pose_ || dt > params_.max_gap_s) {
+    // The vehicle may already be moving: after a gap, the coast's velocity is the best prior.
+    if (has_pose_) {
+      Eigen::Vector3d coasted_m = position_m_;
+      coast(last_stamp_s_, stamp_s, &coasted_m, &velocity_mps_);
+    } else {
+      velocity_mps_.setZero();
+    }
     position_m_ = position_m;
-    velocity_mps_.setZero();
     input_acceleration_mps2_.setZero();
     for (Eigen::Matrix2d& p : covariance_) {
       p << r, 0.0, 0.0, kInitialVelocitySigma_mps * kInitialVelocitySigma_mps;
@@ -121,9 +233,14 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
     accepted_since_start_ = 1;
   } else {
     // Predict: x ← F x + G a, P ← F P Fᵀ + Q, discrete white-noise acceleration; a is the input
-    // of the previous pose's attitude (zero without tilt_acceleration).
-    position_m_ += velocity_mps_ * dt + 0.5 * dt * dt * input_acceleration_mps2_;
-    velocity_mps_ += dt * input_acceleration_mps2_;
+    // of the previous pose's attitude (zero without tilt_acceleration), and the model's beyond
+    // coast_after_s of a gap.
+    if (dt > params_.coast_after_s) {
+      coast(last_stamp_s_, stamp_s, &position_m_, &velocity_mps_);
+    } else {
+      position_m_ += velocity_mps_ * dt + 0.5 * dt * dt * input_acceleration_mps2_;
+      velocity_mps_ += dt * input_acceleration_mps2_;
+    }
     Eigen::Matrix2d f;
     f << 1.0, dt, 0.0, 1.0;
     Eigen::Matrix2d process;
@@ -150,13 +267,15 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
     }
     ++accepted_since_start_;
   }
-  const Eigen::Matrix3d rotation = orientation.normalized().toRotationMatrix();
+  last_orientation_ = orientation.normalized();
+  const Eigen::Matrix3d rotation = last_orientation_.toRotationMatrix();
   yaw_rad_ = eulerZxyFromRotation(rotation).z();
   tilt_rad_ = tiltAngle(rotation);
   if (params_.tilt_acceleration) input_acceleration_mps2_ = levelFlightAcceleration(rotation);
   last_measurement_m_ = position_m;
   last_stamp_s_ = stamp_s;
   has_pose_ = true;
+  dropInputsBefore(stamp_s);
   return PoseCheck::kAccepted;
 }
 
@@ -173,10 +292,22 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
 VehicleState StateEstimator::predict(double t_s) const {
   VehicleState state;
   const double dt = std::isfinite(t_s) ? std::max(0.0, t_s - last_stamp_s_) : 0.0;
-  state.position_m = position_m_ + velocity_mps_ * dt + 0.5 * dt * dt * input_acceleration_mps2_;
-  state.velocity_mps = velocity_mps_ + dt * input_acceleration_mps2_;
   state.yaw_rad = yaw_rad_;
   state.tilt_rad = tilt_rad_;
+  if (dt <= params_.coast_after_s) {
+    state.position_m = position_m_ + velocity_mps_ * dt + 0.5 * dt * dt * input_acceleration_mps2_;
+    state.velocity_mps = velocity_mps_ + dt * input_acceleration_mps2_;
+    return state;
+  }
+  state.position_m = position_m_;
+  state.velocity_mps = velocity_mps_;
+  coast(last_stamp_s_, last_stamp_s_ + dt, &state.position_m, &state.velocity_mps);
+  const int acting = inputActingAt(last_stamp_s_ + dt);
+  if (acting >= 0 && input(acting).t_s > last_stamp_s_)
+    state.tilt_rad = input(acting).model.tilt_rad;
+  state.yaw_rad = wrapToPi(yaw_rad_ + coastYawRad(last_stamp_s_, last_stamp_s_ + dt));
+  state.coasting = true;
+  state.barrier_margin_m = coastMarginM(dt);
   return state;
 }
 

@@ -2,7 +2,12 @@
 #include "cbf_teleop/core/supervised_rectifier.h"
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
+
+#include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/learned_vehicle.h"
+#include "cbf_teleop/core/thrust_map.h"
 
 namespace cbf_teleop {
 
@@ -17,6 +22,12 @@ SupervisedRectifier::SupervisedRectifier(const RectifierParams& rectifier,
       supervisor_(supervisor, rectifier.thrust_map, rectifier.acceleration_map.mass_kg, true),
       latency_compensation_s_(latency_compensation_s) {
   step_.decision = &supervisor_.decision();
+  if (rectifier.barrier_model == BarrierModel::kBraking) {
+    delay_xy_s_ = rectifier.braking.horizontalDelayS();
+    delay_z_s_ = rectifier.braking.verticalDelayS();
+  } else {
+    delay_xy_s_ = rectifier.attitude_lag_compensation_s;
+  }
 }
 
 PoseCheck SupervisedRectifier::addPose(double stamp_s, const Eigen::Vector3d& position_m,
@@ -66,12 +77,18 @@ const SupervisedStep& SupervisedRectifier::step(double clock_s, const GivenEstim
     inputs.pose_age_s = given->pose_age_s;
     inputs.last_pose_check = PoseCheck::kAccepted;  // log text only
     inputs.state = given->state;
+    const double horizon_s = given->pose_age_s + latency_compensation_s_;
+    inputs.state.coasting = horizon_s > estimator_.params().coast_after_s;
+    inputs.state.barrier_margin_m = estimator_.coastMarginM(horizon_s);
   } else {
     inputs.estimator_initialized = estimator_.initialized();
     inputs.pose_age_s = estimator_.ageS(t_s);
     inputs.last_pose_check = last_pose_check_;
-    if (estimator_.initialized()) inputs.state = estimator_.predict(t_s + latency_compensation_s_);
+    if (std::isfinite(inputs.pose_age_s)) {
+      inputs.state = estimator_.predict(t_s + latency_compensation_s_);
+    }
   }
+  inputs.disturbance_mps2 = disturbance_mps2_;
   joystick_pending_ = false;
 
   const SupervisorDecision& pre = supervisor_.preStep(t_s, inputs);
@@ -85,15 +102,82 @@ const SupervisedStep& SupervisedRectifier::step(double clock_s, const GivenEstim
   if (pre.just_armed) {
     rectifier_.reset();
     expertise_.reset();
+    forgetLearned();
   }
-  if (step_.rectified) rectifier_.step(step_.rectifier_input, inputs.state, t_s, &result_);
+  if (step_.rectified) {
+    rectifier_.step(step_.rectifier_input, inputs.state, t_s, &result_);
+    learn(t_s, inputs.state.position_m.z(), result_.disturbance_mps2);
+  }
   step_.result = step_.rectified ? &result_ : nullptr;
   const SupervisorDecision& out = supervisor_.postStep(step_.result);
   step_.decision = &out;
   if (step_.rectified && out.mode == FlightMode::kArmed) {
     expertise_.add(t_s, result_.pilot, result_.rectified, result_.u_mps2, result_.u_hat_mps2);
   }
+  recordModelInput(t_s, out.mode, out.command, inputs.state.yaw_rad);
   return step_;
+}
+
+void SupervisedRectifier::forgetLearned() {
+  disturbance_mps2_.setZero();
+  learned_mean_mps2_.setZero();
+  learned_spread_m2ps4_.setZero();
+  airborne_ = false;
+}
+
+void SupervisedRectifier::learn(double t_s, double height_m,
+                                const Eigen::Vector3d& disturbance_mps2) {
+  if (!disturbance_mps2.allFinite()) return;
+  // On the ground the observer sees a vehicle that does not move however it is commanded; it
+  // settles within its own time constant of the lift-off. Until the vehicle has flown
+  // learning_time_constant_s above landed_height_m d̂ itself is the best there is; from then on
+  // its average.
+  if (!airborne_ && height_m > supervisor_params_.landed_height_m) {
+    airborne_ = true;
+    airborne_since_s_ = t_s;
+  }
+  const double time_constant_s = supervisor_params_.learning_time_constant_s;
+  const bool averaging = airborne_ && time_constant_s > 0.0 &&
+                         t_s - airborne_since_s_ >= time_constant_s && learned_s_ < t_s;
+  const double gain = averaging ? std::min(1.0, (t_s - learned_s_) / time_constant_s) : 1.0;
+  const Eigen::Vector3d deviation = disturbance_mps2 - learned_mean_mps2_;
+  learned_mean_mps2_ += gain * deviation;
+  learned_spread_m2ps4_ =
+      (1.0 - gain) * (learned_spread_m2ps4_ + gain * deviation.cwiseProduct(deviation));
+  learned_s_ = t_s;
+  // A bias the observer holds steadily (trim, wind, a thrust map that is off) is flown; one that
+  // swings with the pilot's manoeuvres as much as it is large is mostly the observer's own error
+  // (its delay model), and flying it would push the vehicle away: each axis is shrunk towards
+  // zero by m²/(m² + s²), m the average, s² its spread.
+  for (int axis = 0; axis < 3; ++axis) {
+    const double m2 = learned_mean_mps2_[axis] * learned_mean_mps2_[axis];
+    const double total = m2 + learned_spread_m2ps4_[axis];
+    disturbance_mps2_[axis] = total > 0.0 ? learned_mean_mps2_[axis] * m2 / total : 0.0;
+  }
+}
+
+void SupervisedRectifier::recordModelInput(double t_s, FlightMode mode,
+                                           const CrazyflieCommand& command, double yaw_rad) {
+  const bool flying = mode == FlightMode::kArmed || mode == FlightMode::kFailsafe;
+  const LearnedVehicle vehicle = LearnedVehicle::fromDisturbance(
+      rectifier_.params().acceleration_map.mass_kg, disturbance_mps2_);
+  // What the command does once the attitude loop has realised it; at rest (not flying) the
+  // vehicle stands on the ground: nothing.
+  Eigen::Vector3d sent = Eigen::Vector3d::Zero();
+  if (flying) {
+    const AttitudeThrust attitude{command.roll_rad, command.pitch_rad,
+                                  pwmToThrust(rectifier_.params().thrust_map, command.thrust_pwm)};
+    sent = vehicle.acceleration(attitude, std::isfinite(yaw_rad) ? yaw_rad : 0.0);
+  }
+  sent_.push(t_s, sent);
+  yaw_rates_.push(t_s, Eigen::Vector3d(flying ? command.yaw_rate_radps : 0.0, 0.0, 0.0));
+  VehicleModelInput model;
+  model.acceleration_mps2 = sent_.actingAt(t_s, delay_xy_s_, delay_z_s_);
+  const Eigen::Vector3d specific_thrust =
+      model.acceleration_mps2 + Eigen::Vector3d(0.0, 0.0, kGravity_mps2);
+  model.tilt_rad = flying ? std::atan2(specific_thrust.head<2>().norm(), specific_thrust.z()) : 0.0;
+  model.yaw_rate_radps = yaw_rates_.actingAt(t_s, delay_xy_s_, delay_xy_s_).x();
+  estimator_.addModelInput(t_s, model);
 }
 
 void SupervisedRectifier::resetSupervision() {
@@ -102,6 +186,7 @@ void SupervisedRectifier::resetSupervision() {
       FlightSupervisor(supervisor_params_, p.thrust_map, p.acceleration_map.mass_kg, true);
   rectifier_.reset();
   expertise_.reset();
+  forgetLearned();
   joystick_pending_ = false;
   step_.decision = &supervisor_.decision();
 }

@@ -157,7 +157,11 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
       est.number("vertical_acceleration_noise_mps2", 0.0);
   config.estimator.max_speed_mps = est.number("max_speed_mps");
   config.estimator.jump_margin_m = est.number("jump_margin_m");
+  config.estimator.max_rotation_rate_radps = est.number("max_rotation_rate_dps") * kDegToRad;
+  config.estimator.rotation_jump_margin_rad = est.number("rotation_jump_margin_deg") * kDegToRad;
   config.estimator.max_gap_s = est.number("max_gap_s");
+  config.estimator.coast_after_s = est.number("coast_after_s");
+  config.estimator.coast_acceleration_error_mps2 = est.number("coast_acceleration_error_mps2");
   config.estimator.max_stamp_lead_s = est.number("max_stamp_lead_s");
   config.estimator.tilt_acceleration = est.boolean("tilt_acceleration", false);
   config.latency_compensation_s = est.number("latency_compensation_s");
@@ -283,9 +287,17 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   YamlReader sup = top.child("supervisor");
   SupervisorParams& p = config.supervisor;
   p.pose_timeout_s = sup.number("pose_timeout_s");
+  p.coast_max_tilt_rad = sup.number("coast_max_tilt_deg") * kDegToRad;
   p.joy_timeout_s = sup.number("joy_timeout_s");
   p.descent_thrust_fraction = sup.number("descent_thrust_fraction");
   p.descent_duration_s = sup.number("descent_duration_s");
+  p.landing_speed_mps = sup.number("landing_speed_mps");
+  p.landing_speed_ramp_mps2 = sup.number("landing_speed_ramp_mps2");
+  p.landing_max_speed_mps = sup.number("landing_max_speed_mps");
+  p.landing_velocity_gain_per_s = sup.number("landing_velocity_gain_per_s");
+  p.landing_max_tilt_rad = sup.number("landing_max_tilt_deg") * kDegToRad;
+  p.touchdown_wait_s = sup.number("touchdown_wait_s");
+  p.learning_time_constant_s = sup.number("learning_time_constant_s");
   p.joy_lost_hold_s = sup.number("joy_lost_hold_s");
   p.descent_speed_mps = sup.number("descent_speed_mps");
   p.landed_height_m = sup.number("landed_height_m");
@@ -316,6 +328,13 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
       rule << "must be below the lowest floor of the scenario (" << floor_m
            << " m), or the joystick-lost landing disarms in the air";
       sup.fail("landed_height_m", rule.str());
+    }
+    const double max_gap_s = config.rectifier.estimator.max_gap_s;
+    if (std::isfinite(p.pose_timeout_s) && std::isfinite(max_gap_s) &&
+        p.pose_timeout_s > max_gap_s) {
+      sup.fail("pose_timeout_s",
+               "must not exceed estimator.max_gap_s, or the estimator restarts its velocity "
+               "while the node still coasts");
     }
     const bool scenario_poles = root["scenario"].IsMap() && root["scenario"]["poles"].IsDefined();
     if (config.rate_hz >= 10.0 && config.rate_hz <= 1000.0) {  // else rate_hz is reported

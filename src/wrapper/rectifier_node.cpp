@@ -46,7 +46,8 @@ RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const Node
   diagnostics_.setHardwareID("crazyflie");
   joy_rate_min_hz_ = 1.0 / config_.supervisor.joy_timeout_s;
   joy_rate_max_hz_ = 1000.0;
-  pose_rate_min_hz_ = 1.0 / config_.supervisor.pose_timeout_s;
+  // Slower, and the node coasts on the model between every two poses.
+  pose_rate_min_hz_ = 1.0 / config_.rectifier.estimator.coast_after_s;
   pose_rate_max_hz_ = 2000.0;
   joy_rate_ = std::make_unique<diagnostic_updater::FrequencyStatus>(
       diagnostic_updater::FrequencyStatusParam(&joy_rate_min_hz_, &joy_rate_max_hz_), "joy rate");

@@ -5,9 +5,11 @@
 // Every command of every step is checked to be finite and in range.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 
 #include "cbf_teleop/core/attitude_map.h"
 #include "cbf_teleop/core/step_clock.h"
@@ -21,9 +23,18 @@ namespace {
 constexpr double kDt = 0.01;
 constexpr double kDeg = M_PI / 180.0;
 
-class Faults : public ::testing::Test {
- protected:
-  Faults()
+/// What a landing on the model did: how long it ran, when the model's height first fell below
+/// landed_height_m (seconds after the landing began, −1 if never), and how it ended.
+struct LandingRun {
+  double duration_s = -1.0;
+  double low_after_s = -1.0;
+  SupervisorEvent ended = SupervisorEvent::kArmed;
+};
+
+/// rectifier_node's pipeline with a gamepad and a pose source, stepped by hand.
+class Rig {
+ public:
+  Rig()
       : core_(test::crazyflieRectifier(AttitudeModel::kExact, true), test::scenarioBarriers("box"),
               test::estimatorParams(), test::supervisorParams(), test::kLatencyCompensation_s),
         mapping_(xbox360Mapping()) {
@@ -91,6 +102,27 @@ class Faults : public ::testing::Test {
     return -1.0;
   }
 
+  /// Steps through a landing (pose_fn decides each step's pose) until it ends, at most 10 s.
+  template <typename PoseFn>
+  LandingRun landOnTheModel(PoseFn pose_fn) {
+    LandingRun run;
+    for (double elapsed = 0.0; elapsed < 10.0; elapsed += kDt) {
+      pose_fn();
+      if (k_ % 2 == 0) joy(hover_sticks_);
+      const SupervisedStep& s = step();
+      if (run.low_after_s < 0.0 &&
+          s.state.position_m.z() < test::supervisorParams().landed_height_m) {
+        run.low_after_s = elapsed;
+      }
+      if (s.decision->mode != FlightMode::kFailsafe) {
+        run.duration_s = elapsed;
+        if (s.decision->num_events > 0) run.ended = s.decision->events[0].event;
+        break;
+      }
+    }
+    return run;
+  }
+
   static constexpr CrazyflieCommand kIdle{0.0, 0.0, 0.0, 0.0};
   SupervisedRectifier core_;
   StepClock clock_;
@@ -102,23 +134,49 @@ class Faults : public ::testing::Test {
   PoseCheck last_check_ = PoseCheck::kAccepted;
 };
 
+class Faults : public ::testing::Test, public Rig {};
+
 // A dropout, and a driver that repeats its last message (same stamp: "not newer"), are the same
-// fault: the pose is lost pose_timeout_s (0.1 s) after the last accepted stamp, the open-loop
-// descent lasts descent_duration_s (2.5 s), then the node is DISARMED and arms again.
-TEST_F(Faults, DropoutAndFrozenDriverLoseThePoseAfterExactlyPoseTimeout) {
+// fault. Beyond coast_after_s (0.1 s, the prediction's 10 ms latency compensation included) the
+// estimate coasts on the model, ARMED with the pilot's tilt capped; beyond pose_timeout_s
+// (0.5 s) the pose-lost landing begins; with no pose at all it ends touchdown_wait_s (3 s) after
+// the model's height fell below landed_height_m, DISARMED, and the node arms again.
+TEST_F(Faults, DropoutAndFrozenDriverCoastThenLandOnTheModel) {
   for (bool frozen : {false, true}) {
     armAndHover();
     const double last_stamp_s = clock_s_ - kDt;
-    const double lost_after_s = secondsUntilModeLeaves(FlightMode::kArmed, 1.0, [&] {
+    const auto no_pose = [&] {
       if (frozen) {
         EXPECT_EQ(pose(last_stamp_s, hover_), PoseCheck::kNotNewer);
       }
-    });
-    // The step at age 0.11 s is the first with age > 0.1 s.
-    EXPECT_NEAR(lost_after_s, 0.1, kDt + 1e-9) << frozen;
+    };
+    double coasting_after_s = -1.0;
+    double lost_after_s = -1.0;
+    for (double elapsed = 0.0; elapsed < 1.0 && lost_after_s < 0.0; elapsed += kDt) {
+      no_pose();
+      if (k_ % 2 == 0) joy(hover_sticks_);
+      const SupervisedStep& s = step();
+      if (s.state.coasting && coasting_after_s < 0.0) coasting_after_s = elapsed;
+      if (s.decision->mode == FlightMode::kArmed) {
+        EXPECT_EQ(s.decision->coasting, s.state.coasting);
+      } else {
+        lost_after_s = elapsed;
+      }
+    }
+    // The step at age 0.09 s predicts 0.1 s ahead: the first coasting step, to within one.
+    EXPECT_NEAR(coasting_after_s, 0.095, 0.5 * kDt + 1e-9) << frozen;
+    // The step at age 0.51 s is the first with age > 0.5 s.
+    EXPECT_NEAR(lost_after_s, 0.5, kDt + 1e-9) << frozen;
     EXPECT_EQ(core_.supervisor().decision().cause, FailsafeCause::kPoseLost);
-    const double descent_s = secondsUntilModeLeaves(FlightMode::kFailsafe, 5.0, [] {});
-    EXPECT_NEAR(descent_s, 2.5, kDt + 1e-9) << frozen;
+    const LandingRun landing = landOnTheModel(no_pose);
+    EXPECT_EQ(landing.ended, SupervisorEvent::kDescentFinished) << frozen;
+    const SupervisorParams p = test::supervisorParams();
+    EXPECT_NEAR(landing.duration_s - landing.low_after_s, p.touchdown_wait_s, kDt + 1e-9) << frozen;
+    // From 0.8 m to landed_height_m with the speed ramping from landing_speed_mps (it reaches
+    // the ramp within a few steps of the 4/s velocity gain): 0.72 = v0·t + r·t²/2.
+    const double v0 = p.landing_speed_mps, r = p.landing_speed_ramp_mps2;
+    const double descent_s = (-v0 + std::sqrt(v0 * v0 + 2.0 * r * (0.8 - p.landed_height_m))) / r;
+    EXPECT_NEAR(landing.low_after_s, descent_s, 0.15) << frozen;
     EXPECT_EQ(core_.supervisor().mode(), FlightMode::kDisarmed);
     core_.resetSupervision();  // as if the pilot came back for another flight
   }
@@ -145,7 +203,9 @@ TEST_F(Faults, MocapClockSkew) {
   const double lost_after_s = secondsUntilModeLeaves(FlightMode::kArmed, 1.0, [&] {
     EXPECT_EQ(pose(clock_s_ + 0.151, hover_), PoseCheck::kAheadOfClock);
   });
-  EXPECT_NEAR(lost_after_s, 0.1, kDt + 1e-9);
+  EXPECT_NEAR(lost_after_s, 0.5, kDt + 1e-9);
+  EXPECT_STREQ(core_.supervisor().decision().events[0].message,
+               "failsafe: pose lost (poses rejected: stamps ahead of the clock)");
 }
 
 // Issue 14 item 1 with the shipped timeouts: a single frame 0.3 s or 1 h ahead is rejected; the
@@ -196,17 +256,94 @@ TEST_F(Faults, ClockJumpingBackwardsNeitherFreezesNorResets) {
     ASSERT_NEAR(s.pose_age_s, 0.0, 1e-9);
   }
   EXPECT_EQ(clock_.backwardJumps(), 1);
-  // Pose lost, then the clock jumps back again in the middle of the open-loop descent: the
-  // descent still ends descent_duration_s (2.5 s) of step time after it began.
-  EXPECT_NEAR(secondsUntilModeLeaves(FlightMode::kArmed, 1.0, [] {}), 0.1, kDt + 1e-9);
-  double descent_s = 0.0;
-  for (; descent_s < 5.0 && core_.supervisor().mode() == FlightMode::kFailsafe; descent_s += kDt) {
-    if (std::fabs(descent_s - 1.0) < kDt / 2) clock_s_ -= 30.0;
-    tick(hover_sticks_, false);
-  }
-  EXPECT_NEAR(descent_s, 2.5, 2 * kDt + 1e-9);
-  EXPECT_EQ(core_.supervisor().mode(), FlightMode::kDisarmed);
+  // Pose lost, then the clock jumps back again in the middle of the landing: it lands as a
+  // twin without the jump does, to within the one step the step clock holds at the jump (its
+  // model runs on step time).
+  EXPECT_NEAR(secondsUntilModeLeaves(FlightMode::kArmed, 1.0, [] {}), 0.5, kDt + 1e-9);
+  double elapsed = 0.0;
+  const LandingRun with_jump = landOnTheModel([&] {
+    if (std::fabs(elapsed - 1.0) < kDt / 2) clock_s_ -= 30.0;
+    elapsed += kDt;
+  });
   EXPECT_EQ(clock_.backwardJumps(), 2);
+  EXPECT_EQ(core_.supervisor().mode(), FlightMode::kDisarmed);
+
+  Rig twin;
+  twin.armAndHover();
+  for (int i = 0; i < 300; ++i) twin.tick(twin.hover_sticks_);
+  twin.secondsUntilModeLeaves(FlightMode::kArmed, 1.0, [] {});
+  const LandingRun without = twin.landOnTheModel([] {});
+  EXPECT_EQ(with_jump.ended, SupervisorEvent::kDescentFinished);
+  EXPECT_NEAR(with_jump.duration_s, without.duration_s, kDt + 1e-9);
+  EXPECT_NEAR(with_jump.low_after_s, without.low_after_s, kDt + 1e-9);
+}
+
+// Bursty mocap: a driver that delivers its 100 Hz poses in bursts (every 100 ms the ten poses
+// captured since, correctly stamped, the newest 10 ms old on arrival). The age of the newest
+// pose then reaches the burst period plus that latency before each burst. The node coasts on
+// the model for the steps beyond coast_after_s and never fails safe: the failsafe follows the
+// stamps' age (pose_timeout_s), and so does the coast's margin. Slower bursts, every 300 ms,
+// coast longer and still fly.
+TEST_F(Faults, BurstyMocapCoastsAndNeverFailsSafe) {
+  for (int period_steps : {10, 30}) {
+    armAndHover();
+    long coasting_steps = 0, steps = 0;
+    double deepest_margin_m = 0.0;
+    for (int i = 1; i <= 3000; ++i) {
+      if (i % period_steps == 0) {
+        for (int j = period_steps - 1; j >= 0; --j) pose(clock_s_ - kDt - j * kDt, hover_);
+      }
+      if (k_ % 2 == 0) joy(hover_sticks_);
+      const SupervisedStep& s = step();
+      ASSERT_EQ(s.decision->mode, FlightMode::kArmed) << period_steps << " step " << i;
+      ++steps;
+      if (s.state.coasting) ++coasting_steps;
+      deepest_margin_m = std::max(deepest_margin_m, s.state.barrier_margin_m);
+    }
+    // The newest pose is 0.01 s old at a burst and one period old just before the next; the
+    // prediction looks 0.01 s further (latency compensation), coasting beyond 0.1 s.
+    const double longest_coast_s = period_steps * kDt + 0.01 - 0.1;
+    EXPECT_NEAR(deepest_margin_m, 0.5 * 1.0 * longest_coast_s * longest_coast_s, 1e-6)
+        << period_steps;
+    std::printf("[ bursty ] every %d ms: coasting on %ld of %ld steps, margin up to %.4f m\n",
+                period_steps * 10, coasting_steps, steps, deepest_margin_m);
+    EXPECT_LT(coasting_steps, steps * (period_steps == 10 ? 0.25 : 0.8)) << period_steps;
+    core_.resetSupervision();
+  }
+}
+
+// Orientation jumps (a yaw flipped by 180°, the body reported upside down) on every other frame
+// are rejected by the orientation gate: the node flies on the consistent half at 50 Hz, the yaw
+// it maps with and the yaw rate it sends never jump.
+TEST_F(Faults, OrientationJumpsEveryOtherFrameAreRejected) {
+  const Eigen::Quaterniond flips[] = {
+      Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitZ())),
+      Eigen::Quaterniond(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()))};
+  for (const Eigen::Quaterniond& flip : flips) {
+    armAndHover();
+    int rejected = 0;
+    for (int i = 0; i < 500; ++i) {
+      const double t = clock_.update(clock_s_);
+      const bool bad = i % 2 == 0;
+      const PoseCheck check = core_.addPose(clock_.toStepTime(clock_s_), hover_,
+                                            bad ? flip : Eigen::Quaterniond::Identity(), t);
+      if (bad) {
+        EXPECT_EQ(check, PoseCheck::kOrientationJump);
+        ++rejected;
+      } else {
+        EXPECT_EQ(check, PoseCheck::kAccepted);
+      }
+      if (k_ % 2 == 0) joy(hover_sticks_);
+      const SupervisedStep& s = step();
+      ASSERT_EQ(s.decision->mode, FlightMode::kArmed) << i;
+      ASSERT_FALSE(s.state.coasting) << i;
+      ASSERT_NEAR(s.state.yaw_rad, 0.0, 1e-9) << i;
+      ASSERT_NEAR(s.state.tilt_rad, 0.0, 1e-9) << i;
+      ASSERT_NEAR(s.decision->command.yaw_rate_radps, 0.0, 1e-9) << i;
+    }
+    EXPECT_EQ(rejected, 250);
+    core_.resetSupervision();
+  }
 }
 
 }  // namespace

@@ -15,6 +15,7 @@
 
 #include "cbf_teleop/core/attitude_map.h"
 #include "cbf_teleop/core/joystick_map.h"
+#include "cbf_teleop/core/landing.h"
 #include "cbf_teleop/core/thrust_map.h"
 
 namespace cbf_teleop {
@@ -39,9 +40,17 @@ ThrustMapParams thrustMap() {  // config/crazyflie2.yaml
 SupervisorParams supervisorParams() {
   SupervisorParams p;
   p.pose_timeout_s = 0.1;
+  p.coast_max_tilt_rad = 10.0 * kDeg;
   p.joy_timeout_s = 0.5;
   p.descent_thrust_fraction = 0.85;
   p.descent_duration_s = 3.0;
+  p.landing_speed_mps = 0.2;
+  p.landing_speed_ramp_mps2 = 0.05;
+  p.landing_max_speed_mps = 0.4;
+  p.landing_velocity_gain_per_s = 4.0;
+  p.landing_max_tilt_rad = 20.0 * kDeg;
+  p.learning_time_constant_s = 4.0;
+  p.touchdown_wait_s = 1.0;
   p.joy_lost_hold_s = 2.0;
   p.descent_speed_mps = 0.3;
   p.landed_height_m = 0.1;
@@ -91,6 +100,7 @@ class Harness {
   double pose_age_s = 0.005;
   PoseCheck last_check = PoseCheck::kAccepted;
   VehicleState state;
+  Eigen::Vector3d disturbance = Eigen::Vector3d::Zero();
 
   FakeRectifier rectifier = FakeRectifier::kPassThrough;
   int rectifier_calls = 0;
@@ -120,6 +130,7 @@ class Harness {
     in.last_pose_check = last_check;
     in.state = state;
     in.link = link;
+    in.disturbance_mps2 = disturbance;
 
     const SupervisorDecision& pre = supervisor_.preStep(t, in);
     if (pre.just_armed) ++rectifier_resets;
@@ -416,14 +427,30 @@ TEST(FlightSupervisor, EmergencyFromDisarmedAndFromFailsafe) {
   EXPECT_EQ(d.command.thrust_pwm, 0.0);
 }
 
-TEST(FlightSupervisor, PoseTimeoutDescendsOpenLoopThenDisarms) {
+/// The landing's command for the harness's state and disturbance, landing_s into the landing.
+CrazyflieCommand expectedLanding(const Harness& h, double landing_s) {
+  return landingCommand(supervisorParams().landing(),
+                        LearnedVehicle::fromDisturbance(kMass_kg, h.disturbance), thrustMap(),
+                        h.state, landing_s);
+}
+
+void expectCommand(const CrazyflieCommand& got, const CrazyflieCommand& want) {
+  EXPECT_EQ(got.roll_rad, want.roll_rad);
+  EXPECT_EQ(got.pitch_rad, want.pitch_rad);
+  EXPECT_EQ(got.yaw_rate_radps, want.yaw_rate_radps);
+  EXPECT_EQ(got.thrust_pwm, want.thrust_pwm);
+}
+
+TEST(FlightSupervisor, PoseTimeoutStartsTheLandingOnTheModel) {
+  // GIVEN an armed vehicle flying fast, WHEN no pose is accepted for more than pose_timeout_s,
+  // THEN the pose-lost landing flies landingCommand() on the (coasting) state with the learned
+  // disturbance, not rectified, with zero yaw rate.
   Harness h;
   h.armNow();
   h.sticks = CrazyflieCommand{20.0 * kDeg, 10.0 * kDeg, 50.0 * kDeg, 50000.0};
   h.run(20);
-  const double expected_pwm = thrustToPwm(thrustMap(), 0.85 * kMass_kg * kGravity_mps2);
-  EXPECT_NEAR(h.supervisor().descentPwm(), expected_pwm, 1e-9);
-  EXPECT_LT(expected_pwm, hoverPwm());
+  EXPECT_NEAR(h.supervisor().descentPwm(),
+              thrustToPwm(thrustMap(), 0.85 * kMass_kg * kGravity_mps2), 1e-9);
   EXPECT_NEAR(h.supervisor().hoverPwm(), hoverPwm(), 1e-9);
 
   // Still fresh at 0.1 s, lost above it.
@@ -431,6 +458,9 @@ TEST(FlightSupervisor, PoseTimeoutDescendsOpenLoopThenDisarms) {
   EXPECT_EQ(h.tick().mode, FlightMode::kArmed);
   h.pose_age_s = 0.11;
   h.last_check = PoseCheck::kJump;
+  h.state.coasting = true;
+  h.state.velocity_mps = Eigen::Vector3d(1.2, -0.4, 0.3);
+  h.disturbance = Eigen::Vector3d(0.2, 0.1, 1.3);
   const double t_loss = h.t;
   SupervisorDecision d = h.tick();
   EXPECT_EQ(d.mode, FlightMode::kFailsafe);
@@ -438,29 +468,161 @@ TEST(FlightSupervisor, PoseTimeoutDescendsOpenLoopThenDisarms) {
   EXPECT_EQ(d.phase, FailsafePhase::kDescent);
   ASSERT_EQ(d.num_events, 1);
   EXPECT_EQ(d.events[0].event, SupervisorEvent::kFailsafePoseLost);
-  EXPECT_STREQ(d.events[0].message, "failsafe: pose lost (poses rejected by the estimator)");
+  EXPECT_STREQ(d.events[0].message, "failsafe: pose lost (poses rejected: position jumps)");
+  EXPECT_STREQ(d.reason, "failsafe: pose lost, landing on the model (braking, level, descending)");
+  EXPECT_FALSE(d.rectify);
+  expectCommand(d.command, expectedLanding(h, 0.0));
+  EXPECT_LT(d.command.pitch_rad, 0.0);  // braking against +x
   const int calls = h.rectifier_calls;
-
-  // The pose comes back: the descent goes on.
-  h.pose_age_s = 0.005;
-  h.last_check = PoseCheck::kAccepted;
-  int failsafe_ticks = 0;
-  while (h.supervisor().mode() == FlightMode::kFailsafe && failsafe_ticks < 1000) {
-    EXPECT_EQ(d.command.roll_rad, 0.0);
-    EXPECT_EQ(d.command.pitch_rad, 0.0);
-    EXPECT_EQ(d.command.yaw_rate_radps, 0.0);
-    EXPECT_EQ(d.command.thrust_pwm, h.supervisor().descentPwm());
-    EXPECT_FALSE(d.rectify);
+  for (int i = 0; i < 100; ++i) {
+    h.state.velocity_mps *= 0.95;
     d = h.tick();
-    ++failsafe_ticks;
+    ASSERT_EQ(d.mode, FlightMode::kFailsafe);
+    expectCommand(d.command, expectedLanding(h, h.t - kDt - t_loss));
+  }
+  EXPECT_EQ(h.rectifier_calls, calls);
+}
+
+TEST(FlightSupervisor, PoseLostLandingWithoutPosesEndsTouchdownWaitAfterTheModelReachesTheGround) {
+  Harness h;
+  h.armNow();
+  h.sticks.thrust_pwm = 42000.0;
+  h.run(20);
+  h.pose_age_s = 0.2;
+  h.state.coasting = true;
+  h.state.position_m.z() = 0.5;
+  h.state.velocity_mps = Eigen::Vector3d(0.0, 0.0, -0.3);
+  ASSERT_EQ(h.tick().cause, FailsafeCause::kPoseLost);
+  // The model's height falls below landed_height_m (0.1 m) at t_low; touchdown_wait_s (1 s)
+  // later the motors stop.
+  while (h.state.position_m.z() >= 0.1) {
+    h.state.position_m.z() -= 0.3 * kDt;
+    ASSERT_EQ(h.tick().mode, FlightMode::kFailsafe);
+  }
+  const double t_low = h.t;
+  SupervisorDecision d = h.tick();
+  while (d.mode == FlightMode::kFailsafe && h.t < t_low + 5.0) {
+    h.state.position_m.z() -= 0.3 * kDt;
+    d = h.tick();
   }
   EXPECT_EQ(d.mode, FlightMode::kDisarmed);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  EXPECT_NEAR(h.t - kDt - t_low, 1.0, kDt + 1e-9);
   ASSERT_EQ(d.num_events, 1);
   EXPECT_EQ(d.events[0].event, SupervisorEvent::kDescentFinished);
-  EXPECT_NEAR(h.t - kDt - t_loss, 3.0, kDt + 1e-9);
-  EXPECT_EQ(h.rectifier_calls, calls);               // never rectified during the open-loop descent
+  EXPECT_EQ(d.command.thrust_pwm, 0.0);
   EXPECT_EQ(h.run(20).mode, FlightMode::kDisarmed);  // re-arm needed
+}
+
+TEST(FlightSupervisor, PosesBackDuringTheLandingItLandsOnThemAndStopsOnTheGround) {
+  // GIVEN the pose-lost landing, WHEN fresh poses come back, THEN it says so once, lands on
+  // them (the same law on the measured state), and stops the motors only once the height is
+  // below landed_height_m and the descent has stopped: on the ground, not in the air.
+  Harness h;
+  h.armNow();
+  h.sticks.thrust_pwm = 42000.0;
+  h.run(20);
+  h.pose_age_s = 0.3;
+  h.state.coasting = true;
+  const double t_loss = h.t;
+  ASSERT_EQ(h.tick().cause, FailsafeCause::kPoseLost);
+  h.run(10);
+  h.pose_age_s = 0.005;
+  h.state.coasting = false;
+  h.state.position_m.z() = 0.4;
+  SupervisorDecision d = h.tick();
+  ASSERT_EQ(d.num_events, 1);
+  EXPECT_EQ(d.events[0].event, SupervisorEvent::kPoseBack);
+  EXPECT_STREQ(d.reason, "failsafe: pose lost, landing on the poses that came back");
+  // Descending through landed_height_m at the descent speed: still landing.
+  h.state.velocity_mps.z() = -0.3;
+  h.state.position_m.z() = 0.05;
+  d = h.run(30);
+  EXPECT_EQ(d.mode, FlightMode::kFailsafe);
+  expectCommand(d.command, expectedLanding(h, h.t - kDt - t_loss));
+  EXPECT_EQ(std::count(h.events.begin(), h.events.end(), SupervisorEvent::kPoseBack), 1);
+  // On the ground: the descent stops.
+  h.state.velocity_mps.z() = 0.0;
+  h.state.position_m.z() = 0.0;
+  d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  ASSERT_EQ(d.num_events, 1);
+  EXPECT_EQ(d.events[0].event, SupervisorEvent::kLanded);
+}
+
+TEST(FlightSupervisor, LandingTimesOutAndWithoutAnyStateDescendsOpenLoop) {
+  {
+    // A landing that never gets down (the state stays at 0.8 m) ends after descent_timeout_s.
+    Harness h;
+    h.armNow();
+    h.pose_age_s = 0.2;
+    h.state.coasting = true;
+    const double t_loss = h.t;
+    SupervisorDecision d = h.tick();
+    while (d.mode == FlightMode::kFailsafe && h.t < 20.0) d = h.tick();
+    EXPECT_EQ(d.events[0].event, SupervisorEvent::kDescentTimedOut);
+    EXPECT_NEAR(h.t - kDt - t_loss, 8.0, kDt + 1e-9);
+  }
+  {
+    // No pose at all (age +inf): level, the open-loop descent thrust, for descent_duration_s.
+    Harness h;
+    h.armNow();
+    h.pose_age_s = std::numeric_limits<double>::infinity();
+    h.estimator_initialized = false;
+    const double t_loss = h.t;
+    SupervisorDecision d = h.tick();
+    EXPECT_EQ(d.cause, FailsafeCause::kPoseLost);
+    while (d.mode == FlightMode::kFailsafe && h.t < 20.0) {
+      expectCommand(d.command, CrazyflieCommand{0.0, 0.0, 0.0, h.supervisor().descentPwm()});
+      d = h.tick();
+    }
+    EXPECT_EQ(d.events[0].event, SupervisorEvent::kDescentFinished);
+    EXPECT_NEAR(h.t - kDt - t_loss, 3.0, kDt + 1e-9);
+  }
+}
+
+TEST(FlightSupervisor, CoastingCapsThePilotsTiltStopsTheYawAndRefusesArming) {
+  Harness h;
+  h.armAndRamp();
+  h.sticks = CrazyflieCommand{20.0 * kDeg, -15.0 * kDeg, 0.0, 42000.0};
+  h.state.yaw_rad = 0.5;  // off the hold's setpoint: the hold turns the vehicle
+  SupervisorDecision d = h.run(5);
+  EXPECT_NE(d.command.yaw_rate_radps, 0.0);
+  EXPECT_NEAR(d.command.roll_rad, 20.0 * kDeg, 1e-6);
+  h.state.coasting = true;
+  h.pose_age_s = 0.05;
+  d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kArmed);
+  EXPECT_TRUE(d.coasting);
+  EXPECT_TRUE(d.pilot_tilt_capped);
+  EXPECT_TRUE(d.rectify);
+  EXPECT_EQ(h.last_rectifier_input.roll_rad, 10.0 * kDeg);
+  EXPECT_EQ(h.last_rectifier_input.pitch_rad, -10.0 * kDeg);
+  EXPECT_EQ(h.last_rectifier_input.yaw_rate_radps, 0.0);
+  EXPECT_NEAR(h.last_rectifier_input.thrust_pwm, 42000.0, 1.0);
+  EXPECT_STREQ(d.reason, "armed, coasting through a mocap gap (pilot's tilt capped, no yaw)");
+  // Within the cap nothing is capped.
+  h.sticks = CrazyflieCommand{5.0 * kDeg, -5.0 * kDeg, 0.0, 42000.0};
+  d = h.run(2);
+  EXPECT_FALSE(d.pilot_tilt_capped);
+  EXPECT_NEAR(h.last_rectifier_input.roll_rad, 5.0 * kDeg, 1e-6);
+  // Fresh poses again: the pilot's full command and the yaw hold.
+  h.state.coasting = false;
+  h.sticks = CrazyflieCommand{20.0 * kDeg, -15.0 * kDeg, 0.0, 42000.0};
+  d = h.tick();
+  EXPECT_FALSE(d.coasting);
+  EXPECT_NEAR(h.last_rectifier_input.roll_rad, 20.0 * kDeg, 1e-6);
+  EXPECT_NE(h.last_rectifier_input.yaw_rate_radps, 0.0);
+  // Arming on a coasting state is refused as a stale pose.
+  h.disarm = true;
+  h.tick();
+  h.disarm = false;
+  h.state.coasting = true;
+  h.sticks.thrust_pwm = 0.0;
+  h.run(2);
+  h.arm = true;
+  d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  EXPECT_EQ(d.arm_refusal, ArmRefusal::kPoseStale);
 }
 
 // Vertical motion of a level vehicle under the commanded thrust (eq. (13)), updating the state
@@ -690,7 +852,7 @@ TEST(FlightSupervisor, EmergencyAndDisarmActFromAMessageWithInvalidAxes) {
   }
 }
 
-TEST(FlightSupervisor, PoseLostDuringJoystickHoldSwitchesToOpenLoopDescent) {
+TEST(FlightSupervisor, PoseLostDuringJoystickHoldSwitchesToTheLanding) {
   Harness h;
   h.armNow();
   h.sticks.thrust_pwm = 42000.0;
@@ -698,11 +860,11 @@ TEST(FlightSupervisor, PoseLostDuringJoystickHoldSwitchesToOpenLoopDescent) {
   h.joystick_connected = false;
   h.run(60);
   ASSERT_EQ(h.supervisor().decision().cause, FailsafeCause::kJoystickLost);
-  h.estimator_initialized = false;
+  h.estimator_initialized = false;  // restarted: the state is its first pose's
   const SupervisorDecision d = h.tick();
   EXPECT_EQ(d.cause, FailsafeCause::kPoseLost);
   EXPECT_FALSE(d.rectify);
-  EXPECT_EQ(d.command.thrust_pwm, h.supervisor().descentPwm());
+  expectCommand(d.command, expectedLanding(h, 0.0));
   EXPECT_STREQ(d.events[0].message, "failsafe: pose lost (estimator not initialised)");
 }
 
@@ -737,10 +899,7 @@ TEST(FlightSupervisor, UnusableRectifierResultLevelsThenFailsafe) {
     SupervisorDecision d = h.tick();
     EXPECT_EQ(d.mode, FlightMode::kArmed);
     EXPECT_TRUE(d.rectifier_failed);
-    EXPECT_EQ(d.command.roll_rad, 0.0);
-    EXPECT_EQ(d.command.pitch_rad, 0.0);
-    EXPECT_EQ(d.command.yaw_rate_radps, 0.0);
-    EXPECT_EQ(d.command.thrust_pwm, h.supervisor().descentPwm());
+    expectCommand(d.command, expectedLanding(h, 0.0));
     // One good step clears the streak.
     h.rectifier = FakeRectifier::kPassThrough;
     d = h.tick();
@@ -755,14 +914,18 @@ TEST(FlightSupervisor, UnusableRectifierResultLevelsThenFailsafe) {
     }
     EXPECT_EQ(ticks, 11);  // failures at 0, 0.01, ..., 0.10 s
     EXPECT_EQ(d.cause, FailsafeCause::kRectifierFailed);
-    EXPECT_EQ(d.command.thrust_pwm, h.supervisor().descentPwm());
+    EXPECT_STREQ(d.reason, "failsafe: rectifier failed, landing on the estimate");
+    expectCommand(d.command, expectedLanding(h, 0.0));
     EXPECT_TRUE(h.saw(SupervisorEvent::kFailsafeRectifierFailed));
+    // It lands on the estimate: down on the ground, the descent stopped, it disarms.
     h.rectifier = FakeRectifier::kPassThrough;
-    d = h.run(299);
+    d = h.run(50);
     EXPECT_EQ(d.mode, FlightMode::kFailsafe);
     EXPECT_FALSE(d.rectify);
-    d = h.run(2);
+    h.state.position_m.z() = 0.02;
+    d = h.tick();
     EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+    EXPECT_EQ(d.events[0].event, SupervisorEvent::kLanded);
   }
 }
 

@@ -25,7 +25,11 @@ StateEstimatorParams params() {
   p.acceleration_noise_mps2 = 2.0;
   p.max_speed_mps = 5.0;
   p.jump_margin_m = 0.02;
+  p.max_rotation_rate_radps = 1000.0 * M_PI / 180.0;
+  p.rotation_jump_margin_rad = 10.0 * M_PI / 180.0;
   p.max_gap_s = 0.1;
+  p.coast_after_s = 0.1;
+  p.coast_acceleration_error_mps2 = 1.0;
   p.max_stamp_lead_s = 0.05;
   return p;
 }
@@ -422,12 +426,13 @@ TEST(StateEstimator, GapRestartsTheFilter) {
                        0.0, nullptr);
   ASSERT_TRUE(est.initialized());
   ASSERT_GT(est.predict(0.5).velocity_mps.x(), 0.9);
-  // 0.2 s without a pose (max_gap_s = 0.1): the next pose restarts the filter.
+  // 0.2 s without a pose (max_gap_s = 0.1): the next pose restarts the filter at its position,
+  // the velocity the coast carried (no model input: the last one) its prior.
   const Eigen::Vector3d p(0.6, 0.0, 0.8);
   EXPECT_EQ(est.addPose(0.7, p, kLevel), PoseCheck::kAccepted);
   EXPECT_FALSE(est.initialized());
   EXPECT_EQ(est.predict(0.7).position_m, p);
-  EXPECT_EQ(est.predict(0.7).velocity_mps, Eigen::Vector3d::Zero());
+  EXPECT_LT((est.predict(0.7).velocity_mps - Eigen::Vector3d(1.0, 0.0, 0.0)).norm(), 1e-6);
   EXPECT_EQ(est.addPose(0.71, Eigen::Vector3d(0.61, 0.0, 0.8), kLevel), PoseCheck::kAccepted);
   EXPECT_TRUE(est.initialized());
 }
@@ -439,6 +444,216 @@ TEST(StateEstimator, GapJustBelowTheLimitDoesNotRestart) {
   EXPECT_EQ(est.addPose(0.59, Eigen::Vector3d(0.59, 0.0, 0.8), kLevel), PoseCheck::kAccepted);
   EXPECT_TRUE(est.initialized());
   EXPECT_GT(est.predict(0.59).velocity_mps.x(), 0.9);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Orientation gate.
+// ---------------------------------------------------------------------------------------------
+
+Eigen::Quaterniond yawed(double yaw_rad) {
+  return Eigen::Quaterniond(Eigen::AngleAxisd(yaw_rad, Eigen::Vector3d::UnitZ()));
+}
+
+TEST(StateEstimator, YawFlippingEveryOtherFrameIsRejectedAndTheYawHolds) {
+  // GIVEN a settled vehicle at yaw 0, WHEN every other frame reports the yaw turned by 180°
+  // (a rigid body whose markers are symmetric), THEN those frames are rejected as orientation
+  // jumps, the others accepted, and the estimated yaw never leaves 0.
+  StateEstimator est = settled();
+  const Eigen::Vector3d p(0.2, -0.1, 0.8);
+  for (int k = 1; k <= 100; ++k) {
+    const bool flipped = k % 2 == 1;
+    const PoseCheck check = est.addPose(0.5 + k * kDt, p, yawed(flipped ? M_PI : 0.0));
+    EXPECT_EQ(check, flipped ? PoseCheck::kOrientationJump : PoseCheck::kAccepted) << k;
+    EXPECT_NEAR(est.predict(0.5 + k * kDt).yaw_rad, 0.0, 1e-12) << k;
+  }
+}
+
+TEST(StateEstimator, UpsideDownEveryOtherFrameIsRejected) {
+  StateEstimator est = settled();
+  const Eigen::Vector3d p(0.2, -0.1, 0.8);
+  const Eigen::Quaterniond upside_down(Eigen::AngleAxisd(M_PI, Eigen::Vector3d::UnitX()));
+  for (int k = 1; k <= 100; ++k) {
+    const bool bad = k % 2 == 1;
+    EXPECT_EQ(est.addPose(0.5 + k * kDt, p, bad ? upside_down : kLevel),
+              bad ? PoseCheck::kOrientationJump : PoseCheck::kAccepted)
+        << k;
+    EXPECT_NEAR(est.predict(0.5 + k * kDt).tilt_rad, 0.0, 1e-12) << k;
+  }
+  EXPECT_STREQ(toString(PoseCheck::kOrientationJump), "orientation jump no vehicle can make");
+}
+
+TEST(StateEstimator, OrientationGateLetsAFastTurnThroughAndGrowsWithTheGap) {
+  // 1000 °/s and 10° of margin: 19.9° in 10 ms passes, 20.1° does not; 60° passes 50 ms after
+  // the last accepted pose, as the position gate grows.
+  const double deg = M_PI / 180.0;
+  {
+    StateEstimator est = settled();
+    EXPECT_EQ(est.addPose(0.51, Eigen::Vector3d(0.2, -0.1, 0.8), yawed(19.9 * deg)),
+              PoseCheck::kAccepted);
+  }
+  StateEstimator est = settled();
+  const Eigen::Vector3d p(0.2, -0.1, 0.8);
+  EXPECT_EQ(est.addPose(0.51, p, yawed(20.1 * deg)), PoseCheck::kOrientationJump);
+  for (int k = 1; k <= 4; ++k) {
+    EXPECT_EQ(est.addPose(0.5 + k * kDt, p, yawed(60.0 * deg)), PoseCheck::kOrientationJump) << k;
+  }
+  EXPECT_EQ(est.addPose(0.55, p, yawed(60.0 * deg)), PoseCheck::kAccepted);
+  EXPECT_NEAR(est.predict(0.55).yaw_rad, 60.0 * deg, 1e-9);
+  // q and −q are one rotation.
+  Eigen::Quaterniond same = yawed(60.0 * deg);
+  same.coeffs() *= -1.0;
+  EXPECT_EQ(est.addPose(0.56, p, same), PoseCheck::kAccepted);
+}
+
+// ---------------------------------------------------------------------------------------------
+// Coasting through gaps on the model.
+// ---------------------------------------------------------------------------------------------
+
+/// params() with the shipped gap handling: the filter restarts only after 1 s.
+StateEstimatorParams coasting() {
+  StateEstimatorParams p = params();
+  p.max_gap_s = 1.0;
+  p.coast_after_s = 0.1;
+  p.coast_acceleration_error_mps2 = 2.0;
+  return p;
+}
+
+TEST(StateEstimator, ModelInputsChangeNothingWhilePosesKeepComing) {
+  // GIVEN two estimators fed the same poses every 10 ms (gaps below coast_after_s), one also
+  // given model inputs, THEN their states are bit-identical, never coasting, with no margin.
+  StateEstimator plain(params());
+  StateEstimator with_model(params());
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> noise(0.0, 0.001);
+  for (int k = 0; k <= 200; ++k) {
+    const double t = k * kDt;
+    const Eigen::Vector3d p(0.3 * t, std::sin(t), 0.8 + noise(rng));
+    ASSERT_EQ(plain.addPose(t, p, kLevel), PoseCheck::kAccepted);
+    ASSERT_EQ(with_model.addPose(t, p, kLevel), PoseCheck::kAccepted);
+    with_model.addModelInput(t, VehicleModelInput{Eigen::Vector3d(3.0, -2.0, 1.0), 0.4, 0.0});
+    for (double ahead : {0.0, 0.01, 0.09}) {
+      const VehicleState a = plain.predict(t + ahead);
+      const VehicleState b = with_model.predict(t + ahead);
+      ASSERT_EQ(a.position_m, b.position_m);
+      ASSERT_EQ(a.velocity_mps, b.velocity_mps);
+      ASSERT_EQ(a.tilt_rad, b.tilt_rad);
+      ASSERT_FALSE(b.coasting);
+      ASSERT_EQ(b.barrier_margin_m, 0.0);
+    }
+  }
+}
+
+TEST(StateEstimator, BeyondCoastAfterThePredictionFollowsTheModel) {
+  // GIVEN a vehicle hovering at rest, WHEN the poses stop at t = 0.5 and the model says it
+  // accelerates at (1, 0, −0.5) m/s² with a 0.2 rad tilt from t = 0.55, THEN the prediction at
+  // 0.5 + τ is at rest until coast_after_s (0.1 s) and then carried by that acceleration from
+  // 0.6 on; the state coasts, with margin ½·2·(τ − 0.1)² and the model's tilt.
+  StateEstimator est(coasting());
+  const Eigen::Vector3d p0(0.2, -0.1, 0.8);
+  for (int k = 0; k <= 50; ++k) ASSERT_EQ(est.addPose(k * kDt, p0, kLevel), PoseCheck::kAccepted);
+  const Eigen::Vector3d a(1.0, 0.0, -0.5);
+  for (int k = 55; k <= 150; ++k) est.addModelInput(k * kDt, VehicleModelInput{a, 0.2, 0.0});
+  const VehicleState early = est.predict(0.6);
+  EXPECT_FALSE(early.coasting);
+  EXPECT_EQ(early.barrier_margin_m, 0.0);
+  EXPECT_LT((early.position_m - p0).norm(), 1e-6);
+  for (double tau : {0.2, 0.5, 0.9}) {
+    const VehicleState s = est.predict(0.5 + tau);
+    const double coast = tau - 0.1;
+    EXPECT_TRUE(s.coasting) << tau;
+    EXPECT_NEAR(s.barrier_margin_m, 0.5 * 2.0 * coast * coast, 1e-12) << tau;
+    EXPECT_NEAR(est.coastMarginM(tau), s.barrier_margin_m, 1e-15);
+    EXPECT_LT((s.position_m - (p0 + 0.5 * a * coast * coast)).norm(), 1e-6) << tau;
+    EXPECT_LT((s.velocity_mps - a * coast).norm(), 1e-6) << tau;
+    EXPECT_EQ(s.tilt_rad, 0.2);
+  }
+}
+
+TEST(StateEstimator, CoastingYawFollowsTheModelsYawRate) {
+  // The vehicle was yawing at 1 rad/s (the model's yaw rate since before the gap): coasting, the
+  // yaw turns on from the last pose's; before coast_after_s it is the last pose's.
+  StateEstimator est(coasting());
+  for (int k = 0; k <= 50; ++k) {
+    ASSERT_EQ(est.addPose(k * kDt, Eigen::Vector3d(0.2, -0.1, 0.8), yawed(0.02 * k)),
+              PoseCheck::kAccepted);
+  }
+  for (int k = 50; k <= 150; ++k) {
+    est.addModelInput(k * kDt, VehicleModelInput{Eigen::Vector3d::Zero(), 0.0, 1.0});
+  }
+  EXPECT_NEAR(est.predict(0.55).yaw_rad, 1.0, 1e-9);
+  for (double tau : {0.2, 0.5, 0.9}) {
+    EXPECT_NEAR(est.predict(0.5 + tau).yaw_rad, 1.0 + tau, 1e-9) << tau;
+  }
+  // Wrapped to (−π, π].
+  for (int k = 151; k <= 300; ++k) {
+    est.addModelInput(k * kDt, VehicleModelInput{Eigen::Vector3d::Zero(), 0.0, 20.0});
+  }
+  // 1 rad/s from 0.5 until the first 20 rad/s input at 1.51, then 20 rad/s until 1.9.
+  const double yaw = est.predict(1.9).yaw_rad;
+  EXPECT_LE(std::fabs(yaw), M_PI);
+  EXPECT_NEAR(std::remainder(yaw - (1.0 + 1.01 + 20.0 * 0.39), 2.0 * M_PI), 0.0, 1e-9);
+}
+
+TEST(StateEstimator, AGapShorterThanMaxGapKeepsTheVelocity) {
+  // GIVEN a vehicle flying at 1 m/s along x, WHEN 0.9 s of poses are missing and the model says
+  // it kept its velocity, THEN the first pose after the gap is fused (no restart: still
+  // initialised) and the velocity is still 1 m/s, at once and ten poses later.
+  StateEstimator est(coasting());
+  const Eigen::Vector3d v(1.0, 0.0, 0.0);
+  feedConstantVelocity(&est, Eigen::Vector3d(0.0, 0.0, 0.8), v, 0.5, 0.0, nullptr);
+  for (int k = 50; k <= 140; ++k)
+    est.addModelInput(k * kDt, VehicleModelInput{Eigen::Vector3d::Zero(), 0.0, 0.0});
+  for (int k = 140; k <= 150; ++k) {
+    const double t = k * kDt;
+    ASSERT_EQ(est.addPose(t, Eigen::Vector3d(t, 0.0, 0.8), kLevel), PoseCheck::kAccepted) << k;
+    EXPECT_TRUE(est.initialized());
+    EXPECT_LT((est.predict(t).velocity_mps - v).norm(), 1e-3) << k;
+  }
+}
+
+TEST(StateEstimator, TheFirstPoseAfterAGapIsFusedAgainstTheCoast) {
+  // GIVEN a vehicle at 1 m/s that brakes at 2 m/s² to rest during a 0.6 s gap, as the model
+  // says, WHEN the poses come back where it stopped, THEN the estimate is at rest there at once
+  // (the innovation is small against the coast), not carried on at 1 m/s.
+  StateEstimator est(coasting());
+  const Eigen::Vector3d v(1.0, 0.0, 0.0);
+  feedConstantVelocity(&est, Eigen::Vector3d(0.0, 0.0, 0.8), v, 0.5, 0.0, nullptr);
+  // Braking from 0.6 (coast_after_s after the last pose) to 1.1, then at rest.
+  for (int k = 60; k <= 110; ++k)
+    est.addModelInput(k * kDt, VehicleModelInput{Eigen::Vector3d(-2.0, 0.0, 0.0), 0.2, 0.0});
+  est.addModelInput(1.1, VehicleModelInput{Eigen::Vector3d::Zero(), 0.0, 0.0});
+  // Truth: 1 m/s until 0.6, then braking 0.5 s: x = 0.6 + 0.25.
+  const Eigen::Vector3d stop(0.85, 0.0, 0.8);
+  const VehicleState coast = est.predict(1.1);
+  EXPECT_LT((coast.position_m - stop).norm(), 1e-6);
+  EXPECT_LT(coast.velocity_mps.norm(), 1e-6);
+  ASSERT_EQ(est.addPose(1.1, stop, kLevel), PoseCheck::kAccepted);
+  EXPECT_TRUE(est.initialized());
+  EXPECT_LT(est.predict(1.1).velocity_mps.norm(), 1e-3);
+  EXPECT_LT((est.predict(1.1).position_m - stop).norm(), 1e-6);
+}
+
+TEST(StateEstimator, ModelInputRing) {
+  StateEstimator est(coasting());
+  est.addModelInput(1.0, VehicleModelInput{Eigen::Vector3d(1.0, 0.0, 0.0), 0.1, 0.0});
+  est.addModelInput(
+      0.5, VehicleModelInput{Eigen::Vector3d(9.0, 0.0, 0.0), 0.1, 0.0});  // earlier: ignored
+  est.addModelInput(
+      2.0, VehicleModelInput{Eigen::Vector3d(kNan, 0.0, 0.0), 0.1, 0.0});  // non-finite: ignored
+  est.addModelInput(kInf, VehicleModelInput{Eigen::Vector3d::Zero(), 0.1, 0.0});
+  EXPECT_EQ(est.modelInputs(), 1);
+  est.addModelInput(
+      1.0, VehicleModelInput{Eigen::Vector3d(2.0, 0.0, 0.0), 0.1, 0.0});  // the same time: replaces
+  EXPECT_EQ(est.modelInputs(), 1);
+  for (int k = 1; k < 2 * StateEstimator::kModelInputCapacity; ++k) {
+    est.addModelInput(1.0 + k * 1e-3, VehicleModelInput{Eigen::Vector3d::Zero(), 0.0, 0.0});
+  }
+  EXPECT_EQ(est.modelInputs(), StateEstimator::kModelInputCapacity);
+  // A pose drops every input that ended before it (all but the one acting at its stamp).
+  ASSERT_EQ(est.addPose(2.5, Eigen::Vector3d::Zero(), kLevel), PoseCheck::kAccepted);
+  EXPECT_EQ(est.modelInputs(), 1 + static_cast<int>(std::lround((3.047 - 2.5) / 1e-3)));
+  est.reset();
+  EXPECT_EQ(est.modelInputs(), 0);
 }
 
 TEST(StateEstimator, ResetForgetsEverything) {
@@ -469,11 +684,18 @@ TEST(StateEstimator, PoseCheckNames) {
 // Orientation.
 // ---------------------------------------------------------------------------------------------
 
+/// params() without the orientation gate (any rotation between two poses is accepted).
+StateEstimatorParams ungatedOrientation() {
+  StateEstimatorParams p = params();
+  p.rotation_jump_margin_rad = M_PI;
+  return p;
+}
+
 TEST(StateEstimator, YawAndTiltFromZxyEulerAngles) {
   std::mt19937_64 rng(42);
   std::uniform_real_distribution<double> tilt_angle(-1.3, 1.3);  // |φ|, |θ| < 75°
   std::uniform_real_distribution<double> yaw_angle(-M_PI, M_PI);
-  StateEstimator est(params());
+  StateEstimator est(ungatedOrientation());
   double t = 0.0;
   for (int i = 0; i < 500; ++i) {
     const double roll = tilt_angle(rng);
@@ -491,7 +713,7 @@ TEST(StateEstimator, YawAndTiltFromZxyEulerAngles) {
 }
 
 TEST(StateEstimator, TiltOfSimpleRotations) {
-  StateEstimator est(params());
+  StateEstimator est(ungatedOrientation());
   const Eigen::Vector3d p(0.0, 0.0, 0.8);
   ASSERT_EQ(
       est.addPose(0.0, p, Eigen::Quaterniond(Eigen::AngleAxisd(0.3, Eigen::Vector3d::UnitX()))),
@@ -528,8 +750,11 @@ TEST(StateEstimatorParams, ZeroStructIsRejected) {
   EXPECT_TRUE(hasError(errors, "acceleration_noise_mps2"));
   EXPECT_TRUE(hasError(errors, "max_speed_mps"));
   EXPECT_TRUE(hasError(errors, "max_gap_s"));
-  EXPECT_FALSE(hasError(errors, "jump_margin_m"));  // 0 is a valid margin
-  EXPECT_EQ(errors.size(), 4u);
+  EXPECT_TRUE(hasError(errors, "max_rotation_rate_dps"));
+  EXPECT_TRUE(hasError(errors, "coast_after_s"));
+  EXPECT_FALSE(hasError(errors, "jump_margin_m"));             // 0 is a valid margin
+  EXPECT_FALSE(hasError(errors, "rotation_jump_margin_deg"));  // so is this one
+  EXPECT_EQ(errors.size(), 6u);
 }
 
 TEST(StateEstimatorParams, EveryBadFieldIsListed) {
@@ -539,10 +764,16 @@ TEST(StateEstimatorParams, EveryBadFieldIsListed) {
   p.max_speed_mps = kInf;
   p.jump_margin_m = -0.1;
   p.max_gap_s = 0.0;
+  p.max_rotation_rate_radps = kNan;
+  p.rotation_jump_margin_rad = -1.0;
+  p.coast_after_s = kInf;
+  p.coast_acceleration_error_mps2 = -1.0;
   const std::vector<std::string> errors = p.validate();
-  EXPECT_EQ(errors.size(), 5u);
-  for (const char* key : {"position_noise_m", "acceleration_noise_mps2", "max_speed_mps",
-                          "jump_margin_m", "max_gap_s"}) {
+  EXPECT_EQ(errors.size(), 9u);
+  for (const char* key :
+       {"position_noise_m", "acceleration_noise_mps2", "max_speed_mps", "jump_margin_m",
+        "max_gap_s", "max_rotation_rate_dps", "rotation_jump_margin_deg", "coast_after_s",
+        "coast_acceleration_error_mps2"}) {
     EXPECT_TRUE(hasError(errors, key)) << key;
   }
 }
@@ -567,6 +798,17 @@ TEST(StateEstimatorParams, EachBadFieldAlone) {
       {"jump_margin_m", &StateEstimatorParams::jump_margin_m, {-1e-3, kNan, kInf, 1.5}},
       {"max_gap_s", &StateEstimatorParams::max_gap_s, {0.0, -0.1, kNan, kInf, 1.5}},
       {"max_stamp_lead_s", &StateEstimatorParams::max_stamp_lead_s, {-1e-3, 0.1, 0.51, kNan, kInf}},
+      {"max_rotation_rate_dps",
+       &StateEstimatorParams::max_rotation_rate_radps,
+       {0.0, -1.0, kNan, kInf, 88.0}},
+      {"rotation_jump_margin_deg",
+       &StateEstimatorParams::rotation_jump_margin_rad,
+       {-1e-3, 3.2, kNan, kInf}},
+      // Above max_gap_s (0.1): the coast would never be fused.
+      {"coast_after_s", &StateEstimatorParams::coast_after_s, {0.0, -0.1, 0.11, kNan, kInf}},
+      {"coast_acceleration_error_mps2",
+       &StateEstimatorParams::coast_acceleration_error_mps2,
+       {-1e-3, 20.5, kNan, kInf}},
   };
   for (const Case& c : cases) {
     for (double v : c.bad) {

@@ -126,7 +126,11 @@ inline StateEstimatorParams estimatorParams() {
   p.tilt_acceleration = true;
   p.max_speed_mps = 6.0;
   p.jump_margin_m = 0.05;
-  p.max_gap_s = 0.2;
+  p.max_rotation_rate_radps = 1000.0 * M_PI / 180.0;
+  p.rotation_jump_margin_rad = 10.0 * M_PI / 180.0;
+  p.max_gap_s = 1.0;
+  p.coast_after_s = 0.1;
+  p.coast_acceleration_error_mps2 = 1.0;
   p.max_stamp_lead_s = 0.15;
   return p;
 }
@@ -135,10 +139,18 @@ constexpr double kLatencyCompensation_s = 0.01;
 /// config/rectifier.yaml, supervisor section.
 inline SupervisorParams supervisorParams() {
   SupervisorParams p;
-  p.pose_timeout_s = 0.1;
+  p.pose_timeout_s = 0.5;
+  p.coast_max_tilt_rad = 10.0 * M_PI / 180.0;
   p.joy_timeout_s = 0.5;
   p.descent_thrust_fraction = 0.93;
   p.descent_duration_s = 2.5;
+  p.landing_speed_mps = 0.2;
+  p.landing_speed_ramp_mps2 = 0.05;
+  p.landing_max_speed_mps = 0.4;
+  p.landing_velocity_gain_per_s = 4.0;
+  p.landing_max_tilt_rad = 20.0 * M_PI / 180.0;
+  p.learning_time_constant_s = 4.0;
+  p.touchdown_wait_s = 3.0;
   p.joy_lost_hold_s = 2.0;
   p.descent_speed_mps = 0.3;
   p.landed_height_m = 0.08;

@@ -9,6 +9,7 @@
 
 #include "cbf_teleop/core/command.h"
 #include "cbf_teleop/core/joystick_map.h"
+#include "cbf_teleop/core/landing.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/core/state_estimator.h"
 #include "cbf_teleop/core/thrust_map.h"
@@ -19,19 +20,49 @@ namespace cbf_teleop {
 /// Timeouts, failsafe manoeuvres and the yaw hold of the flight supervisor. These are safety
 /// values: none has a default, validate() rejects the zero-initialised struct.
 struct SupervisorParams {
-  /// Pose older than this [s] (StateEstimator::ageS) counts as lost, in (0, 1].
+  /// No accepted pose for longer than this [s] (StateEstimator::ageS) is the pose-lost
+  /// failsafe, in (0, 1]. Shorter gaps are coasted (StateEstimatorParams::coast_after_s);
+  /// loadNodeConfig() requires it ≤ estimator.max_gap_s, so the estimator keeps its velocity
+  /// through every gap the node coasts and into the landing.
   double pose_timeout_s = 0.0;
+  /// While the state coasts (VehicleState::coasting), the pilot's roll and pitch are clamped to
+  /// this [rad], in (0, 60°], and the yaw rate is zero (the yaw the world-frame mapping uses is
+  /// the last measured one). The rectifier keeps its own limits, so it can still brake.
+  double coast_max_tilt_rad = 0.0;
   /// No valid joystick message for this long [s] counts as lost, in (0, 2]. The ROS `joy` driver
   /// publishes only on change unless its `autorepeat_rate` is set, so the README requires
   /// autorepeat_rate ≥ 20 Hz and this timeout must be well above 1/autorepeat_rate.
   double joy_timeout_s = 0.0;
-  /// Open-loop descent thrust as a fraction of the hover thrust m·g [N] (not of the hover PWM;
-  /// the map of eq. (13) converts it), in (0, 1). The level vehicle then accelerates downwards at
-  /// (1 − fraction)·g: 0.85 gives 1.47 m/s².
+  /// Open-loop descent thrust (the link-lost failsafe, and a landing whose state is not finite)
+  /// as a fraction of the hover thrust m·g [N] (not of the hover PWM; the map of eq. (13)
+  /// converts it), in (0, 1). The level vehicle then accelerates downwards at (1 − fraction)·g:
+  /// 0.85 gives 1.47 m/s².
   double descent_thrust_fraction = 0.0;
   /// Length of the open-loop descent [s] before the motors stop, in (0, 30]. Choose it so that
   /// the vehicle is on the ground by then from the highest allowed altitude.
   double descent_duration_s = 0.0;
+  /// The landing of the pose-lost and rectifier-failed failsafes (landingCommand(); it limits
+  /// |a_z| to hold_max_accel_mps2 as the joystick-lost descent): its descent speed starts at
+  /// landing_speed_mps, in (0, 1], and grows by landing_speed_ramp_mps2, in [0, 1], up to
+  /// landing_max_speed_mps, in [landing_speed_mps, 1]; the gain of its velocity law [1/s], in
+  /// (0, 20], and its largest tilt [rad], in (0, 45°].
+  double landing_speed_mps = 0.0;
+  double landing_speed_ramp_mps2 = 0.0;
+  double landing_max_speed_mps = 0.0;
+  double landing_velocity_gain_per_s = 0.0;
+  double landing_max_tilt_rad = 0.0;
+  /// The vehicle the coast and the landing fly (LearnedVehicle) is the rectifier's d̂ averaged
+  /// exponentially over this [s], in [0, 30] (0: d̂ itself), each axis shrunk towards zero by
+  /// m²/(m² + s²), m the average and s² its spread: a steady bias (trim, wind, a thrust map that
+  /// is off) is flown, one that swings with the pilot's manoeuvres (the observer's own error
+  /// under stick slams) mostly not. Until the vehicle has flown this long above landed_height_m
+  /// since arming (the observer learns nothing on the ground), d̂ itself. SupervisedRectifier
+  /// does this and hands the result in SupervisorInputs::disturbance_mps2.
+  double learning_time_constant_s = 0.0;
+  /// A landing without a fresh pose (coasting) stops the motors this long [s] after the
+  /// coasting height fell below landed_height_m, in [0, 10]: the margin for a model that
+  /// descends slower than it believes.
+  double touchdown_wait_s = 0.0;
   /// Joystick lost: hold the height this long [s] before descending, in [0, 30].
   double joy_lost_hold_s = 0.0;
   double descent_speed_mps = 0.0;  ///< Joystick lost: descent speed of the reference [m/s], (0, 2].
@@ -62,6 +93,9 @@ struct SupervisorParams {
 
   /// Every violated rule, as "key: rule" (empty when valid); yaw_hold's keys get "yaw_hold.".
   std::vector<std::string> validate() const;
+
+  /// The landing's parameters (landing_*, hold_max_accel_mps2).
+  LandingParams landing() const;
 };
 
 /// What the node is doing.
@@ -75,9 +109,9 @@ enum class FlightMode : std::uint8_t {
 /// Why the supervisor is in kFailsafe.
 enum class FailsafeCause : std::uint8_t {
   kNone = 0,
-  kPoseLost,         ///< Open-loop descent, then disarmed.
+  kPoseLost,         ///< Landing on the estimate, coasting on the model (policy (a)).
   kJoystickLost,     ///< Height hold, then closed-loop descent, then disarmed.
-  kRectifierFailed,  ///< Open-loop descent (like kPoseLost), then disarmed.
+  kRectifierFailed,  ///< Landing on the estimate (like kPoseLost), then disarmed.
   /// The link to the vehicle went away (see LinkState): open-loop descent thrust (heard only if
   /// the link was in fact there), DISARMED after descent_duration_s or at once when the link
   /// comes back, so a vehicle that reconnects never gets a flying command.
@@ -88,7 +122,7 @@ enum class FailsafeCause : std::uint8_t {
 enum class FailsafePhase : std::uint8_t {
   kNone = 0,
   kHold,     ///< kJoystickLost only: holding the height measured at the loss.
-  kDescent,  ///< Descending (open loop for kPoseLost/kRectifierFailed, PD for kJoystickLost).
+  kDescent,  ///< Descending (the landing for kPoseLost/kRectifierFailed, PD for kJoystickLost).
 };
 
 /// Why an arm request (arm button edge) was refused, in the order the checks run.
@@ -100,7 +134,7 @@ enum class ArmRefusal : std::uint8_t {
   kDisarmHeld,         ///< The disarm button is held in the same message.
   kJoystickStale,      ///< No valid joystick message within joy_timeout_s.
   kNoPose,             ///< The estimator is not initialised.
-  kPoseStale,          ///< Pose older than pose_timeout_s, or a non-finite state.
+  kPoseStale,          ///< Pose older than pose_timeout_s, coasting, or a non-finite state.
   kThrustStickNotLow,  ///< The thrust stick must be at zero thrust.
   kNoLink,             ///< No link to the vehicle (LinkState other than kPresent/kNotChecked).
   /// The thrust stick has not been seen at its bottom (kThrustStickBottom) since the gamepad
@@ -150,11 +184,14 @@ enum class SupervisorEvent : std::uint8_t {
   kFailsafeRectifierFailed,  ///< → FAILSAFE kRectifierFailed.
   kJoystickRecovered,        ///< FAILSAFE kJoystickLost hold → ARMED.
   kDescentStarted,           ///< FAILSAFE kJoystickLost hold → descent.
-  kLanded,                   ///< Joystick-lost descent reached landed_height_m → DISARMED.
-  kDescentTimedOut,          ///< Joystick-lost descent hit descent_timeout_s → DISARMED.
-  kDescentFinished,          ///< Open-loop descent ran descent_duration_s → DISARMED.
-  kFailsafeLinkLost,         ///< ARMED/FAILSAFE → FAILSAFE kLinkLost.
-  kLinkBack,                 ///< The link came back during FAILSAFE kLinkLost → DISARMED.
+  kLanded,                   ///< A descent or landing reached the ground (measured) → DISARMED.
+  kDescentTimedOut,          ///< A descent or landing hit descent_timeout_s → DISARMED.
+  /// An open-loop descent ran descent_duration_s, or a landing without a fresh pose ran
+  /// touchdown_wait_s past the ground → DISARMED.
+  kDescentFinished,
+  kFailsafeLinkLost,  ///< ARMED/FAILSAFE → FAILSAFE kLinkLost.
+  kLinkBack,          ///< The link came back during FAILSAFE kLinkLost → DISARMED.
+  kPoseBack,          ///< Fresh poses again during a pose-lost landing: it lands on them.
 };
 
 /// Static names for logs and status messages (modes in capitals: DISARMED, ARMED, ...).
@@ -191,6 +228,11 @@ struct SupervisorInputs {
   PoseCheck last_pose_check = PoseCheck::kAccepted;  ///< For the log text only.
   VehicleState state;    ///< StateEstimator::predict(t_s), when initialised.
   LinkObservation link;  ///< The radio link; the default (not checked) counts as present.
+  /// What the vehicle does beyond its commands, as the rectifier's disturbance observer learned
+  /// it (RectifierResult::disturbance_mps2 since arming, averaged over
+  /// SupervisorParams::learning_time_constant_s) [m/s², world]: the landing flies the vehicle
+  /// it describes (LearnedVehicle), i.e. the hover thrust and trim it learned.
+  Eigen::Vector3d disturbance_mps2 = Eigen::Vector3d::Zero();
 };
 
 /// One step's decision. After preStep(): `command` is what the rectifier gets when `rectify`,
@@ -209,7 +251,9 @@ struct SupervisorDecision {
   JoystickError joystick_error = JoystickError::kNone;
   bool joystick_fresh = false;  ///< A valid message within joy_timeout_s.
   double joystick_age_s = std::numeric_limits<double>::infinity();  ///< [s]
-  bool pose_fresh = false;            ///< Initialised, age ≤ pose_timeout_s, finite state.
+  bool pose_fresh = false;  ///< Initialised, age ≤ pose_timeout_s, finite state.
+  bool coasting = false;    ///< Initialised and the state coasts on the model (VehicleState).
+  bool pilot_tilt_capped = false;     ///< The pilot's roll or pitch was clamped while coasting.
   bool qp_relaxed = false;            ///< The rectifier's QP was infeasible and relaxed (kRelaxed).
   bool rectifier_failed = false;      ///< The rectifier's result was unusable; substituted.
   int relaxed_steps_last_second = 0;  ///< kRelaxed steps in the last complete 1 s window.
@@ -243,10 +287,23 @@ struct SupervisorDecision {
 ///    checked in its order); the yaw hold is reset to its setpoint then.
 ///  * ARMED: the latest valid pilot command with its yaw rate replaced by the yaw hold
 ///    (stick centred: PID to the setpoint; deflected: the stick's rate), rectified.
+///  * Coasting (VehicleState::coasting: a gap in the poses longer than the estimator's
+///    coast_after_s, shorter than pose_timeout_s): in any mode the yaw rate is zero and the yaw
+///    hold is not updated (the yaw is the last measured one); in ARMED the pilot's roll and pitch
+///    are clamped to ±coast_max_tilt_rad; the rectifier judges the barriers with the state's
+///    margin. Arming needs a pose that is not coasting.
 ///  * (a) Pose lost while ARMED (not initialised, age > pose_timeout_s or a non-finite state), or
-///    in a joystick-lost failsafe → FAILSAFE kPoseLost: level, zero yaw rate, thrust
-///    descent_thrust_fraction·m·g (through eq. (13)), not rectified (the state is unknown), for
-///    descent_duration_s, then DISARMED. A pose coming back does not cancel it.
+///    in a joystick-lost failsafe → FAILSAFE kPoseLost: the landing (landingCommand()) on the
+///    state, which coasts on the model while there are no poses: brake to rest, level against
+///    the learned disturbance (SupervisorInputs::disturbance_mps2), the hover thrust it implies,
+///    descend at the landing's speed; zero yaw rate, not rectified (the floor barrier would stop
+///    the landing above the ground; the braking keeps it inside the walls, which the braking
+///    barrier's curve guarantees from every state it allowed). It ends DISARMED: with a measured
+///    pose, once z < landed_height_m and the descent has stopped (vz > −landing_speed_mps/2: on
+///    the ground) (kLanded); coasting, touchdown_wait_s after the coasting height fell below
+///    landed_height_m (kDescentFinished); or after descent_timeout_s (kDescentTimedOut). Fresh
+///    poses again do not end it (kPoseBack once): it lands on them. With a non-finite state:
+///    level, zero yaw rate, thrust descent_thrust_fraction·m·g, for descent_duration_s.
 ///  * (b) Joystick lost while ARMED with a good pose (no valid message for joy_timeout_s) →
 ///    FAILSAFE kJoystickLost. Hold: level, yaw hold with the stick centred, height PD to the z
 ///    measured at the loss (vz_ref = 0), thrust F = m(g + a_z), rectified, for joy_lost_hold_s.
@@ -258,8 +315,9 @@ struct SupervisorDecision {
 ///  * (c) Rectifier: kOptimal → its command. kRelaxed (infeasible, minimum violation within the
 ///    input limits) → its command, qp_relaxed set and counted. Unusable (no result, input_valid
 ///    false, kInfeasible, kIterationLimit, kInvalidInput or a non-finite command) → that step:
-///    level, zero yaw rate, the open-loop descent thrust; rectifier_failed set. Unusable results
-///    for rectifier_failure_timeout_s in a row → FAILSAFE kRectifierFailed (as (a)).
+///    the landing's command on the state (with a non-finite state: level, zero yaw rate, the
+///    open-loop descent thrust); rectifier_failed set. Unusable results for
+///    rectifier_failure_timeout_s in a row → FAILSAFE kRectifierFailed: the landing of (a).
 ///  * (d) An invalid joystick message is ignored (sticks and arm button) and does not refresh the
 ///    joystick age, so a persistently bad joystick leads to (b); joystick_rejected is set for the
 ///    log. Its emergency and disarm buttons act: an emergency request is never dropped.
@@ -325,20 +383,29 @@ class FlightSupervisor {
   bool superviseLink();
   /// Policy (a) and (b): a lost pose or joystick while ARMED.
   void superviseArmed(const SupervisorInputs& inputs);
-  /// Ends an open-loop descent after descent_duration_s; the joystick-lost phases.
+  /// The running failsafe's phases and its end.
   void advanceFailsafe(const SupervisorInputs& inputs, bool joystick_message);
+  /// Policy (a): the landing's end on the ground, measured or coasting, or by timeout.
+  void advanceLanding(const SupervisorInputs& inputs);
   /// Policy (b): hold, recovery, descent, landing, timeout; a lost pose ends it as (a).
   void advanceJoystickLost(const SupervisorInputs& inputs, bool joystick_message);
   /// An arm press outside ARMED: arms, or refuses with the first failed check.
   void handleArmRequest(bool arm_edge, const SupervisorInputs& inputs);
   /// The command of the mode (zero in DISARMED and EMERGENCY) and whether it is rectified.
-  void setModeCommand(const VehicleState& state);
-  /// ARMED: the pilot's command with the yaw hold and the post-arm thrust slew, rectified.
+  void setModeCommand(const SupervisorInputs& inputs);
+  /// ARMED: the pilot's command with the yaw hold (or, coasting, no yaw and the tilt cap) and
+  /// the post-arm thrust slew, rectified.
   void setArmedCommand(const VehicleState& state);
   /// Policy (f): caps the thrust until it first reaches hoverPwm() after arming.
   void slewArmThrust(CrazyflieCommand* command);
-  /// FAILSAFE: the open-loop descent thrust, or the joystick-lost height PD.
-  void setFailsafeCommand(const VehicleState& state);
+  /// FAILSAFE: the landing, the joystick-lost height PD, or the open-loop descent thrust.
+  void setFailsafeCommand(const SupervisorInputs& inputs);
+  /// The landing's command on `state`, landing_s [s] into it, or level at the open-loop descent
+  /// thrust when there is no state to land on (no pose at all, or a non-finite state).
+  CrazyflieCommand landing(const VehicleState& state, const Eigen::Vector3d& disturbance,
+                           double landing_s) const;
+  /// The yaw rate of the yaw hold for `stick`, or zero while coasting (no yaw hold update).
+  double yawRate(const VehicleState& state, double stick_yaw_rate_radps);
 
   void addEvent(SupervisorEvent event, const char* message);
   void enterFailsafe(FailsafeCause cause, FailsafePhase phase, SupervisorEvent event,
@@ -362,6 +429,12 @@ class FlightSupervisor {
   FailsafePhase phase_ = FailsafePhase::kNone;
   double phase_start_s_ = 0.0;
   double hold_z_m_ = 0.0;
+  bool touchdown_ = false;         ///< Landing, coasting: the height fell below landed_height_m.
+  double touchdown_s_ = 0.0;       ///< When.
+  bool landing_on_poses_ = false;  ///< Landing on a measured (not coasting) state.
+  bool has_state_ = false;         ///< This step's state can be landed on (see landing()).
+  VehicleState state_;             ///< This step's state, for postStep()'s substitute.
+  Eigen::Vector3d disturbance_mps2_ = Eigen::Vector3d::Zero();  ///< This step's.
 
   double t_s_ = 0.0;
   bool has_time_ = false;

@@ -104,6 +104,12 @@ struct VehicleState {
   Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
   double yaw_rad = 0.0;   ///< ψ of eq. (1), used in eq. (6)/(7).
   double tilt_rad = 0.0;  ///< Measured tilt, for AccelerationMap::thrust_from_measured_tilt.
+  /// The state is a coast on the vehicle model through a gap in the poses (StateEstimator), not
+  /// a measurement: the disturbance observer does not learn from it.
+  bool coasting = false;
+  /// How uncertain the position is [m, ≥ 0]: every position barrier is judged as h − this, so the
+  /// vehicle keeps that much further inside (0 with fresh poses).
+  double barrier_margin_m = 0.0;
 };
 
 /// Per-barrier part of a step's result.

@@ -21,6 +21,9 @@ constexpr double kMaxPositionNoise_m = 0.1;
 constexpr double kMaxAccelerationNoise_mps2 = 100.0;
 /// Largest jump-gate speed validate() accepts [m/s]: faster than any indoor quadrotor flies.
 constexpr double kMaxSpeedGate_mps = 20.0;
+/// Largest orientation-gate rate validate() accepts [rad/s] (5000 °/s, beyond a Crazyflie's
+/// 2000 °/s gyro range).
+constexpr double kMaxRotationRateGate_radps = 5000.0 * 3.14159265358979323846 / 180.0;
 
 /// Tuning of the mocap state estimator. No defaults: validate() rejects the zero struct.
 struct StateEstimatorParams {
@@ -35,7 +38,25 @@ struct StateEstimatorParams {
   /// Jump gate: faster apparent motion is rejected [m/s], in (0, kMaxSpeedGate_mps].
   double max_speed_mps = 0.0;
   double jump_margin_m = 0.0;  ///< Slack of the jump gate [m], in [0, 1].
-  double max_gap_s = 0.0;      ///< A longer gap between poses restarts the filter [s], in (0, 1].
+  /// Orientation gate: a pose turned further from the last accepted one than
+  /// max_rotation_rate_radps·Δt + rotation_jump_margin_rad is rejected (kOrientationJump), Δt
+  /// the stamps' difference, as the position gate does. [rad/s], in (0,
+  /// kMaxRotationRateGate_radps].
+  double max_rotation_rate_radps = 0.0;
+  double rotation_jump_margin_rad = 0.0;  ///< Slack of the orientation gate [rad], in [0, π].
+  /// A longer gap between poses restarts the filter (velocity unknown again) [s], in (0, 1].
+  /// Shorter gaps are bridged on the vehicle model (coast_after_s) and the filter carries on.
+  double max_gap_s = 0.0;
+  /// Beyond this age of the newest pose [s] the prediction is a coast on the vehicle model: its
+  /// acceleration and tilt are the model's (addModelInput()) instead of those of the latest
+  /// attitude, the state is marked `coasting`, and its barrier_margin_m grows (below); in
+  /// (0, max_gap_s]. Poses that keep coming within it leave the estimate exactly as without
+  /// a model.
+  double coast_after_s = 0.0;
+  /// How wrong the model's acceleration may be while coasting [m/s²], in [0, 20]: the coasting
+  /// state's barrier_margin_m is ½·this·(age − coast_after_s)², the position error that much
+  /// unmodelled acceleration builds up over the coast.
+  double coast_acceleration_error_mps2 = 0.0;
   /// How far [s] a pose's stamp may lead the clock it is fused on (addPose() with clock_s), in
   /// [0, 0.5] and below max_gap_s; a pose further ahead is rejected (kAheadOfClock). Mocap on
   /// another machine, or simulated time arriving on its own connection (in lock-step it lags the
@@ -54,6 +75,14 @@ struct StateEstimatorParams {
   std::vector<std::string> validate() const;
 };
 
+/// What the vehicle model expects the vehicle to do from a time on (StateEstimator::
+/// addModelInput()): what the commands sent so far make it do once they have arrived.
+struct VehicleModelInput {
+  Eigen::Vector3d acceleration_mps2 = Eigen::Vector3d::Zero();  ///< World frame, gravity included.
+  double tilt_rad = 0.0;                                        ///< Tilt of the thrust axis [rad].
+  double yaw_rate_radps = 0.0;                                  ///< ψ̇ [rad/s].
+};
+
 /// Why a pose was or was not used.
 enum class PoseCheck : std::uint8_t {
   kAccepted = 0,
@@ -62,6 +91,9 @@ enum class PoseCheck : std::uint8_t {
   kNotNewer,       ///< Stamp not later than the last accepted one (duplicate, out of order).
   kJump,           ///< Moved more than max_speed·Δt + jump_margin since the last accepted pose.
   kAheadOfClock,   ///< Stamp more than max_stamp_lead_s after the clock it was fused on.
+  /// Turned more than max_rotation_rate·Δt + rotation_jump_margin since the last accepted pose
+  /// (a yaw flipped by 180°, a body reported upside down for a frame).
+  kOrientationJump,
 };
 const char* toString(PoseCheck check);
 
@@ -70,13 +102,27 @@ const char* toString(PoseCheck check);
 /// a known input; white-noise acceleration, one level for x and y and one for z), orientation
 /// taken from the latest pose (mocap orientation is already precise). Stamps are the pose's own
 /// (mocap) times [s]; nothing reads a clock. No allocation after construction.
+///
+/// Gaps in the poses: up to coast_after_s the latest attitude's acceleration carries the state
+/// (as between any two poses); beyond it the vehicle model's (addModelInput()): the estimate
+/// coasts on what the commands sent make the vehicle do, the state says `coasting` and carries a
+/// barrier margin that grows with the gap's age. The first pose after a gap shorter than
+/// max_gap_s is fused against that coast (its covariance grown by the gap), so the velocity is
+/// kept; a longer gap restarts the filter. PX4's EKF2 and the Crazyflie's Kalman filter coast
+/// on the IMU the same way; here the model of the commands stands in for the accelerometer.
 class StateEstimator {
  public:
+  /// Model inputs kept (addModelInput()): at a 1 kHz step this covers a gap of 1 s, the longest
+  /// max_gap_s allows.
+  static constexpr int kModelInputCapacity = 1024;
+
   /// Precondition: params.validate() is empty.
   explicit StateEstimator(const StateEstimatorParams& params);
 
   /// Forgets everything (then initialized() is false and ageS() is +∞).
   void reset();
+
+  const StateEstimatorParams& params() const { return params_; }
 
   /// Checks a pose and, if accepted, fuses it. orientation is world ← body. No check against a
   /// clock (the overload below is the one for live data).
@@ -105,11 +151,46 @@ class StateEstimator {
   /// Consecutive poses rejected since the last accepted one.
   int consecutiveRejections() const { return consecutive_rejections_; }
 
-  /// The state predicted to t_s with the filter's model (≥ the last stamp: latency compensation;
-  /// earlier times return the filtered state at the last stamp). Precondition: a pose was accepted.
+  /// The vehicle model's expectation from t_s [s] on, until the next call. Used only to coast
+  /// through gaps (coast_after_s): the coasting state's position and velocity follow its
+  /// acceleration, its tilt is the input's, and its yaw the last pose's plus the input's yaw
+  /// rate integrated over the whole gap. A t_s earlier than the newest input's, or a non-finite
+  /// input, is ignored; an equal t_s replaces the newest. When the ring (kModelInputCapacity) is
+  /// full the oldest input is dropped, and the oldest kept one then counts from before it.
+  void addModelInput(double t_s, const VehicleModelInput& input);
+
+  /// Model inputs kept (those that may still act after the newest pose).
+  int modelInputs() const { return input_count_; }
+
+  /// The barrier margin [m] of a coast whose newest pose is age_s [s] old:
+  /// ½·coast_acceleration_error_mps2·(age_s − coast_after_s)² beyond coast_after_s, else 0.
+  double coastMarginM(double age_s) const;
+
+  /// The state predicted to t_s with the filter's model (≥ the last stamp: latency compensation
+  /// and, beyond coast_after_s, the coast on the model; earlier times return the filtered state
+  /// at the last stamp). Precondition: a pose was accepted.
   VehicleState predict(double t_s) const;
 
  private:
+  struct ModelInput {
+    double t_s = 0.0;
+    VehicleModelInput model;
+  };
+  /// The i-th oldest kept model input. Precondition: i < input_count_.
+  const ModelInput& input(int i) const { return inputs_[(input_head_ + i) % kModelInputCapacity]; }
+  /// Index of the newest model input at or before t_s, or −1.
+  int inputActingAt(double t_s) const;
+  /// Carries (position, velocity) from from_s to to_s > from_s: the latest attitude's
+  /// acceleration for the first coast_after_s, then the model's inputs (where there are any).
+  void coast(double from_s, double to_s, Eigen::Vector3d* position_m,
+             Eigen::Vector3d* velocity_mps) const;
+  /// The yaw rate of the model integrated from from_s to to_s [rad] (zero before its first input).
+  double coastYawRad(double from_s, double to_s) const;
+  /// Drops the model inputs that end before t_s (all but the one acting at t_s and later ones).
+  void dropInputsBefore(double t_s);
+  /// The orientation gate (max_rotation_rate_radps) for a pose dt_s after the last accepted one.
+  bool rotationJump(const Eigen::Quaterniond& orientation, double dt_s) const;
+
   StateEstimatorParams params_;
   bool has_pose_ = false;
   int accepted_since_start_ = 0;
@@ -122,7 +203,12 @@ class StateEstimator {
   std::array<Eigen::Matrix2d, 2> covariance_{Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
   double yaw_rad_ = 0.0;
   double tilt_rad_ = 0.0;
-  Eigen::Vector3d input_acceleration_mps2_ = Eigen::Vector3d::Zero();  ///< Known input (model).
+  Eigen::Vector3d input_acceleration_mps2_ = Eigen::Vector3d::Zero();     ///< Known input (model).
+  Eigen::Quaterniond last_orientation_ = Eigen::Quaterniond::Identity();  ///< Normalised.
+
+  std::array<ModelInput, kModelInputCapacity> inputs_{};
+  int input_head_ = 0;   ///< Oldest kept input.
+  int input_count_ = 0;  ///< Inputs kept.
 };
 
 }  // namespace cbf_teleop

@@ -7,6 +7,7 @@
 #include <limits>
 #include <vector>
 
+#include "cbf_teleop/core/command_history.h"
 #include "cbf_teleop/core/expertise.h"
 #include "cbf_teleop/core/flight_supervisor.h"
 #include "cbf_teleop/core/joystick_map.h"
@@ -45,6 +46,14 @@ struct SupervisedStep {
 /// Between two steps any number of poses (all fused, in order) and joystick readings (the latest
 /// is used, with the arm, disarm and emergency buttons ORed over the readings it replaced, so a
 /// press shorter than a step is not lost) may arrive.
+///
+/// The vehicle model the estimator coasts on through mocap gaps: every command sent while flying
+/// (ARMED or FAILSAFE; at rest otherwise) is taken to produce, once it arrives, the acceleration
+/// and yaw rate the vehicle its observer learned (LearnedVehicle, from the rectifier's d̂ since
+/// arming averaged over SupervisorParams::learning_time_constant_s, also the supervisor's
+/// SupervisorInputs::disturbance_mps2) gives it, after
+/// the rectifier's delays (BrakingModelParams::horizontalDelayS() for x, y and the yaw rate,
+/// verticalDelayS() for z; attitude_lag_compensation_s and none for BarrierModel::kPaperEcbf).
 class SupervisedRectifier {
  public:
   /// Preconditions: every parameter struct validates, barriers from buildBarriers(), and
@@ -69,7 +78,9 @@ class SupervisedRectifier {
   /// clock by up to max_stamp_lead_s when the clock is late (simulated time on its own
   /// connection), and a step timed before its own input would give it a negative age. No
   /// message moves it further (addPose() rejects stamps beyond the lead). With `given`, the
-  /// supervisor and rectifier get that estimate instead of the estimator's prediction.
+  /// supervisor and rectifier get that estimate instead of the estimator's prediction (marked
+  /// coasting, with its margin, from its pose age as the estimator would). The supervisor gets
+  /// the estimator's state whenever it has a pose (initialised or not); SupervisedStep::state too.
   const SupervisedStep& step(double t_s, const GivenEstimate* given = nullptr);
 
   /// A fresh supervisor, rectifier and expertise, no pending joystick reading (the state of a
@@ -108,8 +119,34 @@ class SupervisedRectifier {
   PoseCheck last_pose_check_ = PoseCheck::kAccepted;
   LinkObservation link_;
 
+  /// Takes this step's d̂ (the rectifier ran at t_s, the state at height_m) into
+  /// disturbance_mps2_: d̂ itself until the vehicle has flown learning_time_constant_s above
+  /// landed_height_m since arming, then its exponential average over that time, each axis shrunk
+  /// towards zero by m²/(m² + s²) (m the average, s² the exponential average of its spread).
+  void learn(double t_s, double height_m, const Eigen::Vector3d& disturbance_mps2);
+  /// Forgets what learn() learned (arming).
+  void forgetLearned();
+  /// The model's input to the estimator after a step at t_s whose final command is `command`
+  /// in `mode`, at the yaw the command was mapped with.
+  void recordModelInput(double t_s, FlightMode mode, const CrazyflieCommand& command,
+                        double yaw_rad);
+
   RectifierResult result_;
   SupervisedStep step_;
+
+  /// Accelerations of the commands sent [m/s², world] and their yaw rates [rad/s] (in x), as
+  /// the learned vehicle (LearnedVehicle) produces them.
+  CommandHistory sent_;
+  CommandHistory yaw_rates_;
+  double delay_xy_s_ = 0.0;
+  double delay_z_s_ = 0.0;
+  /// d̂ since arming as learn() learns it: the average, shrunk by its spread.
+  Eigen::Vector3d disturbance_mps2_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d learned_mean_mps2_ = Eigen::Vector3d::Zero();     ///< Its average.
+  Eigen::Vector3d learned_spread_m2ps4_ = Eigen::Vector3d::Zero();  ///< Its spread, per axis.
+  bool airborne_ = false;          ///< Above landed_height_m since arming.
+  double airborne_since_s_ = 0.0;  ///< Since when.
+  double learned_s_ = 0.0;         ///< The time of the last d̂ in disturbance_mps2_.
 };
 
 }  // namespace cbf_teleop
