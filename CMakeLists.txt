@@ -164,7 +164,8 @@ generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
   INCLUDE_DIRS include
-  LIBRARIES ${CBF_TELEOP_CORE_LIBRARIES} cbf_teleop_wrapper
+  LIBRARIES ${CBF_TELEOP_CORE_LIBRARIES} cbf_teleop_wrapper_flight cbf_teleop_wrapper_sim
+            cbf_teleop_wrapper_replay
   CATKIN_DEPENDS ${CBF_TELEOP_ROS_DEPS}
   DEPENDS EIGEN3)
 
@@ -172,23 +173,50 @@ set_target_properties(${CBF_TELEOP_CORE_LIBRARIES} PROPERTIES
   ARCHIVE_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION}
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION})
 
-file(GLOB CBF_TELEOP_WRAPPER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/wrapper/*.cpp)
-if(CBF_TELEOP_WRAPPER_SOURCES)
-  add_library(cbf_teleop_wrapper ${CBF_TELEOP_WRAPPER_SOURCES})
-  target_include_directories(cbf_teleop_wrapper PUBLIC include ${catkin_INCLUDE_DIRS})
-  target_link_libraries(cbf_teleop_wrapper cbf_teleop_sim yaml-cpp ${catkin_LIBRARIES})
-  add_dependencies(cbf_teleop_wrapper ${PROJECT_NAME}_generate_messages_cpp
-    ${catkin_EXPORTED_TARGETS})
-endif()
+# Three ROS wrapper libraries, as the ROS-free ones: each on the one before it and never the other
+# way (scripts/test.sh checks the #includes and what rectifier_node links):
+#  * cbf_teleop_wrapper_flight (src/wrapper/flight): what the flight nodes need: the node's
+#    configuration, message conversions, the rectifier node, markers, the joystick reader;
+#  * cbf_teleop_wrapper_sim (src/wrapper/sim): the simulator and pilot nodes and the closed-loop
+#    tools' configuration, on the harness (cbf_teleop_sim);
+#  * cbf_teleop_wrapper_replay (src/wrapper/replay): the offline replay of a bag and vehicle
+#    identification from one, on the analysis.
+function(cbf_teleop_add_wrapper_library name folder)
+  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/wrapper/${folder}/*.cpp)
+  add_library(${name} ${sources})
+  target_include_directories(${name} PUBLIC include ${catkin_INCLUDE_DIRS})
+  target_link_libraries(${name} ${ARGN})
+  add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
+endfunction()
+cbf_teleop_add_wrapper_library(cbf_teleop_wrapper_flight flight
+                               cbf_teleop_core yaml-cpp ${catkin_LIBRARIES})
+cbf_teleop_add_wrapper_library(cbf_teleop_wrapper_sim sim
+                               cbf_teleop_wrapper_flight cbf_teleop_sim)
+cbf_teleop_add_wrapper_library(cbf_teleop_wrapper_replay replay
+                               cbf_teleop_wrapper_flight cbf_teleop_analysis)
 
-# One executable per file in src/nodes and src/tools; each is a thin main().
-file(GLOB CBF_TELEOP_EXECUTABLES CONFIGURE_DEPENDS
+# One executable per file in src/nodes and src/tools, each a thin main(), linked to the wrapper
+# library it needs: the flight nodes never link the simulator.
+function(cbf_teleop_add_executables library)
+  foreach(path ${ARGN})
+    get_filename_component(name ${path} NAME_WE)
+    add_executable(${name} ${PROJECT_SOURCE_DIR}/src/${path}.cpp)
+    target_link_libraries(${name} ${library})
+    install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  endforeach()
+endfunction()
+cbf_teleop_add_executables(cbf_teleop_wrapper_flight nodes/rectifier_node nodes/joystick_node)
+cbf_teleop_add_executables(cbf_teleop_wrapper_sim nodes/quadrotor_sim_node nodes/pilot_node
+                           tools/falsify tools/envelope)
+cbf_teleop_add_executables(cbf_teleop_wrapper_replay tools/rectifier_replay tools/identify_vehicle)
+# A main() in src/nodes or src/tools that is in none of the lists above would not be built.
+file(GLOB CBF_TELEOP_MAINS CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/src/nodes/*.cpp ${PROJECT_SOURCE_DIR}/src/tools/*.cpp)
-foreach(src ${CBF_TELEOP_EXECUTABLES})
+foreach(src ${CBF_TELEOP_MAINS})
   get_filename_component(name ${src} NAME_WE)
-  add_executable(${name} ${src})
-  target_link_libraries(${name} cbf_teleop_wrapper)
-  install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
+  if(NOT TARGET ${name})
+    message(FATAL_ERROR "${src}: add it to a cbf_teleop_add_executables() list")
+  endif()
 endforeach()
 # The closed-loop tools read the package's configuration files from here unless told otherwise.
 foreach(tool falsify envelope)
@@ -196,8 +224,9 @@ foreach(tool falsify envelope)
 endforeach()
 
 cbf_teleop_add_benchmarks()
-cbf_teleop_add_fuzzers(cbf_teleop_wrapper fuzz_qp fuzz_joystick_map fuzz_js_event fuzz_config
-                       fuzz_bag)
+cbf_teleop_add_fuzzers(cbf_teleop_core fuzz_qp fuzz_joystick_map)
+cbf_teleop_add_fuzzers(cbf_teleop_wrapper_flight fuzz_js_event fuzz_config)
+cbf_teleop_add_fuzzers(cbf_teleop_wrapper_replay fuzz_bag)
 # The bare relay bench/node_latency.py measures rectifier_node against (a Twist per pose).
 add_executable(bench_relay_node bench/relay_node.cpp)
 target_include_directories(bench_relay_node PRIVATE ${catkin_INCLUDE_DIRS})
@@ -217,13 +246,21 @@ endif()
 if(CATKIN_ENABLE_TESTING)
   cbf_teleop_add_core_tests(TRUE)
   cbf_teleop_add_qp_kernel_tests(TRUE)
-  file(GLOB CBF_TELEOP_WRAPPER_TESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/wrapper/test_*.cpp)
-  foreach(src ${CBF_TELEOP_WRAPPER_TESTS})
-    get_filename_component(name ${src} NAME_WE)
-    catkin_add_gtest(${name} ${src})
-    target_link_libraries(${name} cbf_teleop_wrapper gtest_main)
-    target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test/support)
-    target_compile_definitions(${name} PRIVATE CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  # One gtest per test/wrapper/<dir>/test_*.cpp, linked to that folder's wrapper library (the
+  # replay's tests record their bags from simulated flights).
+  foreach(entry flight:cbf_teleop_wrapper_flight sim:cbf_teleop_wrapper_sim
+                replay:cbf_teleop_wrapper_replay,cbf_teleop_sim)
+    string(REGEX REPLACE ":.*" "" dir "${entry}")
+    string(REGEX REPLACE ".*:" "" libraries "${entry}")
+    string(REPLACE "," ";" libraries "${libraries}")
+    file(GLOB tests CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/wrapper/${dir}/test_*.cpp)
+    foreach(src ${tests})
+      get_filename_component(name ${src} NAME_WE)
+      catkin_add_gtest(${name} ${src})
+      target_link_libraries(${name} ${libraries} gtest_main)
+      target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test/support)
+      target_compile_definitions(${name} PRIVATE CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    endforeach()
   endforeach()
   find_package(rostest REQUIRED)
   # rostest nodes (test/ros/*_node.cpp: gtest executables started by a .test file).
@@ -231,7 +268,7 @@ if(CATKIN_ENABLE_TESTING)
   foreach(src ${CBF_TELEOP_ROSTEST_NODES})
     get_filename_component(name ${src} NAME_WE)
     add_rostest_gtest(${name} test/ros/${name}.test ${src})
-    target_link_libraries(${name} cbf_teleop_wrapper)
+    target_link_libraries(${name} cbf_teleop_wrapper_flight)
   endforeach()
   # Plain .test files (python test nodes, launch-file checks) that have no gtest node of their own.
   file(GLOB CBF_TELEOP_ROSTESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/ros/*.test)

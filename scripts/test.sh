@@ -10,7 +10,7 @@ source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
 cbf_install_deps
 
-echo "== the ROS-free libraries: no ROS include, each only on the ones below it, then plain CMake"
+echo "== the libraries: no ROS include in the ROS-free ones, each only on the ones below it; plain CMake"
 ros_free=()
 for lib in core analysis sim; do
   ros_free+=("$CBF_SRC/include/cbf_teleop/$lib" "$CBF_SRC/src/$lib")
@@ -29,12 +29,32 @@ if grep -rnE '#include *"cbf_teleop/(analysis|sim)/' "$CBF_SRC/include/cbf_teleo
   echo "a library includes one that depends on it (above): core <- analysis <- sim" >&2
   exit 1
 fi
+# The same for the ROS wrapper: the flight nodes' library (wrapper/flight) never includes the
+# harness or the other wrapper libraries; the replay's never the harness.
+if grep -rnE '#include *"cbf_teleop/(sim|wrapper/sim|wrapper/replay)/' \
+     "$CBF_SRC/include/cbf_teleop/wrapper/flight" "$CBF_SRC/src/wrapper/flight" ||
+   grep -rnE '#include *"cbf_teleop/(sim|wrapper/sim)/' "$CBF_SRC/include/cbf_teleop/wrapper/replay" \
+     "$CBF_SRC/src/wrapper/replay"; then
+  echo "a wrapper library includes the harness or one that depends on it (above):" \
+    "wrapper/flight <- wrapper/sim, wrapper/replay" >&2
+  exit 1
+fi
 cmake -S "$CBF_SRC" -B "$CBF_WS/core_only" -DCBF_TELEOP_CORE_ONLY=ON -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$CBF_WS/core_only" -j"$CBF_JOBS" --target cbf_teleop_core cbf_teleop_analysis \
   cbf_teleop_sim
 
 echo "== catkin package: build, gtests, rostests"
 cbf_build
+# What the flight nodes load, the libraries they need and theirs in turn: the flight wrapper on the
+# flight code, never the harness (cbf_teleop_sim) nor the sim or replay wrappers.
+for exe in rectifier_node joystick_node; do
+  loaded="$(ldd "$CBF_WS/devel/lib/cbf_teleop/$exe")"
+  if ! grep -q 'libcbf_teleop_wrapper_flight\.so' <<<"$loaded" ||
+     grep -E 'libcbf_teleop_(sim|wrapper_sim|wrapper_replay)\.so' <<<"$loaded"; then
+    echo "$exe must load libcbf_teleop_wrapper_flight and none of the libraries above" >&2
+    exit 1
+  fi
+done
 rm -rf "$CBF_WS/build/test_results"
 cbf_source
 set +e

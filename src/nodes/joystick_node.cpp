@@ -17,7 +17,7 @@
 #include <cstring>
 #include <string>
 
-#include "cbf_teleop/wrapper/joystick_reader.h"
+#include "cbf_teleop/wrapper/flight/joystick_reader.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "joystick_node");

@@ -2,8 +2,8 @@
 // pilot_node: a scripted pilot that publishes `joy` like a gamepad.
 #include <ros/ros.h>
 
-#include "cbf_teleop/wrapper/pilot_node.h"
-#include "cbf_teleop/wrapper/ros_params.h"
+#include "cbf_teleop/wrapper/flight/ros_params.h"
+#include "cbf_teleop/wrapper/sim/pilot_node.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "pilot_node");

@@ -2,8 +2,8 @@
 // quadrotor_sim_node: a simulated Crazyflie behind crazyflie_ros' cmd_vel interface, with mocap.
 #include <ros/ros.h>
 
-#include "cbf_teleop/wrapper/ros_params.h"
-#include "cbf_teleop/wrapper/sim_node.h"
+#include "cbf_teleop/wrapper/flight/ros_params.h"
+#include "cbf_teleop/wrapper/sim/sim_node.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "quadrotor_sim_node");

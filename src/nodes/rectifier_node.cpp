@@ -12,9 +12,9 @@
 #include <csignal>
 #include <thread>
 
-#include "cbf_teleop/wrapper/config.h"
-#include "cbf_teleop/wrapper/rectifier_node.h"
-#include "cbf_teleop/wrapper/ros_params.h"
+#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/rectifier_node.h"
+#include "cbf_teleop/wrapper/flight/ros_params.h"
 
 namespace {
 

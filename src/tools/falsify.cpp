@@ -13,8 +13,8 @@
 #include <vector>
 
 #include "cbf_teleop/sim/falsifier.h"
-#include "cbf_teleop/wrapper/closed_loop_config.h"
-#include "cbf_teleop/wrapper/config.h"
+#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/sim/closed_loop_config.h"
 
 namespace {
 

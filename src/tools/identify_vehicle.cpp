@@ -11,9 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/wrapper/config.h"
-#include "cbf_teleop/wrapper/identification_bag.h"
-#include "cbf_teleop/wrapper/yaml_reader.h"
+#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/yaml_reader.h"
+#include "cbf_teleop/wrapper/replay/identification_bag.h"
 
 namespace {
 

@@ -25,8 +25,8 @@
 #include <vector>
 
 #include "cbf_teleop/RectifierStatus.h"
-#include "cbf_teleop/wrapper/config.h"
-#include "cbf_teleop/wrapper/replay.h"
+#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/replay/replay.h"
 
 namespace {
 

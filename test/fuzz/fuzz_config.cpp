@@ -13,7 +13,7 @@
 #include <cstdlib>
 #include <string>
 
-#include "cbf_teleop/wrapper/config.h"
+#include "cbf_teleop/wrapper/flight/config.h"
 
 namespace {
 

@@ -12,7 +12,7 @@
 #include <cstring>
 
 #include "cbf_teleop/core/joystick_map.h"
-#include "cbf_teleop/wrapper/joystick_reader.h"
+#include "cbf_teleop/wrapper/flight/joystick_reader.h"
 
 namespace {
 

@@ -1,0 +1,45 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/sim/closed_loop.h"
+#include "cbf_teleop/sim/perturbation.h"
+#include "cbf_teleop/sim/pilot.h"
+#include "cbf_teleop/wrapper/flight/yaml_reader.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+
+/// The lock-step flight sim.launch flies, from the package's parameter files in `config_dir`
+/// merged as the launch files merge them: rectifier_node's crazyflie2.yaml, rectifier.yaml,
+/// joystick/xbox360.yaml and scenarios/<scenario>.yaml; quadrotor_sim_node's sim.yaml and the
+/// scenario (its obstacles) with sim.launch's start point (box (0, 0), tube (0.7, 0), obstacle
+/// (0.73, 0), on the floor); pilot_node's vehicle, joystick and scenario with `profile` and
+/// `seed` (a script profile starts with an empty script: set ClosedLoopConfig::pilot.script).
+/// The pilot does not land (pilot.duration_s = +∞); duration_s is left at 60 s. Every error as
+/// "file or key: rule"; *out is complete only when the list is empty.
+std::vector<std::string> loadClosedLoopConfig(const std::string& config_dir,
+                                              const std::string& scenario, PilotProfile profile,
+                                              std::uint64_t seed, ClosedLoopConfig* out);
+
+/// Reads a stick script, a list of maps {duration_s, roll, pitch, yaw, thrust} under `key`
+/// (StickSegment's fields and ranges), reporting errors by key.
+std::vector<StickSegment> readStickScript(YamlReader& parent, const std::string& key);
+
+/// Writes `script` as such a list (every number to 17 significant digits: reads back exactly).
+void emitStickScript(const std::vector<StickSegment>& script, YAML::Emitter* out);
+
+/// Reads a Perturbation from a map of its field names (trim_rad and wind_mps2 as [x, y]); every
+/// field is required. Validates it.
+Perturbation readPerturbation(YamlReader& reader);
+
+/// Writes `p` as such a map, exactly.
+void emitPerturbation(const Perturbation& p, YAML::Emitter* out);
+
+}  // namespace wrapper
+}  // namespace cbf_teleop

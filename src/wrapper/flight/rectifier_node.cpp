@@ -1,0 +1,488 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/wrapper/flight/rectifier_node.h"
+
+#include <geometry_msgs/TransformStamped.h>
+#include <geometry_msgs/Twist.h>
+#include <std_msgs/String.h>
+
+#include <algorithm>
+#include <chrono>
+#include <limits>
+
+#include "cbf_teleop/wrapper/flight/conversions.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+
+RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeConfig& config,
+                             const std::string& config_yaml)
+    : config_(config),
+      nh_(nh),
+      pnh_(pnh),
+      diagnostics_(nh, pnh),
+      core_(config.rectifier.rectifier, config.rectifier.barriers, config.rectifier.estimator,
+            config.supervisor, config.rectifier.latency_compensation_s) {
+  cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 1);
+  // A deep queue: a recorder stalled for a moment must not lose ticks, or the bag cannot be
+  // replayed exactly past them (rectifier_replay needs every armed tick's status).
+  status_pub_ = pnh_.advertise<cbf_teleop::RectifierStatus>("status", 100);
+  config_pub_ = pnh_.advertise<std_msgs::String>("config", 1, true);
+  std_msgs::String config_msg;
+  config_msg.data = config_yaml;
+  config_pub_.publish(config_msg);
+
+  const ros::TransportHints hints = ros::TransportHints().tcpNoDelay();
+  // Every joy message must reach the callback (which keeps the latest and ORs the buttons), or
+  // a short press could be lost in the transport queue and a bag would not replay exactly.
+  joy_sub_ = nh_.subscribe("joy", 10, &RectifierNode::joyCallback, this, hints);
+  if (config_.pose_from_tf) {
+    tf_buffer_ = std::make_unique<tf2_ros::Buffer>();
+    tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_buffer_);
+  } else {
+    // Several poses may arrive between two steps; every one is fused, so keep a few.
+    pose_sub_ = nh_.subscribe("pose", 10, &RectifierNode::poseCallback, this, hints);
+  }
+
+  diagnostics_.setHardwareID("crazyflie");
+  joy_rate_min_hz_ = 1.0 / config_.supervisor.joy_timeout_s;
+  joy_rate_max_hz_ = 1000.0;
+  pose_rate_min_hz_ = 1.0 / config_.supervisor.pose_timeout_s;
+  pose_rate_max_hz_ = 2000.0;
+  joy_rate_ = std::make_unique<diagnostic_updater::FrequencyStatus>(
+      diagnostic_updater::FrequencyStatusParam(&joy_rate_min_hz_, &joy_rate_max_hz_), "joy rate");
+  pose_rate_ = std::make_unique<diagnostic_updater::FrequencyStatus>(
+      diagnostic_updater::FrequencyStatusParam(&pose_rate_min_hz_, &pose_rate_max_hz_),
+      "pose rate");
+  diagnostics_.add(*joy_rate_);
+  diagnostics_.add(*pose_rate_);
+  diagnostics_.add("rectifier", this, &RectifierNode::diagnose);
+  diagnostics_.add("driver and gamepad", this, &RectifierNode::diagnoseFlightDay);
+
+  if (!config_.link_topic.empty()) {
+    link_sub_ = nh_.subscribe(config_.link_topic, 1, &RectifierNode::linkCallback, this, hints);
+  }
+  if (!config_.emergency_service.empty()) {
+    emergency_ =
+        std::make_unique<BackgroundServiceCall>(nh_.resolveName(config_.emergency_service));
+  }
+
+  markers_ =
+      std::make_unique<MarkerPublisher>(pnh_, config_.world_frame, config_.marker_rate_hz,
+                                        config_.rectifier.constraints, config_.rectifier.barriers);
+  timer_ =
+      nh_.createTimer(ros::Duration(1.0 / config_.rate_hz), &RectifierNode::timerCallback, this);
+  ROS_INFO("rectifier_node: scenario '%s' with %zu barriers, %s at %.0f Hz; DISARMED",
+           config_.rectifier.scenario_name.c_str(), config_.rectifier.barriers.size(),
+           config_.trigger_on_pose ? "timer + every pose" : "timer", config_.rate_hz);
+}
+
+void RectifierNode::joyCallback(const sensor_msgs::Joy::ConstPtr& msg) {
+  ++joy_received_;
+  ++joy_received_this_tick_;
+  last_joy_seq_ = msg->header.seq;
+  const JoystickReading reading =
+      mapJoystick(config_.joystick, msg->axes.data(), static_cast<int>(msg->axes.size()),
+                  msg->buttons.data(), static_cast<int>(msg->buttons.size()));
+  const ros::Time clock = ros::Time::now();
+  const double received_s = step_clock_.update(clock.toSec());
+  const ros::Time received = rosStamp(clock, received_s);
+  if (!core_.receiveJoystick(reading, received_s)) {
+    ++rejected_joy_;
+    ROS_WARN_THROTTLE(1.0, "rectifier_node: joystick message rejected: %s (axes %zu, buttons %zu)",
+                      reading.message, msg->axes.size(), msg->buttons.size());
+    return;
+  }
+  joy_receive_time_ = received;
+  joy_stamp_ = msg->header.stamp;
+  joy_rate_->tick();
+}
+
+void RectifierNode::poseCallback(const geometry_msgs::PoseStamped::ConstPtr& msg) {
+  if (num_pending_poses_ == kPoseQueue) {
+    std::rotate(pending_poses_.begin(), pending_poses_.begin() + 1, pending_poses_.end());
+    --num_pending_poses_;
+    ++dropped_poses_;
+  }
+  pending_poses_[num_pending_poses_++] =
+      PendingPose{msg->header.stamp, msg->header.seq, toEigen(msg->pose.position),
+                  toEigen(msg->pose.orientation)};
+  pose_rate_->tick();
+  if (config_.trigger_on_pose) step(ros::Time::now());
+}
+
+void RectifierNode::linkCallback(const topic_tools::ShapeShifter::ConstPtr& /*msg*/) {
+  has_link_message_ = true;
+  link_message_time_ = ros::Time::now();
+}
+
+LinkObservation RectifierNode::observeLink(const ros::Time& now) const {
+  LinkObservation link;
+  link.checked = config_.link_check;
+  link.cmd_subscribers = static_cast<int>(cmd_pub_.getNumSubscribers());
+  link.message_required = !config_.link_topic.empty();
+  link.message_age_s = has_link_message_ ? std::max(0.0, (now - link_message_time_).toSec())
+                                         : std::numeric_limits<double>::infinity();
+  return link;
+}
+
+void RectifierNode::publishZeroOnExit() {
+  timer_.stop();
+  ROS_INFO("rectifier_node: shutting down: zero thrust on %s for %.2f s",
+           cmd_pub_.getTopic().c_str(), config_.shutdown_zero_s);
+  const geometry_msgs::Twist zero;
+  ros::WallRate rate(config_.rate_hz);
+  const ros::WallTime end = ros::WallTime::now() + ros::WallDuration(config_.shutdown_zero_s);
+  while (ros::WallTime::now() < end) {
+    cmd_pub_.publish(zero);
+    rate.sleep();
+  }
+}
+
+void RectifierNode::timerCallback(const ros::TimerEvent& event) {
+  const double period_s = 1.0 / config_.rate_hz;
+  if (event.profile.last_duration.toSec() > period_s) ++overruns_;
+  const ros::Time clock = ros::Time::now();
+  // With trigger: pose the poses step the node and the timer is the heartbeat: it steps only
+  // when no step has run for 1.5 periods (mocap late or lost), so that stale input still fails
+  // safe on time, without a second step for every pose (1.5: a pose a little late under load
+  // is not stepped twice; a clock that went back, e.g. simulated time restarted, steps).
+  const bool pose_steps = config_.trigger_on_pose && !config_.pose_from_tf;
+  if (!pose_steps || clock < last_step_clock_ ||
+      (clock - last_step_clock_).toSec() >= 1.5 * period_s) {
+    step(clock);
+  }
+  diagnostics_.update();
+}
+
+void RectifierNode::lookupTfPose() {
+  geometry_msgs::TransformStamped tf;
+  try {
+    tf = tf_buffer_->lookupTransform(config_.world_frame, config_.vehicle_frame, ros::Time(0));
+  } catch (const tf2::TransformException& e) {
+    ROS_WARN_THROTTLE(1.0, "rectifier_node: no pose from tf (%s -> %s): %s",
+                      config_.world_frame.c_str(), config_.vehicle_frame.c_str(), e.what());
+    return;
+  }
+  if (tf.header.stamp <= last_tf_stamp_) return;
+  last_tf_stamp_ = tf.header.stamp;
+  const auto& t = tf.transform.translation;
+  pending_poses_[0] = PendingPose{tf.header.stamp, 0, Eigen::Vector3d(t.x, t.y, t.z),
+                                  toEigen(tf.transform.rotation)};
+  num_pending_poses_ = 1;
+  pose_rate_->tick();
+}
+
+void RectifierNode::fusePendingPoses(double t_s) {
+  for (int i = 0; i < num_pending_poses_; ++i) {
+    const PendingPose& p = pending_poses_[i];
+    const PoseCheck check =
+        core_.addPose(step_clock_.toStepTime(p.stamp.toSec()), p.position_m, p.orientation, t_s);
+    ++poses_fused_;
+    last_pose_seq_ = p.seq;
+    if (check == PoseCheck::kAccepted) {
+      last_pose_stamp_ = p.stamp;
+    } else {
+      ++rejected_poses_;
+      ROS_WARN_THROTTLE(1.0, "rectifier_node: pose rejected: %s", toString(check));
+    }
+  }
+  num_pending_poses_ = 0;
+}
+
+void RectifierNode::step(const ros::Time& clock) {
+  // The node's clock, kept running through backward jumps (StepClock); no message moves it. A
+  // pose stamped more than max_stamp_lead_s after it is rejected (a wrong mocap clock), so one
+  // bad stamp can neither freeze the failsafes' timers nor age every later pose. The step is
+  // timed at the clock or, when the clock is late, at the newest pose (at most the lead ahead).
+  const double t_clock_s = step_clock_.update(clock.toSec());
+  if (step_clock_.backwardJumps() != clock_jumps_logged_) {
+    clock_jumps_logged_ = step_clock_.backwardJumps();
+    ROS_WARN_THROTTLE(1.0,
+                      "rectifier_node: ROS time jumped backwards (%ld times so far); the step "
+                      "clock runs on, %.3f s ahead of it",
+                      clock_jumps_logged_, step_clock_.offsetS());
+  }
+  if (config_.pose_from_tf) lookupTfPose();
+  fusePendingPoses(t_clock_s);
+
+  link_ = observeLink(clock);
+  core_.setLink(link_);
+  const auto start = std::chrono::steady_clock::now();
+  const SupervisedStep& step = core_.step(t_clock_s);
+  const double step_time_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  max_step_time_s_ = std::max(max_step_time_s_, step_time_s);
+  const SupervisorDecision& out = *step.decision;
+
+  cmd_pub_.publish(toTwist(out.command, config_.trim));
+
+  relaxed_steps_ += out.qp_relaxed ? 1 : 0;
+  failed_steps_ += out.rectifier_failed ? 1 : 0;
+  logEvents(out);
+  // The zero thrust is already published; the call runs on its own thread.
+  if (out.mode == FlightMode::kEmergency && emergency_) emergency_->request();
+  logLinkAndEmergency(out);
+  const ros::Time now = rosStamp(clock, step.t_s);
+  last_step_stamp_ = now;
+  publishStatus(now, step, step_time_s);
+  markers_->update(now, step.state, step.result, out, core_.expertise().value());
+  last_step_clock_ = clock;
+  ++tick_;
+  joy_received_this_tick_ = 0;
+}
+
+ros::Time RectifierNode::rosStamp(const ros::Time& clock, double t_s) const {
+  // The stamp t_s came from (the clock, the newest pose or the previous step) while no backward
+  // jump has offset the step clock, so a replay reads back the very double the step used;
+  // otherwise t_s itself.
+  if (step_clock_.offsetS() == 0.0) {
+    for (const ros::Time& source : {clock, last_pose_stamp_, last_step_stamp_}) {
+      if (source.toSec() == t_s) return source;
+    }
+  }
+  return ros::Time(t_s);
+}
+
+void RectifierNode::logEvents(const SupervisorDecision& decision) {
+  for (int i = 0; i < decision.num_events; ++i) {
+    const SupervisorEventRecord& e = decision.events[i];
+    switch (e.event) {
+      case SupervisorEvent::kArmed:
+      case SupervisorEvent::kJoystickRecovered:
+      case SupervisorEvent::kDisarmedByButton:
+      case SupervisorEvent::kLanded:
+      case SupervisorEvent::kDescentFinished:
+        ROS_INFO("rectifier_node: %s", e.message);
+        break;
+      case SupervisorEvent::kEmergency:
+        ROS_ERROR("rectifier_node: %s", e.message);
+        break;
+      default:
+        ROS_WARN("rectifier_node: %s", e.message);
+        break;
+    }
+  }
+}
+
+void RectifierNode::logLinkAndEmergency(const SupervisorDecision& decision) {
+  if (!link_logged_ || decision.link != link_state_) {
+    if (linkPresent(decision.link)) {
+      if (link_logged_)
+        ROS_INFO("rectifier_node: link to the vehicle: %s", toString(decision.link));
+    } else {
+      ROS_WARN("rectifier_node: no link to the vehicle: %s; arming is refused",
+               toString(decision.link));
+    }
+    link_state_ = decision.link;
+    link_logged_ = true;
+  }
+  if (!emergency_) return;
+  const BackgroundServiceCall::State state = emergency_->state();
+  if (state != emergency_logged_) {
+    if (state == BackgroundServiceCall::State::kAnswered) {
+      ROS_INFO("rectifier_node: EMERGENCY: %s answered", emergency_->name().c_str());
+    } else if (state != BackgroundServiceCall::State::kCalling) {
+      ROS_ERROR("rectifier_node: EMERGENCY: zero thrust latched; %s: %s",
+                emergency_->name().c_str(), toString(state));
+    }
+    emergency_logged_ = state;
+  }
+  if (state == BackgroundServiceCall::State::kCalling && !emergency_timeout_logged_ &&
+      emergency_->secondsSinceRequest() > config_.emergency_timeout_s) {
+    ROS_ERROR(
+        "rectifier_node: EMERGENCY: zero thrust latched; %s has not answered within %.1f s "
+        "(emergency_timeout_s); the call goes on beside the loop",
+        emergency_->name().c_str(), config_.emergency_timeout_s);
+    emergency_timeout_logged_ = true;
+  }
+}
+
+namespace {
+
+// "arm refused: X" → "X".
+const char* refusalText(ArmRefusal refusal) {
+  const char* text = toString(refusal);
+  const std::string prefix = "arm refused: ";
+  return std::string(text).rfind(prefix, 0) == 0 ? text + prefix.size() : text;
+}
+
+}  // namespace
+
+void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& step,
+                                  double step_time_s) {
+  const SupervisorDecision& d = *step.decision;
+  if (status_pub_.getNumSubscribers() == 0) return;
+  cbf_teleop::RectifierStatus s;
+  s.header.stamp = now;
+  s.header.frame_id = config_.world_frame;
+  s.mode = static_cast<uint8_t>(d.mode);
+  s.mode_name = toString(d.mode);
+  s.reason = d.reason;
+  // A refused arm request shows for a while, so nobody has to catch the one tick it happened.
+  if (d.arm_refusal != ArmRefusal::kNone) {
+    last_refusal_ = d.arm_refusal;
+    last_refusal_time_ = now;
+  }
+  const bool refusal_shown = last_refusal_ != ArmRefusal::kNone &&
+                             d.mode == FlightMode::kDisarmed &&
+                             (now - last_refusal_time_).toSec() < 3.0;
+  if (refusal_shown) {
+    s.reason += std::string("; ") + toString(last_refusal_);
+  } else if (d.not_ready != ArmRefusal::kNone) {
+    s.reason += std::string("; not ready: ") + refusalText(d.not_ready);
+  }
+  if ((refusal_shown ? last_refusal_ : d.not_ready) == ArmRefusal::kNoLink) {
+    s.reason += std::string(" (") + toString(d.link) + ")";
+  }
+  s.joy_stamp = joy_stamp_;
+  s.joy_receive_stamp = joy_receive_time_;
+  s.pose_stamp = last_pose_stamp_;
+  s.joy_age_s = d.joystick_age_s;
+  s.pose_age_s = step.pose_age_s;
+  s.tick = tick_;
+  s.poses_fused = poses_fused_;
+  s.pose_seq = last_pose_seq_;
+  s.joy_received = joy_received_;
+  s.joy_received_this_tick = joy_received_this_tick_;
+  s.joy_seq = last_joy_seq_;
+  // The estimate the step used (predicted to now + latency_compensation_s).
+  s.estimator_initialized = step.estimator_initialized;
+  if (step.estimator_initialized) {
+    const VehicleState& state = step.state;
+    s.position.x = state.position_m.x();
+    s.position.y = state.position_m.y();
+    s.position.z = state.position_m.z();
+    s.velocity.x = state.velocity_mps.x();
+    s.velocity.y = state.velocity_mps.y();
+    s.velocity.z = state.velocity_mps.z();
+    s.yaw_rad = state.yaw_rad;
+    s.tilt_rad = state.tilt_rad;
+  }
+  s.roll_rad = d.command.roll_rad;
+  s.pitch_rad = d.command.pitch_rad;
+  s.yaw_rate_radps = d.command.yaw_rate_radps;
+  s.thrust_pwm = d.command.thrust_pwm;
+  s.thrust_n = pwmToThrust(config_.rectifier.rectifier.thrust_map, d.command.thrust_pwm);
+  const CrazyflieCommand& input = step.rectifier_input;
+  const RectifierParams& rp = config_.rectifier.rectifier;
+  s.barrier_model = rp.barrier_model == BarrierModel::kBraking ? "braking" : "paper_ecbf";
+  s.mocap_latency_s = config_.rectifier.latency_compensation_s;
+  s.radio_latency_s = rp.barrier_model == BarrierModel::kBraking ? rp.braking.radio_latency_s : 0.0;
+  if (step.rectified) {
+    const RectifierResult& r = *step.result;
+    const auto& barriers = core_.rectifier().barriers();
+    s.pilot_roll_rad = input.roll_rad;
+    s.pilot_pitch_rad = input.pitch_rad;
+    s.pilot_thrust_n = r.pilot.thrust_n;
+    s.u.x = r.u_mps2.x();
+    s.u.y = r.u_mps2.y();
+    s.u.z = r.u_mps2.z();
+    s.u_hat.x = r.u_hat_mps2.x();
+    s.u_hat.y = r.u_hat_mps2.y();
+    s.u_hat.z = r.u_hat_mps2.z();
+    s.overridden = r.overridden;
+    s.tilt_clamped = r.tilt_clamped;
+    s.prediction_horizon_xy_s = r.prediction_horizon_xy_s;
+    s.prediction_horizon_z_s = r.prediction_horizon_z_s;
+    s.predicted_position.x = r.predicted_position_m.x();
+    s.predicted_position.y = r.predicted_position_m.y();
+    s.predicted_position.z = r.predicted_position_m.z();
+    s.disturbance.x = r.disturbance_mps2.x();
+    s.disturbance.y = r.disturbance_mps2.y();
+    s.disturbance.z = r.disturbance_mps2.z();
+    s.constraints.resize(r.num_barriers);
+    for (int i = 0; i < r.num_barriers; ++i) {
+      s.constraints[i].name = barriers[i].name;
+      s.constraints[i].h = r.barriers[i].h_m;
+      s.constraints[i].h_dot = r.barriers[i].h_dot_mps;
+      s.constraints[i].multiplier = r.barriers[i].multiplier;
+      s.constraints[i].engaged = r.barriers[i].engaged;
+      s.constraints[i].active = r.barriers[i].active;
+    }
+    s.qp_status = toString(r.qp.status);
+    s.qp_iterations = r.qp.iterations;
+    s.qp_rows = r.num_qp_rows;
+    s.qp_relaxation = r.qp.relaxation;
+  } else {
+    s.qp_status = "not run";
+  }
+  // What the rectifier was given: the pilot's command (yaw rate from the yaw hold) when ARMED,
+  // the failsafe's command in a joystick-lost hold.
+  s.pilot_yaw_rate_radps = input.yaw_rate_radps;
+  s.pilot_thrust_pwm = input.thrust_pwm;
+  s.qp_solve_time_s = step_time_s;
+  const Expertise e = core_.expertise().value();
+  s.expertise_roll_rad2 = e.roll_rad2;
+  s.expertise_pitch_rad2 = e.pitch_rad2;
+  s.expertise_thrust_n2 = e.thrust_n2;
+  s.expertise_acceleration_m2ps4 = e.acceleration_m2ps4;
+  s.expertise_duration_s = e.duration_s;
+  s.link_checked = link_.checked;
+  s.link_cmd_subscribers = link_.cmd_subscribers;
+  s.link_message_required = link_.message_required;
+  s.link_message_age_s = link_.message_age_s;
+  s.link_state = toString(d.link);
+  s.not_ready = d.not_ready == ArmRefusal::kNone ? "" : refusalText(d.not_ready);
+  s.thrust_stick_seen_low = d.thrust_stick_seen_low;
+  s.thrust_slew_limited = d.thrust_slew_limited;
+  if (emergency_) s.emergency_call = toString(emergency_->state());
+  if (emergency_ && emergency_->state() == BackgroundServiceCall::State::kCalling &&
+      emergency_->secondsSinceRequest() > config_.emergency_timeout_s) {
+    s.emergency_call = "no answer within emergency_timeout_s";
+  }
+  status_pub_.publish(s);
+}
+
+void RectifierNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  const FlightMode mode = core_.supervisor().mode();
+  if (mode == FlightMode::kEmergency) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, "EMERGENCY (zero thrust latched)");
+  } else if (mode == FlightMode::kFailsafe) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, core_.supervisor().decision().reason);
+  } else if (failed_steps_ > 0 || overruns_ > 0) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN, "QP failures or loop overruns");
+  } else {
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, toString(mode));
+  }
+  status.add("mode", toString(mode));
+  status.add("relaxed (infeasible) steps", relaxed_steps_);
+  status.add("failed rectifier steps", failed_steps_);
+  status.add("loop overruns", overruns_);
+  status.add("rejected poses", rejected_poses_);
+  status.add("dropped poses", dropped_poses_);
+  status.add("rejected joystick messages", rejected_joy_);
+  status.add("max step time [s]", max_step_time_s_);
+  status.add("backward jumps of ROS time", step_clock_.backwardJumps());
+}
+
+void RectifierNode::diagnoseFlightDay(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  const SupervisorDecision& d = core_.supervisor().decision();
+  std::string problems;
+  auto add = [&problems](const std::string& p) { problems += (problems.empty() ? "" : "; ") + p; };
+  if (!linkPresent(d.link)) add(std::string("no link: ") + toString(d.link));
+  if (emergency_ && config_.link_check && emergency_->checked() && !emergency_->exists()) {
+    add("no service " + emergency_->name());
+  }
+  if (!d.joystick_fresh) {
+    add("gamepad: no valid joy message within joy_timeout_s");
+  } else if (!d.thrust_stick_seen_low && d.mode == FlightMode::kDisarmed) {
+    add("gamepad: no real reading yet (thrust stick never at its bottom; joy reports 0 until a "
+        "stick moves)");
+  }
+  if (problems.empty()) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, "driver linked, gamepad live");
+  } else {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, problems);
+  }
+  status.add("link", toString(d.link));
+  status.add("cmd_vel subscribers", link_.cmd_subscribers);
+  status.add("link topic", config_.link_topic.empty() ? "(none)" : config_.link_topic);
+  status.add("link topic age [s]", link_.message_age_s);
+  status.add("emergency service", emergency_ ? emergency_->name() : "(none)");
+  status.add("emergency service exists", emergency_ && emergency_->exists());
+  status.add("emergency call", emergency_ ? toString(emergency_->state()) : "");
+  status.add("thrust stick seen low", d.thrust_stick_seen_low);
+}
+
+}  // namespace wrapper
+}  // namespace cbf_teleop

@@ -1,0 +1,160 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/wrapper/sim/closed_loop_config.h"
+
+#include <limits>
+
+#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/sim/pilot_node.h"
+#include "cbf_teleop/wrapper/sim/sim_node.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+namespace {
+
+/// Merges the files in order into *merged; false (with the error appended) if one is unreadable.
+bool mergeFiles(const std::string& dir, const std::vector<std::string>& files, YAML::Node* merged,
+                std::vector<std::string>* errors) {
+  *merged = YAML::Node(YAML::NodeType::Map);
+  for (const std::string& f : files) {
+    YAML::Node node;
+    std::string why;
+    if (!loadYamlFile(dir + "/" + f, &node, &why)) {
+      errors->push_back(dir + "/" + f + ": " + why);
+      return false;
+    }
+    *merged = mergeYaml(*merged, node);
+  }
+  return true;
+}
+
+void prefixed(const std::string& prefix, const std::vector<std::string>& from,
+              std::vector<std::string>* to) {
+  for (const std::string& e : from) to->push_back(prefix + e);
+}
+
+}  // namespace
+
+std::vector<std::string> loadClosedLoopConfig(const std::string& config_dir,
+                                              const std::string& scenario, PilotProfile profile,
+                                              std::uint64_t seed, ClosedLoopConfig* out) {
+  std::vector<std::string> errors;
+  const std::string scenario_file = "scenarios/" + scenario + ".yaml";
+  YAML::Node rectifier_tree, sim_tree, pilot_tree;
+  if (!mergeFiles(config_dir,
+                  {"crazyflie2.yaml", "rectifier.yaml", "joystick/xbox360.yaml", scenario_file},
+                  &rectifier_tree, &errors) ||
+      !mergeFiles(config_dir, {"sim.yaml", scenario_file}, &sim_tree, &errors) ||
+      !mergeFiles(config_dir, {"crazyflie2.yaml", "joystick/xbox360.yaml", scenario_file},
+                  &pilot_tree, &errors)) {
+    return errors;
+  }
+  // sim.launch's start points and the pilot's parameters.
+  const Eigen::Vector3d start = scenario == "box"    ? Eigen::Vector3d(0.0, 0.0, 0.0)
+                                : scenario == "tube" ? Eigen::Vector3d(0.7, 0.0, 0.0)
+                                                     : Eigen::Vector3d(0.73, 0.0, 0.0);
+  for (int i = 0; i < 3; ++i) sim_tree["start_m"].push_back(start[i]);
+  sim_tree["start_yaw_deg"] = 0.0;
+  // A script pilot's script is the caller's: load it as bang_bang (no script needed).
+  pilot_tree["pilot"]["profile"] =
+      toString(profile == PilotProfile::kScript ? PilotProfile::kBangBang : profile);
+  pilot_tree["pilot"]["seed"] = static_cast<long long>(seed);
+
+  NodeConfig node;
+  SimNodeConfig sim;
+  PilotNodeConfig pilot;
+  prefixed("rectifier_node: ", loadNodeConfig(rectifier_tree, &node), &errors);
+  prefixed("quadrotor_sim_node: ", loadSimNodeConfig(sim_tree, &sim), &errors);
+  prefixed("pilot_node: ", loadPilotNodeConfig(pilot_tree, &pilot), &errors);
+  if (!errors.empty()) return errors;
+
+  ClosedLoopConfig c;
+  c.sim = sim.sim;
+  c.rectifier = node.rectifier.rectifier;
+  c.barriers = node.rectifier.barriers;
+  c.estimator = node.rectifier.estimator;
+  c.latency_compensation_s = node.rectifier.latency_compensation_s;
+  c.supervisor = node.supervisor;
+  c.joystick = node.joystick;
+  c.pilot = pilot.pilot;
+  c.pilot.profile = profile;
+  c.pilot.duration_s = std::numeric_limits<double>::infinity();
+  c.control_rate_hz = node.rate_hz;
+  c.duration_s = 60.0;
+  c.start_m = sim.start_m;
+  c.start_yaw_rad = sim.start_yaw_rad;
+  if (out != nullptr) *out = std::move(c);
+  return errors;
+}
+
+std::vector<StickSegment> readStickScript(YamlReader& parent, const std::string& key) {
+  std::vector<StickSegment> script;
+  for (YamlReader& item : parent.sequence(key)) {
+    StickSegment s;
+    s.duration_s = item.number("duration_s");
+    s.roll = item.number("roll");
+    s.pitch = item.number("pitch");
+    s.yaw = item.number("yaw");
+    s.thrust = item.number("thrust");
+    item.rejectUnknownKeys();
+    item.failEach(s.validate());
+    script.push_back(s);
+  }
+  return script;
+}
+
+void emitStickScript(const std::vector<StickSegment>& script, YAML::Emitter* out) {
+  *out << YAML::BeginSeq;
+  for (const StickSegment& s : script) {
+    *out << YAML::Flow << YAML::BeginMap << YAML::Key << "duration_s" << YAML::Value << s.duration_s
+         << YAML::Key << "roll" << YAML::Value << s.roll << YAML::Key << "pitch" << YAML::Value
+         << s.pitch << YAML::Key << "yaw" << YAML::Value << s.yaw << YAML::Key << "thrust"
+         << YAML::Value << s.thrust << YAML::EndMap;
+  }
+  *out << YAML::EndSeq;
+}
+
+Perturbation readPerturbation(YamlReader& r) {
+  Perturbation p;
+  p.mocap_latency_s = r.number("mocap_latency_s");
+  p.mocap_rate_hz = r.number("mocap_rate_hz");
+  p.pose_dropout_fraction = r.number("pose_dropout_fraction");
+  p.radio_latency_s = r.number("radio_latency_s");
+  p.latency_config_error_s = r.number("latency_config_error_s");
+  p.mass_scale = r.number("mass_scale");
+  p.thrust_scale = r.number("thrust_scale");
+  p.motor_lag_scale = r.number("motor_lag_scale");
+  p.attitude_time_scale = r.number("attitude_time_scale");
+  p.trim_rad = r.vector2("trim_rad");
+  p.wind_mps2 = r.vector2("wind_mps2");
+  p.mocap_noise_m = r.number("mocap_noise_m");
+  r.rejectUnknownKeys();
+  r.failEach(p.validate());
+  return p;
+}
+
+void emitPerturbation(const Perturbation& p, YAML::Emitter* out) {
+  auto field = [out](const char* key, double value) {
+    *out << YAML::Key << key << YAML::Value << value;
+  };
+  auto pair = [out](const char* key, const Eigen::Vector2d& v) {
+    *out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << v.x() << v.y()
+         << YAML::EndSeq;
+  };
+  *out << YAML::BeginMap;
+  field("mocap_latency_s", p.mocap_latency_s);
+  field("mocap_rate_hz", p.mocap_rate_hz);
+  field("pose_dropout_fraction", p.pose_dropout_fraction);
+  field("radio_latency_s", p.radio_latency_s);
+  field("latency_config_error_s", p.latency_config_error_s);
+  field("mass_scale", p.mass_scale);
+  field("thrust_scale", p.thrust_scale);
+  field("motor_lag_scale", p.motor_lag_scale);
+  field("attitude_time_scale", p.attitude_time_scale);
+  pair("trim_rad", p.trim_rad);
+  pair("wind_mps2", p.wind_mps2);
+  field("mocap_noise_m", p.mocap_noise_m);
+  *out << YAML::EndMap;
+}
+
+}  // namespace wrapper
+}  // namespace cbf_teleop

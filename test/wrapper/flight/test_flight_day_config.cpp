@@ -1,0 +1,77 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+// The node's flight-day keys (issue 13): the shipped file loads them, out-of-range values are
+// rejected by key, and the trims reach cmd_vel only with thrust.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/conversions.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+namespace {
+
+YAML::Node shippedNodeTree() {
+  const std::string dir = std::string(CBF_TELEOP_SOURCE_DIR) + "/config/";
+  YAML::Node tree = YAML::LoadFile(dir + "crazyflie2.yaml");
+  for (const char* f : {"rectifier.yaml", "joystick/xbox360.yaml", "scenarios/box.yaml"}) {
+    tree = mergeYaml(tree, YAML::LoadFile(dir + f));
+  }
+  return tree;
+}
+
+bool has(const std::vector<std::string>& errors, const std::string& text) {
+  for (const std::string& e : errors) {
+    if (e.find(text) != std::string::npos) return true;
+  }
+  return false;
+}
+
+TEST(FlightDayConfig, ShippedFileLoads) {
+  NodeConfig config;
+  const std::vector<std::string> errors = loadNodeConfig(shippedNodeTree(), &config);
+  ASSERT_TRUE(errors.empty()) << errors.front();
+  EXPECT_TRUE(config.link_check);
+  EXPECT_EQ(config.link_topic, "");
+  EXPECT_DOUBLE_EQ(config.emergency_timeout_s, 1.0);
+  EXPECT_DOUBLE_EQ(config.shutdown_zero_s, 0.5);
+  EXPECT_DOUBLE_EQ(config.trim.roll_deg, 0.0);
+  EXPECT_DOUBLE_EQ(config.supervisor.link_timeout_s, 0.5);
+  EXPECT_DOUBLE_EQ(config.supervisor.arm_thrust_slew_pwm_per_s, 120000.0);
+}
+
+TEST(FlightDayConfig, BadValuesAreRejectedByKey) {
+  YAML::Node tree = shippedNodeTree();
+  tree["node"]["link_check"] = "sometimes";
+  tree["node"]["emergency_timeout_s"] = 0.0;
+  tree["node"]["shutdown_zero_s"] = 10.0;
+  tree["node"]["roll_trim_deg"] = 12.0;
+  tree["supervisor"]["link_timeout_s"] = 3.0;
+  tree["vehicle"]["thrust_map"]["pwm_max"] = 65535.0;
+  const std::vector<std::string> e = loadNodeConfig(tree, nullptr);
+  EXPECT_TRUE(has(e, "node.link_check: must be cmd_vel_subscriber or none")) << e.front();
+  EXPECT_TRUE(has(e, "node.emergency_timeout_s: must be in (0, 5]"));
+  EXPECT_TRUE(has(e, "node.shutdown_zero_s: must be in [0.1, 5]"));
+  EXPECT_TRUE(has(e, "node.roll_trim_deg: must be in [-10, 10]"));
+  EXPECT_TRUE(has(e, "supervisor.link_timeout_s: must be in (0, 2]"));
+  EXPECT_TRUE(has(e, "pwm_max: must be at most 60000"));
+}
+
+TEST(FlightDayConfig, TrimsOnlyWithThrust) {
+  const CmdVelTrim trim{1.5, -0.5};
+  const geometry_msgs::Twist zero = toTwist(CrazyflieCommand{}, trim);
+  EXPECT_EQ(zero.linear.x, 0.0);
+  EXPECT_EQ(zero.linear.y, 0.0);
+  const CrazyflieCommand flying{0.0, 0.0, 0.0, 30000.0};
+  const geometry_msgs::Twist t = toTwist(flying, trim);
+  EXPECT_DOUBLE_EQ(t.linear.y, 1.5);   // roll, added as crazyflie_server adds roll_trim
+  EXPECT_DOUBLE_EQ(t.linear.x, -0.5);  // pitch
+  EXPECT_DOUBLE_EQ(t.linear.z, 30000.0);
+}
+
+}  // namespace
+}  // namespace wrapper
+}  // namespace cbf_teleop

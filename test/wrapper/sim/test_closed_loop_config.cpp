@@ -1,0 +1,108 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+// The closed loop the tools fly (falsify, envelope) is the one the shipped files describe, and
+// what they write reads back exactly: GIVEN config/ WHEN loadClosedLoopConfig() loads each
+// scenario THEN it flies (nominal bang_bang: airborne, no crash); stick scripts and perturbations
+// round-trip bit for bit through YAML; pilot_node reads a script and names a bad one by key.
+#include <gtest/gtest.h>
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/sim/falsifier.h"
+#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/sim/closed_loop_config.h"
+#include "cbf_teleop/wrapper/sim/pilot_node.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+namespace {
+
+const std::string kConfigDir = std::string(CBF_TELEOP_SOURCE_DIR) + "/config";
+
+TEST(ClosedLoopConfig, ShippedScenariosLoadAndFly) {
+  for (const char* scenario : {"box", "tube", "obstacle"}) {
+    SCOPED_TRACE(scenario);
+    ClosedLoopConfig c;
+    const std::vector<std::string> errors =
+        loadClosedLoopConfig(kConfigDir, scenario, PilotProfile::kBangBang, 2, &c);
+    ASSERT_TRUE(errors.empty()) << errors.front();
+    EXPECT_EQ(c.pilot.profile, PilotProfile::kBangBang);
+    EXPECT_EQ(c.pilot.seed, 2u);
+    EXPECT_EQ(c.sim.obstacles.size(), std::string(scenario) == "obstacle" ? 1u : 0u);
+    EXPECT_FALSE(c.barriers.empty());
+    c.duration_s = 15.0;
+    const FlightSummary s = runClosedLoop(c);
+    EXPECT_GT(s.airborne_s, 8.0);
+    EXPECT_FALSE(s.crashed) << s.crash;
+  }
+  ClosedLoopConfig c;
+  EXPECT_FALSE(loadClosedLoopConfig(kConfigDir, "cube", PilotProfile::kNovice, 1, &c).empty());
+  EXPECT_FALSE(loadClosedLoopConfig("/nonexistent", "box", PilotProfile::kNovice, 1, &c).empty());
+}
+
+TEST(ClosedLoopConfig, ScriptsAndPerturbationsRoundTripExactly) {
+  const std::vector<StickSegment> script = bangBangScript(5, 20.0);
+  Perturbation p = drawPerturbation(11, issue12PerturbationRanges());
+  YAML::Emitter y;
+  y.SetDoublePrecision(17);
+  y << YAML::BeginMap << YAML::Key << "script" << YAML::Value;
+  emitStickScript(script, &y);
+  y << YAML::Key << "perturbation" << YAML::Value;
+  emitPerturbation(p, &y);
+  y << YAML::EndMap;
+  const YAML::Node root = YAML::Load(y.c_str());
+  std::vector<std::string> errors;
+  YamlReader top(root, "", &errors);
+  const std::vector<StickSegment> back = readStickScript(top, "script");
+  YamlReader pr = top.child("perturbation");
+  const Perturbation q = readPerturbation(pr);
+  ASSERT_TRUE(errors.empty()) << errors.front();
+  ASSERT_EQ(back.size(), script.size());
+  for (std::size_t i = 0; i < script.size(); ++i) {
+    EXPECT_EQ(back[i].duration_s, script[i].duration_s);
+    EXPECT_EQ(back[i].roll, script[i].roll);
+    EXPECT_EQ(back[i].pitch, script[i].pitch);
+    EXPECT_EQ(back[i].yaw, script[i].yaw);
+    EXPECT_EQ(back[i].thrust, script[i].thrust);
+  }
+  EXPECT_EQ(q.format(), p.format());
+  EXPECT_EQ(q.mocap_latency_s, p.mocap_latency_s);
+  EXPECT_EQ(q.trim_rad, p.trim_rad);
+  EXPECT_EQ(q.wind_mps2, p.wind_mps2);
+}
+
+YAML::Node pilotTree() {
+  YAML::Node tree = mergeYaml(YAML::LoadFile(kConfigDir + "/crazyflie2.yaml"),
+                              YAML::LoadFile(kConfigDir + "/joystick/xbox360.yaml"));
+  tree = mergeYaml(tree, YAML::LoadFile(kConfigDir + "/scenarios/tube.yaml"));
+  tree["pilot"]["profile"] = "script";
+  tree["pilot"]["seed"] = 1;
+  return tree;
+}
+
+TEST(PilotNodeConfig, ReadsAStickScriptAndNamesABadOne) {
+  YAML::Node tree = pilotTree();
+  PilotNodeConfig config;
+  std::vector<std::string> errors = loadPilotNodeConfig(tree, &config);
+  ASSERT_EQ(errors.size(), 1u);  // The script profile without a script.
+  EXPECT_NE(errors[0].find("script"), std::string::npos) << errors[0];
+
+  tree["pilot"]["script"] = YAML::Load(
+      "[{duration_s: 0.5, roll: 1, pitch: -1, yaw: 0.5, thrust: 0.3},"
+      " {duration_s: 1.5, roll: 0, pitch: 0, yaw: 0, thrust: 0.9}]");
+  errors = loadPilotNodeConfig(tree, &config);
+  ASSERT_TRUE(errors.empty()) << errors.front();
+  ASSERT_EQ(config.pilot.script.size(), 2u);
+  EXPECT_EQ(config.pilot.script[1].duration_s, 1.5);
+  EXPECT_EQ(config.pilot.script[0].pitch, -1.0);
+
+  tree["pilot"]["script"][1]["thrust"] = 1.5;
+  errors = loadPilotNodeConfig(tree, &config);
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors[0], "pilot.script[1].thrust: must be in [0, 1]");
+}
+
+}  // namespace
+}  // namespace wrapper
+}  // namespace cbf_teleop
