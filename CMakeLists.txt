@@ -195,12 +195,12 @@ cbf_teleop_add_wrapper_library(cbf_teleop_wrapper_sim sim
 cbf_teleop_add_wrapper_library(cbf_teleop_wrapper_replay replay
                                cbf_teleop_wrapper_flight cbf_teleop_analysis)
 
-# One executable per file in src/nodes and src/tools, each a thin main(), linked to the wrapper
-# library it needs: the flight nodes never link the simulator.
+# One executable per src/nodes/<name>_main.cpp and src/tools/<name>_main.cpp, each a thin main(),
+# linked to the wrapper library it needs: the flight nodes never link the simulator.
 function(cbf_teleop_add_executables library)
   foreach(path ${ARGN})
-    get_filename_component(name ${path} NAME_WE)
-    add_executable(${name} ${PROJECT_SOURCE_DIR}/src/${path}.cpp)
+    get_filename_component(name ${path} NAME)
+    add_executable(${name} ${PROJECT_SOURCE_DIR}/src/${path}_main.cpp)
     target_link_libraries(${name} ${library})
     install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
   endforeach()
@@ -213,9 +213,11 @@ cbf_teleop_add_executables(cbf_teleop_wrapper_replay tools/rectifier_replay tool
 file(GLOB CBF_TELEOP_MAINS CONFIGURE_DEPENDS
   ${PROJECT_SOURCE_DIR}/src/nodes/*.cpp ${PROJECT_SOURCE_DIR}/src/tools/*.cpp)
 foreach(src ${CBF_TELEOP_MAINS})
-  get_filename_component(name ${src} NAME_WE)
-  if(NOT TARGET ${name})
-    message(FATAL_ERROR "${src}: add it to a cbf_teleop_add_executables() list")
+  get_filename_component(file ${src} NAME_WE)
+  string(REGEX REPLACE "_main$" "" name ${file})
+  if(name STREQUAL file OR NOT TARGET ${name})
+    message(FATAL_ERROR "${src}: name it <executable>_main.cpp and add it to a "
+                        "cbf_teleop_add_executables() list")
   endif()
 endforeach()
 # The closed-loop tools read the package's configuration files from here unless told otherwise.
