@@ -26,7 +26,7 @@
 
 #include "cbf_teleop/RectifierStatus.h"
 #include "cbf_teleop/wrapper/flight/config.h"
-#include "cbf_teleop/wrapper/replay/replay.h"
+#include "cbf_teleop/wrapper/replay/bag_replay.h"
 
 namespace {
 

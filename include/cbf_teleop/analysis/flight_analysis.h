@@ -19,7 +19,7 @@
 // The analysis of a flight, one control step at a time: what the rectifier saw and decided at
 // each step (ReplayRow) summed up into closest approaches, time in violation, overrides and the
 // expertise of eq. (21) (FlightAnalyzer → ReplaySummary). The offline replay
-// (wrapper/replay/replay.h) fills the rows from a bag; nothing here knows where they come from.
+// (wrapper/replay/bag_replay.h) fills the rows from a bag; nothing here knows where they come from.
 // Offline only: allocates.
 
 namespace cbf_teleop {

@@ -30,9 +30,10 @@
 #include "cbf_teleop/core/state_estimator.h"
 #include "cbf_teleop/sim/pilot.h"
 #include "cbf_teleop/sim/quadrotor_sim.h"
+#include "cbf_teleop/wrapper/flight/atomic_file_writer.h"
 #include "cbf_teleop/wrapper/flight/config.h"
 #include "cbf_teleop/wrapper/flight/conversions.h"
-#include "cbf_teleop/wrapper/replay/replay.h"
+#include "cbf_teleop/wrapper/replay/bag_replay.h"
 #include "cbf_teleop/wrapper/replay/replay_writers.h"
 
 namespace cbf_teleop {

@@ -16,7 +16,7 @@
 #include "cbf_teleop/core/expertise.h"
 #include "cbf_teleop/core/flight_supervisor.h"
 #include "cbf_teleop/core/rectifier.h"
-#include "cbf_teleop/wrapper/replay/replay.h"
+#include "cbf_teleop/wrapper/replay/replay_types.h"
 
 // Reading a bag for the replay (BagReplay): the recorded messages of the replayed topics as
 // compact samples, checked for topic and type, and the sequence-number lookups that tie a

@@ -9,8 +9,8 @@
 #include <vector>
 
 #include "cbf_teleop/wrapper/flight/config.h"
-#include "cbf_teleop/wrapper/replay/replay.h"
 #include "cbf_teleop/wrapper/replay/replay_bag.h"
+#include "cbf_teleop/wrapper/replay/replay_types.h"
 
 namespace cbf_teleop {
 namespace wrapper {

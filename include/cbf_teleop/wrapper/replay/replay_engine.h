@@ -4,9 +4,9 @@
 #include <functional>
 
 #include "cbf_teleop/analysis/flight_analysis.h"
-#include "cbf_teleop/wrapper/replay/replay.h"
 #include "cbf_teleop/wrapper/replay/replay_bag.h"
 #include "cbf_teleop/wrapper/replay/replay_config.h"
+#include "cbf_teleop/wrapper/replay/replay_types.h"
 
 // The replay engine behind BagReplay::run(): rectifier_node's step (the same
 // SupervisedRectifier, fed the same inputs at the same times) re-run on a bag's samples, compared

@@ -2,15 +2,14 @@
 #pragma once
 
 #include <iosfwd>
-#include <memory>
 #include <string>
 #include <vector>
 
 #include "cbf_teleop/analysis/flight_analysis.h"
-#include "cbf_teleop/wrapper/replay/replay.h"
+#include "cbf_teleop/wrapper/replay/replay_types.h"
 
-// What the offline replay writes: the CSV of its rows, the YAML summary, the text report for
-// people, and the atomic file writer that puts them on disk.
+// What the offline replay writes: the CSV of its rows, the YAML summary and the text report for
+// people (rectifier_replay puts them on disk with AtomicFileWriter).
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -30,30 +29,6 @@ void writeReplayCsvRow(std::ostream& out, const ReplayRow& row,
 std::string replayReportYaml(const ReplayReport& report, const ReplayOptions& options);
 /// A few lines for people: the comparison verdict (and first mismatch), the summary.
 std::string formatReplayReport(const ReplayReport& report);
-
-/// Writes a file by writing `path`.tmp.<pid> and renaming it on commit(), so that a failed run
-/// never leaves a half-written file under the real name (the temporary is removed).
-class AtomicFileWriter {
- public:
-  explicit AtomicFileWriter(std::string path);
-  ~AtomicFileWriter();
-  AtomicFileWriter(const AtomicFileWriter&) = delete;
-  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
-
-  /// False (and a message in error()) when the temporary file cannot be created.
-  bool open();
-  std::ostream& stream();
-  /// Flushes, closes and renames; false (temporary removed, error() set) on any failure.
-  bool commit();
-  const std::string& error() const { return error_; }
-
- private:
-  std::string path_;
-  std::string temp_path_;
-  std::unique_ptr<std::ofstream> file_;
-  bool committed_ = false;
-  std::string error_;
-};
 
 }  // namespace wrapper
 }  // namespace cbf_teleop

@@ -1,7 +1,7 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 // BagReplay: reads the bag (replay_bag.cpp), picks the configuration (replay_config.cpp) and
 // runs the replay engine (replay_engine.cpp) on them.
-#include "cbf_teleop/wrapper/replay/replay.h"
+#include "cbf_teleop/wrapper/replay/bag_replay.h"
 
 #include <chrono>
 #include <utility>
@@ -21,26 +21,6 @@ double secondsSince(Clock::time_point start) {
 }
 
 }  // namespace
-
-const char* toString(ReplayError error) {
-  switch (error) {
-    case ReplayError::kNone:
-      return "none";
-    case ReplayError::kMissingFile:
-      return "missing file";
-    case ReplayError::kCorruptBag:
-      return "corrupt bag";
-    case ReplayError::kMissingTopic:
-      return "missing topic";
-    case ReplayError::kWrongType:
-      return "wrong message type";
-    case ReplayError::kBadConfig:
-      return "bad configuration";
-    case ReplayError::kUnsupported:
-      return "unsupported";
-  }
-  return "unknown";
-}
 
 struct BagReplay::Impl {
   ReplayOptions options;
