@@ -235,6 +235,12 @@ JoystickReading mapJoystick(const JoystickMapping& mapping, const float* axes, i
   return r;
 }
 
+JoystickReading mapJoystick(const JoystickMapping& mapping, const std::vector<float>& axes,
+                            const std::vector<std::int32_t>& buttons) {
+  return mapJoystick(mapping, axes.data(), static_cast<int>(axes.size()), buttons.data(),
+                     static_cast<int>(buttons.size()));
+}
+
 bool encodeJoystick(const JoystickMapping& mapping, const CrazyflieCommand& command, bool arm,
                     bool disarm, bool emergency, float* axes, int num_axes, std::int32_t* buttons,
                     int num_buttons) {

@@ -25,10 +25,7 @@ struct Pad {
   std::vector<float> axes;
   std::vector<std::int32_t> buttons;
   Pad(int num_axes, int num_buttons) : axes(num_axes, 0.0f), buttons(num_buttons, 0) {}
-  JoystickReading read(const JoystickMapping& m) const {
-    return mapJoystick(m, axes.data(), static_cast<int>(axes.size()), buttons.data(),
-                       static_cast<int>(buttons.size()));
-  }
+  JoystickReading read(const JoystickMapping& m) const { return mapJoystick(m, axes, buttons); }
 };
 
 // crazyflie_demo's quadrotor_teleop with xbox360.launch, typed in from the launch file

@@ -24,9 +24,7 @@ void fail(const char* what) {
 constexpr std::uint8_t kJsEventInit = 0x80;  // linux/joystick.h JS_EVENT_INIT
 
 void decode(const cbf_teleop::JoystickMapping& m, const cbf_teleop::wrapper::JoystickState& s) {
-  const cbf_teleop::JoystickReading r =
-      cbf_teleop::mapJoystick(m, s.axes.data(), static_cast<int>(s.axes.size()), s.buttons.data(),
-                              static_cast<int>(s.buttons.size()));
+  const cbf_teleop::JoystickReading r = cbf_teleop::mapJoystick(m, s.axes, s.buttons);
   if (!r.valid) return;
   const auto& c = r.pilot;
   if (!(std::abs(c.roll_rad) <= m.max_roll_rad && std::abs(c.pitch_rad) <= m.max_pitch_rad &&

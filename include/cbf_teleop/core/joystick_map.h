@@ -148,6 +148,9 @@ struct JoystickReading {
 /// null when the count is 0). No allocation, no exceptions.
 JoystickReading mapJoystick(const JoystickMapping& mapping, const float* axes, int num_axes,
                             const std::int32_t* buttons, int num_buttons);
+/// mapJoystick() of a whole message's arrays (a sensor_msgs/Joy's axes and buttons).
+JoystickReading mapJoystick(const JoystickMapping& mapping, const std::vector<float>& axes,
+                            const std::vector<std::int32_t>& buttons);
 
 /// The inverse of mapJoystick() for scripted pilots that publish `joy` like a gamepad: writes the
 /// stick values that decode to `command` (roll, pitch, yaw rate clamped to their full-stick

@@ -80,9 +80,7 @@ void RectifierNode::joyCallback(const sensor_msgs::Joy::ConstPtr& msg) {
   ++joy_received_;
   ++joy_received_this_tick_;
   last_joy_seq_ = msg->header.seq;
-  const JoystickReading reading =
-      mapJoystick(config_.joystick, msg->axes.data(), static_cast<int>(msg->axes.size()),
-                  msg->buttons.data(), static_cast<int>(msg->buttons.size()));
+  const JoystickReading reading = mapJoystick(config_.joystick, msg->axes, msg->buttons);
   const ros::Time clock = ros::Time::now();
   const double received_s = step_clock_.update(clock.toSec());
   const ros::Time received = rosStamp(clock, received_s);

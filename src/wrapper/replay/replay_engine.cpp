@@ -93,10 +93,7 @@ class NodeMirror {
 
   /// RectifierNode::joyCallback() with the receive time the node recorded.
   void receiveJoy(const JoySample& j, const ros::Time& received) {
-    core_.receiveJoystick(
-        mapJoystick(config_.joystick, j.axes.data(), static_cast<int>(j.axes.size()),
-                    j.buttons.data(), static_cast<int>(j.buttons.size())),
-        received.toSec());
+    core_.receiveJoystick(mapJoystick(config_.joystick, j.axes, j.buttons), received.toSec());
   }
 
   /// For a sync tick: the receive time the node had for its last valid message.
@@ -356,9 +353,8 @@ void RecordedReplay::run(const ReplayRowCallback& on_row, ReplayReport* report) 
         if (s.tick != 0 && earlier > 0) {
           long j = m > 0 ? first - 1 : locateSeq(bag.joys, s.joy_seq, 0, s.bag_time);
           for (long n = 0; j >= 0 && n < earlier; --j, ++n) {
-            const JoystickReading r = mapJoystick(
-                config.joystick, bag.joys[j].axes.data(), static_cast<int>(bag.joys[j].axes.size()),
-                bag.joys[j].buttons.data(), static_cast<int>(bag.joys[j].buttons.size()));
+            const JoystickReading r =
+                mapJoystick(config.joystick, bag.joys[j].axes, bag.joys[j].buttons);
             if (r.valid) {
               preroll = j;
               break;
@@ -374,11 +370,8 @@ void RecordedReplay::run(const ReplayRowCallback& on_row, ReplayReport* report) 
           mirror.resetSupervisor();
           if (preroll >= 0) {
             const JoySample& p = bag.joys[preroll];
-            mirror.preRoll(
-                s.stamp,
-                mapJoystick(config.joystick, p.axes.data(), static_cast<int>(p.axes.size()),
-                            p.buttons.data(), static_cast<int>(p.buttons.size())),
-                s.joy_receive_stamp);
+            mirror.preRoll(s.stamp, mapJoystick(config.joystick, p.axes, p.buttons),
+                           s.joy_receive_stamp);
           }
           mirror.setJoyReceiveTime(s.joy_receive_stamp);
         }

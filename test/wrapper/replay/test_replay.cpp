@@ -106,9 +106,7 @@ class EmulatedNode {
     ++joy_received_;
     ++joy_this_tick_;
     joy_seq_ = msg.header.seq;
-    JoystickReading r =
-        mapJoystick(config_.joystick, msg.axes.data(), static_cast<int>(msg.axes.size()),
-                    msg.buttons.data(), static_cast<int>(msg.buttons.size()));
+    JoystickReading r = mapJoystick(config_.joystick, msg.axes, msg.buttons);
     if (!r.valid) return;
     r.arm = r.arm || (joy_pending_ && reading_.arm);
     r.disarm = r.disarm || (joy_pending_ && reading_.disarm);
