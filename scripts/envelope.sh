@@ -1,10 +1,11 @@
 #!/usr/bin/env bash
-# Issue 12's adversarial evaluation with one command, on the lock-step core closed loop (no ROS
-# master): for each scenario the falsifier searches stick sequences for the deepest exit (nominal
-# vehicle, then under one perturbation drawn from issue 12's ranges), then the envelope run flies
-# >= 10,000 flights over scenarios x pilots (wall_pusher, novice, circler, rammer, expert,
-# bang_bang and the falsifier's worst flights) x perturbations drawn per flight, on both cores,
-# and prints and writes the table by perturbation bin and the envelope edges.
+# The adversarial evaluation over the safety envelope with one command, on the lock-step core
+# closed loop (no ROS master): for each scenario the falsifier searches stick sequences for the
+# deepest exit (nominal vehicle, then under one perturbation drawn from the safety envelope's
+# ranges), then the envelope run flies >= 10,000 flights over scenarios x pilots (wall_pusher,
+# novice, circler, rammer, expert, bang_bang and the falsifier's worst flights) x perturbations
+# drawn per flight, on both cores, and prints and writes the table by perturbation bin and the
+# envelope edges.
 #
 #   ./scripts/envelope.sh                     # into /tmp/cbf_envelope: ~10-20 min on 2 free cores
 #   ./scripts/envelope.sh -o DIR -n 20000 -b 4000 --no-build

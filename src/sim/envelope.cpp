@@ -78,7 +78,7 @@ ClosedLoopConfig envelopeFlightConfig(const EnvelopeSpec& spec, int i, Perturbat
     const Perturbation drawn = drawPerturbation(mix(spec.seed ^ 0x5E5E5E5EULL, index), spec.ranges);
     // Flights i < fraction·N go one axis at a time (the axes in turn), the rest draw them all.
     if (i < static_cast<int>(std::lround(spec.single_axis_fraction * spec.flights))) {
-      const std::vector<EnvelopeAxis> axes = issue12EnvelopeAxes();
+      const std::vector<EnvelopeAxis> axes = safetyEnvelopeAxes();
       axis = (i / num_scenarios / num_pilots) % static_cast<int>(axes.size());
       axes[axis].take(drawn, &p);
     } else {
@@ -108,7 +108,7 @@ std::vector<EnvelopeFlight> runEnvelope(const EnvelopeSpec& spec,
       f.expert = c.pilot.profile == PilotProfile::kExpert;
       f.adversary =
           c.pilot.profile == PilotProfile::kBangBang || c.pilot.profile == PilotProfile::kScript;
-      f.inside_target = insideIssue12Target(f.perturbation);
+      f.inside_target = insideTargetEnvelope(f.perturbation);
       const FlightSummary s = runClosedLoop(c, [&f](const ClosedLoopStep& step) {
         if (!finiteCommand(step.decision->command)) f.finite_commands = false;
       });
@@ -129,7 +129,7 @@ std::vector<EnvelopeFlight> runEnvelope(const EnvelopeSpec& spec,
   return flights;
 }
 
-std::vector<EnvelopeAxis> issue12EnvelopeAxes() {
+std::vector<EnvelopeAxis> safetyEnvelopeAxes() {
   return {
       {"mocap latency",
        "ms",
@@ -252,7 +252,7 @@ std::string formatEnvelopeTable(const EnvelopeSpec& spec,
     }
     return st;
   };
-  const std::vector<EnvelopeAxis> axes = issue12EnvelopeAxes();
+  const std::vector<EnvelopeAxis> axes = safetyEnvelopeAxes();
   auto binRows = [&](const EnvelopeAxis& axis,
                      const std::function<bool(const EnvelopeFlight&)>& keep) {
     for (std::size_t b = 0; b + 1 < axis.bin_edges.size(); ++b) {
@@ -270,7 +270,7 @@ std::string formatEnvelopeTable(const EnvelopeSpec& spec,
   auto joint = [](const EnvelopeFlight& f) { return f.single_axis < 0; };
   header("every axis drawn at once");
   row("all", stats(joint));
-  row("inside issue 12's target",
+  row("inside the target envelope",
       stats([&](const EnvelopeFlight& f) { return joint(f) && f.inside_target; }));
   row("outside it", stats([&](const EnvelopeFlight& f) { return joint(f) && !f.inside_target; }));
   row("pilots other than the adversaries, inside target",

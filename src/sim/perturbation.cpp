@@ -59,7 +59,7 @@ std::string Perturbation::format() const {
   return text;
 }
 
-PerturbationRanges issue12PerturbationRanges() {
+PerturbationRanges safetyEnvelopeRanges() {
   PerturbationRanges r;
   r.mocap_latency_max_s = 0.060;
   r.mocap_rate_min_hz = 50.0;
@@ -77,7 +77,7 @@ PerturbationRanges issue12PerturbationRanges() {
   return r;
 }
 
-bool insideIssue12Target(const Perturbation& p) {
+bool insideTargetEnvelope(const Perturbation& p) {
   const double tol = 1e-9;
   return p.mocap_latency_s <= 0.030 + tol && p.wind_mps2.norm() <= 0.3 + tol &&
          std::fabs(p.latency_config_error_s) <= 0.010 + tol &&

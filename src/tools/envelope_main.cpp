@@ -1,5 +1,5 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-// envelope: issue 12's envelope run — thousands of lock-step closed-loop flights over the
+// envelope: the safety envelope run — thousands of lock-step closed-loop flights over the
 // scenarios x pilots (the scripted profiles, bang_bang and the falsifier's worst flights) x
 // perturbations drawn per flight (core/envelope.h) with the package's configuration files;
 // prints the table by perturbation bin and the envelope edges, and writes them to a file.
@@ -27,11 +27,11 @@ constexpr char kUsage[] =
     "                [--out TABLE.txt] [--csv FLIGHTS.csv] [--config-dir DIR]\n"
     "Flies N lock-step flights (default 10000 of 30 s) over the scenarios x pilots (wall_pusher,\n"
     "novice, circler, rammer, expert, bang_bang and each --scripts file, a falsify --out file,\n"
-    "in its own scenario) x a perturbation drawn per flight from issue 12's ranges (--nominal:\n"
-    "none), on --threads threads (default 2), with the configuration in DIR (default: this\n"
-    "package's config/). --single-axis (default 0.5) of the flights perturb one axis at a time\n"
-    "(the envelope edges), the rest every axis at once. Prints and writes the table; --csv\n"
-    "writes one row per flight.\n";
+    "in its own scenario) x a perturbation drawn per flight from the safety envelope's\n"
+    "ranges (--nominal: none), on --threads threads (default 2), with the configuration in DIR\n"
+    "(default: this package's config/). --single-axis (default 0.5) of the flights perturb one\n"
+    "axis at a time (the envelope edges), the rest every axis at once. Prints and writes the\n"
+    "table; --csv writes one row per flight.\n";
 
 std::vector<std::string> split(const std::string& list) {
   std::vector<std::string> out;
@@ -141,7 +141,8 @@ int main(int argc, char** argv) {
 
   std::printf("envelope: %d flights of %.0f s, seed %llu, %s, %d threads\n", spec.flights,
               spec.flight_s, static_cast<unsigned long long>(spec.seed),
-              spec.perturb ? "perturbations of issue 12's ranges" : "nominal", spec.threads);
+              spec.perturb ? "perturbations of the safety envelope's ranges" : "nominal",
+              spec.threads);
   std::fflush(stdout);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<EnvelopeFlight> flights = runEnvelope(spec, [&](int done) {

@@ -30,8 +30,8 @@ constexpr char kUsage[] =
     "the configuration in DIR (default: this package's config/).\n"
     "  --budget 2000 flights, --seed 1, --flight-s 15 (after the 5.5 s takeoff), --segments 12,\n"
     "  --population 40, --generations 10 per restart, --threads 1\n"
-    "  --perturbation-seed S  fly every flight under drawPerturbation(S, issue 12's ranges)\n"
-    "                         (default: nominal)\n"
+    "  --perturbation-seed S  fly every flight under drawPerturbation(S, the safety\n"
+    "                         envelope's ranges) (default: nominal)\n"
     "  --out FILE   the worst flight (scenario, perturbation, sticks) as YAML\n"
     "  --replay F   fly F's sticks again and compare with its recorded score\n";
 
@@ -154,9 +154,8 @@ int main(int argc, char** argv) {
   const std::vector<std::string> bad = a.params.validate();
   for (const std::string& e : bad) std::fprintf(stderr, "falsify: %s\n", e.c_str());
   if (!bad.empty()) return 1;
-  const Perturbation p = a.perturbed
-                             ? drawPerturbation(a.perturbation_seed, issue12PerturbationRanges())
-                             : Perturbation();
+  const Perturbation p =
+      a.perturbed ? drawPerturbation(a.perturbation_seed, safetyEnvelopeRanges()) : Perturbation();
   ClosedLoopConfig c;
   if (!flight(a.config_dir, a.scenario, p, &c)) return 1;
   std::printf("falsify: %s, %d flights of %.1f s after the takeoff, seed %llu, %s%s\n",

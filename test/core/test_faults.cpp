@@ -148,7 +148,7 @@ TEST_F(Faults, MocapClockSkew) {
   EXPECT_NEAR(lost_after_s, 0.1, kDt + 1e-9);
 }
 
-// Issue 14 item 1 with the shipped timeouts: a single frame 0.3 s or 1 h ahead is rejected; the
+// With the shipped timeouts, a single frame 0.3 s or 1 h ahead is rejected; the
 // steps, the poses after it and the gamepad carry on. (Before, the node's step time jumped to
 // the frame's stamp: 0.3 s ahead forced a descent and disarm, 1 h ahead locked it.)
 TEST_F(Faults, ASingleFrameFromTheFutureChangesNothing) {

@@ -641,7 +641,7 @@ TEST(FlightSupervisor, InvalidJoystickDoesNotRefreshAge) {
   EXPECT_EQ(h.tick().mode, FlightMode::kEmergency);
 }
 
-// Issue 14 item 7: B (emergency) and Back (disarm) in a message whose axes are invalid used to be
+// B (emergency) and Back (disarm) in a message whose axes are invalid used to be
 // dropped with the message, and the emergency waited for the joystick-lost landing.
 TEST(FlightSupervisor, EmergencyAndDisarmActFromAMessageWithInvalidAxes) {
   {
@@ -857,7 +857,7 @@ TEST(SupervisorParams, LinkTimeoutAndThrustSlewRanges) {
   EXPECT_TRUE(p.validate().empty());
 }
 
-// Defect 1 of issue 13: armed with no vehicle, then a late connection flew the armed command.
+// Armed with no vehicle, then a late connection flew the armed command.
 TEST(FlightSupervisor, NoLinkRefusesArmingAndSaysWhy) {
   Harness h;
   h.link = linkWith(0, false, 0.0);
@@ -937,7 +937,7 @@ TEST(FlightSupervisor, LinkLostDescentEndsDisarmedAndOverridesOtherFailsafes) {
   EXPECT_TRUE(h.saw(SupervisorEvent::kDescentFinished));
 }
 
-// Defect 2 of issue 13: `joy` reports 0.0 for an axis until it moves, so a stick held at 60 %
+// `joy` reports 0.0 for an axis until it moves, so a stick held at 60 %
 // read as "low" and armed.
 TEST(FlightSupervisor, ArmingNeedsTheThrustStickSeenAtItsBottom) {
   Harness h;

@@ -329,7 +329,7 @@ TEST(JoystickErrors, NonFiniteMappedAxisRejectedUnmappedIgnored) {
       EXPECT_FALSE(r.valid);
       EXPECT_EQ(r.error, JoystickError::kNonFiniteAxis);
       EXPECT_EQ(r.error_index, axis);
-      EXPECT_TRUE(r.emergency);  // issue 14 item 7: B is not dropped with the sticks
+      EXPECT_TRUE(r.emergency);  // B is not dropped with the sticks
       EXPECT_EQ(r.pilot.thrust_pwm, 0.0);
     }
     Pad pad(kXboxAxes, kXboxButtons);
@@ -338,7 +338,7 @@ TEST(JoystickErrors, NonFiniteMappedAxisRejectedUnmappedIgnored) {
   }
 }
 
-// Issue 14 item 3: an index of 2147483647 overflowed 1 + max(index) in requiredAxes(), so the
+// An index of 2147483647 overflowed 1 + max(index) in requiredAxes(), so the
 // length check passed and mapJoystick() read 8 GB past the array (a segfault at the first
 // message). validate() bounds the indices, and nothing is read out of bounds even without it.
 TEST(JoystickErrors, HugeOrNegativeIndicesNeverReadOutOfBounds) {

@@ -882,7 +882,7 @@ TEST(RectifierParams, VehicleThatCannotHoverAtMaxTiltIsRejected) {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Issue 14 item 4: the commanded tilt never exceeds the configured limit.
+// The commanded tilt never exceeds the configured limit.
 // ---------------------------------------------------------------------------------------------
 
 TEST(RectifierTiltLimit, FullStickIntoAWallAtSpeedNeverCommandsMoreThanMaxTilt) {

@@ -115,7 +115,7 @@ TEST_F(SupervisedRectifierTest, InvalidReadingsAreIgnoredAndTheJoystickGoesStale
   EXPECT_LT(lost_after_s, 0.55);
 }
 
-// Issue 14 item 7: B in a message with broken sticks reaches the supervisor, alone or between
+// B in a message with broken sticks reaches the supervisor, alone or between
 // two valid messages of the same step.
 TEST_F(SupervisedRectifierTest, AnEmergencyInAnInvalidMessageIsNotDropped) {
   for (bool valid_before : {false, true}) {
@@ -146,7 +146,7 @@ TEST_F(SupervisedRectifierTest, TheArmButtonOfAnInvalidMessageDoesNotArm) {
   EXPECT_EQ(step().decision->mode, FlightMode::kDisarmed);
 }
 
-// Issue 14 item 1: a pose stamped 1 h (or 0.3 s) ahead of the step clock is rejected, and the
+// A pose stamped 1 h (or 0.3 s) ahead of the step clock is rejected, and the
 // steps, their failsafe timers and the estimate carry on with the poses that follow.
 TEST_F(SupervisedRectifierTest, APoseFromTheFutureIsRejectedAndFlightGoesOn) {
   settle();

@@ -82,7 +82,7 @@ class FaultGamepad(fi.FaultCase):
         self.assertEqual(s.mode_name, "DISARMED")
         self.watch.check_serving(self)
 
-    # Issue 14 item 7: B and Back in a message whose axes are invalid were dropped with it; the
+    # B and Back in a message whose axes are invalid were dropped with it; the
     # emergency then waited for the joystick-lost landing.
     def test_5_back_in_a_message_with_nan_axes_disarms_at_once(self):
         self.fly()

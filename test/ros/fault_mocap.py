@@ -34,7 +34,7 @@ class FaultMocap(fi.FaultCase):
         fi.arm(self, self.inputs, self.watch)
         fi.disarm(self, self.inputs, self.watch)
 
-    # Issue 14 item 1: one pose stamped 1 h ahead used to move the step clock 1 h ahead and
+    # One pose stamped 1 h ahead used to move the step clock 1 h ahead and
     # freeze it there (endless failsafe, re-arming refused until restart); one stamped further
     # ahead than pose_timeout_s (0.3 s with the shipped 0.1 s, 0.8 s with this test's 0.5 s)
     # forced a needless descent. Both are now rejected ("stamp ahead of the clock").

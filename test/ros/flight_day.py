@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostests of issue 13's flight-day defects 1-5, against stand-ins of crazyflie_server and joy.
+"""rostests of what goes wrong on a flight day, against stand-ins of crazyflie_server and joy.
 
   flight_day.py late_link | joy_zero_axes | shutdown_zero | rosnode_kill_zero | missing_driver |
                 late_emergency
@@ -7,9 +7,9 @@
 What the vehicle would get is what crazyflie_server_standin forwards (~forwarded); this process
 never subscribes to cmd_vel itself, since a subscriber is what the rectifier takes for the link.
 Every check waits for a condition with a generous timeout, and timing bars are far from the
-values they separate (a loaded 2-core machine must not make them flaky). Fields added to
-RectifierStatus by issue 13 are read with getattr, so the same file runs against the code before
-it (which is how each case was shown to fail there)."""
+values they separate (a loaded 2-core machine must not make them flaky). The newer
+RectifierStatus fields are read with getattr, so the same file runs against a build without them
+(and shows each case failing there)."""
 import os
 import signal
 import sys
@@ -144,7 +144,7 @@ class FlightDay(unittest.TestCase):
     def linked(self):
         self.wait_until(lambda: len(self.f.forwarded_since(0.0)) > 0, what="the driver's link")
 
-    # Defect 1: armed with no vehicle, then a late connection flew the armed command.
+    # Armed with no vehicle, then a late connection flew the armed command.
     def test_late_link(self):
         self.ready()
         self.f.stick(-1.0)
@@ -175,7 +175,7 @@ class FlightDay(unittest.TestCase):
         self.assertEqual(self.f.status().mode_name, "DISARMED")
         self.assertEqual(max(m.linear.z for m in self.f.forwarded_since(t_back)), 0.0)
 
-    # Defect 2: joy reports 0.0 for an axis until it moves; a stick held at 60 % armed.
+    # Joy reports 0.0 for an axis until it moves; a stick held at 60 % armed.
     def test_joy_zero_axes(self):
         self.ready()
         self.linked()
@@ -236,7 +236,7 @@ class FlightDay(unittest.TestCase):
         self.assertEqual(after[-1].linear.z, 0.0, "the vehicle keeps %.0f PWM" % after[-1].linear.z)
         self.assertGreaterEqual(sum(1 for m in after if m.linear.z == 0.0), 10)
 
-    # Defect 3: nothing sent zero thrust when the rectifier stopped (Ctrl-C, roslaunch stop).
+    # Nothing sent zero thrust when the rectifier stopped (Ctrl-C, roslaunch stop).
     def test_shutdown_zero(self):
         self.shutdown_leaves_zero(lambda pid: os.kill(pid, signal.SIGINT))
 
@@ -244,7 +244,7 @@ class FlightDay(unittest.TestCase):
     def test_rosnode_kill_zero(self):
         self.shutdown_leaves_zero(lambda pid: rosnode.kill_nodes(["/rectifier_node"]))
 
-    # Defect 4: a missing driver was nearly invisible.
+    # A missing driver was nearly invisible.
     def test_missing_driver(self):
         s = self.ready()
         time.sleep(2.0)  # a diagnostics period and a status with the not-ready reason
@@ -258,7 +258,7 @@ class FlightDay(unittest.TestCase):
         self.assertIn("no service", text)
         self.assertIn("gamepad", text)  # joy's 0.0 is not a real reading yet
 
-    # Defect 5: the emergency call blocked the control loop until the driver answered.
+    # The emergency call blocked the control loop until the driver answered.
     def test_late_emergency(self):
         self.ready()
         self.linked()

@@ -102,7 +102,7 @@ TEST(Envelope, PerturbedFlightsRepeatWhateverTheThreadsAndAlone) {
 // GIVEN hand-made one-axis flights THEN the edge along an axis is the smallest magnitude of a
 // failed flight of that axis, for the adversaries and the other pilots apart.
 TEST(Envelope, EdgesAreTheFirstOneAxisFailure) {
-  const std::vector<EnvelopeAxis> axes = issue12EnvelopeAxes();
+  const std::vector<EnvelopeAxis> axes = safetyEnvelopeAxes();
   EXPECT_EQ(std::string(axes[0].name), "mocap latency");
   EXPECT_EQ(std::string(axes[10].name), "wind");
   auto flight = [](int axis, double latency_s, double wind_mps2, double depth_m, bool adversary) {
@@ -144,7 +144,7 @@ TEST(Envelope, EdgesAreTheFirstOneAxisFailure) {
 TEST(Envelope, OneAxisFlightsPerturbOnlyTheirAxis) {
   EnvelopeSpec s = spec(2 * 12 * 3 * 7, true);  // 3 scenarios x 7 pilots per axis.
   s.single_axis_fraction = 0.5;
-  const std::vector<EnvelopeAxis> axes = issue12EnvelopeAxes();
+  const std::vector<EnvelopeAxis> axes = safetyEnvelopeAxes();
   std::vector<int> per_axis(axes.size(), 0);
   for (int i = 0; i < s.flights; ++i) {
     Perturbation p;

@@ -68,10 +68,10 @@ TEST(Perturbation, DefaultIsValidAndBadFieldsAreNamed) {
   }
 }
 
-// GIVEN 4000 draws from issue 12's ranges THEN each is valid, applies to a valid simulator, lies
-// in its range and fills it; the same seed gives the same draw.
-TEST(Perturbation, DrawsFillIssue12sRangesAndRepeat) {
-  const PerturbationRanges r = issue12PerturbationRanges();
+// GIVEN 4000 draws from the safety envelope's ranges THEN each is valid, applies to a valid
+// simulator, lies in its range and fills it; the same seed gives the same draw.
+TEST(Perturbation, DrawsFillTheSafetyEnvelopeAndRepeat) {
+  const PerturbationRanges r = safetyEnvelopeRanges();
   double lat_max = 0, rate_min = 1e9, rate_max = 0, drop_max = 0, radio_max = 0, err_min = 0,
          err_max = 0, mass_min = 9, mass_max = 0, lag_min = 9, lag_max = 0, att_min = 9,
          att_max = 0, trim_max = 0, wind_max = 0, noise_max = 0;
@@ -82,7 +82,7 @@ TEST(Perturbation, DrawsFillIssue12sRangesAndRepeat) {
     ClosedLoopConfig c = nominalFlight("box", PilotProfile::kNovice, 1);
     applyPerturbation(p, &c);
     if (!p.validate().empty() || !c.sim.validate().empty()) ++invalid;
-    inside += insideIssue12Target(p) ? 1 : 0;
+    inside += insideTargetEnvelope(p) ? 1 : 0;
     lat_max = std::max(lat_max, p.mocap_latency_s);
     rate_min = std::min(rate_min, p.mocap_rate_hz);
     rate_max = std::max(rate_max, p.mocap_rate_hz);

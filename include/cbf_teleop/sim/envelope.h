@@ -35,11 +35,11 @@ struct EnvelopeSpec {
   double flight_s = 30.0;  ///< Closed-loop duration of each flight [s], ≥ kPilotFlightStart_s.
   std::uint64_t seed = 1;  ///< Seeds the perturbations, simulators and pilots.
   bool perturb = true;     ///< False: every flight nominal (Perturbation()).
-  /// Share of the flights, in [0, 1], that perturb one axis of issue12EnvelopeAxes() alone (the
+  /// Share of the flights, in [0, 1], that perturb one axis of safetyEnvelopeAxes() alone (the
   /// others nominal), the axes in turn: the one-at-a-time sweeps the envelope edges come from.
   /// The other flights draw every axis at once.
   double single_axis_fraction = 0.0;
-  PerturbationRanges ranges = issue12PerturbationRanges();
+  PerturbationRanges ranges = safetyEnvelopeRanges();
   int threads = 1;  ///< Flights flown in parallel, in [1, 64]; the result does not depend on it.
 
   /// Every violated rule as "key: rule" (empty when valid).
@@ -54,7 +54,7 @@ struct EnvelopeFlight {
   bool adversary = false;  ///< The pilot is bang_bang or a stick script (the falsifier's).
   int single_axis = -1;    ///< The one axis perturbed, or −1: all of them.
   Perturbation perturbation;
-  bool inside_target = false;  ///< insideIssue12Target(perturbation).
+  bool inside_target = false;  ///< insideTargetEnvelope(perturbation).
   FlightScore score;
   long steps = 0;  ///< Rectifier steps while armed.
   long overridden_steps = 0;
@@ -85,8 +85,8 @@ struct EnvelopeAxis {
   std::vector<double> bin_edges;  ///< Increasing; values past the last edge go in the last bin.
 };
 
-/// The axes of issue 12's perturbations, in table units (ms, Hz, %, ×, deg, m/s², mm).
-std::vector<EnvelopeAxis> issue12EnvelopeAxes();
+/// The axes of the safety envelope's perturbations, in table units (ms, Hz, %, ×, deg, m/s², mm).
+std::vector<EnvelopeAxis> safetyEnvelopeAxes();
 
 /// Flights, exits deeper than exit_m, worst depth, crashes, and the share of the expert's rectifier
 /// steps that were overridden, over a set of flights.

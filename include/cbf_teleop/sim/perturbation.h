@@ -12,9 +12,9 @@
 namespace cbf_teleop {
 
 /// How one flight's vehicle, mocap and radio differ from what the rectifier is configured for
-/// (issue 12's envelope). The rectifier is told none of it except the latencies, configured
-/// latency_config_error_s off the truth (see applyPerturbation()). The defaults are the nominal
-/// flight of crazyflie2SimParams(): 100 Hz mocap, 10 ms, 1 mm noise, everything else exact.
+/// (a point of the safety envelope). The rectifier is told none of it except the latencies,
+/// configured latency_config_error_s off the truth (see applyPerturbation()). The defaults are the
+/// nominal flight of crazyflie2SimParams(): 100 Hz mocap, 10 ms, 1 mm noise, everything else exact.
 struct Perturbation {
   double mocap_latency_s = 0.010;  ///< Capture → delivery [s], in [0, 0.1].
   /// Mocap rate [Hz], in [20, 1000]; its period must be a whole number of the simulator's
@@ -60,17 +60,17 @@ struct PerturbationRanges {
   double mocap_noise_max_m = 0.0;  ///< Noise in [0, this].
 };
 
-/// Issue 12's envelope: mocap latency 0–60 ms, rate 50–333 Hz (360 Hz has no whole-ms period;
-/// 333 Hz is the fastest with one), dropouts to 20 %, radio latency 0–20 ms, configured latency
-/// ±10 ms off, mass and thrust ±15 %, motor lag ×0.5–2, attitude time constant ±30 %, trim ±2°,
-/// wind to 0.5 m/s², mocap noise to 5 mm.
-PerturbationRanges issue12PerturbationRanges();
+/// The safety envelope, the vehicles and labs the rectifier must serve: mocap latency 0–60 ms, rate
+/// 50–333 Hz (360 Hz has no whole-ms period; 333 Hz is the fastest with one), dropouts to 20 %,
+/// radio latency 0–20 ms, configured latency ±10 ms off, mass and thrust ±15 %, motor lag ×0.5–2,
+/// attitude time constant ±30 %, trim ±2°, wind to 0.5 m/s², mocap noise to 5 mm.
+PerturbationRanges safetyEnvelopeRanges();
 
-/// Issue 12's target: inside it the deepest exit must be ≤ 2 cm. Mocap latency ≤ 30 ms and wind
-/// ≤ 0.3 m/s², the configured latency within ±10 ms, mass and thrust ±15 %, motor lag ×0.5–2,
-/// attitude time constant ±30 %, trim ±2° (any rate, dropout, radio latency and noise of
-/// issue12PerturbationRanges()).
-bool insideIssue12Target(const Perturbation& p);
+/// The target envelope, the part of the safety envelope inside which the deepest exit must be
+/// ≤ 2 cm: mocap latency ≤ 30 ms and wind ≤ 0.3 m/s², the configured latency within ±10 ms, mass
+/// and thrust ±15 %, motor lag ×0.5–2, attitude time constant ±30 %, trim ±2° (any rate, dropout,
+/// radio latency and noise of safetyEnvelopeRanges()).
+bool insideTargetEnvelope(const Perturbation& p);
 
 /// One perturbation drawn from `ranges` with `seed` (std::mt19937_64, a fixed draw order): the
 /// same seed, the same perturbation on every platform.

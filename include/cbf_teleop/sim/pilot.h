@@ -93,7 +93,7 @@ enum class PilotProfile {
   /// 0.27/0.38 m in x, 0.23/0.32 m in y — the 0.55 m y gap cannot give 0.25 and 0.35 m). The
   /// paper's box is 0.4 m tall: the vertical margin is 0.2 m at best (~0.18 m flown).
   kExpert,
-  /// [—] The new user who slams the sticks (issue 12): blind to the vehicle, a seeded sequence of
+  /// [—] The new user who slams the sticks: blind to the vehicle, a seeded sequence of
   /// segments, each held for a duration uniform in [0.3, 2] s, in which roll and pitch are each
   /// independently full stick −1, 0 or +1 (so a third of the pushes are on one axis and four
   /// ninths full diagonals), thrust is uniform anywhere in [0, 1] of full stick and yaw is −50 %,

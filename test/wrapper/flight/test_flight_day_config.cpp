@@ -1,5 +1,5 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-// The node's flight-day keys (issue 13): the shipped file loads them, out-of-range values are
+// The node's flight-day keys: the shipped file loads them, out-of-range values are
 // rejected by key, and the trims reach cmd_vel only with thrust.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>

@@ -43,7 +43,7 @@ TEST(ClosedLoopConfig, ShippedScenariosLoadAndFly) {
 
 TEST(ClosedLoopConfig, ScriptsAndPerturbationsRoundTripExactly) {
   const std::vector<StickSegment> script = bangBangScript(5, 20.0);
-  Perturbation p = drawPerturbation(11, issue12PerturbationRanges());
+  Perturbation p = drawPerturbation(11, safetyEnvelopeRanges());
   YAML::Emitter y;
   y.SetDoublePrecision(17);
   y << YAML::BeginMap << YAML::Key << "script" << YAML::Value;

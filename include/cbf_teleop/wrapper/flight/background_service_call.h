@@ -14,7 +14,7 @@ namespace wrapper {
 
 /// A std_srvs/Empty service called on a thread of its own, and watched for existence: the control
 /// loop must never wait for crazyflie_server, whose `emergency` service answers only once its
-/// vehicle is connected (it stalled the 100 Hz loop, issue 13 defect 5). The thread checks every
+/// vehicle is connected (a blocking call would stall the control loop). The thread checks every
 /// `check_period_s` whether the service exists; after request() it calls it, and calls again each
 /// period while the service is missing or the call fails, until one call is answered.
 class BackgroundServiceCall {
