@@ -14,7 +14,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 
-# Sanitizer and fuzzing builds (scripts/test_sanitized.sh; README, "Sanitizers and fuzzers").
+# Sanitizer and fuzzing builds (scripts/ci/test_sanitized.sh; README, "Sanitizers and fuzzers").
 # Both are off by default and change every target of this directory.
 option(CBF_TELEOP_SANITIZE "Build everything with AddressSanitizer and UBSan (-O1 -g)" OFF)
 option(CBF_TELEOP_FUZZ "Also build the libFuzzer targets of test/fuzz (clang only)" OFF)
@@ -239,6 +239,7 @@ install(TARGETS ${CBF_TELEOP_CORE_LIBRARIES}
   LIBRARY DESTINATION ${CATKIN_PACKAGE_LIB_DESTINATION})
 install(DIRECTORY include/${PROJECT_NAME}/ DESTINATION ${CATKIN_PACKAGE_INCLUDE_DESTINATION})
 install(DIRECTORY launch config DESTINATION ${CATKIN_PACKAGE_SHARE_DESTINATION})
+# The tools users run (scripts/*.py); what CI and the tests run is in scripts/ci and not installed.
 file(GLOB CBF_TELEOP_SCRIPTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/scripts/*.py)
 if(CBF_TELEOP_SCRIPTS)
   catkin_install_python(PROGRAMS ${CBF_TELEOP_SCRIPTS}
@@ -265,18 +266,13 @@ if(CATKIN_ENABLE_TESTING)
     endforeach()
   endforeach()
   find_package(rostest REQUIRED)
-  # rostest nodes (test/ros/*_node.cpp: gtest executables started by a .test file).
-  file(GLOB CBF_TELEOP_ROSTEST_NODES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/ros/*_node.cpp)
-  foreach(src ${CBF_TELEOP_ROSTEST_NODES})
-    get_filename_component(name ${src} NAME_WE)
-    add_rostest_gtest(${name} test/ros/${name}.test ${src})
-    target_link_libraries(${name} cbf_teleop_wrapper_flight)
-  endforeach()
-  # Plain .test files (python test nodes, launch-file checks) that have no gtest node of their own.
+  # Every test/ros/*.test but the closed loop's, which runs once per scenario and pilot below. The
+  # nodes those tests start besides the package's own (stand-ins of crazyflie_server and joy) are
+  # in test/ros/standins/.
   file(GLOB CBF_TELEOP_ROSTESTS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/ros/*.test)
   foreach(t ${CBF_TELEOP_ROSTESTS})
     get_filename_component(name ${t} NAME_WE)
-    if(NOT EXISTS ${PROJECT_SOURCE_DIR}/test/ros/${name}.cpp AND NOT name STREQUAL "sim_closed_loop")
+    if(NOT name STREQUAL "sim_closed_loop")
       add_rostest(test/ros/${name}.test)
     endif()
   endforeach()

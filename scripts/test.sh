@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds cbf_teleop and runs every test: the ROS-free core alone (plain CMake, no ROS), then all
-# gtests and rostests of the catkin package, then the sanitizer stage (scripts/test_sanitized.sh:
-# ASan + UBSan gtests and bounded fuzzer runs). Exits non-zero if anything fails.
+# gtests and rostests of the catkin package, then the sanitizer stage
+# (scripts/ci/test_sanitized.sh: ASan + UBSan gtests and bounded fuzzer runs). Exits non-zero if
+# anything fails.
 #   CBF_WS=<dir>        catkin workspace to use (default: $TMPDIR/cbf_teleop_ws)
 #   CBF_SANITIZE=0      skip the sanitizer stage
 #   CBF_FUZZ_SECONDS=N  seconds per fuzzer in that stage (default 20)
@@ -61,13 +62,13 @@ set +e
 (cd "$CBF_WS" && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 run_tests -j1)
 catkin_test_results "$CBF_WS/build/test_results" > "$CBF_WS/test_summary.txt" 2>&1
 results_status=$?
-/usr/bin/python3 "$CBF_SRC/scripts/summarize_test_results.py" "$CBF_WS/build/test_results"
+/usr/bin/python3 "$CBF_SRC/scripts/ci/summarize_test_results.py" "$CBF_WS/build/test_results"
 summary_status=$?
 set -e
 
 # A second build with ASan + UBSan: every gtest again, then each fuzzer for a bounded time.
 sanitized_status=0
 if [ "${CBF_SANITIZE:-1}" != 0 ]; then
-  CBF_WS="$CBF_WS" "$CBF_SRC/scripts/test_sanitized.sh" || sanitized_status=$?
+  CBF_WS="$CBF_WS" "$CBF_SRC/scripts/ci/test_sanitized.sh" || sanitized_status=$?
 fi
 [ $results_status -eq 0 ] && [ $summary_status -eq 0 ] && [ $sanitized_status -eq 0 ]

@@ -2,11 +2,11 @@
 # The sanitizer stage of the tests: builds cbf_teleop with clang, AddressSanitizer and UBSan
 # (-DCBF_TELEOP_SANITIZE=ON) and the libFuzzer targets (-DCBF_TELEOP_FUZZ=ON) in a second
 # workspace, runs every gtest there (a memory error, a leak or undefined behaviour fails the
-# test), then each fuzzer for a bounded time (scripts/fuzz.sh). Called by scripts/test.sh.
+# test), then each fuzzer for a bounded time (scripts/ci/fuzz.sh). Called by scripts/test.sh.
 #   CBF_WS=<dir>           the normal workspace; this one is $CBF_WS/sanitized
 #   CBF_FUZZ_SECONDS=N     seconds per fuzzer (default 20; 0: build the fuzzers, do not run them)
 set -euo pipefail
-source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
+source "$(dirname "${BASH_SOURCE[0]}")/../common.sh"
 
 CBF_APT_PACKAGES+=(clang libclang-rt-14-dev)
 cbf_install_deps
@@ -51,12 +51,12 @@ set -e
 # libFuzzer's 2 GB limit after about 1,500 inputs (the heap profile there: 250 MB of ASan
 # quarantine, 11,665 atexit registrations made inside the libraries), and a new finding in a
 # 20 s run would fail CI at random: run it by hand,
-# CBF_FUZZ_SKIP= ./scripts/test_sanitized.sh or scripts/fuzz.sh (README).
+# CBF_FUZZ_SKIP= ./scripts/ci/test_sanitized.sh or scripts/ci/fuzz.sh (README).
 export CBF_FUZZ_SKIP="${CBF_FUZZ_SKIP-fuzz_bag}"
 fuzz_status=0
 if [ "${CBF_FUZZ_SECONDS:-20}" != 0 ]; then
   echo "== fuzzers: ${CBF_FUZZ_SECONDS:-20} s each"
-  "$CBF_SRC/scripts/fuzz.sh" "$san_ws/devel/lib/cbf_teleop" "${CBF_FUZZ_SECONDS:-20}" ||
+  "$CBF_SRC/scripts/ci/fuzz.sh" "$san_ws/devel/lib/cbf_teleop" "${CBF_FUZZ_SECONDS:-20}" ||
     fuzz_status=$?
   # A skipped fuzzer still replays its committed inputs (regressions and seeds), which is
   # deterministic: each must run clean under ASan and UBSan.

@@ -5,12 +5,12 @@
 # directory, never into the checkout. Exits non-zero on the first crash, leak, hang or
 # sanitizer report; the input that did it is in $CBF_FUZZ_OUT/<name>/crash-* (or leak-,
 # timeout-, oom-); copy it to test/fuzz/corpus/<name>/ with the fix.
-#   ./scripts/fuzz.sh BIN_DIR [SECONDS_PER_FUZZER]     (default 20)
+#   ./scripts/ci/fuzz.sh BIN_DIR [SECONDS_PER_FUZZER]     (default 20)
 #   CBF_FUZZ_OUT=<dir>  where artifacts and new inputs go (default: a new temporary directory)
 #   CBF_FUZZ_JOBS=N     parallel fuzzing processes per target (default 1)
 #   CBF_FUZZ_SKIP="a b" fuzzers not to run (test_sanitized.sh: the ones with an open finding)
 set -euo pipefail
-CBF_SRC="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+CBF_SRC="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 bin_dir="$(cd "${1:?usage: fuzz.sh BIN_DIR [SECONDS]}" && pwd)"
 seconds="${2:-20}"
 out="${CBF_FUZZ_OUT:-$(mktemp -d "${TMPDIR:-/tmp}/cbf_teleop_fuzz.XXXXXX")}"
