@@ -10,6 +10,7 @@
 #include <limits>
 
 #include "cbf_teleop/wrapper/flight/conversions.h"
+#include "cbf_teleop/wrapper/flight/status_msg.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -295,140 +296,39 @@ void RectifierNode::logLinkAndEmergency(const SupervisorDecision& decision) {
   }
 }
 
-namespace {
-
-// "arm refused: X" → "X".
-const char* refusalText(ArmRefusal refusal) {
-  const char* text = toString(refusal);
-  const std::string prefix = "arm refused: ";
-  return std::string(text).rfind(prefix, 0) == 0 ? text + prefix.size() : text;
-}
-
-}  // namespace
-
 void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& step,
                                   double step_time_s) {
   const SupervisorDecision& d = *step.decision;
   if (status_pub_.getNumSubscribers() == 0) return;
-  cbf_teleop::RectifierStatus s;
-  s.header.stamp = now;
-  s.header.frame_id = config_.world_frame;
-  s.mode = static_cast<uint8_t>(d.mode);
-  s.mode_name = toString(d.mode);
-  s.reason = d.reason;
   // A refused arm request shows for a while, so nobody has to catch the one tick it happened.
   if (d.arm_refusal != ArmRefusal::kNone) {
     last_refusal_ = d.arm_refusal;
     last_refusal_time_ = now;
   }
-  const bool refusal_shown = last_refusal_ != ArmRefusal::kNone &&
-                             d.mode == FlightMode::kDisarmed &&
-                             (now - last_refusal_time_).toSec() < 3.0;
-  if (refusal_shown) {
-    s.reason += std::string("; ") + toString(last_refusal_);
-  } else if (d.not_ready != ArmRefusal::kNone) {
-    s.reason += std::string("; not ready: ") + refusalText(d.not_ready);
+  StatusContext c;
+  c.stamp = now;
+  if (last_refusal_ != ArmRefusal::kNone && d.mode == FlightMode::kDisarmed &&
+      (now - last_refusal_time_).toSec() < 3.0) {
+    c.shown_refusal = last_refusal_;
   }
-  if ((refusal_shown ? last_refusal_ : d.not_ready) == ArmRefusal::kNoLink) {
-    s.reason += std::string(" (") + toString(d.link) + ")";
-  }
-  s.joy_stamp = joy_stamp_;
-  s.joy_receive_stamp = joy_receive_time_;
-  s.pose_stamp = last_pose_stamp_;
-  s.joy_age_s = d.joystick_age_s;
-  s.pose_age_s = step.pose_age_s;
-  s.tick = tick_;
-  s.poses_fused = poses_fused_;
-  s.pose_seq = last_pose_seq_;
-  s.joy_received = joy_received_;
-  s.joy_received_this_tick = joy_received_this_tick_;
-  s.joy_seq = last_joy_seq_;
-  // The estimate the step used (predicted to now + latency_compensation_s).
-  s.estimator_initialized = step.estimator_initialized;
-  if (step.estimator_initialized) {
-    const VehicleState& state = step.state;
-    s.position.x = state.position_m.x();
-    s.position.y = state.position_m.y();
-    s.position.z = state.position_m.z();
-    s.velocity.x = state.velocity_mps.x();
-    s.velocity.y = state.velocity_mps.y();
-    s.velocity.z = state.velocity_mps.z();
-    s.yaw_rad = state.yaw_rad;
-    s.tilt_rad = state.tilt_rad;
-  }
-  s.roll_rad = d.command.roll_rad;
-  s.pitch_rad = d.command.pitch_rad;
-  s.yaw_rate_radps = d.command.yaw_rate_radps;
-  s.thrust_pwm = d.command.thrust_pwm;
-  s.thrust_n = pwmToThrust(config_.rectifier.rectifier.thrust_map, d.command.thrust_pwm);
-  const CrazyflieCommand& input = step.rectifier_input;
-  const RectifierParams& rp = config_.rectifier.rectifier;
-  s.barrier_model = rp.barrier_model == BarrierModel::kBraking ? "braking" : "paper_ecbf";
-  s.mocap_latency_s = config_.rectifier.latency_compensation_s;
-  s.radio_latency_s = rp.barrier_model == BarrierModel::kBraking ? rp.braking.radio_latency_s : 0.0;
-  if (step.rectified) {
-    const RectifierResult& r = *step.result;
-    const auto& barriers = core_.rectifier().barriers();
-    s.pilot_roll_rad = input.roll_rad;
-    s.pilot_pitch_rad = input.pitch_rad;
-    s.pilot_thrust_n = r.pilot.thrust_n;
-    s.u.x = r.u_mps2.x();
-    s.u.y = r.u_mps2.y();
-    s.u.z = r.u_mps2.z();
-    s.u_hat.x = r.u_hat_mps2.x();
-    s.u_hat.y = r.u_hat_mps2.y();
-    s.u_hat.z = r.u_hat_mps2.z();
-    s.overridden = r.overridden;
-    s.tilt_clamped = r.tilt_clamped;
-    s.prediction_horizon_xy_s = r.prediction_horizon_xy_s;
-    s.prediction_horizon_z_s = r.prediction_horizon_z_s;
-    s.predicted_position.x = r.predicted_position_m.x();
-    s.predicted_position.y = r.predicted_position_m.y();
-    s.predicted_position.z = r.predicted_position_m.z();
-    s.disturbance.x = r.disturbance_mps2.x();
-    s.disturbance.y = r.disturbance_mps2.y();
-    s.disturbance.z = r.disturbance_mps2.z();
-    s.constraints.resize(r.num_barriers);
-    for (int i = 0; i < r.num_barriers; ++i) {
-      s.constraints[i].name = barriers[i].name;
-      s.constraints[i].h = r.barriers[i].h_m;
-      s.constraints[i].h_dot = r.barriers[i].h_dot_mps;
-      s.constraints[i].multiplier = r.barriers[i].multiplier;
-      s.constraints[i].engaged = r.barriers[i].engaged;
-      s.constraints[i].active = r.barriers[i].active;
-    }
-    s.qp_status = toString(r.qp.status);
-    s.qp_iterations = r.qp.iterations;
-    s.qp_rows = r.num_qp_rows;
-    s.qp_relaxation = r.qp.relaxation;
-  } else {
-    s.qp_status = "not run";
-  }
-  // What the rectifier was given: the pilot's command (yaw rate from the yaw hold) when ARMED,
-  // the failsafe's command in a joystick-lost hold.
-  s.pilot_yaw_rate_radps = input.yaw_rate_radps;
-  s.pilot_thrust_pwm = input.thrust_pwm;
-  s.qp_solve_time_s = step_time_s;
-  const Expertise e = core_.expertise().value();
-  s.expertise_roll_rad2 = e.roll_rad2;
-  s.expertise_pitch_rad2 = e.pitch_rad2;
-  s.expertise_thrust_n2 = e.thrust_n2;
-  s.expertise_acceleration_m2ps4 = e.acceleration_m2ps4;
-  s.expertise_duration_s = e.duration_s;
-  s.link_checked = link_.checked;
-  s.link_cmd_subscribers = link_.cmd_subscribers;
-  s.link_message_required = link_.message_required;
-  s.link_message_age_s = link_.message_age_s;
-  s.link_state = toString(d.link);
-  s.not_ready = d.not_ready == ArmRefusal::kNone ? "" : refusalText(d.not_ready);
-  s.thrust_stick_seen_low = d.thrust_stick_seen_low;
-  s.thrust_slew_limited = d.thrust_slew_limited;
-  if (emergency_) s.emergency_call = toString(emergency_->state());
+  c.joy_stamp = joy_stamp_;
+  c.joy_receive_stamp = joy_receive_time_;
+  c.pose_stamp = last_pose_stamp_;
+  c.tick = tick_;
+  c.poses_fused = poses_fused_;
+  c.pose_seq = last_pose_seq_;
+  c.joy_received = joy_received_;
+  c.joy_received_this_tick = joy_received_this_tick_;
+  c.joy_seq = last_joy_seq_;
+  c.step_time_s = step_time_s;
+  c.expertise = core_.expertise().value();
+  c.link = link_;
+  if (emergency_) c.emergency_call = toString(emergency_->state());
   if (emergency_ && emergency_->state() == BackgroundServiceCall::State::kCalling &&
       emergency_->secondsSinceRequest() > config_.emergency_timeout_s) {
-    s.emergency_call = "no answer within emergency_timeout_s";
+    c.emergency_call = "no answer within emergency_timeout_s";
   }
-  status_pub_.publish(s);
+  status_pub_.publish(toStatusMsg(config_, step, core_.rectifier().barriers(), c));
 }
 
 void RectifierNode::diagnose(diagnostic_updater::DiagnosticStatusWrapper& status) {

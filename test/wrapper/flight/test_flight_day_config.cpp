@@ -9,19 +9,11 @@
 
 #include "cbf_teleop/wrapper/flight/config.h"
 #include "cbf_teleop/wrapper/flight/conversions.h"
+#include "shipped_config.h"
 
 namespace cbf_teleop {
 namespace wrapper {
 namespace {
-
-YAML::Node shippedNodeTree() {
-  const std::string dir = std::string(CBF_TELEOP_SOURCE_DIR) + "/config/";
-  YAML::Node tree = YAML::LoadFile(dir + "crazyflie2.yaml");
-  for (const char* f : {"rectifier.yaml", "joystick/xbox360.yaml", "scenarios/box.yaml"}) {
-    tree = mergeYaml(tree, YAML::LoadFile(dir + f));
-  }
-  return tree;
-}
 
 bool has(const std::vector<std::string>& errors, const std::string& text) {
   for (const std::string& e : errors) {
