@@ -25,11 +25,6 @@ PoleConfig readPoles(YamlReader poles) {
   return config;
 }
 
-void prefixed(const std::vector<std::string>& in, const std::string& prefix,
-              std::vector<std::string>* out) {
-  for (const std::string& e : in) out->push_back(prefix + e);
-}
-
 }  // namespace
 
 std::vector<ConstraintSpec> readConstraints(YamlReader& scenario) {
@@ -172,10 +167,11 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   config.constraints = readConstraints(scenario);
   scenario.rejectUnknownKeys();
 
-  prefixed(config.rectifier.validate(), "", &errors);
-  prefixed(config.estimator.validate(), "estimator.", &errors);
+  appendPrefixed("", config.rectifier.validate(), &errors);
+  appendPrefixed("estimator.", config.estimator.validate(), &errors);
   // Validated even when other keys failed, so one run lists every problem.
-  prefixed(buildBarriers(config.constraints, config.poles, &config.barriers), "scenario.", &errors);
+  appendPrefixed("scenario.", buildBarriers(config.constraints, config.poles, &config.barriers),
+                 &errors);
   if (errors.empty() && out != nullptr) *out = std::move(config);
   return errors;
 }
@@ -307,7 +303,7 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   p.yaw_hold.setpoint_rad = yaw.number("setpoint_deg") * kDegToRad;
   yaw.rejectUnknownKeys();
   sup.rejectUnknownKeys();
-  prefixed(p.validate(), "supervisor.", &errors);
+  appendPrefixed("supervisor.", p.validate(), &errors);
   if (rectifier_loaded) {
     // Rules across files: they need the scenario's barriers and poles, and the node's rate.
     const double floor_m = lowestFloor_m(config.rectifier.barriers);
@@ -319,13 +315,13 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
     }
     const bool scenario_poles = root["scenario"].IsMap() && root["scenario"]["poles"].IsDefined();
     if (config.rate_hz >= 10.0 && config.rate_hz <= 1000.0) {  // else rate_hz is reported
-      prefixed(checkPolesForRate(config.rectifier.poles, config.rate_hz),
-               scenario_poles ? "scenario." : "rectifier.", &errors);
+      appendPrefixed(scenario_poles ? "scenario." : "rectifier.",
+                     checkPolesForRate(config.rectifier.poles, config.rate_hz), &errors);
     }
   }
 
   config.joystick = readJoystickMapping(top.child("joystick"));
-  prefixed(config.joystick.validate(), "joystick.", &errors);
+  appendPrefixed("joystick.", config.joystick.validate(), &errors);
   top.rejectUnknownKeys();
 
   if (errors.empty() && out != nullptr) *out = std::move(config);

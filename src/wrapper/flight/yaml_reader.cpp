@@ -209,5 +209,10 @@ void YamlReader::rejectUnknownKeys() {
   }
 }
 
+void appendPrefixed(const std::string& prefix, const std::vector<std::string>& messages,
+                    std::vector<std::string>* out) {
+  for (const std::string& m : messages) out->push_back(prefix + m);
+}
+
 }  // namespace wrapper
 }  // namespace cbf_teleop

@@ -27,11 +27,6 @@ bool mergeFiles(const std::string& dir, const std::vector<std::string>& files, Y
   return true;
 }
 
-void prefixed(const std::string& prefix, const std::vector<std::string>& from,
-              std::vector<std::string>* to) {
-  for (const std::string& e : from) to->push_back(prefix + e);
-}
-
 }  // namespace
 
 std::vector<std::string> loadClosedLoopConfig(const std::string& config_dir,
@@ -62,9 +57,9 @@ std::vector<std::string> loadClosedLoopConfig(const std::string& config_dir,
   NodeConfig node;
   SimNodeConfig sim;
   PilotNodeConfig pilot;
-  prefixed("rectifier_node: ", loadNodeConfig(rectifier_tree, &node), &errors);
-  prefixed("quadrotor_sim_node: ", loadSimNodeConfig(sim_tree, &sim), &errors);
-  prefixed("pilot_node: ", loadPilotNodeConfig(pilot_tree, &pilot), &errors);
+  appendPrefixed("rectifier_node: ", loadNodeConfig(rectifier_tree, &node), &errors);
+  appendPrefixed("quadrotor_sim_node: ", loadSimNodeConfig(sim_tree, &sim), &errors);
+  appendPrefixed("pilot_node: ", loadPilotNodeConfig(pilot_tree, &pilot), &errors);
   if (!errors.empty()) return errors;
 
   ClosedLoopConfig c;

@@ -63,5 +63,10 @@ class YamlReader {
   std::shared_ptr<std::set<std::string>> read_;
 };
 
+/// Appends each of `messages` to `out` with `prefix` in front: a validate()'s "key: rule" results
+/// under the section they belong to ("estimator."), or a file's errors under its node's name.
+void appendPrefixed(const std::string& prefix, const std::vector<std::string>& messages,
+                    std::vector<std::string>* out);
+
 }  // namespace wrapper
 }  // namespace cbf_teleop
