@@ -5,12 +5,13 @@
 #include <cmath>
 #include <limits>
 
+#include "cbf_teleop/core/angles.h"
+
 namespace cbf_teleop {
 namespace {
 
-constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kMaxTilt_rad = 60.0 * kDegToRad;
-constexpr double kMaxYawRate_radps = 2.0 * M_PI;
+constexpr double kMaxYawRate_radps = 2.0 * kPi;
 // crazyflie_server clamps cmd_vel's linear.z to 60000.
 constexpr double kPwmUpperLimit = 60000.0;
 

@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cbf_teleop/core/angles.h"
+
 namespace cbf_teleop {
 namespace {
 
@@ -15,8 +17,8 @@ bool finiteNonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
 double wrapToPi(double angle_rad) {
   if (!std::isfinite(angle_rad)) return angle_rad;
   // remainder() is exact and gives [−π, π]; move −π to +π for the half-open interval.
-  double r = std::remainder(angle_rad, 2.0 * M_PI);
-  if (r <= -M_PI) r += 2.0 * M_PI;
+  double r = std::remainder(angle_rad, 2.0 * kPi);
+  if (r <= -kPi) r += 2.0 * kPi;
   return r;
 }
 

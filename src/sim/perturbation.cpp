@@ -6,11 +6,11 @@
 #include <cstdio>
 #include <random>
 
+#include "cbf_teleop/core/angles.h"
+
 namespace cbf_teleop {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
 constexpr double kPhysicsStepMs = 1.0;  // crazyflie2SimParams()'s step: mocap periods in it.
 
 bool in(double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; }

@@ -5,12 +5,11 @@
 #include <cmath>
 #include <limits>
 
+#include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
 
 namespace cbf_teleop {
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Script.
 constexpr double kSettle_s = kPilotFlightStart_s - kPilotTakeoffStart_s - kPilotClimb_s;

@@ -6,13 +6,13 @@
 #include <string>
 #include <vector>
 
+#include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
 #include "cbf_teleop/sim/pilot.h"
 
 namespace cbf_teleop {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 constexpr std::size_t kMaxScriptSegments = 100000;
 

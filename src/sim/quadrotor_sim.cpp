@@ -4,13 +4,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
 
 namespace cbf_teleop {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
 constexpr double kMotorPwmMax = 65535.0;
 
 bool finite(double x) { return std::isfinite(x); }

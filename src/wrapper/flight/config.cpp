@@ -6,11 +6,11 @@
 #include <cmath>
 #include <sstream>
 
+#include "cbf_teleop/core/angles.h"
+
 namespace cbf_teleop {
 namespace wrapper {
 namespace {
-
-constexpr double kDegToRad = M_PI / 180.0;
 
 PolePair readPolePair(YamlReader& r, const std::string& key) {
   const Eigen::Vector2d p = r.vector2(key);

@@ -3,11 +3,10 @@
 
 #include <cmath>
 
+#include "cbf_teleop/core/angles.h"
+
 namespace cbf_teleop {
 namespace wrapper {
-namespace {
-constexpr double kRadToDeg = 180.0 / M_PI;
-}  // namespace
 
 geometry_msgs::Twist toTwist(const CrazyflieCommand& command) {
   geometry_msgs::Twist twist;

@@ -11,6 +11,8 @@
 #include <utility>
 #include <variant>
 
+#include "cbf_teleop/core/angles.h"
+
 namespace cbf_teleop {
 namespace wrapper {
 
@@ -33,8 +35,6 @@ const std_msgs::ColorRGBA kActiveColour = makeColour(1.0, 0.7, 0.0, 1.0);
 const std_msgs::ColorRGBA kViolatedColour = makeColour(1.0, 0.05, 0.05, 1.0);
 
 namespace {
-
-constexpr double kPi = 3.14159265358979323846;
 
 // Normal colours and alphas of the constraint markers.
 const Eigen::Vector3d kWallRgb(0.30, 0.60, 1.00);     // box, tube, half-space

@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/wrapper/flight/conversions.h"
 
 namespace cbf_teleop {
@@ -62,7 +63,6 @@ bool readIdentificationBag(const std::string& bag_path, const IdentificationBagO
 
 std::string vehicleFileLines(const HoverFit& hover, const AttitudeFit& attitude,
                              const IdentificationParams& params) {
-  constexpr double kRadToDeg = 180.0 / M_PI;
   char line[320];
   std::string out = "vehicle:\n";
   if (hover.ok) {

@@ -13,6 +13,7 @@
 #include <cstdio>
 #include <fstream>
 
+#include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/wrapper/flight/config.h"
 #include "cbf_teleop/wrapper/flight/conversions.h"
 #include "cbf_teleop/wrapper/flight/yaml_reader.h"
@@ -20,8 +21,6 @@
 namespace cbf_teleop {
 namespace wrapper {
 namespace {
-
-constexpr double kDegToRad = M_PI / 180.0;
 
 geometry_msgs::Quaternion toMsg(const Eigen::Quaterniond& q) {
   geometry_msgs::Quaternion m;
