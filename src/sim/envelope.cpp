@@ -9,10 +9,10 @@
 #include <mutex>
 #include <thread>
 
+#include "cbf_teleop/core/angles.h"
+
 namespace cbf_teleop {
 namespace {
-
-constexpr double kRadToDeg = 180.0 / 3.14159265358979323846;
 
 std::uint64_t mix(std::uint64_t a, std::uint64_t b) {
   // SplitMix64 of a combination: well-spread seeds from (seed, flight, stream).

@@ -7,18 +7,19 @@
 #include <random>
 #include <thread>
 
+#include "cbf_teleop/core/angles.h"
+#include "cbf_teleop/sim/random.h"
+
 namespace cbf_teleop {
 namespace {
 
 constexpr int kCoordinates = 5;  // Per segment: hold, roll, pitch, thrust, yaw.
 
-double uniform01(std::mt19937_64* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
-
 // Box–Muller on raw draws (std::normal_distribution differs between libraries).
 double gaussian(std::mt19937_64* rng) {
   const double u1 = 1.0 - uniform01(rng);
   const double u2 = uniform01(rng);
-  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * 3.14159265358979323846 * u2);
+  return std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * kPi * u2);
 }
 
 double clamp01(double x) { return std::max(0.0, std::min(1.0, x)); }

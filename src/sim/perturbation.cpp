@@ -7,6 +7,7 @@
 #include <random>
 
 #include "cbf_teleop/core/angles.h"
+#include "cbf_teleop/sim/random.h"
 
 namespace cbf_teleop {
 namespace {
@@ -19,8 +20,6 @@ void check(bool ok, const char* rule, std::vector<std::string>* e) {
   if (!ok) e->emplace_back(rule);
 }
 
-// Uniform in [0, 1) from the top 53 bits: the same numbers with every standard library.
-double uniform01(std::mt19937_64* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
 double uniform(std::mt19937_64* rng, double lo, double hi) {
   return lo + (hi - lo) * uniform01(rng);
 }

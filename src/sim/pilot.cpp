@@ -7,6 +7,7 @@
 
 #include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/sim/random.h"
 
 namespace cbf_teleop {
 namespace {
@@ -42,8 +43,6 @@ constexpr double kExpertKp_per_s2 = 2.0;
 constexpr double kExpertKd_per_s = 2.8;
 constexpr double kNoviceKp_per_s2 = 0.6;
 constexpr double kNoviceKd_per_s = 1.0;
-constexpr double kWallMarginShare = 0.25 / 0.60;  // Gap split of the obstacle loop.
-constexpr double kMaxCornerRadius_m = 0.3;
 
 // Novice overcorrection.
 constexpr double kPanicDistance_m = 0.3;
@@ -117,9 +116,6 @@ ProfileTraits traits(PilotProfile profile) {
   return {1.0, 4.0, 3.0, 2.0, 0.02, 0.005, 0.0};
 }
 
-// The bang_bang pilot's own stream: a fixed function of the seed, apart from the noise stream.
-std::uint64_t segmentSeed(std::uint64_t seed) { return seed ^ 0xB4A6B4A6B4A6B4A6ULL; }
-
 // The eight compass directions, counter-clockwise from +x.
 Eigen::Vector2d compass(int k) {
   const double a = k * kPi / 4.0;
@@ -131,20 +127,6 @@ Eigen::Vector2d compass(int k) {
 }
 
 }  // namespace
-
-// ------------------------------------------------------------------------------------------
-// Stick sequences.
-
-std::vector<StickSegment> bangBangScript(std::uint64_t seed, double total_s) {
-  std::mt19937_64 rng(segmentSeed(seed));
-  std::vector<StickSegment> script;
-  double t = 0.0;
-  do {
-    script.push_back(drawBangBangSegment(&rng));
-    t += script.back().duration_s;
-  } while (std::isfinite(total_s) && t < total_s);
-  return script;
-}
 
 // ------------------------------------------------------------------------------------------
 // Construction.
@@ -186,50 +168,9 @@ Pilot::Pilot(const PilotParams& params) : params_(params) {
     circle_radius_m_ = std::min(kCirclerRadius_m, 0.7 * half);
   }
 
-  buildPath();
+  path_ = PilotPath(params_.scene);
   buildManoeuvres();
   reset();
-}
-
-void Pilot::buildPath() {
-  const PilotScene& s = params_.scene;
-  const Eigen::Vector2d lo = s.box_min_m.head<2>(), hi = s.box_max_m.head<2>();
-  switch (s.kind) {
-    case PilotSceneKind::kBox:
-      path_shape_ = PathShape::kFigureEight;
-      path_center_ = 0.5 * (lo + hi);
-      path_a_m_ = 0.55 * 0.5 * (hi.x() - lo.x());
-      path_b_m_ = 0.35 * 0.5 * (hi.y() - lo.y());
-      path_period_ = 2.0 * kPi;
-      path_max_rate_ = std::hypot(path_a_m_, 2.0 * path_b_m_);
-      break;
-    case PilotSceneKind::kTube:
-      path_shape_ = PathShape::kCircle;
-      path_center_ = s.tube_center_xy_m;
-      path_radius_m_ = 0.5 * (s.tube_inner_radius_m + s.tube_outer_radius_m);
-      path_period_ = 2.0 * kPi;
-      path_max_rate_ = path_radius_m_;
-      break;
-    case PilotSceneKind::kObstacle: {
-      // Each gap between the clearance surface (within the obstacle grown by the clearance) and
-      // a wall is split wall : obstacle = 0.25 : 0.35.
-      const Eigen::Vector2d c = s.obstacle_center_m.head<2>();
-      const Eigen::Vector2d grown =
-          s.obstacle_half_extents_m.head<2>() + Eigen::Vector2d::Constant(s.obstacle_clearance_m);
-      const Eigen::Vector2d gap_hi = hi - (c + grown), gap_lo = (c - grown) - lo;
-      const Eigen::Vector2d top = hi - kWallMarginShare * gap_hi;
-      const Eigen::Vector2d bottom = lo + kWallMarginShare * gap_lo;
-      path_shape_ = PathShape::kRoundedRectangle;
-      path_center_ = 0.5 * (top + bottom);
-      path_a_m_ = 0.5 * (top.x() - bottom.x());
-      path_b_m_ = 0.5 * (top.y() - bottom.y());
-      path_radius_m_ = std::min(kMaxCornerRadius_m, 0.9 * std::min(path_a_m_, path_b_m_));
-      path_period_ = 4.0 * (path_a_m_ - path_radius_m_) + 4.0 * (path_b_m_ - path_radius_m_) +
-                     2.0 * kPi * path_radius_m_;
-      path_max_rate_ = 1.0;  // Arc length.
-      break;
-    }
-  }
 }
 
 void Pilot::addManoeuvre(const Eigen::Vector3d& home_m, const Eigen::Vector2d& direction,
@@ -266,7 +207,7 @@ void Pilot::buildManoeuvres() {
         *in = -d;
         return true;
       case PilotSceneKind::kObstacle:
-        *home = stationOnPath(d);
+        *home = path_.station(d);
         *out = d;
         *in = (s.obstacle_center_m.head<2>() - *home).normalized();
         return true;
@@ -303,120 +244,15 @@ void Pilot::buildManoeuvres() {
 }
 
 // ------------------------------------------------------------------------------------------
-// Paths.
+// The plan along the path.
 
-void Pilot::pathAt(double phi, Eigen::Vector2d* p, Eigen::Vector2d* dp,
-                   Eigen::Vector2d* ddp) const {
-  switch (path_shape_) {
-    case PathShape::kCircle: {
-      const Eigen::Vector2d u(std::cos(phi), std::sin(phi));
-      *p = path_center_ + path_radius_m_ * u;
-      *dp = path_radius_m_ * Eigen::Vector2d(-u.y(), u.x());
-      *ddp = -path_radius_m_ * u;
-      return;
-    }
-    case PathShape::kFigureEight: {
-      const double s1 = std::sin(phi), c1 = std::cos(phi);
-      const double s2 = std::sin(2.0 * phi), c2 = std::cos(2.0 * phi);
-      *p = path_center_ + Eigen::Vector2d(path_a_m_ * s1, path_b_m_ * s2);
-      *dp = Eigen::Vector2d(path_a_m_ * c1, 2.0 * path_b_m_ * c2);
-      *ddp = Eigen::Vector2d(-path_a_m_ * s1, -4.0 * path_b_m_ * s2);
-      return;
-    }
-    case PathShape::kRoundedRectangle:
-      break;
-  }
-  // Arc length from the start of the first corner arc (+x, +y quadrant), counter-clockwise:
-  // arc q, then the straight side to the next corner.
-  const double r = path_radius_m_;
-  const double ax = path_a_m_ - r, by = path_b_m_ - r;
-  const Eigen::Vector2d corners[4] = {{ax, by}, {-ax, by}, {-ax, -by}, {ax, -by}};
-  double s = std::fmod(phi, path_period_);
-  if (s < 0.0) s += path_period_;
-  // r > 0: buildPath() makes it at most 0.9 × the smaller half size, which is positive.
-  for (int q = 0; q < 4; ++q) {
-    const double arc = 0.5 * kPi * r;
-    if (s < arc) {
-      const double ang = 0.5 * kPi * q + s / r;
-      const Eigen::Vector2d u(std::cos(ang), std::sin(ang));
-      *p = path_center_ + corners[q] + r * u;
-      *dp = Eigen::Vector2d(-u.y(), u.x());
-      *ddp = -u / r;
-      return;
-    }
-    s -= arc;
-    const Eigen::Vector2d side = corners[(q + 1) % 4] - corners[q];
-    const double len = side.norm();
-    if (s < len || q == 3) {
-      const double ang = 0.5 * kPi * (q + 1);
-      const Eigen::Vector2d t = side / len;
-      *p = path_center_ + corners[q] + r * Eigen::Vector2d(std::cos(ang), std::sin(ang)) +
-           t * std::min(s, len);
-      *dp = t;
-      *ddp = Eigen::Vector2d::Zero();
-      return;
-    }
-    s -= len;
-  }
+PathReference Pilot::pathReference(double tau_s, double speed_mps) const {
+  return path_.reference(path_phi0_, tau_s, speed_mps, kRamp_s);
 }
 
-double Pilot::nearestPathParameter(const Eigen::Vector2d& xy) const {
-  constexpr int kSamples = 720;
-  double best = 0.0, best_d2 = std::numeric_limits<double>::infinity();
-  Eigen::Vector2d p, dp, ddp;
-  for (int i = 0; i < kSamples; ++i) {
-    const double phi = path_period_ * i / kSamples;
-    pathAt(phi, &p, &dp, &ddp);
-    const double d2 = (p - xy).squaredNorm();
-    if (d2 < best_d2) {
-      best_d2 = d2;
-      best = phi;
-    }
-  }
-  return best;
-}
-
-Eigen::Vector2d Pilot::stationOnPath(const Eigen::Vector2d& direction) const {
-  // Compass directions only: a face midpoint or a corner-arc midpoint of the loop.
-  const double r = path_radius_m_;
-  const double sx = direction.x() > 1e-9 ? 1.0 : (direction.x() < -1e-9 ? -1.0 : 0.0);
-  const double sy = direction.y() > 1e-9 ? 1.0 : (direction.y() < -1e-9 ? -1.0 : 0.0);
-  if (sx == 0.0 || sy == 0.0) {
-    return path_center_ + Eigen::Vector2d(sx * path_a_m_, sy * path_b_m_);
-  }
-  const double k = 1.0 - std::sqrt(0.5);
-  return path_center_ + Eigen::Vector2d(sx * (path_a_m_ - k * r), sy * (path_b_m_ - k * r));
-}
-
-Pilot::Reference Pilot::pathReference(double tau_s, double speed_mps) const {
-  // φ̇ ramps from 0 to ω with a cubic smoothstep over kRamp_s; ω bounds the speed by speed_mps.
-  const double w = speed_mps / path_max_rate_;
-  double phi, rate, accel;
-  if (tau_s <= 0.0) {
-    phi = path_phi0_;
-    rate = accel = 0.0;
-  } else if (tau_s < kRamp_s) {
-    const double x = tau_s / kRamp_s;
-    phi = path_phi0_ + w * kRamp_s * (x * x * x - 0.5 * x * x * x * x);
-    rate = w * x * x * (3.0 - 2.0 * x);
-    accel = w * 6.0 * x * (1.0 - x) / kRamp_s;
-  } else {
-    phi = path_phi0_ + w * (0.5 * kRamp_s + (tau_s - kRamp_s));
-    rate = w;
-    accel = 0.0;
-  }
-  Eigen::Vector2d p, dp, ddp;
-  pathAt(phi, &p, &dp, &ddp);
-  Reference ref;
-  ref.p = p;
-  ref.v = dp * rate;
-  ref.a = ddp * (rate * rate) + dp * accel;
-  return ref;
-}
-
-Pilot::Reference Pilot::expertReference(double tau_s, double speed_mps) const {
+PathReference Pilot::expertReference(double tau_s, double speed_mps) const {
   if (tau_s < approach_s_) {
-    Reference ref;
+    PathReference ref;
     double s, ds, dds;
     quinticStep(approach_s_ > 0.0 ? tau_s / approach_s_ : 1.0, &s, &ds, &dds);
     const Eigen::Vector2d d = approach_end_xy_ - flight_start_xy_;
@@ -431,10 +267,10 @@ Pilot::Reference Pilot::expertReference(double tau_s, double speed_mps) const {
 }
 
 // ------------------------------------------------------------------------------------------
-// Randomness: mt19937_64 is fully specified by the standard; the conversions below are ours, so
-// the streams are the same with every standard library.
+// Randomness: uniform01() (random.h) and Box–Muller on it, so the streams are the same with
+// every standard library.
 
-double Pilot::uniform() { return static_cast<double>(rng_() >> 11) * 0x1.0p-53; }
+double Pilot::uniform() { return uniform01(&rng_); }
 
 double Pilot::gaussian() {
   if (has_spare_) {
@@ -476,7 +312,7 @@ void Pilot::reset() {
   circler_direction_ = uniform() < 0.5 ? 1.0 : -1.0;
   circler_gain_ = 0.7 + 0.6 * uniform();
   circler_lean_ = 0.7 + 0.4 * uniform();
-  segment_rng_.seed(segmentSeed(params_.seed));
+  segment_rng_.seed(bangBangSeed(params_.seed));
   segment_ = StickSegment();
   segment_index_ = 0;
   segment_end_s_ = 0.0;
@@ -616,9 +452,9 @@ void Pilot::flyProfile(double tau_s, const PilotObservation& seen) {
   if (!flight_latched_) {
     flight_latched_ = true;
     flight_start_xy_ = seen.position_m.head<2>();
-    path_phi0_ = nearestPathParameter(flight_start_xy_);
+    path_phi0_ = path_.nearestParameter(flight_start_xy_);
     Eigen::Vector2d dp, ddp;
-    pathAt(path_phi0_, &approach_end_xy_, &dp, &ddp);
+    path_.at(path_phi0_, &approach_end_xy_, &dp, &ddp);
     const double dist = (approach_end_xy_ - flight_start_xy_).norm();
     approach_s_ = (params_.profile == PilotProfile::kExpert && dist > 0.02)
                       ? std::max(2.0, 3.0 * dist / expertSpeed())
@@ -701,11 +537,11 @@ double Pilot::expertSpeed() const {
 
 void Pilot::flyPath(double tau_s, const PilotObservation& seen) {
   Eigen::Vector2d a;
-  Reference ref;
+  PathReference ref;
   if (params_.profile == PilotProfile::kExpert) {
     // Feed-forward of the reference now, feedback against the reference of the moment it saw.
     ref = expertReference(tau_s, expertSpeed());
-    const Reference then = expertReference(tau_s - delay_samples_ * dt_s_, expertSpeed());
+    const PathReference then = expertReference(tau_s - delay_samples_ * dt_s_, expertSpeed());
     a = ref.a + kExpertKp_per_s2 * (then.p - seen.position_m.head<2>()) +
         kExpertKd_per_s * (then.v - seen.velocity_mps.head<2>());
   } else {
@@ -878,6 +714,24 @@ void Pilot::finishSample() {
   c.pitch_rad = quantise(stick_pitch_, -1.0) * params_.max_tilt_rad;
   c.yaw_rate_radps = quantise(stick_yaw_, -1.0) * params_.max_yaw_rate_radps;
   c.thrust_pwm = quantise(stick_thrust_, 0.0) * params_.thrust_pwm_max;
+}
+
+const char* toString(PilotPhase phase) {
+  switch (phase) {
+    case PilotPhase::kIdle:
+      return "idle";
+    case PilotPhase::kArming:
+      return "arming";
+    case PilotPhase::kTakeoff:
+      return "takeoff";
+    case PilotPhase::kFlying:
+      return "flying";
+    case PilotPhase::kLanding:
+      return "landing";
+    case PilotPhase::kDone:
+      return "done";
+  }
+  return "unknown";
 }
 
 PilotObservation observeVehicle(const Eigen::Vector3d& position_m,

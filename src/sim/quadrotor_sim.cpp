@@ -6,6 +6,7 @@
 
 #include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/sim/random.h"
 
 namespace cbf_teleop {
 namespace {
@@ -491,7 +492,7 @@ double QuadrotorSim::gaussian(std::mt19937_64* engine, bool* has_spare, double* 
   }
   constexpr double kTwoPow53 = 9007199254740992.0;
   const double u1 = (static_cast<double>((*engine)() >> 11) + 1.0) / kTwoPow53;  // (0, 1]
-  const double u2 = static_cast<double>((*engine)() >> 11) / kTwoPow53;          // [0, 1)
+  const double u2 = uniform01(engine);                                           // [0, 1)
   const double radius = std::sqrt(-2.0 * std::log(u1));
   *spare = radius * std::sin(2.0 * kPi * u2);
   *has_spare = true;
@@ -669,7 +670,7 @@ void QuadrotorSim::sampleMocap() {
       (state_.orientation * quaternionExp(params_.mocap_orientation_noise_std_rad * noise))
           .normalized();
   // Drawn for every sample, so the stream does not depend on which samples were lost.
-  const double u = static_cast<double>(dropout_rng_() >> 11) * 0x1.0p-53;
+  const double u = uniform01(&dropout_rng_);
   if (u < params_.mocap_dropout_fraction) return;
   if (mocap_count_ == kMocapBufferSize) {
     mocap_head_ = (mocap_head_ + 1) % kMocapBufferSize;

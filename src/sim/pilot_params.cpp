@@ -1,26 +1,17 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-// The scripted pilots' names, stick segments (and the bang_bang draw), the paper's scenes and
-// PilotParams::validate(); the Pilot itself flies in pilot.cpp.
+#include "cbf_teleop/sim/pilot_params.h"
+
 #include <cmath>
-#include <random>
 #include <string>
 #include <vector>
 
 #include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
-#include "cbf_teleop/sim/pilot.h"
 
 namespace cbf_teleop {
 namespace {
 
-bool finite3(const Eigen::Vector3d& v) { return v.allFinite(); }
 constexpr std::size_t kMaxScriptSegments = 100000;
-
-// Uniform in [0, 1) from the engine's top 53 bits (the same numbers with every library).
-double uniform01(std::mt19937_64* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
-
-// −1, 0 or +1 with probability 1/3 each.
-double ternary(std::mt19937_64* rng) { return std::floor(3.0 * uniform01(rng)) - 1.0; }
 
 }  // namespace
 
@@ -82,54 +73,6 @@ const char* toString(PilotSceneKind kind) {
       return "obstacle";
   }
   return "unknown";
-}
-
-const char* toString(PilotPhase phase) {
-  switch (phase) {
-    case PilotPhase::kIdle:
-      return "idle";
-    case PilotPhase::kArming:
-      return "arming";
-    case PilotPhase::kTakeoff:
-      return "takeoff";
-    case PilotPhase::kFlying:
-      return "flying";
-    case PilotPhase::kLanding:
-      return "landing";
-    case PilotPhase::kDone:
-      return "done";
-  }
-  return "unknown";
-}
-
-// ------------------------------------------------------------------------------------------
-// Stick segments.
-
-std::vector<std::string> StickSegment::validate() const {
-  std::vector<std::string> e;
-  if (!(std::isfinite(duration_s) && duration_s > 0.0 && duration_s <= 60.0)) {
-    e.emplace_back("duration_s: must be in (0, 60]");
-  }
-  auto stick = [&e](double x, double lo, const char* key) {
-    if (!(std::isfinite(x) && x >= lo && x <= 1.0)) {
-      e.push_back(std::string(key) + (lo < 0.0 ? ": must be in [-1, 1]" : ": must be in [0, 1]"));
-    }
-  };
-  stick(roll, -1.0, "roll");
-  stick(pitch, -1.0, "pitch");
-  stick(yaw, -1.0, "yaw");
-  stick(thrust, 0.0, "thrust");
-  return e;
-}
-
-StickSegment drawBangBangSegment(std::mt19937_64* rng) {
-  StickSegment s;
-  s.duration_s = kBangBangMinHold_s + (kBangBangMaxHold_s - kBangBangMinHold_s) * uniform01(rng);
-  s.roll = ternary(rng);
-  s.pitch = ternary(rng);
-  s.thrust = uniform01(rng);
-  s.yaw = kBangBangYawStick * ternary(rng);
-  return s;
 }
 
 // ------------------------------------------------------------------------------------------
@@ -202,7 +145,7 @@ std::vector<std::string> PilotParams::validate() const {
   if (!(std::isfinite(reaction_time_s) && reaction_time_s >= 0.0 && reaction_time_s <= 0.5)) {
     e.emplace_back("reaction_time_s: must be in [0, 0.5]");
   } else if (std::isfinite(rate_hz) && rate_hz > 0.0 &&
-             !(1.5 * reaction_time_s * rate_hz < Pilot::kHistorySize - 1)) {
+             !(1.5 * reaction_time_s * rate_hz < kPilotHistorySize - 1)) {
     e.emplace_back("reaction_time_s: 1.5 * reaction_time_s * rate_hz must be below 127 samples");
   }
   if (profile == PilotProfile::kScript) {
@@ -221,7 +164,7 @@ std::vector<std::string> PilotParams::validate() const {
 
   // Scene.
   const PilotScene& s = scene;
-  const bool box_finite = finite3(s.box_min_m) && finite3(s.box_max_m);
+  const bool box_finite = s.box_min_m.allFinite() && s.box_max_m.allFinite();
   const bool box_ok = box_finite && (s.box_max_m - s.box_min_m).minCoeff() > 0.0;
   if (!box_ok) e.emplace_back("scene.box_max_m: must be finite and above box_min_m on every axis");
   if (s.kind == PilotSceneKind::kTube) {
@@ -232,9 +175,9 @@ std::vector<std::string> PilotParams::validate() const {
     }
   }
   if (s.kind == PilotSceneKind::kObstacle) {
-    const bool centre_ok = finite3(s.obstacle_center_m);
+    const bool centre_ok = s.obstacle_center_m.allFinite();
     const bool half_ok =
-        finite3(s.obstacle_half_extents_m) && s.obstacle_half_extents_m.minCoeff() > 0.0;
+        s.obstacle_half_extents_m.allFinite() && s.obstacle_half_extents_m.minCoeff() > 0.0;
     const bool clear_ok = std::isfinite(s.obstacle_clearance_m) && s.obstacle_clearance_m >= 0.0;
     if (!centre_ok) e.emplace_back("scene.obstacle_center_m: must be finite");
     if (!half_ok) e.emplace_back("scene.obstacle_half_extents_m: must be finite and > 0");
