@@ -12,6 +12,7 @@
 #include <variant>
 
 #include "cbf_teleop/core/angles.h"
+#include "cbf_teleop/wrapper/flight/conversions.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -57,14 +58,6 @@ std_msgs::ColorRGBA rgba(const Eigen::Vector3d& rgb, double a) {
 
 bool sameColour(const std_msgs::ColorRGBA& a, const std_msgs::ColorRGBA& b) {
   return a.r == b.r && a.g == b.g && a.b == b.b && a.a == b.a;
-}
-
-geometry_msgs::Point toPoint(const Eigen::Vector3d& v) {
-  geometry_msgs::Point p;
-  p.x = v.x();
-  p.y = v.y();
-  p.z = v.z();
-  return p;
 }
 
 /// Sets every field of `m` for an ADD of the given type; keeps the capacity of points/colors.

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "cbf_teleop/core/thrust_map.h"
+#include "cbf_teleop/wrapper/flight/conversions.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -52,12 +53,8 @@ cbf_teleop::RectifierStatus toStatusMsg(const NodeConfig& config, const Supervis
   s.estimator_initialized = step.estimator_initialized;
   if (step.estimator_initialized) {
     const VehicleState& state = step.state;
-    s.position.x = state.position_m.x();
-    s.position.y = state.position_m.y();
-    s.position.z = state.position_m.z();
-    s.velocity.x = state.velocity_mps.x();
-    s.velocity.y = state.velocity_mps.y();
-    s.velocity.z = state.velocity_mps.z();
+    s.position = toPoint(state.position_m);
+    s.velocity = toVector3(state.velocity_mps);
     s.yaw_rad = state.yaw_rad;
     s.tilt_rad = state.tilt_rad;
   }
@@ -76,22 +73,14 @@ cbf_teleop::RectifierStatus toStatusMsg(const NodeConfig& config, const Supervis
     s.pilot_roll_rad = input.roll_rad;
     s.pilot_pitch_rad = input.pitch_rad;
     s.pilot_thrust_n = r.pilot.thrust_n;
-    s.u.x = r.u_mps2.x();
-    s.u.y = r.u_mps2.y();
-    s.u.z = r.u_mps2.z();
-    s.u_hat.x = r.u_hat_mps2.x();
-    s.u_hat.y = r.u_hat_mps2.y();
-    s.u_hat.z = r.u_hat_mps2.z();
+    s.u = toVector3(r.u_mps2);
+    s.u_hat = toVector3(r.u_hat_mps2);
     s.overridden = r.overridden;
     s.tilt_clamped = r.tilt_clamped;
     s.prediction_horizon_xy_s = r.prediction_horizon_xy_s;
     s.prediction_horizon_z_s = r.prediction_horizon_z_s;
-    s.predicted_position.x = r.predicted_position_m.x();
-    s.predicted_position.y = r.predicted_position_m.y();
-    s.predicted_position.z = r.predicted_position_m.z();
-    s.disturbance.x = r.disturbance_mps2.x();
-    s.disturbance.y = r.disturbance_mps2.y();
-    s.disturbance.z = r.disturbance_mps2.z();
+    s.predicted_position = toPoint(r.predicted_position_m);
+    s.disturbance = toVector3(r.disturbance_mps2);
     s.constraints.resize(r.num_barriers);
     for (int i = 0; i < r.num_barriers; ++i) {
       s.constraints[i].name = barriers[i].name;

@@ -20,26 +20,6 @@
 
 namespace cbf_teleop {
 namespace wrapper {
-namespace {
-
-geometry_msgs::Quaternion toMsg(const Eigen::Quaterniond& q) {
-  geometry_msgs::Quaternion m;
-  m.w = q.w();
-  m.x = q.x();
-  m.y = q.y();
-  m.z = q.z();
-  return m;
-}
-
-geometry_msgs::Point toPoint(const Eigen::Vector3d& p) {
-  geometry_msgs::Point m;
-  m.x = p.x();
-  m.y = p.y();
-  m.z = p.z();
-  return m;
-}
-
-}  // namespace
 
 std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig* out) {
   std::vector<std::string> errors;
@@ -234,15 +214,13 @@ int SimNode::advance(double t) {
     pose.header.stamp = origin_ + ros::Duration(stamp);
     pose.header.frame_id = config_.world_frame;
     pose.pose.position = toPoint(sample.position_m);
-    pose.pose.orientation = toMsg(sample.orientation);
+    pose.pose.orientation = toQuaternion(sample.orientation);
     pose_pub_.publish(pose);
     ++poses;
     geometry_msgs::TransformStamped tf;
     tf.header = pose.header;
     tf.child_frame_id = config_.vehicle_frame;
-    tf.transform.translation.x = sample.position_m.x();
-    tf.transform.translation.y = sample.position_m.y();
-    tf.transform.translation.z = sample.position_m.z();
+    tf.transform.translation = toVector3(sample.position_m);
     tf.transform.rotation = pose.pose.orientation;
     tf_.sendTransform(tf);
 
@@ -252,14 +230,10 @@ int SimNode::advance(double t) {
     odom.header.frame_id = config_.world_frame;
     odom.child_frame_id = config_.vehicle_frame;
     odom.pose.pose.position = toPoint(s.position_m);
-    odom.pose.pose.orientation = toMsg(s.orientation);
+    odom.pose.pose.orientation = toQuaternion(s.orientation);
     const Eigen::Vector3d v_body = s.orientation.conjugate() * s.velocity_mps;
-    odom.twist.twist.linear.x = v_body.x();
-    odom.twist.twist.linear.y = v_body.y();
-    odom.twist.twist.linear.z = v_body.z();
-    odom.twist.twist.angular.x = s.body_rate_radps.x();
-    odom.twist.twist.angular.y = s.body_rate_radps.y();
-    odom.twist.twist.angular.z = s.body_rate_radps.z();
+    odom.twist.twist.linear = toVector3(v_body);
+    odom.twist.twist.angular = toVector3(s.body_rate_radps);
     truth_pub_.publish(odom);
     monitor_.addTruth(s.time_s, s.position_m);
   }

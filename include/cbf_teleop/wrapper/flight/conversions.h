@@ -3,6 +3,7 @@
 
 #include <geometry_msgs/PoseStamped.h>
 #include <geometry_msgs/Twist.h>
+#include <geometry_msgs/Vector3.h>
 
 #include <Eigen/Core>
 #include <Eigen/Geometry>
@@ -37,6 +38,30 @@ CrazyflieCommand fromTwist(const geometry_msgs::Twist& twist);
 inline Eigen::Vector3d toEigen(const geometry_msgs::Point& p) { return {p.x, p.y, p.z}; }
 inline Eigen::Quaterniond toEigen(const geometry_msgs::Quaternion& q) {
   return Eigen::Quaterniond(q.w, q.x, q.y, q.z);
+}
+
+/// The other way: a position [m] or a vector as message fields, and an orientation.
+inline geometry_msgs::Point toPoint(const Eigen::Vector3d& v) {
+  geometry_msgs::Point m;
+  m.x = v.x();
+  m.y = v.y();
+  m.z = v.z();
+  return m;
+}
+inline geometry_msgs::Vector3 toVector3(const Eigen::Vector3d& v) {
+  geometry_msgs::Vector3 m;
+  m.x = v.x();
+  m.y = v.y();
+  m.z = v.z();
+  return m;
+}
+inline geometry_msgs::Quaternion toQuaternion(const Eigen::Quaterniond& q) {
+  geometry_msgs::Quaternion m;
+  m.w = q.w();
+  m.x = q.x();
+  m.y = q.y();
+  m.z = q.z();
+  return m;
 }
 
 }  // namespace wrapper
