@@ -289,7 +289,8 @@ CBF_TELEOP_QP_INLINE void appendActive(ActiveSet& s, int row, V3 n, double nn, d
 // norm 1e-50 (a distance of 1e-120) to v² = 0. Every test of a violation below is written the
 // same way, so the undetectable violations are the distances below ~1e-162 (QpSettings).
 //
-// The first pass also validates the rows (finite, ‖a_i‖² within range) and writes the weights.
+// The first pass also validates the rows (‖a_i‖² within range, |b_i| ≤ kMaxMagnitude, both false
+// for NaN) and writes the weights.
 
 constexpr std::uint64_t kExponentMask = 0x7ff0000000000000ULL;
 constexpr std::uint64_t kTwiceBias = 0x7fe0000000000000ULL;  // 2046 << 52
@@ -314,8 +315,7 @@ struct ScalarKernels {
         continue;
       }
       const double nn = p.ax[i] * p.ax[i] + p.ay[i] * p.ay[i] + p.az[i] * p.az[i];
-      ok &= nn >= kMinRowNormSq && nn <= kMaxRowNormSq &&
-            std::abs(p.b[i]) <= std::numeric_limits<double>::max();
+      ok &= nn >= kMinRowNormSq && nn <= kMaxRowNormSq && std::abs(p.b[i]) <= kMaxMagnitude;
       weight[i] = weightOf(nn);
       const double v = p.ax[i] * x[0] + p.ay[i] * x[1] + p.az[i] * x[2] - p.b[i];
       score[i] = (v * weight[i]) * std::abs(v);
@@ -355,7 +355,7 @@ struct Sse2Kernels {
     const __m128d x2 = _mm_set1_pd(x[2]);
     const __m128d lo = _mm_set1_pd(kMinRowNormSq);
     const __m128d hi = _mm_set1_pd(kMaxRowNormSq);
-    const __m128d big = _mm_set1_pd(std::numeric_limits<double>::max());
+    const __m128d big = _mm_set1_pd(kMaxMagnitude);
     const __m128d abs_mask = _mm_castsi128_pd(_mm_set1_epi64x(0x7fffffffffffffffLL));
     const __m128i exp_mask = _mm_set1_epi64x(static_cast<long long>(kExponentMask));
     const __m128i twice_bias = _mm_set1_epi64x(static_cast<long long>(kTwiceBias));
@@ -451,7 +451,7 @@ struct Avx2Kernels {
     const __m256d x2 = _mm256_set1_pd(x[2]);
     const __m256d lo = _mm256_set1_pd(kMinRowNormSq);
     const __m256d hi = _mm256_set1_pd(kMaxRowNormSq);
-    const __m256d big = _mm256_set1_pd(std::numeric_limits<double>::max());
+    const __m256d big = _mm256_set1_pd(kMaxMagnitude);
     const __m256d abs_mask = _mm256_castsi256_pd(_mm256_set1_epi64x(0x7fffffffffffffffLL));
     const __m256i exp_mask = _mm256_set1_epi64x(static_cast<long long>(kExponentMask));
     const __m256i twice_bias = _mm256_set1_epi64x(static_cast<long long>(kTwiceBias));
@@ -787,6 +787,12 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
   V3 x = v;
   if (kWeighted) x = toV3(p.target);
   int iterations = 0;
+  // The largest score at x. Active rows score 0 (their weight is parked), so with every row active
+  // there is nothing to pass over; whether the active rows hold is activeViolated()'s test, below.
+  auto rescore = [&] {
+    return s.k == n ? 0.0
+                    : Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
+  };
 
   if (warm != nullptr && warm->size >= 1 && warm->size <= 3) {
     bool ok = true;
@@ -817,7 +823,7 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
         iterations += settleMultipliers(s, v, y, weight);
         if (s.k > 0) {
           x = toX(y);
-          max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
+          max_score = rescore();
         }
       } else {
         s = ActiveSet();
@@ -842,9 +848,7 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
       s.lam[0] = std::max(s.lam[0], 0.0);
       ++iterations;
       x = toX(y);
-      // Tested even when every row is active: with |u| ≫ |b| the projection's rounding can leave
-      // an active row violated (found by fuzz_qp), and kOptimal must not be claimed then.
-      max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
+      max_score = rescore();
     }
   }
   // Whether an active row is violated by more than thr·‖a‖ at x. Active rows are left out of
@@ -862,11 +866,14 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
     return false;
   };
   bool refined = false;
+  bool active_rows_hold = false;  // activeViolated() was false at the final x
   while (!done) {
     const double thr = tol + kRoundingAllowance * maxAbs(x);
     const int row = selectRow<Kernels>(p, weight, score, n, x, thr, max_score);
     if (row < 0) {
-      if (refined || !activeViolated(thr)) break;
+      if (refined) break;
+      active_rows_hold = !activeViolated(thr);
+      if (active_rows_hold) break;
       // Iterative refinement, once: re-project the (now small) iterate onto the active rows'
       // affine hull, which recovers b to rounding of ‖y‖; projections compose, so the
       // multipliers add. The other rows are then tested again.
@@ -875,7 +882,7 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
       y = project(s, y);
       for (int i = 0; i < 3; ++i) s.lam[i] += lam[i];
       x = toX(y);
-      max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
+      max_score = rescore();
       continue;
     }
     if (iterations >= settings.max_iterations) {
@@ -894,10 +901,11 @@ QpSolution solveImpl(const QpProblem& p, const QpSettings& settings, const QpAct
     }
     x = toX(y);
     if (status != QpStatus::kOptimal) break;
-    max_score = Kernels::scorePass(p, weight, n4, Eigen::Vector3d(x.x, x.y, x.z), score);
+    max_score = rescore();
   }
 
-  if (status == QpStatus::kOptimal && activeViolated(tol + kRoundingAllowance * maxAbs(x))) {
+  if (status == QpStatus::kOptimal && !active_rows_hold &&
+      activeViolated(tol + kRoundingAllowance * maxAbs(x))) {
     status = QpStatus::kIterationLimit;  // beyond what double precision resolves: flagged
   }
   // The limit is tested before each addition, but the rows an addition drops (a blocked step, a
@@ -973,7 +981,8 @@ QpSolution solveQp(const QpProblem& problem, const QpSettings& settings, const Q
   const Eigen::Vector3d& u = problem.target;
   const Eigen::Vector3d& w = problem.weight;
   const double tol = settings.feasibility_tolerance;
-  // Accumulated without short-circuits: one branch for the scalars, one for the rows.
+  // Accumulated without short-circuits: one branch for the scalars (the rows are checked in the
+  // solver's first pass).
   unsigned valid = problem.num_rows >= 0;
   valid &= problem.num_rows <= kQpMaxRows;
   for (int j = 0; j < 3; ++j) {
@@ -983,8 +992,6 @@ QpSolution solveQp(const QpProblem& problem, const QpSettings& settings, const Q
   }
   valid &= tol >= 0.0;
   valid &= tol < kInf;
-  if (!valid) return QpSolution();
-  for (int i = 0; i < problem.num_rows; ++i) valid &= std::abs(problem.b[i]) <= kMaxMagnitude;
   if (!valid) return QpSolution();
 #if defined(CBF_TELEOP_QP_AVX2)
   static const bool avx2 = cpuHasAvx2();
