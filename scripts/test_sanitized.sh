@@ -2,9 +2,12 @@
 # The sanitizer stage of the tests: builds cbf_teleop with clang, AddressSanitizer and UBSan
 # (-DCBF_TELEOP_SANITIZE=ON) and the libFuzzer targets (-DCBF_TELEOP_FUZZ=ON) in a second
 # workspace, runs every gtest there (a memory error, a leak or undefined behaviour fails the
-# test), then each fuzzer for a bounded time (scripts/fuzz.sh). Called by scripts/test.sh.
-#   CBF_WS=<dir>           the normal workspace; this one is $CBF_WS/sanitized
-#   CBF_FUZZ_SECONDS=N     seconds per fuzzer (default 20; 0: build the fuzzers, do not run them)
+# test), then the fuzzers' deterministic gating stage (scripts/fuzz.sh: every committed input,
+# then a fixed seed for a fixed number of executions). Called by scripts/test.sh.
+#   CBF_WS=<dir>                 the normal workspace; this one is $CBF_WS/sanitized
+#   CBF_FUZZ=0                   build the fuzzers, do not run them
+#   CBF_FUZZ_EXPLORE_SECONDS=N   afterwards, explore with fresh seeds for N s per fuzzer (opt-in;
+#                                findings are kept and printed, see scripts/fuzz.sh)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -44,30 +47,17 @@ find "$san_ws/devel/lib/cbf_teleop" -maxdepth 1 -name 'test_*' -type f -perm -u+
 gtest_status=$?
 set -e
 
-# fuzz_bag is left out by default. Its finding (a corrupt header field length made
-# rosbag::Bag::open() overflow a heap buffer inside ros::Header::parse) is fixed: readReplayBag()
-# walks the record structure first (bagStructureIsSound), and the input is a regression input in
-# test/fuzz/corpus/fuzz_bag/. But under ASan the harness grows by ~1.4 MB per input and hits
-# libFuzzer's 2 GB limit after about 1,500 inputs (the heap profile there: 250 MB of ASan
-# quarantine, 11,665 atexit registrations made inside the libraries), and a new finding in a
-# 20 s run would fail CI at random: run it by hand,
-# CBF_FUZZ_SKIP= ./scripts/test_sanitized.sh or scripts/fuzz.sh (README).
+# fuzz_bag is not fuzzed by default, only its committed inputs replayed: under ASan its harness
+# grows by ~1.4 MB per input and reaches libFuzzer's 2 GB limit after about 1,500 inputs.
 export CBF_FUZZ_SKIP="${CBF_FUZZ_SKIP-fuzz_bag}"
 fuzz_status=0
-if [ "${CBF_FUZZ_SECONDS:-20}" != 0 ]; then
-  echo "== fuzzers: ${CBF_FUZZ_SECONDS:-20} s each"
-  "$CBF_SRC/scripts/fuzz.sh" "$san_ws/devel/lib/cbf_teleop" "${CBF_FUZZ_SECONDS:-20}" ||
-    fuzz_status=$?
-  # A skipped fuzzer still replays its committed inputs (regressions and seeds), which is
-  # deterministic: each must run clean under ASan and UBSan.
-  for name in ${CBF_FUZZ_SKIP:-}; do
-    echo "== $name: its corpus replayed ($CBF_SRC/test/fuzz/corpus/$name)"
-    (cd "$(mktemp -d "${TMPDIR:-/tmp}/cbf_teleop_fuzz_replay.XXXXXX")" &&
-      "$san_ws/devel/lib/cbf_teleop/$name" "$CBF_SRC"/test/fuzz/corpus/"$name"/* \
-        > corpus_replay.log 2>&1 ||
-      { echo "$name: a committed input fails: $PWD/corpus_replay.log" >&2
-        grep -E "ERROR|SUMMARY|runtime error" corpus_replay.log | head -5 >&2; exit 1; }) ||
-      fuzz_status=1
-  done
+if [ "${CBF_FUZZ:-1}" != 0 ]; then
+  echo "== fuzzers: the deterministic gating stage"
+  "$CBF_SRC/scripts/fuzz.sh" "$san_ws/devel/lib/cbf_teleop" || fuzz_status=$?
+  if [ "${CBF_FUZZ_EXPLORE_SECONDS:-0}" != 0 ]; then
+    echo "== fuzzers: exploring with fresh seeds, ${CBF_FUZZ_EXPLORE_SECONDS} s each"
+    "$CBF_SRC/scripts/fuzz.sh" --explore "$san_ws/devel/lib/cbf_teleop" \
+      "$CBF_FUZZ_EXPLORE_SECONDS" || fuzz_status=$?
+  fi
 fi
 [ $gtest_status -eq 0 ] && [ $fuzz_status -eq 0 ]
