@@ -5,12 +5,13 @@
 #include <cmath>
 #include <limits>
 
+#include "cbf_teleop/core/angles.h"
+
 namespace cbf_teleop {
 namespace {
 
-constexpr double kDegToRad = M_PI / 180.0;
 constexpr double kMaxTilt_rad = 60.0 * kDegToRad;
-constexpr double kMaxYawRate_radps = 2.0 * M_PI;
+constexpr double kMaxYawRate_radps = 2.0 * kPi;
 // crazyflie_server clamps cmd_vel's linear.z to 60000.
 constexpr double kPwmUpperLimit = 60000.0;
 
@@ -233,6 +234,12 @@ JoystickReading mapJoystick(const JoystickMapping& mapping, const float* axes, i
   r.thrust_stick_low = r.pilot.thrust_pwm == 0.0;
   r.thrust_stick_bottom = s[3] <= kThrustStickBottom;
   return r;
+}
+
+JoystickReading mapJoystick(const JoystickMapping& mapping, const std::vector<float>& axes,
+                            const std::vector<std::int32_t>& buttons) {
+  return mapJoystick(mapping, axes.data(), static_cast<int>(axes.size()), buttons.data(),
+                     static_cast<int>(buttons.size()));
 }
 
 bool encodeJoystick(const JoystickMapping& mapping, const CrazyflieCommand& command, bool arm,

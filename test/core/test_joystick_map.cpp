@@ -25,10 +25,7 @@ struct Pad {
   std::vector<float> axes;
   std::vector<std::int32_t> buttons;
   Pad(int num_axes, int num_buttons) : axes(num_axes, 0.0f), buttons(num_buttons, 0) {}
-  JoystickReading read(const JoystickMapping& m) const {
-    return mapJoystick(m, axes.data(), static_cast<int>(axes.size()), buttons.data(),
-                       static_cast<int>(buttons.size()));
-  }
+  JoystickReading read(const JoystickMapping& m) const { return mapJoystick(m, axes, buttons); }
 };
 
 // crazyflie_demo's quadrotor_teleop with xbox360.launch, typed in from the launch file
@@ -332,7 +329,7 @@ TEST(JoystickErrors, NonFiniteMappedAxisRejectedUnmappedIgnored) {
       EXPECT_FALSE(r.valid);
       EXPECT_EQ(r.error, JoystickError::kNonFiniteAxis);
       EXPECT_EQ(r.error_index, axis);
-      EXPECT_TRUE(r.emergency);  // issue 14 item 7: B is not dropped with the sticks
+      EXPECT_TRUE(r.emergency);  // B is not dropped with the sticks
       EXPECT_EQ(r.pilot.thrust_pwm, 0.0);
     }
     Pad pad(kXboxAxes, kXboxButtons);
@@ -341,7 +338,7 @@ TEST(JoystickErrors, NonFiniteMappedAxisRejectedUnmappedIgnored) {
   }
 }
 
-// Issue 14 item 3: an index of 2147483647 overflowed 1 + max(index) in requiredAxes(), so the
+// An index of 2147483647 overflowed 1 + max(index) in requiredAxes(), so the
 // length check passed and mapJoystick() read 8 GB past the array (a segfault at the first
 // message). validate() bounds the indices, and nothing is read out of bounds even without it.
 TEST(JoystickErrors, HugeOrNegativeIndicesNeverReadOutOfBounds) {
