@@ -6,11 +6,12 @@
 #include <cstdio>
 #include <random>
 
+#include "cbf_teleop/core/angles.h"
+#include "cbf_teleop/sim/random.h"
+
 namespace cbf_teleop {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-constexpr double kDegToRad = kPi / 180.0;
 constexpr double kPhysicsStepMs = 1.0;  // crazyflie2SimParams()'s step: mocap periods in it.
 
 bool in(double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; }
@@ -19,8 +20,6 @@ void check(bool ok, const char* rule, std::vector<std::string>* e) {
   if (!ok) e->emplace_back(rule);
 }
 
-// Uniform in [0, 1) from the top 53 bits: the same numbers with every standard library.
-double uniform01(std::mt19937_64* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
 double uniform(std::mt19937_64* rng, double lo, double hi) {
   return lo + (hi - lo) * uniform01(rng);
 }
@@ -59,7 +58,7 @@ std::string Perturbation::format() const {
   return text;
 }
 
-PerturbationRanges issue12PerturbationRanges() {
+PerturbationRanges safetyEnvelopeRanges() {
   PerturbationRanges r;
   r.mocap_latency_max_s = 0.060;
   r.mocap_rate_min_hz = 50.0;
@@ -77,7 +76,7 @@ PerturbationRanges issue12PerturbationRanges() {
   return r;
 }
 
-bool insideIssue12Target(const Perturbation& p) {
+bool insideTargetEnvelope(const Perturbation& p) {
   const double tol = 1e-9;
   return p.mocap_latency_s <= 0.030 + tol && p.wind_mps2.norm() <= 0.3 + tol &&
          std::fabs(p.latency_config_error_s) <= 0.010 + tol &&
