@@ -26,13 +26,18 @@ uint32 pose_seq                 # header.seq of the last pose fused
 uint32 joy_received             # joy messages received (valid or rejected)
 uint32 joy_received_this_tick   # of those, received since the previous step
 uint32 joy_seq                  # header.seq of the last joy message received
-bool estimator_initialized      # the state below is the estimator's (all zero while false)
+bool estimator_initialized      # two poses since the estimator (re)started
 
 # State estimate the rectifier saw (world frame, ENU)
 geometry_msgs/Point position      # [m]
 geometry_msgs/Vector3 velocity    # [m/s]
 float64 yaw_rad
 float64 tilt_rad
+# The state is the estimator's whenever it has a pose (all zero before the first). Beyond
+# estimator/coast_after_s without a pose it coasts on the model (the commands sent, the learned
+# disturbance below), and every position barrier is judged barrier_margin_m further inside.
+bool coasting
+float64 barrier_margin_m          # [m]
 
 # Pilot command and rectified command (radians, PWM) and their collective thrust [N]
 float64 pilot_roll_rad
@@ -62,6 +67,9 @@ float64 prediction_horizon_xy_s   # braking: radio latency + attitude time const
 float64 prediction_horizon_z_s    # braking: radio latency + motor time constant
 geometry_msgs/Point predicted_position    # where the barriers were judged [m]
 geometry_msgs/Vector3 disturbance         # observer bias d [m/s^2] (braking)
+# What the coast and the pose-lost landing fly: d averaged over supervisor/learning_time_constant_s
+# and shrunk by its spread [m/s^2]; its z is read as a thrust scale, x and y as a trim.
+geometry_msgs/Vector3 learned_disturbance
 
 ConstraintState[] constraints
 

@@ -283,6 +283,13 @@ ArmRefusal FlightSupervisor::armRefusal(const JoystickReading& reading,
   return ArmRefusal::kNone;
 }
 
+bool FlightSupervisor::onGround(const VehicleState& state, double descent_speed_mps) const {
+  // Below landed_height_m a descent that has stopped is on the ground; one still sinking at its
+  // speed is not there yet (cutting the motors then drops it the rest of the way).
+  return state.position_m.z() < params_.landed_height_m &&
+         state.velocity_mps.z() > -0.5 * descent_speed_mps;
+}
+
 double FlightSupervisor::heightPdPwm(double z_ref_m, double vz_ref_mps,
                                      const VehicleState& state) const {
   const double a_z = params_.hold_kp_per_s2 * (z_ref_m - state.position_m.z()) +
@@ -499,7 +506,7 @@ void FlightSupervisor::advanceLanding(const SupervisorInputs& inputs) {
   landing_on_poses_ = on_poses;
   const bool low = s.position_m.z() < params_.landed_height_m;
   if (on_poses) touchdown_ = false;
-  if (on_poses && low && s.velocity_mps.z() > -0.5 * params_.landing_speed_mps) {
+  if (on_poses && onGround(s, params_.landing_speed_mps)) {
     enterDisarmed(SupervisorEvent::kLanded,
                   "failsafe: landed (z below landed_height_m, descent stopped), disarmed");
   } else if (!on_poses && low && !touchdown_) {
@@ -532,8 +539,9 @@ void FlightSupervisor::advanceJoystickLost(const SupervisorInputs& inputs, bool 
       addEvent(SupervisorEvent::kDescentStarted,
                "failsafe: joystick still lost after joy_lost_hold_s, descending");
     }
-  } else if (inputs.state.position_m.z() < params_.landed_height_m) {
-    enterDisarmed(SupervisorEvent::kLanded, "failsafe: landed (z below landed_height_m), disarmed");
+  } else if (onGround(inputs.state, params_.descent_speed_mps)) {
+    enterDisarmed(SupervisorEvent::kLanded,
+                  "failsafe: landed (z below landed_height_m, descent stopped), disarmed");
   } else if (t_s_ - phase_start_s_ >= params_.descent_timeout_s) {
     enterDisarmed(SupervisorEvent::kDescentTimedOut,
                   "failsafe: descent timed out (descent_timeout_s), disarmed");

@@ -346,7 +346,10 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
     status = BarrierStatus{};
     status.h_m = row.h;
     status.h_dot_mps = row.h_dot;
-    if (!engaged_[i] && row.h >= 0.0) {
+    // Engaged once the vehicle is inside, margin or not: a margin that grows while coasting
+    // must not keep an unengaged barrier unengaged.
+    const bool position_barrier = nb.barrier.shape != BarrierShape::kHorizontalSpeed;
+    if (!engaged_[i] && row.h + (position_barrier ? margin_m : 0.0) >= 0.0) {
       engaged_[i] = true;
       layout_changed = true;
     }

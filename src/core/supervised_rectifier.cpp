@@ -20,7 +20,8 @@ SupervisedRectifier::SupervisedRectifier(const RectifierParams& rectifier,
       estimator_(estimator),
       supervisor_params_(supervisor),
       supervisor_(supervisor, rectifier.thrust_map, rectifier.acceleration_map.mass_kg, true),
-      latency_compensation_s_(latency_compensation_s) {
+      latency_compensation_s_(latency_compensation_s),
+      learning_(supervisor.learning_time_constant_s, supervisor.landed_height_m) {
   step_.decision = &supervisor_.decision();
   if (rectifier.barrier_model == BarrierModel::kBraking) {
     delay_xy_s_ = rectifier.braking.horizontalDelayS();
@@ -88,7 +89,7 @@ const SupervisedStep& SupervisedRectifier::step(double clock_s, const GivenEstim
       inputs.state = estimator_.predict(t_s + latency_compensation_s_);
     }
   }
-  inputs.disturbance_mps2 = disturbance_mps2_;
+  inputs.disturbance_mps2 = learning_.disturbance();
   joystick_pending_ = false;
 
   const SupervisorDecision& pre = supervisor_.preStep(t_s, inputs);
@@ -96,17 +97,18 @@ const SupervisedStep& SupervisedRectifier::step(double clock_s, const GivenEstim
   step_.estimator_initialized = inputs.estimator_initialized;
   step_.pose_age_s = inputs.pose_age_s;
   step_.state = inputs.state;
+  step_.learned_disturbance_mps2 = inputs.disturbance_mps2;
   step_.just_armed = pre.just_armed;
   step_.rectified = pre.rectify;
   step_.rectifier_input = pre.command;
   if (pre.just_armed) {
     rectifier_.reset();
     expertise_.reset();
-    forgetLearned();
+    learning_.reset();
   }
   if (step_.rectified) {
     rectifier_.step(step_.rectifier_input, inputs.state, t_s, &result_);
-    learn(t_s, inputs.state.position_m.z(), result_.disturbance_mps2);
+    learning_.add(t_s, inputs.state.position_m.z(), result_.disturbance_mps2);
   }
   step_.result = step_.rectified ? &result_ : nullptr;
   const SupervisorDecision& out = supervisor_.postStep(step_.result);
@@ -118,49 +120,11 @@ const SupervisedStep& SupervisedRectifier::step(double clock_s, const GivenEstim
   return step_;
 }
 
-void SupervisedRectifier::forgetLearned() {
-  disturbance_mps2_.setZero();
-  learned_mean_mps2_.setZero();
-  learned_spread_m2ps4_.setZero();
-  airborne_ = false;
-}
-
-void SupervisedRectifier::learn(double t_s, double height_m,
-                                const Eigen::Vector3d& disturbance_mps2) {
-  if (!disturbance_mps2.allFinite()) return;
-  // On the ground the observer sees a vehicle that does not move however it is commanded; it
-  // settles within its own time constant of the lift-off. Until the vehicle has flown
-  // learning_time_constant_s above landed_height_m d̂ itself is the best there is; from then on
-  // its average.
-  if (!airborne_ && height_m > supervisor_params_.landed_height_m) {
-    airborne_ = true;
-    airborne_since_s_ = t_s;
-  }
-  const double time_constant_s = supervisor_params_.learning_time_constant_s;
-  const bool averaging = airborne_ && time_constant_s > 0.0 &&
-                         t_s - airborne_since_s_ >= time_constant_s && learned_s_ < t_s;
-  const double gain = averaging ? std::min(1.0, (t_s - learned_s_) / time_constant_s) : 1.0;
-  const Eigen::Vector3d deviation = disturbance_mps2 - learned_mean_mps2_;
-  learned_mean_mps2_ += gain * deviation;
-  learned_spread_m2ps4_ =
-      (1.0 - gain) * (learned_spread_m2ps4_ + gain * deviation.cwiseProduct(deviation));
-  learned_s_ = t_s;
-  // A bias the observer holds steadily (trim, wind, a thrust map that is off) is flown; one that
-  // swings with the pilot's manoeuvres as much as it is large is mostly the observer's own error
-  // (its delay model), and flying it would push the vehicle away: each axis is shrunk towards
-  // zero by m²/(m² + s²), m the average, s² its spread.
-  for (int axis = 0; axis < 3; ++axis) {
-    const double m2 = learned_mean_mps2_[axis] * learned_mean_mps2_[axis];
-    const double total = m2 + learned_spread_m2ps4_[axis];
-    disturbance_mps2_[axis] = total > 0.0 ? learned_mean_mps2_[axis] * m2 / total : 0.0;
-  }
-}
-
 void SupervisedRectifier::recordModelInput(double t_s, FlightMode mode,
                                            const CrazyflieCommand& command, double yaw_rad) {
   const bool flying = mode == FlightMode::kArmed || mode == FlightMode::kFailsafe;
   const LearnedVehicle vehicle = LearnedVehicle::fromDisturbance(
-      rectifier_.params().acceleration_map.mass_kg, disturbance_mps2_);
+      rectifier_.params().acceleration_map.mass_kg, learning_.disturbance());
   // What the command does once the attitude loop has realised it; at rest (not flying) the
   // vehicle stands on the ground: nothing.
   Eigen::Vector3d sent = Eigen::Vector3d::Zero();
@@ -186,7 +150,7 @@ void SupervisedRectifier::resetSupervision() {
       FlightSupervisor(supervisor_params_, p.thrust_map, p.acceleration_map.mass_kg, true);
   rectifier_.reset();
   expertise_.reset();
-  forgetLearned();
+  learning_.reset();
   joystick_pending_ = false;
   step_.decision = &supervisor_.decision();
 }

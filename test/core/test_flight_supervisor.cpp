@@ -708,10 +708,11 @@ TEST(FlightSupervisor, JoystickTimeoutHoldsHeightThenDescendsAndLands) {
   EXPECT_EQ(d.mode, FlightMode::kDisarmed);
   EXPECT_TRUE(h.saw(SupervisorEvent::kLanded));
   EXPECT_FALSE(h.saw(SupervisorEvent::kDescentTimedOut));
-  // (0.8 − 0.1) m at 0.3 m/s, plus the PD's lag.
-  EXPECT_NEAR(h.t - t_descent, 0.7 / 0.3, 0.5);
-  EXPECT_LT(h.state.position_m.z(), 0.1);
-  EXPECT_GT(h.state.velocity_mps.z(), -0.5);  // a gentle touchdown speed
+  // 0.8 m at 0.3 m/s, plus the PD's lag: it disarms on the ground, where the descent stopped,
+  // not at landed_height_m while still sinking (which dropped it the last 10 cm at 1.5 m/s).
+  EXPECT_NEAR(h.t - t_descent, 0.8 / 0.3, 0.5);
+  EXPECT_EQ(h.state.position_m.z(), 0.0);
+  EXPECT_GT(h.state.velocity_mps.z(), -0.15);
   EXPECT_GT(min_thrust, 0.0);
   EXPECT_EQ(h.rectifier_calls, descent_calls);  // the descent is not rectified
 }

@@ -1008,6 +1008,52 @@ TEST(RectifierBraking, TheObserverLearnsAConstantVerticalError) {
   EXPECT_EQ(r.disturbance_mps2.z(), 0.0);
 }
 
+TEST(RectifierBraking, TheObserverDoesNotLearnFromACoastingState) {
+  // The same sinking vehicle, but every state from t = 3 s is a coast on the model (no pose):
+  // d̂ stays where the measured states left it, and when poses come back it does not difference
+  // the velocity after the gap against the one before it.
+  RectifierParams p = brakingParams();
+  Rectifier rect(p, hugeBoxBarriers());
+  RectifierResult r;
+  const double sink = kGravity_mps2 * (1.0 - 1.0 / 1.15);
+  const CrazyflieCommand hover = pilotCommand(0.0, 0.0, 0.0, kHoverPwm);
+  for (int k = 0; k <= 300; ++k) {
+    const double t = 0.01 * k;
+    rect.step(hover, vehicle({0.0, 0.0, 0.8 - 0.5 * sink * t * t}, {0.0, 0.0, -sink * t}), t, &r);
+  }
+  const Eigen::Vector3d before = r.disturbance_mps2;
+  for (int k = 301; k <= 350; ++k) {
+    VehicleState coast = vehicle({0.0, 0.0, 0.0}, {0.0, 0.0, 5.0 * k});  // nonsense on purpose
+    coast.coasting = true;
+    rect.step(hover, coast, 0.01 * k, &r);
+    ASSERT_EQ(r.disturbance_mps2, before) << k;
+  }
+  const double t = 3.51;
+  rect.step(hover, vehicle({0.0, 0.0, 0.8 - 0.5 * sink * t * t}, {0.0, 0.0, -sink * t}), t, &r);
+  EXPECT_EQ(r.disturbance_mps2, before);  // the first measured state only restarts it
+}
+
+TEST(RectifierBraking, AnUncertainPositionKeepsTheVehicleThatMuchFurtherInside) {
+  // 0.1 m inside a wall, at rest, pushing at it: the braking curve lets it approach; with a
+  // 0.15 m margin the wall is judged 0.05 m behind the vehicle, so it is pushed back. Every
+  // position barrier is judged the margin further in (floor and ceiling too: 0.05 m left).
+  Rectifier rect(brakingParams(), boxBarriers());
+  RectifierResult exact, uncertain;
+  VehicleState s = vehicle({0.9, 0.0, 0.8}, {0.0, 0.0, 0.0});
+  const CrazyflieCommand push = pilotCommand(0.0, 5.0, 0.0, kHoverPwm);
+  rect.step(push, s, 0.0, &exact);
+  EXPECT_GT(exact.u_hat_mps2.x(), 0.0);
+  Rectifier again(brakingParams(), boxBarriers());
+  s.barrier_margin_m = 0.15;
+  again.step(push, s, 0.0, &uncertain);
+  EXPECT_EQ(uncertain.qp.status, QpStatus::kOptimal);
+  EXPECT_LT(uncertain.u_hat_mps2.x(), 0.0);
+  for (int i = 0; i < uncertain.num_barriers; ++i) {
+    EXPECT_NEAR(uncertain.barriers[i].h_m, exact.barriers[i].h_m - 0.15, 1e-12) << i;
+    EXPECT_TRUE(uncertain.barriers[i].engaged) << i;  // engaged by where it is, not by the margin
+  }
+}
+
 TEST(RectifierBraking, ResetForgetsTheCommandsAndTheBias) {
   Rectifier rect(brakingParams(), boxBarriers());
   RectifierResult first, again;

@@ -7,10 +7,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>
 
+#include "cbf_teleop/core/thrust_map.h"
 #include "scenarios.h"
 
 namespace cbf_teleop {
@@ -180,6 +182,80 @@ TEST_F(SupervisedRectifierTest, AGivenEstimateReplacesTheEstimator) {
   const SupervisedStep& e = core_.step(t_ + kDt);
   EXPECT_NEAR(e.state.position_m.z(), 0.8, 1e-6);
   EXPECT_NEAR(e.pose_age_s, 2 * kDt, 1e-9);  // the last pose was at the step before
+}
+
+TEST_F(SupervisedRectifierTest, AGivenEstimateCoastsAsTheEstimatorWould) {
+  // A replay on the recorded estimate: the state is marked coasting, with the margin, from its
+  // pose age and the latency compensation (0.01 s) as StateEstimator::predict() marks it.
+  settle();
+  GivenEstimate given;
+  given.initialized = true;
+  given.state.position_m = Eigen::Vector3d(0.3, -0.2, 0.8);
+  given.pose_age_s = 0.05;
+  EXPECT_FALSE(core_.step(t_, &given).state.coasting);
+  given.pose_age_s = 0.3;
+  const SupervisedStep& s = core_.step(t_ + kDt, &given);
+  EXPECT_TRUE(s.state.coasting);
+  EXPECT_EQ(s.state.barrier_margin_m, core_.estimator().coastMarginM(0.31));
+  EXPECT_GT(s.state.barrier_margin_m, 0.0);
+}
+
+TEST(SupervisedRectifierCoast, ThroughAGapTheStateCoastsOnTheCommandsSent) {
+  // GIVEN an armed vehicle hovering level (the braking model: the horizontal command acts
+  // 0.15 s after it is sent), WHEN the poses stop and the pilot rolls 5° (within the coast's
+  // tilt cap, far from every wall), THEN beyond coast_after_s (0.1 s) the state coasts on that
+  // command: towards −y at g·tan 5°, from 0.15 s after the gap began, tilted 5°, marked coasting
+  // with the estimator's margin.
+  SupervisedRectifier core(
+      test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking),
+      test::scenarioBarriers("box", false), test::estimatorParams(), test::supervisorParams(),
+      test::kLatencyCompensation_s);
+  const JoystickMapping mapping = xbox360Mapping();
+  const auto joy = [&](const CrazyflieCommand& sticks, bool arm, double t) {
+    std::array<float, 8> axes;
+    std::array<std::int32_t, 11> buttons;
+    ASSERT_TRUE(
+        encodeJoystick(mapping, sticks, arm, false, false, axes.data(), 8, buttons.data(), 11));
+    core.receiveJoystick(mapJoystick(mapping, axes.data(), 8, buttons.data(), 11), t);
+  };
+  const Eigen::Vector3d hover(0.0, 0.0, 0.8);
+  const double hover_pwm = thrustToPwm(test::crazyflieThrustMap(), 0.033 * kGravity_mps2);
+  double t = 10.0;
+  for (int i = 0; i < 10; ++i, t += kDt) {
+    core.addPose(t, hover, Eigen::Quaterniond::Identity(), t);
+    joy(CrazyflieCommand{}, false, t);
+    core.step(t);
+  }
+  core.addPose(t, hover, Eigen::Quaterniond::Identity(), t);
+  joy(CrazyflieCommand{}, true, t);
+  ASSERT_EQ(core.step(t).decision->mode, FlightMode::kArmed);
+  t += kDt;
+  for (int i = 0; i < 100; ++i, t += kDt) {
+    core.addPose(t, hover, Eigen::Quaterniond::Identity(), t);
+    joy(CrazyflieCommand{0.0, 0.0, 0.0, hover_pwm}, false, t);
+    core.step(t);
+  }
+  const double gap_s = t;
+  const double roll_rad = 5.0 * M_PI / 180.0;
+  const double a_y = -kGravity_mps2 * std::tan(roll_rad);
+  for (int k = 0; k < 45; ++k, t += kDt) {
+    joy(CrazyflieCommand{roll_rad, 0.0, 0.0, hover_pwm}, false, t);
+    const SupervisedStep& s = core.step(t);
+    ASSERT_EQ(s.decision->mode, FlightMode::kArmed) << k;
+    ASSERT_FALSE(s.decision->pilot_tilt_capped) << k;
+    const double horizon_s = t + test::kLatencyCompensation_s - (gap_s - kDt);
+    if (horizon_s <= 0.1 + 1e-9) continue;
+    EXPECT_TRUE(s.state.coasting) << k;
+    EXPECT_EQ(s.state.barrier_margin_m, core.estimator().coastMarginM(horizon_s)) << k;
+    // The roll was first sent at gap_s; it acts from gap_s + 0.15 s on, in the model's inputs
+    // from the step at which it acts, and in the estimate from the next (two steps at most).
+    const double acting_s = std::max(0.0, t + test::kLatencyCompensation_s - (gap_s + 0.15));
+    EXPECT_NEAR(s.state.velocity_mps.y(), a_y * acting_s, std::fabs(a_y) * 2.0 * kDt + 1e-6) << k;
+    EXPECT_NEAR(s.state.velocity_mps.x(), 0.0, 1e-3) << k;
+    if (acting_s > 2.0 * kDt) {
+      EXPECT_NEAR(s.state.tilt_rad, roll_rad, 1e-3) << k;
+    }
+  }
 }
 
 TEST_F(SupervisedRectifierTest, ExpertiseCountsArmedStepsAndRestartsAtArming) {

@@ -86,8 +86,9 @@ class BadParams(unittest.TestCase):
         self.assertIn("joystick.emergency_button", out)
 
     def test_stamp_lead_at_or_above_the_gap_is_refused(self):
-        # A pose accepted that far ahead would restart the filter (max_gap_s 0.2).
-        code, out = self.run_node("/bad_lead", GOOD, {"estimator/max_stamp_lead_s": 0.2})
+        # A pose accepted that far ahead would restart the filter.
+        code, out = self.run_node("/bad_lead", GOOD, {"estimator/max_stamp_lead_s": 0.3,
+                                                      "estimator/max_gap_s": 0.3})
         self.assertNotEqual(code, 0, out)
         self.assertIn("estimator.max_stamp_lead_s: must be below max_gap_s", out)
 

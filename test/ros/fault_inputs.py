@@ -143,6 +143,7 @@ class Watch:
         self.last_cmd = None
         self.bad_cmds = []
         self.modes = []  # (mode_name, reason) each time it changes
+        self.listeners = []  # each called with every status (add with listen())
         rospy.Subscriber("rectifier_node/status", RectifierStatus, self.on_status)
         rospy.Subscriber("cmd_vel", Twist, self.on_cmd)
 
@@ -152,6 +153,18 @@ class Watch:
             self.statuses += 1
             if not self.modes or self.modes[-1] != (msg.mode_name, msg.reason):
                 self.modes.append((msg.mode_name, msg.reason))
+            for listener in self.listeners:
+                listener(msg)
+
+    def listen(self, listener):
+        """Calls listener(status) for every status from now on; returns it for unlisten()."""
+        with self.lock:
+            self.listeners.append(listener)
+        return listener
+
+    def unlisten(self, listener):
+        with self.lock:
+            self.listeners.remove(listener)
 
     def on_cmd(self, msg):
         with self.lock:

@@ -23,12 +23,15 @@ class FaultMocap(fi.FaultCase):
         self.assertEqual(set(modes), {"ARMED"}, "%s: modes %s" % (what, self.watch.modes[-4:]))
 
     def assert_pose_lost_then_rearmable(self, mark):
+        # The pose-lost landing on the model: the synthetic vehicle hovered at rest, so it stays
+        # level, with thrust (a landing, not a drop), until the model is down and touchdown_wait_s
+        # has passed.
         s = self.watch.wait_for(self, lambda s: s.mode_name == "FAILSAFE", what="FAILSAFE")
-        self.assertIn("pose", s.reason)
-        self.assertEqual((s.roll_rad, s.pitch_rad), (0.0, 0.0))
-        self.assertGreater(s.thrust_pwm, 0.0)  # the open-loop descent, not a drop
-        self.watch.wait_for(self, lambda s: s.mode_name == "DISARMED", timeout=15.0,
-                            what="DISARMED after the descent")
+        self.assertIn("pose lost, landing", s.reason)
+        self.assertLess(max(abs(s.roll_rad), abs(s.pitch_rad)), math.radians(5.0))
+        self.assertGreater(s.thrust_pwm, 0.0)
+        self.watch.wait_for(self, lambda s: s.mode_name == "DISARMED", timeout=20.0,
+                            what="DISARMED after the landing")
         self.inputs.normal()
         self.watch.wait_for(self, lambda s: abs(s.pose_age_s) < 0.1, what="a fresh pose")
         fi.arm(self, self.inputs, self.watch)
@@ -36,8 +39,8 @@ class FaultMocap(fi.FaultCase):
 
     # One pose stamped 1 h ahead used to move the step clock 1 h ahead and
     # freeze it there (endless failsafe, re-arming refused until restart); one stamped further
-    # ahead than pose_timeout_s (0.3 s with the shipped 0.1 s, 0.8 s with this test's 0.5 s)
-    # forced a needless descent. Both are now rejected ("stamp ahead of the clock").
+    # ahead than pose_timeout_s (0.8 s with the shipped 0.5 s) forced a needless descent. Both
+    # are now rejected ("stamp ahead of the clock").
     def test_1_a_pose_stamped_an_hour_ahead_is_rejected(self):
         mark = self.fly()
         self.inputs.set(pose_hook=fi.once(
@@ -71,7 +74,7 @@ class FaultMocap(fi.FaultCase):
         s = self.watch.wait_for(self, lambda s: "arm refused" in s.reason, what="arm refused")
         self.assertIn("pose", s.reason)
         self.assertEqual(s.mode_name, "DISARMED")
-        # ... and skew that starts in flight is a lost pose (the open-loop descent).
+        # ... and skew that starts in flight is a lost pose (the landing on the model).
         self.inputs.normal()
         self.watch.wait_for(self, lambda s: abs(s.pose_age_s) < 0.1, what="a fresh pose")
         mark = self.fly()
@@ -147,6 +150,61 @@ class FaultMocap(fi.FaultCase):
         mark = self.fly()
         self.inputs.set(pose_hook=lambda m: [setattr(m.pose.position, "x", math.nan) or m])
         self.assert_pose_lost_then_rearmable(mark)
+        self.watch.check_serving(self)
+
+
+    def test_9_bursty_mocap_with_correct_stamps_never_fails_safe(self):
+        # A driver that delivers its poses ten at a time every 100 ms, each stamped when it was
+        # captured: between bursts the newest pose ages to the burst period, the node coasts on
+        # the model and never begins the pose-lost landing (the failsafe follows the stamps' age,
+        # pose_timeout_s, not the 100 ms between arrivals).
+        held = []
+
+        def bursts(m):
+            held.append(copy.deepcopy(m))
+            if len(held) < 10:
+                return []
+            out = list(held)
+            del held[:]
+            return out
+
+        mark = self.fly()
+        self.inputs.set(pose_hook=bursts)
+        self.stays_armed(mark, 5.0, "bursts of ten poses every 100 ms")
+        self.watch.check_serving(self)
+
+    def test_10_orientation_jumps_every_other_frame_are_rejected(self):
+        # Every other frame with the yaw turned by 180 degrees, or the body upside down: the
+        # orientation gate rejects those, the node flies on the others, and the yaw it maps the
+        # sticks with and the yaw rate it sends stay where they were (the yaw hold once
+        # commanded 0 and -90 deg/s in turn).
+        for name, q in (("yaw flipped", (0.0, 0.0, 1.0, 0.0)), ("upside down", (1.0, 0.0, 0.0, 0.0))):
+            count = [0]
+
+            def flip(m, q=q):
+                count[0] += 1
+                if count[0] % 2:
+                    o = m.pose.orientation
+                    o.x, o.y, o.z, o.w = q
+                return [m]
+
+            mark = self.fly()
+            worst = {"yaw": 0.0, "tilt": 0.0, "yaw_rate": 0.0}
+
+            def record(s):
+                if s.mode_name == "ARMED":
+                    worst["yaw"] = max(worst["yaw"], abs(s.yaw_rad))
+                    worst["tilt"] = max(worst["tilt"], abs(s.tilt_rad))
+                    worst["yaw_rate"] = max(worst["yaw_rate"], abs(s.yaw_rate_radps))
+
+            listener = self.watch.listen(record)
+            self.inputs.set(pose_hook=flip)
+            self.stays_armed(mark, 2.0, name)
+            self.watch.unlisten(listener)
+            self.assertLess(worst["yaw"], 1e-3, name)
+            self.assertLess(worst["tilt"], 1e-3, name)
+            self.assertLess(worst["yaw_rate"], math.radians(1.0), name)
+            fi.disarm(self, self.inputs, self.watch)
         self.watch.check_serving(self)
 
 

@@ -310,8 +310,8 @@ struct SupervisorDecision {
 ///    A valid message arriving during the hold → ARMED again (no rectifier reset). Then the
 ///    descent: z_ref falls at descent_speed_mps from the held height, vz_ref = −descent_speed_mps,
 ///    same PD, NOT rectified (the box's floor barrier would stop the landing above the ground; the
-///    attitude stays level), joystick ignored, until z < landed_height_m or descent_timeout_s,
-///    then DISARMED.
+///    attitude stays level), joystick ignored, until on the ground (z < landed_height_m and
+///    vz > −descent_speed_mps/2: the descent has stopped) or descent_timeout_s, then DISARMED.
 ///  * (c) Rectifier: kOptimal → its command. kRelaxed (infeasible, minimum violation within the
 ///    input limits) → its command, qp_relaxed set and counted. Unusable (no result, input_valid
 ///    false, kInfeasible, kIterationLimit, kInvalidInput or a non-finite command) → that step:
@@ -413,6 +413,9 @@ class FlightSupervisor {
   void enterDisarmed(SupervisorEvent event, const char* message);
   ArmRefusal armRefusal(const JoystickReading& reading, const SupervisorInputs& inputs) const;
   double heightPdPwm(double z_ref_m, double vz_ref_mps, const VehicleState& state) const;
+  /// A measured state on the ground: below landed_height_m and no longer sinking at half the
+  /// descent's speed [m/s].
+  bool onGround(const VehicleState& state, double descent_speed_mps) const;
   void setReason();
   void finalGuard();
 

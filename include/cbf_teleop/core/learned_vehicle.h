@@ -35,4 +35,39 @@ struct LearnedVehicle {
   AttitudeThrust command(const Eigen::Vector3d& acceleration_mps2, double yaw_rad) const;
 };
 
+/// Learns the bias LearnedVehicle::fromDisturbance() reads from the rectifier's disturbance
+/// observer (d̂ of each rectified step since arming): an exponential average over time_constant_s
+/// [s] (0: d̂ itself), each axis shrunk towards zero by m²/(m² + s²), m the average and s² the
+/// exponential average of its spread. A steady bias (trim, wind, a thrust map that is off) is
+/// kept; one that swings with the pilot's manoeuvres as much as it is large is mostly the
+/// observer's own error (its delay model under stick slams), and flying it would push the vehicle
+/// away. The observer learns nothing true on the ground (a vehicle that does not move however it
+/// is commanded) and settles within its own time constant of the lift-off: until the vehicle has
+/// flown time_constant_s above airborne_height_m the result is d̂ itself. No allocation.
+class VehicleLearning {
+ public:
+  /// Preconditions: time_constant_s ≥ 0, airborne_height_m finite.
+  VehicleLearning(double time_constant_s, double airborne_height_m);
+
+  /// Forgets everything (arming): disturbance() is zero until the next add().
+  void reset();
+
+  /// Takes the observer's d̂ [m/s², world] of a step at t_s [s] (non-decreasing) with the state at
+  /// height_m [m]. A non-finite d̂ is ignored.
+  void add(double t_s, double height_m, const Eigen::Vector3d& disturbance_mps2);
+
+  /// The learned bias [m/s², world].
+  const Eigen::Vector3d& disturbance() const { return learned_mps2_; }
+
+ private:
+  double time_constant_s_;
+  double airborne_height_m_;
+  Eigen::Vector3d learned_mps2_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d mean_mps2_ = Eigen::Vector3d::Zero();
+  Eigen::Vector3d spread_m2ps4_ = Eigen::Vector3d::Zero();
+  bool airborne_ = false;
+  double airborne_since_s_ = 0.0;
+  double last_s_ = 0.0;
+};
+
 }  // namespace cbf_teleop

@@ -11,6 +11,7 @@
 #include "cbf_teleop/core/expertise.h"
 #include "cbf_teleop/core/flight_supervisor.h"
 #include "cbf_teleop/core/joystick_map.h"
+#include "cbf_teleop/core/learned_vehicle.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/core/state_estimator.h"
 
@@ -29,7 +30,10 @@ struct SupervisedStep {
   double t_s = 0.0;
   bool estimator_initialized = false;  ///< What the supervisor was given.
   double pose_age_s = std::numeric_limits<double>::infinity();
-  VehicleState state;                ///< The estimate at t_s + latency compensation (zero if none).
+  /// The estimate at t_s + latency compensation whenever the estimator has a pose (zero before).
+  VehicleState state;
+  /// What the coast and a landing fly (SupervisorInputs::disturbance_mps2) [m/s², world].
+  Eigen::Vector3d learned_disturbance_mps2 = Eigen::Vector3d::Zero();
   bool just_armed = false;           ///< Armed at this step (rectifier and expertise were reset).
   bool rectified = false;            ///< The rectifier ran; `result` is this step's.
   CrazyflieCommand rectifier_input;  ///< What the supervisor gave the rectifier (pilot + yaw hold).
@@ -49,10 +53,9 @@ struct SupervisedStep {
 ///
 /// The vehicle model the estimator coasts on through mocap gaps: every command sent while flying
 /// (ARMED or FAILSAFE; at rest otherwise) is taken to produce, once it arrives, the acceleration
-/// and yaw rate the vehicle its observer learned (LearnedVehicle, from the rectifier's d̂ since
-/// arming averaged over SupervisorParams::learning_time_constant_s, also the supervisor's
-/// SupervisorInputs::disturbance_mps2) gives it, after
-/// the rectifier's delays (BrakingModelParams::horizontalDelayS() for x, y and the yaw rate,
+/// and yaw rate of the vehicle the observer learned (LearnedVehicle of VehicleLearning over the
+/// rectifier's d̂ since arming, which the supervisor gets as SupervisorInputs::disturbance_mps2),
+/// after the rectifier's delays (BrakingModelParams::horizontalDelayS() for x, y and the yaw rate,
 /// verticalDelayS() for z; attitude_lag_compensation_s and none for BarrierModel::kPaperEcbf).
 class SupervisedRectifier {
  public:
@@ -119,13 +122,6 @@ class SupervisedRectifier {
   PoseCheck last_pose_check_ = PoseCheck::kAccepted;
   LinkObservation link_;
 
-  /// Takes this step's d̂ (the rectifier ran at t_s, the state at height_m) into
-  /// disturbance_mps2_: d̂ itself until the vehicle has flown learning_time_constant_s above
-  /// landed_height_m since arming, then its exponential average over that time, each axis shrunk
-  /// towards zero by m²/(m² + s²) (m the average, s² the exponential average of its spread).
-  void learn(double t_s, double height_m, const Eigen::Vector3d& disturbance_mps2);
-  /// Forgets what learn() learned (arming).
-  void forgetLearned();
   /// The model's input to the estimator after a step at t_s whose final command is `command`
   /// in `mode`, at the yaw the command was mapped with.
   void recordModelInput(double t_s, FlightMode mode, const CrazyflieCommand& command,
@@ -140,13 +136,8 @@ class SupervisedRectifier {
   CommandHistory yaw_rates_;
   double delay_xy_s_ = 0.0;
   double delay_z_s_ = 0.0;
-  /// d̂ since arming as learn() learns it: the average, shrunk by its spread.
-  Eigen::Vector3d disturbance_mps2_ = Eigen::Vector3d::Zero();
-  Eigen::Vector3d learned_mean_mps2_ = Eigen::Vector3d::Zero();     ///< Its average.
-  Eigen::Vector3d learned_spread_m2ps4_ = Eigen::Vector3d::Zero();  ///< Its spread, per axis.
-  bool airborne_ = false;          ///< Above landed_height_m since arming.
-  double airborne_since_s_ = 0.0;  ///< Since when.
-  double learned_s_ = 0.0;         ///< The time of the last d̂ in disturbance_mps2_.
+  /// The rectifier's d̂ since arming, learned for the coast and the landing.
+  VehicleLearning learning_;
 };
 
 }  // namespace cbf_teleop

@@ -1,6 +1,7 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #include "cbf_teleop/wrapper/flight/status_msg.h"
 
+#include <cmath>
 #include <string>
 
 #include "cbf_teleop/core/thrust_map.h"
@@ -49,15 +50,19 @@ cbf_teleop::RectifierStatus toStatusMsg(const NodeConfig& config, const Supervis
   s.joy_received = context.joy_received;
   s.joy_received_this_tick = context.joy_received_this_tick;
   s.joy_seq = context.joy_seq;
-  // The estimate the step used (predicted to now + latency_compensation_s).
+  // The estimate the step used (predicted to now + latency_compensation_s), whenever the
+  // estimator has a pose: a failsafe lands on it even before the filter is initialised again.
   s.estimator_initialized = step.estimator_initialized;
-  if (step.estimator_initialized) {
+  if (step.estimator_initialized || std::isfinite(step.pose_age_s)) {
     const VehicleState& state = step.state;
     s.position = toPoint(state.position_m);
     s.velocity = toVector3(state.velocity_mps);
     s.yaw_rad = state.yaw_rad;
     s.tilt_rad = state.tilt_rad;
+    s.coasting = state.coasting;
+    s.barrier_margin_m = state.barrier_margin_m;
   }
+  s.learned_disturbance = toVector3(step.learned_disturbance_mps2);
   s.roll_rad = d.command.roll_rad;
   s.pitch_rad = d.command.pitch_rad;
   s.yaw_rate_radps = d.command.yaw_rate_radps;

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
+
 #include <string>
 #include <vector>
 
@@ -60,6 +62,9 @@ struct ArmedStep {
     step.state.velocity_mps = Eigen::Vector3d(0.71, 0.72, 0.73);
     step.state.yaw_rad = 0.81;
     step.state.tilt_rad = 0.082;
+    step.state.coasting = true;
+    step.state.barrier_margin_m = 0.0123;
+    step.learned_disturbance_mps2 = Eigen::Vector3d(0.05, -0.06, 1.2);
     step.rectified = true;
     step.rectifier_input = {0.91, -0.92, 0.93, 29000.0};
     step.decision = &decision;
@@ -125,6 +130,11 @@ TEST(StatusMsg, AnArmedStepReportsTheStepTheConfigurationAndTheContext) {
   EXPECT_EQ(s.velocity.y, 0.72);
   EXPECT_EQ(s.yaw_rad, 0.81);
   EXPECT_EQ(s.tilt_rad, 0.082);
+  EXPECT_TRUE(s.coasting);
+  EXPECT_EQ(s.barrier_margin_m, 0.0123);
+  EXPECT_EQ(s.learned_disturbance.x, 0.05);
+  EXPECT_EQ(s.learned_disturbance.y, -0.06);
+  EXPECT_EQ(s.learned_disturbance.z, 1.2);
   // The final command, and the thrust it asks for through the configured thrust map.
   EXPECT_EQ(s.roll_rad, 0.11);
   EXPECT_EQ(s.pitch_rad, -0.12);
@@ -190,12 +200,20 @@ TEST(StatusMsg, WithoutTheRectifierNoConstraintsAndTheQpNotRun) {
   a.step.rectified = false;
   a.step.result = nullptr;
   a.step.estimator_initialized = false;
+  a.step.pose_age_s = std::numeric_limits<double>::infinity();
   const cbf_teleop::RectifierStatus s =
       toStatusMsg(config, a.step, config.rectifier.barriers, context());
   EXPECT_EQ(s.qp_status, "not run");
   EXPECT_TRUE(s.constraints.empty());
   EXPECT_FALSE(s.estimator_initialized);
-  EXPECT_EQ(s.position.x, 0.0);  // not the state's 0.61: no estimate
+  EXPECT_EQ(s.position.x, 0.0);  // not the state's 0.61: no pose, no estimate
+  EXPECT_FALSE(s.coasting);
+  // One pose (the filter restarted, not initialised yet): its state, which a landing flies on.
+  a.step.pose_age_s = 0.004;
+  const cbf_teleop::RectifierStatus one =
+      toStatusMsg(config, a.step, config.rectifier.barriers, context());
+  EXPECT_FALSE(one.estimator_initialized);
+  EXPECT_EQ(one.position.x, 0.61);
   EXPECT_EQ(s.u.x, 0.0);
   EXPECT_EQ(s.pilot_roll_rad, 0.0);        // only from a rectified step
   EXPECT_EQ(s.pilot_thrust_pwm, 29000.0);  // what the rectifier would have been given

@@ -132,7 +132,7 @@ class EmulatedNode {
     in.joystick_receive_s = joy_receive_.toSec();
     in.estimator_initialized = estimator_.initialized();
     in.pose_age_s = estimator_.ageS(t);
-    if (estimator_.initialized()) {
+    if (std::isfinite(in.pose_age_s)) {  // as SupervisedRectifier: whenever there is a pose
       in.state = estimator_.predict(t + config_.rectifier.latency_compensation_s);
     }
     joy_pending_ = false;
@@ -155,7 +155,7 @@ class EmulatedNode {
     s.joy_received_this_tick = joy_this_tick_;
     s.joy_seq = joy_seq_;
     s.estimator_initialized = in.estimator_initialized;
-    if (in.estimator_initialized) {
+    if (std::isfinite(in.pose_age_s)) {  // as toStatusMsg()
       s.position.x = in.state.position_m.x();
       s.position.y = in.state.position_m.y();
       s.position.z = in.state.position_m.z();
