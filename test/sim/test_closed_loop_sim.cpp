@@ -20,6 +20,7 @@
 #include <functional>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cbf_teleop/sim/closed_loop.h"
@@ -166,6 +167,106 @@ TEST(ClosedLoopSimBraking, LatencyAndMassMismatchTheBrakingModelHoldsWhereThePap
   }
   EXPECT_LE(braking, 0.02);
   EXPECT_GT(paper, 0.02) << "the paper's ECBF held, so this test shows nothing";
+}
+
+/// A flight whose poses stop for good at outage_start_s (the mocap loses the vehicle), as the
+/// vehicle lands on the model: whether it came down, how fast it touched the floor, how far it
+/// left the set while landing.
+struct PoseLossLanding {
+  bool landed = false;         ///< At rest on the floor, motors off, DISARMED.
+  double touchdown_mps = 0.0;  ///< −v_z at the last control step before it rested [m/s].
+  double height_m = 0.0;       ///< The true height when the poses stopped [m].
+  bool crashed = false;
+  std::string crash;
+};
+
+PoseLossLanding landWithoutPoses(ClosedLoopConfig c, double outage_start_s) {
+  c.sim.mocap_outages.push_back(MocapOutage{outage_start_s, 600.0});
+  c.duration_s = outage_start_s + 20.0;
+  PoseLossLanding out;
+  bool airborne = false, height_taken = false;
+  double last_vz = 0.0;
+  FlightMode mode = FlightMode::kDisarmed;
+  const FlightSummary s = runClosedLoop(c, [&](const ClosedLoopStep& step) {
+    const QuadrotorState& truth = *step.truth;
+    mode = step.decision->mode;
+    if (step.t_s < outage_start_s) return;
+    if (!height_taken) {
+      out.height_m = truth.position_m.z();
+      height_taken = true;
+    }
+    if (!truth.on_floor && !truth.crashed) {
+      airborne = true;
+      last_vz = truth.velocity_mps.z();
+    } else if (airborne) {
+      out.touchdown_mps = std::max(out.touchdown_mps, -last_vz);
+      airborne = false;
+    }
+    out.landed = truth.on_floor && !truth.motors_running;
+  });
+  out.landed = out.landed && mode == FlightMode::kDisarmed;
+  out.crashed = s.crashed;
+  out.crash = s.crash;
+  return out;
+}
+
+TEST(ClosedLoopSimPoseLoss, ThePoseLostLandingTouchesDownGentlyWithTheThrustMapFifteenPercentOff) {
+  // GIVEN every pilot in every scenario, the vehicle's thrust 0.85, 1 or 1.15 times what the
+  // rectifier's thrust map says, WHEN the poses stop for good at the flight's highest point
+  // (found by flying it without the outage first), at its highest point once the vehicle has
+  // flown learning_time_constant_s (the learned vehicle is the observer's average from then on),
+  // or 0.5 s after the lift-off, THEN with a learned vehicle the node lands on the model: at
+  // rest on the floor, DISARMED, touching down at no more than 0.5 m/s, without a crash. The
+  // losses in the first seconds after the lift-off are measured and printed (doc/pose_path.md):
+  // the observer has not forgotten the ground yet, and those landings are not bounded.
+  const double kFlight_s = 60.0;
+  const double learned_after_s = test::supervisorParams().learning_time_constant_s;
+  for (const char* scenario : {"box", "tube", "obstacle"}) {
+    for (PilotProfile profile : kProfiles) {
+      for (double thrust_scale : {1.0, 0.85, 1.15}) {
+        ClosedLoopConfig c = flightDay(scenario, profile, 1);
+        c.sim.thrust_map.c2_n_per_pwm2 *= thrust_scale;
+        c.sim.thrust_map.c1_n_per_pwm *= thrust_scale;
+        c.sim.thrust_map.c0_n *= thrust_scale;
+        c.duration_s = kFlight_s;
+        double highest_m = -1.0, highest_s = 0.0, learned_m = -1.0, learned_s = 0.0;
+        double lift_off_s = -1.0;
+        runClosedLoop(c, [&](const ClosedLoopStep& step) {
+          const double z = step.truth->position_m.z();
+          if (lift_off_s < 0.0 && !step.truth->on_floor) lift_off_s = step.t_s;
+          if (step.decision->mode != FlightMode::kArmed) return;
+          if (z > highest_m) {
+            highest_m = z;
+            highest_s = step.t_s;
+          }
+          if (lift_off_s >= 0.0 && step.t_s >= lift_off_s + learned_after_s && z > learned_m) {
+            learned_m = z;
+            learned_s = step.t_s;
+          }
+        });
+        ASSERT_GE(lift_off_s, 0.0) << scenario << " " << toString(profile);
+        ASSERT_GE(learned_m, 0.0) << scenario << " " << toString(profile);
+        for (const auto& moment : {std::make_pair("highest point", highest_s),
+                                   std::make_pair("highest learned", learned_s),
+                                   std::make_pair("after lift-off", lift_off_s + 0.5)}) {
+          const PoseLossLanding l = landWithoutPoses(c, moment.second);
+          const std::string what = std::string(scenario) + " " + toString(profile) + " thrust x" +
+                                   std::to_string(thrust_scale) + " " + moment.first;
+          std::printf(
+              "[ pose loss ] %-8s %-11s thrust x%.2f %-15s at %5.2f s (%4.1f s after the "
+              "lift-off) from %.2f m: touchdown %.2f m/s, %s%s%s\n",
+              scenario, toString(profile), thrust_scale, moment.first, moment.second,
+              moment.second - lift_off_s, l.height_m, l.touchdown_mps,
+              l.landed ? "landed" : "not landed", l.crashed ? ", " : "", l.crash.c_str());
+          if (moment.second < lift_off_s + learned_after_s) continue;
+          EXPECT_TRUE(l.landed) << what;
+          EXPECT_FALSE(l.crashed) << what << ": " << l.crash;
+          EXPECT_LE(l.touchdown_mps, 0.5) << what;
+          EXPECT_GT(l.touchdown_mps, 0.0) << what << ": it never came down";
+        }
+      }
+    }
+  }
 }
 
 }  // namespace
