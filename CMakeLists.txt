@@ -160,6 +160,7 @@ find_package(catkin REQUIRED COMPONENTS
 find_package(yaml-cpp REQUIRED)
 
 add_message_files(DIRECTORY msg FILES ConstraintState.msg RectifierStatus.msg SimStatus.msg)
+add_service_files(DIRECTORY srv FILES UpdateParams.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(

@@ -99,6 +99,10 @@ node:
   # driver publishes only while linked: crazyflie_ros' rssi with enable_logging). none: no check.
   link_check: cmd_vel_subscriber
   link_topic: ""
+  # A crazyflie_driver/UpdateParams service the driver answers only once it forwards cmd_vel
+  # (crazyflie_server: update_params; it subscribes to cmd_vel and publishes rssi while it is
+  # still connecting), called with an empty list; the link counts only once it has answered.
+  link_ready_service: ""
   shutdown_zero_s: 0.5           # SIGINT / SIGTERM / rosnode kill: zero thrust this long, then exit
   # Trims [deg] added to cmd_vel's roll (linear.y) and pitch (linear.x) while thrust > 0, as
   # crazyflie_add's roll_trim / pitch_trim would be (teleop.launch keeps those at 0: the driver

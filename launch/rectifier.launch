@@ -23,6 +23,9 @@
        doc="cmd_vel_subscriber | none: the link to the vehicle is needed to arm, its loss is a failsafe"/>
   <arg name="link_topic" default=""
        doc="a topic the driver publishes only while linked (crazyflie_ros: rssi), or empty"/>
+  <arg name="link_ready_service" default=""
+       doc="a crazyflie_driver/UpdateParams service the driver answers only once it forwards
+            cmd_vel (crazyflie_ros: update_params), or empty"/>
   <arg name="emergency_service" default="emergency" doc="called on EMERGENCY; empty: none"/>
   <arg name="required" default="true" doc="true: the launch ends when the rectifier ends"/>
   <arg name="respawn" default="false" doc="true: restarted (DISARMED, zero thrust) if it dies"/>
@@ -41,6 +44,7 @@
     <param name="node/trigger" value="$(arg trigger)"/>
     <param name="node/link_check" value="$(arg link_check)"/>
     <param name="node/link_topic" value="$(arg link_topic)"/>
+    <param name="node/link_ready_service" value="$(arg link_ready_service)"/>
     <param name="node/emergency_service" value="$(arg emergency_service)"/>
     <param name="node/roll_trim_deg" value="$(arg roll_trim_deg)"/>
     <param name="node/pitch_trim_deg" value="$(arg pitch_trim_deg)"/>

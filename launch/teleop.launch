@@ -19,7 +19,14 @@
      * the gamepad driver: joystick-lost failsafe (hold the height, land, disarm).
      * roslaunch stop (Ctrl-C here): roslaunch signals every node at once, so which of the above
        happens first is a race; the patched driver's own zero covers it. Stop the rectifier first
-       (rosnode kill /crazyflie/rectifier_node) to land on its zero. -->
+       (rosnode kill /crazyflie/rectifier_node) to land on its zero.
+
+     One station, one ROS graph (doc/flight_day.md, "Two stations in one lab"): ROS 1 lets any
+     node publish on any topic, and a second gamepad on joy or a second mocap bridge on pose is
+     refused at arming and ignored in flight, by name. Keep stations apart: a roscore per station
+     (export ROS_MASTER_URI=http://<this station>:11311 and ROS_IP=<its address> in every
+     terminal of it), and with one roscore for several vehicles a namespace per vehicle
+     (ROS_NAMESPACE, or this file included in a <group ns="...">) and a pose_topic of its own. -->
 <launch>
   <arg name="scenario" default="box"/>
   <arg name="uri" default="radio://0/80/2M"/>
@@ -50,22 +57,12 @@
         name="crazyflie_server" output="screen" clear_params="true"/>
 
   <group ns="crazyflie">
-    <node if="$(arg crazyflie_driver)" pkg="crazyflie_driver" type="crazyflie_add"
-          name="crazyflie_add" output="screen" clear_params="true">
-      <param name="uri" value="$(arg uri)"/>
-      <param name="tf_prefix" value="crazyflie"/>
-      <param name="roll_trim" value="0"/>
-      <param name="pitch_trim" value="0"/>
-      <param name="enable_logging" value="true"/>
-      <param name="use_ros_time" value="true"/>
-      <param name="enable_logging_imu" value="false"/>
-      <param name="enable_logging_temperature" value="false"/>
-      <param name="enable_logging_magnetic_field" value="false"/>
-      <param name="enable_logging_pressure" value="false"/>
-      <param name="enable_logging_battery" value="true"/>
-      <param name="enable_logging_pose" value="false"/>
-      <param name="enable_logging_packets" value="false"/>
-    </node>
+    <!-- The vehicle, added with this package's settings; a vehicle switched on late is added
+         again with the same settings by
+           roslaunch cbf_teleop crazyflie_add.launch uri:=radio://0/80/2M -->
+    <include if="$(arg crazyflie_driver)" file="$(find cbf_teleop)/launch/crazyflie_add.launch">
+      <arg name="uri" value="$(arg uri)"/>
+    </include>
 
     <node if="$(arg use_joy_package)" name="joy" pkg="joy" type="joy_node" output="screen"
           clear_params="true">
@@ -90,6 +87,11 @@
       <arg name="pose_topic" value="$(arg pose_topic)"/>
       <arg name="rviz" value="$(arg rviz)"/>
       <arg name="link_topic" value="$(eval link_topic if crazyflie_driver else '')"/>
+      <!-- crazyflie_server answers update_params (an empty list changes nothing) only once its
+           connection set-up is done and it forwards cmd_vel; it subscribes to cmd_vel and
+           publishes rssi before that. Needs crazyflie_add's enable_parameters (true). -->
+      <arg name="link_ready_service"
+           value="$(eval 'update_params' if crazyflie_driver else '')"/>
       <arg name="required" value="false"/>
       <arg name="respawn" value="true"/>
       <arg name="roll_trim_deg" value="$(arg roll_trim_deg)"/>

@@ -92,3 +92,15 @@ bool thrust_slew_limited    # the pilot's thrust is capped by the post-arm slew
 # The emergency service call (made beside the control loop): "", calling, answered, failed,
 # no answer within emergency_timeout_s, no such service
 string emergency_call
+# Flight day: the driver's readiness, one source per input, the clock, the parameters
+# (FlightSupervisor policies (e) and (h))
+bool link_ready_required      # node.link_ready_service is set
+bool link_ready               # it answered since cmd_vel gained its subscriber
+string[] joy_publishers       # caller ids of joy's publishers heard within the last second
+string[] pose_publishers      # the same for pose (empty with pose_source: tf)
+string joy_source             # the publisher the flight is bound to ("" while DISARMED)
+string pose_source
+string[] ignored_publishers   # heard on joy or pose while bound, not the bound ones: ignored
+bool clock_stalled            # ROS time stands still while poses arrive (use_sim_time)
+float64 clock_still_s         # how long ROS time has stood still [s, steady clock]
+string[] changed_parameters   # keys that differ from what the launch loaded (arming refused)

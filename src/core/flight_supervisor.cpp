@@ -71,6 +71,7 @@ std::vector<std::string> SupervisorParams::validate() const {
 LinkState judgeLink(const LinkObservation& link, double link_timeout_s) {
   if (!link.checked) return LinkState::kNotChecked;
   if (link.cmd_subscribers <= 0) return LinkState::kNoSubscriber;
+  if (link.ready_required && !link.ready) return LinkState::kDriverNotReady;
   if (link.message_required) {
     if (!std::isfinite(link.message_age_s)) return LinkState::kNoDriverMessage;
     if (link.message_age_s > link_timeout_s) return LinkState::kDriverMessageStale;
@@ -86,6 +87,8 @@ const char* toString(LinkState state) {
       return "not checked";
     case LinkState::kNoSubscriber:
       return "cmd_vel has no subscriber (no driver, or it has not added the vehicle)";
+    case LinkState::kDriverNotReady:
+      return "the driver is still connecting (link_ready_service not answered yet)";
     case LinkState::kNoDriverMessage:
       return "no message from the driver yet (link_topic)";
     case LinkState::kDriverMessageStale:
@@ -120,6 +123,8 @@ const char* toString(FailsafeCause cause) {
       return "rectifier failed";
     case FailsafeCause::kLinkLost:
       return "link lost";
+    case FailsafeCause::kClockStalled:
+      return "clock stalled";
   }
   return "unknown";
 }
@@ -149,6 +154,15 @@ const char* toString(ArmRefusal refusal) {
     case ArmRefusal::kThrustStickNotSeenLow:
       return "arm refused: thrust stick not seen at its bottom since the gamepad opened (pull it "
              "fully down once)";
+    case ArmRefusal::kParametersChanged:
+      return "arm refused: parameters changed since the launch loaded them (restart the launch)";
+    case ArmRefusal::kClockStalled:
+      return "arm refused: ROS time stands still while poses arrive (use_sim_time without a "
+             "running /clock)";
+    case ArmRefusal::kSeveralJoyPublishers:
+      return "arm refused: more than one publisher on joy";
+    case ArmRefusal::kSeveralPosePublishers:
+      return "arm refused: more than one publisher on pose";
   }
   return "unknown";
 }
@@ -183,6 +197,8 @@ const char* toString(SupervisorEvent event) {
       return "failsafe link lost";
     case SupervisorEvent::kLinkBack:
       return "link back";
+    case SupervisorEvent::kFailsafeClockStalled:
+      return "failsafe clock stalled";
   }
   return "unknown";
 }
@@ -228,11 +244,15 @@ ArmRefusal FlightSupervisor::armRefusal(const JoystickReading& reading,
   if (mode_ == FlightMode::kEmergency) return ArmRefusal::kEmergencyLatched;
   if (mode_ == FlightMode::kFailsafe) return ArmRefusal::kInFailsafe;
   if (!checks_ok_) return ArmRefusal::kChecksFailed;
+  if (inputs.sources.parameters_changed) return ArmRefusal::kParametersChanged;
   if (reading.disarm) return ArmRefusal::kDisarmHeld;
   if (!decision_.joystick_fresh) return ArmRefusal::kJoystickStale;
+  if (inputs.sources.clock_stalled) return ArmRefusal::kClockStalled;
   if (!inputs.estimator_initialized) return ArmRefusal::kNoPose;
   if (!decision_.pose_fresh) return ArmRefusal::kPoseStale;
   if (!linkPresent(decision_.link)) return ArmRefusal::kNoLink;
+  if (inputs.sources.joy_publishers > 1) return ArmRefusal::kSeveralJoyPublishers;
+  if (inputs.sources.pose_publishers > 1) return ArmRefusal::kSeveralPosePublishers;
   if (!reading.thrust_stick_low) return ArmRefusal::kThrustStickNotLow;
   if (!thrust_seen_low_) return ArmRefusal::kThrustStickNotSeenLow;
   return ArmRefusal::kNone;
@@ -271,6 +291,9 @@ void FlightSupervisor::setReason() {
           break;
         case FailsafeCause::kLinkLost:
           reason = "failsafe: link lost, open-loop descent; disarms when the link returns";
+          break;
+        case FailsafeCause::kClockStalled:
+          reason = "failsafe: ROS time stands still while poses arrive, open-loop descent";
           break;
         case FailsafeCause::kPoseLost:
         case FailsafeCause::kNone:
@@ -326,9 +349,14 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
       d.joystick_rejected = true;
       d.joystick_error = r.error;
     } else {
-      arm_edge = has_joystick_ && r.arm && !joystick_.arm;
+      const double receive_s =
+          std::isfinite(inputs.joystick_receive_s) ? inputs.joystick_receive_s : t;
+      // Policy (g): the first message of a gamepad session only sets the baseline.
+      const bool same_session = has_joystick_ && receive_s - joystick_s_ <= params_.joy_timeout_s;
+      if (!same_session) thrust_seen_low_ = false;
+      arm_edge = same_session && r.arm && !joystick_.arm;
       joystick_ = r;
-      joystick_s_ = std::isfinite(inputs.joystick_receive_s) ? inputs.joystick_receive_s : t;
+      joystick_s_ = receive_s;
       has_joystick_ = true;
       new_valid = true;
     }
@@ -370,6 +398,13 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
                   SupervisorEvent::kFailsafeLinkLost,
                   "failsafe: link to the vehicle lost, open-loop descent (disarms when the link "
                   "returns)");
+  } else if (inputs.sources.clock_stalled &&
+             (mode_ == FlightMode::kArmed ||
+              (mode_ == FlightMode::kFailsafe && cause_ == FailsafeCause::kJoystickLost))) {
+    enterFailsafe(FailsafeCause::kClockStalled, FailsafePhase::kDescent,
+                  SupervisorEvent::kFailsafeClockStalled,
+                  "failsafe: ROS time stands still while poses keep arriving (simulated time "
+                  "whose /clock stopped?), open-loop descent");
   } else if (mode_ == FlightMode::kArmed) {
     if (!d.pose_fresh) {
       enterFailsafe(FailsafeCause::kPoseLost, FailsafePhase::kDescent,
@@ -458,9 +493,9 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
       c.yaw_rate_radps = yaw_hold_.update(t, s.yaw_rad, 0.0);
       c.thrust_pwm = heightPdPwm(z_ref, vz_ref, s);
       d.rectify = !descent;
-    } else {
+    } else if (cause_ != FailsafeCause::kLinkLost || d.link == LinkState::kDriverMessageStale) {
       c.thrust_pwm = descent_pwm_;
-    }
+    }  // else policy (e): zero for a link nobody hears or one that is being set up
   }
   if (!d.rectify) failing_ = false;
   setReason();

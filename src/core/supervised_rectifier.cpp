@@ -61,6 +61,7 @@ const SupervisedStep& SupervisedRectifier::step(double clock_s, const GivenEstim
   inputs.joystick = joystick_pending_ ? &joystick_ : nullptr;
   inputs.joystick_receive_s = joystick_receive_s_;
   inputs.link = link_;
+  inputs.sources = sources_;
   if (given != nullptr) {
     inputs.estimator_initialized = given->initialized;
     inputs.pose_age_s = given->pose_age_s;

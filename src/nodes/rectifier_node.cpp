@@ -13,6 +13,7 @@
 #include <thread>
 
 #include "cbf_teleop/wrapper/config.h"
+#include "cbf_teleop/wrapper/launched_parameters.h"
 #include "cbf_teleop/wrapper/rectifier_node.h"
 #include "cbf_teleop/wrapper/ros_params.h"
 
@@ -41,13 +42,18 @@ int main(int argc, char** argv) {
   ros::NodeHandle pnh("~");
   ros::XMLRPCManager::instance()->unbind("shutdown");
   ros::XMLRPCManager::instance()->bind("shutdown", onShutdownRequest);
+  // The parameters as the launch loaded them: stored at the first start, compared on a respawn.
+  YAML::Node tree = cbf_teleop::wrapper::parametersAsYaml(pnh);
+  const cbf_teleop::wrapper::LaunchedParameters launched =
+      cbf_teleop::wrapper::compareWithLaunched(&tree);
   cbf_teleop::wrapper::NodeConfig config;
   std::string yaml;
-  if (!cbf_teleop::wrapper::loadOrReport(pnh, "rectifier_node", cbf_teleop::wrapper::loadNodeConfig,
-                                         &config, &yaml)) {
+  if (!cbf_teleop::wrapper::loadOrReport(tree, pnh.getNamespace(), "rectifier_node",
+                                         cbf_teleop::wrapper::loadNodeConfig, &config, &yaml)) {
     return 1;
   }
-  cbf_teleop::wrapper::RectifierNode node(nh, pnh, config, yaml);
+  if (!launched.respawned) pnh.setParam(cbf_teleop::wrapper::kLaunchedParametersKey, yaml);
+  cbf_teleop::wrapper::RectifierNode node(nh, pnh, config, yaml, launched.changed);
   // One spinner thread: the callbacks stay serialised as under ros::spin().
   ros::AsyncSpinner spinner(1);
   spinner.start();

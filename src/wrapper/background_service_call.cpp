@@ -16,10 +16,19 @@ std::int64_t steadyNs() {
       .count();
 }
 
+bool callEmpty(const std::string& resolved_name) {
+  std_srvs::Empty srv;
+  return ros::service::call(resolved_name, srv);
+}
+
 }  // namespace
 
 BackgroundServiceCall::BackgroundServiceCall(std::string resolved_name, double check_period_s)
-    : name_(std::move(resolved_name)), period_(check_period_s) {
+    : BackgroundServiceCall(std::move(resolved_name), callEmpty, check_period_s) {}
+
+BackgroundServiceCall::BackgroundServiceCall(std::string resolved_name, Call call,
+                                             double check_period_s)
+    : name_(std::move(resolved_name)), call_(std::move(call)), period_(check_period_s) {
   thread_ = std::thread(&BackgroundServiceCall::run, this);
 }
 
@@ -33,9 +42,17 @@ BackgroundServiceCall::~BackgroundServiceCall() {
 }
 
 void BackgroundServiceCall::request() {
+  std::lock_guard<std::mutex> lock(mutex_);
   if (requested_.exchange(true)) return;
   requested_ns_ = steadyNs();
   wake_.notify_all();
+}
+
+void BackgroundServiceCall::reset() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  ++generation_;
+  requested_ = false;
+  state_ = State::kIdle;
 }
 
 double BackgroundServiceCall::secondsSinceRequest() const {
@@ -49,22 +66,27 @@ void BackgroundServiceCall::run() {
     lock.unlock();
     // Nothing may escape this thread (std::terminate would take the node, and its zero thrust,
     // down): a ros::Exception counts as a failed call, retried at the next period.
+    // A reset() while the call is under way makes its answer count for nothing.
+    const std::uint64_t generation = generation_;
+    const auto settle = [&](State state) {
+      std::lock_guard<std::mutex> guard(mutex_);
+      if (generation_ == generation && requested_) state_ = state;
+    };
     try {
       const bool exists = ros::service::exists(name_, false);
       exists_ = exists;
       checked_ = true;
       if (requested_ && state_ != State::kAnswered) {
         if (!exists) {
-          state_ = State::kNoService;
+          settle(State::kNoService);
         } else {
-          state_ = State::kCalling;
-          std_srvs::Empty srv;
-          state_ = ros::service::call(name_, srv) ? State::kAnswered : State::kFailed;
+          settle(State::kCalling);
+          settle(call_(name_) ? State::kAnswered : State::kFailed);
         }
       }
     } catch (const ros::Exception&) {
       checked_ = true;
-      if (requested_ && state_ != State::kAnswered) state_ = State::kFailed;
+      if (requested_ && state_ != State::kAnswered) settle(State::kFailed);
     }
     lock.lock();
     // Woken early by request() (call now) or the destructor.

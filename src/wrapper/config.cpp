@@ -267,6 +267,11 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   if (!config.link_topic.empty() && !ros::names::validate(config.link_topic, name_error)) {
     node.fail("link_topic", "must be a valid ROS name or empty (" + name_error + ")");
   }
+  config.link_ready_service = node.text("link_ready_service", "");
+  if (!config.link_ready_service.empty() &&
+      !ros::names::validate(config.link_ready_service, name_error)) {
+    node.fail("link_ready_service", "must be a valid ROS name or empty (" + name_error + ")");
+  }
   auto trim_deg = [&node](const char* key) {
     const double v = node.number(key);
     if (!(v >= -10.0 && v <= 10.0)) node.fail(key, "must be in [-10, 10]");

@@ -1,6 +1,7 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #include "cbf_teleop/wrapper/rectifier_node.h"
 
+#include <cbf_teleop/UpdateParams.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
 #include <std_msgs/String.h>
@@ -8,20 +9,50 @@
 #include <algorithm>
 #include <chrono>
 #include <limits>
+#include <utility>
 
 #include "cbf_teleop/wrapper/conversions.h"
 
 namespace cbf_teleop {
 namespace wrapper {
+namespace {
+
+// A publisher counts as present for this long after its last message: far longer than any gap
+// of a live one (a gamepad driver repeats at 20 Hz or more, mocap runs at 50 Hz or more), short
+// enough that arming after a second source was switched off waits only this long.
+constexpr double kPublisherWindowS = 1.0;
+// /diagnostics period, on the steady clock (diagnostic_updater's own period runs on ROS time,
+// which a backward jump or a stopped /clock would hold up).
+constexpr double kDiagnosticsPeriodS = 1.0;
+
+double steadyNowS() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// An empty list changes nothing: the answer only shows that the driver's vehicle loop runs.
+bool callUpdateParams(const std::string& resolved_name) {
+  cbf_teleop::UpdateParams srv;
+  return ros::service::call(resolved_name, srv);
+}
+
+}  // namespace
 
 RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeConfig& config,
-                             const std::string& config_yaml)
+                             const std::string& config_yaml,
+                             std::vector<YamlDifference> changed_parameters)
     : config_(config),
       nh_(nh),
       pnh_(pnh),
       diagnostics_(nh, pnh),
       core_(config.rectifier.rectifier, config.rectifier.barriers, config.rectifier.estimator,
-            config.supervisor, config.rectifier.latency_compensation_s) {
+            config.supervisor, config.rectifier.latency_compensation_s),
+      // ROS time standing still for a pose timeout while poses arrive: their age is unknown.
+      step_clock_(config.supervisor.pose_timeout_s),
+      last_step_steady_s_(steadyNowS()),
+      last_diagnostics_steady_s_(last_step_steady_s_),
+      joy_source_(kPublisherWindowS),
+      pose_source_(kPublisherWindowS),
+      changed_parameters_(std::move(changed_parameters)) {
   cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 1);
   // A deep queue: a recorder stalled for a moment must not lose ticks, or the bag cannot be
   // replayed exactly past them (rectifier_replay needs every armed tick's status).
@@ -57,6 +88,7 @@ RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const Node
   diagnostics_.add(*pose_rate_);
   diagnostics_.add("rectifier", this, &RectifierNode::diagnose);
   diagnostics_.add("driver and gamepad", this, &RectifierNode::diagnoseFlightDay);
+  diagnostics_.add("input sources and clock", this, &RectifierNode::diagnoseSources);
 
   if (!config_.link_topic.empty()) {
     link_sub_ = nh_.subscribe(config_.link_topic, 1, &RectifierNode::linkCallback, this, hints);
@@ -65,18 +97,47 @@ RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const Node
     emergency_ =
         std::make_unique<BackgroundServiceCall>(nh_.resolveName(config_.emergency_service));
   }
+  if (!config_.link_ready_service.empty()) {
+    link_ready_ = std::make_unique<BackgroundServiceCall>(
+        nh_.resolveName(config_.link_ready_service), callUpdateParams, 1.0);
+  }
+  for (const YamlDifference& d : changed_parameters_) {
+    ROS_ERROR("rectifier_node: respawned with a parameter changed since the launch: %s",
+              describe(d).c_str());
+  }
+  if (!changed_parameters_.empty()) {
+    ROS_ERROR("rectifier_node: arming is refused until the launch is restarted (%zu changed)",
+              changed_parameters_.size());
+  }
 
   markers_ =
       std::make_unique<MarkerPublisher>(pnh_, config_.world_frame, config_.marker_rate_hz,
                                         config_.rectifier.constraints, config_.rectifier.barriers);
   timer_ =
       nh_.createTimer(ros::Duration(1.0 / config_.rate_hz), &RectifierNode::timerCallback, this);
+  steady_timer_ = nh_.createSteadyTimer(ros::WallDuration(1.0 / config_.rate_hz),
+                                        &RectifierNode::steadyTimerCallback, this);
   ROS_INFO("rectifier_node: scenario '%s' with %zu barriers, %s at %.0f Hz; DISARMED",
            config_.rectifier.scenario_name.c_str(), config_.rectifier.barriers.size(),
            config_.trigger_on_pose ? "timer + every pose" : "timer", config_.rate_hz);
 }
 
-void RectifierNode::joyCallback(const sensor_msgs::Joy::ConstPtr& msg) {
+bool RectifierNode::fromOurSource(InputSource* source, const char* topic,
+                                  const std::string& publisher) {
+  const InputSource::Verdict verdict = source->accept(publisher, steadyNowS());
+  if (verdict == InputSource::Verdict::kIgnoreNewcomer) {
+    ROS_ERROR(
+        "rectifier_node: %s has another publisher, %s, during the flight on %s: its messages are "
+        "ignored (the flight stays on the publisher it was armed on, and fails safe if that one "
+        "is lost)",
+        topic, publisher.c_str(), source->boundTo().c_str());
+  }
+  return verdict == InputSource::Verdict::kUse;
+}
+
+void RectifierNode::joyCallback(const ros::MessageEvent<sensor_msgs::Joy const>& event) {
+  if (!fromOurSource(&joy_source_, "joy", event.getPublisherName())) return;
+  const sensor_msgs::Joy::ConstPtr& msg = event.getMessage();
   ++joy_received_;
   ++joy_received_this_tick_;
   last_joy_seq_ = msg->header.seq;
@@ -84,7 +145,7 @@ void RectifierNode::joyCallback(const sensor_msgs::Joy::ConstPtr& msg) {
       mapJoystick(config_.joystick, msg->axes.data(), static_cast<int>(msg->axes.size()),
                   msg->buttons.data(), static_cast<int>(msg->buttons.size()));
   const ros::Time clock = ros::Time::now();
-  const double received_s = step_clock_.update(clock.toSec());
+  const double received_s = step_clock_.update(clock.toSec(), steadyNowS());
   const ros::Time received = rosStamp(clock, received_s);
   if (!core_.receiveJoystick(reading, received_s)) {
     ++rejected_joy_;
@@ -97,7 +158,10 @@ void RectifierNode::joyCallback(const sensor_msgs::Joy::ConstPtr& msg) {
   joy_rate_->tick();
 }
 
-void RectifierNode::poseCallback(const geometry_msgs::PoseStamped::ConstPtr& msg) {
+void RectifierNode::poseCallback(const ros::MessageEvent<geometry_msgs::PoseStamped const>& event) {
+  if (!fromOurSource(&pose_source_, "pose", event.getPublisherName())) return;
+  const geometry_msgs::PoseStamped::ConstPtr& msg = event.getMessage();
+  step_clock_.notePose(ros::Time::now().toSec(), steadyNowS());
   if (num_pending_poses_ == kPoseQueue) {
     std::rotate(pending_poses_.begin(), pending_poses_.begin() + 1, pending_poses_.end());
     --num_pending_poses_;
@@ -115,14 +179,50 @@ void RectifierNode::linkCallback(const topic_tools::ShapeShifter::ConstPtr& /*ms
   link_message_time_ = ros::Time::now();
 }
 
-LinkObservation RectifierNode::observeLink(const ros::Time& now) const {
+LinkObservation RectifierNode::observeLink(const ros::Time& now) {
   LinkObservation link;
   link.checked = config_.link_check;
   link.cmd_subscribers = static_cast<int>(cmd_pub_.getNumSubscribers());
+  // A driver that goes away takes its messages with it: a new one starts with none.
+  if (link.cmd_subscribers == 0) has_link_message_ = false;
   link.message_required = !config_.link_topic.empty();
   link.message_age_s = has_link_message_ ? std::max(0.0, (now - link_message_time_).toSec())
                                          : std::numeric_limits<double>::infinity();
+  if (link_ready_) {
+    // The probe's answer holds for one unbroken link session; a break (a driver restarting, or
+    // one whose service went away) asks again, and the new driver answers once it is ready.
+    const bool session =
+        link.cmd_subscribers > 0 &&
+        (!link.message_required || link.message_age_s <= config_.supervisor.link_timeout_s) &&
+        !(link_ready_->checked() && !link_ready_->exists() &&
+          link_ready_->state() == BackgroundServiceCall::State::kAnswered);
+    if (session && !link_session_) link_ready_->request();
+    if (!session && link_session_) link_ready_->reset();
+    link_session_ = session;
+    link.ready_required = true;
+    link.ready = session && link_ready_->state() == BackgroundServiceCall::State::kAnswered;
+  }
   return link;
+}
+
+InputSources RectifierNode::observeSources() const {
+  const double steady = steadyNowS();
+  InputSources sources;
+  sources.joy_publishers = joy_source_.count(steady);
+  sources.pose_publishers = config_.pose_from_tf ? 1 : pose_source_.count(steady);
+  sources.clock_stalled = step_clock_.stalled();
+  sources.parameters_changed = !changed_parameters_.empty();
+  return sources;
+}
+
+void RectifierNode::bindSources(const SupervisedStep& step) {
+  if (step.just_armed) {
+    joy_source_.bind();
+    pose_source_.bind();
+  } else if (step.decision->mode == FlightMode::kDisarmed) {
+    joy_source_.unbind();
+    pose_source_.unbind();
+  }
 }
 
 void RectifierNode::publishZeroOnExit() {
@@ -151,7 +251,31 @@ void RectifierNode::timerCallback(const ros::TimerEvent& event) {
       (clock - last_step_clock_).toSec() >= 1.5 * period_s) {
     step(clock);
   }
-  diagnostics_.update();
+}
+
+void RectifierNode::steadyTimerCallback(const ros::SteadyTimerEvent& /*event*/) {
+  const double steady = steadyNowS();
+  // ROS time stalled: no ROS timer fires, and poses may stop too; the steady clock steps.
+  if (step_clock_.stalled() && steady - last_step_steady_s_ >= 1.5 / config_.rate_hz) {
+    step(ros::Time::now());
+  }
+  if (steady - last_diagnostics_steady_s_ >= kDiagnosticsPeriodS) {
+    last_diagnostics_steady_s_ = steady;
+    diagnostics_.force_update();
+  }
+}
+
+void RectifierNode::logClockStall() {
+  if (step_clock_.stalls() != clock_stalls_logged_ && step_clock_.stalled()) {
+    clock_stalls_logged_ = step_clock_.stalls();
+    ROS_ERROR(
+        "rectifier_node: ROS time stands still at %.3f s while poses keep arriving (%s); the "
+        "step clock runs on the steady clock, arming is refused and a flight descends",
+        step_clock_.lastClockS(),
+        !ros::Time::isSimTime()           ? "the wall clock stopped?"
+        : step_clock_.lastClockS() == 0.0 ? "/use_sim_time is true and nothing publishes /clock"
+                                          : "/use_sim_time is true and /clock stopped");
+  }
 }
 
 void RectifierNode::lookupTfPose() {
@@ -194,7 +318,10 @@ void RectifierNode::step(const ros::Time& clock) {
   // pose stamped more than max_stamp_lead_s after it is rejected (a wrong mocap clock), so one
   // bad stamp can neither freeze the failsafes' timers nor age every later pose. The step is
   // timed at the clock or, when the clock is late, at the newest pose (at most the lead ahead).
-  const double t_clock_s = step_clock_.update(clock.toSec());
+  const double steady = steadyNowS();
+  const double t_clock_s = step_clock_.update(clock.toSec(), steady);
+  last_step_steady_s_ = steady;
+  logClockStall();
   if (step_clock_.backwardJumps() != clock_jumps_logged_) {
     clock_jumps_logged_ = step_clock_.backwardJumps();
     ROS_WARN_THROTTLE(1.0,
@@ -207,12 +334,14 @@ void RectifierNode::step(const ros::Time& clock) {
 
   link_ = observeLink(clock);
   core_.setLink(link_);
+  core_.setSources(observeSources());
   const auto start = std::chrono::steady_clock::now();
   const SupervisedStep& step = core_.step(t_clock_s);
   const double step_time_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   max_step_time_s_ = std::max(max_step_time_s_, step_time_s);
   const SupervisorDecision& out = *step.decision;
+  bindSources(step);
 
   cmd_pub_.publish(toTwist(out.command, config_.trim));
 
@@ -331,8 +460,22 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
   } else if (d.not_ready != ArmRefusal::kNone) {
     s.reason += std::string("; not ready: ") + refusalText(d.not_ready);
   }
-  if ((refusal_shown ? last_refusal_ : d.not_ready) == ArmRefusal::kNoLink) {
+  const ArmRefusal shown = refusal_shown ? last_refusal_ : d.not_ready;
+  if (shown == ArmRefusal::kNoLink) {
     s.reason += std::string(" (") + toString(d.link) + ")";
+  }
+  addSourceStatus(&s);
+  if (shown == ArmRefusal::kSeveralJoyPublishers) s.reason += ": " + joinNames(s.joy_publishers);
+  if (shown == ArmRefusal::kSeveralPosePublishers) {
+    s.reason += ": " + joinNames(s.pose_publishers);
+  }
+  if (shown == ArmRefusal::kParametersChanged) {
+    s.reason += ": " + joinNames(s.changed_parameters);
+  }
+  if (!s.ignored_publishers.empty()) {
+    s.reason += "; ERROR: ignoring other publishers (" + joinNames(s.ignored_publishers) +
+                "), flying on " + joy_source_.boundTo() + " (joy) and " +
+                (config_.pose_from_tf ? std::string("tf") : pose_source_.boundTo()) + " (pose)";
   }
   s.joy_stamp = joy_stamp_;
   s.joy_receive_stamp = joy_receive_time_;
@@ -425,6 +568,8 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
   s.not_ready = d.not_ready == ArmRefusal::kNone ? "" : refusalText(d.not_ready);
   s.thrust_stick_seen_low = d.thrust_stick_seen_low;
   s.thrust_slew_limited = d.thrust_slew_limited;
+  s.link_ready_required = link_.ready_required;
+  s.link_ready = link_.ready;
   if (emergency_) s.emergency_call = toString(emergency_->state());
   if (emergency_ && emergency_->state() == BackgroundServiceCall::State::kCalling &&
       emergency_->secondsSinceRequest() > config_.emergency_timeout_s) {
@@ -482,6 +627,58 @@ void RectifierNode::diagnoseFlightDay(diagnostic_updater::DiagnosticStatusWrappe
   status.add("emergency service exists", emergency_ && emergency_->exists());
   status.add("emergency call", emergency_ ? toString(emergency_->state()) : "");
   status.add("thrust stick seen low", d.thrust_stick_seen_low);
+}
+
+void RectifierNode::addSourceStatus(cbf_teleop::RectifierStatus* s) const {
+  const double steady = steadyNowS();
+  s->joy_publishers = joy_source_.present(steady);
+  if (!config_.pose_from_tf) s->pose_publishers = pose_source_.present(steady);
+  s->joy_source = joy_source_.boundTo();
+  s->pose_source = pose_source_.boundTo();
+  s->ignored_publishers = joy_source_.intruders(steady);
+  for (const std::string& p : pose_source_.intruders(steady)) s->ignored_publishers.push_back(p);
+  s->clock_stalled = step_clock_.stalled();
+  s->clock_still_s = step_clock_.stillForS();
+  for (const YamlDifference& d : changed_parameters_) s->changed_parameters.push_back(d.key);
+}
+
+void RectifierNode::diagnoseSources(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  cbf_teleop::RectifierStatus s;
+  addSourceStatus(&s);
+  std::string problems;
+  auto add = [&problems](const std::string& p) { problems += (problems.empty() ? "" : "; ") + p; };
+  if (!s.ignored_publishers.empty()) {
+    add("other publishers during the flight, ignored: " + joinNames(s.ignored_publishers));
+  } else if (!joy_source_.bound()) {
+    if (s.joy_publishers.size() > 1)
+      add("several publishers on joy: " + joinNames(s.joy_publishers));
+    if (s.pose_publishers.size() > 1) {
+      add("several publishers on pose: " + joinNames(s.pose_publishers));
+    }
+  }
+  if (ros::Time::isSimTime() && ros::Time::now().isZero()) {
+    add("/use_sim_time is true and nothing publishes /clock (ROS time is 0)");
+  } else if (s.clock_stalled) {
+    add("ROS time stands still while poses arrive (/clock stopped?)");
+  }
+  if (!s.changed_parameters.empty()) {
+    add("parameters changed since the launch (arming refused, restart the launch): " +
+        joinNames(s.changed_parameters));
+  }
+  if (problems.empty()) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, "one source per input, clock running");
+  } else {
+    status.summary(diagnostic_msgs::DiagnosticStatus::ERROR, problems);
+  }
+  status.add("joy publishers", joinNames(s.joy_publishers));
+  status.add("pose publishers",
+             config_.pose_from_tf ? std::string("(tf)") : joinNames(s.pose_publishers));
+  status.add("flying on (joy)", s.joy_source);
+  status.add("flying on (pose)", s.pose_source);
+  status.add("ignored messages", joy_source_.ignored() + pose_source_.ignored());
+  status.add("ROS time stands still [s]", s.clock_still_s);
+  status.add("ROS time stalls", step_clock_.stalls());
+  status.add("changed parameters", joinNames(s.changed_parameters));
 }
 
 }  // namespace wrapper

@@ -341,6 +341,12 @@ ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* out, std::s
         s.link.cmd_subscribers = msg->link_cmd_subscribers;
         s.link.message_required = msg->link_message_required;
         s.link.message_age_s = msg->link_message_age_s;
+        s.link.ready_required = msg->link_ready_required;
+        s.link.ready = msg->link_ready;
+        s.sources.joy_publishers = static_cast<int>(msg->joy_publishers.size());
+        s.sources.pose_publishers = static_cast<int>(msg->pose_publishers.size());
+        s.sources.clock_stalled = msg->clock_stalled;
+        s.sources.parameters_changed = !msg->changed_parameters.empty();
         out->statuses.push_back(s);
       } else if (topic == options.config_topic) {
         const auto msg = m.instantiate<std_msgs::String>();

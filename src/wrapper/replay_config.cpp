@@ -1,61 +1,12 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #include "cbf_teleop/wrapper/replay_config.h"
 
-#include <map>
 #include <utility>
+
+#include "cbf_teleop/wrapper/yaml_diff.h"
 
 namespace cbf_teleop {
 namespace wrapper {
-namespace {
-
-/// Dotted keys where two YAML trees differ (scalars equal as numbers count as equal).
-void yamlDifferences(const YAML::Node& a, const YAML::Node& b, const std::string& path,
-                     std::vector<std::string>* out) {
-  const std::string where = path.empty() ? "(root)" : path;
-  if (out->size() >= 20) return;
-  if (!a.IsDefined() || a.IsNull()) {
-    if (b.IsDefined() && !b.IsNull()) out->push_back(where + ": only in --config");
-    return;
-  }
-  if (!b.IsDefined() || b.IsNull()) {
-    out->push_back(where + ": only in the bag's configuration");
-    return;
-  }
-  if (a.IsMap() && b.IsMap()) {
-    std::map<std::string, bool> keys;
-    // A map or list as a key (as<std::string>() would throw) compares as one placeholder.
-    for (const auto& e : a) keys[e.first.IsScalar() ? e.first.Scalar() : "(non-scalar key)"] = true;
-    for (const auto& e : b) keys[e.first.IsScalar() ? e.first.Scalar() : "(non-scalar key)"] = true;
-    for (const auto& k : keys) {
-      yamlDifferences(a[k.first], b[k.first], path.empty() ? k.first : path + "." + k.first, out);
-    }
-    return;
-  }
-  if (a.IsSequence() && b.IsSequence()) {
-    if (a.size() != b.size()) {
-      out->push_back(where + ": " + std::to_string(a.size()) + " entries in the bag, " +
-                     std::to_string(b.size()) + " in --config");
-      return;
-    }
-    for (std::size_t i = 0; i < a.size(); ++i) {
-      yamlDifferences(a[i], b[i], path + "[" + std::to_string(i) + "]", out);
-    }
-    return;
-  }
-  if (a.IsScalar() && b.IsScalar()) {
-    const std::string sa = a.Scalar(), sb = b.Scalar();
-    if (sa == sb) return;
-    double da = 0.0, db = 0.0;
-    if (YAML::convert<double>::decode(a, da) && YAML::convert<double>::decode(b, db) && da == db) {
-      return;
-    }
-    out->push_back(where + ": " + sa + " in the bag, " + sb + " in --config");
-    return;
-  }
-  out->push_back(where + ": different kinds of value");
-}
-
-}  // namespace
 
 ReplayError ReplayConfigs::readFiles(const std::vector<std::string>& files, std::string* error) {
   auto fail = [error](ReplayError kind, const std::string& message) {
@@ -115,7 +66,9 @@ ReplayError ReplayConfigs::load(const ReplayOptions& options,
     const ReplayError e = loadText(emitter.c_str(), "--config " + files, &index, error);
     if (e != ReplayError::kNone) return e;
     if (recorded_tree.IsDefined() && !recorded_tree.IsNull()) {
-      yamlDifferences(recorded_tree, files_tree_, "", &differences_);
+      for (const YamlDifference& d : yamlDifferences(recorded_tree, files_tree_, 20)) {
+        differences_.push_back(d.key + ": " + d.a + " in the bag, " + d.b + " in --config");
+      }
     }
   } else {
     if (configs_.empty()) {

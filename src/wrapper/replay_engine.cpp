@@ -108,8 +108,9 @@ class NodeMirror {
   /// computed it with the same predict() call it fed the rectifier, so the doubles are the
   /// rectifier's input).
   void step(const ros::Time& now, const GivenEstimate* recorded, const LinkObservation& link,
-            ReplayRow* row) {
+            const InputSources& sources, ReplayRow* row) {
     core_.setLink(link);
+    core_.setSources(sources);
     const SupervisedStep& step = core_.step(now.toSec(), recorded);
     const SupervisorDecision& out = *step.decision;
     const ThrustMapParams& tm = config_.rectifier.rectifier.thrust_map;
@@ -413,7 +414,7 @@ void RecordedReplay::run(const ReplayRowCallback& on_row, ReplayReport* report) 
       in.last_joy_seq = s.joy_seq;
 
       const GivenEstimate recorded{s.estimator_initialized, s.pose_age_s, s.state};
-      mirror.step(s.stamp, use_estimator ? nullptr : &recorded, s.link, &row);
+      mirror.step(s.stamp, use_estimator ? nullptr : &recorded, s.link, s.sources, &row);
       if (!std::isfinite(first_stamp)) first_stamp = row.stamp_s;
       row.index = index;
       row.tick = s.tick;
@@ -634,7 +635,8 @@ void replaySynthesisedTicks(const ReplayOptions& options, const RecordedBag& bag
       mirror.receiveJoy(bag.joys[joy_i], bag.joys[joy_i].bag_time);
       ++joy_i;
     }
-    mirror.step(now, nullptr, LinkObservation{}, &row);  // no status: the link is unknown
+    // No status: the link and the sources are unknown.
+    mirror.step(now, nullptr, LinkObservation{}, InputSources{}, &row);
     row.index = k;
     row.tick = static_cast<std::uint32_t>(k);
     row.t_s = now.toSec() - begin;

@@ -86,6 +86,7 @@ class Harness {
   bool raw_thrust_axis = false;
   float thrust_axis = 0.0f;
   LinkObservation link;  // not checked unless a test sets it
+  InputSources sources;  // one publisher each, a running clock, unchanged parameters
 
   bool estimator_initialized = true;
   double pose_age_s = 0.005;
@@ -120,6 +121,7 @@ class Harness {
     in.last_pose_check = last_check;
     in.state = state;
     in.link = link;
+    in.sources = sources;
 
     const SupervisorDecision& pre = supervisor_.preStep(t, in);
     if (pre.just_armed) ++rectifier_resets;
@@ -890,13 +892,13 @@ TEST(FlightSupervisor, LinkLostWhileArmedDescendsAndALinkThatReturnsGetsZero) {
   ASSERT_EQ(d.mode, FlightMode::kArmed);
   EXPECT_NEAR(d.command.thrust_pwm, 40000.0, 1.0);
 
-  h.link = linkWith(0, false, 0.0);  // crazyflie_server gone
+  h.link = linkWith(0, false, 0.0);  // crazyflie_server gone: nobody hears any thrust
   d = h.tick();
   EXPECT_EQ(d.mode, FlightMode::kFailsafe);
   EXPECT_EQ(d.cause, FailsafeCause::kLinkLost);
   EXPECT_TRUE(h.saw(SupervisorEvent::kFailsafeLinkLost));
   EXPECT_FALSE(d.rectify);
-  EXPECT_EQ(d.command.thrust_pwm, h.supervisor().descentPwm());
+  EXPECT_EQ(d.command.thrust_pwm, 0.0);
   EXPECT_EQ(d.command.roll_rad, 0.0);
   const int calls = h.rectifier_calls;
   d = h.run(50);
@@ -932,6 +934,8 @@ TEST(FlightSupervisor, LinkLostDescentEndsDisarmedAndOverridesOtherFailsafes) {
   d = h.tick();
   EXPECT_EQ(d.cause, FailsafeCause::kLinkLost);
   EXPECT_EQ(d.link, LinkState::kDriverMessageStale);
+  // A driver that went quiet may still be heard: the descent thrust.
+  EXPECT_EQ(d.command.thrust_pwm, h.supervisor().descentPwm());
   d = h.run(static_cast<int>(supervisorParams().descent_duration_s / kDt) + 2);
   EXPECT_EQ(d.mode, FlightMode::kDisarmed);
   EXPECT_TRUE(h.saw(SupervisorEvent::kDescentFinished));
@@ -1023,6 +1027,168 @@ TEST(FlightSupervisor, ThrustRampsAfterArmingAndDeadBandIsZero) {
   EXPECT_EQ(low.command.thrust_pwm, 0.0);
   h.sticks.thrust_pwm = 1000.0;
   EXPECT_NEAR(h.tick().command.thrust_pwm, 1000.0, 1.0);
+}
+
+// A gamepad replugged with Start held (joystick_node reopening it reports the held button at
+// once): the first message of the new session is a baseline, never a press.
+TEST(FlightSupervisor, StartHeldThroughAReplugNeverArms) {
+  Harness h;
+  h.run(3);
+  h.joystick_connected = false;  // unplugged
+  h.run(static_cast<int>(supervisorParams().joy_timeout_s / kDt) + 5);
+  h.arm = true;  // plugged in again with Start held
+  h.joystick_connected = true;
+  SupervisorDecision d = h.run(50);
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  EXPECT_FALSE(h.saw(SupervisorEvent::kArmed));
+  EXPECT_FALSE(h.saw(SupervisorEvent::kArmRefused));  // not even taken as a request
+  // Released and pressed on the reconnected pad: a press.
+  h.arm = false;
+  h.tick();
+  h.arm = true;
+  d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kArmed);
+  // A gap shorter than joy_timeout_s is the same session: its edges count.
+  h.arm = false;
+  h.disarm = true;
+  h.tick();
+  h.disarm = false;
+  h.tick();
+  h.joystick_connected = false;
+  h.run(static_cast<int>(0.5 * supervisorParams().joy_timeout_s / kDt));
+  h.joystick_connected = true;
+  h.arm = true;
+  EXPECT_EQ(h.tick().mode, FlightMode::kArmed);
+}
+
+TEST(JudgeLink, ADriverStillConnectingIsNotALink) {
+  LinkObservation l = linkWith(1, true, 0.01);  // rssi flowing, as during crazyflie_server's set-up
+  l.ready_required = true;
+  EXPECT_EQ(judgeLink(l, 0.5), LinkState::kDriverNotReady);
+  EXPECT_FALSE(linkPresent(LinkState::kDriverNotReady));
+  l.ready = true;
+  EXPECT_EQ(judgeLink(l, 0.5), LinkState::kPresent);
+  l.cmd_subscribers = 0;
+  EXPECT_EQ(judgeLink(l, 0.5), LinkState::kNoSubscriber);
+  l.cmd_subscribers = 1;
+  l.message_age_s = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(judgeLink(l, 0.5), LinkState::kNoDriverMessage);
+  l.checked = false;
+  EXPECT_EQ(judgeLink(l, 0.5), LinkState::kNotChecked);
+}
+
+// crazyflie_server subscribes to cmd_vel and publishes rssi before its connection set-up ends,
+// and forwards the last command it queued once it is ready: arming waits for the readiness
+// probe, and a link-lost failsafe sends zero to a driver that is connecting, so the first
+// thrust a new link forwards comes through the post-arm slew.
+TEST(FlightSupervisor, ALinkBeingSetUpRefusesArmingAndGetsZero) {
+  Harness h;
+  h.link = linkWith(1, true, 0.01);
+  h.link.ready_required = true;
+  SupervisorDecision d = h.run(3);
+  EXPECT_EQ(d.link, LinkState::kDriverNotReady);
+  EXPECT_EQ(d.not_ready, ArmRefusal::kNoLink);
+  h.arm = true;
+  d = h.tick();
+  EXPECT_EQ(d.arm_refusal, ArmRefusal::kNoLink);
+  h.arm = false;
+  h.tick();
+  h.link.ready = true;  // the driver answered: it forwards from now on
+  h.armNow();
+  h.sticks.thrust_pwm = 40000.0;
+  d = h.run(150);
+  ASSERT_EQ(d.mode, FlightMode::kArmed);
+
+  // The driver restarts: gone, then a new one subscribes and sets up its connection.
+  for (const LinkState state :
+       {LinkState::kNoSubscriber, LinkState::kDriverNotReady, LinkState::kNoDriverMessage}) {
+    h.link = linkWith(
+        state == LinkState::kNoSubscriber ? 0 : 1, true,
+        state == LinkState::kNoDriverMessage ? std::numeric_limits<double>::infinity() : 0.01);
+    h.link.ready_required = true;
+    h.link.ready = state == LinkState::kNoDriverMessage;
+    for (int i = 0; i < 20; ++i) {
+      d = h.tick();
+      ASSERT_EQ(d.mode, FlightMode::kFailsafe);
+      ASSERT_EQ(d.link, state);
+      EXPECT_EQ(d.command.thrust_pwm, 0.0) << toString(state);
+    }
+  }
+  // Ready and publishing: DISARMED at once, zero; arming ramps from zero.
+  h.link = linkWith(1, true, 0.01);
+  h.link.ready_required = true;
+  h.link.ready = true;
+  d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  h.armNow();
+  h.sticks.thrust_pwm = 40000.0;
+  d = h.tick();
+  EXPECT_TRUE(d.thrust_slew_limited);
+  EXPECT_LE(d.command.thrust_pwm,
+            supervisorParams().arm_thrust_slew_pwm_per_s * 2 * kDt + kFirmwareThrustDeadbandPwm);
+}
+
+TEST(FlightSupervisor, SeveralPublishersOrChangedParametersRefuseArming) {
+  const auto refusal = [](const InputSources& sources) {
+    Harness h;
+    h.sources = sources;
+    h.run(2);
+    h.arm = true;
+    return h.tick().arm_refusal;
+  };
+  InputSources s;
+  EXPECT_EQ(refusal(s), ArmRefusal::kNone);
+  s.joy_publishers = 2;
+  EXPECT_EQ(refusal(s), ArmRefusal::kSeveralJoyPublishers);
+  s.joy_publishers = 1;
+  s.pose_publishers = 3;
+  EXPECT_EQ(refusal(s), ArmRefusal::kSeveralPosePublishers);
+  s.pose_publishers = 1;
+  s.parameters_changed = true;
+  EXPECT_EQ(refusal(s), ArmRefusal::kParametersChanged);
+  // A second publisher appearing while ARMED is the node's to handle (it ignores the
+  // newcomer): the supervisor keeps flying.
+  Harness h;
+  h.armNow();
+  h.sources.pose_publishers = 2;
+  h.sources.joy_publishers = 2;
+  EXPECT_EQ(h.run(20).mode, FlightMode::kArmed);
+}
+
+TEST(FlightSupervisor, AStalledClockRefusesArmingAndEndsAFlightInADescent) {
+  Harness h;
+  h.sources.clock_stalled = true;
+  h.run(2);
+  h.arm = true;
+  SupervisorDecision d = h.tick();
+  EXPECT_EQ(d.arm_refusal, ArmRefusal::kClockStalled);
+  h.arm = false;
+  h.tick();
+  h.sources.clock_stalled = false;
+  h.armNow();
+  h.sticks.thrust_pwm = 40000.0;
+  h.run(100);
+  h.sources.clock_stalled = true;  // the poses' age can no longer be judged
+  d = h.tick();
+  EXPECT_EQ(d.mode, FlightMode::kFailsafe);
+  EXPECT_EQ(d.cause, FailsafeCause::kClockStalled);
+  EXPECT_TRUE(h.saw(SupervisorEvent::kFailsafeClockStalled));
+  EXPECT_FALSE(d.rectify);
+  EXPECT_EQ(d.command.thrust_pwm, h.supervisor().descentPwm());
+  EXPECT_EQ(d.command.pitch_rad, 0.0);
+  EXPECT_NE(std::string(d.reason).find("ROS time"), std::string::npos);
+  // The step clock runs on the steady clock meanwhile: the descent ends.
+  d = h.run(static_cast<int>(supervisorParams().descent_duration_s / kDt) + 2);
+  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
+  // From the joystick-lost hold too.
+  h.sources.clock_stalled = false;
+  h.armNow();
+  h.joystick_connected = false;
+  d = h.run(60);
+  ASSERT_EQ(d.cause, FailsafeCause::kJoystickLost);
+  h.sources.clock_stalled = true;
+  EXPECT_EQ(h.tick().cause, FailsafeCause::kClockStalled);
 }
 
 }  // namespace

@@ -58,5 +58,92 @@ TEST(StepClock, NonFiniteReadingsAreIgnored) {
   EXPECT_EQ(clock.backwardJumps(), 0);
 }
 
+// Simulated time whose /clock stopped while the mocap runs on at 100 Hz: after stall_s of steady
+// time with poses arriving the clock is stalled and the step time runs on at the steady pace, so
+// the failsafe timers run; when the clock moves again the step time continues from there.
+TEST(StepClock, PosesWhileTheClockStandsStillStallItAndTheStepTimeRunsOn) {
+  StepClock clock(0.1);
+  double steady = 50.0;
+  double sim = 1000.0;
+  for (int k = 0; k < 100; ++k, steady += 0.01, sim += 0.01) clock.notePose(sim, steady);
+  EXPECT_FALSE(clock.stalled());
+  const double t_stop = clock.update(sim, steady);
+  int k_stalled = -1;
+  for (int k = 1; k <= 100; ++k) {  // the clock stops; poses keep arriving for 1 s
+    steady += 0.01;
+    clock.notePose(sim, steady);
+    if (clock.stalled() && k_stalled < 0) k_stalled = k;
+  }
+  // The first pose more than 0.1 s after the clock stopped (the sums of 0.01 round either way).
+  EXPECT_GE(k_stalled, 10);
+  EXPECT_LE(k_stalled, 11);
+  EXPECT_EQ(clock.stalls(), 1);
+  EXPECT_NEAR(clock.stillForS(), 1.0, 1e-9);
+  EXPECT_NEAR(clock.update(sim, steady), t_stop + 1.0, 1e-9);
+  // The clock moves again (a player resumed): the step time continues, never back.
+  const double t_before = clock.now();
+  EXPECT_NEAR(clock.update(sim + 0.01, steady + 0.01), t_before, 1e-9);
+  EXPECT_FALSE(clock.stalled());
+  EXPECT_NEAR(clock.update(sim + 0.5, steady + 0.5), t_before + 0.49, 1e-9);
+  EXPECT_NEAR(clock.toStepTime(sim + 0.5), clock.now(), 1e-9);  // stamps map onto it again
+  EXPECT_EQ(clock.backwardJumps(), 0);
+}
+
+TEST(StepClock, UseSimTimeWithoutAClockStallsAtZero) {
+  StepClock clock(0.1);
+  double steady = 7.0;
+  for (int k = 0; k < 30; ++k, steady += 0.01) clock.notePose(0.0, steady);  // ROS time is 0
+  EXPECT_TRUE(clock.stalled());
+  EXPECT_EQ(clock.lastClockS(), 0.0);
+  EXPECT_GT(clock.now(), 0.2);
+}
+
+// What is not a stall: a lock-step simulation (the clock moves before each pose, however long
+// the wall time between), a paused one (no poses), a clock that stands still only briefly, and
+// a caller without a steady clock.
+TEST(StepClock, LockStepPausedOrBriefStillnessIsNoStall) {
+  StepClock lockstep(0.1);
+  double steady = 0.0;
+  double sim = 1.0;
+  for (int k = 0; k < 200; ++k) {
+    sim += 0.001;
+    lockstep.update(sim, steady);
+    steady += (k % 10 == 0) ? 0.5 : 0.002;  // the simulator waits for a slow pilot now and then
+    lockstep.notePose(sim, steady);
+    lockstep.update(sim, steady + 0.001);
+  }
+  EXPECT_FALSE(lockstep.stalled());
+  EXPECT_EQ(lockstep.stalls(), 0);
+
+  StepClock paused(0.1);
+  paused.update(5.0, 0.0);
+  for (int k = 1; k < 300; ++k) paused.update(5.0, 0.01 * k);  // steps, but no pose arrives
+  EXPECT_FALSE(paused.stalled());
+  EXPECT_EQ(paused.now(), 5.0);
+
+  StepClock brief(0.1);
+  for (int k = 0; k < 9; ++k) brief.notePose(5.0, 0.01 * k);  // 9 poses in 0.08 s
+  EXPECT_FALSE(brief.stalled());
+
+  StepClock no_steady(0.1);
+  for (int k = 0; k < 300; ++k) no_steady.notePose(5.0, std::numeric_limits<double>::quiet_NaN());
+  EXPECT_FALSE(no_steady.stalled());
+  StepClock never;  // no stall_s
+  for (int k = 0; k < 300; ++k) never.notePose(5.0, 0.01 * k);
+  EXPECT_FALSE(never.stalled());
+}
+
+TEST(StepClock, ABackwardJumpDuringAStallKeepsTheTimeRunning) {
+  StepClock clock(0.1);
+  double steady = 0.0;
+  for (int k = 0; k < 30; ++k, steady += 0.01) clock.notePose(100.0, steady);
+  ASSERT_TRUE(clock.stalled());
+  const double t = clock.now();
+  EXPECT_NEAR(clock.update(40.0, steady), t, 1e-9);  // a bag restarted
+  EXPECT_FALSE(clock.stalled());
+  EXPECT_EQ(clock.backwardJumps(), 1);
+  EXPECT_NEAR(clock.update(40.25, steady + 0.25), t + 0.25, 1e-9);
+}
+
 }  // namespace
 }  // namespace cbf_teleop

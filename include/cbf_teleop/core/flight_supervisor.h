@@ -82,6 +82,10 @@ enum class FailsafeCause : std::uint8_t {
   /// the link was in fact there), DISARMED after descent_duration_s or at once when the link
   /// comes back, so a vehicle that reconnects never gets a flying command.
   kLinkLost,
+  /// ROS time stands still while poses keep arriving (InputSources::clock_stalled): the poses'
+  /// age cannot be judged. Open-loop descent like kPoseLost, timed on the step clock (which then
+  /// runs on the steady clock), then DISARMED.
+  kClockStalled,
 };
 
 /// Phase of a failsafe.
@@ -107,6 +111,11 @@ enum class ArmRefusal : std::uint8_t {
   /// (re)opened, i.e. since the joystick was last stale: `joy` reports 0.0 for an axis until it
   /// moves, so "low" alone is no evidence of where the stick is.
   kThrustStickNotSeenLow,
+  /// The parameters differ from those the launch loaded (a respawn after `rosparam set`).
+  kParametersChanged,
+  kClockStalled,           ///< ROS time stands still while poses arrive (see kClockStalled).
+  kSeveralJoyPublishers,   ///< More than one publisher on joy (InputSources::joy_publishers).
+  kSeveralPosePublishers,  ///< More than one publisher on pose.
 };
 
 /// What rectifier_node sees of the radio link each step (crazyflie_server subscribes to cmd_vel
@@ -116,8 +125,14 @@ struct LinkObservation {
   bool checked = false;
   int cmd_subscribers = 0;        ///< Subscribers of cmd_vel.
   bool message_required = false;  ///< A driver topic is configured and must be fresh.
-  /// Time since the driver topic's last message [s] (∞ if none yet).
+  /// Time since the driver topic's last message in this link session [s] (∞ if none yet).
   double message_age_s = std::numeric_limits<double>::infinity();
+  /// A readiness probe is configured: a service the driver answers only once it forwards
+  /// cmd_vel (crazyflie_server serves its vehicle's services from the loop that starts after
+  /// "Ready", but subscribes to cmd_vel and publishes rssi while it is still connecting).
+  bool ready_required = false;
+  /// The probe was answered since cmd_vel last gained its subscriber (this link session).
+  bool ready = false;
 };
 
 /// The link as judged from a LinkObservation.
@@ -125,13 +140,15 @@ enum class LinkState : std::uint8_t {
   kPresent = 0,         ///< Checked and present.
   kNotChecked,          ///< Not checked; counts as present.
   kNoSubscriber,        ///< cmd_vel has no subscriber: no driver, or it has not added the vehicle.
-  kNoDriverMessage,     ///< The required driver topic has not published yet.
+  kDriverNotReady,      ///< The readiness probe has not been answered: the driver is connecting.
+  kNoDriverMessage,     ///< The required driver topic has not published yet in this session.
   kDriverMessageStale,  ///< The required driver topic is silent for longer than link_timeout_s.
 };
 
 /// Judges a link observation: kNotChecked unless `checked`; then kNoSubscriber without a cmd_vel
-/// subscriber; then, with message_required, kNoDriverMessage for an infinite (or NaN) age and
-/// kDriverMessageStale for an age > link_timeout_s [s]; else kPresent.
+/// subscriber; then, with ready_required, kDriverNotReady until `ready`; then, with
+/// message_required, kNoDriverMessage for an infinite (or NaN) age and kDriverMessageStale for an
+/// age > link_timeout_s [s]; else kPresent.
 LinkState judgeLink(const LinkObservation& link, double link_timeout_s);
 
 /// True for kPresent and kNotChecked.
@@ -155,6 +172,7 @@ enum class SupervisorEvent : std::uint8_t {
   kDescentFinished,          ///< Open-loop descent ran descent_duration_s → DISARMED.
   kFailsafeLinkLost,         ///< ARMED/FAILSAFE → FAILSAFE kLinkLost.
   kLinkBack,                 ///< The link came back during FAILSAFE kLinkLost → DISARMED.
+  kFailsafeClockStalled,     ///< ARMED/FAILSAFE → FAILSAFE kClockStalled.
 };
 
 /// Static names for logs and status messages (modes in capitals: DISARMED, ARMED, ...).
@@ -177,6 +195,22 @@ constexpr double kFirmwareThrustDeadbandPwm = 1000.0;
 /// At most this many events per step (more cannot happen; extra ones would be dropped).
 constexpr int kMaxSupervisorEvents = 4;
 
+/// Where the inputs come from and the time they run on, as the node sees them: one publisher
+/// per input, a running clock, the parameters the launch loaded. The defaults raise nothing (a
+/// replay or simulation that knows none of it).
+struct InputSources {
+  /// Distinct publishers heard on joy within node.source_window_s (0: none yet). More than one
+  /// refuses arming; while ARMED the node ignores every publisher but the one armed on.
+  int joy_publishers = 1;
+  int pose_publishers = 1;  ///< The same for pose.
+  /// ROS time stands still while poses keep arriving (ClockStallWatch): refuses arming, and
+  /// ARMED or a joystick-lost failsafe → FAILSAFE kClockStalled.
+  bool clock_stalled = false;
+  /// The parameters differ from those the launch loaded (node respawned after `rosparam set`):
+  /// refuses arming until the launch is restarted.
+  bool parameters_changed = false;
+};
+
 /// What the node hands the supervisor each timer step.
 struct SupervisorInputs {
   /// The joystick message received since the last step, decoded by mapJoystick(), or null; an
@@ -191,6 +225,7 @@ struct SupervisorInputs {
   PoseCheck last_pose_check = PoseCheck::kAccepted;  ///< For the log text only.
   VehicleState state;    ///< StateEstimator::predict(t_s), when initialised.
   LinkObservation link;  ///< The radio link; the default (not checked) counts as present.
+  InputSources sources;  ///< Publishers, clock and parameters; the default raises nothing.
 };
 
 /// One step's decision. After preStep(): `command` is what the rectifier gets when `rectify`,
@@ -266,14 +301,26 @@ struct SupervisorDecision {
 ///    Between messages, and over rejected ones, ARMED flies the last valid command until
 ///    joy_timeout_s.
 ///  * (e) The link (judgeLink()) is needed to arm (kNoLink). Lost in ARMED or any other failsafe
-///    → FAILSAFE kLinkLost: level, zero yaw rate, the open-loop descent thrust, not rectified,
-///    for descent_duration_s, then DISARMED; a link that comes back during it → DISARMED at once
-///    (kLinkBack), so a vehicle that reconnects (its firmware cut the motors 2 s after the last
-///    setpoint, and crazyflie_server's own zero setpoints released its thrust lock) gets zero
-///    thrust, never the armed command or a failsafe's.
+///    → FAILSAFE kLinkLost: level, zero yaw rate, not rectified, for descent_duration_s, then
+///    DISARMED; a link that comes back during it → DISARMED at once (kLinkBack), so a vehicle
+///    that reconnects (its firmware cut the motors 2 s after the last setpoint, and
+///    crazyflie_server's own zero setpoints released its thrust lock) gets zero thrust, never
+///    the armed command or a failsafe's. The thrust is the open-loop descent thrust only while
+///    the link is kDriverMessageStale (a driver that went quiet may still be heard); in every
+///    other state it is zero: nobody hears it (kNoSubscriber), or a driver is connecting
+///    (kDriverNotReady, kNoDriverMessage) and may forward what it queued once it is ready, so
+///    the first command a new link forwards is zero and the first thrust after it comes
+///    through the post-arm slew (f).
 ///  * (f) Arming needs the thrust stick low now and seen at its bottom since the gamepad opened
 ///    (the joystick was last stale); after arming the pilot's thrust rises at most at
 ///    arm_thrust_slew_pwm_per_s until it first reaches hoverPwm(), falls unlimited.
+///  * (g) A gamepad session: valid messages no more than joy_timeout_s apart. The first valid
+///    message of a session (a gamepad reopened or replugged) only sets the arm button's
+///    baseline, like the first message ever: a Start held through a replug never arms.
+///  * (h) InputSources: more than one publisher on joy or pose, a stalled clock or changed
+///    parameters refuse arming (kSeveralJoyPublishers, kSeveralPosePublishers, kClockStalled,
+///    kParametersChanged); a stalled clock in ARMED or a joystick-lost failsafe → FAILSAFE
+///    kClockStalled (open-loop descent like (a)).
 ///  * Every command is finite with thrust in [0, pwm_max] (a final guard replaces a non-finite
 ///    angle by 0 and a non-finite thrust by the descent thrust in the flying modes), and a
 ///    thrust below the firmware's dead band (kFirmwareThrustDeadbandPwm) is sent as 0.

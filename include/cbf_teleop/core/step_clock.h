@@ -1,24 +1,46 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #pragma once
 
+#include <limits>
+
 namespace cbf_teleop {
 
 /// The control step's time base: the node's clock, made to keep running when that clock jumps
 /// backwards (a bag replayed with `rosbag play --clock` looping or restarted, an NTP step of the
-/// wall clock) instead of freezing until the clock has caught up again. Every failsafe timer,
-/// joystick age and pose age is measured on it.
+/// wall clock) or stands still while poses keep arriving (simulated time whose /clock stopped, or
+/// `/use_sim_time` left true with nothing on /clock), instead of freezing until the clock has
+/// caught up or moves again. Every failsafe timer, joystick age and pose age is measured on it.
 ///
 /// Time t = clock + offset [s]. The offset starts at 0 and grows by the size of each backward
 /// jump, so t never decreases, advances exactly as the clock does between jumps, and stands still
 /// only for the instant of a jump. Stamps on the clock's time base (pose stamps) map to t with
-/// toStepTime(). Messages never move it: only update() does, and only from the clock.
-/// No allocation, no exceptions, no clock read: the clock is an argument.
+/// toStepTime(). Messages never move it: only update() does, and only from the clocks.
+///
+/// Stalled: the clock has stood still for longer than stall_s of the steady clock and at least
+/// kMinPosesWhileStill poses arrived meanwhile (notePose()). A lock-step simulation moves the
+/// clock before each pose, a bag played with --clock moves it between messages, and a paused one
+/// sends no poses, so none of them looks stalled. While stalled, t runs on at the steady clock's
+/// pace from where the clock stopped; when the clock moves again, the offset takes up the time
+/// that ran meanwhile (t stands still for that instant, as at a backward jump).
+/// No allocation, no exceptions, no clock read: both clocks are arguments.
 class StepClock {
  public:
-  /// The step time [s] at clock reading clock_s [s]. The first finite reading starts the clock
-  /// (t = clock_s); a reading below the previous one is a backward jump (the offset absorbs it);
-  /// a non-finite reading returns the previous time.
-  double update(double clock_s);
+  /// Poses that must arrive while the clock stands still before it counts as stalled: more than
+  /// a lock-step simulation sends for one clock value.
+  static constexpr int kMinPosesWhileStill = 3;
+
+  /// stall_s [s, steady clock]: how long the clock may stand still while poses arrive; ∞ (the
+  /// default) or a non-positive value: never stalled.
+  explicit StepClock(double stall_s = std::numeric_limits<double>::infinity());
+
+  /// The step time [s] at clock reading clock_s [s] and steady clock reading steady_s [s]
+  /// (non-finite: no stall detection). The first finite reading starts the clock (t = clock_s);
+  /// a reading below the previous one is a backward jump (the offset absorbs it); a non-finite
+  /// reading returns the previous time.
+  double update(double clock_s, double steady_s = std::numeric_limits<double>::quiet_NaN());
+
+  /// A pose arrived at clock reading clock_s and steady time steady_s (also an update()).
+  void notePose(double clock_s, double steady_s);
 
   /// A stamp [s] on the clock's time base, as a step time [s]: stamp_s + offset.
   double toStepTime(double stamp_s) const { return stamp_s + offset_s_; }
@@ -26,18 +48,41 @@ class StepClock {
   /// The current step time [s] (0 before the first update()).
   double now() const { return t_s_; }
 
-  /// step time − clock [s]: the sum of every backward jump so far (0 without any).
+  /// step time − clock [s]: the sum of every backward jump and stall so far (0 without any).
   double offsetS() const { return offset_s_; }
 
   /// Backward jumps seen so far.
   long backwardJumps() const { return backward_jumps_; }
 
+  /// The clock is stalled (see the class comment) since the last update() or notePose().
+  bool stalled() const { return stalled_; }
+
+  /// Stalls begun so far.
+  long stalls() const { return stalls_; }
+
+  /// How long [s, steady clock] the clock had stood still at the last reading with a steady
+  /// time (0 while it moves).
+  double stillForS() const { return still_for_s_; }
+
+  /// The clock reading at which it last stood still (the last reading).
+  double lastClockS() const { return last_clock_s_; }
+
  private:
+  void checkStall(double steady_s);
+
+  double stall_s_;
   bool started_ = false;
   double last_clock_s_ = 0.0;
   double offset_s_ = 0.0;
   double t_s_ = 0.0;
   long backward_jumps_ = 0;
+  // Since the clock last moved: when (steady clock), the step time then, and the poses since.
+  double still_since_steady_s_ = std::numeric_limits<double>::quiet_NaN();
+  double still_since_t_s_ = 0.0;
+  int poses_while_still_ = 0;
+  double still_for_s_ = 0.0;
+  bool stalled_ = false;
+  long stalls_ = 0;
 };
 
 }  // namespace cbf_teleop

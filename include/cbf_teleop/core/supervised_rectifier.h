@@ -85,6 +85,10 @@ class SupervisedRectifier {
   /// link is not checked and counts as present.
   void setLink(const LinkObservation& link) { link_ = link; }
 
+  /// Publishers, clock and parameters for the next steps (FlightSupervisor policy (h)); until
+  /// called, they raise nothing.
+  void setSources(const InputSources& sources) { sources_ = sources; }
+
   /// Sets the receive time of the last joystick reading [s] (a replay starting mid-flight).
   void setJoystickReceiveTime(double receive_s) { joystick_receive_s_ = receive_s; }
 
@@ -107,6 +111,7 @@ class SupervisedRectifier {
   double joystick_receive_s_ = 0.0;
   PoseCheck last_pose_check_ = PoseCheck::kAccepted;
   LinkObservation link_;
+  InputSources sources_;
 
   RectifierResult result_;
   SupervisedStep step_;

@@ -91,6 +91,8 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
 ///   emergency_timeout_s: 1.0    # the call runs off the control loop; no answer by then = ERROR
 ///   link_check: cmd_vel_subscriber  # cmd_vel_subscriber | none (simulations without a driver)
 ///   link_topic: ""              # any topic the driver publishes only while linked (rssi), or ""
+///   link_ready_service: ""      # a crazyflie_driver/UpdateParams service the driver answers
+///                               # only once it forwards cmd_vel (update_params), or ""
 ///   shutdown_zero_s: 0.5        # on SIGINT/SIGTERM/rosnode kill publish zero thrust this long
 ///   roll_trim_deg: 0.0          # added to cmd_vel when thrust > 0 (crazyflie_add's trims), [-10,
 ///   10] pitch_trim_deg: 0.0
@@ -111,8 +113,11 @@ struct NodeConfig {
   double emergency_timeout_s = 0.0;  ///< (0, 5]
   bool link_check = true;            ///< Judge the link (FlightSupervisor policy (e)).
   std::string link_topic;            ///< Driver topic that must be fresh ("" = subscriber only).
-  double shutdown_zero_s = 0.0;      ///< Zero thrust published on the way out [s], [0.1, 5].
-  CmdVelTrim trim;  ///< node.roll_trim_deg, node.pitch_trim_deg, each in [-10, 10].
+  /// The driver's readiness probe ("" = none): called with an empty list once per link
+  /// session; the link counts only once it answered (LinkObservation::ready).
+  std::string link_ready_service;
+  double shutdown_zero_s = 0.0;  ///< Zero thrust published on the way out [s], [0.1, 5].
+  CmdVelTrim trim;               ///< node.roll_trim_deg, node.pitch_trim_deg, each in [-10, 10].
 };
 
 /// Loads and validates a NodeConfig; every error as "key: rule".

@@ -5,6 +5,7 @@
 #include <diagnostic_updater/diagnostic_updater.h>
 #include <diagnostic_updater/publisher.h>
 #include <geometry_msgs/PoseStamped.h>
+#include <ros/message_event.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Joy.h>
 #include <tf2_ros/buffer.h>
@@ -19,6 +20,8 @@
 #include "cbf_teleop/core/supervised_rectifier.h"
 #include "cbf_teleop/wrapper/background_service_call.h"
 #include "cbf_teleop/wrapper/config.h"
+#include "cbf_teleop/wrapper/input_source.h"
+#include "cbf_teleop/wrapper/launched_parameters.h"
 #include "cbf_teleop/wrapper/marker_publisher.h"
 
 namespace cbf_teleop {
@@ -28,13 +31,17 @@ namespace wrapper {
 /// `~markers`, `~config` and diagnostics out. A thin shell around SupervisedRectifier: callbacks
 /// convert and hand over, one step runs it and publishes: on every pose (trigger: pose, the
 /// default) with the timer as a heartbeat that steps when no pose has for 1.5 periods, or on
-/// the timer alone (trigger: timer, and always with pose_source: tf). All parameters are
-/// loaded and validated before construction (loadNodeConfig); nothing is read afterwards.
+/// the timer alone (trigger: timer, and always with pose_source: tf). A steady-clock timer
+/// publishes the diagnostics and steps while ROS time is stalled (StepClock), so neither goes
+/// quiet when simulated time stops or jumps. All parameters are loaded and validated before
+/// construction (loadNodeConfig); nothing is read afterwards.
 class RectifierNode {
  public:
-  /// `config_yaml` is the parameter tree as YAML, published latched on ~config for replay.
+  /// `config_yaml` is the parameter tree as YAML, published latched on ~config for replay;
+  /// `changed_parameters` where it differs from what the launch loaded (compareWithLaunched():
+  /// arming is refused while it is not empty).
   RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const NodeConfig& config,
-                const std::string& config_yaml);
+                const std::string& config_yaml, std::vector<YamlDifference> changed_parameters);
 
   /// The way out (SIGINT, SIGTERM, `rosnode kill`, roslaunch stop): stops the control step and
   /// publishes zero thrust on cmd_vel at rate_hz for node.shutdown_zero_s (wall time), so that
@@ -53,10 +60,20 @@ class RectifierNode {
     Eigen::Quaterniond orientation;
   };
 
-  void joyCallback(const sensor_msgs::Joy::ConstPtr& msg);
-  void poseCallback(const geometry_msgs::PoseStamped::ConstPtr& msg);
+  void joyCallback(const ros::MessageEvent<sensor_msgs::Joy const>& event);
+  void poseCallback(const ros::MessageEvent<geometry_msgs::PoseStamped const>& event);
+  /// Whether a message of `topic` from `publisher` may be used (InputSource policy); logs an
+  /// ignored newcomer once.
+  bool fromOurSource(InputSource* source, const char* topic, const std::string& publisher);
   void linkCallback(const topic_tools::ShapeShifter::ConstPtr& msg);
-  LinkObservation observeLink(const ros::Time& now) const;
+  /// The link as observed now; also ends and begins link sessions (the probe, the topic).
+  LinkObservation observeLink(const ros::Time& now);
+  InputSources observeSources() const;
+  void bindSources(const SupervisedStep& step);
+  void steadyTimerCallback(const ros::SteadyTimerEvent& event);
+  void logClockStall();
+  void addSourceStatus(cbf_teleop::RectifierStatus* status) const;
+  void diagnoseSources(diagnostic_updater::DiagnosticStatusWrapper& status);
   void logLinkAndEmergency(const SupervisorDecision& decision);
   void diagnoseFlightDay(diagnostic_updater::DiagnosticStatusWrapper& status);
   void timerCallback(const ros::TimerEvent& event);
@@ -80,6 +97,7 @@ class RectifierNode {
   ros::Publisher status_pub_;
   ros::Publisher config_pub_;
   ros::Timer timer_;
+  ros::SteadyTimer steady_timer_;
   std::unique_ptr<tf2_ros::Buffer> tf_buffer_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   diagnostic_updater::Updater diagnostics_;
@@ -91,6 +109,14 @@ class RectifierNode {
 
   SupervisedRectifier core_;
   StepClock step_clock_;  ///< The steps' and callbacks' time base.
+  double last_step_steady_s_;
+  double last_diagnostics_steady_s_;
+  long clock_stalls_logged_ = 0;
+
+  // One source per input, on the steady clock (see InputSource); tf has no publisher identity.
+  InputSource joy_source_;
+  InputSource pose_source_;
+  std::vector<YamlDifference> changed_parameters_;
 
   // Stored by the callbacks, consumed by step().
   ros::Time joy_receive_time_;
@@ -129,6 +155,10 @@ class RectifierNode {
   LinkState link_state_ = LinkState::kNotChecked;
   bool link_logged_ = false;
   std::unique_ptr<BackgroundServiceCall> emergency_;  ///< Null without node.emergency_service.
+  /// node.link_ready_service (null without), asked once per link session: cmd_vel subscribed
+  /// and link_topic fresh, without a break.
+  std::unique_ptr<BackgroundServiceCall> link_ready_;
+  bool link_session_ = false;
   BackgroundServiceCall::State emergency_logged_ = BackgroundServiceCall::State::kIdle;
   bool emergency_timeout_logged_ = false;
 };

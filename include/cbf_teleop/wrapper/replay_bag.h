@@ -61,6 +61,7 @@ struct StatusSample {
   CrazyflieCommand command;
   Expertise expertise;
   LinkObservation link;
+  InputSources sources;  ///< Publishers, clock and parameters as the node saw them.
 };
 
 /// A geometry_msgs/Twist (cmd_vel) as recorded.
