@@ -2,10 +2,14 @@
 // joystick_node: a gamepad through the Linux joystick API → sensor_msgs/Joy "joy", for machines
 // without the `joy` package. Same axis conventions as `joy`. Parameters (private):
 //   dev (string, /dev/input/js0), deadzone (0.05), autorepeat_rate_hz (50; the rectifier needs
-//   >= 20 because it treats a silent gamepad as lost).
+//   >= 20 because it treats a silent gamepad as lost), reconnect_silence_s (2.5).
 // If the device is missing or unplugged it says so once, reminds every 30 s, and keeps trying
 // every 0.2 s; it publishes nothing meanwhile (the rectifier's joystick failsafe takes over and
-// its status says the gamepad is stale).
+// its status says the gamepad is stale). After losing an open device it stays silent for
+// reconnect_silence_s before it opens one again: longer than any supervisor.joy_timeout_s the
+// rectifier accepts (at most 2 s), so the rectifier always sees a replugged pad as a new
+// gamepad, whose first message (the kernel reports held buttons at open) is a baseline and never
+// an arm press: a Start held through a replug does not arm.
 #include <fcntl.h>
 #include <linux/joystick.h>
 #include <poll.h>
@@ -24,12 +28,16 @@ int main(int argc, char** argv) {
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
   std::string dev;
-  double deadzone = 0.05, autorepeat_hz = 50.0;
+  double deadzone = 0.05, autorepeat_hz = 50.0, reconnect_silence_s = 2.5;
   pnh.param<std::string>("dev", dev, "/dev/input/js0");
   pnh.param("deadzone", deadzone, 0.05);
   pnh.param("autorepeat_rate_hz", autorepeat_hz, 50.0);
-  if (!(deadzone >= 0.0 && deadzone <= 0.9) || !(autorepeat_hz >= 0.0 && autorepeat_hz <= 1000)) {
-    ROS_FATAL("joystick_node: deadzone must be in [0, 0.9] and autorepeat_rate_hz in [0, 1000]");
+  pnh.param("reconnect_silence_s", reconnect_silence_s, 2.5);
+  if (!(deadzone >= 0.0 && deadzone <= 0.9) || !(autorepeat_hz >= 0.0 && autorepeat_hz <= 1000) ||
+      !(reconnect_silence_s >= 0.0 && reconnect_silence_s <= 10.0)) {
+    ROS_FATAL(
+        "joystick_node: deadzone must be in [0, 0.9], autorepeat_rate_hz in [0, 1000] and "
+        "reconnect_silence_s in [0, 10]");
     return 1;
   }
   if (autorepeat_hz < 20.0) {
@@ -44,8 +52,14 @@ int main(int argc, char** argv) {
   bool open_failed = false;  // since the last successful open
   ros::WallTime last_reminder;
   ros::WallTime last_publish;
+  ros::WallTime lost;  // when an open device was last lost
   while (ros::ok()) {
     if (fd < 0) {
+      if (!lost.isZero() && (ros::WallTime::now() - lost).toSec() < reconnect_silence_s) {
+        ros::WallDuration(0.05).sleep();
+        ros::spinOnce();
+        continue;
+      }
       fd = open(dev.c_str(), O_RDONLY | O_NONBLOCK);
       if (fd < 0) {
         const ros::WallTime now = ros::WallTime::now();
@@ -76,10 +90,14 @@ int main(int argc, char** argv) {
         changed |= cbf_teleop::wrapper::applyJoystickEvent(e.type & ~JS_EVENT_INIT, e.number,
                                                            e.value, deadzone, &state);
       }
-      if (n < 0 && errno != EAGAIN) {
-        ROS_ERROR("joystick_node: %s: %s; reopening", dev.c_str(), std::strerror(errno));
+      // An unplugged device fails the read (ENODEV); a device that ends (a pipe standing in
+      // for it) reads 0 bytes: both are a lost gamepad.
+      if ((n < 0 && errno != EAGAIN) || n == 0) {
+        ROS_ERROR("joystick_node: %s: %s; silent for %.1f s, then reopening", dev.c_str(),
+                  n == 0 ? "device closed" : std::strerror(errno), reconnect_silence_s);
         close(fd);
         fd = -1;
+        lost = ros::WallTime::now();
         continue;
       }
     }

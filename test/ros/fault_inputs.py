@@ -82,11 +82,14 @@ class Inputs:
                 joy.axes = list(self.axes)
                 joy.buttons = list(self.buttons)
                 pose_hook, joy_hook = self.pose_hook, self.joy_hook
-            for msg in (pose_hook(pose) if pose_hook else [pose]):
-                self.pose_pub.publish(msg)
-            if k % 2 == 0:
-                for msg in (joy_hook(joy) if joy_hook else [joy]):
-                    self.joy_pub.publish(msg)
+            try:
+                for msg in (pose_hook(pose) if pose_hook else [pose]):
+                    self.pose_pub.publish(msg)
+                if k % 2 == 0:
+                    for msg in (joy_hook(joy) if joy_hook else [joy]):
+                        self.joy_pub.publish(msg)
+            except rospy.ROSException:  # shutting down
+                break
             k += 1
 
 

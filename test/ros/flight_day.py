@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
-"""rostests of issue 13's flight-day defects 1-5, against stand-ins of crazyflie_server and joy.
+"""rostests of flight-day defects, against stand-ins of crazyflie_server and joy.
 
   flight_day.py late_link | joy_zero_axes | shutdown_zero | rosnode_kill_zero | missing_driver |
-                late_emergency
+                late_emergency | slow_setup | two_sources | changed_parameters
 
 What the vehicle would get is what crazyflie_server_standin forwards (~forwarded); this process
 never subscribes to cmd_vel itself, since a subscriber is what the rectifier takes for the link.
@@ -26,7 +26,7 @@ from cbf_teleop.msg import RectifierStatus
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist
 from sensor_msgs.msg import Joy
-from std_msgs.msg import Bool
+from std_msgs.msg import Bool, String
 
 THRUST_AXIS, START, BACK, B = 1, 7, 6, 1  # config/joystick/xbox360.yaml
 PWM_MAX = 60000.0
@@ -45,6 +45,8 @@ class Flight:
         # The pad as it is when the gamepad driver opens it (joy_standin's ~initial_axes).
         self.axes = [float(a) for a in rospy.get_param("/joy/initial_axes", [0.0] * 8)]
         self.buttons = [0] * 11
+        self.z = 0.8  # the vehicle's height [m]
+        self.pose_on = True
         self.pose_pub = rospy.Publisher("pose", PoseStamped, queue_size=10)
         self.pad_pub = rospy.Publisher("joy/physical", Joy, queue_size=10)
         self.link_pub = rospy.Publisher("crazyflie_server_standin/link", Bool, queue_size=1,
@@ -74,13 +76,17 @@ class Flight:
             pose = PoseStamped()
             pose.header.stamp = rospy.Time.now()
             pose.header.frame_id = "world"
-            pose.pose.position.z = 0.8
+            pose.pose.position.z = self.z
             pose.pose.orientation.w = 1.0
-            self.pose_pub.publish(pose)
-            if k % 5 == 0:
-                with self.lock:
-                    pad = Joy(axes=list(self.axes), buttons=list(self.buttons))
-                self.pad_pub.publish(pad)
+            try:
+                if self.pose_on:
+                    self.pose_pub.publish(pose)
+                if k % 5 == 0:
+                    with self.lock:
+                        pad = Joy(axes=list(self.axes), buttons=list(self.buttons))
+                    self.pad_pub.publish(pad)
+            except rospy.ROSException:  # shutting down
+                break
             k += 1
             time.sleep(0.01)
 
@@ -104,6 +110,15 @@ class Flight:
     def forwarded_since(self, t):
         with self.lock:
             return [m for (s, m) in self.forwarded if s >= t]
+
+    def statuses_since(self, t):
+        with self.lock:
+            return [m for (s, m) in self.statuses if s >= t]
+
+    def diagnostics_errors(self):
+        with self.lock:
+            return " | ".join(d.message for d in self.diagnostics
+                              if d.level == DiagnosticStatus.ERROR)
 
 
 class FlightDay(unittest.TestCase):
@@ -279,6 +294,135 @@ class FlightDay(unittest.TestCase):
         self.assertEqual(last.thrust_pwm, 0.0)
         self.assertEqual(max(m.linear.z for m in self.f.forwarded_since(time.time() - 3.0)), 0.0)
         self.assertEqual(getattr(last, "emergency_call", "answered"), "answered")
+
+
+    # A driver that subscribes to cmd_vel and publishes rssi while it is still connecting
+    # (crazyflie_server before "Ready") is no link: arming waits for it, it gets zero until then,
+    # and the first thrust it forwards comes through the post-arm slew.
+    def test_slow_setup(self):
+        self.f.z = 0.02  # on the floor, below the box: no barrier adds thrust at take-off
+        self.ready()
+        s = self.wait_for(lambda s: s.link_cmd_subscribers >= 1 and s.link_message_age_s < 0.5,
+                          what="cmd_vel subscribed and rssi flowing (the driver connecting)")
+        self.assertEqual(self.f.forwarded_since(0.0), [], "the stand-in forwarded before Ready")
+        self.f.stick(-1.0)
+        time.sleep(0.3)
+        self.f.press(START)
+        time.sleep(0.5)
+        s = self.f.status()
+        self.assertEqual(s.mode_name, "DISARMED", "armed while the driver connects: " + s.reason)
+        self.assertIn("connecting", s.reason)
+        self.f.stick(0.6)  # the pilot waits at 60 %: 36000 PWM if it were armed
+        self.linked()  # "Ready": 100 zeros, then what the driver queued
+        time.sleep(1.0)
+        self.assertEqual(max(m.linear.z for m in self.f.forwarded_since(0.0)), 0.0,
+                         "the driver forwarded thrust at Ready")
+        s = self.wait_for(lambda s: s.link_state == "present", what="the link present")
+        # Armed on the ready driver: the first thrust it forwards is a small step of the slew.
+        t_arm = time.time()
+        armed = self.arm()
+        self.f.stick(0.6)
+        self.wait_until(lambda: any(m.linear.z > 30000.0 for m in self.f.forwarded_since(t_arm)),
+                        what="cruise thrust forwarded")
+        first = next(m.linear.z for m in self.f.forwarded_since(t_arm) if m.linear.z > 0.0)
+        self.assertLess(first, 15000.0, "the first thrust forwarded after Ready: %.0f PWM" % first)
+        flying = [m for m in self.f.statuses_since(t_arm) if m.header.stamp >= armed.header.stamp]
+        for a, b in zip(flying, flying[1:]):
+            dt = (b.header.stamp - a.header.stamp).to_sec()
+            self.assertLessEqual(b.thrust_pwm - a.thrust_pwm,
+                                 SLEW_PWM_PER_S * dt + DEADBAND_PWM + 1.0,
+                                 "thrust jumped %.0f -> %.0f in %.3f s" % (
+                                     a.thrust_pwm, b.thrust_pwm, dt))
+            if b.thrust_pwm > 30000.0:
+                break
+
+    # Two publishers on one input: refused at arming by name; one appearing in flight is an
+    # ERROR and ignored (the flight stays on the publishers it was armed on); losing the armed-on
+    # one is a failsafe, never a hand-over.
+    def test_two_sources(self):
+        self.ready()
+        self.linked()
+        second = rospy.Publisher("station2/publish", String, queue_size=1, latch=True)
+        second.publish(String("pose"))
+        self.wait_for(lambda s: len(getattr(s, "pose_publishers", ())) == 2,
+                      what="two publishers on pose")
+        self.f.stick(-1.0)
+        time.sleep(0.3)
+        self.f.press(START)
+        time.sleep(0.5)
+        s = self.f.status()
+        self.assertEqual(s.mode_name, "DISARMED", "armed with two mocap bridges: " + s.reason)
+        self.assertIn("more than one publisher on pose", s.reason)
+        self.assertIn("/station2", s.reason)
+        self.assertIn("/flight_day", s.reason)
+        self.wait_until(lambda: "several publishers on pose" in self.f.diagnostics_errors(),
+                        what="the diagnostics naming them")
+        second.publish(String(""))
+        self.wait_for(lambda s: len(s.pose_publishers) == 1, what="one pose publisher again")
+        self.arm()
+        self.f.stick(0.6)
+        self.wait_for(lambda s: not s.thrust_slew_limited and s.pilot_thrust_pwm > 35000.0,
+                      what="the pilot's cruise thrust")
+        t_second = time.time()
+        second.publish(String("pose joy"))  # the other station starts while this one flies
+        s = self.wait_for(lambda s: "/station2" in s.ignored_publishers,
+                          what="the newcomer reported")
+        self.assertEqual(s.mode_name, "ARMED")
+        self.assertIn("ERROR", s.reason)
+        self.assertEqual(s.pose_source, rospy.get_name())
+        self.assertEqual(s.joy_source, "/joy")
+        time.sleep(2.0)
+        seen = self.f.statuses_since(t_second)
+        self.assertGreater(len(seen), 50)
+        self.assertEqual({m.mode_name for m in seen}, {"ARMED"})
+        # Neither the other bridge's pose (0.5 m off) nor the idle pad's zero thrust is flown.
+        self.assertLess(max(abs(m.position.x) for m in seen), 0.05)
+        self.assertGreater(min(m.pilot_thrust_pwm for m in seen), 35000.0)
+        self.wait_until(lambda: "/station2" in self.f.diagnostics_errors(),
+                        what="the diagnostics naming the newcomer")
+        # The bridge the flight was armed on goes: the failsafe, never the newcomer's pose.
+        self.f.pose_on = False
+        s = self.wait_for(lambda s: s.mode_name == "FAILSAFE", what="FAILSAFE")
+        self.assertIn("pose lost", s.reason)
+
+    # Parameters edited while the rectifier was down, then flown by its respawn.
+    def test_changed_parameters(self):
+        self.ready()
+        self.linked()
+        key = "/rectifier_node/scenario/constraints"
+        launched = rospy.get_param(key)
+        wide = [dict(c) for c in launched]
+        wide[0]["max_m"] = [6.0, 6.0, 1.0]  # a 6 m box
+        rospy.set_param(key, wide)
+        s = self.respawn()
+        self.assertIn("scenario.constraints[0].max_m[0]", getattr(s, "changed_parameters", []))
+        self.assertIn("parameters changed", s.reason)
+        self.f.stick(-1.0)
+        time.sleep(0.3)
+        self.f.press(START)
+        time.sleep(0.5)
+        s = self.f.status()
+        self.assertEqual(s.mode_name, "DISARMED", "armed on a 6 m box: " + s.reason)
+        self.assertIn("parameters changed", s.reason)
+        self.wait_until(lambda: "scenario.constraints[0].max_m[0]" in self.f.diagnostics_errors(),
+                        what="the diagnostics naming the key")
+        # The values of the launch back: the next respawn may fly.
+        rospy.set_param(key, launched)
+        s = self.respawn()
+        self.assertEqual(list(s.changed_parameters), [])
+        self.arm()
+
+    def respawn(self):
+        """Kills rectifier_node, waits for roslaunch to start it again, returns its first status
+        with a fresh pose."""
+        with self.f.lock:
+            ticks = self.f.statuses[-1][1].tick
+        t_kill = time.time()
+        rosnode.kill_nodes(["/rectifier_node"])
+        self.wait_until(lambda: any(m.tick < ticks for m in self.f.statuses_since(t_kill)),
+                        timeout=60.0, what="the respawned rectifier_node")
+        return self.wait_for(lambda s: s.tick < ticks and s.pose_age_s < 0.1,
+                             what="the respawned node with a fresh pose")
 
 
 if __name__ == "__main__":
