@@ -8,6 +8,8 @@ CBF_WS="${CBF_WS:-${TMPDIR:-/tmp}/cbf_teleop_ws}"
 CBF_JOBS="${CBF_JOBS:-2}"
 # Debian's python3 is the one with the ROS modules; the PATH may have another one first.
 export PATH="/usr/bin:$PATH"
+# shellcheck source=apt_install.sh
+source "$CBF_SRC/scripts/apt_install.sh"
 
 # Debian 12 packages the build, the tests and the tools need (ROS 1 comes from Debian itself).
 CBF_APT_PACKAGES=(
@@ -21,18 +23,7 @@ CBF_APT_PACKAGES=(
   python3-visualization-msgs python3-diagnostic-msgs python3-std-srvs
 )
 
-cbf_install_deps() {
-  local missing=()
-  for p in "${CBF_APT_PACKAGES[@]}"; do
-    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q 'install ok installed' || missing+=("$p")
-  done
-  [ ${#missing[@]} -eq 0 ] && return 0
-  echo "cbf_teleop: installing ${missing[*]}" >&2
-  local sudo=""
-  [ "$(id -u)" -ne 0 ] && sudo="sudo"
-  $sudo apt-get update -qq
-  DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}"
-}
+cbf_install_deps() { cbf_apt_install "${CBF_APT_PACKAGES[@]}"; }
 
 cbf_build() {
   mkdir -p "$CBF_WS/src"

@@ -42,6 +42,12 @@ class LaunchFiles(unittest.TestCase):
         self.check("teleop.launch", ["/crazyflie/rectifier_node", "/crazyflie/joystick_node"],
                    "crazyflie_driver:=false", "use_joy_package:=false")
 
+    def test_teleop_with_crazyflie_ros(self):
+        self.check("teleop.launch", ["/crazyflie_server", "/crazyflie/crazyflie_add",
+                                     "/crazyflie/joy", "/crazyflie/rectifier_node"])
+        # The command doc/flight_day.md gives for a vehicle switched on late.
+        self.check("crazyflie_add.launch", ["/crazyflie_add"], "uri:=radio://0/80/2M")
+
     def test_replay(self):
         path = os.path.join(PKG, "launch", "replay.launch")
         if not os.path.exists(path):
