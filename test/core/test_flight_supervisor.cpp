@@ -180,6 +180,15 @@ class Harness {
     sticks = saved;
   }
 
+  // Back pressed and released.
+  void disarmNow() {
+    arm = false;
+    disarm = true;
+    tick();
+    disarm = false;
+    tick();
+  }
+
   bool saw(SupervisorEvent e) const {
     return std::find(events.begin(), events.end(), e) != events.end();
   }
@@ -970,11 +979,7 @@ TEST(FlightSupervisor, ArmingNeedsTheThrustStickSeenAtItsBottom) {
   h.arm = true;
   d = h.tick();
   EXPECT_EQ(d.mode, FlightMode::kArmed);
-  h.arm = false;
-  h.disarm = true;
-  h.tick();
-  h.disarm = false;
-  h.tick();
+  h.disarmNow();
   // The pad goes silent (joy reopening it) and comes back reporting 0.0: evidence gone.
   h.joystick_connected = false;
   h.run(static_cast<int>(supervisorParams().joy_timeout_s / kDt) + 5);
@@ -1049,11 +1054,7 @@ TEST(FlightSupervisor, StartHeldThroughAReplugNeverArms) {
   d = h.tick();
   EXPECT_EQ(d.mode, FlightMode::kArmed);
   // A gap shorter than joy_timeout_s is the same session: its edges count.
-  h.arm = false;
-  h.disarm = true;
-  h.tick();
-  h.disarm = false;
-  h.tick();
+  h.disarmNow();
   h.joystick_connected = false;
   h.run(static_cast<int>(0.5 * supervisorParams().joy_timeout_s / kDt));
   h.joystick_connected = true;

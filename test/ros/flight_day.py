@@ -156,17 +156,21 @@ class FlightDay(unittest.TestCase):
         self.f.press(START)
         return self.wait_for(lambda s: s.mode_name == "ARMED", what="ARMED")
 
+    def start_pressed_low(self):
+        """The thrust stick at its bottom, Start pressed; the status half a second later."""
+        self.f.stick(-1.0)
+        time.sleep(0.3)
+        self.f.press(START)
+        time.sleep(0.5)
+        return self.f.status()
+
     def linked(self):
         self.wait_until(lambda: len(self.f.forwarded_since(0.0)) > 0, what="the driver's link")
 
     # Defect 1: armed with no vehicle, then a late connection flew the armed command.
     def test_late_link(self):
         self.ready()
-        self.f.stick(-1.0)
-        time.sleep(0.3)
-        self.f.press(START)
-        time.sleep(0.5)
-        s = self.f.status()
+        s = self.start_pressed_low()
         self.assertEqual(s.mode_name, "DISARMED", "armed with nobody on cmd_vel: " + s.reason)
         self.assertIn("no link", s.reason)
         self.f.stick(0.6)  # 36000 PWM if it were armed
@@ -305,11 +309,7 @@ class FlightDay(unittest.TestCase):
         s = self.wait_for(lambda s: s.link_cmd_subscribers >= 1 and s.link_message_age_s < 0.5,
                           what="cmd_vel subscribed and rssi flowing (the driver connecting)")
         self.assertEqual(self.f.forwarded_since(0.0), [], "the stand-in forwarded before Ready")
-        self.f.stick(-1.0)
-        time.sleep(0.3)
-        self.f.press(START)
-        time.sleep(0.5)
-        s = self.f.status()
+        s = self.start_pressed_low()
         self.assertEqual(s.mode_name, "DISARMED", "armed while the driver connects: " + s.reason)
         self.assertIn("connecting", s.reason)
         self.f.stick(0.6)  # the pilot waits at 60 %: 36000 PWM if it were armed
@@ -346,11 +346,7 @@ class FlightDay(unittest.TestCase):
         second.publish(String("pose"))
         self.wait_for(lambda s: len(getattr(s, "pose_publishers", ())) == 2,
                       what="two publishers on pose")
-        self.f.stick(-1.0)
-        time.sleep(0.3)
-        self.f.press(START)
-        time.sleep(0.5)
-        s = self.f.status()
+        s = self.start_pressed_low()
         self.assertEqual(s.mode_name, "DISARMED", "armed with two mocap bridges: " + s.reason)
         self.assertIn("more than one publisher on pose", s.reason)
         self.assertIn("/station2", s.reason)
@@ -397,11 +393,7 @@ class FlightDay(unittest.TestCase):
         s = self.respawn()
         self.assertIn("scenario.constraints[0].max_m[0]", getattr(s, "changed_parameters", []))
         self.assertIn("parameters changed", s.reason)
-        self.f.stick(-1.0)
-        time.sleep(0.3)
-        self.f.press(START)
-        time.sleep(0.5)
-        s = self.f.status()
+        s = self.start_pressed_low()
         self.assertEqual(s.mode_name, "DISARMED", "armed on a 6 m box: " + s.reason)
         self.assertIn("parameters changed", s.reason)
         self.wait_until(lambda: "scenario.constraints[0].max_m[0]" in self.f.diagnostics_errors(),

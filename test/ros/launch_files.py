@@ -66,7 +66,8 @@ class LaunchFiles(unittest.TestCase):
                                  "clear_params=\"true\"" % (launch, node.get("name")))
 
     def test_every_launch_file_is_checked(self):
-        checked = {"rectifier.launch", "sim.launch", "teleop.launch", "replay.launch"}
+        checked = {"rectifier.launch", "sim.launch", "teleop.launch", "replay.launch",
+                   "crazyflie_add.launch"}
         present = set(f for f in os.listdir(os.path.join(PKG, "launch")) if f.endswith(".launch"))
         self.assertEqual(present - checked, set())
 

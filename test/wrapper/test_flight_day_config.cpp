@@ -36,6 +36,7 @@ TEST(FlightDayConfig, ShippedFileLoads) {
   ASSERT_TRUE(errors.empty()) << errors.front();
   EXPECT_TRUE(config.link_check);
   EXPECT_EQ(config.link_topic, "");
+  EXPECT_EQ(config.link_ready_service, "");  // rectifier.launch and teleop.launch set it
   EXPECT_DOUBLE_EQ(config.emergency_timeout_s, 1.0);
   EXPECT_DOUBLE_EQ(config.shutdown_zero_s, 0.5);
   EXPECT_DOUBLE_EQ(config.trim.roll_deg, 0.0);
@@ -49,6 +50,7 @@ TEST(FlightDayConfig, BadValuesAreRejectedByKey) {
   tree["node"]["emergency_timeout_s"] = 0.0;
   tree["node"]["shutdown_zero_s"] = 10.0;
   tree["node"]["roll_trim_deg"] = 12.0;
+  tree["node"]["link_ready_service"] = "update params";
   tree["supervisor"]["link_timeout_s"] = 3.0;
   tree["vehicle"]["thrust_map"]["pwm_max"] = 65535.0;
   const std::vector<std::string> e = loadNodeConfig(tree, nullptr);
@@ -56,6 +58,7 @@ TEST(FlightDayConfig, BadValuesAreRejectedByKey) {
   EXPECT_TRUE(has(e, "node.emergency_timeout_s: must be in (0, 5]"));
   EXPECT_TRUE(has(e, "node.shutdown_zero_s: must be in [0.1, 5]"));
   EXPECT_TRUE(has(e, "node.roll_trim_deg: must be in [-10, 10]"));
+  EXPECT_TRUE(has(e, "node.link_ready_service: must be a valid ROS name or empty"));
   EXPECT_TRUE(has(e, "supervisor.link_timeout_s: must be in (0, 2]"));
   EXPECT_TRUE(has(e, "pwm_max: must be at most 60000"));
 }
