@@ -78,9 +78,10 @@ enum class FailsafeCause : std::uint8_t {
   kPoseLost,         ///< Open-loop descent, then disarmed.
   kJoystickLost,     ///< Height hold, then closed-loop descent, then disarmed.
   kRectifierFailed,  ///< Open-loop descent (like kPoseLost), then disarmed.
-  /// The link to the vehicle went away (see LinkState): open-loop descent thrust (heard only if
-  /// the link was in fact there), DISARMED after descent_duration_s or at once when the link
-  /// comes back, so a vehicle that reconnects never gets a flying command.
+  /// The link to the vehicle went away (see LinkState): open-loop descent thrust while the
+  /// driver is only silent (zero to one that is gone or connecting, policy (e)), DISARMED after
+  /// descent_duration_s or at once when the link comes back, so a vehicle that reconnects never
+  /// gets a flying command.
   kLinkLost,
   /// ROS time stands still while poses keep arriving (InputSources::clock_stalled): the poses'
   /// age cannot be judged. Open-loop descent like kPoseLost, timed on the step clock (which then
