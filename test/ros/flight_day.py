@@ -335,6 +335,23 @@ class FlightDay(unittest.TestCase):
                                      a.thrust_pwm, b.thrust_pwm, dt))
             if b.thrust_pwm > 30000.0:
                 break
+        # The driver restarts in flight: the link-lost failsafe; the new connection is not a link
+        # until it has answered again (the probe is asked anew), and all it forwards at its Ready
+        # is zero.
+        self.f.link_pub.publish(Bool(False))
+        self.wait_for(lambda s: s.mode_name == "FAILSAFE", what="FAILSAFE")
+        time.sleep(0.5)
+        t_relink = time.time()
+        self.f.link_pub.publish(Bool(True))
+        s = self.wait_for(lambda s: s.link_cmd_subscribers >= 1 and "connecting" in s.link_state,
+                          what="the new connection setting up")
+        self.assertFalse(s.link_ready)
+        self.wait_until(lambda: len(self.f.forwarded_since(t_relink)) >= 100, timeout=30.0,
+                        what="the second Ready")
+        s = self.wait_for(lambda s: s.link_state == "present", what="the link present again")
+        self.assertEqual(s.mode_name, "DISARMED")
+        self.assertEqual(max(m.linear.z for m in self.f.forwarded_since(t_relink)), 0.0,
+                         "the restarted driver forwarded thrust")
 
     # Two publishers on one input: refused at arming by name; one appearing in flight is an
     # ERROR and ignored (the flight stays on the publishers it was armed on); losing the armed-on

@@ -200,11 +200,12 @@ constexpr int kMaxSupervisorEvents = 4;
 /// per input, a running clock, the parameters the launch loaded. The defaults raise nothing (a
 /// replay or simulation that knows none of it).
 struct InputSources {
-  /// Distinct publishers heard on joy within node.source_window_s (0: none yet). More than one
-  /// refuses arming; while ARMED the node ignores every publisher but the one armed on.
+  /// Distinct publishers present on joy (the node: heard within the last second; 0: none).
+  /// More than one refuses arming; while ARMED the node ignores every publisher but the one
+  /// armed on.
   int joy_publishers = 1;
   int pose_publishers = 1;  ///< The same for pose.
-  /// ROS time stands still while poses keep arriving (ClockStallWatch): refuses arming, and
+  /// ROS time stands still while poses keep arriving (StepClock::stalled()): refuses arming, and
   /// ARMED or a joystick-lost failsafe → FAILSAFE kClockStalled.
   bool clock_stalled = false;
   /// The parameters differ from those the launch loaded (node respawned after `rosparam set`):
