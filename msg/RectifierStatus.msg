@@ -97,7 +97,9 @@ string emergency_call
 bool link_ready_required      # node.link_ready_service is set
 bool link_ready               # it answered since cmd_vel gained its subscriber
 string[] joy_publishers       # caller ids of joy's publishers heard within the last second
+int32 joy_publishers_connected  # publishers connected to joy (silent ones too)
 string[] pose_publishers      # the same for pose (empty with pose_source: tf)
+int32 pose_publishers_connected
 string joy_source             # the publisher the flight is bound to ("" while DISARMED)
 string pose_source
 string[] ignored_publishers   # heard on joy or pose while bound, not the bound ones: ignored

@@ -37,10 +37,18 @@ double StepClock::update(double clock_s, double steady_s) {
   return t_s_;
 }
 
-void StepClock::notePose(double clock_s, double steady_s) {
+void StepClock::notePose(double clock_s, double steady_s, bool usable) {
   update(clock_s, steady_s);
   if (!std::isfinite(clock_s)) return;
-  ++poses_while_still_;
+  if (usable && !stalled_) {
+    // The clock still dates poses: only slow to be read (or the pose came early). Start over.
+    poses_while_still_ = 0;
+    still_since_steady_s_ = steady_s;
+    still_since_t_s_ = t_s_;
+    still_for_s_ = 0.0;
+    return;
+  }
+  if (!usable) ++poses_while_still_;
   checkStall(steady_s);
   if (stalled_) t_s_ = std::max(t_s_, still_since_t_s_ + still_for_s_);
 }

@@ -161,7 +161,6 @@ void RectifierNode::joyCallback(const ros::MessageEvent<sensor_msgs::Joy const>&
 void RectifierNode::poseCallback(const ros::MessageEvent<geometry_msgs::PoseStamped const>& event) {
   if (!fromOurSource(&pose_source_, "pose", event.getPublisherName())) return;
   const geometry_msgs::PoseStamped::ConstPtr& msg = event.getMessage();
-  step_clock_.notePose(ros::Time::now().toSec(), steadyNowS());
   if (num_pending_poses_ == kPoseQueue) {
     std::rotate(pending_poses_.begin(), pending_poses_.begin() + 1, pending_poses_.end());
     --num_pending_poses_;
@@ -208,8 +207,13 @@ LinkObservation RectifierNode::observeLink(const ros::Time& now) {
 InputSources RectifierNode::observeSources() const {
   const double steady = steadyNowS();
   InputSources sources;
-  sources.joy_publishers = joy_source_.count(steady);
-  sources.pose_publishers = config_.pose_from_tf ? 1 : pose_source_.count(steady);
+  // Heard, or connected without having published yet (a bridge whose body is not tracked).
+  sources.joy_publishers =
+      std::max(joy_source_.count(steady), static_cast<int>(joy_sub_.getNumPublishers()));
+  sources.pose_publishers =
+      config_.pose_from_tf
+          ? 1
+          : std::max(pose_source_.count(steady), static_cast<int>(pose_sub_.getNumPublishers()));
   sources.clock_stalled = step_clock_.stalled();
   sources.parameters_changed = !changed_parameters_.empty();
   return sources;
@@ -296,11 +300,12 @@ void RectifierNode::lookupTfPose() {
   pose_rate_->tick();
 }
 
-void RectifierNode::fusePendingPoses(double t_s) {
+void RectifierNode::fusePendingPoses(double clock_s, double steady_s, double t_s) {
   for (int i = 0; i < num_pending_poses_; ++i) {
     const PendingPose& p = pending_poses_[i];
     const PoseCheck check =
         core_.addPose(step_clock_.toStepTime(p.stamp.toSec()), p.position_m, p.orientation, t_s);
+    step_clock_.notePose(clock_s, steady_s, check == PoseCheck::kAccepted);
     ++poses_fused_;
     last_pose_seq_ = p.seq;
     if (check == PoseCheck::kAccepted) {
@@ -321,7 +326,6 @@ void RectifierNode::step(const ros::Time& clock) {
   const double steady = steadyNowS();
   const double t_clock_s = step_clock_.update(clock.toSec(), steady);
   last_step_steady_s_ = steady;
-  logClockStall();
   if (step_clock_.backwardJumps() != clock_jumps_logged_) {
     clock_jumps_logged_ = step_clock_.backwardJumps();
     ROS_WARN_THROTTLE(1.0,
@@ -330,8 +334,9 @@ void RectifierNode::step(const ros::Time& clock) {
                       clock_jumps_logged_, step_clock_.offsetS());
   }
   if (config_.pose_from_tf) lookupTfPose();
-  fusePendingPoses(t_clock_s);
+  fusePendingPoses(clock.toSec(), steady, t_clock_s);
 
+  logClockStall();
   link_ = observeLink(clock);
   core_.setLink(link_);
   core_.setSources(observeSources());
@@ -428,6 +433,16 @@ void RectifierNode::logLinkAndEmergency(const SupervisorDecision& decision) {
 
 namespace {
 
+// The publishers heard, and how many are connected when more are than were heard.
+std::string publishersText(const std::vector<std::string>& heard, int connected) {
+  std::string text = joinNames(heard);
+  if (connected > static_cast<int>(heard.size())) {
+    text += (heard.empty() ? "" : "; ") + std::to_string(connected) +
+            " connected (rostopic info names them)";
+  }
+  return text;
+}
+
 // "arm refused: X" → "X".
 const char* refusalText(ArmRefusal refusal) {
   const char* text = toString(refusal);
@@ -465,9 +480,11 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
     s.reason += std::string(" (") + toString(d.link) + ")";
   }
   addSourceStatus(&s);
-  if (shown == ArmRefusal::kSeveralJoyPublishers) s.reason += ": " + joinNames(s.joy_publishers);
+  if (shown == ArmRefusal::kSeveralJoyPublishers) {
+    s.reason += ": " + publishersText(s.joy_publishers, s.joy_publishers_connected);
+  }
   if (shown == ArmRefusal::kSeveralPosePublishers) {
-    s.reason += ": " + joinNames(s.pose_publishers);
+    s.reason += ": " + publishersText(s.pose_publishers, s.pose_publishers_connected);
   }
   if (shown == ArmRefusal::kParametersChanged) {
     s.reason += ": " + joinNames(s.changed_parameters);
@@ -632,7 +649,11 @@ void RectifierNode::diagnoseFlightDay(diagnostic_updater::DiagnosticStatusWrappe
 void RectifierNode::addSourceStatus(cbf_teleop::RectifierStatus* s) const {
   const double steady = steadyNowS();
   s->joy_publishers = joy_source_.present(steady);
-  if (!config_.pose_from_tf) s->pose_publishers = pose_source_.present(steady);
+  s->joy_publishers_connected = static_cast<int>(joy_sub_.getNumPublishers());
+  if (!config_.pose_from_tf) {
+    s->pose_publishers = pose_source_.present(steady);
+    s->pose_publishers_connected = static_cast<int>(pose_sub_.getNumPublishers());
+  }
   s->joy_source = joy_source_.boundTo();
   s->pose_source = pose_source_.boundTo();
   s->ignored_publishers = joy_source_.intruders(steady);
@@ -650,11 +671,15 @@ void RectifierNode::diagnoseSources(diagnostic_updater::DiagnosticStatusWrapper&
   if (!s.ignored_publishers.empty()) {
     add("other publishers during the flight, ignored: " + joinNames(s.ignored_publishers));
   } else if (!joy_source_.bound()) {
-    if (s.joy_publishers.size() > 1)
-      add("several publishers on joy: " + joinNames(s.joy_publishers));
-    if (s.pose_publishers.size() > 1) {
-      add("several publishers on pose: " + joinNames(s.pose_publishers));
-    }
+    const auto several = [&add](const char* topic, const std::vector<std::string>& heard,
+                                int connected) {
+      if (std::max(static_cast<int>(heard.size()), connected) > 1) {
+        add(std::string("several publishers on ") + topic + ": " +
+            publishersText(heard, connected));
+      }
+    };
+    several("joy", s.joy_publishers, s.joy_publishers_connected);
+    several("pose", s.pose_publishers, s.pose_publishers_connected);
   }
   if (ros::Time::isSimTime() && ros::Time::now().isZero()) {
     add("/use_sim_time is true and nothing publishes /clock (ROS time is 0)");

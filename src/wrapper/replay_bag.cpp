@@ -12,6 +12,7 @@
 #include <std_msgs/String.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
@@ -343,8 +344,10 @@ ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* out, std::s
         s.link.message_age_s = msg->link_message_age_s;
         s.link.ready_required = msg->link_ready_required;
         s.link.ready = msg->link_ready;
-        s.sources.joy_publishers = static_cast<int>(msg->joy_publishers.size());
-        s.sources.pose_publishers = static_cast<int>(msg->pose_publishers.size());
+        s.sources.joy_publishers =
+            std::max(static_cast<int>(msg->joy_publishers.size()), msg->joy_publishers_connected);
+        s.sources.pose_publishers =
+            std::max(static_cast<int>(msg->pose_publishers.size()), msg->pose_publishers_connected);
         s.sources.clock_stalled = msg->clock_stalled;
         s.sources.parameters_changed = !msg->changed_parameters.empty();
         out->statuses.push_back(s);

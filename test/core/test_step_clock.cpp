@@ -65,13 +65,13 @@ TEST(StepClock, PosesWhileTheClockStandsStillStallItAndTheStepTimeRunsOn) {
   StepClock clock(0.1);
   double steady = 50.0;
   double sim = 1000.0;
-  for (int k = 0; k < 100; ++k, steady += 0.01, sim += 0.01) clock.notePose(sim, steady);
+  for (int k = 0; k < 100; ++k, steady += 0.01, sim += 0.01) clock.notePose(sim, steady, false);
   EXPECT_FALSE(clock.stalled());
   const double t_stop = clock.update(sim, steady);
   int k_stalled = -1;
   for (int k = 1; k <= 100; ++k) {  // the clock stops; poses keep arriving for 1 s
     steady += 0.01;
-    clock.notePose(sim, steady);
+    clock.notePose(sim, steady, false);
     if (clock.stalled() && k_stalled < 0) k_stalled = k;
   }
   // The first pose more than 0.1 s after the clock stopped (the sums of 0.01 round either way).
@@ -92,7 +92,7 @@ TEST(StepClock, PosesWhileTheClockStandsStillStallItAndTheStepTimeRunsOn) {
 TEST(StepClock, UseSimTimeWithoutAClockStallsAtZero) {
   StepClock clock(0.1);
   double steady = 7.0;
-  for (int k = 0; k < 30; ++k, steady += 0.01) clock.notePose(0.0, steady);  // ROS time is 0
+  for (int k = 0; k < 30; ++k, steady += 0.01) clock.notePose(0.0, steady, false);  // ROS time is 0
   EXPECT_TRUE(clock.stalled());
   EXPECT_EQ(clock.lastClockS(), 0.0);
   EXPECT_GT(clock.now(), 0.2);
@@ -109,7 +109,7 @@ TEST(StepClock, LockStepPausedOrBriefStillnessIsNoStall) {
     sim += 0.001;
     lockstep.update(sim, steady);
     steady += (k % 10 == 0) ? 0.5 : 0.002;  // the simulator waits for a slow pilot now and then
-    lockstep.notePose(sim, steady);
+    lockstep.notePose(sim, steady, true);
     lockstep.update(sim, steady + 0.001);
   }
   EXPECT_FALSE(lockstep.stalled());
@@ -122,21 +122,40 @@ TEST(StepClock, LockStepPausedOrBriefStillnessIsNoStall) {
   EXPECT_EQ(paused.now(), 5.0);
 
   StepClock brief(0.1);
-  for (int k = 0; k < 9; ++k) brief.notePose(5.0, 0.01 * k);  // 9 poses in 0.08 s
+  for (int k = 0; k < 9; ++k) brief.notePose(5.0, 0.01 * k, false);  // 9 poses in 0.08 s
   EXPECT_FALSE(brief.stalled());
 
   StepClock no_steady(0.1);
-  for (int k = 0; k < 300; ++k) no_steady.notePose(5.0, std::numeric_limits<double>::quiet_NaN());
+  for (int k = 0; k < 300; ++k)
+    no_steady.notePose(5.0, std::numeric_limits<double>::quiet_NaN(), false);
   EXPECT_FALSE(no_steady.stalled());
   StepClock never;  // no stall_s
-  for (int k = 0; k < 300; ++k) never.notePose(5.0, 0.01 * k);
+  for (int k = 0; k < 300; ++k) never.notePose(5.0, 0.01 * k, false);
   EXPECT_FALSE(never.stalled());
+}
+
+// A lock-step simulation on a loaded machine: the thread that reads /clock runs late, so ROS
+// time stands still for a while as the simulator's poses (stamped on its clock) arrive. The
+// estimator still accepts them: the time base works, no stall. Once they are no longer usable
+// (the clock lags them by more than the estimator's lead), it is one.
+TEST(StepClock, AClockReadLateThatStillDatesItsPosesIsNoStall) {
+  StepClock clock(0.1);
+  double steady = 0.0;
+  clock.update(10.0, steady);
+  for (int k = 1; k <= 50; ++k) clock.notePose(10.0, steady += 0.01, true);  // 0.5 s
+  EXPECT_FALSE(clock.stalled());
+  EXPECT_EQ(clock.now(), 10.0);
+  for (int k = 1; k <= 2; ++k) clock.notePose(10.0, steady += 0.05, false);
+  EXPECT_FALSE(clock.stalled());  // two unusable poses in 0.1 s: not yet
+  clock.notePose(10.0, steady += 0.05, false);
+  EXPECT_TRUE(clock.stalled());
+  EXPECT_NEAR(clock.now(), 10.15, 1e-9);  // runs on from the last pose it could date
 }
 
 TEST(StepClock, ABackwardJumpDuringAStallKeepsTheTimeRunning) {
   StepClock clock(0.1);
   double steady = 0.0;
-  for (int k = 0; k < 30; ++k, steady += 0.01) clock.notePose(100.0, steady);
+  for (int k = 0; k < 30; ++k, steady += 0.01) clock.notePose(100.0, steady, false);
   ASSERT_TRUE(clock.stalled());
   const double t = clock.now();
   EXPECT_NEAR(clock.update(40.0, steady), t, 1e-9);  // a bag restarted

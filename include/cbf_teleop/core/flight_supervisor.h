@@ -200,9 +200,9 @@ constexpr int kMaxSupervisorEvents = 4;
 /// per input, a running clock, the parameters the launch loaded. The defaults raise nothing (a
 /// replay or simulation that knows none of it).
 struct InputSources {
-  /// Distinct publishers present on joy (the node: heard within the last second; 0: none).
-  /// More than one refuses arming; while ARMED the node ignores every publisher but the one
-  /// armed on.
+  /// Distinct publishers on joy (the node: heard within the last second, or connected if more
+  /// are; 0: none). More than one refuses arming; while ARMED the node ignores every publisher
+  /// but the one armed on.
   int joy_publishers = 1;
   int pose_publishers = 1;  ///< The same for pose.
   /// ROS time stands still while poses keep arriving (StepClock::stalled()): refuses arming, and

@@ -16,12 +16,15 @@ namespace cbf_teleop {
 /// only for the instant of a jump. Stamps on the clock's time base (pose stamps) map to t with
 /// toStepTime(). Messages never move it: only update() does, and only from the clocks.
 ///
-/// Stalled: the clock has stood still for longer than stall_s of the steady clock and at least
-/// kMinPosesWhileStill poses arrived meanwhile (notePose()). A lock-step simulation moves the
-/// clock before each pose, a bag played with --clock moves it between messages, and a paused one
-/// sends no poses, so none of them looks stalled. While stalled, t runs on at the steady clock's
-/// pace from where the clock stopped; when the clock moves again, the offset takes up the time
-/// that ran meanwhile (t stands still for that instant, as at a backward jump).
+/// Stalled: the clock has stood still for longer than stall_s of the steady clock while at least
+/// kMinPosesWhileStill poses arrived that could not be used (notePose(): stamped on the frozen
+/// clock, or ahead of it), and none that could: the node then has no time base to judge a pose's
+/// age by. A lock-step simulation moves the clock before each pose, a bag played with --clock
+/// moves it between messages, a paused one sends no poses, and a clock that is only read late
+/// (a starved thread) still dates the poses it lags behind, so none of them is a stall. While
+/// stalled, t runs on at the steady clock's pace from where the clock stopped; when the clock
+/// moves again, the offset takes up the time that ran meanwhile (t stands still for that
+/// instant, as at a backward jump).
 /// No allocation, no exceptions, no clock read: both clocks are arguments.
 class StepClock {
  public:
@@ -39,8 +42,9 @@ class StepClock {
   /// reading returns the previous time.
   double update(double clock_s, double steady_s = std::numeric_limits<double>::quiet_NaN());
 
-  /// A pose arrived at clock reading clock_s and steady time steady_s (also an update()).
-  void notePose(double clock_s, double steady_s);
+  /// A pose was fused at clock reading clock_s and steady time steady_s (also an update());
+  /// `usable`: the estimator accepted it, so the clock still dates poses (the window restarts).
+  void notePose(double clock_s, double steady_s, bool usable);
 
   /// A stamp [s] on the clock's time base, as a step time [s]: stamp_s + offset.
   double toStepTime(double stamp_s) const { return stamp_s + offset_s_; }
@@ -61,7 +65,7 @@ class StepClock {
   long stalls() const { return stalls_; }
 
   /// How long [s, steady clock] the clock had stood still at the last reading with a steady
-  /// time (0 while it moves).
+  /// time, since it last moved or last dated a pose (0 while it moves).
   double stillForS() const { return still_for_s_; }
 
   /// The clock reading at which it last stood still (the last reading).

@@ -79,8 +79,9 @@ class RectifierNode {
   void timerCallback(const ros::TimerEvent& event);
   void step(const ros::Time& now);
   void lookupTfPose();
-  /// Fuses the queued poses before the step at t_s (the step clock; stamps mapped onto it).
-  void fusePendingPoses(double t_s);
+  /// Fuses the queued poses before the step at t_s (the step clock; stamps mapped onto it), read
+  /// at clock_s and steady_s (the clock's stall watch takes each pose's verdict).
+  void fusePendingPoses(double clock_s, double steady_s, double t_s);
   /// The step time t_s as a message stamp (see the definition).
   ros::Time rosStamp(const ros::Time& clock, double t_s) const;
   void logEvents(const SupervisorDecision& decision);
