@@ -164,6 +164,18 @@ class FlightDay(unittest.TestCase):
         time.sleep(0.5)
         return self.f.status()
 
+    def assert_slewed(self, statuses, field, up_to_pwm=float("inf")):
+        """`field` of consecutive statuses rises no faster than the post-arm slew, until it first
+        exceeds up_to_pwm."""
+        for a, b in zip(statuses, statuses[1:]):
+            dt = (b.header.stamp - a.header.stamp).to_sec()
+            rise = getattr(b, field) - getattr(a, field)
+            self.assertLessEqual(rise, SLEW_PWM_PER_S * dt + DEADBAND_PWM + 1.0,
+                                 "%s jumped %.0f -> %.0f in %.3f s" % (
+                                     field, getattr(a, field), getattr(b, field), dt))
+            if getattr(b, field) > up_to_pwm:
+                break
+
     def linked(self):
         self.wait_until(lambda: len(self.f.forwarded_since(0.0)) > 0, what="the driver's link")
 
@@ -221,12 +233,7 @@ class FlightDay(unittest.TestCase):
         self.wait_for(lambda s: s.pilot_thrust_pwm > 35000.0, what="the pilot's cruise thrust")
         with self.f.lock:
             flying = [m for (_, m) in self.f.statuses if m.header.stamp >= armed.header.stamp]
-        for a, b in zip(flying, flying[1:]):
-            dt = (b.header.stamp - a.header.stamp).to_sec()
-            self.assertLessEqual(b.pilot_thrust_pwm - a.pilot_thrust_pwm,
-                                 SLEW_PWM_PER_S * dt + DEADBAND_PWM + 1.0,
-                                 "thrust jumped %.0f -> %.0f in %.3f s" % (
-                                     a.pilot_thrust_pwm, b.pilot_thrust_pwm, dt))
+        self.assert_slewed(flying, "pilot_thrust_pwm")
 
     def shutdown_leaves_zero(self, stop):
         """Flies, stops the rectifier with stop(pid), checks what the vehicle was left with."""
@@ -327,14 +334,7 @@ class FlightDay(unittest.TestCase):
         first = next(m.linear.z for m in self.f.forwarded_since(t_arm) if m.linear.z > 0.0)
         self.assertLess(first, 15000.0, "the first thrust forwarded after Ready: %.0f PWM" % first)
         flying = [m for m in self.f.statuses_since(t_arm) if m.header.stamp >= armed.header.stamp]
-        for a, b in zip(flying, flying[1:]):
-            dt = (b.header.stamp - a.header.stamp).to_sec()
-            self.assertLessEqual(b.thrust_pwm - a.thrust_pwm,
-                                 SLEW_PWM_PER_S * dt + DEADBAND_PWM + 1.0,
-                                 "thrust jumped %.0f -> %.0f in %.3f s" % (
-                                     a.thrust_pwm, b.thrust_pwm, dt))
-            if b.thrust_pwm > 30000.0:
-                break
+        self.assert_slewed(flying, "thrust_pwm", up_to_pwm=30000.0)
         # The driver restarts in flight: the link-lost failsafe; the new connection is not a link
         # until it has answered again (the probe is asked anew), and all it forwards at its Ready
         # is zero.
