@@ -112,6 +112,7 @@ LandingParams SupervisorParams::landing() const {
 LinkState judgeLink(const LinkObservation& link, double link_timeout_s) {
   if (!link.checked) return LinkState::kNotChecked;
   if (link.cmd_subscribers <= 0) return LinkState::kNoSubscriber;
+  if (link.ready_required && !link.ready) return LinkState::kDriverNotReady;
   if (link.message_required) {
     if (!std::isfinite(link.message_age_s)) return LinkState::kNoDriverMessage;
     if (link.message_age_s > link_timeout_s) return LinkState::kDriverMessageStale;
@@ -127,6 +128,8 @@ const char* toString(LinkState state) {
       return "not checked";
     case LinkState::kNoSubscriber:
       return "cmd_vel has no subscriber (no driver, or it has not added the vehicle)";
+    case LinkState::kDriverNotReady:
+      return "the driver is still connecting (link_ready_service not answered yet)";
     case LinkState::kNoDriverMessage:
       return "no message from the driver yet (link_topic)";
     case LinkState::kDriverMessageStale:
@@ -161,6 +164,8 @@ const char* toString(FailsafeCause cause) {
       return "rectifier failed";
     case FailsafeCause::kLinkLost:
       return "link lost";
+    case FailsafeCause::kClockStalled:
+      return "clock stalled";
   }
   return "unknown";
 }
@@ -190,6 +195,15 @@ const char* toString(ArmRefusal refusal) {
     case ArmRefusal::kThrustStickNotSeenLow:
       return "arm refused: thrust stick not seen at its bottom since the gamepad opened (pull it "
              "fully down once)";
+    case ArmRefusal::kParametersChanged:
+      return "arm refused: parameters changed since the launch loaded them (restart the launch)";
+    case ArmRefusal::kClockStalled:
+      return "arm refused: ROS time stands still while poses arrive (use_sim_time without a "
+             "running /clock)";
+    case ArmRefusal::kSeveralJoyPublishers:
+      return "arm refused: more than one publisher on joy";
+    case ArmRefusal::kSeveralPosePublishers:
+      return "arm refused: more than one publisher on pose";
   }
   return "unknown";
 }
@@ -226,6 +240,8 @@ const char* toString(SupervisorEvent event) {
       return "link back";
     case SupervisorEvent::kPoseBack:
       return "pose back";
+    case SupervisorEvent::kFailsafeClockStalled:
+      return "failsafe clock stalled";
   }
   return "unknown";
 }
@@ -273,11 +289,15 @@ ArmRefusal FlightSupervisor::armRefusal(const JoystickReading& reading,
   if (mode_ == FlightMode::kEmergency) return ArmRefusal::kEmergencyLatched;
   if (mode_ == FlightMode::kFailsafe) return ArmRefusal::kInFailsafe;
   if (!checks_ok_) return ArmRefusal::kChecksFailed;
+  if (inputs.sources.parameters_changed) return ArmRefusal::kParametersChanged;
   if (reading.disarm) return ArmRefusal::kDisarmHeld;
   if (!decision_.joystick_fresh) return ArmRefusal::kJoystickStale;
+  if (inputs.sources.clock_stalled) return ArmRefusal::kClockStalled;
   if (!inputs.estimator_initialized) return ArmRefusal::kNoPose;
   if (!decision_.pose_fresh || decision_.coasting) return ArmRefusal::kPoseStale;
   if (!linkPresent(decision_.link)) return ArmRefusal::kNoLink;
+  if (inputs.sources.joy_publishers > 1) return ArmRefusal::kSeveralJoyPublishers;
+  if (inputs.sources.pose_publishers > 1) return ArmRefusal::kSeveralPosePublishers;
   if (!reading.thrust_stick_low) return ArmRefusal::kThrustStickNotLow;
   if (!thrust_seen_low_) return ArmRefusal::kThrustStickNotSeenLow;
   return ArmRefusal::kNone;
@@ -325,6 +345,9 @@ void FlightSupervisor::setReason() {
           break;
         case FailsafeCause::kLinkLost:
           reason = "failsafe: link lost, open-loop descent; disarms when the link returns";
+          break;
+        case FailsafeCause::kClockStalled:
+          reason = "failsafe: ROS time stands still while poses arrive, open-loop descent";
           break;
         case FailsafeCause::kPoseLost:
         case FailsafeCause::kNone:
@@ -400,9 +423,14 @@ FlightSupervisor::JoystickEvents FlightSupervisor::readJoystick(const Supervisor
       d.joystick_rejected = true;
       d.joystick_error = r.error;
     } else {
-      events.arm_edge = has_joystick_ && r.arm && !joystick_.arm;
+      const double receive_s =
+          std::isfinite(inputs.joystick_receive_s) ? inputs.joystick_receive_s : t_s_;
+      // Policy (g): the first message of a gamepad session only sets the baseline.
+      const bool same_session = has_joystick_ && receive_s - joystick_s_ <= params_.joy_timeout_s;
+      if (!same_session) thrust_seen_low_ = false;
+      events.arm_edge = same_session && r.arm && !joystick_.arm;
       joystick_ = r;
-      joystick_s_ = std::isfinite(inputs.joystick_receive_s) ? inputs.joystick_receive_s : t_s_;
+      joystick_s_ = receive_s;
       has_joystick_ = true;
       events.new_valid = true;
     }
@@ -444,7 +472,7 @@ void FlightSupervisor::applyButtons(const JoystickEvents& joystick) {
 }
 
 void FlightSupervisor::superviseFlight(const SupervisorInputs& inputs, bool joystick_message) {
-  if (superviseLink()) return;
+  if (superviseLink() || superviseClock(inputs)) return;
   if (mode_ == FlightMode::kArmed) {
     superviseArmed(inputs);
   } else if (mode_ == FlightMode::kFailsafe) {
@@ -469,6 +497,19 @@ bool FlightSupervisor::superviseLink() {
     return true;
   }
   return false;
+}
+
+bool FlightSupervisor::superviseClock(const SupervisorInputs& inputs) {
+  if (!inputs.sources.clock_stalled) return false;
+  if (mode_ != FlightMode::kArmed &&
+      !(mode_ == FlightMode::kFailsafe && cause_ == FailsafeCause::kJoystickLost)) {
+    return false;
+  }
+  enterFailsafe(FailsafeCause::kClockStalled, FailsafePhase::kDescent,
+                SupervisorEvent::kFailsafeClockStalled,
+                "failsafe: ROS time stands still while poses keep arriving (simulated time "
+                "whose /clock stopped?), open-loop descent");
+  return true;
 }
 
 void FlightSupervisor::superviseArmed(const SupervisorInputs& inputs) {
@@ -617,7 +658,10 @@ void FlightSupervisor::setFailsafeCommand(const SupervisorInputs& inputs) {
     return;
   }
   if (cause_ != FailsafeCause::kJoystickLost) {
-    c.thrust_pwm = descent_pwm_;
+    // Policy (e): zero for a link nobody hears or one that is being set up.
+    if (cause_ != FailsafeCause::kLinkLost || decision_.link == LinkState::kDriverMessageStale) {
+      c.thrust_pwm = descent_pwm_;
+    }
     return;
   }
   const double since = std::max(0.0, t_s_ - phase_start_s_);
