@@ -197,7 +197,7 @@ endforeach()
 
 cbf_teleop_add_benchmarks()
 cbf_teleop_add_fuzzers(cbf_teleop_wrapper fuzz_qp fuzz_joystick_map fuzz_js_event fuzz_config
-                       fuzz_bag)
+                       fuzz_bag fuzz_message_definition)
 # The bare relay bench/node_latency.py measures rectifier_node against (a Twist per pose).
 add_executable(bench_relay_node bench/relay_node.cpp)
 target_include_directories(bench_relay_node PRIVATE ${catkin_INCLUDE_DIRS})

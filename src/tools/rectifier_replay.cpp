@@ -2,8 +2,9 @@
 // rectifier_replay: re-runs rectifier_node offline on a bag (no ROS master), writes a CSV and a
 // summary, and checks that the recorded commands are reproduced bit for bit. See
 // include/cbf_teleop/wrapper/replay.h and the README ("Offline analysis").
-//   Exit code 0: replayed and matched (or nothing recorded to compare), 1: error,
-//   2: replayed, but the replay differs from the recording (the first difference is printed).
+//   Exit code 0: replayed, and nothing differs from the recording (what could not be checked,
+//   e.g. commands after the last recorded status, is a note), 1: error, 2: replayed, but the
+//   replay differs from the recording (the first difference is printed).
 #include <ros/time.h>
 #include <unistd.h>
 
@@ -35,7 +36,8 @@ constexpr char kUsage[] =
     "  --csv          one row per tick; --summary: YAML summary (both written atomically)\n"
     "  topics         defaults /joy /pose /rectifier_node/status /cmd_vel\n"
     "                 /rectifier_node/config /ground_truth; '' ignores an optional one\n"
-    "exit code: 0 replayed and matched, 1 error, 2 replayed but mismatched\n";
+    "exit code: 0 replayed, nothing differs (what could not be checked is noted), 1 error,\n"
+    "           2 replayed, and it differs from the recording\n";
 
 /// A progress bar on stderr, shown only on a terminal and only once a replay takes a while.
 class ProgressBar {
@@ -218,7 +220,7 @@ int main(int argc, char** argv) {
   std::printf("replay: %ld messages read in %.3f s, %ld ticks replayed in %.3f s (%.0f ticks/s)\n",
               report.messages_read, report.read_s, report.summary.ticks, report.replay_s,
               report.replay_s > 0.0 ? report.summary.ticks / report.replay_s : 0.0);
-  const auto& c = report.comparison;
-  if (!c.has_recording) return 0;
-  return c.matched() ? 0 : 2;
+  // What cannot be checked (no ~status, ticks before the recording's start or after its end)
+  // is in the notes; only a difference is exit 2.
+  return report.comparison.has_mismatch ? 2 : 0;
 }

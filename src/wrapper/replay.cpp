@@ -79,7 +79,15 @@ ReplayError BagReplay::load() {
   if (e != ReplayError::kNone) return e;
   d.read_s = secondsSince(start);
   d.options.reportProgress(0.5);
-  return d.configs.load(d.options, d.bag.configs, &d.notes, &d.error);
+  d.notes = d.bag.notes;
+  const ReplayError c = d.configs.load(d.options, d.bag.configs, &d.notes, &d.error);
+  if (c == ReplayError::kBadConfig && d.options.config_files.empty() &&
+      d.bag.status_from_other_version) {
+    d.error +=
+        "\n(the bag was recorded by another version of cbf_teleop, whose parameters this one "
+        "reads differently: replay it with --config and parameter files of this version)";
+  }
+  return c;
 }
 
 ReplayReport BagReplay::run(const std::function<void(const ReplayRow&)>& on_row) {

@@ -5,6 +5,7 @@
 #include <geometry_msgs/PoseStamped.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/message_traits.h>
+#include <ros/serialization.h>
 #include <rosbag/bag.h>
 #include <rosbag/exceptions.h>
 #include <rosbag/view.h>
@@ -16,10 +17,12 @@
 #include <cstring>
 #include <fstream>
 #include <map>
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "cbf_teleop/wrapper/conversions.h"
+#include "cbf_teleop/wrapper/replay_status.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -119,6 +122,68 @@ bool walkRecords(const char* data, std::uint64_t size, bool in_chunk, std::strin
   }
   return true;
 }
+
+/// The ~status topic of a bag, each connection's messages decoded by field name with the
+/// definition that connection carries (RecordedStatusReader). A connection whose definition
+/// cannot be used is skipped, with a note: the replay then has no status from it.
+class RecordedStatusTopic {
+ public:
+  explicit RecordedStatusTopic(const std::string& topic) : topic_(topic) {}
+
+  /// Decodes message `m` into out->statuses (or skips it with its connection). False, with why,
+  /// when its bytes do not fit its definition.
+  bool read(const rosbag::MessageInstance& m, RecordedBag* out, std::string* why) {
+    const boost::shared_ptr<ros::M_string> header = m.getConnectionHeader();
+    Connection& c = connections_[header.get()];
+    if (!c.prepared) {
+      c.prepared = true;
+      std::string problem;
+      c.usable = c.reader.prepare(m.getMessageDefinition(), &problem);
+      if (!c.usable) {
+        out->notes.push_back(topic_ + " (" + m.getMD5Sum() + ") cannot be replayed: " + problem +
+                             "; its messages are skipped");
+      } else {
+        for (const std::string& line : c.reader.missingOptional()) {
+          if (!noted_missing_) out->notes.push_back(topic_ + ": " + line);
+        }
+        noted_missing_ = true;
+      }
+    }
+    if (!c.usable) {
+      ++c.skipped;
+      return true;
+    }
+    buffer_.resize(m.size());
+    ros::serialization::OStream stream(buffer_.data(), static_cast<std::uint32_t>(buffer_.size()));
+    m.write(stream);
+    StatusSample s;
+    if (!c.reader.decode(buffer_.data(), buffer_.size(), m.getTime(), &s, why)) return false;
+    out->statuses.push_back(s);
+    return true;
+  }
+
+  /// After the last message: how many were skipped.
+  void finish(RecordedBag* out) const {
+    long skipped = 0;
+    for (const auto& c : connections_) skipped += c.second.skipped;
+    if (skipped > 0) {
+      out->notes.push_back(std::to_string(skipped) + " " + topic_ +
+                           " message(s) skipped: without them the replay compares nothing");
+    }
+  }
+
+ private:
+  struct Connection {
+    bool prepared = false;
+    bool usable = false;
+    long skipped = 0;
+    RecordedStatusReader reader;
+  };
+  std::string topic_;
+  std::map<const ros::M_string*, Connection> connections_;
+  std::vector<std::uint8_t> buffer_;
+  bool noted_missing_ = false;
+};
 
 }  // namespace
 
@@ -264,22 +329,24 @@ ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* out, std::s
                                                got.datatype + ", expected " + w.type.datatype +
                                                " (" + w.option + ")");
     }
-    if (got.md5sum != w.type.md5sum && got.md5sum != "*") {
-      std::string message = options.bag_path + ": topic " + *w.name +
-                            " was recorded with another "
-                            "definition of " +
-                            got.datatype + " (md5 " + got.md5sum + ", this build reads " +
-                            w.type.md5sum + ")";
-      if (w.name == &options.status_topic) {
-        message +=
-            ": a bag from another version of cbf_teleop. Exact replay needs this version's "
-            "status (tick, poses_fused, joy_seq, ...); pass --status-topic '' (and --config) "
-            "to replay it without comparing";
-      }
-      return fail(ReplayError::kWrongType, message);
+    // The status is read by field name with the definition it was recorded with (any
+    // version); the other topics are stable message types, read as this build's.
+    const bool by_name = w.name == &options.status_topic;
+    if (!by_name && got.md5sum != w.type.md5sum && got.md5sum != "*") {
+      return fail(ReplayError::kWrongType, options.bag_path + ": topic " + *w.name +
+                                               " was recorded with another definition of " +
+                                               got.datatype + " (md5 " + got.md5sum +
+                                               ", this build reads " + w.type.md5sum + ")");
+    }
+    if (by_name && got.md5sum != w.type.md5sum) {
+      out->status_from_other_version = true;
+      out->notes.push_back(*w.name + " was recorded by another version of cbf_teleop (" +
+                           got.datatype + " md5 " + got.md5sum + ", this build's " + w.type.md5sum +
+                           "): its fields are read by name");
     }
     query.push_back(*w.name);
   }
+  RecordedStatusTopic status_topic(options.status_topic);
 
   long count = 0;  // messages read so far, for the message of a bag unreadable in the middle
   try {
@@ -311,37 +378,12 @@ ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* out, std::s
         j.buttons = msg->buttons;
         out->joys.push_back(std::move(j));
       } else if (topic == options.status_topic) {
-        const auto msg = m.instantiate<cbf_teleop::RectifierStatus>();
-        if (!msg) return fail(ReplayError::kWrongType, topic + ": not a RectifierStatus");
-        StatusSample s;
-        s.bag_time = bag_time;
-        s.stamp = msg->header.stamp;
-        s.tick = msg->tick;
-        s.poses_fused = msg->poses_fused;
-        s.pose_seq = msg->pose_seq;
-        s.joy_received = msg->joy_received;
-        s.joy_received_this_tick = msg->joy_received_this_tick;
-        s.joy_seq = msg->joy_seq;
-        s.joy_receive_stamp = msg->joy_receive_stamp;
-        s.mode = msg->mode;
-        s.estimator_initialized = msg->estimator_initialized;
-        s.state.position_m = Eigen::Vector3d(msg->position.x, msg->position.y, msg->position.z);
-        s.state.velocity_mps = Eigen::Vector3d(msg->velocity.x, msg->velocity.y, msg->velocity.z);
-        s.state.yaw_rad = msg->yaw_rad;
-        s.state.tilt_rad = msg->tilt_rad;
-        s.pose_age_s = msg->pose_age_s;
-        s.command =
-            CrazyflieCommand{msg->roll_rad, msg->pitch_rad, msg->yaw_rate_radps, msg->thrust_pwm};
-        s.expertise.roll_rad2 = msg->expertise_roll_rad2;
-        s.expertise.pitch_rad2 = msg->expertise_pitch_rad2;
-        s.expertise.thrust_n2 = msg->expertise_thrust_n2;
-        s.expertise.acceleration_m2ps4 = msg->expertise_acceleration_m2ps4;
-        s.expertise.duration_s = msg->expertise_duration_s;
-        s.link.checked = msg->link_checked;
-        s.link.cmd_subscribers = msg->link_cmd_subscribers;
-        s.link.message_required = msg->link_message_required;
-        s.link.message_age_s = msg->link_message_age_s;
-        out->statuses.push_back(s);
+        std::string problem;
+        if (!status_topic.read(m, out, &problem)) {
+          return fail(ReplayError::kCorruptBag, options.bag_path + ": " + topic + " message " +
+                                                    std::to_string(out->statuses.size() + 1) +
+                                                    ": " + problem);
+        }
       } else if (topic == options.config_topic) {
         const auto msg = m.instantiate<std_msgs::String>();
         if (!msg) return fail(ReplayError::kWrongType, topic + ": not a String");
@@ -369,6 +411,7 @@ ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* out, std::s
     return fail(ReplayError::kCorruptBag, options.bag_path + ": unreadable (" + e.what() + ")");
   }
   bag.close();
+  status_topic.finish(out);
   std::stable_sort(
       out->truth.begin(), out->truth.end(),
       [](const TruthSample& a, const TruthSample& b) { return a.stamp_s < b.stamp_s; });

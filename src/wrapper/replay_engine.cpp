@@ -67,6 +67,19 @@ void barrierValues(const std::vector<NamedBarrier>& barriers, bool have_state,
   }
 }
 
+/// An input missing from a tick recorded less than this before the last message of the input's
+/// topic in the bag (or after it) is taken as cut off by the end of the recording, not lost in
+/// it: rosbag stops its topics at slightly different moments, and its connections lag one
+/// another by less than this [s].
+constexpr double kRecordingEndWindow_s = 0.5;
+
+/// Whether a tick whose status was recorded at `status_time` is near or past the end of the
+/// recording of topic `v` (which has messages).
+template <typename Sample>
+bool pastRecordingEnd(const std::vector<Sample>& v, const ros::Time& status_time) {
+  return !v.empty() && v.back().bag_time.toSec() <= status_time.toSec() + kRecordingEndWindow_s;
+}
+
 /// RectifierNode's step (the same SupervisedRectifier) with the node's bookkeeping that a replay
 /// needs: bag samples in, a ReplayRow out.
 class NodeMirror {
@@ -167,7 +180,7 @@ struct RecordedReplay {
 
 bool RecordedReplay::fusePoses(const StatusSample& s, NodeMirror* mirror, SessionInputs* in,
                                std::string* problem) {
-  if (s.poses_fused < in->poses_mirrored) {
+  if (seqAfter(s.poses_fused, in->poses_mirrored)) {
     *problem = "the node's pose counter went back at tick " + std::to_string(s.tick);
     in->poses_mirrored = s.poses_fused;
     return false;
@@ -225,11 +238,30 @@ void RecordedReplay::run(const ReplayRowCallback& on_row, ReplayReport* report) 
     cmp.first.replayed = replayed;
   };
 
+  // The recording of an input topic ended before a tick's input (a recording stopped while the
+  // node ran): that tick and every later one cannot be replayed, and are not.
+  bool recording_ended = false;
+  auto endOfRecording = [&](std::size_t i, const std::string& topic) {
+    recording_ended = true;
+    const StatusSample& s = bag.statuses[i];
+    cmp.ticks_after_recording_end = static_cast<long>(bag.statuses.size() - i);
+    notes.push_back("the recording of " + topic + " ends (bag time " +
+                    num(topic == options.joy_topic ? bag.joys.back().bag_time.toSec()
+                                                   : bag.poses.back().bag_time.toSec()) +
+                    ") before an input of tick " + std::to_string(s.tick) + ": the last " +
+                    std::to_string(cmp.ticks_after_recording_end) +
+                    " recorded tick(s) cannot be checked (a recording stopped while the node "
+                    "ran), and are not replayed");
+  };
+
   std::size_t k = 0;
   long session = 0;
-  while (k < bag.statuses.size()) {
+  while (k < bag.statuses.size() && !recording_ended) {
     std::size_t end = k + 1;
-    while (end < bag.statuses.size() && bag.statuses[end].tick > bag.statuses[end - 1].tick) ++end;
+    while (end < bag.statuses.size() &&
+           tickContinues(bag.statuses[end - 1].tick, bag.statuses[end].tick)) {
+      ++end;
+    }
     const NodeConfig& config = configs.at(bag.statuses[k].bag_time);
     if (session > 0) {
       notes.push_back("the node restarted (tick counter back to " +
@@ -302,7 +334,13 @@ void RecordedReplay::run(const ReplayRowCallback& on_row, ReplayReport* report) 
       if (use_estimator) {
         std::string problem;
         if (!fusePoses(s, &mirror, &in, &problem)) {
-          if (options.state_source == ReplayOptions::StateSource::kEstimator) {
+          const bool estimator_only =
+              options.state_source == ReplayOptions::StateSource::kEstimator;
+          if (estimator_only && pastRecordingEnd(bag.poses, s.bag_time)) {
+            endOfRecording(i, options.pose_topic);
+            break;
+          }
+          if (estimator_only) {
             mismatch("inputs.pose", problem, "--state-source estimator", s.tick, s.stamp.toSec());
           } else {
             use_estimator = false;
@@ -329,13 +367,17 @@ void RecordedReplay::run(const ReplayRowCallback& on_row, ReplayReport* report) 
           long count = 1;
           const bool bounded = synced && in.joys_mirrored > 0;
           while (count < m && first - 1 > (synced ? in.joy_cursor : -1) &&
-                 bag.joys[first - 1].seq < bag.joys[first].seq &&
-                 (!bounded || bag.joys[first - 1].seq > in.last_joy_seq)) {
+                 seqAfter(bag.joys[first - 1].seq, bag.joys[first].seq) &&
+                 (!bounded || seqAfter(in.last_joy_seq, bag.joys[first - 1].seq))) {
             --first;
             ++count;
           }
           recorder_lost_joys += m - count;
         }
+      }
+      if (m > 0 && last < 0 && pastRecordingEnd(bag.joys, s.bag_time)) {
+        endOfRecording(i, options.joy_topic);
+        break;
       }
       if (synced && s.joy_received - in.joys_mirrored != s.joy_received_this_tick) joy_ok = false;
 
@@ -352,10 +394,11 @@ void RecordedReplay::run(const ReplayRowCallback& on_row, ReplayReport* report) 
         // A DISARMED tick of a running node: a fresh supervisor given the node's latest valid
         // joystick reading from before this tick (for the arm button's edge).
         long preroll = -1;
-        const long earlier = static_cast<long>(s.joy_received) - m;
+        // Counted modulo 2^32, as the node's counter wraps.
+        const std::uint32_t earlier = s.joy_received - static_cast<std::uint32_t>(m);
         if (s.tick != 0 && earlier > 0) {
           long j = m > 0 ? first - 1 : locateSeq(bag.joys, s.joy_seq, 0, s.bag_time);
-          for (long n = 0; j >= 0 && n < earlier; --j, ++n) {
+          for (std::uint32_t n = 0; j >= 0 && n < earlier; --j, ++n) {
             const JoystickReading r = mapJoystick(
                 config.joystick, bag.joys[j].axes.data(), static_cast<int>(bag.joys[j].axes.size()),
                 bag.joys[j].buttons.data(), static_cast<int>(bag.joys[j].buttons.size()));
@@ -521,13 +564,18 @@ void RecordedReplay::checkCmdVel(
   const double w = options.cmd_match_window_s;
   const double first = replayed.front().first.toSec();
   const double last = replayed.back().first.toSec();
-  const double exit_gap_s = 2.0 / configs.first().rate_hz;
+  // cmd_vel of a tick is published just before its status, on its own connection: one may
+  // reach the recorder up to about two periods before the status of the previous tick.
+  const double reorder_s = 2.0 / configs.first().rate_hz;
   const geometry_msgs::Twist zero;
   for (const CmdSample& c : bag.cmds) {
     const double t = c.bag_time.toSec();
-    // cmd_vel of tick k is published just before its status: those of skipped ticks before
-    // the first replayed one are left out.
-    if (t < first - 1e-3 || t > last + w) continue;
+    // Commands of ticks before the first replayed one (skipped, or before the recording of
+    // ~status began) cannot be checked.
+    if (t < first - 1e-3) {
+      ++cmp->cmd_vel_unchecked;
+      continue;
+    }
     // The node's zero thrust on its way out follows its last tick with no tick after it.
     if (sameTwist(c.twist, zero)) {
       const auto next =
@@ -535,12 +583,11 @@ void RecordedReplay::checkCmdVel(
                            [](double v, const std::pair<ros::Time, geometry_msgs::Twist>& a) {
                              return v < a.first.toSec();
                            });
-      if (next == replayed.end() || next->first.toSec() > t + exit_gap_s) {
+      if (next == replayed.end() || next->first.toSec() > t + reorder_s) {
         ++cmp->cmd_vel_exit_zeros;
         continue;
       }
     }
-    ++cmp->cmd_vel_checked;
     auto lo = std::lower_bound(replayed.begin(), replayed.end(), t - w,
                                [](const std::pair<ros::Time, geometry_msgs::Twist>& a, double v) {
                                  return a.first.toSec() < v;
@@ -560,20 +607,32 @@ void RecordedReplay::checkCmdVel(
       }
     }
     if (found) {
+      ++cmp->cmd_vel_checked;
       ++cmp->cmd_vel_matched;
-    } else if (sameTwist(c.twist, zero) && t >= last - exit_gap_s) {
-      // The first exit zeros can reach the recorder before the last tick's status, which
-      // travels on its own connection: a zero within exit_gap_s of the last tick is one too.
-      --cmp->cmd_vel_checked;
+    } else if (t >= last - reorder_s && sameTwist(c.twist, zero)) {
+      // The first exit zeros can reach the recorder before the last tick's status.
       ++cmp->cmd_vel_exit_zeros;
-    } else if (!cmp->has_mismatch) {
-      const auto i = nearest == replayed.end() ? replayed.size() - 1 : nearest - replayed.begin();
-      cmp->has_mismatch = true;
-      cmp->first = where[i];
-      cmp->first.field = "cmd_vel";
-      cmp->first.recorded = twistText(c.twist);
-      cmp->first.replayed = twistText(replayed[i].second) + " (the nearest tick)";
+    } else if (t >= last - reorder_s) {
+      // A command of a tick after the last replayed one (its status is not in the recording,
+      // or the replay stopped where an input's recording ended): it cannot be checked.
+      ++cmp->cmd_vel_unchecked;
+    } else {
+      ++cmp->cmd_vel_checked;
+      if (!cmp->has_mismatch) {
+        const auto i = nearest == replayed.end() ? replayed.size() - 1 : nearest - replayed.begin();
+        cmp->has_mismatch = true;
+        cmp->first = where[i];
+        cmp->first.field = "cmd_vel";
+        cmp->first.recorded = twistText(c.twist);
+        cmp->first.replayed = twistText(replayed[i].second) + " (the nearest tick)";
+      }
     }
+  }
+  if (cmp->cmd_vel_unchecked > 0) {
+    notes.push_back(std::to_string(cmp->cmd_vel_unchecked) +
+                    " recorded cmd_vel message(s) before the first or after the last replayed "
+                    "tick match no replayed command: commands of ticks whose status is not in "
+                    "the recording (it started or stopped while the node ran), not checked");
   }
 }
 

@@ -176,9 +176,9 @@ std::string replayReportYaml(const ReplayReport& report, const ReplayOptions& op
   y << YAML::EndMap;
   y << YAML::Key << "comparison" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "result" << YAML::Value
-    << (!c.has_recording ? "not_compared"
-        : c.matched()    ? "matched"
-                         : "mismatched");
+    << (c.has_mismatch ? "mismatched"
+        : c.matched()  ? "matched"
+                       : "not_compared");
   y << YAML::Key << "message" << YAML::Value << c.message;
   y << YAML::Key << "ticks_compared" << YAML::Value << c.ticks_compared;
   y << YAML::Key << "ticks_mismatched" << YAML::Value << c.ticks_mismatched;
@@ -186,6 +186,8 @@ std::string replayReportYaml(const ReplayReport& report, const ReplayOptions& op
   y << YAML::Key << "cmd_vel_checked" << YAML::Value << c.cmd_vel_checked;
   y << YAML::Key << "cmd_vel_matched" << YAML::Value << c.cmd_vel_matched;
   y << YAML::Key << "cmd_vel_exit_zeros" << YAML::Value << c.cmd_vel_exit_zeros;
+  y << YAML::Key << "cmd_vel_unchecked" << YAML::Value << c.cmd_vel_unchecked;
+  y << YAML::Key << "ticks_after_recording_end" << YAML::Value << c.ticks_after_recording_end;
   if (c.has_mismatch) {
     y << YAML::Key << "first_mismatch" << YAML::Value << YAML::BeginMap;
     y << YAML::Key << "index" << YAML::Value << c.first.index;
@@ -277,6 +279,13 @@ std::string formatReplayReport(const ReplayReport& report) {
     out << line;
   } else {
     out << c.message << "\n";
+  }
+  if (c.has_recording && (c.ticks_after_recording_end > 0 || c.cmd_vel_unchecked > 0)) {
+    std::snprintf(line, sizeof(line),
+                  "not checked (the recording started or stopped while the node ran): %ld "
+                  "tick(s), %ld cmd_vel message(s)\n",
+                  c.ticks_after_recording_end, c.cmd_vel_unchecked);
+    out << line;
   }
   return out.str();
 }

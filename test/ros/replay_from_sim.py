@@ -5,9 +5,13 @@ Starts `rosbag record` (joy, pose, cmd_vel, the rectifier's status and config, g
 waits until it is registered, flies `roslaunch cbf_teleop sim.launch ... duration_s:=...` against
 this test's master, stops the recorder, and runs `rectifier_replay` on the bag: it must exit
 with 0 (every recorded tick and cmd_vel reproduced bit for bit) after comparing the whole armed
-flight. No wall-clock assertions: only generous timeouts, so a loaded machine passes too.
+flight. Then the bag is cut at random moments (seeded) with the rosbag API, each topic a few ms
+apart as rosbag record starts and stops them, the latched ~config kept: each cut replays with
+exit 0, what it cannot check a note; and a cut with one command changed in flight exits 2.
+No wall-clock assertions: only generous timeouts, so a loaded machine passes too.
 """
 import os
+import random
 import shutil
 import signal
 import subprocess
@@ -15,6 +19,7 @@ import tempfile
 import time
 import unittest
 
+import rosbag
 import rosgraph
 import roslib.packages
 import rospy
@@ -41,6 +46,29 @@ def stop(process):
     except subprocess.TimeoutExpired:
         process.kill()
         process.wait()
+
+
+def cut(source, target, start, stop, rng, change_cmd_at=None):
+    """Copies bag `source` to `target` with each topic's messages from `start` to `stop` (bag
+    seconds, None: open), each topic's bounds moved by up to 40 ms (rosbag record starts and
+    stops its subscriptions one by one); the latched config is kept whenever the recording
+    started. With change_cmd_at, the first cmd_vel after that time gets 12345 PWM."""
+    jitter = {t: (rng.uniform(-0.04, 0.04), rng.uniform(-0.04, 0.04)) for t in TOPICS}
+    changed = False
+    with rosbag.Bag(source) as bag_in, rosbag.Bag(target, "w") as bag_out:
+        for topic, msg, t in bag_in.read_messages(raw=change_cmd_at is None):
+            s = t.to_sec()
+            lo = None if start is None else start + jitter[topic][0]
+            hi = None if stop is None else stop + jitter[topic][1]
+            if hi is not None and s > hi:
+                continue
+            if lo is not None and s < lo and topic != "/rectifier_node/config":
+                continue
+            if (change_cmd_at is not None and not changed and topic == "/cmd_vel"
+                    and s > change_cmd_at):
+                msg.linear.z = 12345.0
+                changed = True
+            bag_out.write(topic, msg, t, raw=change_cmd_at is None)
 
 
 def registered(name):
@@ -112,6 +140,38 @@ class ReplayFromSim(unittest.TestCase):
         self.assertGreater(s["summary"]["overridden_ticks"], 0, "the rectifier never acted")
         self.assertGreater(c["ticks_compared"], 50 * duration)
         self.assertEqual(c["cmd_vel_matched"], c["cmd_vel_checked"])
+
+        # Cut at random moments: never a mismatch.
+        with rosbag.Bag(bag) as b:
+            begin, end = b.get_start_time(), b.get_end_time()
+        rng = random.Random(21)
+        unchecked = 0
+        for k in range(6):
+            a, z = sorted(rng.uniform(begin + 0.5, end - 0.5) for _ in range(2))
+            start, stop = [(None, z), (a, None), (a, z)][k % 3]
+            piece = os.path.join(self.work, "cut_%d.bag" % k)
+            cut(bag, piece, start, stop, rng)
+            out = os.path.join(self.work, "cut_%d.yaml" % k)
+            r = subprocess.run([replay, piece, "--summary", out, "--no-progress"],
+                               stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                               timeout=300)
+            what = "cut %d (%s to %s of %.1f to %.1f):\n%s" % (k, start, stop, begin, end,
+                                                               r.stdout)
+            self.assertEqual(r.returncode, 0, what)
+            with open(out) as f:
+                cc = yaml.safe_load(f)["comparison"]
+            self.assertNotEqual(cc["result"], "mismatched", what)
+            if start is None:
+                self.assertEqual(cc["result"], "matched", what)
+            unchecked += cc["cmd_vel_unchecked"] + cc["ticks_after_recording_end"]
+        self.assertGreater(unchecked, 0, "no cut left anything unchecked: the cuts test nothing")
+
+        # A command changed in flight, in a cut recording: still exit 2.
+        piece = os.path.join(self.work, "cut_changed.bag")
+        cut(bag, piece, None, end - 1.0, rng, change_cmd_at=begin + 0.5 * (end - begin))
+        r = subprocess.run([replay, piece, "--no-progress"], stdout=subprocess.PIPE,
+                           stderr=subprocess.STDOUT, text=True, timeout=300)
+        self.assertEqual(r.returncode, 2, "a changed command in a cut bag:\n" + r.stdout)
         self.keep = False
 
 

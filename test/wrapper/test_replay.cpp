@@ -10,6 +10,7 @@
 #include <rosbag/bag.h>
 #include <sensor_msgs/Joy.h>
 #include <std_msgs/String.h>
+#include <topic_tools/shape_shifter.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -22,8 +23,10 @@
 #include <iterator>
 #include <limits>
 #include <map>
+#include <random>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "cbf_teleop/core/attitude_map.h"
@@ -119,6 +122,13 @@ class EmulatedNode {
 
   void pose(const geometry_msgs::PoseStamped& msg) { pending_.push_back(msg); }
 
+  /// A node that has been running for a while: its counters start there.
+  void startCounters(std::uint32_t tick, std::uint32_t poses_fused, std::uint32_t joy_received) {
+    tick_ = tick;
+    poses_fused_ = poses_fused;
+    joy_received_ = joy_received;
+  }
+
   cbf_teleop::RectifierStatus step(const ros::Time& now) {
     for (const geometry_msgs::PoseStamped& p : pending_) {
       estimator_.addPose(p.header.stamp.toSec(), toEigen(p.pose.position),
@@ -206,6 +216,26 @@ struct Recording {
   /// Zero cmd_vel messages at 100 Hz after the last tick: RectifierNode::publishZeroOnExit().
   int exit_zeros = 0;
   std::int64_t stray_zero_at_us = -1;  ///< One zero cmd_vel that no tick sent, at this time.
+  std::int64_t stray_cmd_at_us = -1;   ///< One cmd_vel in flight that no tick sent.
+  /// The node's tick, pose and joy counters and the publishers' header.seq start here (a node
+  /// and drivers that have run for a long time: the uint32 counters wrap at 2^32).
+  std::uint32_t tick_start = 0, poses_fused_start = 0, joy_received_start = 0, seq_start = 0;
+  /// Per topic: what the recorder received before start or after stop is not in the bag [µs]
+  /// (a recording started or stopped while the node ran: rosbag starts and stops its topics at
+  /// slightly different moments). The latched config is recorded whenever the recorder starts.
+  std::map<std::string, std::int64_t> topic_start_us, topic_stop_us;
+  /// Writes a status into the bag in place of bag.write() (another version's definition).
+  std::function<void(rosbag::Bag*, const std::string&, const ros::Time&,
+                     const cbf_teleop::RectifierStatus&)>
+      write_status;
+
+  /// Whether the recorder has a message of `topic` it received at `us`.
+  bool records(const std::string& topic, std::int64_t us) const {
+    const auto start = topic_start_us.find(topic);
+    const auto stop = topic_stop_us.find(topic);
+    return us >= recorder_start_us && (start == topic_start_us.end() || us >= start->second) &&
+           (stop == topic_stop_us.end() || us <= stop->second);
+  }
 };
 
 /// One input the node received, or one of its ticks, for re-running it with another config.
@@ -234,17 +264,26 @@ Flight fly(const std::string& bag_path, const NodeConfig& config, const std::str
       crazyfliePilotParams(rec.profile, paperPilotScene(PilotSceneKind::kBox), 3);
   Pilot pilot(pilot_params);
   EmulatedNode node(config);
+  node.startCounters(rec.tick_start, rec.poses_fused_start, rec.joy_received_start);
   rosbag::Bag bag(bag_path, rosbag::bagmode::Write);
 
   // Deliveries in order of arrival: (time [µs], action).
   std::multimap<std::int64_t, std::function<void()>> events;
   auto record = [&](std::int64_t us, const std::string& topic, auto msg) {
-    if (us < rec.recorder_start_us) return;
-    events.emplace(us, [&bag, us, topic, msg]() { bag.write(topic, rosTime(us), msg); });
+    if (!rec.records(topic, us)) return;
+    events.emplace(us, [&bag, &rec, us, topic, msg]() {
+      if constexpr (std::is_same<decltype(msg), cbf_teleop::RectifierStatus>::value) {
+        if (rec.write_status) {
+          rec.write_status(&bag, topic, rosTime(us), msg);
+          return;
+        }
+      }
+      bag.write(topic, rosTime(us), msg);
+    });
   };
   const int axes = config.joystick.requiredAxes();
   const int buttons = config.joystick.requiredButtons();
-  std::uint32_t pose_seq = 0, joy_seq = 0;
+  std::uint32_t pose_seq = rec.seq_start, joy_seq = rec.seq_start;
   bool config_written = false;
   const std::int64_t end_us = static_cast<std::int64_t>(rec.duration_s * 1e6);
   for (std::int64_t us = 0; us <= end_us; us += 100) {
@@ -312,11 +351,18 @@ Flight fly(const std::string& bag_path, const NodeConfig& config, const std::str
         }
       });
     }
-    if (rec.config && !config_written && us >= rec.recorder_start_us) {
+    const auto config_start = rec.topic_start_us.find("/rectifier_node/config");
+    const std::int64_t config_from_us = std::max(
+        rec.recorder_start_us, config_start == rec.topic_start_us.end() ? 0 : config_start->second);
+    if (rec.config && !config_written && us >= config_from_us) {
       config_written = true;
       std_msgs::String text;
       text.data = config_yaml;
-      record(us + 100, "/rectifier_node/config", text);
+      if (rec.records("/rectifier_node/config", us + 100)) {
+        events.emplace(us + 100, [&bag, us, text]() {
+          bag.write("/rectifier_node/config", rosTime(us + 100), text);
+        });
+      }
     }
     while (!events.empty() && events.begin()->first <= us) {
       const auto action = events.begin()->second;
@@ -324,9 +370,15 @@ Flight fly(const std::string& bag_path, const NodeConfig& config, const std::str
       action();
     }
     if (us == rec.stray_zero_at_us) record(us + 50, "/cmd_vel", geometry_msgs::Twist());
+    if (us == rec.stray_cmd_at_us) {
+      geometry_msgs::Twist stray;
+      stray.linear.z = 12345.0;
+      record(us + 50, "/cmd_vel", stray);
+    }
   }
   for (int k = 0; k < rec.exit_zeros; ++k) {
-    bag.write("/cmd_vel", rosTime(end_us + 1000 + 10000 * k), geometry_msgs::Twist());
+    const std::int64_t us = end_us + 1000 + 10000 * k;
+    if (rec.records("/cmd_vel", us)) bag.write("/cmd_vel", rosTime(us), geometry_msgs::Twist());
   }
   bag.close();
   return flight;
@@ -427,6 +479,151 @@ TEST_F(ReplayTest, TheNodesZeroThrustOnItsWayOutIsNotAMismatchAZeroInFlightIs) {
   EXPECT_FALSE(s.report.comparison.matched());
   EXPECT_EQ(s.report.comparison.first.field, "cmd_vel");
   EXPECT_EQ(s.report.comparison.cmd_vel_exit_zeros, 50);
+}
+
+/// Every topic's recording starts (start) or stops (!start) within 40 ms of `cut_us`, in a
+/// random order, as rosbag's subscriptions do when it is started, or stopped with Ctrl-C.
+void cutRecording(std::int64_t cut_us, bool start, std::mt19937_64* rng, Recording* rec) {
+  std::uniform_int_distribution<std::int64_t> jitter_us(-40000, 40000);
+  for (const char* topic :
+       {"/joy", "/pose", "/cmd_vel", "/rectifier_node/status", "/rectifier_node/config"}) {
+    (start ? rec->topic_start_us : rec->topic_stop_us)[topic] = cut_us + jitter_us(*rng);
+  }
+}
+
+std::string firstMismatch(const ReplayComparison& c) {
+  return c.first.field + " at tick " + std::to_string(c.first.tick) + ": recorded " +
+         c.first.recorded + ", replayed " + c.first.replayed;
+}
+
+TEST_F(ReplayTest, ARecordingCutAtRandomMomentsIsNotAMismatch) {
+  // Recordings of one flight stopped (and some started) at random moments, each topic a few
+  // ms apart: what cannot be checked (commands after the last status, ticks whose input's
+  // recording had ended, ticks before the node is seen disarmed) is a note, never a mismatch.
+  std::mt19937_64 rng(21);
+  std::uniform_int_distribution<std::int64_t> moment_us(200000, 7800000);
+  long cut_ticks = 0, unchecked_cmds = 0, stopped_armed = 0;
+  for (int trial = 0; trial < 12; ++trial) {
+    Recording rec;
+    rec.duration_s = 8.0;
+    std::int64_t start_us = moment_us(rng), stop_us = moment_us(rng);
+    if (start_us > stop_us) std::swap(start_us, stop_us);
+    const int kind = trial % 3;  // 0: stopped, 1: started, 2: started and stopped
+    if (kind != 1) cutRecording(stop_us, false, &rng, &rec);
+    if (kind != 0) cutRecording(start_us, true, &rng, &rec);
+    const std::string bag = dir_.file("cut_" + std::to_string(trial) + ".bag");
+    const Flight flight = fly(bag, config_, yamlText(tree_), rec);
+    const Replayed r = replay(optionsFor(bag));
+    ASSERT_EQ(r.error, ReplayError::kNone) << r.message;
+    const ReplayComparison& c = r.report.comparison;
+    EXPECT_FALSE(c.has_mismatch) << "trial " << trial << " (kind " << kind << ", " << start_us
+                                 << " to " << stop_us << " us): " << firstMismatch(c);
+    EXPECT_EQ(c.cmd_vel_matched, c.cmd_vel_checked) << trial;
+    cut_ticks += c.ticks_after_recording_end;
+    unchecked_cmds += c.cmd_vel_unchecked;
+    if (kind == 0) {
+      // From the node's first tick: everything before the cut is checked.
+      EXPECT_TRUE(c.matched()) << trial << ": " << c.message;
+      EXPECT_GT(c.ticks_compared, (stop_us - 100000) / 10000 - c.ticks_after_recording_end)
+          << trial;
+      // The node's ticks are at 3.7 ms + 10 ms·k: the one at the cut.
+      const std::size_t at = static_cast<std::size_t>((stop_us - 3700) / 10000);
+      ASSERT_LT(at, flight.ticks.size());
+      stopped_armed += flight.ticks[at].mode == cbf_teleop::RectifierStatus::MODE_ARMED ? 1 : 0;
+    }
+  }
+  // The trials cover both ends: inputs whose recording ended before a status, and commands
+  // after the last status; and recordings stopped while ARMED.
+  EXPECT_GT(cut_ticks, 0);
+  EXPECT_GT(unchecked_cmds, 0);
+  EXPECT_GT(stopped_armed, 0);
+
+  // What a lab saw: ~status stopped 50 ms before the other topics, in flight; the cmd_vel
+  // after it are not checked, everything before is.
+  Recording rec;
+  rec.duration_s = 8.0;
+  for (const char* topic : {"/joy", "/pose", "/cmd_vel", "/rectifier_node/config"}) {
+    rec.topic_stop_us[topic] = 7000000;
+  }
+  rec.topic_stop_us["/rectifier_node/status"] = 6950000;
+  const std::string bag = dir_.file("status_first.bag");
+  const Flight flight = fly(bag, config_, yamlText(tree_), rec);
+  ASSERT_EQ(flight.ticks[695].mode, cbf_teleop::RectifierStatus::MODE_ARMED);
+  const Replayed r = replay(optionsFor(bag));
+  ASSERT_EQ(r.error, ReplayError::kNone) << r.message;
+  const ReplayComparison& c = r.report.comparison;
+  EXPECT_TRUE(c.matched()) << firstMismatch(c);
+  EXPECT_GE(c.cmd_vel_unchecked, 4);
+  EXPECT_EQ(c.cmd_vel_matched, c.cmd_vel_checked);
+  EXPECT_EQ(c.ticks_compared, 695);
+}
+
+TEST_F(ReplayTest, ACutRecordingStillReportsADifferenceBeforeItsEnd) {
+  std::mt19937_64 rng(3);
+  Recording rec;
+  rec.duration_s = 8.0;
+  cutRecording(6500000, false, &rng, &rec);
+  rec.stray_cmd_at_us = 5000000;  // a command no tick sent, 1.5 s before the cut
+  const std::string bag = dir_.file("cut_stray.bag");
+  fly(bag, config_, yamlText(tree_), rec);
+  const Replayed r = replay(optionsFor(bag));
+  ASSERT_EQ(r.error, ReplayError::kNone) << r.message;
+  ASSERT_TRUE(r.report.comparison.has_mismatch);
+  EXPECT_EQ(r.report.comparison.first.field, "cmd_vel");
+  EXPECT_NE(r.report.comparison.first.recorded.find("12345"), std::string::npos);
+
+  // And a changed configuration on a cut recording is a mismatch at a command (the wall
+  // pusher's first push, where the changed barrier acts, is 10 s in).
+  rec.stray_cmd_at_us = -1;
+  rec.duration_s = 12.0;
+  rec.topic_stop_us.clear();
+  cutRecording(11500000, false, &rng, &rec);
+  const std::string cut = dir_.file("cut_only.bag");
+  fly(cut, config_, yamlText(tree_), rec);
+  const std::string overlay = dir_.file("poles.yaml");
+  std::ofstream(overlay) << "rectifier:\n  braking:\n    horizontal_rate_per_s: 4.0\n";
+  ReplayOptions o = optionsFor(cut);
+  o.config_files = boxFiles();
+  o.config_files.push_back(overlay);
+  const Replayed changed = replay(o);
+  ASSERT_EQ(changed.error, ReplayError::kNone) << changed.message;
+  ASSERT_TRUE(changed.report.comparison.has_mismatch);
+  EXPECT_EQ(changed.report.comparison.first.field.rfind("command.", 0), 0u)
+      << changed.report.comparison.first.field;
+}
+
+TEST_F(ReplayTest, CountersAndSequenceNumbersWrappingAt2To32ReplayBitForBit) {
+  // A node up for long enough that its uint32 tick counter wraps in flight (497 days at
+  // 100 Hz, 50 days stepping on 1 kHz poses): the same run of the node, not a restart.
+  Recording rec;
+  rec.duration_s = 6.0;
+  rec.tick_start = 0xffffffffu - 400;  // wraps at 4 s, in the take-off
+  const std::string ticks = dir_.file("tick_wrap.bag");
+  const Flight flight = fly(ticks, config_, yamlText(tree_), rec);
+  ASSERT_LT(flight.ticks.back().tick, 1000u);
+  Replayed r = replay(optionsFor(ticks));
+  ASSERT_EQ(r.error, ReplayError::kNone) << r.message;
+  EXPECT_TRUE(r.report.comparison.matched()) << firstMismatch(r.report.comparison);
+  EXPECT_EQ(r.report.state_source, "estimator");
+  EXPECT_EQ(r.report.comparison.ticks_compared, static_cast<long>(flight.ticks.size()));
+  for (const std::string& n : r.report.notes) {
+    EXPECT_EQ(n.find("restarted"), std::string::npos) << n;
+  }
+
+  // The node's pose and joy counters and the publishers' header.seq wrap (the mocap and the
+  // gamepad drivers, too, have run for long).
+  rec.tick_start = 0;
+  rec.poses_fused_start = 0xffffffffu - 150;
+  rec.joy_received_start = 0xffffffffu - 30;
+  rec.seq_start = 0xffffffffu - 200;
+  rec.invalid_joy_every = 37;
+  const std::string counts = dir_.file("count_wrap.bag");
+  const Flight second = fly(counts, config_, yamlText(tree_), rec);
+  r = replay(optionsFor(counts));
+  ASSERT_EQ(r.error, ReplayError::kNone) << r.message;
+  EXPECT_TRUE(r.report.comparison.matched()) << firstMismatch(r.report.comparison);
+  EXPECT_EQ(r.report.comparison.ticks_compared, static_cast<long>(second.ticks.size()));
+  EXPECT_EQ(r.report.comparison.cmd_vel_matched, r.report.comparison.cmd_vel_checked);
 }
 
 TEST_F(ReplayTest, ABagStartedLateReplaysBitForBitOnTheRecordedEstimate) {
@@ -631,6 +828,252 @@ TEST_F(ReplayTest, ABagWithoutStatusNeedsAConfigAndHasNothingToCompare) {
   EXPECT_EQ(r.report.comparison.message, "no recorded commands to compare");
   EXPECT_GT(r.rows.size(), 700u);
   EXPECT_GT(r.report.summary.armed_ticks, 300) << "the synthesised ticks fly the pilot too";
+}
+
+/// Little-endian ROS 1 serialisation of hand-made messages (another version's definition).
+class WireWriter {
+ public:
+  template <typename T>
+  void put(T value) {
+    const auto* p = reinterpret_cast<const std::uint8_t*>(&value);
+    bytes_.insert(bytes_.end(), p, p + sizeof(T));  // x86: little endian, as ROS writes
+  }
+  void text(const std::string& s) {
+    put(static_cast<std::uint32_t>(s.size()));
+    bytes_.insert(bytes_.end(), s.begin(), s.end());
+  }
+  void time(const ros::Time& t) {
+    put(t.sec);
+    put(t.nsec);
+  }
+  const std::vector<std::uint8_t>& bytes() const { return bytes_; }
+
+ private:
+  std::vector<std::uint8_t> bytes_;
+};
+
+/// RectifierStatus as a later version might define it: fields in another order, new ones of
+/// every kind (strings, nested variable-size arrays, a fixed array, float32), the constants.
+const char kLaterStatusDefinition[] = R"(# What the rectifier did at one tick (a later version).
+Header header
+string build_id                # new
+uint8 MODE_DISARMED=0
+uint8 MODE_ARMED=1
+string MODE_NOTE=a '#' and an = sign in a constant
+uint8 mode
+BarrierNote[] barrier_notes    # new, nested, each of variable size
+uint32 tick
+float64[3] spare               # new, fixed length
+geometry_msgs/Point position
+geometry_msgs/Vector3 velocity
+float64 yaw_rad
+float64 tilt_rad
+uint32 poses_fused
+uint32 pose_seq
+uint32 joy_received
+uint32 joy_received_this_tick
+uint32 joy_seq
+time joy_receive_stamp
+bool estimator_initialized
+float64 pose_age_s
+float32 battery_v              # new
+float64 thrust_pwm
+float64 roll_rad
+float64 pitch_rad
+float64 yaw_rate_radps
+float64 expertise_roll_rad2
+float64 expertise_pitch_rad2
+float64 expertise_thrust_n2
+float64 expertise_acceleration_m2ps4
+float64 expertise_duration_s
+bool link_checked
+int32 link_cmd_subscribers
+bool link_message_required
+float64 link_message_age_s
+================================================================================
+MSG: std_msgs/Header
+uint32 seq
+time stamp
+string frame_id
+================================================================================
+MSG: cbf_teleop/BarrierNote
+string name
+float64[] samples
+bool active
+================================================================================
+MSG: geometry_msgs/Point
+float64 x
+float64 y
+float64 z
+================================================================================
+MSG: geometry_msgs/Vector3
+float64 x
+float64 y
+float64 z
+)";
+
+/// The later definition without the fields whose names start with one of `omit`.
+std::string definitionWithout(const std::vector<std::string>& omit) {
+  std::istringstream in(kLaterStatusDefinition);
+  std::string out, line;
+  bool root = true;
+  while (std::getline(in, line)) {
+    if (line.rfind("====", 0) == 0) root = false;
+    const std::size_t space = line.find(' ');
+    bool dropped = false;
+    for (const std::string& o : omit) {
+      dropped |= root && space != std::string::npos && line.compare(space + 1, o.size(), o) == 0;
+    }
+    if (!dropped) out += line + "\n";
+  }
+  return out;
+}
+
+/// Writes `s` as the later version defines it, without the fields whose names start with one
+/// of `omit` (their definition: definitionWithout()).
+void writeLaterStatusWithout(rosbag::Bag* bag, const std::string& topic, const ros::Time& t,
+                             const cbf_teleop::RectifierStatus& s,
+                             const std::vector<std::string>& omit) {
+  WireWriter w;
+  auto has = [&omit](const std::string& name) {
+    for (const std::string& o : omit) {
+      if (name.rfind(o, 0) == 0) return false;
+    }
+    return true;
+  };
+  w.put(s.header.seq);
+  w.time(s.header.stamp);
+  w.text(s.header.frame_id);
+  w.text("build 7");
+  w.put(s.mode);
+  w.put(static_cast<std::uint32_t>(2));  // barrier_notes
+  for (int i = 0; i < 2; ++i) {
+    w.text(i == 0 ? "box/x_max" : "box/floor");
+    w.put(static_cast<std::uint32_t>(i + 1));
+    for (int k = 0; k <= i; ++k) w.put(0.5 * k);
+    w.put(static_cast<std::uint8_t>(i));
+  }
+  if (has("tick")) w.put(s.tick);
+  for (int i = 0; i < 3; ++i) w.put(-1.0);
+  w.put(s.position.x);
+  w.put(s.position.y);
+  w.put(s.position.z);
+  w.put(s.velocity.x);
+  w.put(s.velocity.y);
+  w.put(s.velocity.z);
+  w.put(s.yaw_rad);
+  w.put(s.tilt_rad);
+  w.put(s.poses_fused);
+  w.put(s.pose_seq);
+  w.put(s.joy_received);
+  w.put(s.joy_received_this_tick);
+  w.put(s.joy_seq);
+  w.time(s.joy_receive_stamp);
+  w.put(static_cast<std::uint8_t>(s.estimator_initialized));
+  w.put(s.pose_age_s);
+  w.put(3.7f);
+  w.put(s.thrust_pwm);
+  w.put(s.roll_rad);
+  w.put(s.pitch_rad);
+  w.put(s.yaw_rate_radps);
+  if (has("expertise_")) {
+    w.put(s.expertise_roll_rad2);
+    w.put(s.expertise_pitch_rad2);
+    w.put(s.expertise_thrust_n2);
+    w.put(s.expertise_acceleration_m2ps4);
+    w.put(s.expertise_duration_s);
+  }
+  if (has("link_")) {
+    w.put(static_cast<std::uint8_t>(s.link_checked));
+    w.put(s.link_cmd_subscribers);
+    w.put(static_cast<std::uint8_t>(s.link_message_required));
+    w.put(s.link_message_age_s);
+  }
+  topic_tools::ShapeShifter shifter;
+  shifter.morph("0123456789abcdef0123456789abcdef", "cbf_teleop/RectifierStatus",
+                definitionWithout(omit), "0");
+  std::vector<std::uint8_t> bytes = w.bytes();
+  ros::serialization::IStream in(bytes.data(), static_cast<std::uint32_t>(bytes.size()));
+  shifter.read(in);
+  bag->write(topic, t, shifter);
+}
+
+void writeLaterStatus(rosbag::Bag* bag, const std::string& topic, const ros::Time& t,
+                      const cbf_teleop::RectifierStatus& s) {
+  writeLaterStatusWithout(bag, topic, t, s, {});
+}
+
+TEST_F(ReplayTest, AStatusOfAnotherVersionIsReadByFieldName) {
+  // One flight, recorded with this build's RectifierStatus and with a later version's: the
+  // replay reads both alike and reproduces both bit for bit.
+  Recording rec;
+  rec.duration_s = 6.0;
+  const std::string current = dir_.file("current.bag");
+  const Flight flight = fly(current, config_, yamlText(tree_), rec);
+  rec.write_status = writeLaterStatus;
+  const std::string later = dir_.file("later.bag");
+  fly(later, config_, yamlText(tree_), rec);
+
+  const Replayed a = replay(optionsFor(current));
+  const Replayed b = replay(optionsFor(later));
+  ASSERT_EQ(a.error, ReplayError::kNone) << a.message;
+  ASSERT_EQ(b.error, ReplayError::kNone) << b.message;
+  EXPECT_TRUE(b.report.comparison.matched()) << firstMismatch(b.report.comparison);
+  EXPECT_EQ(b.report.comparison.ticks_compared, static_cast<long>(flight.ticks.size()));
+  EXPECT_EQ(b.report.comparison.cmd_vel_matched, a.report.comparison.cmd_vel_matched);
+  ASSERT_EQ(a.rows.size(), b.rows.size());
+  for (std::size_t i = 0; i < a.rows.size(); ++i) {
+    ASSERT_EQ(a.rows[i].tick, b.rows[i].tick);
+    ASSERT_EQ(a.rows[i].command.thrust_pwm, b.rows[i].command.thrust_pwm) << i;
+    ASSERT_EQ(a.rows[i].command.roll_rad, b.rows[i].command.roll_rad) << i;
+  }
+  EXPECT_EQ(b.report.comparison.recorded_expertise.acceleration_m2ps4,
+            a.report.comparison.recorded_expertise.acceleration_m2ps4);
+  bool noted = false;
+  for (const std::string& n : b.report.notes) noted |= n.find("read by name") != std::string::npos;
+  EXPECT_TRUE(noted) << "the replay says the status is of another version";
+}
+
+TEST_F(ReplayTest, AStatusWithoutTheOptionalFieldsReplaysWithoutThemOneWithoutTheTicksIsSkipped) {
+  // An older version without the link and expertise fields: replayed, the link taken as not
+  // checked (as nodes before the link check did), with a note.
+  Recording rec;
+  rec.duration_s = 5.0;
+  rec.write_status = [](rosbag::Bag* bag, const std::string& topic, const ros::Time& t,
+                        const cbf_teleop::RectifierStatus& s) {
+    writeLaterStatusWithout(bag, topic, t, s, {"link_", "expertise_"});
+  };
+  const std::string older = dir_.file("older.bag");
+  const Flight flight = fly(older, config_, yamlText(tree_), rec);
+  const Replayed r = replay(optionsFor(older));
+  ASSERT_EQ(r.error, ReplayError::kNone) << r.message;
+  EXPECT_TRUE(r.report.comparison.matched()) << firstMismatch(r.report.comparison);
+  EXPECT_EQ(r.report.comparison.ticks_compared, static_cast<long>(flight.ticks.size()));
+  int noted = 0;
+  for (const std::string& n : r.report.notes) {
+    noted += n.find("no link_* fields") != std::string::npos ? 1 : 0;
+    noted += n.find("no expertise_* fields") != std::string::npos ? 1 : 0;
+  }
+  EXPECT_EQ(noted, 2);
+
+  // Without the tick counter a status cannot be tied to its inputs: skipped, with a note, and
+  // the bag replays as one without ~status (nothing compared).
+  rec.write_status = [](rosbag::Bag* bag, const std::string& topic, const ros::Time& t,
+                        const cbf_teleop::RectifierStatus& s) {
+    writeLaterStatusWithout(bag, topic, t, s, {"tick"});
+  };
+  const std::string no_tick = dir_.file("no_tick.bag");
+  fly(no_tick, config_, yamlText(tree_), rec);
+  const Replayed n = replay(optionsFor(no_tick));
+  ASSERT_EQ(n.error, ReplayError::kNone) << n.message;
+  EXPECT_FALSE(n.report.comparison.has_recording);
+  EXPECT_FALSE(n.report.comparison.has_mismatch);
+  bool said = false;
+  for (const std::string& note : n.report.notes) {
+    said |= note.find("cannot be replayed: it has no tick") != std::string::npos;
+  }
+  EXPECT_TRUE(said);
+  EXPECT_GT(n.rows.size(), 400u) << "the inputs are still replayed";
 }
 
 TEST(ReplayOutputTest, CsvRowsHaveTheHeadersColumnsAndFilesAppearOnlyOnCommit) {

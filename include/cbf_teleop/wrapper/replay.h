@@ -90,8 +90,17 @@ struct ReplayComparison {
   /// All-zero cmd_vel after a session's last tick (no tick within 2 periods after it): the node's
   /// zero thrust on the way out (RectifierNode::publishZeroOnExit()), not compared.
   long cmd_vel_exit_zeros = 0;
-  /// "reproduced bit for bit", "mismatch", "no recorded commands to compare".
+  /// Recorded cmd_vel before the first replayed tick or after the last one that match no
+  /// replayed command: commands of ticks whose status is not in the recording (it started or
+  /// stopped while the node ran), which cannot be checked. Not a mismatch.
+  long cmd_vel_unchecked = 0;
+  /// Recorded ticks not replayed because an input they used lies beyond the end of its topic's
+  /// recording (rosbag stops its topics at slightly different moments). Not a mismatch.
+  long ticks_after_recording_end = 0;
+  /// "reproduced bit for bit", "mismatch", "no recorded commands to compare", "no recorded
+  /// tick could be replayed".
   std::string message;
+  /// Ticks were compared and none differed.
   bool matched() const { return has_recording && !has_mismatch && ticks_compared > 0; }
   /// The expertise the node itself reported last while ARMED (status), for reference.
   bool has_recorded_expertise = false;

@@ -91,12 +91,18 @@ struct RecordedBag {
   std::vector<TruthSample> truth;
   std::vector<RecordedConfig> configs;
   long messages_read = 0;
+  /// ~status was recorded with another definition of RectifierStatus than this build's.
+  bool status_from_other_version = false;
+  std::vector<std::string> notes;  ///< What reading skipped or assumed, for people.
 };
 
 /// Reads the topics of `options` from options.bag_path into `bag` (progress up to 0.5). Checks
 /// that the file is a readable, indexed bag, that the required topics (joy, pose) are in it and
-/// that every topic has the expected type and definition (md5). Returns kNone, or the error with
-/// a one-line message in `error` naming the file, topic or option (kMissingFile, kCorruptBag,
+/// that every topic has the expected type and, but for ~status, definition (md5). ~status is
+/// read by field name with the definition each connection carries (RecordedStatusReader), so
+/// that a bag of another version of this package replays too; a status whose definition lacks
+/// what the replay needs is skipped, with a note. Returns kNone, or the error with a one-line
+/// message in `error` naming the file, topic or option (kMissingFile, kCorruptBag,
 /// kMissingTopic, kWrongType).
 ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* bag, std::string* error);
 
@@ -127,6 +133,23 @@ long locateSeq(const std::vector<Sample>& v, std::uint32_t seq, long from, const
     if (v[j].seq == seq && bt >= t - kSeqSearchWindow_s) return j;
   }
   return -1;
+}
+
+/// Whether `b` comes after `a` in a uint32 sequence that wraps at 2^32 (a header.seq, the node's
+/// counters): b − a (mod 2^32) in [1, 2^31).
+inline bool seqAfter(std::uint32_t a, std::uint32_t b) {
+  const std::uint32_t d = b - a;
+  return d != 0 && d < 0x80000000u;
+}
+
+/// Statuses this close to the tick counter's wrap at 2^32 on either side count as one session.
+constexpr std::uint32_t kTickWrapWindow = 1u << 16;
+
+/// Whether the node's tick counter going from `previous` to `next` (statuses may be missing in
+/// between) is the same run of the node: it went up, or it wrapped at 2^32. Anything else is a
+/// restart (the counter starts at 0 again).
+inline bool tickContinues(std::uint32_t previous, std::uint32_t next) {
+  return next > previous || (previous >= 0u - kTickWrapWindow && next < kTickWrapWindow);
 }
 
 /// Whether samples first..last have consecutive header.seq (none of them lost).
