@@ -36,6 +36,7 @@
 #include "cbf_teleop/wrapper/config.h"
 #include "cbf_teleop/wrapper/conversions.h"
 #include "cbf_teleop/wrapper/replay.h"
+#include "cbf_teleop/wrapper/replay_bag.h"
 #include "cbf_teleop/wrapper/replay_writers.h"
 
 namespace cbf_teleop {
@@ -1074,6 +1075,66 @@ TEST_F(ReplayTest, AStatusWithoutTheOptionalFieldsReplaysWithoutThemOneWithoutTh
   }
   EXPECT_TRUE(said);
   EXPECT_GT(n.rows.size(), 400u) << "the inputs are still replayed";
+}
+
+TEST_F(ReplayTest, ABagOfThePreviousReleaseIsReadAndReplayed) {
+  // test/data/replay/previous_release.bag: 6 s of sim.launch (box, wall_pusher) recorded with
+  // the release that flew the paper's figures, whose RectifierStatus lacks the link, braking
+  // and readiness fields of today's and whose configuration lacks keys today's requires
+  // (doc/testing.md says how it was recorded).
+  const std::string bag = source("test/data/replay/previous_release.bag");
+
+  // Read by field name: every recorded status's command is a cmd_vel the node published.
+  ReplayOptions o = optionsFor(bag);
+  RecordedBag recorded;
+  std::string error;
+  ASSERT_EQ(readReplayBag(o, &recorded, &error), ReplayError::kNone) << error;
+  EXPECT_TRUE(recorded.status_from_other_version);
+  ASSERT_GT(recorded.statuses.size(), 500u);
+  std::size_t found = 0, c = 0;
+  for (const StatusSample& s : recorded.statuses) {
+    const geometry_msgs::Twist twist = toTwist(s.command);
+    while (c < recorded.cmds.size() &&
+           recorded.cmds[c].bag_time.toSec() < s.bag_time.toSec() - 0.05) {
+      ++c;
+    }
+    for (std::size_t k = c;
+         k < recorded.cmds.size() && recorded.cmds[k].bag_time.toSec() < s.bag_time.toSec() + 0.05;
+         ++k) {
+      const geometry_msgs::Twist& t = recorded.cmds[k].twist;
+      if (t.linear.x == twist.linear.x && t.linear.y == twist.linear.y &&
+          t.linear.z == twist.linear.z && t.angular.z == twist.angular.z) {
+        ++found;
+        break;
+      }
+    }
+  }
+  EXPECT_GE(found, recorded.statuses.size() - 2) << "decoded commands the node did not publish";
+  std::size_t armed = 0;
+  for (const StatusSample& s : recorded.statuses) armed += s.mode == 1 ? 1 : 0;
+  EXPECT_GT(armed, 300u) << "the recorded flight arms and takes off";
+
+  // Its own configuration names parameters this version reads differently: a clear error.
+  Replayed r = replay(o);
+  EXPECT_EQ(r.error, ReplayError::kBadConfig);
+  EXPECT_NE(r.message.find("another version of cbf_teleop"), std::string::npos) << r.message;
+
+  // With this version's files it replays: the ticks before arming reproduce, and the first
+  // difference is a command (this version ramps the thrust after arming; that release did not),
+  // never a lost input or tick.
+  o.config_files = boxFiles();
+  r = replay(o);
+  ASSERT_EQ(r.error, ReplayError::kNone) << r.message;
+  const ReplayComparison& cmp = r.report.comparison;
+  EXPECT_GT(cmp.ticks_compared, 500);
+  bool noted = false;
+  for (const std::string& n : r.report.notes) noted |= n.find("read by name") != std::string::npos;
+  EXPECT_TRUE(noted);
+  if (cmp.has_mismatch) {
+    EXPECT_TRUE(cmp.first.field.rfind("command.", 0) == 0 || cmp.first.field == "mode")
+        << firstMismatch(cmp);
+    EXPECT_GT(cmp.first.index, 100) << firstMismatch(cmp);
+  }
 }
 
 TEST(ReplayOutputTest, CsvRowsHaveTheHeadersColumnsAndFilesAppearOnlyOnCommit) {
