@@ -40,11 +40,18 @@ TopicInfo typeOf() {
                    ros::message_traits::MD5Sum<M>::value()};
 }
 
+/// What walkHeader() picks out of a record header.
+struct RecordFields {
+  int op = -1;
+  std::string compression;
+  bool has_size = false;  ///< A chunk's `size`: its records' bytes once uncompressed.
+  std::uint32_t size = 0;
+};
+
 /// The fields of one record header (or connection header): each a u32 length, then name=value.
-/// False (and `why`) if a length runs past the header or a field has no '='. `op` and
-/// `compression` get those fields' values when present.
-bool walkHeader(const char* data, std::uint32_t size, int* op, std::string* compression,
-                std::string* why) {
+/// False (and `why`) if a length runs past the header or a field has no '='. `fields` (may be
+/// null) gets the op, compression and size fields' values when present.
+bool walkHeader(const char* data, std::uint32_t size, RecordFields* fields, std::string* why) {
   std::uint32_t pos = 0;
   while (pos < size) {
     std::uint32_t len = 0;
@@ -66,10 +73,14 @@ bool walkHeader(const char* data, std::uint32_t size, int* op, std::string* comp
     }
     const std::string name(field, static_cast<std::size_t>(eq - field));
     const std::string value(eq + 1, static_cast<std::size_t>(field + len - eq - 1));
-    if (name == "op" && value.size() == 1 && op != nullptr) {
-      *op = static_cast<unsigned char>(value[0]);
+    if (fields != nullptr && name == "op" && value.size() == 1) {
+      fields->op = static_cast<unsigned char>(value[0]);
     }
-    if (name == "compression" && compression != nullptr) *compression = value;
+    if (fields != nullptr && name == "compression") fields->compression = value;
+    if (fields != nullptr && name == "size" && value.size() == 4) {
+      fields->has_size = true;
+      std::memcpy(&fields->size, value.data(), 4);
+    }
     pos += len;
   }
   return true;
@@ -77,6 +88,20 @@ bool walkHeader(const char* data, std::uint32_t size, int* op, std::string* comp
 
 constexpr int kOpConnection = 0x07;
 constexpr int kOpChunk = 0x05;
+
+/// rosbag allocates a chunk's uncompressed size before it decompresses it; more than this is
+/// not a recording (rosbag record writes chunks of 768 kB unless told otherwise) [bytes].
+constexpr std::uint32_t kMaxChunkBytes = 1u << 30;
+
+/// A chunk whose uncompressed size cannot be right: "" or why.
+std::string chunkSizeProblem(const RecordFields& chunk, std::uint32_t data_len) {
+  if (!chunk.has_size) return "";  // rosbag reports the missing field
+  if (chunk.compression == "none" && chunk.size != data_len) {
+    return "an uncompressed chunk's size is not its length";
+  }
+  if (chunk.size > kMaxChunkBytes) return "a chunk claims more than 1 GiB uncompressed";
+  return "";
+}
 
 /// The records in data[0, size): header length, header, data length, data, one after another.
 /// `in_chunk` records may not be chunks themselves.
@@ -94,9 +119,8 @@ bool walkRecords(const char* data, std::uint64_t size, bool in_chunk, std::strin
       *why = "a record header runs past its end";
       return false;
     }
-    int op = -1;
-    std::string compression;
-    if (!walkHeader(data + pos, header_len, &op, &compression, why)) return false;
+    RecordFields fields;
+    if (!walkHeader(data + pos, header_len, &fields, why)) return false;
     pos += header_len;
     if (size - pos < 4) {
       *why = "a record's data length is cut off";
@@ -108,15 +132,22 @@ bool walkRecords(const char* data, std::uint64_t size, bool in_chunk, std::strin
       *why = "a record's data runs past its end";
       return false;
     }
-    if (op == kOpConnection && !walkHeader(data + pos, data_len, nullptr, nullptr, why)) {
+    if (fields.op == kOpConnection && !walkHeader(data + pos, data_len, nullptr, why)) {
       return false;
     }
-    if (op == kOpChunk) {
+    if (fields.op == kOpChunk) {
       if (in_chunk) {
         *why = "a chunk inside a chunk";
         return false;
       }
-      if (compression == "none" && !walkRecords(data + pos, data_len, true, why)) return false;
+      const std::string problem = chunkSizeProblem(fields, data_len);
+      if (!problem.empty()) {
+        *why = problem;
+        return false;
+      }
+      if (fields.compression == "none" && !walkRecords(data + pos, data_len, true, why)) {
+        return false;
+      }
     }
     pos += data_len;
   }
@@ -211,26 +242,43 @@ bool bagStructureIsSound(const std::string& path, std::string* why) {
     pos += len;
     return true;
   };
+  // A length that runs past the end of the file is refused before rosbag reads it: rosbag
+  // allocates what a record claims (2 GB for a corrupt length) before it finds the file shorter.
+  const char* const kCutOff =
+      "a record runs past the end of the file (a recording cut off: `rosbag reindex` may "
+      "recover it)";
   while (pos < file_size) {
     std::uint32_t header_len = 0, data_len = 0;
-    // A file that ends inside a record is a cut-off recording: rosbag reports it (and says
-    // that `rosbag reindex` may recover it), so the walk stops there.
     if (!readLength(&header_len) || header_len > file_size - pos || !readBlock(header_len)) {
-      return true;
+      *why = kCutOff;
+      return false;
     }
-    int op = -1;
-    std::string compression;
-    if (!walkHeader(buffer.data(), header_len, &op, &compression, why)) return false;
-    if (!readLength(&data_len) || data_len > file_size - pos) return true;
-    const bool walk = op == kOpConnection || (op == kOpChunk && compression == "none");
+    RecordFields fields;
+    if (!walkHeader(buffer.data(), header_len, &fields, why)) return false;
+    if (!readLength(&data_len) || data_len > file_size - pos) {
+      *why = kCutOff;
+      return false;
+    }
+    if (fields.op == kOpChunk) {
+      const std::string problem = chunkSizeProblem(fields, data_len);
+      if (!problem.empty()) {
+        *why = problem;
+        return false;
+      }
+    }
+    const bool walk =
+        fields.op == kOpConnection || (fields.op == kOpChunk && fields.compression == "none");
     if (!walk) {
       in.seekg(data_len, std::ios::cur);
       pos += data_len;
       continue;
     }
-    if (!readBlock(data_len)) return true;
-    const bool sound = op == kOpConnection
-                           ? walkHeader(buffer.data(), data_len, nullptr, nullptr, why)
+    if (!readBlock(data_len)) {
+      *why = kCutOff;
+      return false;
+    }
+    const bool sound = fields.op == kOpConnection
+                           ? walkHeader(buffer.data(), data_len, nullptr, why)
                            : walkRecords(buffer.data(), data_len, true, why);
     if (!sound) return false;
   }

@@ -8,6 +8,13 @@
 //    cut), then 5-byte records (u32 offset, u8 value XOR-ed into the byte at offset % size),
 // so that the mutations stay close to a real recording and reach past the bag's header checks.
 // The replay must return an error or a report, never crash, hang or throw.
+//
+// rosbag::Bag's constructor loads its encryptor plugin through pluginlib (class_loader, which
+// dlopen()s librosbag_default_encryption_plugins and with it libgpgme and libcrypto), and its
+// destructor unloads it again when no other Bag holds it: a harness that opens one bag per input
+// re-ran those libraries' initialisation every time (about a hundred atexit registrations per
+// input, and under ASan about 1.4 MB of memory that dlclose() does not give back). One Bag held
+// for the process's lifetime keeps the plugin loaded, so every input is read alike.
 #include <geometry_msgs/PoseStamped.h>
 #include <ros/time.h>
 #include <rosbag/bag.h>
@@ -113,6 +120,7 @@ void removeBag() { std::remove(g_bag_path.c_str()); }
 
 extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
   ros::Time::init();
+  static rosbag::Bag keeps_the_encryptor_plugin_loaded;
   const char* tmp = std::getenv("TMPDIR");
   g_bag_path = std::string(tmp != nullptr ? tmp : "/tmp") + "/cbf_teleop_fuzz_bag." +
                std::to_string(::getpid()) + ".bag";

@@ -773,6 +773,34 @@ TEST_F(ReplayTest, ACorruptOrMissingBagIsTheDocumentedError) {
   EXPECT_EQ(r.error, ReplayError::kCorruptBag) << r.message;
   EXPECT_NE(r.message.find("header field runs past its header"), std::string::npos) << r.message;
 
+  // A record whose length claims more than the file holds (fuzz_bag: rosbag allocated the
+  // 2 GB the first record claimed): refused before rosbag reads it.
+  const std::string claims = dir_.file("claims_2gb.bag");
+  {
+    std::string b = bytes.substr(0, 13);  // the magic
+    const std::uint32_t two_gb = 0x80000000u;
+    b.append(reinterpret_cast<const char*>(&two_gb), 4);
+    b.append("op=\x03", 4);
+    std::ofstream(claims, std::ios::binary) << b;
+  }
+  r = replay(optionsFor(claims));
+  EXPECT_EQ(r.error, ReplayError::kCorruptBag) << r.message;
+  EXPECT_NE(r.message.find("runs past the end of the file"), std::string::npos) << r.message;
+
+  // A chunk whose uncompressed size is not its length (rosbag would allocate the size).
+  std::string big_chunk = bytes;
+  const std::size_t compression = big_chunk.find("compression=none");
+  ASSERT_NE(compression, std::string::npos);
+  const std::size_t size_field = big_chunk.find("size=", compression);
+  ASSERT_NE(size_field, std::string::npos);
+  const std::uint32_t huge_size = 0xfffffff0u;
+  std::memcpy(&big_chunk[size_field + 5], &huge_size, 4);
+  const std::string chunk = dir_.file("big_chunk.bag");
+  std::ofstream(chunk, std::ios::binary) << big_chunk;
+  r = replay(optionsFor(chunk));
+  EXPECT_EQ(r.error, ReplayError::kCorruptBag) << r.message;
+  EXPECT_NE(r.message.find("chunk's size"), std::string::npos) << r.message;
+
   const std::string text = dir_.file("not_a.bag");
   std::ofstream(text) << "this is not a bag\n";
   r = replay(optionsFor(text));

@@ -109,13 +109,14 @@ ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* bag, std::s
 /// False, with "no such file" or "not a regular file" in `why`, unless `path` is a regular file.
 bool isRegularFile(const std::string& path, std::string* why);
 
-/// Walks a format-2.0 bag's records before rosbag reads it: a chunk's records must fit in the
-/// chunk, and every field of every record header and connection header (top level and inside
-/// uncompressed chunks) must fit in its header and hold a '='. A file cut off inside a record
-/// is left to rosbag, which reports it as unindexed. Debian's rosbag (ros::Header::parse) reads
-/// past the end of a header whose field length is corrupt; this check turns such a file into
-/// kCorruptBag. True, or false with what does not fit and where in `why`. Files of other versions
-/// are left to rosbag (true).
+/// Walks a format-2.0 bag's records before rosbag reads it: every record must fit in the file
+/// and a chunk's records in the chunk, a chunk's uncompressed size must be its length (no
+/// compression) or at most 1 GiB, and every field of every record header and connection header
+/// (top level and inside uncompressed chunks) must fit in its header and hold a '='. Debian's
+/// rosbag reads past the end of a header whose field length is corrupt (ros::Header::parse) and
+/// allocates whatever a record's length claims; this check turns such a file, and one cut off
+/// inside a record, into kCorruptBag. True, or false with what does not fit in `why`. Files of
+/// other versions are left to rosbag (true).
 bool bagStructureIsSound(const std::string& path, std::string* why);
 
 /// Bag time differences larger than this between a status and the input it names are not the
