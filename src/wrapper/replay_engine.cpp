@@ -564,8 +564,8 @@ void RecordedReplay::checkCmdVel(
   const double w = options.cmd_match_window_s;
   const double first = replayed.front().first.toSec();
   const double last = replayed.back().first.toSec();
-  // cmd_vel of a tick is published just before its status, on its own connection: one may
-  // reach the recorder up to about two periods before the status of the previous tick.
+  // cmd_vel of a tick is published just before its status; the two travel to the recorder on
+  // connections of their own, which may reorder them by up to about two periods.
   const double reorder_s = 2.0 / configs.first().rate_hz;
   const geometry_msgs::Twist zero;
   for (const CmdSample& c : bag.cmds) {

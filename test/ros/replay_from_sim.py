@@ -148,20 +148,20 @@ class ReplayFromSim(unittest.TestCase):
         unchecked = 0
         for k in range(6):
             a, z = sorted(rng.uniform(begin + 0.5, end - 0.5) for _ in range(2))
-            start, stop = [(None, z), (a, None), (a, z)][k % 3]
+            cut_from, cut_to = [(None, z), (a, None), (a, z)][k % 3]
             piece = os.path.join(self.work, "cut_%d.bag" % k)
-            cut(bag, piece, start, stop, rng)
+            cut(bag, piece, cut_from, cut_to, rng)
             out = os.path.join(self.work, "cut_%d.yaml" % k)
             r = subprocess.run([replay, piece, "--summary", out, "--no-progress"],
                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                                timeout=300)
-            what = "cut %d (%s to %s of %.1f to %.1f):\n%s" % (k, start, stop, begin, end,
+            what = "cut %d (%s to %s of %.1f to %.1f):\n%s" % (k, cut_from, cut_to, begin, end,
                                                                r.stdout)
             self.assertEqual(r.returncode, 0, what)
             with open(out) as f:
                 cc = yaml.safe_load(f)["comparison"]
             self.assertNotEqual(cc["result"], "mismatched", what)
-            if start is None:
+            if cut_from is None:
                 self.assertEqual(cc["result"], "matched", what)
             unchecked += cc["cmd_vel_unchecked"] + cc["ticks_after_recording_end"]
         self.assertGreater(unchecked, 0, "no cut left anything unchecked: the cuts test nothing")
