@@ -116,6 +116,7 @@ SimNode::SimNode(ros::NodeHandle nh, ros::NodeHandle pnh, const SimNodeConfig& c
   pose_pub_ = nh_.advertise<geometry_msgs::PoseStamped>("pose", 10);
   truth_pub_ = nh_.advertise<nav_msgs::Odometry>("ground_truth", 10);
   status_pub_ = pnh_.advertise<cbf_teleop::SimStatus>("status", 1);
+  reset_srv_ = pnh_.advertiseService("reset", &SimNode::resetCallback, this);
   if (config_.lockstep) {
     clock_pub_ = nh_.advertise<rosgraph_msgs::Clock>("/clock", 10);
     joy_sub_ = nh_.subscribe("joy", 10, &SimNode::joyCallback, this, hints);
@@ -192,6 +193,16 @@ bool SimNode::waitFor(Done done, double t_s, const char* what) {
 void SimNode::joyCallback(const sensor_msgs::Joy::ConstPtr& msg) {
   joy_heard_ = true;
   joy_stamp_s_ = std::max(joy_stamp_s_, (msg->header.stamp - origin_).toSec());
+}
+
+bool SimNode::resetCallback(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& response) {
+  // Called from the loop's own callback queue: no step runs meanwhile.
+  sim_.reset(config_.start_m, config_.start_yaw_rad, sim_.time());
+  has_command_ = false;
+  crash_logged_ = false;
+  response.success = true;
+  response.message = "on the floor at the start";
+  return true;
 }
 
 void SimNode::commandCallback(const geometry_msgs::Twist::ConstPtr& msg) {

@@ -5,6 +5,7 @@
 #include <geometry_msgs/Twist.h>
 #include <ros/ros.h>
 #include <sensor_msgs/Joy.h>
+#include <std_srvs/Trigger.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <yaml-cpp/yaml.h>
 
@@ -51,7 +52,9 @@ std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig
 /// The simulated Crazyflie behind crazyflie_ros' interface: reads `cmd_vel` (crazyflie_ros
 /// convention), publishes mocap-like `pose` and the world → vehicle tf, the exact state on
 /// `ground_truth` (nav_msgs/Odometry) and `~status` (SimStatus). Listens to the rectifier's
-/// status to print the flight summary at the end.
+/// status to print the flight summary at the end. `~reset` (std_srvs/Trigger) puts the vehicle
+/// back on the floor at its start, motors off and thrust locked, crash cleared (someone
+/// carrying it back between flights); time runs on.
 class SimNode {
  public:
   SimNode(ros::NodeHandle nh, ros::NodeHandle pnh, const SimNodeConfig& config);
@@ -71,6 +74,7 @@ class SimNode {
   template <typename Done>
   bool waitFor(Done done, double t_s, const char* what);
   void joyCallback(const sensor_msgs::Joy::ConstPtr& msg);
+  bool resetCallback(std_srvs::Trigger::Request& request, std_srvs::Trigger::Response& response);
   void finish();
 
   SimNodeConfig config_;
@@ -83,6 +87,7 @@ class SimNode {
   ros::Publisher truth_pub_;
   ros::Publisher status_pub_;
   ros::Publisher clock_pub_;
+  ros::ServiceServer reset_srv_;
   tf2_ros::TransformBroadcaster tf_;
   ros::Timer timer_;
   QuadrotorSim sim_;
