@@ -25,6 +25,7 @@
 #include <string>
 #include <vector>
 
+#include "cbf_teleop/core/state_estimator.h"
 #include "cbf_teleop/sim/soak.h"
 #include "scenarios.h"
 
@@ -160,14 +161,19 @@ TEST(Soak, ASortieFlownHoursLaterGivesTheFiguresOfItsFirstFlightAndMemoryStaysFl
   const std::size_t cycle = params.cycle.size();
   long compared = 0, differing = 0;
   std::string first_difference;
-  long allocations_at_second_cycle = -1, allocations_after = 0;
+  // Allocations by the soak between two of these calls, after its first cycle (this callback's
+  // own, a failure message, are not the soak's).
+  long allocations_after = 0, at_last_exit = 0;
   std::vector<long> rss;
   rss.reserve(64);
   double next_sample_s = 1e300;
   const SoakReport report = runSoak(params, [&](const SortieRecord& r, const SoakReport& so_far) {
-    if (r.index == static_cast<long>(cycle) - 1) allocations_at_second_cycle = g_allocations;
+    if (r.index >= static_cast<long>(cycle)) allocations_after += g_allocations - at_last_exit;
+    struct AtExit {
+      long* at;
+      ~AtExit() { *at = g_allocations; }
+    } at_exit{&at_last_exit};
     if (r.index >= static_cast<long>(cycle)) {
-      allocations_after = g_allocations - allocations_at_second_cycle;
       const std::string d = differs(so_far.first_of_slot[r.slot], r);
       ++compared;
       if (!d.empty()) {
@@ -219,6 +225,24 @@ TEST(Soak, ASortieFlownHoursLaterGivesTheFiguresOfItsFirstFlightAndMemoryStaysFl
   for (std::size_t i = 1; i < rss.size(); ++i) {
     EXPECT_LE(rss[i], rss[0] + 1024 * 1024) << "RSS grew by more than 1 MB (sample " << i << ")";
   }
+}
+
+TEST(Soak, AnEstimatorFedPastTwoToThe31PosesWithoutAGapStaysInitialised) {
+  // A mocap that streams without a gap for 25 days at 1 kHz: the count of poses since the
+  // estimator's start passes 2^31 (where a 32-bit int overflowed and the estimator read as not
+  // initialised, every arm refused and every flight a pose-lost failsafe). 2^31 poses take
+  // minutes: CBF_TELEOP_LONG=1 only (scripts/test.sh's long mode).
+  if (std::getenv("CBF_TELEOP_LONG") == nullptr) GTEST_SKIP() << "CBF_TELEOP_LONG=1 runs it";
+  StateEstimator estimator(test::estimatorParams());
+  const Eigen::Quaterniond level = Eigen::Quaterniond::Identity();
+  const long long n = (1LL << 31) + 16;
+  bool always = true;
+  for (long long k = 0; k < n; ++k) {
+    estimator.addPose(static_cast<double>(k) * 1e-3, Eigen::Vector3d(0.0, 0.0, 0.8), level);
+    if ((k & 0xfffffff) == 0xfffffff || k >= n - 16) always = always && estimator.initialized();
+  }
+  EXPECT_TRUE(always);
+  EXPECT_TRUE(estimator.initialized());
 }
 
 }  // namespace

@@ -103,7 +103,7 @@ class StateEstimator {
   }
 
   /// Consecutive poses rejected since the last accepted one.
-  int consecutiveRejections() const { return consecutive_rejections_; }
+  std::uint64_t consecutiveRejections() const { return consecutive_rejections_; }
 
   /// The state predicted to t_s with the filter's model (≥ the last stamp: latency compensation;
   /// earlier times return the filtered state at the last stamp). Precondition: a pose was accepted.
@@ -112,8 +112,10 @@ class StateEstimator {
  private:
   StateEstimatorParams params_;
   bool has_pose_ = false;
-  int accepted_since_start_ = 0;
-  int consecutive_rejections_ = 0;
+  // 64-bit: a mocap that streams for weeks without a gap (2^31 poses are 25 days at 1 kHz)
+  // must not overflow them.
+  std::uint64_t accepted_since_start_ = 0;
+  std::uint64_t consecutive_rejections_ = 0;
   double last_stamp_s_ = 0.0;
   Eigen::Vector3d last_measurement_m_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d position_m_ = Eigen::Vector3d::Zero();
