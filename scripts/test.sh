@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # Builds cbf_teleop and runs every test: the ROS-free core alone (plain CMake, no ROS), then all
 # gtests and rostests of the catkin package, then the sanitizer stage (scripts/test_sanitized.sh:
-# ASan + UBSan gtests and bounded fuzzer runs). Exits non-zero if anything fails.
+# ASan + UBSan gtests, rostests against the sanitized nodes, the deterministic fuzzing stage).
+# Exits non-zero if anything fails.
 #   CBF_WS=<dir>        catkin workspace to use (default: $TMPDIR/cbf_teleop_ws)
-#   CBF_SANITIZE=0      skip the sanitizer stage
-#   CBF_FUZZ_SECONDS=N  seconds per fuzzer in that stage (default 20)
+#   CBF_SANITIZE=0      skip the sanitizer stage (its own options: scripts/test_sanitized.sh)
+#   CBF_LONG=1          the long mode, after everything else: the soak in the core for 24
+#                       simulated hours and rectifier_node under sim.launch for an hour
+#                       (doc/testing.md)
 set -euo pipefail
 source "$(dirname "${BASH_SOURCE[0]}")/common.sh"
 
@@ -50,4 +53,16 @@ sanitized_status=0
 if [ "${CBF_SANITIZE:-1}" != 0 ]; then
   CBF_WS="$CBF_WS" "$CBF_SRC/scripts/test_sanitized.sh" || sanitized_status=$?
 fi
-[ $results_status -eq 0 ] && [ $summary_status -eq 0 ] && [ $sanitized_status -eq 0 ]
+# The long mode: a simulated day in the core's lock-step loop, and an hour of real time under
+# sim.launch with the node's memory and CPU sampled.
+long_status=0
+if [ "${CBF_LONG:-0}" != 0 ]; then
+  echo "== long mode: the soak in the core, 24 simulated hours"
+  CBF_TELEOP_SOAK_HOURS=24 CBF_TELEOP_LONG=1 "$CBF_WS/devel/lib/cbf_teleop/test_soak" ||
+    long_status=1
+  echo "== long mode: rectifier_node under sim.launch for an hour (soak_sim.test)"
+  ROS_HOME="$CBF_WS/ros_home_long" rostest cbf_teleop soak_sim.test duration_s:=3600 ||
+    long_status=1
+fi
+[ $results_status -eq 0 ] && [ $summary_status -eq 0 ] && [ $sanitized_status -eq 0 ] &&
+  [ $long_status -eq 0 ]
