@@ -40,8 +40,7 @@ class SoakNode {
   void gamepad(const PilotOutput& out, double t_s) {
     encodeJoystick(config_.joystick, out.command, out.arm, out.disarm, out.emergency, axes_.data(),
                    num_axes_, buttons_.data(), num_buttons_);
-    supervised_.receiveJoystick(
-        mapJoystick(config_.joystick, axes_.data(), num_axes_, buttons_.data(), num_buttons_), t_s);
+    supervised_.receiveJoystick(mapJoystick(config_.joystick, axes_, buttons_), t_s);
   }
   /// One step at t_s; counts what it did into the report and `sortie` (may be null: carrying).
   const SupervisedStep& step(double t_s, SortieRecord* sortie) {

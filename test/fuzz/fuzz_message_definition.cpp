@@ -11,8 +11,8 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/wrapper/message_definition.h"
-#include "cbf_teleop/wrapper/replay_status.h"
+#include "cbf_teleop/wrapper/replay/message_definition.h"
+#include "cbf_teleop/wrapper/replay/replay_status.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t size) {
   if (size < 2) return 0;
