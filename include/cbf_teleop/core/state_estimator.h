@@ -149,7 +149,7 @@ class StateEstimator {
   }
 
   /// Consecutive poses rejected since the last accepted one.
-  int consecutiveRejections() const { return consecutive_rejections_; }
+  std::uint64_t consecutiveRejections() const { return consecutive_rejections_; }
 
   /// The vehicle model's expectation from t_s [s] on, until the next call. Used only to coast
   /// through gaps (coast_after_s): the coasting state's position and velocity follow its
@@ -193,8 +193,10 @@ class StateEstimator {
 
   StateEstimatorParams params_;
   bool has_pose_ = false;
-  int accepted_since_start_ = 0;
-  int consecutive_rejections_ = 0;
+  // 64-bit: a mocap that streams for weeks without a gap (2^31 poses are 25 days at 1 kHz)
+  // must not overflow them.
+  std::uint64_t accepted_since_start_ = 0;
+  std::uint64_t consecutive_rejections_ = 0;
   double last_stamp_s_ = 0.0;
   Eigen::Vector3d last_measurement_m_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d position_m_ = Eigen::Vector3d::Zero();

@@ -67,6 +67,19 @@ void barrierValues(const std::vector<NamedBarrier>& barriers, bool have_state,
   }
 }
 
+/// An input missing from a tick recorded less than this before the last message of the input's
+/// topic in the bag (or after it) is taken as cut off by the end of the recording, not lost in
+/// it: rosbag stops its topics at slightly different moments, and its connections lag one
+/// another by less than this [s].
+constexpr double kRecordingEndWindow_s = 0.5;
+
+/// Whether a tick whose status was recorded at `status_time` is near or past the end of the
+/// recording of topic `v` (which has messages).
+template <typename Sample>
+bool pastRecordingEnd(const std::vector<Sample>& v, const ros::Time& status_time) {
+  return !v.empty() && v.back().bag_time.toSec() <= status_time.toSec() + kRecordingEndWindow_s;
+}
+
 /// RectifierNode's step (the same SupervisedRectifier) with the node's bookkeeping that a replay
 /// needs: bag samples in, a ReplayRow out.
 class NodeMirror {
@@ -134,47 +147,502 @@ class NodeMirror {
   SupervisedRectifier core_;
 };
 
-/// replayRecordedTicks() with its counters across sessions.
-struct RecordedReplay {
-  const ReplayOptions& options;
-  const RecordedBag& bag;
-  const ReplayConfigs& configs;
-  std::vector<std::string>& notes;
+/// Where a session's replay is in the recorded inputs.
+struct SessionInputs {
+  long pose_cursor = -1;  ///< Index of the last pose fused.
+  long joy_cursor = -1;   ///< Index of the last joy message taken.
+  std::uint32_t poses_mirrored = 0;
+  std::uint32_t joys_mirrored = 0;
+  std::uint32_t last_joy_seq = 0;  ///< joy_seq of the previous status.
+};
 
-  /// Where a session's replay is in the recorded inputs.
-  struct SessionInputs {
-    long pose_cursor = -1;  ///< Index of the last pose fused.
-    long joy_cursor = -1;   ///< Index of the last joy message taken.
-    std::uint32_t poses_mirrored = 0;
-    std::uint32_t joys_mirrored = 0;
-    std::uint32_t last_joy_seq = 0;  ///< joy_seq of the previous status.
-  };
-  long dropped_by_node_poses = 0;
-  long dropped_by_node_joys = 0;
-  long recorder_lost_joys = 0;  ///< Older joy messages of a tick the bag lacks.
+/// One run of the node between restarts (the tick counter going back): a fresh mirror, and how
+/// far the replay has followed it.
+struct Session {
+  explicit Session(const NodeConfig& c) : config(c), mirror(c) {}
+  const NodeConfig& config;
+  NodeMirror mirror;
+  SessionInputs in;
+  bool use_estimator = true;  ///< The state from the re-run estimator (else the recorded one).
+  bool synced = false;        ///< The mirror's state is the node's (see BagReplay).
+  std::uint32_t previous_tick = 0;
+  long skipped = 0;  ///< Ticks skipped in a row before the next sync, with the first's reason.
+  std::uint32_t skipped_from = 0;
+  std::string skip_reason;
+};
 
-  void run(const ReplayRowCallback& on_row, ReplayReport* report);
-  /// The poses the node fused for status `s` into `mirror`; false (and why) when the bag lacks
-  /// any of them.
+/// A tick's joystick messages in the bag: the joy_received_this_tick the node got since the
+/// previous tick, the newest with header.seq joy_seq.
+struct JoyWindow {
+  long count = 0;  ///< joy_received_this_tick.
+  long first = 0;  ///< Index of the oldest of them the bag has.
+  long last = -1;  ///< Index of the newest; −1 when the bag lacks it.
+  bool ok = true;  ///< The newest is in the bag and the node's counters agree.
+};
+
+/// replayRecordedTicks(): the sessions of a bag, each tick through the phases below in turn.
+class RecordedReplay {
+ public:
+  RecordedReplay(const ReplayOptions& options, const RecordedBag& bag, const ReplayConfigs& configs,
+                 ReplayReport* report)
+      : options_(options),
+        bag_(bag),
+        configs_(configs),
+        report_(*report),
+        cmp_(report->comparison),
+        notes_(report->notes),
+        analyzer_(
+            barrierNames(configs.first().rectifier.barriers),
+            bag.truth.empty() ? std::vector<NamedBarrier>() : configs.first().rectifier.barriers) {}
+
+  void run(const ReplayRowCallback& on_row);
+
+ private:
+  static std::vector<std::string> barrierNames(const std::vector<NamedBarrier>& barriers) {
+    std::vector<std::string> names;
+    for (const NamedBarrier& b : barriers) names.push_back(b.name);
+    return names;
+  }
+
+  // The phases of a session and of each of its ticks.
+  /// One past the session's last status (the tick counter goes back after it).
+  std::size_t sessionEnd(std::size_t k) const;
+  /// Whether the estimator can be re-run on this session (options.state_source; with kAuto:
+  /// the bag has every pose the node fused up to the first tick that fused any).
+  bool estimatorReplayable(std::size_t k, std::size_t end);
+  void replaySession(std::size_t k, std::size_t end, const ReplayRowCallback& on_row);
+  /// Ticks missing from the bag before `s`: a mismatch unless the node was disarmed, and
+  /// the session must be synchronised again.
+  void checkTickGap(const StatusSample& s, Session* session);
+  /// The poses the node fused for tick i; false when the recording of poses ended before them
+  /// (the replay stops). Falls back to the recorded estimate when they are missing (kAuto).
+  bool fuseTickPoses(std::size_t i, Session* session);
+  JoyWindow locateTickJoys(const StatusSample& s, const Session& session);
+  /// Before the session is in sync: whether tick `s` can start it (a fresh supervisor with the
+  /// node's last joystick reading); false skips the tick.
+  bool synchronise(const StatusSample& s, JoyWindow* joys, Session* session);
+  /// In sync: whether the tick can be stepped with the joystick messages the bag has; false
+  /// (disarmed, messages missing) skips it until the next sync.
+  bool joysInSync(const StatusSample& s, const JoyWindow& joys, Session* session);
+  void feedTickJoys(const StatusSample& s, const JoyWindow& joys, Session* session);
+  void stepAndCompare(std::size_t i, Session* session, const ReplayRowCallback& on_row);
+  void compareTick(const StatusSample& s, bool estimate);
+  /// Notes on what the node dropped, the state source, the cmd_vel check, the summary.
+  void finish();
+
   bool fusePoses(const StatusSample& s, NodeMirror* mirror, SessionInputs* in,
                  std::string* problem);
   /// Each recorded cmd_vel against the replayed Twists within cmd_match_window_s.
-  void checkCmdVel(const std::vector<std::pair<ros::Time, geometry_msgs::Twist>>& replayed,
-                   const std::vector<ReplayMismatch>& where, ReplayComparison* cmp) const;
+  void checkCmdVel();
+  void mismatch(const std::string& field, const std::string& recorded, const std::string& replayed,
+                std::uint32_t tick, double stamp_s);
+  void skip(const StatusSample& s, const std::string& reason, Session* session);
+  void flushSkipped(Session* session);
+  /// The recording of `topic` ended before an input of tick i: it and the later ones are not
+  /// replayed.
+  void endOfRecording(std::size_t i, const std::string& topic);
+
+  const ReplayOptions& options_;
+  const RecordedBag& bag_;
+  const ReplayConfigs& configs_;
+  ReplayReport& report_;
+  ReplayComparison& cmp_;
+  std::vector<std::string>& notes_;
+  FlightAnalyzer analyzer_;
+
+  std::vector<std::pair<ros::Time, geometry_msgs::Twist>> replayed_cmds_;
+  std::vector<ReplayMismatch> replayed_where_;  ///< Row identity of each replayed_cmds_ entry.
+  long index_ = 0;                              ///< Rows so far.
+  double first_stamp_ = std::numeric_limits<double>::quiet_NaN();
+  std::size_t truth_i_ = 0;
+  std::vector<std::string> sources_;  ///< State source per session.
+  bool tick_mismatch_ = false;        ///< The current tick differs.
+  bool recording_ended_ = false;
+  ReplayRow row_;
+
+  long dropped_by_node_poses_ = 0;
+  long dropped_by_node_joys_ = 0;
+  long recorder_lost_joys_ = 0;  ///< Older joy messages of a tick the bag lacks.
 };
+
+void RecordedReplay::run(const ReplayRowCallback& on_row) {
+  cmp_.has_recording = true;
+  long session = 0;
+  for (std::size_t k = 0; k < bag_.statuses.size() && !recording_ended_;) {
+    const std::size_t end = sessionEnd(k);
+    if (session++ > 0) {
+      notes_.push_back("the node restarted (tick counter back to " +
+                       std::to_string(bag_.statuses[k].tick) + ") at stamp " +
+                       num(bag_.statuses[k].stamp.toSec()) + ": a new session from fresh objects");
+    }
+    replaySession(k, end, on_row);
+    k = end;
+  }
+  finish();
+}
+
+std::size_t RecordedReplay::sessionEnd(std::size_t k) const {
+  std::size_t end = k + 1;
+  while (end < bag_.statuses.size() &&
+         tickContinues(bag_.statuses[end - 1].tick, bag_.statuses[end].tick)) {
+    ++end;
+  }
+  return end;
+}
+
+bool RecordedReplay::estimatorReplayable(std::size_t k, std::size_t end) {
+  if (options_.state_source != ReplayOptions::StateSource::kAuto) {
+    return options_.state_source == ReplayOptions::StateSource::kEstimator;
+  }
+  std::size_t f = k;
+  while (f < end && bag_.statuses[f].poses_fused == 0) ++f;
+  if (f == end) return true;
+  const StatusSample& sf = bag_.statuses[f];
+  const long last = locateSeq(bag_.poses, sf.pose_seq, 0, sf.bag_time);
+  const long first = last - static_cast<long>(sf.poses_fused) + 1;
+  if (last >= 0 && first >= 0 && seqContiguous(bag_.poses, first, last)) return true;
+  notes_.push_back("the bag lacks poses the node fused by tick " + std::to_string(sf.tick) +
+                   " (the recorder started after the mocap): the rectifier is replayed on the "
+                   "estimate the node recorded, and the estimator's parameters are not checked");
+  return false;
+}
+
+void RecordedReplay::replaySession(std::size_t k, std::size_t end,
+                                   const ReplayRowCallback& on_row) {
+  Session session(configs_.at(bag_.statuses[k].bag_time));
+  session.use_estimator = estimatorReplayable(k, end);
+  for (std::size_t i = k; i < end; ++i) {
+    const StatusSample& s = bag_.statuses[i];
+    tick_mismatch_ = false;
+    checkTickGap(s, &session);
+    if (!fuseTickPoses(i, &session)) break;
+    JoyWindow joys = locateTickJoys(s, session);
+    if (joys.count > 0 && joys.last < 0 && pastRecordingEnd(bag_.joys, s.bag_time)) {
+      endOfRecording(i, options_.joy_topic);
+      break;
+    }
+    const bool steps =
+        session.synced ? joysInSync(s, joys, &session) : synchronise(s, &joys, &session);
+    if (!steps) continue;
+    feedTickJoys(s, joys, &session);
+    stepAndCompare(i, &session, on_row);
+  }
+  flushSkipped(&session);
+  sources_.push_back(session.use_estimator ? "estimator" : "recorded");
+}
+
+void RecordedReplay::checkTickGap(const StatusSample& s, Session* session) {
+  if (session->synced && s.tick != session->previous_tick + 1) {
+    if (static_cast<FlightMode>(s.mode) != FlightMode::kDisarmed) {
+      mismatch(
+          "ticks", "tick " + std::to_string(s.tick),
+          "tick " + std::to_string(session->previous_tick + 1) + " (ticks missing from the bag)",
+          s.tick, s.stamp.toSec());
+      ++cmp_.ticks_mismatched;
+    }
+    notes_.push_back("ticks " + std::to_string(session->previous_tick + 1) + ".." +
+                     std::to_string(s.tick - 1) + " are not in the bag");
+    session->synced = false;
+  }
+  session->previous_tick = s.tick;
+}
+
+bool RecordedReplay::fuseTickPoses(std::size_t i, Session* session) {
+  // By the node's count, whether synchronised or not (the estimator needs them all).
+  if (!session->use_estimator) return true;
+  const StatusSample& s = bag_.statuses[i];
+  std::string problem;
+  if (fusePoses(s, &session->mirror, &session->in, &problem)) return true;
+  if (options_.state_source != ReplayOptions::StateSource::kEstimator) {
+    session->use_estimator = false;
+    notes_.push_back(problem +
+                     ": from there on the rectifier is replayed on the estimate the node "
+                     "recorded");
+    return true;
+  }
+  if (pastRecordingEnd(bag_.poses, s.bag_time)) {
+    endOfRecording(i, options_.pose_topic);
+    return false;
+  }
+  mismatch("inputs.pose", problem, "--state-source estimator", s.tick, s.stamp.toSec());
+  return true;
+}
+
+JoyWindow RecordedReplay::locateTickJoys(const StatusSample& s, const Session& session) {
+  // A publisher with a queue of 1 drops messages per subscriber under load, so the node and
+  // the recorder may each miss some; the command depends on the newest (the latest reading)
+  // and on the buttons OR-ed over the others.
+  const SessionInputs& in = session.in;
+  JoyWindow w;
+  w.count = s.joy_received_this_tick;
+  w.first = in.joy_cursor + 1;
+  w.last = in.joy_cursor;
+  if (w.count > 0) {
+    w.last = locateSeq(bag_.joys, s.joy_seq, session.synced ? in.joy_cursor + 1 : 0, s.bag_time);
+    w.ok = w.last >= 0;
+    if (w.ok) {
+      w.first = w.last;
+      long count = 1;
+      const bool bounded = session.synced && in.joys_mirrored > 0;
+      while (count < w.count && w.first - 1 > (session.synced ? in.joy_cursor : -1) &&
+             seqAfter(bag_.joys[w.first - 1].seq, bag_.joys[w.first].seq) &&
+             (!bounded || seqAfter(in.last_joy_seq, bag_.joys[w.first - 1].seq))) {
+        --w.first;
+        ++count;
+      }
+      recorder_lost_joys_ += w.count - count;
+    }
+  }
+  if (session.synced && s.joy_received - in.joys_mirrored != s.joy_received_this_tick) {
+    w.ok = false;
+  }
+  return w;
+}
+
+bool RecordedReplay::synchronise(const StatusSample& s, JoyWindow* joys, Session* session) {
+  const FlightMode recorded_mode = static_cast<FlightMode>(s.mode);
+  if (s.tick != 0 && recorded_mode != FlightMode::kDisarmed) {
+    skip(s,
+         std::string("the node was ") + toString(recorded_mode) +
+             " and its state cannot be rebuilt before it is seen disarmed",
+         session);
+    return false;
+  }
+  if (!joys->ok) {
+    skip(s, "joystick messages the node received then are not in the bag", session);
+    return false;
+  }
+  // A DISARMED tick of a running node: a fresh supervisor given the node's latest valid
+  // joystick reading from before this tick (for the arm button's edge).
+  const JoystickMapping& mapping = session->config.joystick;
+  long preroll = -1;
+  // Counted modulo 2^32, as the node's counter wraps.
+  const std::uint32_t earlier = s.joy_received - static_cast<std::uint32_t>(joys->count);
+  if (s.tick != 0 && earlier > 0) {
+    long j = joys->count > 0 ? joys->first - 1 : locateSeq(bag_.joys, s.joy_seq, 0, s.bag_time);
+    for (std::uint32_t n = 0; j >= 0 && n < earlier; --j, ++n) {
+      if (mapJoystick(mapping, bag_.joys[j].axes, bag_.joys[j].buttons).valid) {
+        preroll = j;
+        break;
+      }
+    }
+    if (preroll < 0) {
+      skip(s, "the joystick messages the node had before are not in the bag", session);
+      return false;
+    }
+  }
+  flushSkipped(session);
+  if (s.tick != 0) {
+    session->mirror.resetSupervisor();
+    if (preroll >= 0) {
+      const JoySample& p = bag_.joys[preroll];
+      session->mirror.preRoll(s.stamp, mapJoystick(mapping, p.axes, p.buttons),
+                              s.joy_receive_stamp);
+    }
+    session->mirror.setJoyReceiveTime(s.joy_receive_stamp);
+  }
+  if (joys->count == 0 && s.joy_received > 0) {
+    const long at = locateSeq(bag_.joys, s.joy_seq, 0, s.bag_time);
+    if (at >= 0) joys->last = at;
+  }
+  session->in.joy_cursor = joys->first - 1;
+  session->synced = true;
+  return true;
+}
+
+bool RecordedReplay::joysInSync(const StatusSample& s, const JoyWindow& joys, Session* session) {
+  if (joys.ok) return true;
+  if (static_cast<FlightMode>(s.mode) == FlightMode::kDisarmed) {
+    // Nothing flies on it; rebuild the state at the next disarmed tick that can be.
+    session->synced = false;
+    skip(s, "joystick messages the node received then are not in the bag", session);
+    if (joys.last >= 0) session->in.joy_cursor = std::max(session->in.joy_cursor, joys.last);
+    return false;
+  }
+  mismatch("inputs.joy",
+           std::to_string(joys.count) + " joy message(s) up to seq " + std::to_string(s.joy_seq),
+           "its newest is not in the bag", s.tick, s.stamp.toSec());
+  return true;
+}
+
+void RecordedReplay::feedTickJoys(const StatusSample& s, const JoyWindow& joys, Session* session) {
+  SessionInputs& in = session->in;
+  if (joys.count > 0 && joys.last >= 0) {
+    if (in.joys_mirrored > 0 && joys.first > in.joy_cursor + 1) {
+      dropped_by_node_joys_ += joys.first - in.joy_cursor - 1;
+    }
+    for (long j = std::max(joys.first, in.joy_cursor + 1); j <= joys.last; ++j) {
+      session->mirror.receiveJoy(bag_.joys[j], s.joy_receive_stamp);
+    }
+  }
+  if (joys.last >= 0) in.joy_cursor = std::max(in.joy_cursor, joys.last);
+  in.joys_mirrored = s.joy_received;
+  in.last_joy_seq = s.joy_seq;
+}
+
+void RecordedReplay::stepAndCompare(std::size_t i, Session* session,
+                                    const ReplayRowCallback& on_row) {
+  const StatusSample& s = bag_.statuses[i];
+  const GivenEstimate recorded{s.estimator_initialized, s.pose_age_s, s.state};
+  session->mirror.step(s.stamp, session->use_estimator ? nullptr : &recorded, s.link, s.sources,
+                       &row_);
+  if (!std::isfinite(first_stamp_)) first_stamp_ = row_.stamp_s;
+  row_.index = index_;
+  row_.tick = s.tick;
+  row_.t_s = row_.stamp_s - first_stamp_;
+  while (truth_i_ + 1 < bag_.truth.size() && bag_.truth[truth_i_ + 1].stamp_s <= row_.stamp_s) {
+    ++truth_i_;
+  }
+  row_.has_truth = !bag_.truth.empty() && bag_.truth[truth_i_].stamp_s <= row_.stamp_s;
+  if (row_.has_truth) row_.truth_position_m = bag_.truth[truth_i_].position_m;
+
+  compareTick(s, session->use_estimator);
+  ++cmp_.ticks_compared;
+  if (tick_mismatch_) ++cmp_.ticks_mismatched;
+  row_.matches = tick_mismatch_ ? 0 : 1;
+  if (static_cast<FlightMode>(s.mode) == FlightMode::kArmed) {
+    cmp_.has_recorded_expertise = true;
+    cmp_.recorded_expertise = s.expertise;
+  }
+
+  replayed_cmds_.emplace_back(s.bag_time, toTwist(row_.command, session->config.trim));
+  ReplayMismatch where;
+  where.index = index_;
+  where.tick = s.tick;
+  where.stamp_s = s.stamp.toSec();
+  where.t_s = row_.t_s;
+  replayed_where_.push_back(where);
+  analyzer_.add(row_);
+  if (on_row) on_row(row_);
+  ++index_;
+  if ((i & 255) == 0) {
+    options_.reportProgress(0.5 + 0.5 * static_cast<double>(i) / bag_.statuses.size());
+  }
+}
+
+void RecordedReplay::compareTick(const StatusSample& s, bool estimate) {
+  // The estimate (when re-run), the mode, the command; bit for bit.
+  const std::uint32_t tick = s.tick;
+  const double stamp = s.stamp.toSec();
+  if (estimate) {
+    if (row_.estimator_initialized != s.estimator_initialized) {
+      mismatch("state.initialized", s.estimator_initialized ? "true" : "false",
+               row_.estimator_initialized ? "true" : "false", tick, stamp);
+    }
+    const double rec[8] = {s.state.position_m.x(),   s.state.position_m.y(),
+                           s.state.position_m.z(),   s.state.velocity_mps.x(),
+                           s.state.velocity_mps.y(), s.state.velocity_mps.z(),
+                           s.state.yaw_rad,          s.state.tilt_rad};
+    const double rep[8] = {row_.state.position_m.x(),   row_.state.position_m.y(),
+                           row_.state.position_m.z(),   row_.state.velocity_mps.x(),
+                           row_.state.velocity_mps.y(), row_.state.velocity_mps.z(),
+                           row_.state.yaw_rad,          row_.state.tilt_rad};
+    static const char* const kStateFields[8] = {"state.position_m.x",   "state.position_m.y",
+                                                "state.position_m.z",   "state.velocity_mps.x",
+                                                "state.velocity_mps.y", "state.velocity_mps.z",
+                                                "state.yaw_rad",        "state.tilt_rad"};
+    for (int f = 0; f < 8; ++f) {
+      if (!sameBits(rec[f], rep[f]))
+        mismatch(kStateFields[f], num(rec[f]), num(rep[f]), tick, stamp);
+    }
+  }
+  if (static_cast<std::uint8_t>(row_.mode) != s.mode) {
+    mismatch("mode", modeName(s.mode), toString(row_.mode), tick, stamp);
+  }
+  const double crec[4] = {s.command.roll_rad, s.command.pitch_rad, s.command.yaw_rate_radps,
+                          s.command.thrust_pwm};
+  const double crep[4] = {row_.command.roll_rad, row_.command.pitch_rad,
+                          row_.command.yaw_rate_radps, row_.command.thrust_pwm};
+  static const char* const kCommandFields[4] = {"command.roll_rad", "command.pitch_rad",
+                                                "command.yaw_rate_radps", "command.thrust_pwm"};
+  for (int f = 0; f < 4; ++f) {
+    if (!sameBits(crec[f], crep[f]))
+      mismatch(kCommandFields[f], num(crec[f]), num(crep[f]), tick, stamp);
+  }
+}
+
+void RecordedReplay::finish() {
+  if (recorder_lost_joys_ > 0) {
+    notes_.push_back("the bag lacks " + std::to_string(recorder_lost_joys_) +
+                     " joy message(s) the node received together with a newer one (dropped by "
+                     "the publisher's queue towards the recorder); the node OR-ed their buttons, "
+                     "the replay ORs those it has");
+  }
+  if (dropped_by_node_poses_ > 0 || dropped_by_node_joys_ > 0) {
+    notes_.push_back("the node's subscriber queues dropped " +
+                     std::to_string(dropped_by_node_poses_) + " pose and " +
+                     std::to_string(dropped_by_node_joys_) +
+                     " joy message(s) that are in the bag (it was stalled, or the publisher's "
+                     "queue dropped them); the replay skips the same");
+  }
+  report_.state_source = sources_.empty() ? "none" : sources_.front();
+  for (const std::string& s : sources_) {
+    if (s != report_.state_source) report_.state_source = "mixed (per session)";
+  }
+  checkCmdVel();
+  if (cmp_.ticks_compared == 0) {
+    cmp_.message = "no recorded tick could be replayed";
+  } else {
+    cmp_.message = cmp_.has_mismatch ? "mismatch" : "reproduced bit for bit";
+  }
+  report_.summary = analyzer_.summary();
+}
+
+void RecordedReplay::mismatch(const std::string& field, const std::string& recorded,
+                              const std::string& replayed, std::uint32_t tick, double stamp_s) {
+  tick_mismatch_ = true;
+  if (cmp_.has_mismatch) return;
+  cmp_.has_mismatch = true;
+  cmp_.first.index = index_;
+  cmp_.first.tick = tick;
+  cmp_.first.stamp_s = stamp_s;
+  cmp_.first.t_s = std::isfinite(first_stamp_) ? stamp_s - first_stamp_ : 0.0;
+  cmp_.first.field = field;
+  cmp_.first.recorded = recorded;
+  cmp_.first.replayed = replayed;
+}
+
+void RecordedReplay::skip(const StatusSample& s, const std::string& reason, Session* session) {
+  if (session->skipped == 0) {
+    session->skipped_from = s.tick;
+    session->skip_reason = reason;
+  }
+  ++session->skipped;
+}
+
+void RecordedReplay::flushSkipped(Session* session) {
+  if (session->skipped == 0) return;
+  notes_.push_back(std::to_string(session->skipped) + " recorded tick(s) from tick " +
+                   std::to_string(session->skipped_from) + " skipped: " + session->skip_reason);
+  report_.skipped_ticks += session->skipped;
+  session->skipped = 0;
+}
+
+void RecordedReplay::endOfRecording(std::size_t i, const std::string& topic) {
+  recording_ended_ = true;
+  cmp_.ticks_after_recording_end = static_cast<long>(bag_.statuses.size() - i);
+  const double end_s = topic == options_.joy_topic ? bag_.joys.back().bag_time.toSec()
+                                                   : bag_.poses.back().bag_time.toSec();
+  notes_.push_back("the recording of " + topic + " ends (bag time " + num(end_s) +
+                   ") before an input of tick " + std::to_string(bag_.statuses[i].tick) +
+                   ": the last " + std::to_string(cmp_.ticks_after_recording_end) +
+                   " recorded tick(s) cannot be checked (a recording stopped while the node "
+                   "ran), and are not replayed");
+}
 
 bool RecordedReplay::fusePoses(const StatusSample& s, NodeMirror* mirror, SessionInputs* in,
                                std::string* problem) {
-  if (s.poses_fused < in->poses_mirrored) {
+  if (seqAfter(s.poses_fused, in->poses_mirrored)) {
     *problem = "the node's pose counter went back at tick " + std::to_string(s.tick);
     in->poses_mirrored = s.poses_fused;
     return false;
   }
   const long n = static_cast<long>(s.poses_fused - in->poses_mirrored);
   if (n == 0) return true;
-  const long last = locateSeq(bag.poses, s.pose_seq, in->pose_cursor + 1, s.bag_time);
+  const long last = locateSeq(bag_.poses, s.pose_seq, in->pose_cursor + 1, s.bag_time);
   const long first = last - n + 1;
-  if (last < 0 || first < 0 || first <= in->pose_cursor || !seqContiguous(bag.poses, first, last)) {
+  if (last < 0 || first < 0 || first <= in->pose_cursor ||
+      !seqContiguous(bag_.poses, first, last)) {
     *problem = "the bag lacks pose(s) the node fused at tick " + std::to_string(s.tick) +
                " (up to seq " + std::to_string(s.pose_seq) + ")";
     in->poses_mirrored = s.poses_fused;
@@ -184,344 +652,34 @@ bool RecordedReplay::fusePoses(const StatusSample& s, NodeMirror* mirror, Sessio
   // More poses in the bag than the node fused: its subscriber queue dropped the oldest ones
   // while it was stalled, as roscpp does; skip the same.
   if (in->poses_mirrored > 0 && first > in->pose_cursor + 1) {
-    dropped_by_node_poses += first - in->pose_cursor - 1;
+    dropped_by_node_poses_ += first - in->pose_cursor - 1;
   }
-  for (long j = first; j <= last; ++j) mirror->fusePose(bag.poses[j], s.stamp);
+  for (long j = first; j <= last; ++j) mirror->fusePose(bag_.poses[j], s.stamp);
   in->pose_cursor = last;
   in->poses_mirrored = s.poses_fused;
   return true;
 }
 
-void RecordedReplay::run(const ReplayRowCallback& on_row, ReplayReport* report) {
-  ReplayComparison& cmp = report->comparison;
-  cmp.has_recording = true;
-  const std::vector<NamedBarrier>& barriers0 = configs.first().rectifier.barriers;
-  std::vector<std::string> names;
-  for (const NamedBarrier& b : barriers0) names.push_back(b.name);
-  FlightAnalyzer analyzer(names, bag.truth.empty() ? std::vector<NamedBarrier>() : barriers0);
-
-  std::vector<std::pair<ros::Time, geometry_msgs::Twist>> replayed_cmds;
-  std::vector<ReplayMismatch> replayed_where;  // row identity of each replayed_cmds entry
-  long index = 0;
-  double first_stamp = std::numeric_limits<double>::quiet_NaN();
-  std::size_t truth_i = 0;
-  std::vector<std::string> sources;
-  bool tick_mismatch = false;
-  ReplayRow row;
-
-  auto mismatch = [&](const std::string& field, const std::string& recorded,
-                      const std::string& replayed, std::uint32_t tick, double stamp_s) {
-    tick_mismatch = true;
-    if (cmp.has_mismatch) return;
-    cmp.has_mismatch = true;
-    cmp.first.index = index;
-    cmp.first.tick = tick;
-    cmp.first.stamp_s = stamp_s;
-    cmp.first.t_s = std::isfinite(first_stamp) ? stamp_s - first_stamp : 0.0;
-    cmp.first.field = field;
-    cmp.first.recorded = recorded;
-    cmp.first.replayed = replayed;
-  };
-
-  std::size_t k = 0;
-  long session = 0;
-  while (k < bag.statuses.size()) {
-    std::size_t end = k + 1;
-    while (end < bag.statuses.size() && bag.statuses[end].tick > bag.statuses[end - 1].tick) ++end;
-    const NodeConfig& config = configs.at(bag.statuses[k].bag_time);
-    if (session > 0) {
-      notes.push_back("the node restarted (tick counter back to " +
-                      std::to_string(bag.statuses[k].tick) + ") at stamp " +
-                      num(bag.statuses[k].stamp.toSec()) + ": a new session from fresh objects");
-    }
-    ++session;
-    NodeMirror mirror(config);
-    SessionInputs in;
-
-    // The estimator can be re-run if the bag has every pose the node fused up to the first
-    // tick that fused any.
-    bool use_estimator = options.state_source != ReplayOptions::StateSource::kRecorded;
-    if (options.state_source == ReplayOptions::StateSource::kAuto) {
-      std::size_t f = k;
-      while (f < end && bag.statuses[f].poses_fused == 0) ++f;
-      if (f < end) {
-        const StatusSample& sf = bag.statuses[f];
-        const long last = locateSeq(bag.poses, sf.pose_seq, 0, sf.bag_time);
-        const long first = last - static_cast<long>(sf.poses_fused) + 1;
-        use_estimator = last >= 0 && first >= 0 && seqContiguous(bag.poses, first, last);
-        if (!use_estimator) {
-          notes.push_back(
-              "the bag lacks poses the node fused by tick " + std::to_string(sf.tick) +
-              " (the recorder started after the mocap): the rectifier is replayed on the "
-              "estimate the node recorded, and the estimator's parameters are not checked");
-        }
-      }
-    }
-
-    bool synced = false;
-    std::uint32_t previous_tick = 0;
-    long skipped = 0;
-    std::uint32_t skipped_from = 0;
-    std::string skip_reason;
-    auto skip = [&](const StatusSample& s, const std::string& reason) {
-      if (skipped == 0) {
-        skipped_from = s.tick;
-        skip_reason = reason;
-      }
-      ++skipped;
-    };
-    auto flushSkipped = [&]() {
-      if (skipped == 0) return;
-      notes.push_back(std::to_string(skipped) + " recorded tick(s) from tick " +
-                      std::to_string(skipped_from) + " skipped: " + skip_reason);
-      report->skipped_ticks += skipped;
-      skipped = 0;
-    };
-
-    for (std::size_t i = k; i < end; ++i) {
-      const StatusSample& s = bag.statuses[i];
-      const FlightMode recorded_mode = static_cast<FlightMode>(s.mode);
-      const bool disarmed = recorded_mode == FlightMode::kDisarmed;
-      tick_mismatch = false;
-      if (synced && s.tick != previous_tick + 1) {
-        if (!disarmed) {
-          mismatch("ticks", "tick " + std::to_string(s.tick),
-                   "tick " + std::to_string(previous_tick + 1) + " (ticks missing from the bag)",
-                   s.tick, s.stamp.toSec());
-          ++cmp.ticks_mismatched;
-        }
-        notes.push_back("ticks " + std::to_string(previous_tick + 1) + ".." +
-                        std::to_string(s.tick - 1) + " are not in the bag");
-        synced = false;
-      }
-      previous_tick = s.tick;
-
-      // Poses: by the node's count, whether synchronised or not (the estimator needs them all).
-      if (use_estimator) {
-        std::string problem;
-        if (!fusePoses(s, &mirror, &in, &problem)) {
-          if (options.state_source == ReplayOptions::StateSource::kEstimator) {
-            mismatch("inputs.pose", problem, "--state-source estimator", s.tick, s.stamp.toSec());
-          } else {
-            use_estimator = false;
-            notes.push_back(problem +
-                            ": from there on the rectifier is replayed on the "
-                            "estimate the node recorded");
-          }
-        }
-      }
-
-      // This tick's joystick messages: the joy_received_this_tick ones the node got since the
-      // previous tick, the newest with header.seq joy_seq. A publisher with a queue of 1 drops
-      // messages per subscriber under load, so the node and the recorder may each miss some;
-      // the command depends on the newest (the latest reading) and on the buttons OR-ed over
-      // the others.
-      const long m = s.joy_received_this_tick;
-      long first = in.joy_cursor + 1, last = in.joy_cursor;
-      bool joy_ok = true;  // the newest is in the bag (and the node's counters agree)
-      if (m > 0) {
-        last = locateSeq(bag.joys, s.joy_seq, synced ? in.joy_cursor + 1 : 0, s.bag_time);
-        joy_ok = last >= 0;
-        if (joy_ok) {
-          first = last;
-          long count = 1;
-          const bool bounded = synced && in.joys_mirrored > 0;
-          while (count < m && first - 1 > (synced ? in.joy_cursor : -1) &&
-                 bag.joys[first - 1].seq < bag.joys[first].seq &&
-                 (!bounded || bag.joys[first - 1].seq > in.last_joy_seq)) {
-            --first;
-            ++count;
-          }
-          recorder_lost_joys += m - count;
-        }
-      }
-      if (synced && s.joy_received - in.joys_mirrored != s.joy_received_this_tick) joy_ok = false;
-
-      if (!synced) {
-        if (s.tick != 0 && !disarmed) {
-          skip(s, std::string("the node was ") + toString(recorded_mode) +
-                      " and its state cannot be rebuilt before it is seen disarmed");
-          continue;
-        }
-        if (!joy_ok) {
-          skip(s, "joystick messages the node received then are not in the bag");
-          continue;
-        }
-        // A DISARMED tick of a running node: a fresh supervisor given the node's latest valid
-        // joystick reading from before this tick (for the arm button's edge).
-        long preroll = -1;
-        const long earlier = static_cast<long>(s.joy_received) - m;
-        if (s.tick != 0 && earlier > 0) {
-          long j = m > 0 ? first - 1 : locateSeq(bag.joys, s.joy_seq, 0, s.bag_time);
-          for (long n = 0; j >= 0 && n < earlier; --j, ++n) {
-            const JoystickReading r =
-                mapJoystick(config.joystick, bag.joys[j].axes, bag.joys[j].buttons);
-            if (r.valid) {
-              preroll = j;
-              break;
-            }
-          }
-          if (preroll < 0) {
-            skip(s, "the joystick messages the node had before are not in the bag");
-            continue;
-          }
-        }
-        flushSkipped();
-        if (s.tick != 0) {
-          mirror.resetSupervisor();
-          if (preroll >= 0) {
-            const JoySample& p = bag.joys[preroll];
-            mirror.preRoll(s.stamp, mapJoystick(config.joystick, p.axes, p.buttons),
-                           s.joy_receive_stamp);
-          }
-          mirror.setJoyReceiveTime(s.joy_receive_stamp);
-        }
-        if (m == 0 && s.joy_received > 0) {
-          const long at = locateSeq(bag.joys, s.joy_seq, 0, s.bag_time);
-          if (at >= 0) last = at;
-        }
-        in.joy_cursor = first - 1;
-        synced = true;
-      } else if (!joy_ok) {
-        if (disarmed) {
-          // Nothing flies on it; rebuild the state at the next disarmed tick that can be.
-          synced = false;
-          skip(s, "joystick messages the node received then are not in the bag");
-          if (last >= 0) in.joy_cursor = std::max(in.joy_cursor, last);
-          continue;
-        }
-        mismatch("inputs.joy",
-                 std::to_string(m) + " joy message(s) up to seq " + std::to_string(s.joy_seq),
-                 "its newest is not in the bag", s.tick, s.stamp.toSec());
-      }
-      if (m > 0 && last >= 0) {
-        if (in.joys_mirrored > 0 && first > in.joy_cursor + 1) {
-          dropped_by_node_joys += first - in.joy_cursor - 1;
-        }
-        for (long j = std::max(first, in.joy_cursor + 1); j <= last; ++j) {
-          mirror.receiveJoy(bag.joys[j], s.joy_receive_stamp);
-        }
-      }
-      if (last >= 0) in.joy_cursor = std::max(in.joy_cursor, last);
-      in.joys_mirrored = s.joy_received;
-      in.last_joy_seq = s.joy_seq;
-
-      const GivenEstimate recorded{s.estimator_initialized, s.pose_age_s, s.state};
-      mirror.step(s.stamp, use_estimator ? nullptr : &recorded, s.link, s.sources, &row);
-      if (!std::isfinite(first_stamp)) first_stamp = row.stamp_s;
-      row.index = index;
-      row.tick = s.tick;
-      row.t_s = row.stamp_s - first_stamp;
-      while (truth_i + 1 < bag.truth.size() && bag.truth[truth_i + 1].stamp_s <= row.stamp_s)
-        ++truth_i;
-      row.has_truth = !bag.truth.empty() && bag.truth[truth_i].stamp_s <= row.stamp_s;
-      if (row.has_truth) row.truth_position_m = bag.truth[truth_i].position_m;
-
-      // Compare: the estimate (when re-run), the mode, the command.
-      const std::uint32_t tick = s.tick;
-      const double stamp = s.stamp.toSec();
-      if (use_estimator) {
-        if (row.estimator_initialized != s.estimator_initialized) {
-          mismatch("state.initialized", s.estimator_initialized ? "true" : "false",
-                   row.estimator_initialized ? "true" : "false", tick, stamp);
-        }
-        const double rec[8] = {s.state.position_m.x(),   s.state.position_m.y(),
-                               s.state.position_m.z(),   s.state.velocity_mps.x(),
-                               s.state.velocity_mps.y(), s.state.velocity_mps.z(),
-                               s.state.yaw_rad,          s.state.tilt_rad};
-        const double rep[8] = {row.state.position_m.x(),   row.state.position_m.y(),
-                               row.state.position_m.z(),   row.state.velocity_mps.x(),
-                               row.state.velocity_mps.y(), row.state.velocity_mps.z(),
-                               row.state.yaw_rad,          row.state.tilt_rad};
-        static const char* const kStateFields[8] = {"state.position_m.x",   "state.position_m.y",
-                                                    "state.position_m.z",   "state.velocity_mps.x",
-                                                    "state.velocity_mps.y", "state.velocity_mps.z",
-                                                    "state.yaw_rad",        "state.tilt_rad"};
-        for (int f = 0; f < 8; ++f) {
-          if (!sameBits(rec[f], rep[f])) {
-            mismatch(kStateFields[f], num(rec[f]), num(rep[f]), tick, stamp);
-          }
-        }
-      }
-      if (static_cast<std::uint8_t>(row.mode) != s.mode) {
-        mismatch("mode", modeName(s.mode), toString(row.mode), tick, stamp);
-      }
-      const double crec[4] = {s.command.roll_rad, s.command.pitch_rad, s.command.yaw_rate_radps,
-                              s.command.thrust_pwm};
-      const double crep[4] = {row.command.roll_rad, row.command.pitch_rad,
-                              row.command.yaw_rate_radps, row.command.thrust_pwm};
-      static const char* const kCommandFields[4] = {"command.roll_rad", "command.pitch_rad",
-                                                    "command.yaw_rate_radps", "command.thrust_pwm"};
-      for (int f = 0; f < 4; ++f) {
-        if (!sameBits(crec[f], crep[f])) {
-          mismatch(kCommandFields[f], num(crec[f]), num(crep[f]), tick, stamp);
-        }
-      }
-      ++cmp.ticks_compared;
-      if (tick_mismatch) ++cmp.ticks_mismatched;
-      row.matches = tick_mismatch ? 0 : 1;
-      if (recorded_mode == FlightMode::kArmed) {
-        cmp.has_recorded_expertise = true;
-        cmp.recorded_expertise = s.expertise;
-      }
-
-      replayed_cmds.emplace_back(s.bag_time, toTwist(row.command, config.trim));
-      ReplayMismatch where;
-      where.index = index;
-      where.tick = tick;
-      where.stamp_s = stamp;
-      where.t_s = row.t_s;
-      replayed_where.push_back(where);
-      analyzer.add(row);
-      if (on_row) on_row(row);
-      ++index;
-      if ((i & 255) == 0)
-        options.reportProgress(0.5 + 0.5 * static_cast<double>(i) / bag.statuses.size());
-    }
-    flushSkipped();
-    sources.push_back(use_estimator ? "estimator" : "recorded");
-    k = end;
-  }
-  if (recorder_lost_joys > 0) {
-    notes.push_back("the bag lacks " + std::to_string(recorder_lost_joys) +
-                    " joy message(s) the node received together with a newer one (dropped by "
-                    "the publisher's queue towards the recorder); the node OR-ed their buttons, "
-                    "the replay ORs those it has");
-  }
-  if (dropped_by_node_poses > 0 || dropped_by_node_joys > 0) {
-    notes.push_back("the node's subscriber queues dropped " +
-                    std::to_string(dropped_by_node_poses) + " pose and " +
-                    std::to_string(dropped_by_node_joys) +
-                    " joy message(s) that are in the bag (it was stalled, or the publisher's "
-                    "queue dropped them); the replay skips the same");
-  }
-  report->state_source = sources.empty() ? "none" : sources.front();
-  for (const std::string& s : sources) {
-    if (s != report->state_source) report->state_source = "mixed (per session)";
-  }
-  checkCmdVel(replayed_cmds, replayed_where, &cmp);
-  if (cmp.ticks_compared == 0) {
-    cmp.message = "no recorded tick could be replayed";
-  } else {
-    cmp.message = cmp.has_mismatch ? "mismatch" : "reproduced bit for bit";
-  }
-  report->summary = analyzer.summary();
-}
-
-void RecordedReplay::checkCmdVel(
-    const std::vector<std::pair<ros::Time, geometry_msgs::Twist>>& replayed,
-    const std::vector<ReplayMismatch>& where, ReplayComparison* cmp) const {
-  if (replayed.empty() || bag.cmds.empty()) return;
-  const double w = options.cmd_match_window_s;
+void RecordedReplay::checkCmdVel() {
+  const std::vector<std::pair<ros::Time, geometry_msgs::Twist>>& replayed = replayed_cmds_;
+  const std::vector<ReplayMismatch>& where = replayed_where_;
+  ReplayComparison* cmp = &cmp_;
+  if (replayed.empty() || bag_.cmds.empty()) return;
+  const double w = options_.cmd_match_window_s;
   const double first = replayed.front().first.toSec();
   const double last = replayed.back().first.toSec();
-  const double exit_gap_s = 2.0 / configs.first().rate_hz;
+  // cmd_vel of a tick is published just before its status; the two travel to the recorder on
+  // connections of their own, which may reorder them by up to about two periods.
+  const double reorder_s = 2.0 / configs_.first().rate_hz;
   const geometry_msgs::Twist zero;
-  for (const CmdSample& c : bag.cmds) {
+  for (const CmdSample& c : bag_.cmds) {
     const double t = c.bag_time.toSec();
-    // cmd_vel of tick k is published just before its status: those of skipped ticks before
-    // the first replayed one are left out.
-    if (t < first - 1e-3 || t > last + w) continue;
+    // Commands of ticks before the first replayed one (skipped, or before the recording of
+    // ~status began) cannot be checked.
+    if (t < first - 1e-3) {
+      ++cmp->cmd_vel_unchecked;
+      continue;
+    }
     // The node's zero thrust on its way out follows its last tick with no tick after it.
     if (sameTwist(c.twist, zero)) {
       const auto next =
@@ -529,12 +687,11 @@ void RecordedReplay::checkCmdVel(
                            [](double v, const std::pair<ros::Time, geometry_msgs::Twist>& a) {
                              return v < a.first.toSec();
                            });
-      if (next == replayed.end() || next->first.toSec() > t + exit_gap_s) {
+      if (next == replayed.end() || next->first.toSec() > t + reorder_s) {
         ++cmp->cmd_vel_exit_zeros;
         continue;
       }
     }
-    ++cmp->cmd_vel_checked;
     auto lo = std::lower_bound(replayed.begin(), replayed.end(), t - w,
                                [](const std::pair<ros::Time, geometry_msgs::Twist>& a, double v) {
                                  return a.first.toSec() < v;
@@ -554,20 +711,32 @@ void RecordedReplay::checkCmdVel(
       }
     }
     if (found) {
+      ++cmp->cmd_vel_checked;
       ++cmp->cmd_vel_matched;
-    } else if (sameTwist(c.twist, zero) && t >= last - exit_gap_s) {
-      // The first exit zeros can reach the recorder before the last tick's status, which
-      // travels on its own connection: a zero within exit_gap_s of the last tick is one too.
-      --cmp->cmd_vel_checked;
+    } else if (t >= last - reorder_s && sameTwist(c.twist, zero)) {
+      // The first exit zeros can reach the recorder before the last tick's status.
       ++cmp->cmd_vel_exit_zeros;
-    } else if (!cmp->has_mismatch) {
-      const auto i = nearest == replayed.end() ? replayed.size() - 1 : nearest - replayed.begin();
-      cmp->has_mismatch = true;
-      cmp->first = where[i];
-      cmp->first.field = "cmd_vel";
-      cmp->first.recorded = twistText(c.twist);
-      cmp->first.replayed = twistText(replayed[i].second) + " (the nearest tick)";
+    } else if (t >= last - reorder_s) {
+      // A command of a tick after the last replayed one (its status is not in the recording,
+      // or the replay stopped where an input's recording ended): it cannot be checked.
+      ++cmp->cmd_vel_unchecked;
+    } else {
+      ++cmp->cmd_vel_checked;
+      if (!cmp->has_mismatch) {
+        const auto i = nearest == replayed.end() ? replayed.size() - 1 : nearest - replayed.begin();
+        cmp->has_mismatch = true;
+        cmp->first = where[i];
+        cmp->first.field = "cmd_vel";
+        cmp->first.recorded = twistText(c.twist);
+        cmp->first.replayed = twistText(replayed[i].second) + " (the nearest tick)";
+      }
     }
+  }
+  if (cmp->cmd_vel_unchecked > 0) {
+    notes_.push_back(std::to_string(cmp->cmd_vel_unchecked) +
+                     " recorded cmd_vel message(s) before the first or after the last replayed "
+                     "tick match no replayed command: commands of ticks whose status is not in "
+                     "the recording (it started or stopped while the node ran), not checked");
   }
 }
 
@@ -576,8 +745,7 @@ void RecordedReplay::checkCmdVel(
 void replayRecordedTicks(const ReplayOptions& options, const RecordedBag& bag,
                          const ReplayConfigs& configs, const ReplayRowCallback& on_row,
                          ReplayReport* report) {
-  RecordedReplay replay{options, bag, configs, report->notes};
-  replay.run(on_row, report);
+  RecordedReplay(options, bag, configs, report).run(on_row);
 }
 
 void replaySynthesisedTicks(const ReplayOptions& options, const RecordedBag& bag,

@@ -92,25 +92,32 @@ struct RecordedBag {
   std::vector<TruthSample> truth;
   std::vector<RecordedConfig> configs;
   long messages_read = 0;
+  /// ~status was recorded with another definition of RectifierStatus than this build's.
+  bool status_from_other_version = false;
+  std::vector<std::string> notes;  ///< What reading skipped or assumed, for people.
 };
 
 /// Reads the topics of `options` from options.bag_path into `bag` (progress up to 0.5). Checks
 /// that the file is a readable, indexed bag, that the required topics (joy, pose) are in it and
-/// that every topic has the expected type and definition (md5). Returns kNone, or the error with
-/// a one-line message in `error` naming the file, topic or option (kMissingFile, kCorruptBag,
+/// that every topic has the expected type and, but for ~status, definition (md5). ~status is
+/// read by field name with the definition each connection carries (RecordedStatusReader), so
+/// that a bag of another version of this package replays too; a status whose definition lacks
+/// what the replay needs is skipped, with a note. Returns kNone, or the error with a one-line
+/// message in `error` naming the file, topic or option (kMissingFile, kCorruptBag,
 /// kMissingTopic, kWrongType).
 ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* bag, std::string* error);
 
 /// False, with "no such file" or "not a regular file" in `why`, unless `path` is a regular file.
 bool isRegularFile(const std::string& path, std::string* why);
 
-/// Walks a format-2.0 bag's records before rosbag reads it: a chunk's records must fit in the
-/// chunk, and every field of every record header and connection header (top level and inside
-/// uncompressed chunks) must fit in its header and hold a '='. A file cut off inside a record
-/// is left to rosbag, which reports it as unindexed. Debian's rosbag (ros::Header::parse) reads
-/// past the end of a header whose field length is corrupt; this check turns such a file into
-/// kCorruptBag. True, or false with what does not fit and where in `why`. Files of other versions
-/// are left to rosbag (true).
+/// Walks a format-2.0 bag's records before rosbag reads it: every record must fit in the file
+/// and a chunk's records in the chunk, a chunk's uncompressed size must be its length (no
+/// compression) or at most 1 GiB, and every field of every record header and connection header
+/// (top level and inside uncompressed chunks) must fit in its header and hold a '='. Debian's
+/// rosbag reads past the end of a header whose field length is corrupt (ros::Header::parse) and
+/// allocates whatever a record's length claims; this check turns such a file, and one cut off
+/// inside a record, into kCorruptBag. True, or false with what does not fit in `why`. Files of
+/// other versions are left to rosbag (true).
 bool bagStructureIsSound(const std::string& path, std::string* why);
 
 /// Bag time differences larger than this between a status and the input it names are not the
@@ -128,6 +135,23 @@ long locateSeq(const std::vector<Sample>& v, std::uint32_t seq, long from, const
     if (v[j].seq == seq && bt >= t - kSeqSearchWindow_s) return j;
   }
   return -1;
+}
+
+/// Whether `b` comes after `a` in a uint32 sequence that wraps at 2^32 (a header.seq, the node's
+/// counters): b − a (mod 2^32) in [1, 2^31).
+inline bool seqAfter(std::uint32_t a, std::uint32_t b) {
+  const std::uint32_t d = b - a;
+  return d != 0 && d < 0x80000000u;
+}
+
+/// Statuses this close to the tick counter's wrap at 2^32 on either side count as one session.
+constexpr std::uint32_t kTickWrapWindow = 1u << 16;
+
+/// Whether the node's tick counter going from `previous` to `next` (statuses may be missing in
+/// between) is the same run of the node: it went up, or it wrapped at 2^32. Anything else is a
+/// restart (the counter starts at 0 again).
+inline bool tickContinues(std::uint32_t previous, std::uint32_t next) {
+  return next > previous || (previous >= 0u - kTickWrapWindow && next < kTickWrapWindow);
 }
 
 /// Whether samples first..last have consecutive header.seq (none of them lost).
