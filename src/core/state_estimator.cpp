@@ -218,13 +218,9 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
   const double r = params_.position_noise_m * params_.position_noise_m;
   const double dt = has_pose_ ? stamp_s - last_stamp_s_ : 0.0;
   if (!has_pose_ || dt > params_.max_gap_s) {
-    // The vehicle may already be moving: after a gap, the coast's velocity is the best prior.
-    if (has_pose_) {
-      Eigen::Vector3d coasted_m = position_m_;
-      coast(last_stamp_s_, stamp_s, &coasted_m, &velocity_mps_);
-    } else {
-      velocity_mps_.setZero();
-    }
+    // A fresh start: a coast that long is no prior (and a node that restarts its filter then
+    // flies the same whatever it flew before the gap).
+    velocity_mps_.setZero();
     position_m_ = position_m;
     input_acceleration_mps2_.setZero();
     for (Eigen::Matrix2d& p : covariance_) {

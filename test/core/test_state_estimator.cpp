@@ -427,12 +427,12 @@ TEST(StateEstimator, GapRestartsTheFilter) {
   ASSERT_TRUE(est.initialized());
   ASSERT_GT(est.predict(0.5).velocity_mps.x(), 0.9);
   // 0.2 s without a pose (max_gap_s = 0.1): the next pose restarts the filter at its position,
-  // the velocity the coast carried (no model input: the last one) its prior.
+  // at rest.
   const Eigen::Vector3d p(0.6, 0.0, 0.8);
   EXPECT_EQ(est.addPose(0.7, p, kLevel), PoseCheck::kAccepted);
   EXPECT_FALSE(est.initialized());
   EXPECT_EQ(est.predict(0.7).position_m, p);
-  EXPECT_LT((est.predict(0.7).velocity_mps - Eigen::Vector3d(1.0, 0.0, 0.0)).norm(), 1e-6);
+  EXPECT_EQ(est.predict(0.7).velocity_mps, Eigen::Vector3d::Zero());
   EXPECT_EQ(est.addPose(0.71, Eigen::Vector3d(0.61, 0.0, 0.8), kLevel), PoseCheck::kAccepted);
   EXPECT_TRUE(est.initialized());
 }
