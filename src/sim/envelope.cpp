@@ -70,6 +70,8 @@ ClosedLoopConfig envelopeFlightConfig(const EnvelopeSpec& spec, int i, Perturbat
   c.pilot.seed = mix(spec.seed, 2 * index + 1);
   c.pilot.profile = pilot.profile;
   c.pilot.script = pilot.script;
+  c.sim.mocap_outages.insert(c.sim.mocap_outages.end(), pilot.mocap_outages.begin(),
+                             pilot.mocap_outages.end());
   c.duration_s = spec.flight_s;
   c.pilot.duration_s = spec.flight_s + 1.0;  // No landing within the flight.
   Perturbation p;

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <numeric>
 #include <random>
 #include <thread>
@@ -10,7 +11,10 @@
 namespace cbf_teleop {
 namespace {
 
-constexpr int kCoordinates = 5;  // Per segment: hold, roll, pitch, thrust, yaw.
+constexpr int kCoordinates = 5;               // Per segment: hold, roll, pitch, thrust, yaw.
+constexpr int kOutageCoordinates = 2;         // Per outage: start, duration (or off).
+constexpr double kOutageOffBelow = 0.2;       // A duration coordinate below this: no outage.
+constexpr double kYawingSlammerMinYaw = 0.5;  // |yaw stick| of the yawing first-generation members.
 
 double uniform01(std::mt19937_64* rng) { return static_cast<double>((*rng)() >> 11) * 0x1.0p-53; }
 
@@ -23,7 +27,11 @@ double gaussian(std::mt19937_64* rng) {
 
 double clamp01(double x) { return std::max(0.0, std::min(1.0, x)); }
 
-std::vector<StickSegment> decode(const std::vector<double>& x, const FalsifierParams& p) {
+int dimension(const FalsifierParams& p) {
+  return kCoordinates * p.segments + kOutageCoordinates * p.outages;
+}
+
+std::vector<StickSegment> decodeScript(const std::vector<double>& x, const FalsifierParams& p) {
   std::vector<StickSegment> script(p.segments);
   for (int i = 0; i < p.segments; ++i) {
     const double* c = &x[kCoordinates * i];
@@ -37,10 +45,28 @@ std::vector<StickSegment> decode(const std::vector<double>& x, const FalsifierPa
   return script;
 }
 
-std::vector<double> bangBangPoint(std::mt19937_64* rng, const FalsifierParams& p) {
-  std::vector<double> x(kCoordinates * p.segments);
+std::vector<MocapOutage> decodeOutages(const std::vector<double>& x, const FalsifierParams& p) {
+  std::vector<MocapOutage> outages;
+  for (int i = 0; i < p.outages; ++i) {
+    const double* c = &x[kCoordinates * p.segments + kOutageCoordinates * i];
+    if (c[1] < kOutageOffBelow) continue;
+    MocapOutage o;
+    o.start_s = kPilotFlightStart_s + p.flight_s * c[0];
+    o.duration_s = p.min_outage_s + (p.max_outage_s - p.min_outage_s) * (c[1] - kOutageOffBelow) /
+                                        (1.0 - kOutageOffBelow);
+    outages.push_back(o);
+  }
+  return outages;
+}
+
+std::vector<double> randomPoint(std::mt19937_64* rng, const FalsifierParams& p, bool yawing) {
+  std::vector<double> x(dimension(p));
   for (int i = 0; i < p.segments; ++i) {
-    const StickSegment s = drawBangBangSegment(rng);
+    StickSegment s = drawBangBangSegment(rng);
+    if (yawing) {
+      const double magnitude = kYawingSlammerMinYaw + (1.0 - kYawingSlammerMinYaw) * uniform01(rng);
+      s.yaw = uniform01(rng) < 0.5 ? -magnitude : magnitude;
+    }
     double* c = &x[kCoordinates * i];
     c[0] = (s.duration_s - kBangBangMinHold_s) / (kBangBangMaxHold_s - kBangBangMinHold_s);
     c[1] = 0.5 * (s.roll + 1.0);
@@ -48,6 +74,7 @@ std::vector<double> bangBangPoint(std::mt19937_64* rng, const FalsifierParams& p
     c[3] = s.thrust;
     c[4] = p.yaw_max > 0.0 ? clamp01(0.5 * (s.yaw / p.yaw_max + 1.0)) : 0.5;
   }
+  for (int d = kCoordinates * p.segments; d < dimension(p); ++d) x[d] = uniform01(rng);
   return x;
 }
 
@@ -85,6 +112,13 @@ std::vector<std::string> FalsifierParams::validate() const {
   }
   if (!in(min_std, 0.0, 0.5)) e.emplace_back("min_std: must be in [0, 0.5]");
   if (!in(yaw_max, 0.0, 1.0)) e.emplace_back("yaw_max: must be in [0, 1]");
+  if (!(outages >= 0 && outages <= 8)) e.emplace_back("outages: must be in [0, 8]");
+  if (!(std::isfinite(min_outage_s) && min_outage_s > 0.0)) {
+    e.emplace_back("min_outage_s: must be > 0");
+  }
+  if (!(in(max_outage_s, min_outage_s, 600.0) && max_outage_s <= flight_s)) {
+    e.emplace_back("max_outage_s: must be in [min_outage_s, flight_s]");
+  }
   if (!(threads >= 1 && threads <= 64)) e.emplace_back("threads: must be in [1, 64]");
   return e;
 }
@@ -101,13 +135,32 @@ FlightScore scoreFlight(const FlightSummary& summary) {
   s.depth_m = std::max(0.0, s.score_m);
   s.crashed = summary.crashed;
   s.crash = summary.crash;
-  if (s.crashed) s.score_m += kCrashScore_m;
   return s;
 }
 
+bool worseFlight(const FlightScore& a, const FlightScore& b) {
+  if (a.crashed != b.crashed) return a.crashed;
+  return a.score_m > b.score_m;
+}
+
+std::string formatFlightScore(const FlightScore& score) {
+  char barrier[160];
+  if (score.barrier.empty()) {
+    std::snprintf(barrier, sizeof(barrier), "no barrier satisfied");
+  } else {
+    std::snprintf(barrier, sizeof(barrier), "%.2f cm %s %s at t = %.2f s",
+                  100.0 * std::fabs(score.score_m), score.score_m > 0.0 ? "outside" : "inside",
+                  score.barrier.c_str(), score.time_s);
+  }
+  if (score.crashed) return "CRASH: " + score.crash + "; deepest " + barrier;
+  return std::string(barrier) + "; no crash";
+}
+
 ClosedLoopConfig scriptedFlight(const ClosedLoopConfig& base,
-                                const std::vector<StickSegment>& script, double flight_s) {
+                                const std::vector<StickSegment>& script, double flight_s,
+                                const std::vector<MocapOutage>& outages) {
   ClosedLoopConfig c = base;
+  c.sim.mocap_outages.insert(c.sim.mocap_outages.end(), outages.begin(), outages.end());
   c.pilot.profile = PilotProfile::kScript;
   c.pilot.script = script;
   c.duration_s = kPilotFlightStart_s + flight_s;
@@ -119,7 +172,7 @@ FalsifierResult falsify(const ClosedLoopConfig& base, const FalsifierParams& par
                         const std::function<void(int, const FlightScore&)>& progress) {
   FalsifierResult result;
   if (!params.validate().empty()) return result;
-  const int dim = kCoordinates * params.segments;
+  const int dim = dimension(params);
   const int per_restart = params.population * params.generations;
   const int restarts = (params.budget + per_restart - 1) / per_restart;
   std::vector<double> best_x;
@@ -131,7 +184,8 @@ FalsifierResult falsify(const ClosedLoopConfig& base, const FalsifierParams& par
     auto work = [&](int first) {
       for (int i = first; i < count; i += params.threads) {
         scores[i] = scoreFlight(
-            runClosedLoop(scriptedFlight(base, decode(population[i], params), params.flight_s)));
+            runClosedLoop(scriptedFlight(base, decodeScript(population[i], params), params.flight_s,
+                                         decodeOutages(population[i], params))));
       }
     };
     std::vector<std::thread> pool;
@@ -150,7 +204,7 @@ FalsifierResult falsify(const ClosedLoopConfig& base, const FalsifierParams& par
       population.assign(count, std::vector<double>());
       for (int i = 0; i < count; ++i) {
         if (g == 0) {
-          population[i] = bangBangPoint(&rng, params);
+          population[i] = randomPoint(&rng, params, i % 2 == 1);
         } else {
           population[i].resize(dim);
           for (int d = 0; d < dim; ++d) {
@@ -164,13 +218,13 @@ FalsifierResult falsify(const ClosedLoopConfig& base, const FalsifierParams& par
       std::vector<int> order(count);
       std::iota(order.begin(), order.end(), 0);
       std::stable_sort(order.begin(), order.end(),
-                       [&](int a, int b) { return scores[a].score_m > scores[b].score_m; });
-      if (scores[order[0]].score_m > restart_best.score_m) {
+                       [&](int a, int b) { return worseFlight(scores[a], scores[b]); });
+      if (restart_best_x.empty() || worseFlight(scores[order[0]], restart_best)) {
         restart_best = scores[order[0]];
         restart_best_x = population[order[0]];
       }
-      if (r == 0 && g == 0) result.first_generation_best_m = scores[order[0]].score_m;
-      if (restart_best.score_m > result.worst.score_m) {
+      if (r == 0 && g == 0) result.first_generation_worst = scores[order[0]];
+      if (best_x.empty() || worseFlight(restart_best, result.worst)) {
         result.worst = restart_best;
         best_x = restart_best_x;
       }
@@ -192,14 +246,15 @@ FalsifierResult falsify(const ClosedLoopConfig& base, const FalsifierParams& par
             std::max(params.min_std, params.smoothing * sd + (1.0 - params.smoothing) * std_dev[d]);
       }
     }
-    result.restart_best_score_m.push_back(restart_best.score_m);
+    result.restart_worst.push_back(restart_best);
     ++result.restarts;
   }
 
-  result.worst_script = decode(best_x, params);
+  result.worst_script = decodeScript(best_x, params);
+  result.worst_outages = decodeOutages(best_x, params);
   // Fly the worst once more to see where it was.
   const double when = result.worst.time_s;
-  runClosedLoop(scriptedFlight(base, result.worst_script, params.flight_s),
+  runClosedLoop(scriptedFlight(base, result.worst_script, params.flight_s, result.worst_outages),
                 [&](const ClosedLoopStep& step) {
                   if (std::fabs(step.t_s - when) < 1e-9)
                     result.worst_position_m = step.truth->position_m;

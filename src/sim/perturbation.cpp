@@ -77,14 +77,35 @@ PerturbationRanges issue12PerturbationRanges() {
   return r;
 }
 
-bool insideIssue12Target(const Perturbation& p) {
+PerturbationRanges targetPerturbationRanges() {
+  PerturbationRanges r = issue12PerturbationRanges();
+  r.mocap_latency_max_s = 0.030;
+  r.wind_max_mps2 = 0.3;
+  return r;
+}
+
+bool withinRanges(const Perturbation& p, const PerturbationRanges& r) {
   const double tol = 1e-9;
-  return p.mocap_latency_s <= 0.030 + tol && p.wind_mps2.norm() <= 0.3 + tol &&
-         std::fabs(p.latency_config_error_s) <= 0.010 + tol &&
-         std::fabs(p.mass_scale - 1.0) <= 0.15 + tol &&
-         std::fabs(p.thrust_scale - 1.0) <= 0.15 + tol && p.motor_lag_scale <= 2.0 + tol &&
-         p.motor_lag_scale >= 0.5 - tol && std::fabs(p.attitude_time_scale - 1.0) <= 0.30 + tol &&
-         p.trim_rad.cwiseAbs().maxCoeff() <= 2.0 * kDegToRad + tol;
+  auto upTo = [&](double x, double max) { return x <= max + tol; };
+  auto around = [&](double x, double centre, double error) {
+    return std::fabs(x - centre) <= error + tol;
+  };
+  return upTo(p.mocap_latency_s, r.mocap_latency_max_s) &&
+         p.mocap_rate_hz >= r.mocap_rate_min_hz - tol &&
+         upTo(p.mocap_rate_hz, r.mocap_rate_max_hz) &&
+         upTo(p.pose_dropout_fraction, r.pose_dropout_max) &&
+         upTo(p.radio_latency_s, r.radio_latency_max_s) &&
+         around(p.latency_config_error_s, 0.0, r.latency_config_error_max_s) &&
+         around(p.mass_scale, 1.0, r.mass_error_max) &&
+         around(p.thrust_scale, 1.0, r.thrust_error_max) &&
+         upTo(std::max(p.motor_lag_scale, 1.0 / p.motor_lag_scale), r.motor_lag_scale_max) &&
+         around(p.attitude_time_scale, 1.0, r.attitude_time_error_max) &&
+         upTo(p.trim_rad.cwiseAbs().maxCoeff(), r.trim_max_rad) &&
+         upTo(p.wind_mps2.norm(), r.wind_max_mps2) && upTo(p.mocap_noise_m, r.mocap_noise_max_m);
+}
+
+bool insideIssue12Target(const Perturbation& p) {
+  return withinRanges(p, targetPerturbationRanges());
 }
 
 Perturbation drawPerturbation(std::uint64_t seed, const PerturbationRanges& r) {

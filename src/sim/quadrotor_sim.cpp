@@ -184,6 +184,23 @@ std::vector<std::string> QuadrotorSimParams::validate() const {
       !(mocap_dropout_fraction <= 0.9)) {
     e.push_back("mocap_dropout_fraction: must be in [0, 0.9]");
   }
+  if (mocap_outages.size() > static_cast<std::size_t>(QuadrotorSim::kMaxMocapOutages)) {
+    e.push_back("mocap_outages: at most " + std::to_string(QuadrotorSim::kMaxMocapOutages));
+  }
+  for (std::size_t i = 0; i < mocap_outages.size(); ++i) {
+    for (const std::string& rule : mocap_outages[i].validate()) {
+      e.push_back("mocap_outages[" + std::to_string(i) + "]." + rule);
+    }
+  }
+  return e;
+}
+
+std::vector<std::string> MocapOutage::validate() const {
+  std::vector<std::string> e;
+  if (!finite(start_s)) e.emplace_back("start_s: must be finite");
+  if (!finite(duration_s) || !(duration_s > 0.0) || !(duration_s <= 600.0)) {
+    e.emplace_back("duration_s: must be in (0, 600]");
+  }
   return e;
 }
 
@@ -672,6 +689,14 @@ void QuadrotorSim::sampleMocap() {
   // Drawn for every sample, so the stream does not depend on which samples were lost.
   const double u = static_cast<double>(dropout_rng_() >> 11) * 0x1.0p-53;
   if (u < params_.mocap_dropout_fraction) return;
+  for (const MocapOutage& o : params_.mocap_outages) {
+    // Half a physics step of tolerance: the window's ends fall between sample times.
+    const double half_step_s = 0.5 * step_s_;
+    if (s.sample_time_s >= o.start_s - half_step_s &&
+        s.sample_time_s < o.start_s + o.duration_s - half_step_s) {
+      return;
+    }
+  }
   if (mocap_count_ == kMocapBufferSize) {
     mocap_head_ = (mocap_head_ + 1) % kMocapBufferSize;
     --mocap_count_;

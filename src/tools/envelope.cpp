@@ -22,13 +22,15 @@ using namespace cbf_teleop;
 
 constexpr char kUsage[] =
     "usage: envelope [--flights N] [--flight-s T] [--seed S] [--threads N] [--nominal]\n"
-    "                [--single-axis FRACTION]\n"
+    "                [--single-axis FRACTION] [--ranges target|wide]\n"
     "                [--scenarios box,tube,obstacle] [--scripts A.yaml,B.yaml,...]\n"
     "                [--out TABLE.txt] [--csv FLIGHTS.csv] [--config-dir DIR]\n"
     "Flies N lock-step flights (default 10000 of 30 s) over the scenarios x pilots (wall_pusher,\n"
     "novice, circler, rammer, expert, bang_bang and each --scripts file, a falsify --out file,\n"
-    "in its own scenario) x a perturbation drawn per flight from issue 12's ranges (--nominal:\n"
-    "none), on --threads threads (default 2), with the configuration in DIR (default: this\n"
+    "in its own scenario) x a perturbation drawn per flight (--nominal: none) from --ranges\n"
+    "(target, the default: the target envelope exactly; wide: issue 12's ranges, to 60 ms of\n"
+    "mocap latency and 0.5 m/s^2 of wind), on --threads threads (default 2), with the\n"
+    "configuration in DIR (default: this\n"
     "package's config/). --single-axis (default 0.5) of the flights perturb one axis at a time\n"
     "(the envelope edges), the rest every axis at once. Prints and writes the table; --csv\n"
     "writes one row per flight.\n";
@@ -43,8 +45,10 @@ std::vector<std::string> split(const std::string& list) {
   return out;
 }
 
-/// Reads a falsify --out file's scenario and sticks; false (message printed) on an error.
-bool readScript(const std::string& path, std::string* scenario, std::vector<StickSegment>* script) {
+/// Reads a falsify --out file's scenario, sticks and mocap outages; false (message printed) on an
+/// error.
+bool readScript(const std::string& path, std::string* scenario, std::vector<StickSegment>* script,
+                std::vector<MocapOutage>* outages) {
   YAML::Node root;
   std::string why;
   if (!wrapper::loadYamlFile(path, &root, &why)) {
@@ -53,7 +57,9 @@ bool readScript(const std::string& path, std::string* scenario, std::vector<Stic
   }
   std::vector<std::string> errors;
   wrapper::YamlReader top(root, "", &errors);
-  *scenario = top.child("falsifier").text("scenario");
+  wrapper::YamlReader falsifier = top.child("falsifier");
+  *scenario = falsifier.text("scenario");
+  *outages = wrapper::readMocapOutages(falsifier, "mocap_outages");
   wrapper::YamlReader pilot = top.child("pilot");
   *script = wrapper::readStickScript(pilot, "script");
   for (const std::string& e : errors)
@@ -69,8 +75,9 @@ int main(int argc, char** argv) {
   spec.flight_s = 30.0;
   spec.threads = 2;
   spec.single_axis_fraction = 0.5;
+  spec.ranges = targetPerturbationRanges();
   std::vector<std::string> scenarios = {"box", "tube", "obstacle"}, scripts;
-  std::string out, csv, config_dir = CBF_TELEOP_CONFIG_DIR;
+  std::string out, csv, config_dir = CBF_TELEOP_CONFIG_DIR, ranges_name = "target";
   for (int i = 1; i < argc; ++i) {
     const std::string key = argv[i];
     if (key == "--nominal") {
@@ -92,6 +99,13 @@ int main(int argc, char** argv) {
       spec.threads = std::atoi(v.c_str());
     } else if (key == "--single-axis") {
       spec.single_axis_fraction = std::atof(v.c_str());
+    } else if (key == "--ranges") {
+      if (v != "target" && v != "wide") {
+        std::fprintf(stderr, "envelope: --ranges must be target or wide, not %s\n", v.c_str());
+        return 1;
+      }
+      spec.ranges = v == "wide" ? issue12PerturbationRanges() : targetPerturbationRanges();
+      ranges_name = v;
     } else if (key == "--scenarios") {
       scenarios = split(v);
     } else if (key == "--scripts") {
@@ -117,19 +131,21 @@ int main(int argc, char** argv) {
     if (!errors.empty()) return 1;
     for (PilotProfile p : {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
                            PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang}) {
-      s.pilots.push_back(EnvelopePilot{toString(p), p, {}});
+      s.pilots.push_back(EnvelopePilot{toString(p), p, {}, {}});
     }
     spec.scenarios.push_back(s);
   }
   for (const std::string& path : scripts) {
     std::string scenario;
     std::vector<StickSegment> script;
-    if (!readScript(path, &scenario, &script)) return 1;
+    std::vector<MocapOutage> outages;
+    if (!readScript(path, &scenario, &script, &outages)) return 1;
     bool placed = false;
     for (EnvelopeScenario& s : spec.scenarios) {
       if (s.name != scenario) continue;
       const std::string base = path.substr(path.find_last_of('/') + 1);
-      s.pilots.push_back(EnvelopePilot{"falsifier " + base, PilotProfile::kScript, script});
+      s.pilots.push_back(
+          EnvelopePilot{"falsifier " + base, PilotProfile::kScript, script, outages});
       placed = true;
     }
     if (!placed)
@@ -139,9 +155,11 @@ int main(int argc, char** argv) {
   for (const std::string& e : bad) std::fprintf(stderr, "envelope: %s\n", e.c_str());
   if (!bad.empty()) return 1;
 
-  std::printf("envelope: %d flights of %.0f s, seed %llu, %s, %d threads\n", spec.flights,
-              spec.flight_s, static_cast<unsigned long long>(spec.seed),
-              spec.perturb ? "perturbations of issue 12's ranges" : "nominal", spec.threads);
+  std::printf(
+      "envelope: %d flights of %.0f s, seed %llu, %s, %d threads\n", spec.flights, spec.flight_s,
+      static_cast<unsigned long long>(spec.seed),
+      !spec.perturb ? "nominal" : ("perturbations of the " + ranges_name + " ranges").c_str(),
+      spec.threads);
   std::fflush(stdout);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<EnvelopeFlight> flights = runEnvelope(spec, [&](int done) {

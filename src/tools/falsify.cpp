@@ -22,16 +22,22 @@ using namespace cbf_teleop;
 
 constexpr char kUsage[] =
     "usage: falsify --scenario box|tube|obstacle [--budget N] [--seed S] [--flight-s T]\n"
-    "               [--segments K] [--population P] [--generations G] [--threads N]\n"
-    "               [--perturbation-seed S] [--out FILE.yaml] [--config-dir DIR]\n"
+    "               [--segments K] [--outages N] [--population P] [--generations G]\n"
+    "               [--threads N]\n"
+    "               [--perturbation-seed S] [--ranges target|wide] [--out FILE.yaml]\n"
+    "               [--config-dir DIR]\n"
     "       falsify --replay FILE.yaml [--config-dir DIR]\n"
-    "Searches piecewise-constant sticks (segments of 0.3-2 s) for the deepest exit from the\n"
-    "scenario's safe set, cross-entropy with seeded restarts, on the lock-step closed loop of\n"
-    "the configuration in DIR (default: this package's config/).\n"
+    "Searches piecewise-constant sticks (segments of 0.3-2 s) and mocap outages (0.1-0.5 s)\n"
+    "for the worst flight in the scenario's safe set (a crash, else the deepest exit),\n"
+    "cross-entropy with seeded restarts, on the lock-step closed loop of the configuration in\n"
+    "DIR (default: this package's config/).\n"
     "  --budget 2000 flights, --seed 1, --flight-s 15 (after the 5.5 s takeoff), --segments 12,\n"
+    "  --outages 2 (0: none),\n"
     "  --population 40, --generations 10 per restart, --threads 1\n"
-    "  --perturbation-seed S  fly every flight under drawPerturbation(S, issue 12's ranges)\n"
-    "                         (default: nominal)\n"
+    "  --perturbation-seed S  fly every flight under the perturbation drawn with seed S from\n"
+    "                         --ranges (default: nominal)\n"
+    "  --ranges R   target (default): the target envelope, every draw inside it; wide: issue\n"
+    "               12's ranges, to 60 ms of mocap latency and 0.5 m/s^2 of wind\n"
     "  --out FILE   the worst flight (scenario, perturbation, sticks) as YAML\n"
     "  --replay F   fly F's sticks again and compare with its recorded score\n";
 
@@ -40,6 +46,7 @@ struct Arguments {
   std::string config_dir = CBF_TELEOP_CONFIG_DIR;
   FalsifierParams params;
   bool perturbed = false;
+  bool wide_ranges = false;
   std::uint64_t perturbation_seed = 0;
 };
 
@@ -66,11 +73,19 @@ bool parse(int argc, char** argv, Arguments* a) {
       a->params.population = std::atoi(v.c_str());
     } else if (key == "--generations") {
       a->params.generations = std::atoi(v.c_str());
+    } else if (key == "--outages") {
+      a->params.outages = std::atoi(v.c_str());
     } else if (key == "--threads") {
       a->params.threads = std::atoi(v.c_str());
     } else if (key == "--perturbation-seed") {
       a->perturbed = true;
       a->perturbation_seed = std::strtoull(v.c_str(), nullptr, 10);
+    } else if (key == "--ranges") {
+      if (v != "target" && v != "wide") {
+        std::fprintf(stderr, "falsify: --ranges must be target or wide, not %s\n", v.c_str());
+        return false;
+      }
+      a->wide_ranges = v == "wide";
     } else if (key == "--out") {
       a->out = v;
     } else if (key == "--replay") {
@@ -97,14 +112,23 @@ bool flight(const std::string& dir, const std::string& scenario, const Perturbat
 }
 
 void printScore(const char* what, const FlightScore& s, const Eigen::Vector3d* where) {
-  // The barrier's value, without the crash bonus: past the zero set it is the depth.
-  const double h_m = -(s.crashed ? s.score_m - kCrashScore_m : s.score_m);
-  std::printf("%s: %.2f cm %s %s at t = %.2f s (%.2f s after the takeoff)", what,
-              100.0 * std::fabs(h_m), h_m < 0.0 ? "outside" : "inside", s.barrier.c_str(), s.time_s,
-              s.time_s - kPilotFlightStart_s);
-  if (where != nullptr)
-    std::printf(", at (%.3f, %.3f, %.3f) m", where->x(), where->y(), where->z());
-  std::printf("%s%s\n", s.crashed ? "; CRASH: " : "; no crash", s.crash.c_str());
+  std::printf("%s: %s", what, formatFlightScore(s).c_str());
+  if (where != nullptr && !s.barrier.empty()) {
+    std::printf(" (%.2f s after the takeoff, at (%.3f, %.3f, %.3f) m)",
+                s.time_s - kPilotFlightStart_s, where->x(), where->y(), where->z());
+  }
+  std::printf("\n");
+}
+
+/// ", mocap lost at 7.31 s for 0.24 s, ..." or "".
+std::string describe(const std::vector<MocapOutage>& outages) {
+  std::string out;
+  for (const MocapOutage& o : outages) {
+    char text[96];
+    std::snprintf(text, sizeof(text), ", mocap lost at %.2f s for %.2f s", o.start_s, o.duration_s);
+    out += text;
+  }
+  return out;
 }
 
 int replay(const Arguments& a) {
@@ -120,8 +144,10 @@ int replay(const Arguments& a) {
   const std::string scenario = f.text("scenario");
   const double flight_s = f.number("flight_s");
   const double score_m = f.number("score_m");
+  const bool crashed = !f.text("crash").empty();
   wrapper::YamlReader pr = f.child("perturbation");
   const Perturbation p = wrapper::readPerturbation(pr);
+  const std::vector<MocapOutage> outages = wrapper::readMocapOutages(f, "mocap_outages");
   wrapper::YamlReader pilot = top.child("pilot");
   const std::vector<StickSegment> script = wrapper::readStickScript(pilot, "script");
   for (const std::string& e : errors)
@@ -129,13 +155,14 @@ int replay(const Arguments& a) {
   if (!errors.empty()) return 1;
   ClosedLoopConfig c;
   if (!flight(a.config_dir, scenario, p, &c)) return 1;
-  const FlightScore s = scoreFlight(runClosedLoop(scriptedFlight(c, script, flight_s)));
-  std::printf("falsify: replayed %s (%s, %zu segments, %s)\n", a.replay.c_str(), scenario.c_str(),
-              script.size(), p.format().c_str());
+  const FlightScore s = scoreFlight(runClosedLoop(scriptedFlight(c, script, flight_s, outages)));
+  std::printf("falsify: replayed %s (%s, %zu segments, %s%s)\n", a.replay.c_str(), scenario.c_str(),
+              script.size(), p.format().c_str(), describe(outages).c_str());
   printScore("replay", s, nullptr);
-  if (s.score_m != score_m) {
-    std::printf("falsify: the replay differs from the recorded %.6f m (another build or config?)\n",
-                score_m);
+  if (s.score_m != score_m || s.crashed != crashed) {
+    std::printf(
+        "falsify: the replay differs from the recorded %.6f m, %s (another build or config?)\n",
+        score_m, crashed ? "a crash" : "no crash");
     return 2;
   }
   std::printf("falsify: same as recorded\n");
@@ -154,19 +181,21 @@ int main(int argc, char** argv) {
   const std::vector<std::string> bad = a.params.validate();
   for (const std::string& e : bad) std::fprintf(stderr, "falsify: %s\n", e.c_str());
   if (!bad.empty()) return 1;
-  const Perturbation p = a.perturbed
-                             ? drawPerturbation(a.perturbation_seed, issue12PerturbationRanges())
-                             : Perturbation();
+  const PerturbationRanges ranges =
+      a.wide_ranges ? issue12PerturbationRanges() : targetPerturbationRanges();
+  const Perturbation p =
+      a.perturbed ? drawPerturbation(a.perturbation_seed, ranges) : Perturbation();
   ClosedLoopConfig c;
   if (!flight(a.config_dir, a.scenario, p, &c)) return 1;
-  std::printf("falsify: %s, %d flights of %.1f s after the takeoff, seed %llu, %s%s\n",
+  std::printf("falsify: %s, %d flights of %.1f s after the takeoff, seed %llu, %s%s%s\n",
               a.scenario.c_str(), a.params.budget, a.params.flight_s,
               static_cast<unsigned long long>(a.params.seed),
-              a.perturbed ? "perturbed: " : "nominal: ", p.format().c_str());
+              a.perturbed ? "perturbed: " : "nominal: ", p.format().c_str(),
+              insideIssue12Target(p) ? " (inside the target)" : " (outside the target)");
   const auto start = std::chrono::steady_clock::now();
   const FalsifierResult r = falsify(c, a.params, [&](int flights, const FlightScore& best) {
-    std::fprintf(stderr, "\r%5d flights, worst so far %.2f cm (%s)   ", flights,
-                 100.0 * best.depth_m, best.barrier.c_str());
+    std::fprintf(stderr, "\r%5d flights, worst so far: %s   ", flights,
+                 formatFlightScore(best).c_str());
   });
   const double wall_s =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -174,17 +203,21 @@ int main(int argc, char** argv) {
   std::printf("falsify: %d flights in %.1f s wall (%.1f flights/s), %d restarts\n", r.flights,
               wall_s, r.flights / wall_s, r.restarts);
   printScore("worst", r.worst, &r.worst_position_m);
-  std::printf("best of each restart [cm]:");
-  for (double b : r.restart_best_score_m) std::printf(" %.2f", 100.0 * b);
-  std::printf("\nbest of the first %d random bang_bang flights: %.2f cm\n", a.params.population,
-              100.0 * r.first_generation_best_m);
+  if (!r.worst_outages.empty()) {
+    std::printf("worst flight's outages:%s\n", describe(r.worst_outages).substr(1).c_str());
+  }
+  for (std::size_t i = 0; i < r.restart_worst.size(); ++i) {
+    std::printf("restart %zu: %s\n", i + 1, formatFlightScore(r.restart_worst[i]).c_str());
+  }
+  std::printf("the first %d random bang_bang flights: %s\n", a.params.population,
+              formatFlightScore(r.first_generation_worst).c_str());
   if (a.out.empty()) return 0;
 
   YAML::Emitter y;
   y.SetDoublePrecision(17);
   y << YAML::Comment(
-      "falsify: replay with `falsify --replay FILE`, or fly it in ROS with "
-      "`roslaunch cbf_teleop sim.launch scenario:=" +
+      "falsify: replay with `falsify --replay FILE`, or fly its sticks in ROS (without the "
+      "perturbation and the mocap outages) with `roslaunch cbf_teleop sim.launch scenario:=" +
       a.scenario + " pilot:=script script_file:=FILE`");
   y << YAML::BeginMap << YAML::Key << "falsifier" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "scenario" << YAML::Value << a.scenario;
@@ -200,6 +233,8 @@ int main(int argc, char** argv) {
   y << YAML::Key << "crash" << YAML::Value << r.worst.crash;
   y << YAML::Key << "perturbation" << YAML::Value;
   wrapper::emitPerturbation(p, &y);
+  y << YAML::Key << "mocap_outages" << YAML::Value;
+  wrapper::emitMocapOutages(r.worst_outages, &y);
   y << YAML::EndMap;
   y << YAML::Key << "pilot" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "profile" << YAML::Value << "script";

@@ -113,6 +113,29 @@ void emitStickScript(const std::vector<StickSegment>& script, YAML::Emitter* out
   *out << YAML::EndSeq;
 }
 
+std::vector<MocapOutage> readMocapOutages(YamlReader& parent, const std::string& key) {
+  std::vector<MocapOutage> outages;
+  if (!parent.has(key)) return outages;
+  for (YamlReader& item : parent.sequence(key)) {
+    MocapOutage o;
+    o.start_s = item.number("start_s");
+    o.duration_s = item.number("duration_s");
+    item.rejectUnknownKeys();
+    item.failEach(o.validate());
+    outages.push_back(o);
+  }
+  return outages;
+}
+
+void emitMocapOutages(const std::vector<MocapOutage>& outages, YAML::Emitter* out) {
+  *out << YAML::BeginSeq;
+  for (const MocapOutage& o : outages) {
+    *out << YAML::Flow << YAML::BeginMap << YAML::Key << "start_s" << YAML::Value << o.start_s
+         << YAML::Key << "duration_s" << YAML::Value << o.duration_s << YAML::EndMap;
+  }
+  *out << YAML::EndSeq;
+}
+
 Perturbation readPerturbation(YamlReader& r) {
   Perturbation p;
   p.mocap_latency_s = r.number("mocap_latency_s");

@@ -39,9 +39,10 @@ EnvelopeSpec spec(int flights, bool perturb) {
                                     : Eigen::Vector3d(0.73, 0.0, 0.0);
     for (PilotProfile p : {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
                            PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang}) {
-      sc.pilots.push_back(EnvelopePilot{toString(p), p, {}});
+      sc.pilots.push_back(EnvelopePilot{toString(p), p, {}, {}});
     }
-    sc.pilots.push_back(EnvelopePilot{"script", PilotProfile::kScript, bangBangScript(9, 20.0)});
+    sc.pilots.push_back(
+        EnvelopePilot{"script", PilotProfile::kScript, bangBangScript(9, 20.0), {}});
     s.scenarios.push_back(sc);
   }
   s.flights = flights;

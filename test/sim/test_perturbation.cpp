@@ -5,6 +5,7 @@
 // poses, late commands), and the nominal perturbation changes nothing.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 #include <vector>
@@ -123,6 +124,72 @@ TEST(Perturbation, DrawsFillIssue12sRangesAndRepeat) {
   EXPECT_NE(drawPerturbation(7, r).format(), drawPerturbation(8, r).format());
 }
 
+// GIVEN 2000 draws from the target's ranges THEN every one is inside the target, and the draws
+// reach its corners (30 ms of mocap latency, 0.3 m/s² of wind, ±10 ms configured, ±15 %, ×2, ±30 %,
+// ±2°); a field just past any bound of the target is outside it.
+TEST(Perturbation, TargetRangesDrawOnlyInsideTheTargetAndFillIt) {
+  const PerturbationRanges r = targetPerturbationRanges();
+  double lat_max = 0, wind_max = 0, err_max = 0, mass_max = 0, lag_max = 0, att_max = 0,
+         trim_max = 0;
+  int outside = 0;
+  for (int i = 0; i < 2000; ++i) {
+    const Perturbation p = drawPerturbation(5000 + i, r);
+    outside += insideIssue12Target(p) ? 0 : 1;
+    lat_max = std::max(lat_max, p.mocap_latency_s);
+    wind_max = std::max(wind_max, p.wind_mps2.norm());
+    err_max = std::max(err_max, std::fabs(p.latency_config_error_s));
+    mass_max = std::max({mass_max, std::fabs(p.mass_scale - 1.0), std::fabs(p.thrust_scale - 1.0)});
+    lag_max = std::max({lag_max, p.motor_lag_scale, 1.0 / p.motor_lag_scale});
+    att_max = std::max(att_max, std::fabs(p.attitude_time_scale - 1.0));
+    trim_max = std::max(trim_max, p.trim_rad.cwiseAbs().maxCoeff());
+  }
+  EXPECT_EQ(outside, 0);
+  EXPECT_NEAR(lat_max, 0.030, 0.0005);
+  EXPECT_NEAR(wind_max, 0.3, 0.005);
+  EXPECT_NEAR(err_max, 0.010, 0.0005);
+  EXPECT_NEAR(mass_max, 0.15, 0.002);
+  EXPECT_NEAR(lag_max, 2.0, 0.02);
+  EXPECT_NEAR(att_max, 0.3, 0.003);
+  EXPECT_NEAR(trim_max, 2.0 * kDeg, 0.02 * kDeg);
+
+  const Perturbation nominal;
+  EXPECT_TRUE(insideIssue12Target(nominal));
+  const std::vector<void (*)(Perturbation*)> past = {
+      [](Perturbation* p) { p->mocap_latency_s = 0.0301; },
+      [](Perturbation* p) { p->mocap_rate_hz = 49.0; },
+      [](Perturbation* p) { p->mocap_rate_hz = 334.0; },
+      [](Perturbation* p) { p->pose_dropout_fraction = 0.201; },
+      [](Perturbation* p) { p->radio_latency_s = 0.0201; },
+      [](Perturbation* p) { p->latency_config_error_s = -0.0101; },
+      [](Perturbation* p) { p->mass_scale = 0.849; },
+      [](Perturbation* p) { p->thrust_scale = 1.151; },
+      [](Perturbation* p) { p->motor_lag_scale = 0.49; },
+      [](Perturbation* p) { p->motor_lag_scale = 2.01; },
+      [](Perturbation* p) { p->attitude_time_scale = 1.301; },
+      [](Perturbation* p) { p->trim_rad.y() = -2.01 * kDeg; },
+      [](Perturbation* p) { p->wind_mps2 = Eigen::Vector2d(0.25, 0.17); },
+      [](Perturbation* p) { p->mocap_noise_m = 0.0051; },
+  };
+  PerturbationRanges wide = issue12PerturbationRanges();  // Every bound widened.
+  wide.mocap_rate_min_hz = 20.0;
+  wide.mocap_rate_max_hz = 1000.0;
+  wide.motor_lag_scale_max = 4.0;
+  wide.mocap_noise_max_m = 0.02;
+  wide.pose_dropout_max = 0.5;
+  wide.radio_latency_max_s = 0.1;
+  wide.attitude_time_error_max = 1.0;
+  wide.mass_error_max = 0.5;
+  wide.thrust_error_max = 0.5;
+  wide.latency_config_error_max_s = 0.05;
+  wide.trim_max_rad = 5.0 * kDeg;
+  for (std::size_t i = 0; i < past.size(); ++i) {
+    Perturbation p;
+    past[i](&p);
+    EXPECT_FALSE(insideIssue12Target(p)) << "bound " << i << ": " << p.format();
+    EXPECT_TRUE(withinRanges(p, wide)) << "bound " << i;
+  }
+}
+
 // The nominal perturbation applied to the nominal flight changes nothing: bit-identical.
 TEST(Perturbation, NominalChangesNothing) {
   for (PilotProfile profile : {PilotProfile::kBangBang, PilotProfile::kNovice}) {
@@ -228,6 +295,46 @@ TEST(Perturbation, DropoutsLosePosesWithoutChangingTheOthers) {
   EXPECT_EQ(different, 0);
   p.mocap_dropout_fraction = 0.95;
   EXPECT_TRUE(hasError(p.validate(), "mocap_dropout_fraction"));
+}
+
+// GIVEN outages of 0.3 s at t = 1 s and 0.1 s at t = 2 s at 100 Hz THEN exactly the poses captured
+// in [1, 1.3) and [2, 2.1) s never arrive, and every other pose is the one the simulator without
+// outages delivers (same noise).
+TEST(Perturbation, OutagesLoseThePosesOfTheirWindowOnly) {
+  QuadrotorSimParams p = crazyflie2SimParams();
+  QuadrotorSim full(p);
+  p.mocap_outages = {MocapOutage{2.0, 0.1}, MocapOutage{1.0, 0.3}};
+  ASSERT_TRUE(p.validate().empty());
+  QuadrotorSim lossy(p);
+  std::vector<MocapSample> kept;
+  int lost_in = 0, lost_out = 0, different = 0;
+  MocapSample s;
+  for (int k = 1; k <= 400; ++k) {
+    const double t = 0.01 * k;
+    full.stepTo(t);
+    lossy.stepTo(t);
+    kept.clear();
+    while (lossy.popMocap(t, &s)) kept.push_back(s);
+    while (full.popMocap(t, &s)) {
+      const bool in = (s.sample_time_s > 0.9995 && s.sample_time_s < 1.2995) ||
+                      (s.sample_time_s > 1.9995 && s.sample_time_s < 2.0995);
+      const auto it = std::find_if(kept.begin(), kept.end(), [&](const MocapSample& a) {
+        return std::fabs(a.sample_time_s - s.sample_time_s) < 1e-9;
+      });
+      if (it == kept.end()) {
+        (in ? lost_in : lost_out) += 1;
+      } else if (in || it->position_m != s.position_m) {
+        ++different;
+      }
+    }
+  }
+  EXPECT_EQ(lost_in, 40);
+  EXPECT_EQ(lost_out, 0);
+  EXPECT_EQ(different, 0);
+  p.mocap_outages = {MocapOutage{1.0, 0.0}, MocapOutage{std::nan(""), 0.1}};
+  const std::vector<std::string> e = p.validate();
+  EXPECT_TRUE(hasError(e, "mocap_outages[0].duration_s"));
+  EXPECT_TRUE(hasError(e, "mocap_outages[1].start_s"));
 }
 
 // GIVEN radio latency 0, 15 ms or 20 ms at 100 Hz THEN the setpoint the firmware tracks at each

@@ -72,6 +72,31 @@ TEST(ClosedLoopConfig, ScriptsAndPerturbationsRoundTripExactly) {
   EXPECT_EQ(q.wind_mps2, p.wind_mps2);
 }
 
+TEST(ClosedLoopConfig, MocapOutagesRoundTripExactlyAndAreOptional) {
+  const std::vector<MocapOutage> outages = {{7.123456789012345, 0.1}, {12.5, 0.4999999999}};
+  YAML::Emitter y;
+  y.SetDoublePrecision(17);
+  y << YAML::BeginMap << YAML::Key << "mocap_outages" << YAML::Value;
+  emitMocapOutages(outages, &y);
+  y << YAML::EndMap;
+  std::vector<std::string> errors;
+  const YAML::Node root = YAML::Load(y.c_str());
+  YamlReader top(root, "", &errors);
+  const std::vector<MocapOutage> back = readMocapOutages(top, "mocap_outages");
+  ASSERT_TRUE(errors.empty()) << errors.front();
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].start_s, outages[0].start_s);
+  EXPECT_EQ(back[1].duration_s, outages[1].duration_s);
+  EXPECT_TRUE(readMocapOutages(top, "absent").empty());  // A file from before outages.
+  EXPECT_TRUE(errors.empty());
+
+  const YAML::Node bad = YAML::Load("mocap_outages: [{start_s: 1.0, duration_s: -0.1}]");
+  YamlReader reader(bad, "falsifier", &errors);
+  readMocapOutages(reader, "mocap_outages");
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0], "falsifier.mocap_outages[0].duration_s: must be in (0, 600]");
+}
+
 YAML::Node pilotTree() {
   YAML::Node tree = mergeYaml(YAML::LoadFile(kConfigDir + "/crazyflie2.yaml"),
                               YAML::LoadFile(kConfigDir + "/joystick/xbox360.yaml"));

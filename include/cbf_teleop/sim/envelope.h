@@ -18,6 +18,8 @@ struct EnvelopePilot {
   std::string name;  ///< For the table: the profile's name, or e.g. "falsifier:tube:1".
   PilotProfile profile = PilotProfile::kExpert;
   std::vector<StickSegment> script;  ///< kScript only.
+  /// Mocap outages of every flight of this pilot (closed-loop time), e.g. the falsifier's.
+  std::vector<MocapOutage> mocap_outages;
 };
 
 /// One scenario of the envelope run: its nominal flight (vehicle, rectifier, barriers, start;

@@ -63,13 +63,23 @@ struct PerturbationRanges {
 /// Issue 12's envelope: mocap latency 0–60 ms, rate 50–333 Hz (360 Hz has no whole-ms period;
 /// 333 Hz is the fastest with one), dropouts to 20 %, radio latency 0–20 ms, configured latency
 /// ±10 ms off, mass and thrust ±15 %, motor lag ×0.5–2, attitude time constant ±30 %, trim ±2°,
-/// wind to 0.5 m/s², mocap noise to 5 mm.
+/// wind to 0.5 m/s², mocap noise to 5 mm: the target below and beyond it in latency and wind,
+/// to find where the envelope ends.
 PerturbationRanges issue12PerturbationRanges();
 
-/// Issue 12's target: inside it the deepest exit must be ≤ 2 cm. Mocap latency ≤ 30 ms and wind
-/// ≤ 0.3 m/s², the configured latency within ±10 ms, mass and thrust ±15 %, motor lag ×0.5–2,
-/// attitude time constant ±30 %, trim ±2° (any rate, dropout, radio latency and noise of
-/// issue12PerturbationRanges()).
+/// The target envelope, exactly: inside it the deepest exit must be ≤ 2 cm and nothing may crash.
+/// Mocap latency ≤ 30 ms with the configured latency within ±10 ms of the truth, mass and thrust
+/// map ±15 %, motor lag ×0.5–2, attitude time constant ±30 %, trim ±2° per axis, wind ≤ 0.3
+/// m/s², 50–333 Hz mocap with up to 20 % of the poses dropped, radio latency ≤ 20 ms, mocap
+/// noise ≤ 5 mm. Every draw from it is insideIssue12Target().
+PerturbationRanges targetPerturbationRanges();
+
+/// True when every field of `p` lies within `ranges` (the latency error and trim components
+/// within ±, mass and thrust within 1 ± their error, motor lag within [1/max, max], wind norm and
+/// the rest up to their maximum, the rate between its bounds), to within 1e-9.
+bool withinRanges(const Perturbation& p, const PerturbationRanges& ranges);
+
+/// withinRanges(p, targetPerturbationRanges()).
 bool insideIssue12Target(const Perturbation& p);
 
 /// One perturbation drawn from `ranges` with `seed` (std::mt19937_64, a fixed draw order): the

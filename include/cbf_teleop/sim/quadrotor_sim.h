@@ -48,6 +48,18 @@ struct ObstacleBox {
   Eigen::Vector3d half_extents_m = Eigen::Vector3d::Zero();  ///< Half side lengths [m], > 0.
 };
 
+/// A window of simulation time in which motion capture loses the vehicle (markers occluded,
+/// the tracker's rigid body lost): every pose captured in [start_s, start_s + duration_s) is
+/// lost. A burst of dropouts at a chosen moment, unlike mocap_dropout_fraction's independent
+/// losses.
+struct MocapOutage {
+  double start_s = 0.0;     ///< Simulation time [s], finite.
+  double duration_s = 0.0;  ///< [s], in (0, 600].
+
+  /// Every violated rule as "key: rule" (empty when valid).
+  std::vector<std::string> validate() const;
+};
+
 /// Every parameter of QuadrotorSim. Plain struct: physical fields default to 0 (invalid) on
 /// purpose; start from crazyflie2SimParams() or load every field. World frame ENU (REP-103),
 /// body frame FLU (x forward, y left, z up), SI units.
@@ -112,6 +124,9 @@ struct QuadrotorSimParams {
   /// Each sample is lost (never delivered) with this probability, in [0, 0.9]; from its own
   /// random stream, so the noise of the delivered samples does not change. 0 = none.
   double mocap_dropout_fraction = 0.0;
+  /// Outages (see MocapOutage), in any order, overlapping or not; at most kMaxMocapOutages.
+  /// Empty = none. They do not change the noise or the dropouts of the other poses.
+  std::vector<MocapOutage> mocap_outages;
 
   /// Seed of every random process (wind, mocap noise). Same seed + same calls → bit-identical.
   std::uint64_t seed = 0;
@@ -231,6 +246,8 @@ class QuadrotorSim {
  public:
   /// Capacity of the mocap delivery ring buffer; validate() requires latency·rate + 2 ≤ it.
   static constexpr int kMocapBufferSize = 64;
+  /// Most entries of QuadrotorSimParams::mocap_outages.
+  static constexpr int kMaxMocapOutages = 64;
 
   /// Precondition: params.validate() is empty. With invalid parameters the simulator is inert:
   /// valid() is false and stepTo/setCommand/popMocap do nothing. Starts as reset(0, 0, 0).

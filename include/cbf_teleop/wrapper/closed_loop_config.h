@@ -34,6 +34,13 @@ std::vector<StickSegment> readStickScript(YamlReader& parent, const std::string&
 /// Writes `script` as such a list (every number to 17 significant digits: reads back exactly).
 void emitStickScript(const std::vector<StickSegment>& script, YAML::Emitter* out);
 
+/// Reads mocap outages, a list of maps {start_s, duration_s} under `key` (MocapOutage's fields
+/// and rules), reporting errors by key; none when the key is absent.
+std::vector<MocapOutage> readMocapOutages(YamlReader& parent, const std::string& key);
+
+/// Writes `outages` as such a list (every number to 17 significant digits: reads back exactly).
+void emitMocapOutages(const std::vector<MocapOutage>& outages, YAML::Emitter* out);
+
 /// Reads a Perturbation from a map of its field names (trim_rad and wind_mps2 as [x, y]); every
 /// field is required. Validates it.
 Perturbation readPerturbation(YamlReader& reader);
