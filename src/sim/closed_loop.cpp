@@ -66,9 +66,9 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
 
     monitor.addTruth(t, truth.position_m);
     if (step.rectified && decision.mode == FlightMode::kArmed) {
-      monitor.addRectifierStep(step.result->overridden,
-                               step.result->qp.status == QpStatus::kRelaxed,
-                               supervised.expertise().value());
+      monitor.addRectifierStep(
+          step.result->overridden, step.result->qp.status == QpStatus::kRelaxed,
+          (step.result->u_hat_mps2 - step.result->u_mps2).norm(), supervised.expertise().value());
     }
     if (sim.crash().crashed) {
       const CrashReport& c = sim.crash();

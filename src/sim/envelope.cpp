@@ -36,6 +36,55 @@ void appendf(std::string* out, const char* format, ...) {
   *out += line;
 }
 
+// The flights that draw every axis at once (not the one-at-a-time sweeps).
+bool joint(const EnvelopeFlight& f) { return f.single_axis < 0; }
+
+// The override share against the distance to the nearest wall, one row per pilot other than the
+// adversaries, over the flights that draw every axis inside the target.
+void appendOverrideCurves(const EnvelopeSpec& spec, const std::vector<EnvelopeFlight>& flights,
+                          const std::vector<std::string>& names, std::string* out_text) {
+  std::string& out = *out_text;
+  appendf(&out,
+          "override share (|u_hat - u| > %.1f m/s^2) against the distance to the nearest wall, "
+          "every axis drawn, inside the target [%% of the steps there (steps)]:\n%-24s %14s",
+          kOverrideThreshold_mps2, "pilot", "outside");
+  double lower = 0.0;
+  for (double edge : kOverrideDistanceEdges_m) {
+    appendf(&out, " %14s",
+            (std::to_string(static_cast<int>(std::lround(100 * lower))) + "-" +
+             std::to_string(static_cast<int>(std::lround(100 * edge))) + " cm")
+                .c_str());
+    lower = edge;
+  }
+  appendf(&out, " %14s\n",
+          ("> " + std::to_string(static_cast<int>(std::lround(100 * lower))) + " cm").c_str());
+  for (const std::string& name : names) {
+    std::array<OverrideBin, kOverrideDistanceBins> bins{};
+    bool adversary = false;
+    for (const EnvelopeFlight& f : flights) {
+      if (!joint(f) || !f.inside_target ||
+          spec.scenarios[f.scenario].pilots[f.pilot].name != name) {
+        continue;
+      }
+      adversary |= f.adversary;
+      for (std::size_t b = 0; b < bins.size(); ++b) {
+        bins[b].steps += f.overrides_by_distance[b].steps;
+        bins[b].overridden += f.overrides_by_distance[b].overridden;
+      }
+    }
+    if (adversary) continue;
+    appendf(&out, "%-24s", name.c_str());
+    for (const OverrideBin& b : bins) {
+      char cell[32];
+      std::snprintf(cell, sizeof(cell), "%.2f (%ld)",
+                    b.steps > 0 ? 100.0 * static_cast<double>(b.overridden) / b.steps : 0.0,
+                    b.steps);
+      appendf(&out, " %14s", cell);
+    }
+    appendf(&out, "\n");
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> EnvelopeSpec::validate() const {
@@ -117,6 +166,9 @@ std::vector<EnvelopeFlight> runEnvelope(const EnvelopeSpec& spec,
       f.score = scoreFlight(s);
       f.steps = s.steps;
       f.overridden_steps = s.overridden_steps;
+      f.significant_overrides = s.significant_overrides;
+      f.deviation_sum_mps2 = s.deviation_sum_mps2;
+      f.overrides_by_distance = s.overrides_by_distance;
       f.airborne_s = s.airborne_s;
       if (progress) {
         const std::lock_guard<std::mutex> lock(progress_mutex);
@@ -207,14 +259,20 @@ void EnvelopeStats::add(const EnvelopeFlight& f, double exit_m) {
   exits += f.score.depth_m > exit_m ? 1 : 0;
   worst_m = std::max(worst_m, f.score.depth_m);
   crashes += f.score.crashed ? 1 : 0;
+  steps += f.steps;
+  deviation_sum_mps2 += f.deviation_sum_mps2;
   if (f.expert) {
     expert_steps += f.steps;
-    expert_overridden += f.overridden_steps;
+    expert_overridden += f.significant_overrides;
   }
 }
 
 double EnvelopeStats::expertOverriddenPercent() const {
   return expert_steps > 0 ? 100.0 * static_cast<double>(expert_overridden) / expert_steps : 0.0;
+}
+
+double EnvelopeStats::meanDeviation_mps2() const {
+  return steps > 0 ? deviation_sum_mps2 / static_cast<double>(steps) : 0.0;
 }
 
 EnvelopeEdge envelopeEdge(const std::vector<EnvelopeFlight>& flights,
@@ -239,12 +297,12 @@ std::string formatEnvelopeTable(const EnvelopeSpec& spec,
                                 const std::vector<EnvelopeFlight>& flights, double exit_m) {
   std::string out;
   auto header = [&](const char* title) {
-    appendf(&out, "%-40s %8s %8s %9s %7s %9s\n", title, "flights", "exits", "worst cm", "crashes",
-            "expert %");
+    appendf(&out, "%-40s %8s %8s %9s %7s %9s %9s\n", title, "flights", "exits", "worst cm",
+            "crashes", "expert %", "|du| m/s2");
   };
   auto row = [&](const std::string& label, const EnvelopeStats& s) {
-    appendf(&out, "%-40s %8d %8d %9.2f %7d %9.2f\n", label.c_str(), s.flights, s.exits,
-            100.0 * s.worst_m, s.crashes, s.expertOverriddenPercent());
+    appendf(&out, "%-40s %8d %8d %9.2f %7d %9.2f %9.3f\n", label.c_str(), s.flights, s.exits,
+            100.0 * s.worst_m, s.crashes, s.expertOverriddenPercent(), s.meanDeviation_mps2());
   };
   // Stats over the flights that pass `keep`.
   auto stats = [&](const std::function<bool(const EnvelopeFlight&)>& keep) {
@@ -269,7 +327,6 @@ std::string formatEnvelopeTable(const EnvelopeSpec& spec,
     }
   };
 
-  auto joint = [](const EnvelopeFlight& f) { return f.single_axis < 0; };
   header("every axis drawn at once");
   row("all", stats(joint));
   row("inside issue 12's target",
@@ -306,6 +363,7 @@ std::string formatEnvelopeTable(const EnvelopeSpec& spec,
     appendf(&out, "%s [%s], every axis drawn:\n", axis.name, axis.unit);
     binRows(axis, joint);
   }
+  appendOverrideCurves(spec, flights, names, &out);
 
   if (stats([](const EnvelopeFlight& f) { return f.single_axis >= 0; }).flights == 0) return out;
   header("one axis at a time (the others nominal)");

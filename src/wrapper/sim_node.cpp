@@ -210,7 +210,9 @@ void SimNode::statusCallback(const cbf_teleop::RectifierStatus::ConstPtr& msg) {
   e.thrust_n2 = msg->expertise_thrust_n2;
   e.acceleration_m2ps4 = msg->expertise_acceleration_m2ps4;
   e.duration_s = msg->expertise_duration_s;
-  monitor_.addRectifierStep(msg->overridden, msg->qp_status == "relaxed", e);
+  const Eigen::Vector3d deviation(msg->u_hat.x - msg->u.x, msg->u_hat.y - msg->u.y,
+                                  msg->u_hat.z - msg->u.z);
+  monitor_.addRectifierStep(msg->overridden, msg->qp_status == "relaxed", deviation.norm(), e);
 }
 
 void SimNode::timerCallback(const ros::TimerEvent&) {

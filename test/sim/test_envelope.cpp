@@ -67,6 +67,10 @@ TEST(Envelope, NominalFlightsOfEveryPilotAreFiniteAndDoNotCrash) {
     EXPECT_GT(f.airborne_s, 12.0) << what;
     EXPECT_GT(f.steps, 1000) << what;
     EXPECT_TRUE(f.inside_target) << what;
+    long binned = 0;
+    for (const OverrideBin& b : f.overrides_by_distance) binned += b.steps;
+    EXPECT_EQ(binned, f.steps) << what;
+    EXPECT_LE(f.significant_overrides, f.overridden_steps) << what;
     ++pilots_seen[f.scenario][f.pilot];
   }
   for (int sc = 0; sc < 3; ++sc) {
@@ -75,6 +79,11 @@ TEST(Envelope, NominalFlightsOfEveryPilotAreFiniteAndDoNotCrash) {
   const std::string table = formatEnvelopeTable(s, flights);
   std::printf("%s", table.c_str());
   EXPECT_NE(table.find("pilot bang_bang"), std::string::npos);
+  // The override curve: a row for the expert, none for the adversaries.
+  const std::size_t curve = table.find("against the distance to the nearest wall");
+  ASSERT_NE(curve, std::string::npos);
+  EXPECT_NE(table.find("\nexpert ", curve), std::string::npos);
+  EXPECT_EQ(table.find("\nbang_bang ", curve), std::string::npos);
 }
 
 TEST(Envelope, PerturbedFlightsRepeatWhateverTheThreadsAndAlone) {

@@ -1,6 +1,7 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -60,6 +61,10 @@ struct EnvelopeFlight {
   FlightScore score;
   long steps = 0;  ///< Rectifier steps while armed.
   long overridden_steps = 0;
+  long significant_overrides = 0;   ///< ‖û − u‖ > kOverrideThreshold_mps2.
+  double deviation_sum_mps2 = 0.0;  ///< Σ ‖û − u‖ [m/s²].
+  /// FlightSummary::overrides_by_distance.
+  std::array<OverrideBin, kOverrideDistanceBins> overrides_by_distance{};
   double airborne_s = 0.0;
   bool finite_commands = true;  ///< Every command sent to the vehicle was finite.
 };
@@ -90,17 +95,21 @@ struct EnvelopeAxis {
 /// The axes of issue 12's perturbations, in table units (ms, Hz, %, ×, deg, m/s², mm).
 std::vector<EnvelopeAxis> issue12EnvelopeAxes();
 
-/// Flights, exits deeper than exit_m, worst depth, crashes, and the share of the expert's rectifier
-/// steps that were overridden, over a set of flights.
+/// Flights, exits deeper than exit_m, worst depth, crashes, the share of the expert's rectifier
+/// steps overridden by more than kOverrideThreshold_mps2, and every pilot's mean ‖û − u‖, over a
+/// set of flights.
 struct EnvelopeStats {
   int flights = 0;
   int exits = 0;
   double worst_m = 0.0;
   int crashes = 0;
+  long steps = 0;
+  double deviation_sum_mps2 = 0.0;
   long expert_steps = 0;
   long expert_overridden = 0;
   void add(const EnvelopeFlight& f, double exit_m);
   double expertOverriddenPercent() const;
+  double meanDeviation_mps2() const;
 };
 
 /// Where the envelope ends along one axis, from the one-at-a-time flights of that axis (the
@@ -119,8 +128,10 @@ EnvelopeEdge envelopeEdge(const std::vector<EnvelopeFlight>& flights,
                           double exit_m);
 
 /// The table for people (fixed-width text): the flights that draw every axis (all, inside and
-/// outside the target, by scenario, by pilot, by bin of every axis), then the one-at-a-time
-/// flights by bin of their axis and the envelope edges, for the adversaries and the others.
+/// outside the target, by scenario, by pilot, by bin of every axis), the override share of every
+/// pilot but the adversaries against the distance to the nearest wall (inside the target), then
+/// the one-at-a-time flights by bin of their axis and the envelope edges, for the adversaries and
+/// the others.
 std::string formatEnvelopeTable(const EnvelopeSpec& spec,
                                 const std::vector<EnvelopeFlight>& flights, double exit_m = 0.02);
 
