@@ -77,7 +77,7 @@ PerturbationRanges issue12PerturbationRanges() {
   return r;
 }
 
-PerturbationRanges targetPerturbationRanges() {
+PerturbationRanges targetEnvelopeRanges() {
   PerturbationRanges r = issue12PerturbationRanges();
   r.mocap_latency_max_s = 0.030;
   r.wind_max_mps2 = 0.3;
@@ -104,9 +104,7 @@ bool withinRanges(const Perturbation& p, const PerturbationRanges& r) {
          upTo(p.wind_mps2.norm(), r.wind_max_mps2) && upTo(p.mocap_noise_m, r.mocap_noise_max_m);
 }
 
-bool insideIssue12Target(const Perturbation& p) {
-  return withinRanges(p, targetPerturbationRanges());
-}
+bool insideIssue12Target(const Perturbation& p) { return withinRanges(p, targetEnvelopeRanges()); }
 
 Perturbation drawPerturbation(std::uint64_t seed, const PerturbationRanges& r) {
   std::mt19937_64 rng(seed);

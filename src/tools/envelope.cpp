@@ -75,7 +75,7 @@ int main(int argc, char** argv) {
   spec.flight_s = 30.0;
   spec.threads = 2;
   spec.single_axis_fraction = 0.5;
-  spec.ranges = targetPerturbationRanges();
+  spec.ranges = targetEnvelopeRanges();
   std::vector<std::string> scenarios = {"box", "tube", "obstacle"}, scripts;
   std::string out, csv, config_dir = CBF_TELEOP_CONFIG_DIR, ranges_name = "target";
   for (int i = 1; i < argc; ++i) {
@@ -104,7 +104,7 @@ int main(int argc, char** argv) {
         std::fprintf(stderr, "envelope: --ranges must be target or wide, not %s\n", v.c_str());
         return 1;
       }
-      spec.ranges = v == "wide" ? issue12PerturbationRanges() : targetPerturbationRanges();
+      spec.ranges = v == "wide" ? issue12PerturbationRanges() : targetEnvelopeRanges();
       ranges_name = v;
     } else if (key == "--scenarios") {
       scenarios = split(v);

@@ -182,7 +182,7 @@ int main(int argc, char** argv) {
   for (const std::string& e : bad) std::fprintf(stderr, "falsify: %s\n", e.c_str());
   if (!bad.empty()) return 1;
   const PerturbationRanges ranges =
-      a.wide_ranges ? issue12PerturbationRanges() : targetPerturbationRanges();
+      a.wide_ranges ? issue12PerturbationRanges() : targetEnvelopeRanges();
   const Perturbation p =
       a.perturbed ? drawPerturbation(a.perturbation_seed, ranges) : Perturbation();
   ClosedLoopConfig c;

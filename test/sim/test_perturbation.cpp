@@ -128,7 +128,7 @@ TEST(Perturbation, DrawsFillIssue12sRangesAndRepeat) {
 // reach its corners (30 ms of mocap latency, 0.3 m/s² of wind, ±10 ms configured, ±15 %, ×2, ±30 %,
 // ±2°); a field just past any bound of the target is outside it.
 TEST(Perturbation, TargetRangesDrawOnlyInsideTheTargetAndFillIt) {
-  const PerturbationRanges r = targetPerturbationRanges();
+  const PerturbationRanges r = targetEnvelopeRanges();
   double lat_max = 0, wind_max = 0, err_max = 0, mass_max = 0, lag_max = 0, att_max = 0,
          trim_max = 0;
   int outside = 0;

@@ -72,14 +72,14 @@ PerturbationRanges issue12PerturbationRanges();
 /// map ±15 %, motor lag ×0.5–2, attitude time constant ±30 %, trim ±2° per axis, wind ≤ 0.3
 /// m/s², 50–333 Hz mocap with up to 20 % of the poses dropped, radio latency ≤ 20 ms, mocap
 /// noise ≤ 5 mm. Every draw from it is insideIssue12Target().
-PerturbationRanges targetPerturbationRanges();
+PerturbationRanges targetEnvelopeRanges();
 
 /// True when every field of `p` lies within `ranges` (the latency error and trim components
 /// within ±, mass and thrust within 1 ± their error, motor lag within [1/max, max], wind norm and
 /// the rest up to their maximum, the rate between its bounds), to within 1e-9.
 bool withinRanges(const Perturbation& p, const PerturbationRanges& ranges);
 
-/// withinRanges(p, targetPerturbationRanges()).
+/// withinRanges(p, targetEnvelopeRanges()).
 bool insideIssue12Target(const Perturbation& p);
 
 /// One perturbation drawn from `ranges` with `seed` (std::mt19937_64, a fixed draw order): the
