@@ -69,10 +69,10 @@ TEST(Perturbation, DefaultIsValidAndBadFieldsAreNamed) {
   }
 }
 
-// GIVEN 4000 draws from issue 12's ranges THEN each is valid, applies to a valid simulator, lies
-// in its range and fills it; the same seed gives the same draw.
-TEST(Perturbation, DrawsFillIssue12sRangesAndRepeat) {
-  const PerturbationRanges r = issue12PerturbationRanges();
+// GIVEN 4000 draws from the safety envelope's ranges THEN each is valid, applies to a valid
+// simulator, lies in its range and fills it; the same seed gives the same draw.
+TEST(Perturbation, DrawsFillTheSafetyEnvelopeAndRepeat) {
+  const PerturbationRanges r = safetyEnvelopeRanges();
   double lat_max = 0, rate_min = 1e9, rate_max = 0, drop_max = 0, radio_max = 0, err_min = 0,
          err_max = 0, mass_min = 9, mass_max = 0, lag_min = 9, lag_max = 0, att_min = 9,
          att_max = 0, trim_max = 0, wind_max = 0, noise_max = 0;
@@ -83,7 +83,7 @@ TEST(Perturbation, DrawsFillIssue12sRangesAndRepeat) {
     ClosedLoopConfig c = nominalFlight("box", PilotProfile::kNovice, 1);
     applyPerturbation(p, &c);
     if (!p.validate().empty() || !c.sim.validate().empty()) ++invalid;
-    inside += insideIssue12Target(p) ? 1 : 0;
+    inside += insideTargetEnvelope(p) ? 1 : 0;
     lat_max = std::max(lat_max, p.mocap_latency_s);
     rate_min = std::min(rate_min, p.mocap_rate_hz);
     rate_max = std::max(rate_max, p.mocap_rate_hz);
@@ -134,7 +134,7 @@ TEST(Perturbation, TargetRangesDrawOnlyInsideTheTargetAndFillIt) {
   int outside = 0;
   for (int i = 0; i < 2000; ++i) {
     const Perturbation p = drawPerturbation(5000 + i, r);
-    outside += insideIssue12Target(p) ? 0 : 1;
+    outside += insideTargetEnvelope(p) ? 0 : 1;
     lat_max = std::max(lat_max, p.mocap_latency_s);
     wind_max = std::max(wind_max, p.wind_mps2.norm());
     err_max = std::max(err_max, std::fabs(p.latency_config_error_s));
@@ -153,7 +153,7 @@ TEST(Perturbation, TargetRangesDrawOnlyInsideTheTargetAndFillIt) {
   EXPECT_NEAR(trim_max, 2.0 * kDeg, 0.02 * kDeg);
 
   const Perturbation nominal;
-  EXPECT_TRUE(insideIssue12Target(nominal));
+  EXPECT_TRUE(insideTargetEnvelope(nominal));
   const std::vector<void (*)(Perturbation*)> past = {
       [](Perturbation* p) { p->mocap_latency_s = 0.0301; },
       [](Perturbation* p) { p->mocap_rate_hz = 49.0; },
@@ -170,7 +170,7 @@ TEST(Perturbation, TargetRangesDrawOnlyInsideTheTargetAndFillIt) {
       [](Perturbation* p) { p->wind_mps2 = Eigen::Vector2d(0.25, 0.17); },
       [](Perturbation* p) { p->mocap_noise_m = 0.0051; },
   };
-  PerturbationRanges wide = issue12PerturbationRanges();  // Every bound widened.
+  PerturbationRanges wide = safetyEnvelopeRanges();  // Every bound widened.
   wide.mocap_rate_min_hz = 20.0;
   wide.mocap_rate_max_hz = 1000.0;
   wide.motor_lag_scale_max = 4.0;
@@ -185,7 +185,7 @@ TEST(Perturbation, TargetRangesDrawOnlyInsideTheTargetAndFillIt) {
   for (std::size_t i = 0; i < past.size(); ++i) {
     Perturbation p;
     past[i](&p);
-    EXPECT_FALSE(insideIssue12Target(p)) << "bound " << i << ": " << p.format();
+    EXPECT_FALSE(insideTargetEnvelope(p)) << "bound " << i << ": " << p.format();
     EXPECT_TRUE(withinRanges(p, wide)) << "bound " << i;
   }
 }

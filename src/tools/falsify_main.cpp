@@ -1,0 +1,252 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+// falsify: searches stick sequences for the deepest exit from a scenario's safe set on the
+// lock-step core closed loop (core/falsifier.h) with the package's configuration files, prints
+// the worst flight and writes it to a YAML file that `falsify --replay`, `envelope --scripts` and
+// `sim.launch pilot:=script script_file:=FILE` fly again. README: "Falsifier and envelope".
+//   Exit code 0: done (or replayed to the recorded score), 1: error, 2: the replay differed.
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/sim/falsifier.h"
+#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/sim/closed_loop_config.h"
+
+namespace {
+
+using namespace cbf_teleop;
+
+constexpr char kUsage[] =
+    "usage: falsify --scenario box|tube|obstacle [--budget N] [--seed S] [--flight-s T]\n"
+    "               [--segments K] [--outages N] [--population P] [--generations G]\n"
+    "               [--threads N]\n"
+    "               [--perturbation-seed S] [--ranges target|safety] [--out FILE.yaml]\n"
+    "               [--config-dir DIR]\n"
+    "       falsify --replay FILE.yaml [--config-dir DIR]\n"
+    "Searches piecewise-constant sticks (segments of 0.3-2 s) and mocap outages (0.1-0.5 s)\n"
+    "for the worst flight in the scenario's safe set (a crash, else the deepest exit),\n"
+    "cross-entropy with seeded restarts, on the lock-step closed loop of the configuration in\n"
+    "DIR (default: this package's config/).\n"
+    "  --budget 2000 flights, --seed 1, --flight-s 15 (after the 5.5 s takeoff), --segments 12,\n"
+    "  --outages 2 (0: none),\n"
+    "  --population 40, --generations 10 per restart, --threads 1\n"
+    "  --perturbation-seed S  fly every flight under the perturbation drawn with seed S from\n"
+    "                         --ranges (default: nominal)\n"
+    "  --ranges R   target (default): the target envelope, every draw inside it; safety: the\n"
+    "               safety envelope's, to 60 ms of mocap latency and 0.5 m/s^2 of wind\n"
+    "  --out FILE   the worst flight (scenario, perturbation, sticks) as YAML\n"
+    "  --replay F   fly F's sticks again and compare with its recorded score\n";
+
+struct Arguments {
+  std::string scenario, out, replay;
+  std::string config_dir = CBF_TELEOP_CONFIG_DIR;
+  FalsifierParams params;
+  bool perturbed = false;
+  bool safety_ranges = false;
+  std::uint64_t perturbation_seed = 0;
+};
+
+bool parse(int argc, char** argv, Arguments* a) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string key = argv[i];
+    if (key == "-h" || key == "--help") return false;
+    if (i + 1 >= argc) {
+      std::fprintf(stderr, "falsify: %s needs a value\n", key.c_str());
+      return false;
+    }
+    const std::string v = argv[++i];
+    if (key == "--scenario") {
+      a->scenario = v;
+    } else if (key == "--budget") {
+      a->params.budget = std::atoi(v.c_str());
+    } else if (key == "--seed") {
+      a->params.seed = std::strtoull(v.c_str(), nullptr, 10);
+    } else if (key == "--flight-s") {
+      a->params.flight_s = std::atof(v.c_str());
+    } else if (key == "--segments") {
+      a->params.segments = std::atoi(v.c_str());
+    } else if (key == "--population") {
+      a->params.population = std::atoi(v.c_str());
+    } else if (key == "--generations") {
+      a->params.generations = std::atoi(v.c_str());
+    } else if (key == "--outages") {
+      a->params.outages = std::atoi(v.c_str());
+    } else if (key == "--threads") {
+      a->params.threads = std::atoi(v.c_str());
+    } else if (key == "--perturbation-seed") {
+      a->perturbed = true;
+      a->perturbation_seed = std::strtoull(v.c_str(), nullptr, 10);
+    } else if (key == "--ranges") {
+      if (v != "target" && v != "safety") {
+        std::fprintf(stderr, "falsify: --ranges must be target or safety, not %s\n", v.c_str());
+        return false;
+      }
+      a->safety_ranges = v == "safety";
+    } else if (key == "--out") {
+      a->out = v;
+    } else if (key == "--replay") {
+      a->replay = v;
+    } else if (key == "--config-dir") {
+      a->config_dir = v;
+    } else {
+      std::fprintf(stderr, "falsify: unknown option %s\n", key.c_str());
+      return false;
+    }
+  }
+  return !a->scenario.empty() || !a->replay.empty();
+}
+
+/// The nominal flight of `scenario` under `p`; false (errors printed) if the files do not load.
+bool flight(const std::string& dir, const std::string& scenario, const Perturbation& p,
+            ClosedLoopConfig* c) {
+  const std::vector<std::string> errors =
+      wrapper::loadClosedLoopConfig(dir, scenario, PilotProfile::kScript, 1, c);
+  for (const std::string& e : errors) std::fprintf(stderr, "falsify: %s\n", e.c_str());
+  if (!errors.empty()) return false;
+  applyPerturbation(p, c);
+  return true;
+}
+
+void printScore(const char* what, const FlightScore& s, const Eigen::Vector3d* where) {
+  std::printf("%s: %s", what, formatFlightScore(s).c_str());
+  if (where != nullptr && !s.barrier.empty()) {
+    std::printf(" (%.2f s after the takeoff, at (%.3f, %.3f, %.3f) m)",
+                s.time_s - kPilotFlightStart_s, where->x(), where->y(), where->z());
+  }
+  std::printf("\n");
+}
+
+/// ", mocap lost at 7.31 s for 0.24 s, ..." or "".
+std::string describe(const std::vector<MocapOutage>& outages) {
+  std::string out;
+  for (const MocapOutage& o : outages) {
+    char text[96];
+    std::snprintf(text, sizeof(text), ", mocap lost at %.2f s for %.2f s", o.start_s, o.duration_s);
+    out += text;
+  }
+  return out;
+}
+
+int replay(const Arguments& a) {
+  YAML::Node root;
+  std::string why;
+  if (!wrapper::loadYamlFile(a.replay, &root, &why)) {
+    std::fprintf(stderr, "falsify: %s\n", why.c_str());
+    return 1;
+  }
+  std::vector<std::string> errors;
+  wrapper::YamlReader top(root, "", &errors);
+  wrapper::YamlReader f = top.child("falsifier");
+  const std::string scenario = f.text("scenario");
+  const double flight_s = f.number("flight_s");
+  const double score_m = f.number("score_m");
+  const bool crashed = !f.text("crash").empty();
+  wrapper::YamlReader pr = f.child("perturbation");
+  const Perturbation p = wrapper::readPerturbation(pr);
+  const std::vector<MocapOutage> outages = wrapper::readMocapOutages(f, "mocap_outages");
+  wrapper::YamlReader pilot = top.child("pilot");
+  const std::vector<StickSegment> script = wrapper::readStickScript(pilot, "script");
+  for (const std::string& e : errors)
+    std::fprintf(stderr, "falsify: %s: %s\n", a.replay.c_str(), e.c_str());
+  if (!errors.empty()) return 1;
+  ClosedLoopConfig c;
+  if (!flight(a.config_dir, scenario, p, &c)) return 1;
+  const FlightScore s = scoreFlight(runClosedLoop(scriptedFlight(c, script, flight_s, outages)));
+  std::printf("falsify: replayed %s (%s, %zu segments, %s%s)\n", a.replay.c_str(), scenario.c_str(),
+              script.size(), p.format().c_str(), describe(outages).c_str());
+  printScore("replay", s, nullptr);
+  if (s.score_m != score_m || s.crashed != crashed) {
+    std::printf(
+        "falsify: the replay differs from the recorded %.6f m, %s (another build or config?)\n",
+        score_m, crashed ? "a crash" : "no crash");
+    return 2;
+  }
+  std::printf("falsify: same as recorded\n");
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Arguments a;
+  if (!parse(argc, argv, &a)) {
+    std::fprintf(stderr, "%s", kUsage);
+    return 1;
+  }
+  if (!a.replay.empty()) return replay(a);
+  const std::vector<std::string> bad = a.params.validate();
+  for (const std::string& e : bad) std::fprintf(stderr, "falsify: %s\n", e.c_str());
+  if (!bad.empty()) return 1;
+  const PerturbationRanges ranges =
+      a.safety_ranges ? safetyEnvelopeRanges() : targetEnvelopeRanges();
+  const Perturbation p =
+      a.perturbed ? drawPerturbation(a.perturbation_seed, ranges) : Perturbation();
+  ClosedLoopConfig c;
+  if (!flight(a.config_dir, a.scenario, p, &c)) return 1;
+  std::printf("falsify: %s, %d flights of %.1f s after the takeoff, seed %llu, %s%s%s\n",
+              a.scenario.c_str(), a.params.budget, a.params.flight_s,
+              static_cast<unsigned long long>(a.params.seed),
+              a.perturbed ? "perturbed: " : "nominal: ", p.format().c_str(),
+              insideTargetEnvelope(p) ? " (inside the target)" : " (outside the target)");
+  const auto start = std::chrono::steady_clock::now();
+  const FalsifierResult r = falsify(c, a.params, [&](int flights, const FlightScore& best) {
+    std::fprintf(stderr, "\r%5d flights, worst so far: %s   ", flights,
+                 formatFlightScore(best).c_str());
+  });
+  const double wall_s =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::fprintf(stderr, "\n");
+  std::printf("falsify: %d flights in %.1f s wall (%.1f flights/s), %d restarts\n", r.flights,
+              wall_s, r.flights / wall_s, r.restarts);
+  printScore("worst", r.worst, &r.worst_position_m);
+  if (!r.worst_outages.empty()) {
+    std::printf("worst flight's outages:%s\n", describe(r.worst_outages).substr(1).c_str());
+  }
+  for (std::size_t i = 0; i < r.restart_worst.size(); ++i) {
+    std::printf("restart %zu: %s\n", i + 1, formatFlightScore(r.restart_worst[i]).c_str());
+  }
+  std::printf("the first %d random bang_bang flights: %s\n", a.params.population,
+              formatFlightScore(r.first_generation_worst).c_str());
+  if (a.out.empty()) return 0;
+
+  YAML::Emitter y;
+  y.SetDoublePrecision(17);
+  y << YAML::Comment(
+      "falsify: replay with `falsify --replay FILE`, or fly its sticks in ROS (without the "
+      "perturbation and the mocap outages) with `roslaunch cbf_teleop sim.launch scenario:=" +
+      a.scenario + " pilot:=script script_file:=FILE`");
+  y << YAML::BeginMap << YAML::Key << "falsifier" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "scenario" << YAML::Value << a.scenario;
+  y << YAML::Key << "seed" << YAML::Value << a.params.seed;
+  y << YAML::Key << "budget" << YAML::Value << a.params.budget;
+  y << YAML::Key << "flight_s" << YAML::Value << a.params.flight_s;
+  y << YAML::Key << "score_m" << YAML::Value << r.worst.score_m;
+  y << YAML::Key << "depth_m" << YAML::Value << r.worst.depth_m;
+  y << YAML::Key << "barrier" << YAML::Value << r.worst.barrier;
+  y << YAML::Key << "time_s" << YAML::Value << r.worst.time_s;
+  y << YAML::Key << "position_m" << YAML::Value << YAML::Flow << YAML::BeginSeq
+    << r.worst_position_m.x() << r.worst_position_m.y() << r.worst_position_m.z() << YAML::EndSeq;
+  y << YAML::Key << "crash" << YAML::Value << r.worst.crash;
+  y << YAML::Key << "perturbation" << YAML::Value;
+  wrapper::emitPerturbation(p, &y);
+  y << YAML::Key << "mocap_outages" << YAML::Value;
+  wrapper::emitMocapOutages(r.worst_outages, &y);
+  y << YAML::EndMap;
+  y << YAML::Key << "pilot" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "profile" << YAML::Value << "script";
+  y << YAML::Key << "script" << YAML::Value;
+  wrapper::emitStickScript(r.worst_script, &y);
+  y << YAML::EndMap << YAML::EndMap;
+  std::ofstream file(a.out);
+  file << y.c_str() << "\n";
+  if (!file) {
+    std::fprintf(stderr, "falsify: cannot write %s\n", a.out.c_str());
+    return 1;
+  }
+  std::printf("wrote %s\n", a.out.c_str());
+  return 0;
+}
