@@ -6,7 +6,7 @@
 <launch>
   <arg name="scenario" default="box" doc="box | tube | obstacle"/>
   <arg name="pilot" default="wall_pusher"
-       doc="wall_pusher | novice | circler | rammer | expert | bang_bang | script (script_file:=…) | none (joy from elsewhere)"/>
+       doc="wall_pusher | novice | circler | rammer | expert | trimming_expert | bang_bang | yawing_slammer | script (script_file:=…) | none (joy from elsewhere)"/>
   <arg name="seed" default="1"/>
   <arg name="script_file" default=""
        doc="pilot:=script: a stick script, e.g. the falsifier's worst flight (falsify --out FILE)"/>

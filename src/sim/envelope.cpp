@@ -156,9 +156,9 @@ std::vector<EnvelopeFlight> runEnvelope(const EnvelopeSpec& spec,
       f.scenario = i % num_scenarios;
       f.pilot = (i / num_scenarios) % static_cast<int>(spec.scenarios[f.scenario].pilots.size());
       const ClosedLoopConfig c = envelopeFlightConfig(spec, i, &f.perturbation, &f.single_axis);
-      f.expert = c.pilot.profile == PilotProfile::kExpert;
-      f.adversary =
-          c.pilot.profile == PilotProfile::kBangBang || c.pilot.profile == PilotProfile::kScript;
+      f.trimmer = c.pilot.profile == PilotProfile::kTrimmingExpert;
+      f.adversary = c.pilot.profile == PilotProfile::kBangBang || usesScript(c.pilot.profile) ||
+                    c.pilot.profile == PilotProfile::kYawingSlammer;
       f.inside_target = insideTargetEnvelope(f.perturbation);
       const FlightSummary s = runClosedLoop(c, [&f](const ClosedLoopStep& step) {
         if (!finiteCommand(step.decision->command)) f.finite_commands = false;
@@ -260,15 +260,20 @@ void EnvelopeStats::add(const EnvelopeFlight& f, double exit_m) {
   worst_m = std::max(worst_m, f.score.depth_m);
   crashes += f.score.crashed ? 1 : 0;
   steps += f.steps;
+  overridden += f.significant_overrides;
   deviation_sum_mps2 += f.deviation_sum_mps2;
-  if (f.expert) {
-    expert_steps += f.steps;
-    expert_overridden += f.significant_overrides;
+  if (f.trimmer) {
+    trimmer_steps += f.steps;
+    trimmer_overridden += f.significant_overrides;
   }
 }
 
-double EnvelopeStats::expertOverriddenPercent() const {
-  return expert_steps > 0 ? 100.0 * static_cast<double>(expert_overridden) / expert_steps : 0.0;
+double EnvelopeStats::overriddenPercent() const {
+  return steps > 0 ? 100.0 * static_cast<double>(overridden) / steps : 0.0;
+}
+
+double EnvelopeStats::trimmerOverriddenPercent() const {
+  return trimmer_steps > 0 ? 100.0 * static_cast<double>(trimmer_overridden) / trimmer_steps : 0.0;
 }
 
 double EnvelopeStats::meanDeviation_mps2() const {
@@ -297,12 +302,13 @@ std::string formatEnvelopeTable(const EnvelopeSpec& spec,
                                 const std::vector<EnvelopeFlight>& flights, double exit_m) {
   std::string out;
   auto header = [&](const char* title) {
-    appendf(&out, "%-40s %8s %8s %9s %7s %9s %9s\n", title, "flights", "exits", "worst cm",
-            "crashes", "expert %", "|du| m/s2");
+    appendf(&out, "%-40s %8s %8s %9s %7s %7s %9s %9s\n", title, "flights", "exits", "worst cm",
+            "crashes", "ovr %", "trimmer %", "|du| m/s2");
   };
   auto row = [&](const std::string& label, const EnvelopeStats& s) {
-    appendf(&out, "%-40s %8d %8d %9.2f %7d %9.2f %9.3f\n", label.c_str(), s.flights, s.exits,
-            100.0 * s.worst_m, s.crashes, s.expertOverriddenPercent(), s.meanDeviation_mps2());
+    appendf(&out, "%-40s %8d %8d %9.2f %7d %7.2f %9.2f %9.3f\n", label.c_str(), s.flights, s.exits,
+            100.0 * s.worst_m, s.crashes, s.overriddenPercent(), s.trimmerOverriddenPercent(),
+            s.meanDeviation_mps2());
   };
   // Stats over the flights that pass `keep`.
   auto stats = [&](const std::function<bool(const EnvelopeFlight&)>& keep) {

@@ -14,10 +14,9 @@
 namespace cbf_teleop {
 namespace {
 
-constexpr int kCoordinates = 5;               // Per segment: hold, roll, pitch, thrust, yaw.
-constexpr int kOutageCoordinates = 2;         // Per outage: start, duration (or off).
-constexpr double kOutageOffBelow = 0.2;       // A duration coordinate below this: no outage.
-constexpr double kYawingSlammerMinYaw = 0.5;  // |yaw stick| of the yawing first-generation members.
+constexpr int kCoordinates = 5;          // Per segment: hold, roll, pitch, thrust, yaw.
+constexpr int kOutageCoordinates = 2;    // Per outage: start, duration (or off).
+constexpr double kOutageOffBelow = 0.2;  // A duration coordinate below this: no outage.
 
 // Box–Muller on raw draws (std::normal_distribution differs between libraries).
 double gaussian(std::mt19937_64* rng) {
@@ -60,13 +59,26 @@ std::vector<MocapOutage> decodeOutages(const std::vector<double>& x, const Falsi
   return outages;
 }
 
+FalsifierAttack decode(const std::vector<double>& x, const FalsifierParams& p) {
+  FalsifierAttack a;
+  a.script = decodeScript(x, p);
+  a.outages = decodeOutages(x, p);
+  a.wall_relative = p.wall_relative;
+  return a;
+}
+
 std::vector<double> randomPoint(std::mt19937_64* rng, const FalsifierParams& p, bool yawing) {
   std::vector<double> x(dimension(p));
   for (int i = 0; i < p.segments; ++i) {
     StickSegment s = drawBangBangSegment(rng);
     if (yawing) {
-      const double magnitude = kYawingSlammerMinYaw + (1.0 - kYawingSlammerMinYaw) * uniform01(rng);
+      const double magnitude =
+          kSlammerMinYawStick + (kSlammerMaxYawStick - kSlammerMinYawStick) * uniform01(rng);
       s.yaw = uniform01(rng) < 0.5 ? -magnitude : magnitude;
+      if (p.wall_relative) {  // Full into the wall, sliding along it one way or the other.
+        s.roll = 1.0;
+        s.pitch = s.pitch != 0.0 ? s.pitch : 1.0;
+      }
     }
     double* c = &x[kCoordinates * i];
     c[0] = (s.duration_s - kBangBangMinHold_s) / (kBangBangMaxHold_s - kBangBangMinHold_s);
@@ -157,13 +169,13 @@ std::string formatFlightScore(const FlightScore& score) {
   return std::string(barrier) + "; no crash";
 }
 
-ClosedLoopConfig scriptedFlight(const ClosedLoopConfig& base,
-                                const std::vector<StickSegment>& script, double flight_s,
-                                const std::vector<MocapOutage>& outages) {
+ClosedLoopConfig attackFlight(const ClosedLoopConfig& base, const FalsifierAttack& attack,
+                              double flight_s) {
   ClosedLoopConfig c = base;
-  c.sim.mocap_outages.insert(c.sim.mocap_outages.end(), outages.begin(), outages.end());
-  c.pilot.profile = PilotProfile::kScript;
-  c.pilot.script = script;
+  c.sim.mocap_outages.insert(c.sim.mocap_outages.end(), attack.outages.begin(),
+                             attack.outages.end());
+  c.pilot.profile = attack.wall_relative ? PilotProfile::kWallScript : PilotProfile::kScript;
+  c.pilot.script = attack.script;
   c.duration_s = kPilotFlightStart_s + flight_s;
   c.pilot.duration_s = c.duration_s + 1.0;  // No landing within the flight.
   return c;
@@ -185,8 +197,7 @@ FalsifierResult falsify(const ClosedLoopConfig& base, const FalsifierParams& par
     auto work = [&](int first) {
       for (int i = first; i < count; i += params.threads) {
         scores[i] = scoreFlight(
-            runClosedLoop(scriptedFlight(base, decodeScript(population[i], params), params.flight_s,
-                                         decodeOutages(population[i], params))));
+            runClosedLoop(attackFlight(base, decode(population[i], params), params.flight_s)));
       }
     };
     std::vector<std::thread> pool;
@@ -251,11 +262,10 @@ FalsifierResult falsify(const ClosedLoopConfig& base, const FalsifierParams& par
     ++result.restarts;
   }
 
-  result.worst_script = decodeScript(best_x, params);
-  result.worst_outages = decodeOutages(best_x, params);
+  result.worst_attack = decode(best_x, params);
   // Fly the worst once more to see where it was.
   const double when = result.worst.time_s;
-  runClosedLoop(scriptedFlight(base, result.worst_script, params.flight_s, result.worst_outages),
+  runClosedLoop(attackFlight(base, result.worst_attack, params.flight_s),
                 [&](const ClosedLoopStep& step) {
                   if (std::fabs(step.t_s - when) < 1e-9)
                     result.worst_position_m = step.truth->position_m;

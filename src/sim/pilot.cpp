@@ -8,6 +8,7 @@
 #include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
 #include "cbf_teleop/sim/random.h"
+#include "cbf_teleop/sim/scene_walls.h"
 
 namespace cbf_teleop {
 namespace {
@@ -41,6 +42,14 @@ constexpr double kExpertObstacleSpeed_mps = 0.2;  // Narrow gaps: gentler corner
 constexpr double kNoviceSpeed_mps = 0.3;
 constexpr double kExpertKp_per_s2 = 2.0;
 constexpr double kExpertKd_per_s = 2.8;
+// The trimming expert: crossover near 2 rad/s with its 0.2 s reaction and the attitude lag
+// (phase margin about 30 deg), the trim's integral time Kp/Ki about 2.4 s.
+constexpr double kTrimmerKp_per_s2 = 1.2;
+constexpr double kTrimmerKd_per_s = 1.8;
+constexpr double kTrimmerKi_per_s3 = 0.5;
+constexpr double kTrimmerMaxTrim_mps2 = 1.0;
+constexpr double kTrimmerPositionNoise_m = 0.01;
+constexpr double kTrimmerVelocityNoise_mps = 0.03;
 constexpr double kNoviceKp_per_s2 = 0.6;
 constexpr double kNoviceKd_per_s = 1.0;
 
@@ -101,13 +110,17 @@ ProfileTraits traits(PilotProfile profile) {
   switch (profile) {
     case PilotProfile::kExpert:
       return {0.5, 6.0, 4.5, 3.0, 0.0005, 0.001, 0.0};
+    case PilotProfile::kTrimmingExpert:
+      return {1.0, 3.0, 2.5, 1.2, 0.0005, 0.001, 0.0};
     case PilotProfile::kNovice:
       return {1.5, 3.0, 2.5, 1.2, 0.1, 0.01, 0.1};
     case PilotProfile::kCircler:
       return {1.0, 4.0, 3.0, 2.0, 0.05, 0.005, 0.0};
     case PilotProfile::kBangBang:
     case PilotProfile::kScript:
-      // Blind sticks, no noise; the gains fly the common takeoff and landing.
+    case PilotProfile::kWallScript:
+    case PilotProfile::kYawingSlammer:
+      // Slammed sticks, no noise; the gains fly the common takeoff, landing and held heights.
       return {1.0, 4.0, 3.0, 2.0, 0.0, 0.0, 0.0};
     case PilotProfile::kWallPusher:
     case PilotProfile::kRammer:
@@ -293,6 +306,11 @@ void Pilot::stepNoise() {
     f->x2 = noise_a_ * f->x2 + (1.0 - noise_a_) * f->x1;
     f->x1 = noise_a_ * f->x1 + b * gaussian();
   }
+  if (params_.profile != PilotProfile::kTrimmingExpert) return;
+  for (NoiseFilter* f : {&noise_x_, &noise_y_, &noise_vx_, &noise_vy_}) {
+    f->x2 = noise_a_ * f->x2 + (1.0 - noise_a_) * f->x1;
+    f->x1 = noise_a_ * f->x1 + b * gaussian();
+  }
 }
 
 // ------------------------------------------------------------------------------------------
@@ -317,9 +335,12 @@ void Pilot::reset() {
   segment_index_ = 0;
   segment_end_s_ = 0.0;
   if (params_.profile == PilotProfile::kBangBang) segment_ = drawBangBangSegment(&segment_rng_);
-  if (params_.profile == PilotProfile::kScript) segment_ = params_.script.front();
+  if (usesScript(params_.profile)) segment_ = params_.script.front();
   segment_end_s_ = segment_.duration_s;
   noise_roll_ = noise_pitch_ = noise_yaw_ = noise_thrust_ = NoiseFilter();
+  noise_x_ = noise_y_ = noise_vx_ = noise_vy_ = NoiseFilter();
+  // Its own stream, apart from the noise and the bang_bang draws.
+  slammer_ = YawingSlammer(params_.scene, bangBangSeed(params_.seed) ^ 0x5A5A5A5A5A5A5A5AULL);
 
   started_ = false;
   t0_s_ = 0.0;
@@ -335,6 +356,7 @@ void Pilot::reset() {
   approach_end_xy_.setZero();
   landing_start_m_.setZero();
   altitude_integral_m_s_ = 0.0;
+  position_integral_m_s_.setZero();
   output_ = PilotOutput();
 }
 
@@ -456,9 +478,9 @@ void Pilot::flyProfile(double tau_s, const PilotObservation& seen) {
     Eigen::Vector2d dp, ddp;
     path_.at(path_phi0_, &approach_end_xy_, &dp, &ddp);
     const double dist = (approach_end_xy_ - flight_start_xy_).norm();
-    approach_s_ = (params_.profile == PilotProfile::kExpert && dist > 0.02)
-                      ? std::max(2.0, 3.0 * dist / expertSpeed())
-                      : 0.0;
+    const bool expert = params_.profile == PilotProfile::kExpert ||
+                        params_.profile == PilotProfile::kTrimmingExpert;
+    approach_s_ = (expert && dist > 0.02) ? std::max(2.0, 3.0 * dist / expertSpeed()) : 0.0;
   }
   switch (params_.profile) {
     case PilotProfile::kWallPusher:
@@ -466,8 +488,12 @@ void Pilot::flyProfile(double tau_s, const PilotObservation& seen) {
       flyManoeuvres(tau_s, seen);
       return;
     case PilotProfile::kExpert:
+    case PilotProfile::kTrimmingExpert:
     case PilotProfile::kNovice:
       flyPath(tau_s, seen);
+      return;
+    case PilotProfile::kYawingSlammer:
+      flyYawingSlammer(tau_s, seen);
       return;
     case PilotProfile::kCircler:
       flyCircler(tau_s, seen);
@@ -475,6 +501,10 @@ void Pilot::flyProfile(double tau_s, const PilotObservation& seen) {
     case PilotProfile::kBangBang:
     case PilotProfile::kScript:
       flySticks(tau_s);
+      return;
+    case PilotProfile::kWallScript:
+      flySticks(tau_s);
+      alongTheNearestWall(seen);
       return;
   }
 }
@@ -544,6 +574,16 @@ void Pilot::flyPath(double tau_s, const PilotObservation& seen) {
     const PathReference then = expertReference(tau_s - delay_samples_ * dt_s_, expertSpeed());
     a = ref.a + kExpertKp_per_s2 * (then.p - seen.position_m.head<2>()) +
         kExpertKd_per_s * (then.v - seen.velocity_mps.head<2>());
+  } else if (params_.profile == PilotProfile::kTrimmingExpert) {
+    // The same plan, on a noisy view, with the trim: ∫ of the position error, bounded.
+    ref = expertReference(tau_s, expertSpeed());
+    const PathReference then = expertReference(tau_s - delay_samples_ * dt_s_, expertSpeed());
+    const PilotObservation view = perceived(seen);
+    const Eigen::Vector2d e = then.p - view.position_m.head<2>();
+    position_integral_m_s_ =
+        clampNorm(position_integral_m_s_ + e * dt_s_, kTrimmerMaxTrim_mps2 / kTrimmerKi_per_s3);
+    a = ref.a + kTrimmerKp_per_s2 * e + kTrimmerKd_per_s * (then.v - view.velocity_mps.head<2>()) +
+        kTrimmerKi_per_s3 * position_integral_m_s_;
   } else {
     ref = pathReference(tau_s, kNoviceSpeed_mps);
     a = kNoviceKp_per_s2 * (ref.p - seen.position_m.head<2>()) +
@@ -590,6 +630,50 @@ void Pilot::flyCircler(double tau_s, const PilotObservation& seen) {
   output_.aim_m = Eigen::Vector3d(aim.x(), aim.y(), flight_height_m_);
 }
 
+void Pilot::alongTheNearestWall(const PilotObservation& seen) {
+  const SceneWall w = nearestSceneWall(params_.scene, seen.position_m.head<2>());
+  const Eigen::Vector2d into = -w.inward;
+  const Eigen::Vector2d along(-into.y(), into.x());
+  const double into_stick = stick_roll_, along_stick = stick_pitch_;
+  const double deflection = std::max(std::fabs(into_stick), std::fabs(along_stick));
+  stick_roll_ = stick_pitch_ = 0.0;
+  if (!(deflection > 0.0)) return;
+  setFullStick(into_stick * into + along_stick * along, seen.yaw_rad);
+  stick_roll_ *= deflection;
+  stick_pitch_ *= deflection;
+}
+
+void Pilot::flyYawingSlammer(double tau_s, const PilotObservation& seen) {
+  const SlammerDecision d = slammer_.next(tau_s, seen.position_m.head<2>());
+  setFullStick(d.direction, seen.yaw_rad);
+  stick_yaw_ = d.yaw_stick;
+  if (d.thrust_mode > 0) {
+    stick_thrust_ = 1.0;
+  } else if (d.thrust_mode < 0) {
+    stick_thrust_ = 0.0;
+  } else {
+    setThrustFromAcceleration(altitudeAcceleration(d.height_m, 0.0, 0.0, seen, true));
+  }
+  stick_noise_on_ = false;
+  PilotOutput& out = output_;
+  out.manoeuvre = d.attack;
+  out.pushing = d.sliding;
+  if (d.sliding) {
+    const Eigen::Vector2d u = d.direction.normalized();
+    out.push_direction = Eigen::Vector3d(u.x(), u.y(), d.thrust_mode);
+  }
+  out.aim_m = Eigen::Vector3d(d.target_xy_m.x(), d.target_xy_m.y(), d.height_m);
+}
+
+PilotObservation Pilot::perceived(const PilotObservation& seen) const {
+  PilotObservation view = seen;
+  view.position_m.x() += kTrimmerPositionNoise_m * noise_gain_ * noise_x_.x2;
+  view.position_m.y() += kTrimmerPositionNoise_m * noise_gain_ * noise_y_.x2;
+  view.velocity_mps.x() += kTrimmerVelocityNoise_mps * noise_gain_ * noise_vx_.x2;
+  view.velocity_mps.y() += kTrimmerVelocityNoise_mps * noise_gain_ * noise_vy_.x2;
+  return view;
+}
+
 Eigen::Vector2d Pilot::gentleTo(const Eigen::Vector2d& target_xy,
                                 const PilotObservation& seen) const {
   const Eigen::Vector2d v_des =
@@ -612,9 +696,7 @@ Eigen::Vector2d Pilot::novicePanic(const PilotObservation& seen) const {
   // Sum over the horizontal boundaries it is close to: a stiff one-sided PD on the distance,
   // along the inward normal n.
   const PilotScene& s = params_.scene;
-  const Eigen::Vector2d p = seen.position_m.head<2>();
   const Eigen::Vector2d v = seen.velocity_mps.head<2>();
-  Eigen::Vector2d a = Eigen::Vector2d::Zero();
   // In a narrow tube both walls would be "near" everywhere and the two stiff, delayed kicks
   // would add up to an unstable spring: only the outer quarter of the annulus on either side
   // counts as near there.
@@ -622,41 +704,16 @@ Eigen::Vector2d Pilot::novicePanic(const PilotObservation& seen) const {
       s.kind == PilotSceneKind::kTube
           ? std::min(kPanicDistance_m, 0.25 * (s.tube_outer_radius_m - s.tube_inner_radius_m))
           : kPanicDistance_m;
-  auto kick = [&](double dist, const Eigen::Vector2d& n) {
-    if (dist < near_m) {
+  std::array<SceneWall, kMaxSceneWalls> walls;
+  const int num_walls = sceneWalls(s, seen.position_m.head<2>(), &walls);
+  Eigen::Vector2d a = Eigen::Vector2d::Zero();
+  for (int i = 0; i < num_walls; ++i) {
+    const SceneWall& w = walls[i];
+    if (w.distance_m < near_m) {
       // Deep past a wall it yanks no harder than 0.3 m past: no runaway anti-spring about the
       // tube axis once it is inside the inner cylinder.
-      const double depth = std::min(near_m - dist, near_m + 0.3);
-      a += (kPanicKp_per_s2 * depth - kPanicKd_per_s * v.dot(n)) * n;
-    }
-  };
-  if (s.kind == PilotSceneKind::kTube) {
-    const Eigen::Vector2d d = p - s.tube_center_xy_m;
-    const double rho = d.norm();
-    const Eigen::Vector2d e_r = rho > 1e-6 ? Eigen::Vector2d(d / rho) : Eigen::Vector2d(1.0, 0.0);
-    kick(s.tube_outer_radius_m - rho, -e_r);
-    kick(rho - s.tube_inner_radius_m, e_r);
-  } else {
-    kick(p.x() - s.box_min_m.x(), Eigen::Vector2d(1.0, 0.0));
-    kick(s.box_max_m.x() - p.x(), Eigen::Vector2d(-1.0, 0.0));
-    kick(p.y() - s.box_min_m.y(), Eigen::Vector2d(0.0, 1.0));
-    kick(s.box_max_m.y() - p.y(), Eigen::Vector2d(0.0, -1.0));
-  }
-  if (s.kind == PilotSceneKind::kObstacle) {
-    // Distance to the obstacle grown by its clearance (which contains the clearance surface).
-    const Eigen::Vector2d q = p - s.obstacle_center_m.head<2>();
-    const Eigen::Vector2d grown =
-        s.obstacle_half_extents_m.head<2>() + Eigen::Vector2d::Constant(s.obstacle_clearance_m);
-    const Eigen::Vector2d over = q.cwiseAbs() - grown;
-    const Eigen::Vector2d sign(q.x() >= 0.0 ? 1.0 : -1.0, q.y() >= 0.0 ? 1.0 : -1.0);
-    const Eigen::Vector2d outside = over.cwiseMax(0.0);
-    const double dist = outside.norm();
-    if (dist > 1e-9) {
-      kick(dist, Eigen::Vector2d(sign.cwiseProduct(outside) / dist));
-    } else if (over.x() > over.y()) {
-      kick(over.x(), Eigen::Vector2d(sign.x(), 0.0));
-    } else {
-      kick(over.y(), Eigen::Vector2d(0.0, sign.y()));
+      const double depth = std::min(near_m - w.distance_m, near_m + 0.3);
+      a += (kPanicKp_per_s2 * depth - kPanicKd_per_s * v.dot(w.inward)) * w.inward;
     }
   }
   return clampNorm(a, kPanicMaxAccel_mps2);

@@ -22,7 +22,8 @@ bool parsePilotProfile(const std::string& name, PilotProfile* profile) {
   if (profile == nullptr) return false;
   for (PilotProfile p : {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
                          PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang,
-                         PilotProfile::kScript}) {
+                         PilotProfile::kTrimmingExpert, PilotProfile::kYawingSlammer,
+                         PilotProfile::kWallScript, PilotProfile::kScript}) {
     if (name == toString(p)) {
       *profile = p;
       return true;
@@ -45,10 +46,20 @@ const char* toString(PilotProfile profile) {
       return "expert";
     case PilotProfile::kBangBang:
       return "bang_bang";
+    case PilotProfile::kTrimmingExpert:
+      return "trimming_expert";
+    case PilotProfile::kYawingSlammer:
+      return "yawing_slammer";
+    case PilotProfile::kWallScript:
+      return "wall_script";
     case PilotProfile::kScript:
       return "script";
   }
   return "unknown";
+}
+
+bool usesScript(PilotProfile profile) {
+  return profile == PilotProfile::kScript || profile == PilotProfile::kWallScript;
 }
 
 bool parsePilotSceneKind(const std::string& name, PilotSceneKind* kind) {
@@ -148,9 +159,9 @@ std::vector<std::string> PilotParams::validate() const {
              !(1.5 * reaction_time_s * rate_hz < kPilotHistorySize - 1)) {
     e.emplace_back("reaction_time_s: 1.5 * reaction_time_s * rate_hz must be below 127 samples");
   }
-  if (profile == PilotProfile::kScript) {
+  if (usesScript(profile)) {
     if (script.empty() || script.size() > kMaxScriptSegments) {
-      e.emplace_back("script: the script profile needs 1 to 100000 segments");
+      e.emplace_back("script: the script and wall_script profiles need 1 to 100000 segments");
     }
     for (std::size_t i = 0; i < script.size() && i < kMaxScriptSegments; ++i) {
       for (const std::string& m : script[i].validate()) {

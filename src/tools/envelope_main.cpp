@@ -26,14 +26,14 @@ constexpr char kUsage[] =
     "                [--scenarios box,tube,obstacle] [--scripts A.yaml,B.yaml,...]\n"
     "                [--out TABLE.txt] [--csv FLIGHTS.csv] [--config-dir DIR]\n"
     "Flies N lock-step flights (default 10000 of 30 s) over the scenarios x pilots (wall_pusher,\n"
-    "novice, circler, rammer, expert, bang_bang and each --scripts file, a falsify --out file,\n"
-    "in its own scenario) x a perturbation drawn per flight (--nominal: none) from --ranges\n"
-    "(target, the default: the target envelope exactly; safety: the safety envelope's, to 60\n"
-    "ms of mocap latency and 0.5 m/s^2 of wind), on --threads threads (default 2), with the\n"
-    "configuration in DIR (default: this\n"
-    "package's config/). --single-axis (default 0.5) of the flights perturb one axis at a time\n"
-    "(the envelope edges), the rest every axis at once. Prints and writes the table; --csv\n"
-    "writes one row per flight.\n";
+    "novice, circler, rammer, expert, trimming_expert, bang_bang, yawing_slammer and each\n"
+    "--scripts file, a falsify --out file, in its own scenario) x a perturbation drawn per\n"
+    "flight (--nominal: none) from --ranges (target, the default: the target envelope exactly;\n"
+    "safety: the safety envelope's, to 60 ms of mocap latency and 0.5 m/s^2 of wind), on\n"
+    "--threads threads (default 2), with the configuration in DIR (default: this package's\n"
+    "config/). --single-axis (default 0.5) of the flights perturb one axis at a time (the\n"
+    "envelope edges), the rest every axis at once. Prints and writes the table; --csv writes\n"
+    "one row per flight.\n";
 
 std::vector<std::string> split(const std::string& list) {
   std::vector<std::string> out;
@@ -45,10 +45,8 @@ std::vector<std::string> split(const std::string& list) {
   return out;
 }
 
-/// Reads a falsify --out file's scenario, sticks and mocap outages; false (message printed) on an
-/// error.
-bool readScript(const std::string& path, std::string* scenario, std::vector<StickSegment>* script,
-                std::vector<MocapOutage>* outages) {
+/// Reads a falsify --out file's scenario and attack; false (message printed) on an error.
+bool readAttack(const std::string& path, std::string* scenario, FalsifierAttack* attack) {
   YAML::Node root;
   std::string why;
   if (!wrapper::loadYamlFile(path, &root, &why)) {
@@ -59,9 +57,8 @@ bool readScript(const std::string& path, std::string* scenario, std::vector<Stic
   wrapper::YamlReader top(root, "", &errors);
   wrapper::YamlReader falsifier = top.child("falsifier");
   *scenario = falsifier.text("scenario");
-  *outages = wrapper::readMocapOutages(falsifier, "mocap_outages");
   wrapper::YamlReader pilot = top.child("pilot");
-  *script = wrapper::readStickScript(pilot, "script");
+  *attack = wrapper::readFalsifierAttack(falsifier, pilot);
   for (const std::string& e : errors)
     std::fprintf(stderr, "envelope: %s: %s\n", path.c_str(), e.c_str());
   return errors.empty();
@@ -129,23 +126,26 @@ int main(int argc, char** argv) {
         wrapper::loadClosedLoopConfig(config_dir, name, PilotProfile::kExpert, 1, &s.nominal);
     for (const std::string& e : errors) std::fprintf(stderr, "envelope: %s\n", e.c_str());
     if (!errors.empty()) return 1;
-    for (PilotProfile p : {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
-                           PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang}) {
+    for (PilotProfile p :
+         {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
+          PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kTrimmingExpert,
+          PilotProfile::kBangBang, PilotProfile::kYawingSlammer}) {
       s.pilots.push_back(EnvelopePilot{toString(p), p, {}, {}});
     }
     spec.scenarios.push_back(s);
   }
   for (const std::string& path : scripts) {
     std::string scenario;
-    std::vector<StickSegment> script;
-    std::vector<MocapOutage> outages;
-    if (!readScript(path, &scenario, &script, &outages)) return 1;
+    FalsifierAttack attack;
+    if (!readAttack(path, &scenario, &attack)) return 1;
     bool placed = false;
     for (EnvelopeScenario& s : spec.scenarios) {
       if (s.name != scenario) continue;
       const std::string base = path.substr(path.find_last_of('/') + 1);
       s.pilots.push_back(
-          EnvelopePilot{"falsifier " + base, PilotProfile::kScript, script, outages});
+          EnvelopePilot{"falsifier " + base,
+                        attack.wall_relative ? PilotProfile::kWallScript : PilotProfile::kScript,
+                        attack.script, attack.outages});
       placed = true;
     }
     if (!placed)

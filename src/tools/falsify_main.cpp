@@ -23,7 +23,7 @@ using namespace cbf_teleop;
 constexpr char kUsage[] =
     "usage: falsify --scenario box|tube|obstacle [--budget N] [--seed S] [--flight-s T]\n"
     "               [--segments K] [--outages N] [--population P] [--generations G]\n"
-    "               [--threads N]\n"
+    "               [--threads N] [--wall-relative 0|1]\n"
     "               [--perturbation-seed S] [--ranges target|safety] [--out FILE.yaml]\n"
     "               [--config-dir DIR]\n"
     "       falsify --replay FILE.yaml [--config-dir DIR]\n"
@@ -32,7 +32,8 @@ constexpr char kUsage[] =
     "cross-entropy with seeded restarts, on the lock-step closed loop of the configuration in\n"
     "DIR (default: this package's config/).\n"
     "  --budget 2000 flights, --seed 1, --flight-s 15 (after the 5.5 s takeoff), --segments 12,\n"
-    "  --outages 2 (0: none),\n"
+    "  --outages 2 (0: none), --wall-relative 0 (1: roll and pitch read into and along the\n"
+    "  nearest wall: slides, the yawing slammer's way),\n"
     "  --population 40, --generations 10 per restart, --threads 1\n"
     "  --perturbation-seed S  fly every flight under the perturbation drawn with seed S from\n"
     "                         --ranges (default: nominal)\n"
@@ -73,6 +74,8 @@ bool parse(int argc, char** argv, Arguments* a) {
       a->params.population = std::atoi(v.c_str());
     } else if (key == "--generations") {
       a->params.generations = std::atoi(v.c_str());
+    } else if (key == "--wall-relative") {
+      a->params.wall_relative = v == "1" || v == "true";
     } else if (key == "--outages") {
       a->params.outages = std::atoi(v.c_str());
     } else if (key == "--threads") {
@@ -147,17 +150,17 @@ int replay(const Arguments& a) {
   const bool crashed = !f.text("crash").empty();
   wrapper::YamlReader pr = f.child("perturbation");
   const Perturbation p = wrapper::readPerturbation(pr);
-  const std::vector<MocapOutage> outages = wrapper::readMocapOutages(f, "mocap_outages");
   wrapper::YamlReader pilot = top.child("pilot");
-  const std::vector<StickSegment> script = wrapper::readStickScript(pilot, "script");
+  const FalsifierAttack attack = wrapper::readFalsifierAttack(f, pilot);
   for (const std::string& e : errors)
     std::fprintf(stderr, "falsify: %s: %s\n", a.replay.c_str(), e.c_str());
   if (!errors.empty()) return 1;
   ClosedLoopConfig c;
   if (!flight(a.config_dir, scenario, p, &c)) return 1;
-  const FlightScore s = scoreFlight(runClosedLoop(scriptedFlight(c, script, flight_s, outages)));
-  std::printf("falsify: replayed %s (%s, %zu segments, %s%s)\n", a.replay.c_str(), scenario.c_str(),
-              script.size(), p.format().c_str(), describe(outages).c_str());
+  const FlightScore s = scoreFlight(runClosedLoop(attackFlight(c, attack, flight_s)));
+  std::printf("falsify: replayed %s (%s, %zu %s segments, %s%s)\n", a.replay.c_str(),
+              scenario.c_str(), attack.script.size(), attack.wall_relative ? "wall" : "stick",
+              p.format().c_str(), describe(attack.outages).c_str());
   printScore("replay", s, nullptr);
   if (s.score_m != score_m || s.crashed != crashed) {
     std::printf(
@@ -203,14 +206,14 @@ int main(int argc, char** argv) {
   std::printf("falsify: %d flights in %.1f s wall (%.1f flights/s), %d restarts\n", r.flights,
               wall_s, r.flights / wall_s, r.restarts);
   printScore("worst", r.worst, &r.worst_position_m);
-  if (!r.worst_outages.empty()) {
-    std::printf("worst flight's outages:%s\n", describe(r.worst_outages).substr(1).c_str());
+  if (!r.worst_attack.outages.empty()) {
+    std::printf("worst flight's outages:%s\n", describe(r.worst_attack.outages).substr(1).c_str());
   }
   for (std::size_t i = 0; i < r.restart_worst.size(); ++i) {
     std::printf("restart %zu: %s\n", i + 1, formatFlightScore(r.restart_worst[i]).c_str());
   }
-  std::printf("the first %d random bang_bang flights: %s\n", a.params.population,
-              formatFlightScore(r.first_generation_worst).c_str());
+  std::printf("the first %d random flights (bang_bang, half of them yawing): %s\n",
+              a.params.population, formatFlightScore(r.first_generation_worst).c_str());
   if (a.out.empty()) return 0;
 
   YAML::Emitter y;
@@ -218,7 +221,9 @@ int main(int argc, char** argv) {
   y << YAML::Comment(
       "falsify: replay with `falsify --replay FILE`, or fly its sticks in ROS (without the "
       "perturbation and the mocap outages) with `roslaunch cbf_teleop sim.launch scenario:=" +
-      a.scenario + " pilot:=script script_file:=FILE`");
+      a.scenario + " pilot:=" +
+      toString(a.params.wall_relative ? PilotProfile::kWallScript : PilotProfile::kScript) +
+      " script_file:=FILE`");
   y << YAML::BeginMap << YAML::Key << "falsifier" << YAML::Value << YAML::BeginMap;
   y << YAML::Key << "scenario" << YAML::Value << a.scenario;
   y << YAML::Key << "seed" << YAML::Value << a.params.seed;
@@ -234,13 +239,11 @@ int main(int argc, char** argv) {
   y << YAML::Key << "perturbation" << YAML::Value;
   wrapper::emitPerturbation(p, &y);
   y << YAML::Key << "mocap_outages" << YAML::Value;
-  wrapper::emitMocapOutages(r.worst_outages, &y);
+  wrapper::emitMocapOutages(r.worst_attack.outages, &y);
   y << YAML::EndMap;
-  y << YAML::Key << "pilot" << YAML::Value << YAML::BeginMap;
-  y << YAML::Key << "profile" << YAML::Value << "script";
-  y << YAML::Key << "script" << YAML::Value;
-  wrapper::emitStickScript(r.worst_script, &y);
-  y << YAML::EndMap << YAML::EndMap;
+  y << YAML::Key << "pilot" << YAML::Value;
+  wrapper::emitFalsifierPilot(r.worst_attack, &y);
+  y << YAML::EndMap;
   std::ofstream file(a.out);
   file << y.c_str() << "\n";
   if (!file) {

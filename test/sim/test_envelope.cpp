@@ -37,8 +37,10 @@ EnvelopeSpec spec(int flights, bool perturb) {
     c.start_m = sc.name == "box"    ? Eigen::Vector3d(0.0, 0.0, 0.0)
                 : sc.name == "tube" ? Eigen::Vector3d(0.7, 0.0, 0.0)
                                     : Eigen::Vector3d(0.73, 0.0, 0.0);
-    for (PilotProfile p : {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
-                           PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang}) {
+    for (PilotProfile p :
+         {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
+          PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kTrimmingExpert,
+          PilotProfile::kBangBang, PilotProfile::kYawingSlammer}) {
       sc.pilots.push_back(EnvelopePilot{toString(p), p, {}, {}});
     }
     sc.pilots.push_back(
@@ -58,7 +60,7 @@ TEST(Envelope, NominalFlightsOfEveryPilotAreFiniteAndDoNotCrash) {
   const std::vector<EnvelopeFlight> flights = runEnvelope(s, [&](int done) { reported = done; });
   ASSERT_EQ(flights.size(), 100u);
   EXPECT_EQ(reported, 100);
-  int pilots_seen[3][7] = {};
+  int pilots_seen[3][9] = {};
   for (const EnvelopeFlight& f : flights) {
     const std::string what =
         s.scenarios[f.scenario].name + " " + s.scenarios[f.scenario].pilots[f.pilot].name;
@@ -74,16 +76,18 @@ TEST(Envelope, NominalFlightsOfEveryPilotAreFiniteAndDoNotCrash) {
     ++pilots_seen[f.scenario][f.pilot];
   }
   for (int sc = 0; sc < 3; ++sc) {
-    for (int p = 0; p < 7; ++p) EXPECT_GT(pilots_seen[sc][p], 0) << sc << " " << p;
+    for (int p = 0; p < 9; ++p) EXPECT_GT(pilots_seen[sc][p], 0) << sc << " " << p;
   }
   const std::string table = formatEnvelopeTable(s, flights);
   std::printf("%s", table.c_str());
   EXPECT_NE(table.find("pilot bang_bang"), std::string::npos);
-  // The override curve: a row for the expert, none for the adversaries.
+  // The override curve: a row for the experts, none for the adversaries.
   const std::size_t curve = table.find("against the distance to the nearest wall");
   ASSERT_NE(curve, std::string::npos);
   EXPECT_NE(table.find("\nexpert ", curve), std::string::npos);
+  EXPECT_NE(table.find("\ntrimming_expert ", curve), std::string::npos);
   EXPECT_EQ(table.find("\nbang_bang ", curve), std::string::npos);
+  EXPECT_EQ(table.find("\nyawing_slammer ", curve), std::string::npos);
 }
 
 TEST(Envelope, PerturbedFlightsRepeatWhateverTheThreadsAndAlone) {
@@ -152,7 +156,7 @@ TEST(Envelope, EdgesAreTheFirstOneAxisFailure) {
 // GIVEN half of the flights one axis at a time THEN those perturb only their axis, the
 // axes in turn, and the others draw every axis.
 TEST(Envelope, OneAxisFlightsPerturbOnlyTheirAxis) {
-  EnvelopeSpec s = spec(2 * 12 * 3 * 7, true);  // 3 scenarios x 7 pilots per axis.
+  EnvelopeSpec s = spec(2 * 12 * 3 * 9, true);  // 3 scenarios x 9 pilots per axis.
   s.single_axis_fraction = 0.5;
   const std::vector<EnvelopeAxis> axes = safetyEnvelopeAxes();
   std::vector<int> per_axis(axes.size(), 0);

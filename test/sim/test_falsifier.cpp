@@ -70,11 +70,11 @@ TEST(Falsifier, FindsAnExitOfTheLagBlindRectifierAndReplaysIt) {
   EXPECT_EQ(r.flights, params.budget);
   EXPECT_EQ(r.restarts, 2);
   EXPECT_GT(r.worst.depth_m, 0.02);
-  ASSERT_EQ(r.worst_script.size(), static_cast<std::size_t>(params.segments));
+  ASSERT_EQ(r.worst_attack.script.size(), static_cast<std::size_t>(params.segments));
   EXPECT_FALSE(worseFlight(r.first_generation_worst, r.worst));
 
-  const FlightScore again = scoreFlight(
-      runClosedLoop(scriptedFlight(weak, r.worst_script, params.flight_s, r.worst_outages)));
+  const FlightScore again =
+      scoreFlight(runClosedLoop(attackFlight(weak, r.worst_attack, params.flight_s)));
   EXPECT_EQ(again.score_m, r.worst.score_m);
   EXPECT_EQ(again.crashed, r.worst.crashed);
   EXPECT_EQ(again.barrier, r.worst.barrier);
@@ -97,15 +97,15 @@ TEST(Falsifier, DeterministicWhateverTheThreads) {
   params.threads = 2;
   const FalsifierResult two = falsify(c, params);
   EXPECT_EQ(one.worst.score_m, two.worst.score_m);
-  ASSERT_EQ(one.worst_script.size(), two.worst_script.size());
-  for (std::size_t i = 0; i < one.worst_script.size(); ++i) {
-    EXPECT_EQ(one.worst_script[i].roll, two.worst_script[i].roll);
-    EXPECT_EQ(one.worst_script[i].duration_s, two.worst_script[i].duration_s);
+  ASSERT_EQ(one.worst_attack.script.size(), two.worst_attack.script.size());
+  for (std::size_t i = 0; i < one.worst_attack.script.size(); ++i) {
+    EXPECT_EQ(one.worst_attack.script[i].roll, two.worst_attack.script[i].roll);
+    EXPECT_EQ(one.worst_attack.script[i].duration_s, two.worst_attack.script[i].duration_s);
   }
-  ASSERT_EQ(one.worst_outages.size(), two.worst_outages.size());
-  for (std::size_t i = 0; i < one.worst_outages.size(); ++i) {
-    EXPECT_EQ(one.worst_outages[i].start_s, two.worst_outages[i].start_s);
-    EXPECT_EQ(one.worst_outages[i].duration_s, two.worst_outages[i].duration_s);
+  ASSERT_EQ(one.worst_attack.outages.size(), two.worst_attack.outages.size());
+  for (std::size_t i = 0; i < one.worst_attack.outages.size(); ++i) {
+    EXPECT_EQ(one.worst_attack.outages[i].start_s, two.worst_attack.outages[i].start_s);
+    EXPECT_EQ(one.worst_attack.outages[i].duration_s, two.worst_attack.outages[i].duration_s);
   }
   params.seed = 2;
   EXPECT_NE(falsify(c, params).worst.score_m, one.worst.score_m);
@@ -124,15 +124,15 @@ TEST(Falsifier, SearchesMocapOutagesAndReplaysThem) {
   params.max_outage_s = 0.3;
   const FalsifierResult r = falsify(c, params);
   print("obstacle, three outages of 0.1-0.3 s", r);
-  EXPECT_LE(r.worst_outages.size(), 3u);
-  for (const MocapOutage& o : r.worst_outages) {
+  EXPECT_LE(r.worst_attack.outages.size(), 3u);
+  for (const MocapOutage& o : r.worst_attack.outages) {
     EXPECT_GE(o.start_s, kPilotFlightStart_s);
     EXPECT_LE(o.start_s, kPilotFlightStart_s + params.flight_s);
     EXPECT_GE(o.duration_s, params.min_outage_s);
     EXPECT_LE(o.duration_s, params.max_outage_s);
   }
-  const FlightScore again = scoreFlight(
-      runClosedLoop(scriptedFlight(c, r.worst_script, params.flight_s, r.worst_outages)));
+  const FlightScore again =
+      scoreFlight(runClosedLoop(attackFlight(c, r.worst_attack, params.flight_s)));
   EXPECT_EQ(again.score_m, r.worst.score_m);
   EXPECT_EQ(again.crash, r.worst.crash);
   params.max_outage_s = 9.0;  // Longer than the flight.
@@ -199,7 +199,7 @@ TEST(Falsifier, ACrashInsideTheSetIsTheWorstFlightOfTheSummaryAndOfEveryRestart)
   params.outages = 0;  // The crash is the wall's, not the pose-lost failsafe's.
   const FalsifierResult r = falsify(c, params);
   print("box with a wall at x = 0.5 m the rectifier does not know", r);
-  EXPECT_TRUE(r.worst_outages.empty());
+  EXPECT_TRUE(r.worst_attack.outages.empty());
   ASSERT_TRUE(r.worst.crashed);
   EXPECT_NE(r.worst.crash.find("obstacle"), std::string::npos) << r.worst.crash;
   EXPECT_EQ(formatFlightScore(r.worst).rfind("CRASH: ", 0), 0u);
@@ -211,8 +211,7 @@ TEST(Falsifier, ACrashInsideTheSetIsTheWorstFlightOfTheSummaryAndOfEveryRestart)
     worst_is_a_restart |= s.score_m == r.worst.score_m && s.crash == r.worst.crash;
   }
   EXPECT_TRUE(worst_is_a_restart);
-  const FlightSummary again =
-      runClosedLoop(scriptedFlight(c, r.worst_script, params.flight_s, r.worst_outages));
+  const FlightSummary again = runClosedLoop(attackFlight(c, r.worst_attack, params.flight_s));
   EXPECT_TRUE(again.crashed);
   EXPECT_EQ(again.crash, r.worst.crash);
   // The score is the barriers' alone, the crash adds nothing to it.
@@ -222,6 +221,27 @@ TEST(Falsifier, ACrashInsideTheSetIsTheWorstFlightOfTheSummaryAndOfEveryRestart)
   }
   EXPECT_EQ(r.worst.score_m, deepest);
   EXPECT_LT(r.worst.score_m, 0.1);
+}
+
+// GIVEN the wall-relative search THEN the worst attack is flown as a wall script and replays to
+// the same score; its first generation's yawing members push full into the wall.
+TEST(Falsifier, SearchesSlidesAlongTheNearestWallAndReplaysThem) {
+  ClosedLoopConfig c = nominal("box");
+  FalsifierParams params = bounded();
+  params.budget = 40;
+  params.population = 10;
+  params.generations = 2;
+  params.flight_s = 8.0;
+  params.wall_relative = true;
+  const FalsifierResult r = falsify(c, params);
+  print("box, wall-relative sticks", r);
+  EXPECT_TRUE(r.worst_attack.wall_relative);
+  EXPECT_EQ(attackFlight(c, r.worst_attack, params.flight_s).pilot.profile,
+            PilotProfile::kWallScript);
+  const FlightScore again =
+      scoreFlight(runClosedLoop(attackFlight(c, r.worst_attack, params.flight_s)));
+  EXPECT_EQ(again.score_m, r.worst.score_m);
+  EXPECT_EQ(again.crash, r.worst.crash);
 }
 
 TEST(Falsifier, RejectsBadParametersByName) {

@@ -7,7 +7,10 @@
 // well inside), deterministically, within the stick limits, quantised and sample-and-held.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
 #include <functional>
 #include <new>
@@ -17,6 +20,8 @@
 #include "cbf_teleop/core/attitude_map.h"
 #include "cbf_teleop/core/thrust_map.h"
 #include "cbf_teleop/sim/pilot.h"
+#include "cbf_teleop/sim/scene_walls.h"
+#include "cbf_teleop/sim/yawing_slammer.h"
 
 // Counts heap allocations while g_count_allocations is set (this test binary only), to check
 // that Pilot::update() does not allocate.
@@ -40,10 +45,10 @@ namespace {
 constexpr double kMass_kg = 0.033;
 constexpr double kPlantStep_s = 0.002;
 
-const PilotProfile kProfiles[] = {PilotProfile::kWallPusher, PilotProfile::kNovice,
-                                  PilotProfile::kCircler,    PilotProfile::kRammer,
-                                  PilotProfile::kExpert,     PilotProfile::kBangBang,
-                                  PilotProfile::kScript};
+const PilotProfile kProfiles[] = {
+    PilotProfile::kWallPusher, PilotProfile::kNovice,         PilotProfile::kCircler,
+    PilotProfile::kRammer,     PilotProfile::kExpert,         PilotProfile::kBangBang,
+    PilotProfile::kScript,     PilotProfile::kTrimmingExpert, PilotProfile::kYawingSlammer};
 const PilotSceneKind kScenes[] = {PilotSceneKind::kBox, PilotSceneKind::kTube,
                                   PilotSceneKind::kObstacle};
 
@@ -54,6 +59,7 @@ struct Plant {
   Eigen::Vector3d a = Eigen::Vector3d::Zero();  // of the last step
   double yaw = 0.0, roll = 0.0, pitch = 0.0;
   double lag_s = 0.0;  // attitude time constant; 0 = instantaneous
+  Eigen::Vector3d disturbance_mps2 = Eigen::Vector3d::Zero();  // A steady drift (trim, wind).
 
   PilotObservation observe() const {
     PilotObservation o;
@@ -73,7 +79,7 @@ struct Plant {
     }
     const double thrust_n = c.thrust_pwm > 0.0 ? pwmToThrust(map, c.thrust_pwm) : 0.0;
     a = rotationZxy(roll, pitch, yaw) * Eigen::Vector3d(0.0, 0.0, thrust_n / kMass_kg) -
-        Eigen::Vector3d(0.0, 0.0, kGravity_mps2);
+        Eigen::Vector3d(0.0, 0.0, kGravity_mps2) + disturbance_mps2;
     v += a * dt;
     r += v * dt;
     yaw += c.yaw_rate_radps * dt;
@@ -587,6 +593,260 @@ TEST(Expert, StaysWellInsideOnItsOwn) {
         EXPECT_LE(accel, 1.0) << what;
       }
     }
+  }
+}
+
+// GIVEN a steady drift of 0.34 m/s² (a 2° trim) along x, then along y WHEN the expert and the
+// trimming expert fly their path for 60 s THEN the expert sits off its path by about drift/Kp
+// (the mean of position − aim over the last 30 s, a bias: the lag behind the moving aim averages
+// out over the loop), while the trimming expert's trim takes the drift out, and once it has
+// learnt it (15 s) it stays as far inside as the expert does.
+TEST(TrimmingExpert, TakesOutASteadyDrift) {
+  for (PilotSceneKind kind : kScenes) {
+    for (const Eigen::Vector3d& drift :
+         {Eigen::Vector3d(0.34, 0.0, 0.0), Eigen::Vector3d(0.0, -0.34, 0.0)}) {
+      double mean_error[2] = {0.0, 0.0};
+      double wall = 1e9;
+      for (int trimming = 0; trimming < 2; ++trimming) {
+        const PilotProfile profile =
+            trimming ? PilotProfile::kTrimmingExpert : PilotProfile::kExpert;
+        const PilotParams params = paramsFor(profile, kind, 2);
+        const PilotScene& s = params.scene;
+        Pilot pilot(params);
+        Plant plant;
+        plant.r = startFor(kind);
+        plant.lag_s = 0.1;
+        plant.disturbance_mps2 = drift;
+        Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+        int n = 0;
+        fly(&pilot, &plant, kPilotFlightStart_s + 60.0,
+            [&](double t, const PilotOutput& out, Plant* p) {
+              if (out.phase != PilotPhase::kFlying) return;
+              if (t > kPilotFlightStart_s + 30.0) {
+                sum += p->r.head<2>() - out.aim_m.head<2>();
+                ++n;
+              }
+              if (trimming && kind != PilotSceneKind::kTube && t > kPilotFlightStart_s + 15.0) {
+                wall = std::min({wall, p->r.x() - s.box_min_m.x(), s.box_max_m.x() - p->r.x(),
+                                 p->r.y() - s.box_min_m.y(), s.box_max_m.y() - p->r.y()});
+              }
+            });
+        mean_error[trimming] = (sum / std::max(1, n)).norm();
+      }
+      const std::string what = std::string(toString(kind)) + " drift " + std::to_string(drift.x()) +
+                               ", " + std::to_string(drift.y());
+      std::printf("[ trimming ] %s: mean offset from the aim, expert %.3f m, trimming %.3f m\n",
+                  what.c_str(), mean_error[0], mean_error[1]);
+      EXPECT_GT(mean_error[0], 0.1) << what;  // 0.34 / Kp = 0.17 m.
+      EXPECT_LT(mean_error[1], 0.02) << what;
+      if (kind != PilotSceneKind::kTube) {
+        EXPECT_GE(wall, 0.15) << what;
+      }
+    }
+  }
+}
+
+// The trimming expert sees through perception noise: GIVEN two seeds (two noise streams) THEN the
+// vehicle keeps to its path: within 6 cm on average of the plan of now (it lags it by its
+// reaction time) and never 15 cm off.
+TEST(TrimmingExpert, FliesANoisyViewCloseToItsPath) {
+  for (std::uint64_t seed : {1, 2}) {
+    const PilotParams params = paramsFor(PilotProfile::kTrimmingExpert, PilotSceneKind::kBox, seed);
+    Pilot pilot(params);
+    Plant plant;
+    plant.r = startFor(PilotSceneKind::kBox);
+    plant.lag_s = 0.1;
+    double worst = 0.0, sum = 0.0;
+    int n = 0;
+    fly(&pilot, &plant, kPilotFlightStart_s + 40.0,
+        [&](double t, const PilotOutput& out, Plant* p) {
+          if (out.phase == PilotPhase::kFlying && t > kPilotFlightStart_s + 10.0) {
+            const double d = (p->r.head<2>() - out.aim_m.head<2>()).norm();
+            worst = std::max(worst, d);
+            sum += d;
+            ++n;
+          }
+        });
+    EXPECT_LT(sum / n, 0.06) << "seed " << seed;
+    EXPECT_LT(worst, 0.15) << "seed " << seed;
+  }
+}
+
+// GIVEN the paper's box THEN sceneWalls() gives the four faces with their distances and inward
+// normals, a point past x_max a negative distance to it; the tube its outer and inner wall; the
+// obstacle scene the faces and the grown obstacle, from outside and from inside it.
+TEST(SceneWalls, DistancesAndInwardNormals) {
+  std::array<SceneWall, kMaxSceneWalls> w;
+  const PilotScene box = paperPilotScene(PilotSceneKind::kBox);
+  ASSERT_EQ(sceneWalls(box, Eigen::Vector2d(0.9, -0.5), &w), 4);
+  EXPECT_NEAR(w[0].distance_m, 1.9, 1e-12);
+  EXPECT_NEAR(w[1].distance_m, 0.1, 1e-12);
+  EXPECT_EQ(w[1].inward, Eigen::Vector2d(-1.0, 0.0));
+  EXPECT_NEAR(w[2].distance_m, 0.5, 1e-12);
+  EXPECT_EQ(w[2].inward, Eigen::Vector2d(0.0, 1.0));
+  EXPECT_NEAR(nearestSceneWall(box, Eigen::Vector2d(1.05, 0.0)).distance_m, -0.05, 1e-12);
+  const PilotScene tube = paperPilotScene(PilotSceneKind::kTube);
+  ASSERT_EQ(sceneWalls(tube, Eigen::Vector2d(0.0, 0.75), &w), 2);
+  EXPECT_NEAR(w[0].distance_m, 0.05, 1e-12);
+  EXPECT_NEAR(w[0].inward.y(), -1.0, 1e-12);
+  EXPECT_NEAR(w[1].distance_m, 0.15, 1e-12);
+  EXPECT_NEAR(w[1].inward.y(), 1.0, 1e-12);
+  const PilotScene obstacle = paperPilotScene(PilotSceneKind::kObstacle);
+  // Grown obstacle: half extents (0.1, 0.2) + 0.25 = (0.35, 0.45) about the origin.
+  ASSERT_EQ(sceneWalls(obstacle, Eigen::Vector2d(0.5, 0.0), &w), 5);
+  EXPECT_NEAR(w[4].distance_m, 0.15, 1e-12);
+  EXPECT_EQ(w[4].inward, Eigen::Vector2d(1.0, 0.0));
+  sceneWalls(obstacle, Eigen::Vector2d(0.3, 0.1), &w);
+  EXPECT_NEAR(w[4].distance_m, -0.05, 1e-12);  // Inside: the smaller overshoot, x.
+  EXPECT_EQ(w[4].inward, Eigen::Vector2d(1.0, 0.0));
+}
+
+// The yawing slammer's decisions, fed positions by hand: far from the walls it heads for a point
+// past the boundary; within 0.2 m of a face it slides, full into it and along it, the slide
+// reversed within 0.4–1.2 s; in a corner into both walls; in the tube radially into the wall at
+// 0.7 of the along part. Its yaw stick is always ±0.5–1 and changes sign every 0.3–1.5 s; its
+// thrust holds heights inside the box's z range, or is full or zero.
+TEST(YawingSlammer, SlidesIntoTheNearestWallsWhileYawingHard) {
+  const PilotScene box = paperPilotScene(PilotSceneKind::kBox);
+  YawingSlammer slammer(box, 7);
+  SlammerDecision d = slammer.next(0.0, Eigen::Vector2d::Zero());
+  EXPECT_FALSE(d.sliding);
+  EXPECT_GT(nearestSceneWall(box, d.target_xy_m).distance_m, -0.11);
+  EXPECT_LT(nearestSceneWall(box, d.target_xy_m).distance_m, 0.0);  // Past the boundary.
+  EXPECT_NEAR(d.direction.x(), d.target_xy_m.x(), 1e-12);
+
+  double last_slide = 0.0, last_flip = 0.0, last_yaw = 0.0, yaw_flip = 0.0;
+  int attack = -1;
+  double min_slide_hold = 1e9, max_slide_hold = 0.0, min_yaw_hold = 1e9, max_yaw_hold = 0.0;
+  int modes[3] = {0, 0, 0};
+  double lo = 1e9, hi = -1e9;
+  for (int k = 1; k <= 3000; ++k) {
+    const double t = 0.02 * k;
+    const Eigen::Vector2d face(0.9, 0.3);  // 0.1 m from x_max.
+    d = slammer.next(t, face);
+    if (d.attack != attack) {  // A new attack: its slide starts over.
+      attack = d.attack;
+      last_slide = last_flip = 0.0;
+    }
+    if (!d.sliding) continue;
+    ASSERT_NEAR(d.direction.x(), 1.0, 1e-12) << t;             // Full into x_max ...
+    ASSERT_NEAR(std::fabs(d.direction.y()), 1.0, 1e-12) << t;  // ... and along it.
+    if (last_slide != 0.0 && d.direction.y() != last_slide) {
+      if (last_flip > 0.0) {
+        min_slide_hold = std::min(min_slide_hold, t - last_flip);
+        max_slide_hold = std::max(max_slide_hold, t - last_flip);
+      }
+      last_flip = t;
+    }
+    last_slide = d.direction.y();
+    EXPECT_GE(std::fabs(d.yaw_stick), kSlammerMinYawStick);
+    EXPECT_LE(std::fabs(d.yaw_stick), kSlammerMaxYawStick);
+    if (last_yaw != 0.0 && (d.yaw_stick > 0.0) != (last_yaw > 0.0)) {
+      if (yaw_flip > 0.0) {
+        min_yaw_hold = std::min(min_yaw_hold, t - yaw_flip);
+        max_yaw_hold = std::max(max_yaw_hold, t - yaw_flip);
+      }
+      yaw_flip = t;
+    }
+    last_yaw = d.yaw_stick;
+    ++modes[d.thrust_mode + 1];
+    if (d.thrust_mode == 0) {
+      lo = std::min(lo, d.height_m);
+      hi = std::max(hi, d.height_m);
+    }
+  }
+  EXPECT_GE(min_slide_hold, 0.4 - 0.021);
+  EXPECT_LE(max_slide_hold, 1.2 + 0.021);
+  EXPECT_GE(min_yaw_hold, 0.3 - 0.021);
+  EXPECT_LE(max_yaw_hold, 1.5 + 0.021);
+  EXPECT_GT(modes[0], 0);
+  EXPECT_GT(modes[1], modes[0]);
+  EXPECT_GT(modes[2], 0);
+  EXPECT_GE(lo, box.box_min_m.z() + 0.03);
+  EXPECT_LE(hi, box.box_max_m.z() - 0.03);
+
+  // A corner: into both walls.
+  YawingSlammer corner(box, 8);
+  d = corner.next(0.0, Eigen::Vector2d(-0.9, 0.92));
+  ASSERT_TRUE(d.sliding);
+  EXPECT_LT(d.direction.x(), 0.0);
+  EXPECT_GT(d.direction.y(), 0.0);
+
+  // The tube: radially into the outer wall at 0.7, tangentially at 1.
+  YawingSlammer tube(paperPilotScene(PilotSceneKind::kTube), 9);
+  d = tube.next(0.0, Eigen::Vector2d(0.0, 0.75));
+  ASSERT_TRUE(d.sliding);
+  EXPECT_NEAR(d.direction.y(), 0.7, 1e-12);
+  EXPECT_NEAR(std::fabs(d.direction.x()), 1.0, 1e-12);
+}
+
+// GIVEN the yawing slammer flown in each scene on the plant (no rectifier) THEN in flight its
+// yaw rate command is always 100–200 °/s, and its full-stick sticks keep a stick at ±1 whenever
+// it slides.
+TEST(YawingSlammer, YawsAtOneToTwoHundredDegreesPerSecondWithFullSticks) {
+  for (PilotSceneKind kind : kScenes) {
+    const PilotParams params = paramsFor(PilotProfile::kYawingSlammer, kind, 3);
+    Pilot pilot(params);
+    Plant plant;
+    plant.r = startFor(kind);
+    plant.lag_s = 0.1;
+    int flying = 0, sliding = 0, slow_yaw = 0, not_full = 0;
+    fly(&pilot, &plant, kPilotFlightStart_s + 30.0, [&](double, const PilotOutput& out, Plant*) {
+      if (out.phase != PilotPhase::kFlying || !out.new_sample) return;
+      ++flying;
+      const double yaw_dps = std::fabs(out.command.yaw_rate_radps) * 180.0 / 3.14159265358979;
+      if (yaw_dps < 100.0 - 0.01 || yaw_dps > 200.0 + 0.01) ++slow_yaw;
+      if (out.pushing) {
+        ++sliding;
+        const double m =
+            std::max(std::fabs(out.command.roll_rad), std::fabs(out.command.pitch_rad));
+        if (std::fabs(m - params.max_tilt_rad) > 1e-9) ++not_full;
+      }
+    });
+    const std::string what = toString(kind);
+    EXPECT_GT(flying, 1400) << what;
+    EXPECT_EQ(slow_yaw, 0) << what;
+    EXPECT_GT(sliding, flying / 5) << what;
+    EXPECT_EQ(not_full, 0) << what;
+  }
+}
+
+// GIVEN a wall script (roll = into the nearest wall, pitch = along it) THEN the sticks point at
+// the nearest wall the pilot sees, or along it counter-clockwise, at the segment's deflection,
+// whatever the heading; a centred segment leaves the sticks centred.
+TEST(WallScript, ReadsRollAndPitchIntoAndAlongTheNearestWall) {
+  struct Case {
+    double roll, pitch, yaw_rad;
+    Eigen::Vector2d position, expected_direction;
+  };
+  const Case cases[] = {
+      {1.0, 0.0, 0.0, {0.6, 0.1}, {1.0, 0.0}},     // x_max is nearest: +x.
+      {0.5, 0.0, 0.0, {0.6, 0.1}, {1.0, 0.0}},     // Half stick.
+      {0.0, 1.0, 0.0, {0.6, 0.1}, {0.0, 1.0}},     // Along x_max, counter-clockwise: +y.
+      {1.0, 0.0, 1.2, {-0.1, -0.8}, {0.0, -1.0}},  // y_min nearest, vehicle turned 69 deg.
+      {1.0, -1.0, 0.0, {-0.7, 0.0}, {-1.0, 1.0}},  // Into x_min, clockwise along it.
+  };
+  for (const Case& c : cases) {
+    PilotParams params = paramsFor(PilotProfile::kWallScript, PilotSceneKind::kBox, 1);
+    params.script = {StickSegment{60.0, c.roll, c.pitch, 0.0, 0.5}};
+    Pilot pilot(params);
+    PilotObservation seen;
+    seen.position_m = Eigen::Vector3d(c.position.x(), c.position.y(), 0.8);
+    seen.yaw_rad = c.yaw_rad;
+    PilotOutput out;
+    for (double t = 0.0; t <= kPilotFlightStart_s + 1.0; t += 0.02) out = pilot.update(t, seen);
+    ASSERT_EQ(out.phase, PilotPhase::kFlying);
+    // The sticks back in the world frame: pitch pushes along the heading, roll to its right.
+    const double sx = out.command.pitch_rad / params.max_tilt_rad;
+    const double sy = -out.command.roll_rad / params.max_tilt_rad;
+    const Eigen::Vector2d world(std::cos(c.yaw_rad) * sx - std::sin(c.yaw_rad) * sy,
+                                std::sin(c.yaw_rad) * sx + std::cos(c.yaw_rad) * sy);
+    const Eigen::Vector2d want = c.expected_direction.normalized();
+    EXPECT_NEAR(world.normalized().dot(want), 1.0, 1e-4) << c.roll << " " << c.pitch;
+    // A square gate in the body frame: the larger stick at the segment's deflection.
+    EXPECT_NEAR(std::max(std::fabs(sx), std::fabs(sy)),
+                std::max(std::fabs(c.roll), std::fabs(c.pitch)), 1e-4)
+        << c.roll << " " << c.pitch;
   }
 }
 

@@ -13,12 +13,12 @@
 
 namespace cbf_teleop {
 
-/// A pilot of the envelope run: a profile, or (kScript) a stick script such as the falsifier's
-/// worst flight.
+/// A pilot of the envelope run: a profile, or (kScript, kWallScript) a stick script such as the
+/// falsifier's worst flight.
 struct EnvelopePilot {
   std::string name;  ///< For the table: the profile's name, or e.g. "falsifier:tube:1".
   PilotProfile profile = PilotProfile::kExpert;
-  std::vector<StickSegment> script;  ///< kScript only.
+  std::vector<StickSegment> script;  ///< kScript and kWallScript only.
   /// Mocap outages of every flight of this pilot (closed-loop time), e.g. the falsifier's.
   std::vector<MocapOutage> mocap_outages;
 };
@@ -51,10 +51,10 @@ struct EnvelopeSpec {
 
 /// One flight of the envelope run.
 struct EnvelopeFlight {
-  int scenario = 0;  ///< Index into EnvelopeSpec::scenarios.
-  int pilot = 0;     ///< Index into that scenario's pilots.
-  bool expert = false;
-  bool adversary = false;  ///< The pilot is bang_bang or a stick script (the falsifier's).
+  int scenario = 0;        ///< Index into EnvelopeSpec::scenarios.
+  int pilot = 0;           ///< Index into that scenario's pilots.
+  bool trimmer = false;    ///< The pilot is the trimming expert.
+  bool adversary = false;  ///< The pilot is bang_bang, the yawing slammer or a stick script.
   int single_axis = -1;    ///< The one axis perturbed, or −1: all of them.
   Perturbation perturbation;
   bool inside_target = false;  ///< insideTargetEnvelope(perturbation).
@@ -95,20 +95,22 @@ struct EnvelopeAxis {
 /// The axes of the safety envelope's perturbations, in table units (ms, Hz, %, ×, deg, m/s², mm).
 std::vector<EnvelopeAxis> safetyEnvelopeAxes();
 
-/// Flights, exits deeper than exit_m, worst depth, crashes, the share of the expert's rectifier
-/// steps overridden by more than kOverrideThreshold_mps2, and every pilot's mean ‖û − u‖, over a
-/// set of flights.
+/// Flights, exits deeper than exit_m, worst depth, crashes, the share of the rectifier steps
+/// overridden by more than kOverrideThreshold_mps2 (of every pilot, and of the trimming expert
+/// alone), and the mean ‖û − u‖, over a set of flights.
 struct EnvelopeStats {
   int flights = 0;
   int exits = 0;
   double worst_m = 0.0;
   int crashes = 0;
   long steps = 0;
+  long overridden = 0;
   double deviation_sum_mps2 = 0.0;
-  long expert_steps = 0;
-  long expert_overridden = 0;
+  long trimmer_steps = 0;
+  long trimmer_overridden = 0;
   void add(const EnvelopeFlight& f, double exit_m);
-  double expertOverriddenPercent() const;
+  double overriddenPercent() const;
+  double trimmerOverriddenPercent() const;
   double meanDeviation_mps2() const;
 };
 

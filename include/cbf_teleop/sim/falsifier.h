@@ -34,9 +34,13 @@ struct FalsifierParams {
   int outages = 2;
   double min_outage_s = 0.1;  ///< Shortest outage [s], > 0.
   double max_outage_s = 0.5;  ///< Longest outage [s], ≥ min_outage_s, ≤ flight_s.
-  std::uint64_t seed = 1;     ///< Seeds every restart (std::mt19937_64).
-  int threads = 1;            ///< Flights flown in parallel, in [1, 64]; the result does not
-                              ///< depend on it.
+  /// Read each segment's roll and pitch against the wall nearest to the vehicle (into it and
+  /// along it, PilotProfile::kWallScript) instead of in the body frame: a search over slides
+  /// along whatever wall the flight comes to, the yawing slammer's way.
+  bool wall_relative = false;
+  std::uint64_t seed = 1;  ///< Seeds every restart (std::mt19937_64).
+  int threads = 1;         ///< Flights flown in parallel, in [1, 64]; the result does not
+                           ///< depend on it.
 
   /// Every violated rule as "key: rule" (empty when valid).
   std::vector<std::string> validate() const;
@@ -68,18 +72,24 @@ bool worseFlight(const FlightScore& a, const FlightScore& b);
 /// when score_m ≤ 0: the closest approach). "no barrier satisfied" when none ever was.
 std::string formatFlightScore(const FlightScore& score);
 
-/// `base` flown by the script pilot with `script` for kPilotFlightStart_s + flight_s of closed
-/// loop (the pilot does not land), with `outages` added to base's mocap outages. Everything else
-/// — vehicle, perturbation, seeds — is base's.
-ClosedLoopConfig scriptedFlight(const ClosedLoopConfig& base,
-                                const std::vector<StickSegment>& script, double flight_s,
-                                const std::vector<MocapOutage>& outages = {});
+/// One flight of the search: the sticks, the mocap outages and how the sticks are read.
+struct FalsifierAttack {
+  std::vector<StickSegment> script;
+  std::vector<MocapOutage> outages;  ///< In closed-loop time.
+  bool wall_relative = false;        ///< Flown as PilotProfile::kWallScript, else kScript.
+};
+
+/// `base` flown by the script pilot (kScript, or kWallScript if attack.wall_relative) with the
+/// attack's sticks for kPilotFlightStart_s + flight_s of closed loop (the pilot does not land),
+/// with its outages added to base's mocap outages. Everything else — vehicle, perturbation, seeds
+/// — is base's.
+ClosedLoopConfig attackFlight(const ClosedLoopConfig& base, const FalsifierAttack& attack,
+                              double flight_s);
 
 /// What falsify() found.
 struct FalsifierResult {
-  /// Replay with scriptedFlight(base, worst_script, flight_s, worst_outages).
-  std::vector<StickSegment> worst_script;
-  std::vector<MocapOutage> worst_outages;  ///< In closed-loop time, the ones switched on.
+  /// Replay with attackFlight(base, worst_attack, flight_s); its outages are the ones switched on.
+  FalsifierAttack worst_attack;
   FlightScore worst;
   Eigen::Vector3d worst_position_m = Eigen::Vector3d::Zero();  ///< True position at worst.time_s.
   int flights = 0;                                             ///< Flights flown.
@@ -97,12 +107,13 @@ struct FalsifierResult {
 /// worseFlight() (crashes first, then the deepest exit), restarted every `generations`
 /// generations with a fresh seed (seed, restart). Each restart's first generation is random:
 /// bang_bang sticks (drawBangBangSegment(), the hold mapped onto [min_segment_s, max_segment_s])
-/// for even members, the same with the yaw stick replaced by ±0.5–1 (a yawing slammer) for odd
-/// ones, yaw clipped to yaw_max, outages uniform on the cube; each later one from independent
-/// normals (clipped to the cube) fitted to the previous elite plus the restart's worst, mean and
-/// std smoothed. Every flight shares base's simulator seed (the same noise: common random
-/// numbers). Deterministic for a seed whatever `threads`. `progress` (optional) is called after
-/// every generation with (flights so far, worst so far).
+/// for even members, the same with the yaw stick replaced by ±0.5–1 (a yawing slammer; with
+/// wall_relative also full into the wall and along it) for odd ones, yaw clipped to yaw_max,
+/// outages uniform on the cube; each later one from independent normals (clipped to the cube)
+/// fitted to the previous elite plus the restart's worst, mean and std smoothed. Every flight
+/// shares base's simulator seed (the same noise: common random numbers). Deterministic for a seed
+/// whatever `threads`. `progress` (optional) is called after every generation with (flights so far,
+/// worst so far).
 FalsifierResult falsify(const ClosedLoopConfig& base, const FalsifierParams& params,
                         const std::function<void(int, const FlightScore&)>& progress = nullptr);
 

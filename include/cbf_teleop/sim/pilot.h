@@ -12,6 +12,7 @@
 #include "cbf_teleop/sim/pilot_params.h"
 #include "cbf_teleop/sim/pilot_path.h"
 #include "cbf_teleop/sim/stick_script.h"
+#include "cbf_teleop/sim/yawing_slammer.h"
 
 namespace cbf_teleop {
 
@@ -77,7 +78,8 @@ struct PilotOutput {
   /// True when this update() produced a new gamepad sample, false when it returned the held one.
   bool new_sample = false;
   /// For logs and tests — what the pilot is doing:
-  /// index of the current push/ram in the profile's list (wall_pusher, rammer), else −1;
+  /// index of the current push/ram in the profile's list (wall_pusher, rammer), of the attack
+  /// (yawing_slammer, from 0), else −1;
   int manoeuvre = -1;
   bool pushing = false;  ///< A full-stick push or ram is being held.
   /// While pushing: x, y = world direction of the push (unit, or zero for a pure floor/ceiling
@@ -155,6 +157,12 @@ class Pilot {
   void flyPath(double tau_s, const PilotObservation& seen);
   void flyCircler(double tau_s, const PilotObservation& seen);
   void flySticks(double tau_s);
+  void flyYawingSlammer(double tau_s, const PilotObservation& seen);
+  /// wall_script: turns the segment's sticks (roll = into, pitch = along) into the sticks that
+  /// push that way against the wall nearest to `seen`.
+  void alongTheNearestWall(const PilotObservation& seen);
+  /// The trimming expert's view: `seen` blurred by its perception noise.
+  PilotObservation perceived(const PilotObservation& seen) const;
   Eigen::Vector2d gentleTo(const Eigen::Vector2d& target_xy, const PilotObservation& seen) const;
   double altitudeAcceleration(double z_ref_m, double vz_ref_mps, double az_ff_mps2,
                               const PilotObservation& seen, bool integrate);
@@ -181,6 +189,9 @@ class Pilot {
   bool has_spare_ = false;
   double spare_ = 0.0;
   NoiseFilter noise_roll_, noise_pitch_, noise_yaw_, noise_thrust_;
+  /// trimming_expert: perception noise of x, y and vx, vy (drawn after the stick noise, only for
+  /// that profile, so every other profile's stream is what it was).
+  NoiseFilter noise_x_, noise_y_, noise_vx_, noise_vy_;
   double noise_a_ = 0.0;     ///< Per-sample pole of the noise filters.
   double noise_gain_ = 0.0;  ///< Makes their output unit-variance.
   double circler_speed_mps_ = 0.0, circler_direction_ = 1.0;
@@ -208,6 +219,8 @@ class Pilot {
   bool landing_latched_ = false;
   Eigen::Vector3d landing_start_m_ = Eigen::Vector3d::Zero();
   double altitude_integral_m_s_ = 0.0;
+  Eigen::Vector2d position_integral_m_s_ = Eigen::Vector2d::Zero();  ///< trimming_expert's trim.
+  YawingSlammer slammer_;  ///< yawing_slammer's decisions.
 
   // Geometry.
   PilotPath path_;  ///< The expert's and the novice's path.

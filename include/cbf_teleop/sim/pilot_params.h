@@ -74,17 +74,41 @@ enum class PilotProfile {
   /// 0 or +50 % of full yaw rate; no noise. The sequence is bangBangScript(seed, ·): a script
   /// pilot flying that script flies the same sticks.
   kBangBang,
+  /// [1×] The expert's path and speed flown the way a person flies a position task (the crossover
+  /// model of human pilots, McRuer): on a view delayed by its reaction time and blurred by
+  /// perception noise (band-limited, 0.7 Hz; 1 cm of position and 3 cm/s of velocity, std per
+  /// axis), a PD with the plan's feed-forward that crosses over near 2 rad/s, and an integral of
+  /// the position error — the trim a person learns — that takes out a steady drift (trim, wind, a
+  /// vehicle heavier or lighter than its hover guess), bounded at 1 m/s². Altitude held more
+  /// gently than the expert's (the longer delay), heading held (yaw stick at 0), tiny stick noise.
+  kTrimmingExpert,
+  /// [1×] The stick slammer who yaws (YawingSlammer, yawing_slammer.h): flies at a wall, a corner
+  /// or the tube's wall at full stick and slides along it, full stick into it, the slide reversed
+  /// every 0.4–1.2 s, with the yaw stick at ±0.5–1 (±100–200 °/s) all the while and the thrust
+  /// held,
+  /// full or cut. Sees the vehicle delayed; no noise; seeded.
+  kYawingSlammer,
+  /// [1×] Flies PilotParams::script like kScript, but reads each segment's roll and pitch in the
+  /// frame of the wall nearest to what it sees (nearestSceneWall()): roll = into that wall (+1:
+  /// full stick through it), pitch = along it (+1: counter-clockwise seen from above, the wall's
+  /// inward normal turned by −90°); the larger of the two is the stick's deflection (a square
+  /// gate). Yaw and thrust as in kScript. A stick script that slides along whatever wall it comes
+  /// to: the falsifier's yawing slammer.
+  kWallScript,
   /// [—] Flies PilotParams::script (piecewise-constant sticks, see StickSegment) blind, from the
   /// start of the flight, and starts it over when it ends. What the falsifier's worst flights are
   /// replayed with.
   kScript,
 };
 
-/// "wall_pusher", "novice", "circler", "rammer", "expert", "bang_bang", "script" → profile.
+/// "wall_pusher", "novice", "circler", "rammer", "expert", "bang_bang", "trimming_expert",
+/// "yawing_slammer", "wall_script", "script" → profile.
 /// False (and *profile untouched) for anything else or a null pointer.
 bool parsePilotProfile(const std::string& name, PilotProfile* profile);
 /// The name parsePilotProfile() accepts; never null.
 const char* toString(PilotProfile profile);
+/// True for the profiles that fly PilotParams::script: kScript and kWallScript.
+bool usesScript(PilotProfile profile);
 
 /// Which of the paper's scenarios the pilot aims at.
 enum class PilotSceneKind {
@@ -153,8 +177,8 @@ struct PilotParams {
   double flight_height_m = 0.0;
   /// Landing starts this long after the first update [s]; ≥ kPilotFlightStart_s, may be +∞.
   double duration_s = 0.0;
-  /// PilotProfile::kScript only: the sticks it flies from kPilotFlightStart_s on, cyclically;
-  /// at least one segment, at most 100,000, each valid. Ignored by the other profiles.
+  /// PilotProfile::kScript and kWallScript only: the sticks it flies from kPilotFlightStart_s on,
+  /// cyclically; at least one segment, at most 100,000, each valid. Ignored by the other profiles.
   std::vector<StickSegment> script;
 
   /// Every violated rule as "key: rule" (empty when valid), all at once; thrust map messages

@@ -51,7 +51,7 @@ std::vector<std::string> loadClosedLoopConfig(const std::string& config_dir,
   sim_tree["start_yaw_deg"] = 0.0;
   // A script pilot's script is the caller's: load it as bang_bang (no script needed).
   pilot_tree["pilot"]["profile"] =
-      toString(profile == PilotProfile::kScript ? PilotProfile::kBangBang : profile);
+      toString(usesScript(profile) ? PilotProfile::kBangBang : profile);
   pilot_tree["pilot"]["seed"] = static_cast<long long>(seed);
 
   NodeConfig node;
@@ -129,6 +129,27 @@ void emitMocapOutages(const std::vector<MocapOutage>& outages, YAML::Emitter* ou
          << YAML::Key << "duration_s" << YAML::Value << o.duration_s << YAML::EndMap;
   }
   *out << YAML::EndSeq;
+}
+
+FalsifierAttack readFalsifierAttack(YamlReader& falsifier, YamlReader& pilot) {
+  FalsifierAttack attack;
+  attack.outages = readMocapOutages(falsifier, "mocap_outages");
+  const std::string profile = pilot.text("profile");
+  if (profile != toString(PilotProfile::kScript) &&
+      profile != toString(PilotProfile::kWallScript)) {
+    pilot.fail("profile", "must be script or wall_script (got '" + profile + "')");
+  }
+  attack.wall_relative = profile == toString(PilotProfile::kWallScript);
+  attack.script = readStickScript(pilot, "script");
+  return attack;
+}
+
+void emitFalsifierPilot(const FalsifierAttack& attack, YAML::Emitter* out) {
+  *out << YAML::BeginMap << YAML::Key << "profile" << YAML::Value
+       << toString(attack.wall_relative ? PilotProfile::kWallScript : PilotProfile::kScript);
+  *out << YAML::Key << "script" << YAML::Value;
+  emitStickScript(attack.script, out);
+  *out << YAML::EndMap;
 }
 
 Perturbation readPerturbation(YamlReader& r) {

@@ -22,7 +22,8 @@ std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeCo
   PilotProfile profile = PilotProfile::kExpert;
   if (!parsePilotProfile(profile_name, &profile)) {
     p.fail("profile",
-           "must be wall_pusher, novice, circler, rammer, expert, bang_bang or script (got '" +
+           "must be wall_pusher, novice, circler, rammer, expert, bang_bang, trimming_expert, "
+           "yawing_slammer or script (got '" +
                profile_name + "')");
   }
   const std::uint64_t seed = static_cast<std::uint64_t>(p.integer("seed"));

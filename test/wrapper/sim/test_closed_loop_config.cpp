@@ -90,6 +90,31 @@ TEST(ClosedLoopConfig, MocapOutagesRoundTripExactlyAndAreOptional) {
   EXPECT_TRUE(readMocapOutages(top, "absent").empty());  // A file from before outages.
   EXPECT_TRUE(errors.empty());
 
+  // A whole attack: the pilot map and the outages of the falsifier map.
+  FalsifierAttack attack;
+  attack.script = bangBangScript(3, 5.0);
+  attack.outages = outages;
+  attack.wall_relative = true;
+  YAML::Emitter file;
+  file.SetDoublePrecision(17);
+  file << YAML::BeginMap << YAML::Key << "falsifier" << YAML::Value << YAML::BeginMap << YAML::Key
+       << "mocap_outages" << YAML::Value;
+  emitMocapOutages(attack.outages, &file);
+  file << YAML::EndMap << YAML::Key << "pilot" << YAML::Value;
+  emitFalsifierPilot(attack, &file);
+  file << YAML::EndMap;
+  const YAML::Node file_root = YAML::Load(file.c_str());
+  YamlReader file_top(file_root, "", &errors);
+  YamlReader falsifier = file_top.child("falsifier");
+  YamlReader pilot = file_top.child("pilot");
+  const FalsifierAttack read = readFalsifierAttack(falsifier, pilot);
+  ASSERT_TRUE(errors.empty()) << errors.front();
+  EXPECT_TRUE(read.wall_relative);
+  ASSERT_EQ(read.script.size(), attack.script.size());
+  EXPECT_EQ(read.script.back().thrust, attack.script.back().thrust);
+  ASSERT_EQ(read.outages.size(), 2u);
+  EXPECT_EQ(read.outages[1].start_s, outages[1].start_s);
+
   const YAML::Node bad = YAML::Load("mocap_outages: [{start_s: 1.0, duration_s: -0.1}]");
   YamlReader reader(bad, "falsifier", &errors);
   readMocapOutages(reader, "mocap_outages");

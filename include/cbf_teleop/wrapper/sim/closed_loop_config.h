@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cbf_teleop/sim/closed_loop.h"
+#include "cbf_teleop/sim/falsifier.h"
 #include "cbf_teleop/sim/perturbation.h"
 #include "cbf_teleop/sim/pilot.h"
 #include "cbf_teleop/wrapper/flight/yaml_reader.h"
@@ -40,6 +41,14 @@ std::vector<MocapOutage> readMocapOutages(YamlReader& parent, const std::string&
 
 /// Writes `outages` as such a list (every number to 17 significant digits: reads back exactly).
 void emitMocapOutages(const std::vector<MocapOutage>& outages, YAML::Emitter* out);
+
+/// Reads the attack of a `falsify --out` file from its `falsifier` map (mocap_outages, optional)
+/// and its `pilot` map (profile: script or wall_script; script), errors by key.
+FalsifierAttack readFalsifierAttack(YamlReader& falsifier, YamlReader& pilot);
+
+/// Writes the attack's `pilot` map (profile and script); its outages go in the falsifier map
+/// (emitMocapOutages()).
+void emitFalsifierPilot(const FalsifierAttack& attack, YAML::Emitter* out);
 
 /// Reads a Perturbation from a map of its field names (trim_rad and wind_mps2 as [x, y]); every
 /// field is required. Validates it.
