@@ -36,6 +36,13 @@ void appendf(std::string* out, const char* format, ...) {
   *out += line;
 }
 
+// The pilots that slam the sticks without regard for the vehicle: bang_bang, the yawing slammer and
+// stick scripts (the falsifier's flights).
+bool isAdversary(PilotProfile profile) {
+  return profile == PilotProfile::kBangBang || profile == PilotProfile::kYawingSlammer ||
+         usesScript(profile);
+}
+
 // The flights that draw every axis at once (not the one-at-a-time sweeps).
 bool joint(const EnvelopeFlight& f) { return f.single_axis < 0; }
 
@@ -59,20 +66,25 @@ void appendOverrideCurves(const EnvelopeSpec& spec, const std::vector<EnvelopeFl
   appendf(&out, " %14s\n",
           ("> " + std::to_string(static_cast<int>(std::lround(100 * lower))) + " cm").c_str());
   for (const std::string& name : names) {
-    std::array<OverrideBin, kOverrideDistanceBins> bins{};
+    // The adversaries by profile (bang_bang, the yawing slammer, stick scripts), flown or not.
     bool adversary = false;
+    for (const EnvelopeScenario& sc : spec.scenarios) {
+      for (const EnvelopePilot& p : sc.pilots) {
+        adversary |= p.name == name && isAdversary(p.profile);
+      }
+    }
+    if (adversary) continue;
+    std::array<OverrideBin, kOverrideDistanceBins> bins{};
     for (const EnvelopeFlight& f : flights) {
       if (!joint(f) || !f.inside_target ||
           spec.scenarios[f.scenario].pilots[f.pilot].name != name) {
         continue;
       }
-      adversary |= f.adversary;
       for (std::size_t b = 0; b < bins.size(); ++b) {
         bins[b].steps += f.overrides_by_distance[b].steps;
         bins[b].overridden += f.overrides_by_distance[b].overridden;
       }
     }
-    if (adversary) continue;
     appendf(&out, "%-24s", name.c_str());
     for (const OverrideBin& b : bins) {
       char cell[32];
@@ -157,8 +169,7 @@ std::vector<EnvelopeFlight> runEnvelope(const EnvelopeSpec& spec,
       f.pilot = (i / num_scenarios) % static_cast<int>(spec.scenarios[f.scenario].pilots.size());
       const ClosedLoopConfig c = envelopeFlightConfig(spec, i, &f.perturbation, &f.single_axis);
       f.trimmer = c.pilot.profile == PilotProfile::kTrimmingExpert;
-      f.adversary = c.pilot.profile == PilotProfile::kBangBang || usesScript(c.pilot.profile) ||
-                    c.pilot.profile == PilotProfile::kYawingSlammer;
+      f.adversary = isAdversary(c.pilot.profile);
       f.inside_target = insideTargetEnvelope(f.perturbation);
       const FlightSummary s = runClosedLoop(c, [&f](const ClosedLoopStep& step) {
         if (!finiteCommand(step.decision->command)) f.finite_commands = false;

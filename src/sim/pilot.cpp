@@ -42,11 +42,11 @@ constexpr double kExpertObstacleSpeed_mps = 0.2;  // Narrow gaps: gentler corner
 constexpr double kNoviceSpeed_mps = 0.3;
 constexpr double kExpertKp_per_s2 = 2.0;
 constexpr double kExpertKd_per_s = 2.8;
-// The trimming expert: crossover near 2 rad/s with its 0.2 s reaction and the attitude lag
-// (phase margin about 30 deg), the trim's integral time Kp/Ki about 2.4 s.
-constexpr double kTrimmerKp_per_s2 = 1.2;
-constexpr double kTrimmerKd_per_s = 1.8;
-constexpr double kTrimmerKi_per_s3 = 0.5;
+// The trimming expert: the expert's PD (crossover near 3 rad/s with its 0.1 s reaction and the
+// attitude lag), and the trim's integral, its time Kp/Ki 2 s.
+constexpr double kTrimmerKp_per_s2 = kExpertKp_per_s2;
+constexpr double kTrimmerKd_per_s = kExpertKd_per_s;
+constexpr double kTrimmerKi_per_s3 = 1.0;
 constexpr double kTrimmerMaxTrim_mps2 = 1.0;
 constexpr double kTrimmerPositionNoise_m = 0.01;
 constexpr double kTrimmerVelocityNoise_mps = 0.03;
@@ -111,7 +111,7 @@ ProfileTraits traits(PilotProfile profile) {
     case PilotProfile::kExpert:
       return {0.5, 6.0, 4.5, 3.0, 0.0005, 0.001, 0.0};
     case PilotProfile::kTrimmingExpert:
-      return {1.0, 3.0, 2.5, 1.2, 0.0005, 0.001, 0.0};
+      return {0.5, 6.0, 4.5, 3.0, 0.0005, 0.001, 0.0};
     case PilotProfile::kNovice:
       return {1.5, 3.0, 2.5, 1.2, 0.1, 0.01, 0.1};
     case PilotProfile::kCircler:

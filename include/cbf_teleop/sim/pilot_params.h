@@ -74,13 +74,13 @@ enum class PilotProfile {
   /// 0 or +50 % of full yaw rate; no noise. The sequence is bangBangScript(seed, ·): a script
   /// pilot flying that script flies the same sticks.
   kBangBang,
-  /// [1×] The expert's path and speed flown the way a person flies a position task (the crossover
-  /// model of human pilots, McRuer): on a view delayed by its reaction time and blurred by
-  /// perception noise (band-limited, 0.7 Hz; 1 cm of position and 3 cm/s of velocity, std per
-  /// axis), a PD with the plan's feed-forward that crosses over near 2 rad/s, and an integral of
-  /// the position error — the trim a person learns — that takes out a steady drift (trim, wind, a
-  /// vehicle heavier or lighter than its hover guess), bounded at 1 m/s². Altitude held more
-  /// gently than the expert's (the longer delay), heading held (yaw stick at 0), tiny stick noise.
+  /// [0.5×] The expert's path and speed flown the way a person flies a position task (the
+  /// crossover model of human pilots, McRuer): on a view delayed by its reaction time and blurred
+  /// by perception noise (band-limited, 0.7 Hz; 1 cm of position and 3 cm/s of velocity, std per
+  /// axis), the expert's PD with the plan's feed-forward (crossing over near 3 rad/s) and an
+  /// integral of the position error — the trim a person learns — that takes out a steady drift
+  /// (trim, wind, a vehicle heavier or lighter than its hover guess), bounded at 1 m/s², its time
+  /// Kp/Ki 2 s. The expert's altitude hold, heading held (yaw stick at 0), tiny stick noise.
   kTrimmingExpert,
   /// [1×] The stick slammer who yaws (YawingSlammer, yawing_slammer.h): flies at a wall, a corner
   /// or the tube's wall at full stick and slides along it, full stick into it, the slide reversed
