@@ -36,6 +36,67 @@ void appendf(std::string* out, const char* format, ...) {
   *out += line;
 }
 
+// The pilots that slam the sticks without regard for the vehicle: bang_bang, the yawing slammer and
+// stick scripts (the falsifier's flights).
+bool isAdversary(PilotProfile profile) {
+  return profile == PilotProfile::kBangBang || profile == PilotProfile::kYawingSlammer ||
+         usesScript(profile);
+}
+
+// The flights that draw every axis at once (not the one-at-a-time sweeps).
+bool joint(const EnvelopeFlight& f) { return f.single_axis < 0; }
+
+// The override share against the distance to the nearest wall, one row per pilot other than the
+// adversaries, over the flights that draw every axis inside the target.
+void appendOverrideCurves(const EnvelopeSpec& spec, const std::vector<EnvelopeFlight>& flights,
+                          const std::vector<std::string>& names, std::string* out_text) {
+  std::string& out = *out_text;
+  appendf(&out,
+          "override share (|u_hat - u| > %.1f m/s^2) against the distance to the nearest wall, "
+          "every axis drawn, inside the target [%% of the steps there (steps)]:\n%-24s %14s",
+          kOverrideThreshold_mps2, "pilot", "outside");
+  double lower = 0.0;
+  for (double edge : kOverrideDistanceEdges_m) {
+    appendf(&out, " %14s",
+            (std::to_string(static_cast<int>(std::lround(100 * lower))) + "-" +
+             std::to_string(static_cast<int>(std::lround(100 * edge))) + " cm")
+                .c_str());
+    lower = edge;
+  }
+  appendf(&out, " %14s\n",
+          ("> " + std::to_string(static_cast<int>(std::lround(100 * lower))) + " cm").c_str());
+  for (const std::string& name : names) {
+    // The adversaries by profile (bang_bang, the yawing slammer, stick scripts), flown or not.
+    bool adversary = false;
+    for (const EnvelopeScenario& sc : spec.scenarios) {
+      for (const EnvelopePilot& p : sc.pilots) {
+        adversary |= p.name == name && isAdversary(p.profile);
+      }
+    }
+    if (adversary) continue;
+    std::array<OverrideBin, kOverrideDistanceBins> bins{};
+    for (const EnvelopeFlight& f : flights) {
+      if (!joint(f) || !f.inside_target ||
+          spec.scenarios[f.scenario].pilots[f.pilot].name != name) {
+        continue;
+      }
+      for (std::size_t b = 0; b < bins.size(); ++b) {
+        bins[b].steps += f.overrides_by_distance[b].steps;
+        bins[b].overridden += f.overrides_by_distance[b].overridden;
+      }
+    }
+    appendf(&out, "%-24s", name.c_str());
+    for (const OverrideBin& b : bins) {
+      char cell[32];
+      std::snprintf(cell, sizeof(cell), "%.2f (%ld)",
+                    b.steps > 0 ? 100.0 * static_cast<double>(b.overridden) / b.steps : 0.0,
+                    b.steps);
+      appendf(&out, " %14s", cell);
+    }
+    appendf(&out, "\n");
+  }
+}
+
 }  // namespace
 
 std::vector<std::string> EnvelopeSpec::validate() const {
@@ -70,6 +131,8 @@ ClosedLoopConfig envelopeFlightConfig(const EnvelopeSpec& spec, int i, Perturbat
   c.pilot.seed = mix(spec.seed, 2 * index + 1);
   c.pilot.profile = pilot.profile;
   c.pilot.script = pilot.script;
+  c.sim.mocap_outages.insert(c.sim.mocap_outages.end(), pilot.mocap_outages.begin(),
+                             pilot.mocap_outages.end());
   c.duration_s = spec.flight_s;
   c.pilot.duration_s = spec.flight_s + 1.0;  // No landing within the flight.
   Perturbation p;
@@ -105,9 +168,8 @@ std::vector<EnvelopeFlight> runEnvelope(const EnvelopeSpec& spec,
       f.scenario = i % num_scenarios;
       f.pilot = (i / num_scenarios) % static_cast<int>(spec.scenarios[f.scenario].pilots.size());
       const ClosedLoopConfig c = envelopeFlightConfig(spec, i, &f.perturbation, &f.single_axis);
-      f.expert = c.pilot.profile == PilotProfile::kExpert;
-      f.adversary =
-          c.pilot.profile == PilotProfile::kBangBang || c.pilot.profile == PilotProfile::kScript;
+      f.trimmer = c.pilot.profile == PilotProfile::kTrimmingExpert;
+      f.adversary = isAdversary(c.pilot.profile);
       f.inside_target = insideTargetEnvelope(f.perturbation);
       const FlightSummary s = runClosedLoop(c, [&f](const ClosedLoopStep& step) {
         if (!finiteCommand(step.decision->command)) f.finite_commands = false;
@@ -115,6 +177,9 @@ std::vector<EnvelopeFlight> runEnvelope(const EnvelopeSpec& spec,
       f.score = scoreFlight(s);
       f.steps = s.steps;
       f.overridden_steps = s.overridden_steps;
+      f.significant_overrides = s.significant_overrides;
+      f.deviation_sum_mps2 = s.deviation_sum_mps2;
+      f.overrides_by_distance = s.overrides_by_distance;
       f.airborne_s = s.airborne_s;
       if (progress) {
         const std::lock_guard<std::mutex> lock(progress_mutex);
@@ -205,14 +270,25 @@ void EnvelopeStats::add(const EnvelopeFlight& f, double exit_m) {
   exits += f.score.depth_m > exit_m ? 1 : 0;
   worst_m = std::max(worst_m, f.score.depth_m);
   crashes += f.score.crashed ? 1 : 0;
-  if (f.expert) {
-    expert_steps += f.steps;
-    expert_overridden += f.overridden_steps;
+  steps += f.steps;
+  overridden += f.significant_overrides;
+  deviation_sum_mps2 += f.deviation_sum_mps2;
+  if (f.trimmer) {
+    trimmer_steps += f.steps;
+    trimmer_overridden += f.significant_overrides;
   }
 }
 
-double EnvelopeStats::expertOverriddenPercent() const {
-  return expert_steps > 0 ? 100.0 * static_cast<double>(expert_overridden) / expert_steps : 0.0;
+double EnvelopeStats::overriddenPercent() const {
+  return steps > 0 ? 100.0 * static_cast<double>(overridden) / steps : 0.0;
+}
+
+double EnvelopeStats::trimmerOverriddenPercent() const {
+  return trimmer_steps > 0 ? 100.0 * static_cast<double>(trimmer_overridden) / trimmer_steps : 0.0;
+}
+
+double EnvelopeStats::meanDeviation_mps2() const {
+  return steps > 0 ? deviation_sum_mps2 / static_cast<double>(steps) : 0.0;
 }
 
 EnvelopeEdge envelopeEdge(const std::vector<EnvelopeFlight>& flights,
@@ -237,12 +313,13 @@ std::string formatEnvelopeTable(const EnvelopeSpec& spec,
                                 const std::vector<EnvelopeFlight>& flights, double exit_m) {
   std::string out;
   auto header = [&](const char* title) {
-    appendf(&out, "%-40s %8s %8s %9s %7s %9s\n", title, "flights", "exits", "worst cm", "crashes",
-            "expert %");
+    appendf(&out, "%-40s %8s %8s %9s %7s %7s %9s %9s\n", title, "flights", "exits", "worst cm",
+            "crashes", "ovr %", "trimmer %", "|du| m/s2");
   };
   auto row = [&](const std::string& label, const EnvelopeStats& s) {
-    appendf(&out, "%-40s %8d %8d %9.2f %7d %9.2f\n", label.c_str(), s.flights, s.exits,
-            100.0 * s.worst_m, s.crashes, s.expertOverriddenPercent());
+    appendf(&out, "%-40s %8d %8d %9.2f %7d %7.2f %9.2f %9.3f\n", label.c_str(), s.flights, s.exits,
+            100.0 * s.worst_m, s.crashes, s.overriddenPercent(), s.trimmerOverriddenPercent(),
+            s.meanDeviation_mps2());
   };
   // Stats over the flights that pass `keep`.
   auto stats = [&](const std::function<bool(const EnvelopeFlight&)>& keep) {
@@ -267,7 +344,6 @@ std::string formatEnvelopeTable(const EnvelopeSpec& spec,
     }
   };
 
-  auto joint = [](const EnvelopeFlight& f) { return f.single_axis < 0; };
   header("every axis drawn at once");
   row("all", stats(joint));
   row("inside the target envelope",
@@ -304,6 +380,7 @@ std::string formatEnvelopeTable(const EnvelopeSpec& spec,
     appendf(&out, "%s [%s], every axis drawn:\n", axis.name, axis.unit);
     binRows(axis, joint);
   }
+  appendOverrideCurves(spec, flights, names, &out);
 
   if (stats([](const EnvelopeFlight& f) { return f.single_axis >= 0; }).flights == 0) return out;
   header("one axis at a time (the others nominal)");

@@ -175,8 +175,9 @@ SoakReport runSoak(const SoakParams& params,
         monitor.addTruth(tau, truth.position_m);
       }
       if (step.rectified && step.decision->mode == FlightMode::kArmed) {
-        monitor.addRectifierStep(step.result->overridden,
-                                 step.result->qp.status == QpStatus::kRelaxed, node.expertise());
+        monitor.addRectifierStep(
+            step.result->overridden, step.result->qp.status == QpStatus::kRelaxed,
+            (step.result->u_hat_mps2 - step.result->u_mps2).norm(), node.expertise());
       }
       if (sim.crash().crashed && !crash_noted) {
         crash_noted = true;

@@ -1,6 +1,7 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <string>
@@ -12,12 +13,14 @@
 
 namespace cbf_teleop {
 
-/// A pilot of the envelope run: a profile, or (kScript) a stick script such as the falsifier's
-/// worst flight.
+/// A pilot of the envelope run: a profile, or (kScript, kWallScript) a stick script such as the
+/// falsifier's worst flight.
 struct EnvelopePilot {
   std::string name;  ///< For the table: the profile's name, or e.g. "falsifier:tube:1".
   PilotProfile profile = PilotProfile::kExpert;
-  std::vector<StickSegment> script;  ///< kScript only.
+  std::vector<StickSegment> script;  ///< kScript and kWallScript only.
+  /// Mocap outages of every flight of this pilot (closed-loop time), e.g. the falsifier's.
+  std::vector<MocapOutage> mocap_outages;
 };
 
 /// One scenario of the envelope run: its nominal flight (vehicle, rectifier, barriers, start;
@@ -48,16 +51,20 @@ struct EnvelopeSpec {
 
 /// One flight of the envelope run.
 struct EnvelopeFlight {
-  int scenario = 0;  ///< Index into EnvelopeSpec::scenarios.
-  int pilot = 0;     ///< Index into that scenario's pilots.
-  bool expert = false;
-  bool adversary = false;  ///< The pilot is bang_bang or a stick script (the falsifier's).
+  int scenario = 0;        ///< Index into EnvelopeSpec::scenarios.
+  int pilot = 0;           ///< Index into that scenario's pilots.
+  bool trimmer = false;    ///< The pilot is the trimming expert.
+  bool adversary = false;  ///< The pilot is bang_bang, the yawing slammer or a stick script.
   int single_axis = -1;    ///< The one axis perturbed, or −1: all of them.
   Perturbation perturbation;
   bool inside_target = false;  ///< insideTargetEnvelope(perturbation).
   FlightScore score;
   long steps = 0;  ///< Rectifier steps while armed.
   long overridden_steps = 0;
+  long significant_overrides = 0;   ///< ‖û − u‖ > kOverrideThreshold_mps2.
+  double deviation_sum_mps2 = 0.0;  ///< Σ ‖û − u‖ [m/s²].
+  /// FlightSummary::overrides_by_distance.
+  std::array<OverrideBin, kOverrideDistanceBins> overrides_by_distance{};
   double airborne_s = 0.0;
   bool finite_commands = true;  ///< Every command sent to the vehicle was finite.
 };
@@ -88,17 +95,23 @@ struct EnvelopeAxis {
 /// The axes of the safety envelope's perturbations, in table units (ms, Hz, %, ×, deg, m/s², mm).
 std::vector<EnvelopeAxis> safetyEnvelopeAxes();
 
-/// Flights, exits deeper than exit_m, worst depth, crashes, and the share of the expert's rectifier
-/// steps that were overridden, over a set of flights.
+/// Flights, exits deeper than exit_m, worst depth, crashes, the share of the rectifier steps
+/// overridden by more than kOverrideThreshold_mps2 (of every pilot, and of the trimming expert
+/// alone), and the mean ‖û − u‖, over a set of flights.
 struct EnvelopeStats {
   int flights = 0;
   int exits = 0;
   double worst_m = 0.0;
   int crashes = 0;
-  long expert_steps = 0;
-  long expert_overridden = 0;
+  long steps = 0;
+  long overridden = 0;
+  double deviation_sum_mps2 = 0.0;
+  long trimmer_steps = 0;
+  long trimmer_overridden = 0;
   void add(const EnvelopeFlight& f, double exit_m);
-  double expertOverriddenPercent() const;
+  double overriddenPercent() const;
+  double trimmerOverriddenPercent() const;
+  double meanDeviation_mps2() const;
 };
 
 /// Where the envelope ends along one axis, from the one-at-a-time flights of that axis (the
@@ -117,8 +130,10 @@ EnvelopeEdge envelopeEdge(const std::vector<EnvelopeFlight>& flights,
                           double exit_m);
 
 /// The table for people (fixed-width text): the flights that draw every axis (all, inside and
-/// outside the target, by scenario, by pilot, by bin of every axis), then the one-at-a-time
-/// flights by bin of their axis and the envelope edges, for the adversaries and the others.
+/// outside the target, by scenario, by pilot, by bin of every axis), the override share of every
+/// pilot but the adversaries against the distance to the nearest wall (inside the target), then
+/// the one-at-a-time flights by bin of their axis and the envelope edges, for the adversaries and
+/// the others.
 std::string formatEnvelopeTable(const EnvelopeSpec& spec,
                                 const std::vector<EnvelopeFlight>& flights, double exit_m = 0.02);
 
