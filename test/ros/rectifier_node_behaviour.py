@@ -229,8 +229,11 @@ class RectifierNodeBehaviour(unittest.TestCase):
         self.inputs.set(send_pose=False)
         s = self.wait_for(lambda s: s.mode_name == "FAILSAFE", what="FAILSAFE")
         self.assertIn("pose", s.reason.lower())
-        self.assertEqual(s.roll_rad, 0.0)
-        self.assertEqual(s.pitch_rad, 0.0)
+        # The landing flies the learned vehicle: it brakes what velocity the model holds and
+        # tilts against the learned disturbance, never beyond supervisor.landing_max_tilt_deg.
+        for angle in (s.roll_rad, s.pitch_rad):
+            self.assertTrue(math.isfinite(angle))
+            self.assertLessEqual(abs(angle), math.radians(20.0) + 1e-9)
         self.assertGreater(s.thrust_pwm, 0.0)  # controlled descent, not a drop
         self.wait_for(lambda s: s.mode_name == "DISARMED", timeout=15.0, what="DISARMED")
         self.assertEqual(self.cmd.linear.z, 0.0)

@@ -7,9 +7,11 @@
 #include <limits>
 #include <vector>
 
+#include "cbf_teleop/core/command_history.h"
 #include "cbf_teleop/core/expertise.h"
 #include "cbf_teleop/core/flight_supervisor.h"
 #include "cbf_teleop/core/joystick_map.h"
+#include "cbf_teleop/core/learned_vehicle.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/core/state_estimator.h"
 
@@ -28,7 +30,10 @@ struct SupervisedStep {
   double t_s = 0.0;
   bool estimator_initialized = false;  ///< What the supervisor was given.
   double pose_age_s = std::numeric_limits<double>::infinity();
-  VehicleState state;                ///< The estimate at t_s + latency compensation (zero if none).
+  /// The estimate at t_s + latency compensation whenever the estimator has a pose (zero before).
+  VehicleState state;
+  /// What the coast and a landing fly (SupervisorInputs::disturbance_mps2) [m/s², world].
+  Eigen::Vector3d learned_disturbance_mps2 = Eigen::Vector3d::Zero();
   bool just_armed = false;           ///< Armed at this step (rectifier and expertise were reset).
   bool rectified = false;            ///< The rectifier ran; `result` is this step's.
   CrazyflieCommand rectifier_input;  ///< What the supervisor gave the rectifier (pilot + yaw hold).
@@ -45,6 +50,13 @@ struct SupervisedStep {
 /// Between two steps any number of poses (all fused, in order) and joystick readings (the latest
 /// is used, with the arm, disarm and emergency buttons ORed over the readings it replaced, so a
 /// press shorter than a step is not lost) may arrive.
+///
+/// The vehicle model the estimator coasts on through mocap gaps: every command sent while flying
+/// (ARMED or FAILSAFE; at rest otherwise) is taken to produce, once it arrives, the acceleration
+/// and yaw rate of the vehicle the observer learned (LearnedVehicle of VehicleLearning over the
+/// rectifier's d̂ since arming, which the supervisor gets as SupervisorInputs::disturbance_mps2),
+/// after the rectifier's delays (BrakingModelParams::horizontalDelayS() for x, y and the yaw rate,
+/// verticalDelayS() for z; attitude_lag_compensation_s and none for BarrierModel::kPaperEcbf).
 class SupervisedRectifier {
  public:
   /// Preconditions: every parameter struct validates, barriers from buildBarriers(), and
@@ -69,7 +81,9 @@ class SupervisedRectifier {
   /// clock by up to max_stamp_lead_s when the clock is late (simulated time on its own
   /// connection), and a step timed before its own input would give it a negative age. No
   /// message moves it further (addPose() rejects stamps beyond the lead). With `given`, the
-  /// supervisor and rectifier get that estimate instead of the estimator's prediction.
+  /// supervisor and rectifier get that estimate instead of the estimator's prediction (marked
+  /// coasting, with its margin, from its pose age as the estimator would). The supervisor gets
+  /// the estimator's state whenever it has a pose (initialised or not); SupervisedStep::state too.
   const SupervisedStep& step(double t_s, const GivenEstimate* given = nullptr);
 
   /// A fresh supervisor, rectifier and expertise, no pending joystick reading (the state of a
@@ -113,8 +127,22 @@ class SupervisedRectifier {
   LinkObservation link_;
   InputSources sources_;
 
+  /// The model's input to the estimator after a step at t_s whose final command is `command`
+  /// in `mode`, at the yaw the command was mapped with.
+  void recordModelInput(double t_s, FlightMode mode, const CrazyflieCommand& command,
+                        double yaw_rad);
+
   RectifierResult result_;
   SupervisedStep step_;
+
+  /// Accelerations of the commands sent [m/s², world] and their yaw rates [rad/s] (in x), as
+  /// the learned vehicle (LearnedVehicle) produces them.
+  CommandHistory sent_;
+  CommandHistory yaw_rates_;
+  double delay_xy_s_ = 0.0;
+  double delay_z_s_ = 0.0;
+  /// The rectifier's d̂ since arming, learned for the coast and the landing.
+  VehicleLearning learning_;
 };
 
 }  // namespace cbf_teleop
