@@ -8,6 +8,13 @@
 
 namespace cbf_teleop {
 
+double barrierValueAt(const Barrier& barrier, const VehicleState& state) {
+  if (barrier.shape == BarrierShape::kHorizontalSpeed) {
+    return speedLimitRow(barrier, state.velocity_mps).h;
+  }
+  return evaluateBarrier(barrier, state.position_m).h;
+}
+
 FlightAnalyzer::FlightAnalyzer(std::vector<std::string> names,
                                std::vector<NamedBarrier> truth_barriers)
     : truth_barriers_(std::move(truth_barriers)) {

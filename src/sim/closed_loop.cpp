@@ -85,6 +85,7 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
       s.pilot = &out;
       s.decision = &decision;
       s.result = step.result;
+      s.supervised = &step;
       on_step(s);
     }
   }

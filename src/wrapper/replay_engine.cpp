@@ -56,14 +56,8 @@ void barrierValues(const std::vector<NamedBarrier>& barriers, bool have_state,
                    const VehicleState& state, std::vector<double>* h) {
   h->resize(barriers.size());
   for (std::size_t i = 0; i < barriers.size(); ++i) {
-    const Barrier& b = barriers[i].barrier;
-    if (!have_state) {
-      (*h)[i] = std::numeric_limits<double>::quiet_NaN();
-    } else if (b.shape == BarrierShape::kHorizontalSpeed) {
-      (*h)[i] = speedLimitRow(b, state.velocity_mps).h;
-    } else {
-      (*h)[i] = evaluateBarrier(b, state.position_m).h;
-    }
+    (*h)[i] = have_state ? barrierValueAt(barriers[i].barrier, state)
+                         : std::numeric_limits<double>::quiet_NaN();
   }
 }
 

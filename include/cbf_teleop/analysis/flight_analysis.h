@@ -87,6 +87,10 @@ struct ReplaySummary {
   double truth_deepest_violation_m = 0.0;
 };
 
+/// h of `barrier` at `state`: a position barrier at the position [m], a speed limit at the
+/// velocity [m/s]. Where the analysis judges closest approaches to the estimate.
+double barrierValueAt(const Barrier& barrier, const VehicleState& state);
+
 /// Accumulates a ReplaySummary from rows (one per tick, in order). Offline only: allocates.
 class FlightAnalyzer {
  public:

@@ -45,7 +45,8 @@ struct ClosedLoopStep {
   const QuadrotorState* truth = nullptr;
   const PilotOutput* pilot = nullptr;
   const SupervisorDecision* decision = nullptr;
-  const RectifierResult* result = nullptr;  ///< Null when the rectifier did not run.
+  const RectifierResult* result = nullptr;     ///< Null when the rectifier did not run.
+  const SupervisedStep* supervised = nullptr;  ///< The whole step, as the node sees it.
 };
 
 /// Flies it. Mocap poses are stamped with their delivery time (as vrpn_client_ros does by
