@@ -56,12 +56,23 @@ endfunction()
 cbf_teleop_add_core_library(cbf_teleop_core core)
 cbf_teleop_add_core_library(cbf_teleop_analysis analysis cbf_teleop_core)
 cbf_teleop_add_core_library(cbf_teleop_sim sim cbf_teleop_analysis)
-set(CBF_TELEOP_CORE_LIBRARIES cbf_teleop_core cbf_teleop_analysis cbf_teleop_sim)
+# The training log (src/training): practice rounds into SQLite on a writer thread of its own, and
+# the haptic cue. ROS-free too (std + SQLite), on the analysis.
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+cbf_teleop_add_core_library(cbf_teleop_training training cbf_teleop_analysis SQLite::SQLite3
+                            Threads::Threads)
+set(CBF_TELEOP_CORE_LIBRARIES cbf_teleop_core cbf_teleop_analysis cbf_teleop_sim
+                              cbf_teleop_training)
+# test/training flies simulated rounds into the log.
+add_library(cbf_teleop_training_test_deps INTERFACE)
+target_link_libraries(cbf_teleop_training_test_deps INTERFACE cbf_teleop_training cbf_teleop_sim)
 
 # The gtests of each library: test/core links the flight code alone; test/analysis and test/sim
 # link the harness (the analysis is tested on flights the simulator makes). test/support holds
 # the fixtures they share.
-set(CBF_TELEOP_CORE_TEST_DIRS core:cbf_teleop_core analysis:cbf_teleop_sim sim:cbf_teleop_sim)
+set(CBF_TELEOP_CORE_TEST_DIRS core:cbf_teleop_core analysis:cbf_teleop_sim sim:cbf_teleop_sim
+                              training:cbf_teleop_training_test_deps)
 file(GLOB CBF_TELEOP_BENCHMARKS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/bench_*.cpp)
 
 # test_qp once more for each of the QP's other kernels: the SSE2 passes (what an x86-64 CPU without
@@ -176,7 +187,8 @@ file(GLOB CBF_TELEOP_WRAPPER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src
 if(CBF_TELEOP_WRAPPER_SOURCES)
   add_library(cbf_teleop_wrapper ${CBF_TELEOP_WRAPPER_SOURCES})
   target_include_directories(cbf_teleop_wrapper PUBLIC include ${catkin_INCLUDE_DIRS})
-  target_link_libraries(cbf_teleop_wrapper cbf_teleop_sim yaml-cpp ${catkin_LIBRARIES})
+  target_link_libraries(cbf_teleop_wrapper cbf_teleop_sim cbf_teleop_training yaml-cpp
+                        ${catkin_LIBRARIES})
   add_dependencies(cbf_teleop_wrapper ${PROJECT_NAME}_generate_messages_cpp
     ${catkin_EXPORTED_TARGETS})
 endif()

@@ -29,6 +29,7 @@
   <depend>tf2_ros</depend>
   <depend>topic_tools</depend>
   <depend>yaml-cpp</depend>
+  <depend>sqlite3</depend>
   <exec_depend>message_runtime</exec_depend>
   <exec_depend>rviz</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
@@ -40,4 +41,5 @@
   <exec_depend>joy</exec_depend>
   <test_depend>rostest</test_depend>
   <test_depend>gtest</test_depend>
+  <test_depend>python3-pytest</test_depend>
 </package>

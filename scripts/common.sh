@@ -16,7 +16,7 @@ CBF_APT_PACKAGES=(
   libtf2-ros-dev libtopic-tools-dev libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libros-rosgraph-msgs-dev
   libvisualization-msgs-dev libdiagnostic-msgs-dev libdiagnostic-updater-dev libstd-srvs-dev
   ros-message-generation libeigen3-dev libgtest-dev libbenchmark-dev
-  libyaml-cpp-dev python3-yaml python3-matplotlib python3-numpy
+  libyaml-cpp-dev libsqlite3-dev python3-yaml python3-matplotlib python3-numpy python3-pytest
   python3-std-msgs python3-geometry-msgs python3-sensor-msgs python3-nav-msgs
   python3-visualization-msgs python3-diagnostic-msgs python3-std-srvs
 )

@@ -12,7 +12,7 @@ cbf_install_deps
 
 echo "== the ROS-free libraries: no ROS include, each only on the ones below it, then plain CMake"
 ros_free=()
-for lib in core analysis sim; do
+for lib in core analysis sim training; do
   ros_free+=("$CBF_SRC/include/cbf_teleop/$lib" "$CBF_SRC/src/$lib")
 done
 if grep -rnE '#include *[<"](ros/|[a-z_]+_msgs/|tf2_ros/|rosbag/|xmlrpcpp/|cbf_teleop/wrapper/)' \
@@ -21,17 +21,19 @@ if grep -rnE '#include *[<"](ros/|[a-z_]+_msgs/|tf2_ros/|rosbag/|xmlrpcpp/|cbf_t
   exit 1
 fi
 # The flight code (core) never includes the analysis or the harness; the analysis never the
-# harness (sim).
-if grep -rnE '#include *"cbf_teleop/(analysis|sim)/' "$CBF_SRC/include/cbf_teleop/core" \
+# harness (sim) nor the training log; the training log never the harness.
+if grep -rnE '#include *"cbf_teleop/(analysis|sim|training)/' "$CBF_SRC/include/cbf_teleop/core" \
      "$CBF_SRC/src/core" ||
-   grep -rnE '#include *"cbf_teleop/sim/' "$CBF_SRC/include/cbf_teleop/analysis" \
-     "$CBF_SRC/src/analysis"; then
-  echo "a library includes one that depends on it (above): core <- analysis <- sim" >&2
+   grep -rnE '#include *"cbf_teleop/(sim|training)/' "$CBF_SRC/include/cbf_teleop/analysis" \
+     "$CBF_SRC/src/analysis" ||
+   grep -rnE '#include *"cbf_teleop/sim/' "$CBF_SRC/include/cbf_teleop/training" \
+     "$CBF_SRC/src/training"; then
+  echo "a library includes one that depends on it (above): core <- analysis <- sim, training" >&2
   exit 1
 fi
 cmake -S "$CBF_SRC" -B "$CBF_WS/core_only" -DCBF_TELEOP_CORE_ONLY=ON -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$CBF_WS/core_only" -j"$CBF_JOBS" --target cbf_teleop_core cbf_teleop_analysis \
-  cbf_teleop_sim
+  cbf_teleop_sim cbf_teleop_training
 
 echo "== catkin package: build, gtests, rostests"
 cbf_build
