@@ -55,6 +55,9 @@ std::vector<std::string> RoundParams::validate() const {
   if (!(airborne_above_arming_m > 0.0 && airborne_above_arming_m <= 1.0)) {
     e.emplace_back("airborne_above_arming_m: must be in (0, 1]");
   }
+  if (!(entry_margin_m > 0.0 && entry_margin_m <= 0.5)) {
+    e.emplace_back("entry_margin_m: must be in (0, 0.5]");
+  }
   return e;
 }
 
@@ -158,7 +161,8 @@ void RoundTracker::accumulate(const SupervisedStep& step) {
     if (!std::isfinite(h)) continue;
     if (!c.engaged && h >= 0.0) c.engaged = true;
     if (!c.engaged) continue;
-    if (h < c.min_h) {
+    if (!c.entered && h >= params_.entry_margin_m) c.entered = true;
+    if ((c.entered || h < 0.0) && h < c.min_h) {
       c.min_h = h;
       c.min_h_t_s = step.t_s - stats_.start_s;
     }

@@ -48,7 +48,8 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
         pilot.update(t, observeVehicle(truth.position_m, truth.velocity_mps, truth.orientation));
     if (out.new_sample) {
       // Through the gamepad's axes, as rectifier_node sees a `joy` message.
-      encodeJoystick(config.joystick, out.command, out.arm, out.disarm, out.emergency, axes.data(),
+      const bool disarm = out.disarm || t >= config.disarm_at_s;
+      encodeJoystick(config.joystick, out.command, out.arm, disarm, out.emergency, axes.data(),
                      num_axes, buttons.data(), num_buttons);
       supervised.receiveJoystick(
           mapJoystick(config.joystick, axes.data(), num_axes, buttons.data(), num_buttons), t);

@@ -21,7 +21,8 @@ CREATE TABLE sessions (
   host                     TEXT NOT NULL,
   pid                      INTEGER NOT NULL,
   override_threshold_mps2  REAL NOT NULL,
-  airborne_above_arming_m  REAL NOT NULL
+  airborne_above_arming_m  REAL NOT NULL,
+  entry_margin_m           REAL NOT NULL
 );
 CREATE TABLE rounds (
   id                            INTEGER PRIMARY KEY,

@@ -308,8 +308,8 @@ struct TrainingLog::Writer {
     config.text(1, info.config_digest).text(2, info.config_yaml);
     Statement session(db,
                       "INSERT INTO sessions (started_at, pilot, vehicle, scenario, config_digest, "
-                      "source, host, pid, override_threshold_mps2, airborne_above_arming_m) "
-                      "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10)");
+                      "source, host, pid, override_threshold_mps2, airborne_above_arming_m, "
+                      "entry_margin_m) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11)");
     const double now_s =
         std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
     session.text(1, isoUtc(now_s))
@@ -321,7 +321,8 @@ struct TrainingLog::Writer {
         .text(7, hostName())
         .integer(8, getpid())
         .real(9, info.round.override_threshold_mps2)
-        .real(10, info.round.airborne_above_arming_m);
+        .real(10, info.round.airborne_above_arming_m)
+        .real(11, info.round.entry_margin_m);
     if (config.step() != SQLITE_DONE || session.step() != SQLITE_DONE) {
       fail("cannot record the session");
       exec("ROLLBACK");
@@ -448,11 +449,8 @@ struct TrainingLog::Writer {
           .text(3, info.constraint_names[i])
           .text(4, info.constraint_units[i])
           .integer(5, c.engaged ? 1 : 0);
-      if (c.engaged) {
-        constraint.real(6, c.min_h).real(7, c.min_h_t_s);
-      } else {
-        constraint.null(6).null(7);
-      }
+      // No closest approach yet (+∞) is NULL.
+      constraint.real(6, c.min_h).real(7, std::isfinite(c.min_h) ? c.min_h_t_s : NAN);
       constraint.real(8, c.deepestExcursion()).real(9, c.time_in_violation_s);
       ok = check(constraint.step() == SQLITE_DONE);
       constraint.reset();

@@ -31,6 +31,7 @@ RoundParams params() {
   RoundParams p;
   p.override_threshold_mps2 = 0.2;
   p.airborne_above_arming_m = 0.05;
+  p.entry_margin_m = 0.05;
   return p;
 }
 
@@ -73,9 +74,10 @@ TEST(RoundParams, ValidatesEachKey) {
   EXPECT_TRUE(params().validate().empty());
   RoundParams p;
   const std::vector<std::string> e = p.validate();
-  ASSERT_EQ(e.size(), 2u);
+  ASSERT_EQ(e.size(), 3u);
   EXPECT_EQ(e[0], "override_threshold_mps2: must be in (0, 10]");
   EXPECT_EQ(e[1], "airborne_above_arming_m: must be in (0, 1]");
+  EXPECT_EQ(e[2], "entry_margin_m: must be in (0, 0.5]");
   p = params();
   p.override_threshold_mps2 = std::nan("");
   EXPECT_EQ(p.validate().size(), 1u);
@@ -101,6 +103,8 @@ TEST(RoundTracker, ScoresOneRoundExactly) {
   EXPECT_TRUE(tracker.running());
   // Below the floor (h = −0.6): not engaged yet, so no excursion counts.
   EXPECT_EQ(tracker.add(s.make(10.5, FlightMode::kArmed, 0.03, true, 0.1)), RoundUpdate::kNone);
+  // Through the floor (h = 0.01): engaged, but not yet entered: no closest approach of 1 cm.
+  EXPECT_EQ(tracker.add(s.make(10.75, FlightMode::kArmed, 0.61, true, 0.1)), RoundUpdate::kNone);
   EXPECT_EQ(tracker.add(s.make(11.0, FlightMode::kArmed, 0.8, true, 0.5)), RoundUpdate::kNone);
   EXPECT_EQ(tracker.add(s.make(12.0, FlightMode::kArmed, 0.57, true, 0.5)), RoundUpdate::kNone);
   EXPECT_EQ(tracker.add(s.make(12.5, FlightMode::kArmed, 0.7, true, 0.0)), RoundUpdate::kNone);
@@ -116,16 +120,16 @@ TEST(RoundTracker, ScoresOneRoundExactly) {
   EXPECT_DOUBLE_EQ(r.end_s, 13.0);
   EXPECT_DOUBLE_EQ(r.durationS(), 3.0);
   EXPECT_DOUBLE_EQ(r.armed_s, 3.0);
-  // Airborne (z > 0.05 above the arming height 0) from 11.0 to 13.0; 0.03 at 10.5 is not.
-  EXPECT_DOUBLE_EQ(r.airborne_s, 2.0);
-  EXPECT_EQ(r.steps, 6);
-  EXPECT_EQ(r.rectified_steps, 5);
+  // Airborne (z > 0.05 above the arming height 0) from 10.75 to 13.0; 0.03 at 10.5 is not.
+  EXPECT_DOUBLE_EQ(r.airborne_s, 2.25);
+  EXPECT_EQ(r.steps, 7);
+  EXPECT_EQ(r.rectified_steps, 6);
   EXPECT_EQ(r.overridden_steps, 2);  // 0.5 twice; 0.1 is below the 0.2 threshold
-  EXPECT_DOUBLE_EQ(r.overriddenShare(), 0.4);
-  EXPECT_NEAR(r.meanDeviationMps2(), (0.1 + 0.5 + 0.5) / 5.0, 1e-12);
+  EXPECT_DOUBLE_EQ(r.overriddenShare(), 2.0 / 6.0);
+  EXPECT_NEAR(r.meanDeviationMps2(), (0.1 + 0.1 + 0.5 + 0.5) / 6.0, 1e-12);
   EXPECT_NEAR(r.max_deviation_mps2, 0.5, 1e-12);
-  // eq. (21) on the acceleration, zero-order hold: 0.1² · 0.5 + 0.5² · 1 + 0.5² · 0.5 over 2.5 s.
-  EXPECT_NEAR(r.expertise.acceleration_m2ps4, (0.01 * 0.5 + 0.25 * 1.0 + 0.25 * 0.5) / 2.5, 1e-12);
+  // eq. (21) on the acceleration, zero-order hold over 2.5 s: 0.1² for 0.5 s, 0.5² for 1.5 s.
+  EXPECT_NEAR(r.expertise.acceleration_m2ps4, (0.01 * 0.5 + 0.25 * 1.5) / 2.5, 1e-12);
   EXPECT_DOUBLE_EQ(r.expertise.duration_s, 2.5);
   ASSERT_EQ(r.num_constraints, 2);
   const ConstraintRound& floor = r.constraints[0];
@@ -134,6 +138,7 @@ TEST(RoundTracker, ScoresOneRoundExactly) {
   EXPECT_NEAR(floor.deepestExcursion(), 0.03, 1e-12);
   EXPECT_DOUBLE_EQ(floor.min_h_t_s, 2.0);
   EXPECT_DOUBLE_EQ(floor.time_in_violation_s, 0.5);  // from 12.0 to 12.5
+  EXPECT_TRUE(floor.entered);
   const ConstraintRound& ceiling = r.constraints[1];
   EXPECT_TRUE(ceiling.engaged);  // h = 1 on the floor
   EXPECT_NEAR(ceiling.min_h, 0.2, 1e-12);
@@ -255,7 +260,7 @@ TEST(RoundTracker, ScoresAClosedLoopFlightAsTheRectifierDoes) {
   int started = 0, ended = 0;
   std::vector<double> min_h(c.barriers.size(), 1e9);
   bool in_round = false;
-  std::vector<bool> engaged(c.barriers.size(), false);
+  std::vector<bool> engaged(c.barriers.size(), false), entered(c.barriers.size(), false);
   const FlightSummary summary = runClosedLoop(c, [&](const ClosedLoopStep& step) {
     const RoundUpdate u = tracker.add(*step.supervised);
     started += u == RoundUpdate::kStarted ? 1 : 0;
@@ -265,7 +270,8 @@ TEST(RoundTracker, ScoresAClosedLoopFlightAsTheRectifierDoes) {
       for (std::size_t i = 0; i < c.barriers.size(); ++i) {
         const double h = barrierValueAt(c.barriers[i].barrier, step.supervised->state);
         engaged[i] = engaged[i] || h >= 0.0;
-        if (engaged[i]) min_h[i] = std::min(min_h[i], h);
+        entered[i] = entered[i] || (engaged[i] && h >= 0.05);
+        if (entered[i] || (engaged[i] && h < 0.0)) min_h[i] = std::min(min_h[i], h);
       }
     }
     if (u == RoundUpdate::kEnded) in_round = false;
@@ -285,7 +291,7 @@ TEST(RoundTracker, ScoresAClosedLoopFlightAsTheRectifierDoes) {
   EXPECT_LE(r.airborne_s, r.durationS());
   for (std::size_t i = 0; i < c.barriers.size(); ++i) {
     EXPECT_EQ(r.constraints[i].engaged, engaged[i]) << c.barriers[i].name;
-    if (engaged[i]) {
+    if (entered[i]) {
       EXPECT_DOUBLE_EQ(r.constraints[i].min_h, min_h[i]) << c.barriers[i].name;
     }
   }

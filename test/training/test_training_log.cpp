@@ -82,6 +82,7 @@ SessionInfo session(const std::string& vehicle = "cf1") {
   info.constraint_units = {"m", "m/s"};
   info.round.override_threshold_mps2 = 0.2;
   info.round.airborne_above_arming_m = 0.05;
+  info.round.entry_margin_m = 0.05;
   return info;
 }
 

@@ -27,6 +27,11 @@ struct RoundParams {
   /// The vehicle counts as airborne while its estimated height is this far above the height at
   /// which it was armed [m], in (0, 1].
   double airborne_above_arming_m = 0.0;
+  /// A constraint's closest approach counts from the first step at which the vehicle is this
+  /// far inside it [m; a speed limit: m/s], in (0, 0.5]: a vehicle that arms below the box
+  /// crosses its floor on take-off, which says nothing about the pilot. Excursions (h < 0) count
+  /// from the first step at which h ≥ 0, as the rectifier enforces it.
+  double entry_margin_m = 0.0;
 
   /// Every violated rule as "key: rule" (empty when valid).
   std::vector<std::string> validate() const;
@@ -55,7 +60,9 @@ const char* toString(RoundEnd end);
 /// arms on the floor below the box is judged from when it is first inside).
 struct ConstraintRound {
   bool engaged = false;  ///< h ≥ 0 was seen in this round.
-  /// Smallest h once engaged [m; a speed limit: m/s]; +∞ while not engaged.
+  bool entered = false;  ///< h ≥ RoundParams::entry_margin_m was seen in this round.
+  /// The closest approach [m; a speed limit: m/s]: the smallest h once entered, or the
+  /// smallest negative h once engaged; +∞ while there is none.
   double min_h = std::numeric_limits<double>::infinity();
   double min_h_t_s = 0.0;            ///< When, since the round started [s].
   double time_in_violation_s = 0.0;  ///< Time with h < 0 once engaged (zero-order hold) [s].

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 
 #include <functional>
+#include <limits>
 #include <vector>
 
 #include "cbf_teleop/analysis/flight_monitor.h"
@@ -34,7 +35,11 @@ struct ClosedLoopConfig {
   /// t + this (the crazyradio link and the firmware's setpoint queue). The rectifier is not
   /// told; latency_compensation_s is what it assumes of all latencies.
   double radio_latency_s = 0.0;
-  double duration_s = 60.0;                           ///< Simulated time [s].
+  double duration_s = 60.0;  ///< Simulated time [s].
+  /// From this time [s] on the gamepad's disarm button is held, whatever the pilot does: a
+  /// pilot who ends the flight by disarming (a practice round) instead of landing into the floor
+  /// barrier. +∞: the pilot's own script decides.
+  double disarm_at_s = std::numeric_limits<double>::infinity();
   Eigen::Vector3d start_m = Eigen::Vector3d::Zero();  ///< On the floor.
   double start_yaw_rad = 0.0;
 };

@@ -20,7 +20,8 @@
 // files are migrated in place, newer ones refused):
 //   configurations(digest, yaml)                  the parameter tree of each configuration flown
 //   sessions(id, started_at, pilot, vehicle, scenario, config_digest, source, host, pid,
-//            override_threshold_mps2, airborne_above_arming_m)     one per log opened
+//            override_threshold_mps2, airborne_above_arming_m, entry_margin_m)
+//                                                  one per log opened (a node's run)
 //   rounds(id, session_id, number, started_at, updated_at, ended_at, ending, duration_s,
 //          armed_s, airborne_s, steps, rectified_steps, overridden_steps, override_share,
 //          mean_deviation_mps2, max_deviation_mps2, expertise_*, relaxed_steps, failed_steps,
