@@ -237,6 +237,9 @@ if(CATKIN_ENABLE_TESTING)
     target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/test/support)
     target_compile_definitions(${name} PRIVATE CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   endforeach()
+  # The training scripts' own tests (pytest from Debian's python3-pytest; no cache in the tree).
+  catkin_run_tests_target("pytest" "training" "pytest-training.xml"
+    COMMAND "${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/test/python --junit-xml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-training.xml")
   find_package(rostest REQUIRED)
   # rostest nodes (test/ros/*_node.cpp: gtest executables started by a .test file).
   file(GLOB CBF_TELEOP_ROSTEST_NODES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/test/ros/*_node.cpp)

@@ -4,7 +4,9 @@
        roslaunch cbf_teleop rectifier.launch scenario:=box
      Topics (node-relative, remappable): joy, pose in; cmd_vel, ~status, ~markers out. -->
 <launch>
-  <arg name="scenario" default="box" doc="box | tube | obstacle (a file in config/scenarios/)"/>
+  <arg name="scenario" default="box"
+       doc="box | tube | obstacle (a file in config/scenarios/) | next: the pilot's next one by
+            the curriculum (pilot_name, database, curriculum)"/>
   <arg name="scenario_file" default="$(find cbf_teleop)/config/scenarios/$(arg scenario).yaml"
        doc="or any scenario file of your own"/>
   <arg name="vehicle_file" default="$(find cbf_teleop)/config/crazyflie2.yaml"/>
@@ -28,6 +30,14 @@
   <arg name="respawn" default="false" doc="true: restarted (DISARMED, zero thrust) if it dies"/>
   <arg name="roll_trim_deg" default="0.0" doc="added to cmd_vel's roll while thrust > 0 [deg]"/>
   <arg name="pitch_trim_deg" default="0.0" doc="added to cmd_vel's pitch while thrust > 0 [deg]"/>
+  <!-- Pilot training (doc/training.md). -->
+  <arg name="pilot_name" default="unknown" doc="who flies: recorded with every round"/>
+  <arg name="database" default="" doc="the lab's training log (SQLite file); empty: no log"/>
+  <arg name="vehicle_name" default="crazyflie" doc="which vehicle, unique within a lab"/>
+  <arg name="rumble" default="false" doc="true: rumble the gamepad while the rectifier overrides"/>
+  <arg name="feedback_topic" default="joy/set_feedback"
+       doc="sensor_msgs/JoyFeedbackArray for the rumble: joy's and joystick_node's set_feedback"/>
+  <arg name="curriculum" default="" doc="with scenario:=next: the curriculum that picks it"/>
 
   <!-- clear_params: a parameter this launch does not set must not survive from an earlier run on
        the same roscore (a deleted mass_kg would otherwise start with the old value). -->
@@ -37,7 +47,15 @@
     <rosparam command="load" file="$(arg vehicle_file)"/>
     <rosparam command="load" file="$(arg rectifier_file)"/>
     <rosparam command="load" file="$(arg joystick_file)"/>
-    <rosparam command="load" file="$(arg scenario_file)"/>
+    <rosparam unless="$(eval scenario == 'next')" command="load" file="$(arg scenario_file)"/>
+    <param if="$(eval scenario == 'next')" name="scenario" type="yaml"
+           command="$(find cbf_teleop)/scripts/training_next.py --print scenario --db '$(arg database)'
+                    --pilot '$(arg pilot_name)' --curriculum '$(arg curriculum)'"/>
+    <rosparam command="load" file="$(find cbf_teleop)/config/training.yaml"/>
+    <param name="training/database" type="str" value="$(arg database)"/>
+    <param name="training/pilot_name" type="str" value="$(arg pilot_name)"/>
+    <param name="training/vehicle_name" type="str" value="$(arg vehicle_name)"/>
+    <param name="training/rumble/enabled" value="$(arg rumble)"/>
     <param name="node/trigger" value="$(arg trigger)"/>
     <param name="node/link_check" value="$(arg link_check)"/>
     <param name="node/link_topic" value="$(arg link_topic)"/>
@@ -47,6 +65,7 @@
     <remap from="joy" to="$(arg joy_topic)"/>
     <remap from="pose" to="$(arg pose_topic)"/>
     <remap from="cmd_vel" to="$(arg cmd_vel_topic)"/>
+    <remap from="joy/set_feedback" to="$(arg feedback_topic)"/>
   </node>
 
   <node if="$(arg rviz)" name="rviz" pkg="rviz" type="rviz" clear_params="true"

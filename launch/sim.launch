@@ -2,9 +2,21 @@
 <!-- The simulated closed loop, no hardware: a simulated Crazyflie with mocap, the rectifier,
      and a scripted pilot on the gamepad topic.
        roslaunch cbf_teleop sim.launch scenario:=tube pilot:=circler
-       roslaunch cbf_teleop sim.launch pilot:=none      (fly it yourself: joystick_node, joy) -->
+       roslaunch cbf_teleop sim.launch pilot:=none      (fly it yourself: joystick_node, joy)
+     Practice rounds into a training log (doc/training.md), the scenario picked by a curriculum:
+       roslaunch cbf_teleop sim.launch pilot:=none pilot_name:=ada database:=$HOME/lab.sqlite \
+         curriculum:=$(rospack find cbf_teleop)/config/curriculum.yaml scenario:=next -->
 <launch>
-  <arg name="scenario" default="box" doc="box | tube | obstacle"/>
+  <arg name="scenario" default="box"
+       doc="box | tube | obstacle | next (the pilot's next by the curriculum)"/>
+  <arg name="pilot_name" default="unknown" doc="who flies (the training log); pilot:= is the script"/>
+  <arg name="database" default="" doc="the lab's training log (SQLite file); empty: none"/>
+  <arg name="vehicle_name" default="sim" doc="the vehicle's name in the training log"/>
+  <arg name="curriculum" default="" doc="with scenario:=next: the curriculum that picks it"/>
+  <arg name="rumble" default="false" doc="true: rumble the gamepad while the rectifier overrides"/>
+  <arg name="next_scenario_command"
+       value="$(find cbf_teleop)/scripts/training_next.py --print scenario --db '$(arg database)'
+              --pilot '$(arg pilot_name)' --curriculum '$(arg curriculum)'"/>
   <arg name="pilot" default="wall_pusher"
        doc="wall_pusher | novice | circler | rammer | expert | bang_bang | script (script_file:=…) | none (joy from elsewhere)"/>
   <arg name="seed" default="1"/>
@@ -14,8 +26,8 @@
   <arg name="summary_file" default=""/>
   <arg name="rviz" default="false"/>
   <arg name="joystick" default="xbox360"/>
-  <arg name="start" default="$(eval {'box': '[0.0, 0.0, 0.0]', 'tube': '[0.7, 0.0, 0.0]'}.get(scenario, '[0.73, 0.0, 0.0]'))"
-       doc="where the vehicle stands on the floor [m]"/>
+  <arg name="start" default="$(eval {'box': '[0.0, 0.0, 0.0]', 'tube': '[0.7, 0.0, 0.0]', 'next': '[0.7, 0.0, 0.0]'}.get(scenario, '[0.73, 0.0, 0.0]'))"
+       doc="where the vehicle stands on the floor [m] (scenario:=next: a point inside all three)"/>
   <arg name="output" default="screen"/>
   <arg name="rectifier_launch_prefix" default="" doc="launch-prefix of rectifier_node (gdb, ...)"/>
   <arg name="lockstep" default="false"
@@ -31,12 +43,20 @@
     <arg name="launch_prefix" value="$(arg rectifier_launch_prefix)"/>
     <!-- The simulator subscribes to cmd_vel (the link) and has no emergency service. -->
     <arg name="emergency_service" value=""/>
+    <arg name="pilot_name" value="$(arg pilot_name)"/>
+    <arg name="database" value="$(arg database)"/>
+    <arg name="vehicle_name" value="$(arg vehicle_name)"/>
+    <arg name="curriculum" value="$(arg curriculum)"/>
+    <arg name="rumble" value="$(arg rumble)"/>
   </include>
 
   <node name="quadrotor_sim_node" pkg="cbf_teleop" type="quadrotor_sim_node" output="screen"
         required="true" clear_params="true">
     <rosparam command="load" file="$(find cbf_teleop)/config/sim.yaml"/>
-    <rosparam command="load" file="$(find cbf_teleop)/config/scenarios/$(arg scenario).yaml"/>
+    <rosparam unless="$(eval scenario == 'next')" command="load"
+              file="$(find cbf_teleop)/config/scenarios/$(arg scenario).yaml"/>
+    <param if="$(eval scenario == 'next')" name="scenario" type="yaml"
+           command="$(arg next_scenario_command)"/>
     <rosparam param="start_m" subst_value="true">$(arg start)</rosparam>
     <param name="start_yaw_deg" value="0.0"/>
     <param name="sim/seed" value="$(arg seed)"/>
@@ -50,7 +70,10 @@
         output="$(arg output)" clear_params="true">
     <rosparam command="load" file="$(find cbf_teleop)/config/crazyflie2.yaml"/>
     <rosparam command="load" file="$(find cbf_teleop)/config/joystick/$(arg joystick).yaml"/>
-    <rosparam command="load" file="$(find cbf_teleop)/config/scenarios/$(arg scenario).yaml"/>
+    <rosparam unless="$(eval scenario == 'next')" command="load"
+              file="$(find cbf_teleop)/config/scenarios/$(arg scenario).yaml"/>
+    <param if="$(eval scenario == 'next')" name="scenario" type="yaml"
+           command="$(arg next_scenario_command)"/>
     <rosparam if="$(eval script_file != '')" command="load" file="$(arg script_file)"/>
     <param name="pilot/profile" value="$(arg pilot)"/>
     <param name="pilot/seed" value="$(arg seed)"/>

@@ -3,6 +3,8 @@
      and a mocap driver publishing geometry_msgs/PoseStamped. crazyflie_ros and joy are not in
      Debian: scripts/get_drivers.sh puts them in your workspace (README, "Flying for real").
        roslaunch cbf_teleop teleop.launch scenario:=box uri:=radio://0/80/2M
+     Practice rounds (doc/training.md): pilot_name:=ada database:=$HOME/lab.sqlite, with
+     rumble:=true for the haptic cue and curriculum:=FILE scenario:=next for the next level.
      flight_day_check prints one line for each piece that is not installed and, after 10 s, for
      each connection that is not there; the rectifier refuses to arm without the link.
 
@@ -21,8 +23,14 @@
        happens first is a race; the patched driver's own zero covers it. Stop the rectifier first
        (rosnode kill /crazyflie/rectifier_node) to land on its zero. -->
 <launch>
-  <arg name="scenario" default="box"/>
+  <arg name="scenario" default="box" doc="box | tube | obstacle | next (by the curriculum)"/>
   <arg name="uri" default="radio://0/80/2M"/>
+  <arg name="pilot_name" default="unknown" doc="who flies (the training log)"/>
+  <arg name="database" default="" doc="the lab's training log (SQLite file); empty: none"/>
+  <arg name="vehicle_name" default="$(arg uri)" doc="the vehicle's name in the training log"/>
+  <arg name="curriculum" default="" doc="with scenario:=next: the curriculum that picks it"/>
+  <arg name="rumble" default="false"
+       doc="true: rumble the gamepad while the rectifier overrides (joy's dev_ff, or joystick_node)"/>
   <arg name="joy_dev" default="/dev/input/js0"/>
   <arg name="joy_dev_ff" default=""
        doc="joy's force-feedback device; empty: the pad's own event device, if it has one (joy's
@@ -94,6 +102,11 @@
       <arg name="respawn" value="true"/>
       <arg name="roll_trim_deg" value="$(arg roll_trim_deg)"/>
       <arg name="pitch_trim_deg" value="$(arg pitch_trim_deg)"/>
+      <arg name="pilot_name" value="$(arg pilot_name)"/>
+      <arg name="database" value="$(arg database)"/>
+      <arg name="vehicle_name" value="$(arg vehicle_name)"/>
+      <arg name="curriculum" value="$(arg curriculum)"/>
+      <arg name="rumble" value="$(arg rumble)"/>
     </include>
 
     <node name="flight_day_check" pkg="cbf_teleop" type="flight_day_check.py" output="screen"

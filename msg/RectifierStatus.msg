@@ -92,3 +92,13 @@ bool thrust_slew_limited    # the pilot's thrust is capped by the post-arm slew
 # The emergency service call (made beside the control loop): "", calling, answered, failed,
 # no answer within emergency_timeout_s, no such service
 string emergency_call
+
+# Pilot training (training.*): who flies, the round (an arming), the training log's state and
+# the haptic cue
+string pilot_name             # training.pilot_name ("" without a training log)
+uint32 round                  # rounds begun since the node started (0: none yet)
+bool round_running
+string training_log           # off, starting, ok, database locked, disk full, error, queue full
+int32 training_log_dropped    # round updates dropped because the writer fell behind
+int32 training_log_errors     # failed opens and writes of the database (each retried)
+float64 rumble_intensity      # the rumble last sent to the gamepad, [0, 1]

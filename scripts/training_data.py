@@ -295,9 +295,12 @@ def still_needs(level):
     """What a pilot still needs for a level, in words."""
     if level["passed"]:
         return "passed (%s)" % level["passed_at"][:10]
-    text = "%d of %d passing rounds in a row" % (min(level["streak"], level["needed"]), level["needed"])
+    more = level["needed"] - level["streak"]
+    text = "%d more passing round%s in a row (%d of %d so far)" % (
+        more, "" if more == 1 else "s", level["streak"], level["needed"])
     if level["rounds"] == 0:
-        return text + "; not flown yet"
+        return "%d passing round%s in a row; not flown yet" % (
+            level["needed"], "" if level["needed"] == 1 else "s")
     if level["last_verdict"]:
         text += "; last round: " + ", ".join(level["last_verdict"])
     return text

@@ -99,6 +99,7 @@ void FlightAnalyzer::add(const ReplayRow& row) {
     }
   }
   previous_ = row;
+  previous_.step = nullptr;  // valid only during the callback
   has_previous_ = true;
 }
 

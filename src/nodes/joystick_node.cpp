@@ -2,7 +2,11 @@
 // joystick_node: a gamepad through the Linux joystick API → sensor_msgs/Joy "joy", for machines
 // without the `joy` package. Same axis conventions as `joy`. Parameters (private):
 //   dev (string, /dev/input/js0), deadzone (0.05), autorepeat_rate_hz (50; the rectifier needs
-//   >= 20 because it treats a silent gamepad as lost).
+//   >= 20 because it treats a silent gamepad as lost), dev_ff (string, "": the pad's own event
+//   device; "none": no rumble), rumble_max_rate_hz (20).
+// Rumble: sensor_msgs/JoyFeedbackArray on joy/set_feedback, as the `joy` driver reads it (id 0
+// the strong motor, others the weak), played as FF_RUMBLE for 1 s from each message, so a cue
+// whose sender stops fades out by itself.
 // If the device is missing or unplugged it says so once, reminds every 30 s, and keeps trying
 // every 0.2 s; it publishes nothing meanwhile (the rectifier's joystick failsafe takes over and
 // its status says the gamepad is stale).
@@ -17,7 +21,15 @@
 #include <cstring>
 #include <string>
 
+#include "cbf_teleop/wrapper/force_feedback.h"
 #include "cbf_teleop/wrapper/joystick_reader.h"
+
+namespace {
+
+/// How long one feedback message makes the pad rumble [ms] (joy's effect length).
+constexpr int kRumbleLengthMs = 1000;
+
+}  // namespace
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "joystick_node");
@@ -38,7 +50,25 @@ int main(int argc, char** argv) {
         "as lost while the sticks are still",
         autorepeat_hz);
   }
+  std::string dev_ff;
+  double rumble_rate_hz = 20.0;
+  pnh.param<std::string>("dev_ff", dev_ff, "");
+  pnh.param("rumble_max_rate_hz", rumble_rate_hz, 20.0);
+  if (!(rumble_rate_hz > 0.0 && rumble_rate_hz <= 100.0)) {
+    ROS_FATAL("joystick_node: rumble_max_rate_hz must be in (0, 100]");
+    return 1;
+  }
   ros::Publisher pub = nh.advertise<sensor_msgs::Joy>("joy", 1);
+  cbf_teleop::wrapper::ForceFeedback feedback;
+  cbf_teleop::wrapper::RumbleThrottle throttle(rumble_rate_hz);
+  cbf_teleop::wrapper::RumbleLevels rumble;
+  // The callback only stores; the loop applies (never more often than the throttle allows).
+  ros::Subscriber feedback_sub = nh.subscribe<sensor_msgs::JoyFeedbackArray>(
+      "joy/set_feedback", 10, [&](const sensor_msgs::JoyFeedbackArray::ConstPtr& msg) {
+        if (cbf_teleop::wrapper::rumbleFromFeedback(*msg, rumble, &rumble)) {
+          throttle.request(rumble);
+        }
+      });
   cbf_teleop::wrapper::JoystickState state;
   int fd = -1;
   bool open_failed = false;  // since the last successful open
@@ -64,6 +94,15 @@ int main(int argc, char** argv) {
       open_failed = false;
       ROS_INFO("joystick_node: reading %s", dev.c_str());
       state = cbf_teleop::wrapper::JoystickState();
+      if (dev_ff != "none") {
+        const std::string ff = dev_ff.empty() ? cbf_teleop::wrapper::eventDeviceOf(dev) : dev_ff;
+        std::string error = "no event device found beside " + dev;
+        if (!ff.empty() && feedback.open(ff, &error)) {
+          ROS_INFO("joystick_node: rumble on %s", ff.c_str());
+        } else {
+          ROS_WARN("joystick_node: no rumble: %s", error.c_str());
+        }
+      }
     }
     pollfd p{fd, POLLIN, 0};
     const int timeout_ms = autorepeat_hz > 0.0 ? static_cast<int>(1000.0 / autorepeat_hz) : 100;
@@ -80,6 +119,7 @@ int main(int argc, char** argv) {
         ROS_ERROR("joystick_node: %s: %s; reopening", dev.c_str(), std::strerror(errno));
         close(fd);
         fd = -1;
+        feedback.close();
         continue;
       }
     }
@@ -94,7 +134,15 @@ int main(int argc, char** argv) {
       last_publish = now;
     }
     ros::spinOnce();
+    cbf_teleop::wrapper::RumbleLevels levels;
+    if (feedback.isOpen() && throttle.due(ros::WallTime::now().toSec(), &levels)) {
+      std::string error;
+      if (!feedback.play(levels, kRumbleLengthMs, &error)) {
+        ROS_WARN_THROTTLE(5.0, "joystick_node: rumble: %s", error.c_str());
+      }
+    }
   }
+  feedback.close();
   if (fd >= 0) close(fd);
   return 0;
 }

@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "cbf_teleop/wrapper/replay.h"
+#include "cbf_teleop/wrapper/replay_training.h"
 #include "cbf_teleop/wrapper/replay_writers.h"
 
 namespace {
@@ -28,6 +29,8 @@ constexpr char kUsage[] =
     "                        [--status-topic T] [--cmd-topic T] [--config-topic T]\n"
     "                        [--truth-topic T] [--state-source auto|estimator|recorded]\n"
     "                        [--label TEXT] [--no-progress]\n"
+    "                        [--training-db LAB.sqlite [--pilot NAME] [--vehicle NAME]\n"
+    "                         [--training-config training.yaml]]\n"
     "Replays rectifier_node on BAG and compares with the recorded ~status and cmd_vel.\n"
     "  --config       parameter files merged in order like rosparam (default: the YAML the\n"
     "                 node published on --config-topic); e.g. crazyflie2.yaml rectifier.yaml\n"
@@ -35,6 +38,9 @@ constexpr char kUsage[] =
     "  --csv          one row per tick; --summary: YAML summary (both written atomically)\n"
     "  topics         defaults /joy /pose /rectifier_node/status /cmd_vel\n"
     "                 /rectifier_node/config /ground_truth; '' ignores an optional one\n"
+    "  --training-db  append the flight's rounds (armings) to this training log; pilot and\n"
+    "                 vehicle default to the bag's training.pilot_name / vehicle_name, the\n"
+    "                 scoring to its training block, or --training-config's (config/training.yaml)\n"
     "exit code: 0 replayed and matched, 1 error, 2 replayed but mismatched\n";
 
 /// A progress bar on stderr, shown only on a terminal and only once a replay takes a while.
@@ -73,6 +79,10 @@ struct Arguments {
   std::string csv_path;
   std::string summary_path;
   bool progress = true;
+  std::string training_db;
+  std::string pilot;
+  std::string vehicle;
+  std::string training_config;
 };
 
 /// Parses argv; false (with a message on stderr) on a usage error.
@@ -134,6 +144,14 @@ bool parse(int argc, char** argv, Arguments* args) {
                      s.c_str());
         return false;
       }
+    } else if (a == "--training-db") {
+      ok = value(&i, &args->training_db);
+    } else if (a == "--pilot") {
+      ok = value(&i, &args->pilot);
+    } else if (a == "--vehicle") {
+      ok = value(&i, &args->vehicle);
+    } else if (a == "--training-config") {
+      ok = value(&i, &args->training_config);
     } else if (a == "--no-progress") {
       args->progress = false;
     } else if (a.size() > 1 && a[0] == '-') {
@@ -150,6 +168,12 @@ bool parse(int argc, char** argv, Arguments* args) {
   }
   if (o.bag_path.empty()) {
     std::fprintf(stderr, "rectifier_replay: no bag given\n%s", kUsage);
+    return false;
+  }
+  if (args->training_db.empty() &&
+      !(args->pilot.empty() && args->vehicle.empty() && args->training_config.empty())) {
+    std::fprintf(stderr, "rectifier_replay: --pilot, --vehicle and --training-config go with "
+                         "--training-db\n");
     return false;
   }
   return true;
@@ -195,13 +219,36 @@ int main(int argc, char** argv) {
                  replay.errorMessage().c_str());
     return 1;
   }
+  std::unique_ptr<cbf_teleop::wrapper::ReplayTrainingLog> training;
+  if (!args.training_db.empty()) {
+    cbf_teleop::wrapper::ReplayTrainingOptions t;
+    t.bag_path = args.options.bag_path;
+    t.database = args.training_db;
+    t.pilot = args.pilot;
+    t.vehicle = args.vehicle;
+    t.training_config = args.training_config;
+    std::string problem;
+    training = cbf_teleop::wrapper::ReplayTrainingLog::open(replay, t, &problem);
+    if (!training) {
+      bar.finish();
+      std::fprintf(stderr, "rectifier_replay: --training-db: %s\n", problem.c_str());
+      return 1;
+    }
+  }
   const std::vector<std::string> names = replay.barrierNames();
   const bool truth = replay.hasTruth();
   if (csv) cbf_teleop::wrapper::writeReplayCsvHeader(csv->stream(), names, truth);
   const ReplayReport report = replay.run([&](const ReplayRow& row) {
     if (csv) cbf_teleop::wrapper::writeReplayCsvRow(csv->stream(), row, names, truth);
+    if (training) training->add(row);
   });
   bar.finish();
+  if (training) {
+    std::string message;
+    const bool written = training->finish(30.0, &message);
+    std::fprintf(written ? stdout : stderr, "rectifier_replay: %s\n", message.c_str());
+    if (!written) return 1;
+  }
 
   if (csv && !csv->commit()) {
     std::fprintf(stderr, "rectifier_replay: %s\n", csv->error().c_str());

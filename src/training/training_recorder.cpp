@@ -50,8 +50,8 @@ RoundUpdate TrainingRecorder::add(const SupervisedStep& step, double wall_s) {
   return update;
 }
 
-bool TrainingRecorder::stop(double wall_s) {
-  if (!tracker_.finish(RoundEnd::kStopped)) return false;
+bool TrainingRecorder::stop(double wall_s, RoundEnd end) {
+  if (!tracker_.finish(end)) return false;
   handOver(tracker_.stats(), wall_start_s_, wall_s);
   return true;
 }

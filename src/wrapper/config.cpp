@@ -326,6 +326,7 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
 
   config.joystick = readJoystickMapping(top.child("joystick"));
   prefixed(config.joystick.validate(), "joystick.", &errors);
+  config.training = readTrainingConfig(top);
   top.rejectUnknownKeys();
 
   if (errors.empty() && out != nullptr) *out = std::move(config);

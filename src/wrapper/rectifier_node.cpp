@@ -3,6 +3,7 @@
 
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
+#include <sensor_msgs/JoyFeedbackArray.h>
 #include <std_msgs/String.h>
 
 #include <algorithm>
@@ -21,7 +22,8 @@ RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const Node
       pnh_(pnh),
       diagnostics_(nh, pnh),
       core_(config.rectifier.rectifier, config.rectifier.barriers, config.rectifier.estimator,
-            config.supervisor, config.rectifier.latency_compensation_s) {
+            config.supervisor, config.rectifier.latency_compensation_s),
+      rumble_(config.training.rumble, config.training.round.override_threshold_mps2) {
   cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 1);
   // A deep queue: a recorder stalled for a moment must not lose ticks, or the bag cannot be
   // replayed exactly past them (rectifier_replay needs every armed tick's status).
@@ -64,6 +66,23 @@ RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const Node
   if (!config_.emergency_service.empty()) {
     emergency_ =
         std::make_unique<BackgroundServiceCall>(nh_.resolveName(config_.emergency_service));
+  }
+
+  const TrainingConfig& training = config_.training;
+  if (training.log_enabled) {
+    training_log_ = std::make_unique<training::TrainingLog>(
+        training.log, trainingSession(training, config_.rectifier.scenario_name,
+                                      core_.rectifier().barriers(), config_yaml, "live"));
+    training_log_->start();
+    training_recorder_ = std::make_unique<training::TrainingRecorder>(
+        training.round, core_.rectifier().barriers(), training.checkpoint_period_s,
+        training_log_.get());
+    diagnostics_.add("training log", this, &RectifierNode::diagnoseTraining);
+    ROS_INFO("rectifier_node: training log %s: pilot '%s', vehicle '%s'", training.log.path.c_str(),
+             training.pilot_name.c_str(), training.vehicle_name.c_str());
+  }
+  if (training.rumble.enabled) {
+    feedback_pub_ = nh_.advertise<sensor_msgs::JoyFeedbackArray>("joy/set_feedback", 1, true);
   }
 
   markers_ =
@@ -127,6 +146,8 @@ LinkObservation RectifierNode::observeLink(const ros::Time& now) const {
 
 void RectifierNode::publishZeroOnExit() {
   timer_.stop();
+  if (training_recorder_) training_recorder_->stop(ros::WallTime::now().toSec());
+  if (feedback_pub_) publishRumble(0.0);
   ROS_INFO("rectifier_node: shutting down: zero thrust on %s for %.2f s",
            cmd_pub_.getTopic().c_str(), config_.shutdown_zero_s);
   const geometry_msgs::Twist zero;
@@ -222,6 +243,7 @@ void RectifierNode::step(const ros::Time& clock) {
   // The zero thrust is already published; the call runs on its own thread.
   if (out.mode == FlightMode::kEmergency && emergency_) emergency_->request();
   logLinkAndEmergency(out);
+  trainStep(step);
   const ros::Time now = rosStamp(clock, step.t_s);
   last_step_stamp_ = now;
   publishStatus(now, step, step_time_s);
@@ -425,6 +447,18 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
   s.not_ready = d.not_ready == ArmRefusal::kNone ? "" : refusalText(d.not_ready);
   s.thrust_stick_seen_low = d.thrust_stick_seen_low;
   s.thrust_slew_limited = d.thrust_slew_limited;
+  if (training_log_) {
+    const training::TrainingRecorder& r = *training_recorder_;
+    s.pilot_name = config_.training.pilot_name;
+    s.round = r.tracker().stats().round;
+    s.round_running = r.tracker().running();
+    s.training_log = toString(training_log_->state());
+    s.training_log_dropped = static_cast<int32_t>(training_log_->dropped());
+    s.training_log_errors = static_cast<int32_t>(training_log_->writeErrors());
+  } else {
+    s.training_log = toString(training::LogState::kOff);
+  }
+  s.rumble_intensity = rumble_.sent();
   if (emergency_) s.emergency_call = toString(emergency_->state());
   if (emergency_ && emergency_->state() == BackgroundServiceCall::State::kCalling &&
       emergency_->secondsSinceRequest() > config_.emergency_timeout_s) {
@@ -482,6 +516,49 @@ void RectifierNode::diagnoseFlightDay(diagnostic_updater::DiagnosticStatusWrappe
   status.add("emergency service exists", emergency_ && emergency_->exists());
   status.add("emergency call", emergency_ ? toString(emergency_->state()) : "");
   status.add("thrust stick seen low", d.thrust_stick_seen_low);
+}
+
+void RectifierNode::trainStep(const SupervisedStep& step) {
+  if (training_recorder_) training_recorder_->add(step, ros::WallTime::now().toSec());
+  if (!feedback_pub_) return;
+  const double deviation_mps2 =
+      step.rectified ? (step.result->u_hat_mps2 - step.result->u_mps2).norm() : 0.0;
+  const training::RumbleCommand cue = rumble_.update(step.t_s, step.decision->mode, deviation_mps2);
+  if (cue.send) publishRumble(cue.intensity);
+}
+
+void RectifierNode::publishRumble(double intensity) {
+  // joy: id 0 is the strong (low-frequency) motor, id 1 the weak one; both carry the cue.
+  sensor_msgs::JoyFeedbackArray msg;
+  msg.array.resize(2);
+  for (int id = 0; id < 2; ++id) {
+    msg.array[id].type = sensor_msgs::JoyFeedback::TYPE_RUMBLE;
+    msg.array[id].id = static_cast<uint8_t>(id);
+    msg.array[id].intensity = static_cast<float>(intensity);
+  }
+  feedback_pub_.publish(msg);
+}
+
+void RectifierNode::diagnoseTraining(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  const training::LogStatus log = training_log_->status();
+  if (training::logHealthy(log.state)) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, toString(log.state));
+  } else {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                   std::string("training log: ") + toString(log.state) +
+                       (log.message.empty() ? "" : " (" + log.message + ")"));
+  }
+  status.add("database", config_.training.log.path);
+  status.add("pilot", config_.training.pilot_name);
+  status.add("vehicle", config_.training.vehicle_name);
+  status.add("round", training_recorder_->tracker().stats().round);
+  status.add("round running", training_recorder_->tracker().running());
+  status.add("updates handed over", log.updates_posted);
+  status.add("updates dropped (queue full)", log.dropped);
+  status.add("failed writes (retried)", log.write_errors);
+  status.add("rounds written", log.rounds_written);
+  status.add("rounds waiting to be written", log.rounds_waiting);
+  status.add("rounds of dead processes marked interrupted", log.interrupted_marked);
 }
 
 }  // namespace wrapper

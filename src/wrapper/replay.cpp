@@ -59,6 +59,7 @@ BagReplay::~BagReplay() = default;
 
 const std::string& BagReplay::errorMessage() const { return impl_->error; }
 const NodeConfig& BagReplay::config() const { return impl_->configs.first(); }
+const std::string& BagReplay::configText() const { return impl_->configs.firstText(); }
 bool BagReplay::hasStatus() const { return !impl_->bag.statuses.empty(); }
 bool BagReplay::hasTruth() const { return !impl_->bag.truth.empty(); }
 

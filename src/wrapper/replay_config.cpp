@@ -178,6 +178,7 @@ ReplayError ReplayConfigs::loadText(const std::string& text, const std::string& 
     }
   }
   configs_.push_back(std::move(config));
+  texts_.push_back(text);
   *index = static_cast<int>(configs_.size()) - 1;
   return ReplayError::kNone;
 }

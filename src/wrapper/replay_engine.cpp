@@ -122,6 +122,7 @@ class NodeMirror {
     row->command_thrust_n = pwmToThrust(tm, out.command.thrust_pwm);
     row->rectified = step.rectified;
     if (step.rectified) row->result = *step.result;
+    row->step = &step;
     barrierValues(config_.rectifier.barriers, step.estimator_initialized, step.state, &row->h);
   }
 

@@ -15,6 +15,7 @@
 #include "cbf_teleop/core/expertise.h"
 #include "cbf_teleop/core/flight_supervisor.h"
 #include "cbf_teleop/core/rectifier.h"
+#include "cbf_teleop/core/supervised_rectifier.h"
 
 // The analysis of a flight, one control step at a time: what the rectifier saw and decided at
 // each step (ReplayRow) summed up into closest approaches, time in violation, overrides and the
@@ -50,6 +51,9 @@ struct ReplayRow {
   Eigen::Vector3d truth_position_m = Eigen::Vector3d::Zero();
   /// 1: equal to the recorded status bit for bit, 0: differs, −1: nothing recorded to compare.
   int matches = -1;
+  /// The step this row was made of (a training round is scored from it): valid only while the
+  /// row is handed to its callback, null in a copy kept beyond it.
+  const SupervisedStep* step = nullptr;
 };
 
 /// Closest approach to one barrier while ARMED, from the first armed step at which h ≥ 0.

@@ -25,9 +25,10 @@ class TrainingRecorder {
   /// The next step, at wall-clock time wall_s [s since 1970, UTC] (the replay: the recorded
   /// time).
   RoundUpdate add(const SupervisedStep& step, double wall_s);
-  /// Ends a running round as RoundEnd::kStopped at wall_s and hands it over (the node stops, a
-  /// bag or a simulated flight ends). Returns false if none was running.
-  bool stop(double wall_s);
+  /// Ends a running round as `end` at wall_s and hands it over: kStopped when the node stops or
+  /// a bag or a simulated flight ends, kInterrupted when a replayed node restarted mid-round.
+  /// Returns false if none was running.
+  bool stop(double wall_s, RoundEnd end = RoundEnd::kStopped);
 
   const RoundTracker& tracker() const { return tracker_; }
   /// True while an ended round waits to be handed over (the log's queue was full).

@@ -12,6 +12,7 @@
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/core/state_estimator.h"
 #include "cbf_teleop/wrapper/conversions.h"
+#include "cbf_teleop/wrapper/training_config.h"
 #include "cbf_teleop/wrapper/yaml_reader.h"
 
 namespace cbf_teleop {
@@ -96,6 +97,7 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
 ///   10] pitch_trim_deg: 0.0
 /// supervisor: {pose_timeout_s: 0.1, joy_timeout_s: 0.5, ..., yaw_hold: {...}}
 /// joystick: {roll_axis: 3, roll_sign: -1, ..., max_roll_deg: 30, ...}
+/// training: {database: "", pilot_name: unknown, ...}   # optional, see TrainingConfig
 /// ```
 struct NodeConfig {
   RectifierConfig rectifier;
@@ -113,6 +115,7 @@ struct NodeConfig {
   std::string link_topic;            ///< Driver topic that must be fresh ("" = subscriber only).
   double shutdown_zero_s = 0.0;      ///< Zero thrust published on the way out [s], [0.1, 5].
   CmdVelTrim trim;  ///< node.roll_trim_deg, node.pitch_trim_deg, each in [-10, 10].
+  TrainingConfig training;  ///< The training log and the haptic cue (training.*).
 };
 
 /// Loads and validates a NodeConfig; every error as "key: rule".

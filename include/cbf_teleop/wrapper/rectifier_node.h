@@ -17,6 +17,9 @@
 
 #include "cbf_teleop/core/step_clock.h"
 #include "cbf_teleop/core/supervised_rectifier.h"
+#include "cbf_teleop/training/rumble_cue.h"
+#include "cbf_teleop/training/training_log.h"
+#include "cbf_teleop/training/training_recorder.h"
 #include "cbf_teleop/wrapper/background_service_call.h"
 #include "cbf_teleop/wrapper/config.h"
 #include "cbf_teleop/wrapper/marker_publisher.h"
@@ -69,6 +72,10 @@ class RectifierNode {
   void logEvents(const SupervisorDecision& decision);
   void publishStatus(const ros::Time& now, const SupervisedStep& step, double step_time_s);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
+  /// Pilot training: the step into the training log and the rumble (both never wait).
+  void trainStep(const SupervisedStep& step);
+  void publishRumble(double intensity);
+  void diagnoseTraining(diagnostic_updater::DiagnosticStatusWrapper& status);
 
   NodeConfig config_;
   ros::NodeHandle nh_;
@@ -129,6 +136,12 @@ class RectifierNode {
   LinkState link_state_ = LinkState::kNotChecked;
   bool link_logged_ = false;
   std::unique_ptr<BackgroundServiceCall> emergency_;  ///< Null without node.emergency_service.
+
+  // Pilot training (training.*): the log (null without a database), the rounds into it, the cue.
+  std::unique_ptr<training::TrainingLog> training_log_;
+  std::unique_ptr<training::TrainingRecorder> training_recorder_;
+  training::RumbleCue rumble_;
+  ros::Publisher feedback_pub_;  ///< joy/set_feedback, only with training.rumble.enabled.
   BackgroundServiceCall::State emergency_logged_ = BackgroundServiceCall::State::kIdle;
   bool emergency_timeout_logged_ = false;
 };

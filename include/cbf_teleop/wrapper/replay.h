@@ -163,6 +163,8 @@ class BagReplay {
 
   /// After load(): the configuration of the (first) session, and its barrier names.
   const NodeConfig& config() const;
+  /// The parameter tree (YAML text) config() was loaded from.
+  const std::string& configText() const;
   std::vector<std::string> barrierNames() const;
   bool hasStatus() const;
   bool hasTruth() const;

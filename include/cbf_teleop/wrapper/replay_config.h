@@ -34,6 +34,8 @@ class ReplayConfigs {
 
   /// After load() returned kNone: the configuration of the first session.
   const NodeConfig& first() const { return *configs_.front(); }
+  /// The parameter tree (YAML text) first() was loaded from.
+  const std::string& firstText() const { return texts_.front(); }
   /// The configuration of a session whose first status has this bag time: the latest recorded
   /// one published before it (the first without recorded ones).
   const NodeConfig& at(const ros::Time& bag_time) const;
@@ -53,6 +55,7 @@ class ReplayConfigs {
 
   YAML::Node files_tree_;
   std::vector<std::unique_ptr<NodeConfig>> configs_;  ///< Distinct configurations.
+  std::vector<std::string> texts_;                     ///< The text of each.
   std::vector<Published> published_;
   std::string source_;
   std::vector<std::string> differences_;
