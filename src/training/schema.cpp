@@ -75,10 +75,12 @@ CREATE VIEW round_view AS
   FROM rounds r JOIN sessions s ON s.id = r.session_id;
 )sql";
 
-bool exec(sqlite3* db, const char* sql, std::string* error) {
+bool exec(sqlite3* db, const char* sql, std::string* error, int* code = nullptr) {
   char* message = nullptr;
-  if (sqlite3_exec(db, sql, nullptr, nullptr, &message) == SQLITE_OK) return true;
+  const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &message);
+  if (rc == SQLITE_OK) return true;
   *error = message != nullptr ? message : sqlite3_errmsg(db);
+  if (code != nullptr) *code = rc;
   sqlite3_free(message);
   return false;
 }
@@ -106,13 +108,17 @@ const std::vector<Migration>& trainingMigrations() {
   return migrations;
 }
 
-int migrateSchema(sqlite3* db, const std::vector<Migration>& migrations, std::string* error) {
+int migrateSchema(sqlite3* db, const std::vector<Migration>& migrations, std::string* error,
+                  int* code) {
+  int ignored_code = SQLITE_OK;
+  if (code == nullptr) code = &ignored_code;
+  *code = SQLITE_ERROR;
   // The check and each step under one write lock (BEGIN IMMEDIATE), so two processes opening a
   // new file at once do not both create the tables.
   const int target = migrations.empty() ? 0 : migrations.back().version;
   int version = -1;
   for (const Migration& m : migrations) {
-    if (!exec(db, "BEGIN IMMEDIATE", error)) return -1;
+    if (!exec(db, "BEGIN IMMEDIATE", error, code)) return -1;
     version = userVersion(db, error);
     if (version < 0) {
       exec(db, "ROLLBACK", error);
@@ -135,8 +141,8 @@ int migrateSchema(sqlite3* db, const std::vector<Migration>& migrations, std::st
       return -1;
     }
     const std::string set_version = "PRAGMA user_version = " + std::to_string(m.version);
-    if (!exec(db, m.sql, error) || !exec(db, set_version.c_str(), error) ||
-        !exec(db, "COMMIT", error)) {
+    if (!exec(db, m.sql, error, code) || !exec(db, set_version.c_str(), error, code) ||
+        !exec(db, "COMMIT", error, code)) {
       const std::string failed =
           "migration to schema version " + std::to_string(m.version) + ": " + *error;
       std::string ignored;

@@ -284,8 +284,9 @@ struct TrainingLog::Writer {
       exec(("PRAGMA max_page_count = " + std::to_string(options.max_page_count)).c_str());
     }
     std::string error;
-    if (migrateSchema(db, trainingMigrations(), &error) < 0) {
-      fail(error);
+    int code = SQLITE_OK;
+    if (migrateSchema(db, trainingMigrations(), &error, &code) < 0) {
+      failWith("schema", code, error);
       close();
       return false;
     }

@@ -12,7 +12,7 @@
 #include "cbf_teleop/analysis/flight_analysis.h"
 #include "cbf_teleop/analysis/training_round.h"
 #include "cbf_teleop/sim/closed_loop.h"
-#include "scenarios.h"
+#include "closed_loop_flight.h"
 
 namespace cbf_teleop {
 namespace {
@@ -244,16 +244,7 @@ TEST(RoundStats, IsTriviallyCopyable) {
 // the pilot's disarm, with the eq. (21) the rectifier's own accumulator reported, and its
 // closest approaches are those of the estimate the rectifier flew on.
 TEST(RoundTracker, ScoresAClosedLoopFlightAsTheRectifierDoes) {
-  ClosedLoopConfig c;
-  c.sim = crazyflie2SimParams();
-  c.sim.seed = 3;
-  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
-  c.barriers = test::scenarioBarriers("box", false);
-  c.estimator = test::estimatorParams();
-  c.latency_compensation_s = test::kLatencyCompensation_s;
-  c.supervisor = test::supervisorParams();
-  c.joystick = xbox360Mapping();
-  c.pilot = crazyfliePilotParams(PilotProfile::kNovice, paperPilotScene(PilotSceneKind::kBox), 3);
+  ClosedLoopConfig c = test::flightDayConfig("box", PilotProfile::kNovice, 3);
   c.pilot.duration_s = 25.0;
   c.duration_s = 40.0;
   RoundTracker tracker(params(), c.barriers);

@@ -7,6 +7,7 @@ from xml.etree import ElementTree
 
 import rospkg
 import rostest
+import yaml
 
 PKG = rospkg.RosPack().get_path("cbf_teleop")
 
@@ -37,6 +38,25 @@ class LaunchFiles(unittest.TestCase):
         code, out = nodes("sim.launch", "pilot:=none")
         self.assertEqual(code, 0, out)
         self.assertNotIn("/pilot_node", out)
+
+    def test_next_scenario_by_the_curriculum(self):
+        # A pilot with no rounds yet flies the curriculum's first level; the rectifier, the
+        # simulator and the pilot all load it.
+        curriculum = os.path.join(PKG, "config", "curriculum.yaml")
+        args = ["scenario:=next", "curriculum:=" + curriculum, "pilot_name:=nobody_yet",
+                "database:=/nonexistent/lab.sqlite"]
+        self.check("sim.launch", ["/rectifier_node", "/quadrotor_sim_node", "/pilot_node"], *args)
+        out = subprocess.run(["roslaunch", "--dump-params", os.path.join(PKG, "launch", "sim.launch")]
+                             + args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                             timeout=60)
+        self.assertEqual(out.returncode, 0, out.stdout)
+        params = yaml.safe_load(out.stdout)
+        for node in ("/rectifier_node", "/quadrotor_sim_node", "/pilot_node"):
+            self.assertEqual(params[node + "/scenario"]["name"], "box", node)
+        self.assertEqual(params["/rectifier_node/training/pilot_name"], "nobody_yet")
+        # A curriculum that does not validate stops the launch.
+        code, out = nodes("rectifier.launch", "scenario:=next", "curriculum:=/nonexistent.yaml")
+        self.assertNotEqual(code, 0, out)
 
     def test_teleop_without_crazyflie_ros(self):
         self.check("teleop.launch", ["/crazyflie/rectifier_node", "/crazyflie/joystick_node"],

@@ -24,7 +24,7 @@
 #include "cbf_teleop/sim/closed_loop.h"
 #include "cbf_teleop/training/training_log.h"
 #include "cbf_teleop/training/training_recorder.h"
-#include "scenarios.h"
+#include "closed_loop_flight.h"
 
 namespace cbf_teleop {
 namespace training {
@@ -33,24 +33,13 @@ namespace {
 const std::string kSource = CBF_TELEOP_SOURCE_DIR;
 
 ClosedLoopConfig flight(const std::string& scenario, PilotProfile profile, std::uint64_t seed) {
-  ClosedLoopConfig c;
-  c.sim = crazyflie2SimParams();
-  c.sim.seed = seed;
-  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
-  c.barriers = test::scenarioBarriers(scenario, false);
-  c.estimator = test::estimatorParams();
-  c.latency_compensation_s = test::kLatencyCompensation_s;
-  c.supervisor = test::supervisorParams();
-  c.joystick = xbox360Mapping();
-  const PilotSceneKind kind = scenario == "box" ? PilotSceneKind::kBox : PilotSceneKind::kTube;
-  c.pilot = crazyfliePilotParams(profile, paperPilotScene(kind), seed);
+  ClosedLoopConfig c = test::flightDayConfig(scenario, profile, seed);
   // The trainee flies for 40 s from the start and disarms (the vehicle drops from the box's
   // floor, 0.6 m): a scripted landing would push into the floor barrier for seconds and count
   // as overridden, for the expert as for the novice.
   c.pilot.duration_s = 60.0;
   c.disarm_at_s = 40.0;
   c.duration_s = 42.0;
-  c.start_m = scenario == "box" ? Eigen::Vector3d(0.0, 0.0, 0.0) : Eigen::Vector3d(0.7, 0.0, 0.0);
   return c;
 }
 

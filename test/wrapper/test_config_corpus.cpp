@@ -54,8 +54,8 @@ std::vector<CorpusFile> corpus() {
 /// The files launch/rectifier.launch loads, merged in its order.
 YAML::Node goodConfig() {
   YAML::Node merged(YAML::NodeType::Map);
-  for (const char* f :
-       {"crazyflie2.yaml", "rectifier.yaml", "joystick/xbox360.yaml", "scenarios/box.yaml"}) {
+  for (const char* f : {"crazyflie2.yaml", "rectifier.yaml", "joystick/xbox360.yaml",
+                        "scenarios/box.yaml", "training.yaml"}) {
     YAML::Node node;
     std::string error;
     EXPECT_TRUE(loadYamlFile(kSource + "/config/" + f, &node, &error)) << error;

@@ -27,8 +27,10 @@ const std::vector<Migration>& trainingMigrations();
 /// Brings the file open on `db` to the last of `migrations` (versions 1, 2, ... in order), each
 /// step in its own transaction with the version it reaches: a file is never left between two
 /// versions. A file at a higher version than the last (written by newer code) is refused. Returns
-/// the version the file is at, or −1 with *error set.
-int migrateSchema(sqlite3* db, const std::vector<Migration>& migrations, std::string* error);
+/// the version the file is at, or −1 with *error set (and *code, if given, to the SQLite result
+/// code of the failure: SQLITE_FULL for a full disk, SQLITE_BUSY for a lock).
+int migrateSchema(sqlite3* db, const std::vector<Migration>& migrations, std::string* error,
+                  int* code = nullptr);
 
 }  // namespace training
 }  // namespace cbf_teleop
