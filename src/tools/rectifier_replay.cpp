@@ -40,7 +40,8 @@ constexpr char kUsage[] =
     "                 /rectifier_node/config /ground_truth; '' ignores an optional one\n"
     "  --training-db  append the flight's rounds (armings) to this training log; pilot and\n"
     "                 vehicle default to the bag's training.pilot_name / vehicle_name, the\n"
-    "                 scoring to its training block, or --training-config's (config/training.yaml)\n"
+    "                 scoring to its training block, or --training-config's "
+    "(config/training.yaml)\n"
     "exit code: 0 replayed and matched, 1 error, 2 replayed but mismatched\n";
 
 /// A progress bar on stderr, shown only on a terminal and only once a replay takes a while.
@@ -172,8 +173,9 @@ bool parse(int argc, char** argv, Arguments* args) {
   }
   if (args->training_db.empty() &&
       !(args->pilot.empty() && args->vehicle.empty() && args->training_config.empty())) {
-    std::fprintf(stderr, "rectifier_replay: --pilot, --vehicle and --training-config go with "
-                         "--training-db\n");
+    std::fprintf(stderr,
+                 "rectifier_replay: --pilot, --vehicle and --training-config go with "
+                 "--training-db\n");
     return false;
   }
   return true;

@@ -114,7 +114,7 @@ struct NodeConfig {
   bool link_check = true;            ///< Judge the link (FlightSupervisor policy (e)).
   std::string link_topic;            ///< Driver topic that must be fresh ("" = subscriber only).
   double shutdown_zero_s = 0.0;      ///< Zero thrust published on the way out [s], [0.1, 5].
-  CmdVelTrim trim;  ///< node.roll_trim_deg, node.pitch_trim_deg, each in [-10, 10].
+  CmdVelTrim trim;          ///< node.roll_trim_deg, node.pitch_trim_deg, each in [-10, 10].
   TrainingConfig training;  ///< The training log and the haptic cue (training.*).
 };
 

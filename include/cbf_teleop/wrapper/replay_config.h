@@ -55,7 +55,7 @@ class ReplayConfigs {
 
   YAML::Node files_tree_;
   std::vector<std::unique_ptr<NodeConfig>> configs_;  ///< Distinct configurations.
-  std::vector<std::string> texts_;                     ///< The text of each.
+  std::vector<std::string> texts_;                    ///< The text of each.
   std::vector<Published> published_;
   std::string source_;
   std::vector<std::string> differences_;
