@@ -17,16 +17,19 @@ namespace {
 void canonical(const YAML::Node& node, std::string* out) {
   switch (node.Type()) {
     case YAML::NodeType::Map: {
-      std::vector<std::pair<std::string, YAML::Node>> entries;
+      // Sorted by index: assigning a YAML::Node (as std::sort would) writes through to the
+      // node it refers to.
+      std::vector<YAML::Node> values;
+      std::vector<std::pair<std::string, std::size_t>> keys;
       for (const auto& e : node) {
-        entries.emplace_back(e.first.IsScalar() ? e.first.Scalar() : "?", e.second);
+        keys.emplace_back(e.first.IsScalar() ? e.first.Scalar() : "?", values.size());
+        values.push_back(e.second);
       }
-      std::sort(entries.begin(), entries.end(),
-                [](const auto& a, const auto& b) { return a.first < b.first; });
+      std::sort(keys.begin(), keys.end());
       *out += '{';
-      for (const auto& e : entries) {
-        *out += e.first + ':';
-        canonical(e.second, out);
+      for (const auto& k : keys) {
+        *out += k.first + ':';
+        canonical(values[k.second], out);
         *out += ',';
       }
       *out += '}';

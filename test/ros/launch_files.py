@@ -47,9 +47,9 @@ class LaunchFiles(unittest.TestCase):
                 "database:=/nonexistent/lab.sqlite"]
         self.check("sim.launch", ["/rectifier_node", "/quadrotor_sim_node", "/pilot_node"], *args)
         out = subprocess.run(["roslaunch", "--dump-params", os.path.join(PKG, "launch", "sim.launch")]
-                             + args, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                             + args, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                              timeout=60)
-        self.assertEqual(out.returncode, 0, out.stdout)
+        self.assertEqual(out.returncode, 0, out.stderr)
         params = yaml.safe_load(out.stdout)
         for node in ("/rectifier_node", "/quadrotor_sim_node", "/pilot_node"):
             self.assertEqual(params[node + "/scenario"]["name"], "box", node)

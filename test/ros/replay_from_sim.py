@@ -5,11 +5,14 @@ Starts `rosbag record` (joy, pose, cmd_vel, the rectifier's status and config, g
 waits until it is registered, flies `roslaunch cbf_teleop sim.launch ... duration_s:=...` against
 this test's master, stops the recorder, and runs `rectifier_replay` on the bag: it must exit
 with 0 (every recorded tick and cmd_vel reproduced bit for bit) after comparing the whole armed
-flight. No wall-clock assertions: only generous timeouts, so a loaded machine passes too.
+flight. The flight is flown into a training log (pilot_name, database), and the bag appended to
+another with `rectifier_replay --training-db` gives the same round. No wall-clock assertions:
+only generous timeouts, so a loaded machine passes too.
 """
 import os
 import shutil
 import signal
+import sqlite3
 import subprocess
 import tempfile
 import time
@@ -71,6 +74,7 @@ class ReplayFromSim(unittest.TestCase):
         pilot = rospy.get_param("~pilot", "wall_pusher")
         duration = float(rospy.get_param("~duration_s", 12.0))
         bag = os.path.join(self.work, "flight.bag")
+        live_db = os.path.join(self.work, "live.sqlite")  # the training log of the flight
         replay = find("cbf_teleop", "rectifier_replay")
         self.assertIsNotNone(replay, "rectifier_replay is not built")
         record = find("rosbag", "record")
@@ -86,7 +90,8 @@ class ReplayFromSim(unittest.TestCase):
             self.assertTrue(registered(RECORDER), "rosbag record did not subscribe")
             flight = subprocess.Popen(
                 ["roslaunch", "cbf_teleop", "sim.launch", "scenario:=" + scenario,
-                 "pilot:=" + pilot, "duration_s:=%g" % duration, "output:=log"],
+                 "pilot:=" + pilot, "duration_s:=%g" % duration, "output:=log",
+                 "pilot_name:=ada", "database:=" + live_db],
                 stdout=self.log("launch.log"), stderr=subprocess.STDOUT)
             try:
                 flight.wait(timeout=300)  # the simulator ends the launch after duration_s
@@ -112,6 +117,31 @@ class ReplayFromSim(unittest.TestCase):
         self.assertGreater(s["summary"]["overridden_ticks"], 0, "the rectifier never acted")
         self.assertGreater(c["ticks_compared"], 50 * duration)
         self.assertEqual(c["cmd_vel_matched"], c["cmd_vel_checked"])
+
+        # The recorded flight appended to another training log is the round the live node wrote:
+        # the same pilot (the bag's training parameters), configuration and figures, up to the
+        # last ticks the recorder may have missed at the end.
+        replayed_db = os.path.join(self.work, "replayed.sqlite")
+        result = subprocess.run([replay, bag, "--training-db", replayed_db, "--no-progress"],
+                                stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
+                                timeout=300)
+        self.assertEqual(result.returncode, 0, "rectifier_replay --training-db:\n" + result.stdout)
+        self.assertIn("1 round(s) of ada appended", result.stdout)
+        query = ("SELECT pilot, scenario, config_digest, ending, steps, rectified_steps, "
+                 "overridden_steps, source FROM round_view")
+        live = sqlite3.connect(live_db).execute(query).fetchall()
+        replayed = sqlite3.connect(replayed_db).execute(query).fetchall()
+        self.assertEqual(len(live), 1, live)
+        self.assertEqual(len(replayed), 1, replayed)
+        lp, ls, ld, le, lsteps, lrect, lover, lsrc = live[0]
+        rp, rs, rd, re_, rsteps, rrect, rover, rsrc = replayed[0]
+        self.assertEqual((rp, rs, rd), (lp, ls, ld))
+        self.assertEqual((le, re_), ("stopped while armed", "stopped while armed"))
+        self.assertEqual((lsrc, rsrc), ("live", "replay " + bag))
+        self.assertLessEqual(rsteps, lsteps)
+        self.assertGreater(rsteps, lsteps - 100)
+        self.assertLessEqual(rover, lover)
+        self.assertGreater(rover, 0)
         self.keep = False
 
 

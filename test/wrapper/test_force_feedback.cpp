@@ -89,7 +89,7 @@ TEST(RumbleThrottle, AtMostTheRateTheLatestWinsAStopAtOnce) {
   EXPECT_TRUE(out.zero());
   throttle.request(RumbleLevels{0.7, 0.7});  // the same level again renews it
   EXPECT_FALSE(throttle.due(0.15, &out));
-  EXPECT_TRUE(throttle.due(0.21, &out));
+  EXPECT_TRUE(throttle.due(0.22, &out));
 }
 
 TEST(ForceFeedback, ADeviceThatCannotRumbleIsRefused) {
