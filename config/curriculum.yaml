@@ -2,7 +2,7 @@
 # scenarios in order, each passed with three rounds in a row flown well inside, without a
 # failsafe. Expertise is eq. (21) on the acceleration [(m/s^2)^2]: 0 for a pilot the rectifier
 # never corrects.
-#   rosrun cbf_teleop training_report.py --db lab.sqlite --curriculum curriculum.yaml -o r.html
+#   scripts/training_report.py --db lab.sqlite --curriculum config/curriculum.yaml -o r.html
 #   roslaunch cbf_teleop sim.launch pilot_name:=ada database:=$HOME/lab.sqlite \
 #     curriculum:=$(rospack find cbf_teleop)/config/curriculum.yaml scenario:=next
 curriculum:
