@@ -519,7 +519,20 @@ void RectifierNode::diagnoseFlightDay(diagnostic_updater::DiagnosticStatusWrappe
 }
 
 void RectifierNode::trainStep(const SupervisedStep& step) {
-  if (training_recorder_) training_recorder_->add(step, ros::WallTime::now().toSec());
+  if (training_recorder_) {
+    training_recorder_->add(step, ros::WallTime::now().toSec());
+    // Said once per change of state (the text takes the log's lock; a change is rare).
+    const training::LogState state = training_log_->state();
+    if (state != training_log_state_) {
+      training_log_state_ = state;
+      if (training::logHealthy(state)) {
+        ROS_INFO("rectifier_node: training log: %s", toString(state));
+      } else {
+        ROS_WARN("rectifier_node: training log: %s (%s); the rounds wait and it is tried again",
+                 toString(state), training_log_->status().message.c_str());
+      }
+    }
+  }
   if (!feedback_pub_) return;
   const double deviation_mps2 =
       step.rectified ? (step.result->u_hat_mps2 - step.result->u_mps2).norm() : 0.0;

@@ -140,6 +140,7 @@ class RectifierNode {
   // Pilot training (training.*): the log (null without a database), the rounds into it, the cue.
   std::unique_ptr<training::TrainingLog> training_log_;
   std::unique_ptr<training::TrainingRecorder> training_recorder_;
+  training::LogState training_log_state_ = training::LogState::kStarting;  ///< As last logged.
   training::RumbleCue rumble_;
   ros::Publisher feedback_pub_;  ///< joy/set_feedback, only with training.rumble.enabled.
   BackgroundServiceCall::State emergency_logged_ = BackgroundServiceCall::State::kIdle;
