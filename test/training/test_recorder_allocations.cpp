@@ -2,8 +2,8 @@
 // The control loop's side of the training log allocates nothing: GIVEN a recorder feeding a
 // running log (its writer thread busy with the file), WHEN 2,000 steps go through
 // TrainingRecorder::add() at about 1 kHz (rounds starting, checkpoints, ends) THEN the calling
-// thread made no heap allocation in them, and every round is in the file. The global allocation functions are replaced here to count, per
-// thread, so the writer's own allocations do not count.
+// thread made no heap allocation in them, and every round is in the file. The global allocation
+// functions are replaced here to count, per thread, so the writer's own allocations do not count.
 #include <gtest/gtest.h>
 
 #include <cstdlib>
