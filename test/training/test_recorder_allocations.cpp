@@ -6,9 +6,9 @@
 // functions are replaced here to count, per thread, so the writer's own allocations do not count.
 #include <gtest/gtest.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <new>
-#include <chrono>
 #include <string>
 #include <thread>
 
