@@ -2,7 +2,7 @@
 """rostests of what goes wrong on a flight day, against stand-ins of crazyflie_server and joy.
 
   flight_day.py late_link | joy_zero_axes | shutdown_zero | rosnode_kill_zero | missing_driver |
-                late_emergency
+                late_emergency | rumble_off
 
 What the vehicle would get is what crazyflie_server_standin forwards (~forwarded); this process
 never subscribes to cmd_vel itself, since a subscriber is what the rectifier takes for the link.
@@ -25,7 +25,7 @@ import rostest
 from cbf_teleop.msg import RectifierStatus
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from geometry_msgs.msg import PoseStamped, Twist
-from sensor_msgs.msg import Joy
+from sensor_msgs.msg import Joy, JoyFeedbackArray
 from std_msgs.msg import Bool
 
 THRUST_AXIS, START, BACK, B = 1, 7, 6, 1  # config/joystick/xbox360.yaml
@@ -42,6 +42,8 @@ class Flight:
         self.statuses = []   # (wall receive time, RectifierStatus)
         self.forwarded = []  # (wall receive time, Twist)
         self.diagnostics = []
+        self.feedback = []   # (wall receive time, [rumble intensity of each motor])
+        self.height_m = 0.8  # of the mocap pose: inside the box, 0.2 m below its ceiling
         # The pad as it is when the gamepad driver opens it (joy_standin's ~initial_axes).
         self.axes = [float(a) for a in rospy.get_param("/joy/initial_axes", [0.0] * 8)]
         self.buttons = [0] * 11
@@ -54,6 +56,7 @@ class Flight:
         rospy.Subscriber("crazyflie_server_standin/forwarded", Twist, self.on_forwarded,
                          queue_size=1000)
         rospy.Subscriber("/diagnostics", DiagnosticArray, self.on_diagnostics)
+        rospy.Subscriber("joy/set_feedback", JoyFeedbackArray, self.on_feedback, queue_size=1000)
         threading.Thread(target=self.run, daemon=True).start()
 
     def on_status(self, msg):
@@ -68,13 +71,17 @@ class Flight:
         with self.lock:
             self.diagnostics.extend(msg.status)
 
+    def on_feedback(self, msg):
+        with self.lock:
+            self.feedback.append((time.time(), [f.intensity for f in msg.array]))
+
     def run(self):
         k = 0
         while not rospy.is_shutdown():
             pose = PoseStamped()
             pose.header.stamp = rospy.Time.now()
             pose.header.frame_id = "world"
-            pose.pose.position.z = 0.8
+            pose.pose.position.z = self.height_m
             pose.pose.orientation.w = 1.0
             self.pose_pub.publish(pose)
             if k % 5 == 0:
@@ -104,6 +111,14 @@ class Flight:
     def forwarded_since(self, t):
         with self.lock:
             return [m for (s, m) in self.forwarded if s >= t]
+
+    def feedback_since(self, t):
+        with self.lock:
+            return [levels for (s, levels) in self.feedback if s >= t]
+
+    def rumbling(self):
+        with self.lock:
+            return bool(self.feedback) and max(self.feedback[-1][1]) > 0.0
 
 
 class FlightDay(unittest.TestCase):
@@ -209,18 +224,11 @@ class FlightDay(unittest.TestCase):
                                  "thrust jumped %.0f -> %.0f in %.3f s" % (
                                      a.pilot_thrust_pwm, b.pilot_thrust_pwm, dt))
 
-    def shutdown_leaves_zero(self, stop):
-        """Flies, stops the rectifier with stop(pid), checks what the vehicle was left with."""
-        self.ready()
-        self.linked()
-        self.arm()
-        self.f.stick(0.7)
-        self.wait_until(lambda: any(m.linear.z > 30000.0 for m in self.f.forwarded_since(0.0)),
-                        what="flying thrust forwarded")
+    def stop_rectifier(self, stop):
+        """Stops the rectifier with stop(pid) and waits for it to exit."""
         master = rosgraph.Master("/flight_day")
         api = master.lookupNode("/rectifier_node")
         pid = xmlrpc.client.ServerProxy(api).getPid("/flight_day")[2]
-        t_kill = time.time()
         stop(pid)
 
         def gone():
@@ -231,6 +239,17 @@ class FlightDay(unittest.TestCase):
                 return True
         self.wait_until(gone, timeout=20.0, what="the rectifier to exit")
         time.sleep(0.5)
+
+    def shutdown_leaves_zero(self, stop):
+        """Flies, stops the rectifier with stop(pid), checks what the vehicle was left with."""
+        self.ready()
+        self.linked()
+        self.arm()
+        self.f.stick(0.7)
+        self.wait_until(lambda: any(m.linear.z > 30000.0 for m in self.f.forwarded_since(0.0)),
+                        what="flying thrust forwarded")
+        t_kill = time.time()
+        self.stop_rectifier(stop)
         after = self.f.forwarded_since(t_kill)
         self.assertTrue(after, "nothing reached the vehicle after the stop")
         self.assertEqual(after[-1].linear.z, 0.0, "the vehicle keeps %.0f PWM" % after[-1].linear.z)
@@ -279,6 +298,30 @@ class FlightDay(unittest.TestCase):
         self.assertEqual(last.thrust_pwm, 0.0)
         self.assertEqual(max(m.linear.z for m in self.f.forwarded_since(time.time() - 3.0)), 0.0)
         self.assertEqual(getattr(last, "emergency_call", "answered"), "answered")
+
+    # The pad kept rumbling after a disarm or after the rectifier stopped: joy replays the last
+    # feedback it got until it gets another. Full thrust 3 cm below the box's ceiling: the
+    # rectifier holds the pilot back, so the pad rumbles, at the disarm and at the stop (SIGINT).
+    def test_rumble_off(self):
+        self.f.height_m = 0.97
+        self.ready()
+        self.linked()
+        for stop in ("disarm", "SIGINT"):
+            self.arm()
+            self.f.stick(1.0)
+            self.wait_until(self.f.rumbling, what="the pad to rumble while overridden")
+            time.sleep(1.0)  # a rumble kept up for a while (refreshed)
+            self.assertTrue(self.f.rumbling(), "the rumble stopped while still overridden")
+            t_stop = time.time()
+            if stop == "disarm":
+                self.f.press(BACK)
+                self.wait_for(lambda s: s.mode_name == "DISARMED", what="DISARMED")
+                time.sleep(1.0)
+            else:
+                self.stop_rectifier(lambda pid: os.kill(pid, signal.SIGINT))
+            after = self.f.feedback_since(t_stop)
+            self.assertTrue(after, "no feedback after the " + stop)
+            self.assertEqual(after[-1], [0.0, 0.0], "the pad keeps rumbling after the " + stop)
 
 
 if __name__ == "__main__":
