@@ -181,6 +181,9 @@ std::vector<std::string> LogOptions::validate() const {
   if (!(retry_period_s > 0.0 && retry_period_s <= 60.0)) {
     e.emplace_back("retry_period_s: must be in (0, 60]");
   }
+  if (!(stop_timeout_s >= 0.0 && stop_timeout_s <= 30.0)) {
+    e.emplace_back("stop_timeout_s: must be in [0, 30]");
+  }
   if (max_page_count < 0) e.emplace_back("max_page_count: must be >= 0");
   return e;
 }
@@ -568,6 +571,7 @@ bool TrainingLog::flush(double timeout_s) {
 void TrainingLog::run() {
   Writer& w = *writer_;
   double next_try_s = 0.0;
+  double give_up_s = 0.0;  ///< Once stopping: the last moment to try.
   for (;;) {
     const bool stopping = stop_.load();
     Update u;
@@ -577,6 +581,7 @@ void TrainingLog::run() {
       ++taken;
     }
     const double now = steadyS();
+    if (stopping && give_up_s == 0.0) give_up_s = now + options_.stop_timeout_s;
     if (stopping || now >= next_try_s) {
       const long errors_before = w.errors;
       if (w.db == nullptr) w.open();
@@ -602,7 +607,13 @@ void TrainingLog::run() {
       message_ = w.message;
     }
     drained_.fetch_add(taken, std::memory_order_release);
-    if (stopping) break;
+    if (stopping) {
+      // What is not written (the round's end, behind another process' lock) is tried again
+      // until it is in the file or the stop's time is up.
+      if (w.dirtyRounds() == 0 || steadyS() >= give_up_s) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(kPollPeriodMs));
+      continue;
+    }
     std::unique_lock<std::mutex> lock(mutex_);
     wake_.wait_for(lock, std::chrono::milliseconds(kPollPeriodMs), [this] { return stop_.load(); });
   }

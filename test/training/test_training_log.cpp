@@ -4,7 +4,9 @@
 // SIGKILL mid-round THEN the file is intact and the round is marked interrupted with what it had;
 // GIVEN another process reading the file during a round, a lock held by another writer, a full
 // disk, a full queue, a file of a newer version or no database at all THEN the loop's post()
-// never waits, the state says what is wrong, and nothing written before is lost.
+// never waits, the state says what is wrong, and nothing written before is lost; GIVEN clean
+// stops at random moments, or behind another process' lock, THEN the rounds end in the file as
+// they ended.
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <sqlite3.h>
@@ -448,6 +450,124 @@ void killMidRound(const std::string& vehicle_after) {
 TEST(TrainingLog, AKilledNodeLeavesItsRoundInterruptedForTheSameVehicle) { killMidRound("cf1"); }
 
 TEST(TrainingLog, AKilledNodeLeavesItsRoundInterruptedOnTheSameHost) { killMidRound("cf2"); }
+
+// GIVEN another process holding the file locked when the log stops (a reader recovering the WAL,
+// a last connection checkpointing, a second writer: under load for longer than one busy
+// timeout), THEN the stop keeps trying within stop_timeout_s and the round ends in the file as
+// it ended, not "in progress".
+TEST(TrainingLog, AStopWaitsOutAnotherProcessLockWithinItsTimeout) {
+  const std::string path = freshDir() + "/lab.sqlite";
+  sqlite3* other = nullptr;
+  {
+    LogOptions o = options(path);
+    o.stop_timeout_s = 5.0;
+    TrainingLog log(o, session());
+    log.start();
+    ASSERT_TRUE(log.post(round(1, 100), kWall, kWall + 1.0));
+    ASSERT_TRUE(log.flush(10.0)) << log.status().message;
+    ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
+    ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+    ASSERT_TRUE(log.post(round(1, 200, RoundEnd::kStopped), kWall, kWall + 2.0));
+    std::thread release([other] {
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));
+      sqlite3_exec(other, "COMMIT", nullptr, nullptr, nullptr);
+    });
+    log.stop();
+    release.join();
+  }
+  sqlite3_close(other);
+  EXPECT_EQ(scalar(path, "SELECT steps || ' ' || ending FROM rounds"), "200 stopped while armed");
+}
+
+// GIVEN a lock that outlasts stop_timeout_s, THEN the stop gives up after about that long (a
+// node on its way out is not held forever) and the round is left "in progress", to be marked
+// interrupted by the next log.
+TEST(TrainingLog, AStopGivesUpAfterItsTimeout) {
+  const std::string path = freshDir() + "/lab.sqlite";
+  LogOptions o = options(path);
+  o.stop_timeout_s = 0.3;
+  TrainingLog log(o, session());
+  log.start();
+  ASSERT_TRUE(log.post(round(1, 100), kWall, kWall + 1.0));
+  ASSERT_TRUE(log.flush(10.0)) << log.status().message;
+  sqlite3* other = nullptr;
+  ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
+  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  ASSERT_TRUE(log.post(round(1, 200, RoundEnd::kStopped), kWall, kWall + 2.0));
+  log.stop();  // returns: the test would hang otherwise
+  EXPECT_EQ(log.state(), LogState::kLocked);
+  ASSERT_EQ(sqlite3_exec(other, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
+  sqlite3_close(other);
+  EXPECT_EQ(scalar(path, "SELECT steps || ' ' || ending FROM rounds"), "100 in progress");
+}
+
+// GIVEN many processes, each flying rounds into the same file and stopped cleanly at a random
+// moment relative to its writer's cycle (the last checkpoint, the end and the exit close
+// together or far apart), while another process keeps opening the file to read it (as the
+// sqlite3 CLI or the report do), THEN every round that ended is in the file as it ended: none
+// is left "in progress" by a clean stop.
+TEST(TrainingLog, CleanStopsAtRandomMomentsLeaveNoRoundInProgress) {
+  const std::string path = freshDir() + "/lab.sqlite";
+  {  // The schema first, so the children race on rounds, not on its creation.
+    TrainingLog log(options(path), session("setup"));
+    log.start();
+    ASSERT_TRUE(log.flush(10.0)) << log.status().message;
+  }
+  constexpr int kChildren = 24;
+  constexpr int kRoundsEach = 3;
+  std::vector<pid_t> children;
+  for (int c = 0; c < kChildren; ++c) {
+    const pid_t child = fork();
+    ASSERT_GE(child, 0);
+    if (child == 0) {
+      std::srand(static_cast<unsigned>(1000 + c));
+      auto sleepUpToMs = [](int ms) {
+        std::this_thread::sleep_for(std::chrono::microseconds(std::rand() % (1000 * ms + 1)));
+      };
+      sleepUpToMs(20 * c);  // overlapping lives
+      {
+        LogOptions o;  // as the node has them
+        o.path = path;
+        TrainingLog log(o, session("cf" + std::to_string(c)));
+        log.start();
+        for (std::uint32_t n = 1; n <= kRoundsEach; ++n) {
+          const long checkpoints = std::rand() % 4;
+          for (long k = 0; k <= checkpoints; ++k) {
+            log.post(round(n, 10 * k), kWall + n, kWall + n + 0.1 * k);
+            sleepUpToMs(60);
+          }
+          const RoundEnd end = n == kRoundsEach ? RoundEnd::kStopped : RoundEnd::kDisarmed;
+          log.post(round(n, 10 * checkpoints + 5, end), kWall + n, kWall + n + 1.0);
+          if (n < kRoundsEach) sleepUpToMs(60);
+        }
+        sleepUpToMs(120);  // the stop anywhere in the writer's cycle
+      }
+      _exit(0);
+    }
+    children.push_back(child);
+  }
+  // A reader opening the file again and again while they write and stop.
+  int done = 0;
+  while (done < kChildren) {
+    scalar(path, "SELECT count(*) FROM rounds");
+    for (pid_t& child : children) {
+      int status = 0;
+      if (child > 0 && waitpid(child, &status, WNOHANG) == child) {
+        EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0);
+        child = -1;
+        ++done;
+      }
+    }
+  }
+  EXPECT_EQ(scalar(path, "PRAGMA integrity_check"), "ok");
+  EXPECT_EQ(scalar(path, "SELECT count(*) FROM rounds"), std::to_string(kChildren * kRoundsEach));
+  const Rows open_rounds =
+      query(path, "SELECT vehicle, number, steps FROM round_view WHERE ending = 'in progress'");
+  EXPECT_TRUE(open_rounds.empty()) << open_rounds.size() << " rounds left in progress, the first "
+                                   << open_rounds[0][0] << " round " << open_rounds[0][1];
+  EXPECT_EQ(scalar(path, "SELECT count(*) FROM rounds WHERE ending = 'stopped while armed'"),
+            std::to_string(kChildren));
+}
 
 TEST(TrainingLog, AFileOfANewerVersionIsRefused) {
   const std::string path = freshDir() + "/lab.sqlite";

@@ -61,6 +61,10 @@ struct LogOptions {
   double busy_timeout_s = 0.2;
   /// A failed open or write is tried again this often [s], in (0, 60].
   double retry_period_s = 1.0;
+  /// On stop, what is not yet in the file (the round's end) is tried again for at most this
+  /// long [s], in [0, 30]: a lock another process holds for a moment (a reader recovering the
+  /// WAL, a checkpoint, another writer) must not leave the round "in progress".
+  double stop_timeout_s = 2.0;
   /// Most database pages the writer may use (PRAGMA max_page_count), 0 = no limit: caps the
   /// file (and lets a test fill the "disk").
   long max_page_count = 0;
@@ -110,8 +114,8 @@ class TrainingLog {
   /// Preconditions: options.validate() and info.round.validate() are empty. start() begins
   /// writing; until then updates wait in the queue.
   TrainingLog(const LogOptions& options, const SessionInfo& info);
-  /// Stops the writer after it has tried once more to write what it has (at most about
-  /// busy_timeout_s per round).
+  /// Stops the writer after it has written what it has, trying for at most about
+  /// options.stop_timeout_s (what is still not written then stays as it is in the file).
   ~TrainingLog();
   TrainingLog(const TrainingLog&) = delete;
   TrainingLog& operator=(const TrainingLog&) = delete;
