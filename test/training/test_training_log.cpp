@@ -18,6 +18,7 @@
 #include <cstdlib>
 #include <string>
 #include <thread>
+#include <utility>
 #include <vector>
 
 #include "cbf_teleop/training/schema.h"
@@ -451,54 +452,49 @@ TEST(TrainingLog, AKilledNodeLeavesItsRoundInterruptedForTheSameVehicle) { killM
 
 TEST(TrainingLog, AKilledNodeLeavesItsRoundInterruptedOnTheSameHost) { killMidRound("cf2"); }
 
+/// A round of 100 steps in the file; then another connection locks the file, the round's end
+/// (200 steps, stopped) is posted and the log stops while the lock is held for lock_held_s.
+/// Returns the round as the file has it afterwards ("steps ending") and the log's state.
+std::pair<std::string, LogState> stopBehindALock(double lock_held_s, double stop_timeout_s) {
+  const std::string path = freshDir() + "/lab.sqlite";
+  LogOptions o = options(path);
+  o.stop_timeout_s = stop_timeout_s;
+  TrainingLog log(o, session());
+  log.start();
+  EXPECT_TRUE(log.post(round(1, 100), kWall, kWall + 1.0));
+  EXPECT_TRUE(log.flush(10.0)) << log.status().message;
+  sqlite3* other = nullptr;
+  EXPECT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
+  EXPECT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
+  EXPECT_TRUE(log.post(round(1, 200, RoundEnd::kStopped), kWall, kWall + 2.0));
+  std::thread release([other, lock_held_s] {
+    std::this_thread::sleep_for(std::chrono::duration<double>(lock_held_s));
+    sqlite3_exec(other, "COMMIT", nullptr, nullptr, nullptr);
+  });
+  log.stop();  // returns (the test would hang otherwise)
+  const LogState state = log.state();
+  release.join();
+  sqlite3_close(other);
+  return {scalar(path, "SELECT steps || ' ' || ending FROM rounds"), state};
+}
+
 // GIVEN another process holding the file locked when the log stops (a reader recovering the WAL,
 // a last connection checkpointing, a second writer: under load for longer than one busy
 // timeout), THEN the stop keeps trying within stop_timeout_s and the round ends in the file as
 // it ended, not "in progress".
 TEST(TrainingLog, AStopWaitsOutAnotherProcessLockWithinItsTimeout) {
-  const std::string path = freshDir() + "/lab.sqlite";
-  sqlite3* other = nullptr;
-  {
-    LogOptions o = options(path);
-    o.stop_timeout_s = 5.0;
-    TrainingLog log(o, session());
-    log.start();
-    ASSERT_TRUE(log.post(round(1, 100), kWall, kWall + 1.0));
-    ASSERT_TRUE(log.flush(10.0)) << log.status().message;
-    ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
-    ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
-    ASSERT_TRUE(log.post(round(1, 200, RoundEnd::kStopped), kWall, kWall + 2.0));
-    std::thread release([other] {
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));
-      sqlite3_exec(other, "COMMIT", nullptr, nullptr, nullptr);
-    });
-    log.stop();
-    release.join();
-  }
-  sqlite3_close(other);
-  EXPECT_EQ(scalar(path, "SELECT steps || ' ' || ending FROM rounds"), "200 stopped while armed");
+  const auto [round_in_file, state] = stopBehindALock(0.5, 5.0);
+  EXPECT_EQ(round_in_file, "200 stopped while armed");
+  EXPECT_EQ(state, LogState::kOk);
 }
 
-// GIVEN a lock that outlasts stop_timeout_s, THEN the stop gives up after about that long (a
-// node on its way out is not held forever) and the round is left "in progress", to be marked
-// interrupted by the next log.
+// GIVEN a lock that outlasts stop_timeout_s, THEN the stop gives up (a node on its way out is
+// not held forever) and the round is left "in progress", to be marked interrupted by the next
+// log.
 TEST(TrainingLog, AStopGivesUpAfterItsTimeout) {
-  const std::string path = freshDir() + "/lab.sqlite";
-  LogOptions o = options(path);
-  o.stop_timeout_s = 0.3;
-  TrainingLog log(o, session());
-  log.start();
-  ASSERT_TRUE(log.post(round(1, 100), kWall, kWall + 1.0));
-  ASSERT_TRUE(log.flush(10.0)) << log.status().message;
-  sqlite3* other = nullptr;
-  ASSERT_EQ(sqlite3_open(path.c_str(), &other), SQLITE_OK);
-  ASSERT_EQ(sqlite3_exec(other, "BEGIN EXCLUSIVE", nullptr, nullptr, nullptr), SQLITE_OK);
-  ASSERT_TRUE(log.post(round(1, 200, RoundEnd::kStopped), kWall, kWall + 2.0));
-  log.stop();  // returns: the test would hang otherwise
-  EXPECT_EQ(log.state(), LogState::kLocked);
-  ASSERT_EQ(sqlite3_exec(other, "COMMIT", nullptr, nullptr, nullptr), SQLITE_OK);
-  sqlite3_close(other);
-  EXPECT_EQ(scalar(path, "SELECT steps || ' ' || ending FROM rounds"), "100 in progress");
+  const auto [round_in_file, state] = stopBehindALock(2.0, 0.3);
+  EXPECT_EQ(round_in_file, "100 in progress");
+  EXPECT_EQ(state, LogState::kLocked);
 }
 
 // GIVEN many processes, each flying rounds into the same file and stopped cleanly at a random
