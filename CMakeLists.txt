@@ -56,12 +56,23 @@ endfunction()
 cbf_teleop_add_core_library(cbf_teleop_core core)
 cbf_teleop_add_core_library(cbf_teleop_analysis analysis cbf_teleop_core)
 cbf_teleop_add_core_library(cbf_teleop_sim sim cbf_teleop_analysis)
-set(CBF_TELEOP_CORE_LIBRARIES cbf_teleop_core cbf_teleop_analysis cbf_teleop_sim)
+# The training log (src/training): practice rounds into SQLite on a writer thread of its own, and
+# the haptic cue. ROS-free too (std + SQLite), on the analysis.
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+cbf_teleop_add_core_library(cbf_teleop_training training cbf_teleop_analysis SQLite::SQLite3
+                            Threads::Threads)
+set(CBF_TELEOP_CORE_LIBRARIES cbf_teleop_core cbf_teleop_analysis cbf_teleop_sim
+                              cbf_teleop_training)
+# test/training flies simulated rounds into the log.
+add_library(cbf_teleop_training_test_deps INTERFACE)
+target_link_libraries(cbf_teleop_training_test_deps INTERFACE cbf_teleop_training cbf_teleop_sim)
 
 # The gtests of each library: test/core links the flight code alone; test/analysis and test/sim
 # link the harness (the analysis is tested on flights the simulator makes). test/support holds
 # the fixtures they share.
-set(CBF_TELEOP_CORE_TEST_DIRS core:cbf_teleop_core analysis:cbf_teleop_sim sim:cbf_teleop_sim)
+set(CBF_TELEOP_CORE_TEST_DIRS core:cbf_teleop_core analysis:cbf_teleop_sim sim:cbf_teleop_sim
+                              training:cbf_teleop_training_test_deps)
 file(GLOB CBF_TELEOP_BENCHMARKS CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/bench/bench_*.cpp)
 
 # test_qp once more for each of the QP's other kernels: the SSE2 passes (what an x86-64 CPU without
@@ -177,7 +188,9 @@ set_target_properties(${CBF_TELEOP_CORE_LIBRARIES} PROPERTIES
 # Three ROS wrapper libraries, as the ROS-free ones: each on the one before it and never the other
 # way (scripts/test.sh checks the #includes and what rectifier_node links):
 #  * cbf_teleop_wrapper_flight (src/wrapper/flight): what the flight nodes need: the node's
-#    configuration, message conversions, the rectifier node, markers, the joystick reader;
+#    configuration, message conversions, the rectifier node, markers, the joystick reader, the
+#    gamepad's force feedback, the training log's configuration (the log itself is the ROS-free
+#    cbf_teleop_training, on the analysis);
 #  * cbf_teleop_wrapper_sim (src/wrapper/sim): the simulator and pilot nodes and the closed-loop
 #    tools' configuration, on the harness (cbf_teleop_sim);
 #  * cbf_teleop_wrapper_replay (src/wrapper/replay): the offline replay of a bag and vehicle
@@ -190,7 +203,7 @@ function(cbf_teleop_add_wrapper_library name folder)
   add_dependencies(${name} ${PROJECT_NAME}_generate_messages_cpp ${catkin_EXPORTED_TARGETS})
 endfunction()
 cbf_teleop_add_wrapper_library(cbf_teleop_wrapper_flight flight
-                               cbf_teleop_core yaml-cpp ${catkin_LIBRARIES})
+                               cbf_teleop_core cbf_teleop_training yaml-cpp ${catkin_LIBRARIES})
 cbf_teleop_add_wrapper_library(cbf_teleop_wrapper_sim sim
                                cbf_teleop_wrapper_flight cbf_teleop_sim)
 cbf_teleop_add_wrapper_library(cbf_teleop_wrapper_replay replay
@@ -266,6 +279,9 @@ if(CATKIN_ENABLE_TESTING)
       target_compile_definitions(${name} PRIVATE CBF_TELEOP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     endforeach()
   endforeach()
+  # The training scripts' own tests (pytest from Debian's python3-pytest; no cache in the tree).
+  catkin_run_tests_target("pytest" "training" "pytest-training.xml"
+    COMMAND "${PYTHON_EXECUTABLE} -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/test/python --junit-xml=${CATKIN_TEST_RESULTS_DIR}/${PROJECT_NAME}/pytest-training.xml")
   find_package(rostest REQUIRED)
   # Every test/ros/*.test but the closed loop's, which runs once per scenario and pilot below. The
   # nodes those tests start besides the package's own (stand-ins of crazyflie_server and joy) are

@@ -114,3 +114,13 @@ string[] ignored_publishers   # heard on joy or pose while bound, not the bound 
 bool clock_stalled            # ROS time stands still while poses arrive (use_sim_time)
 float64 clock_still_s         # how long ROS time has stood still [s, steady clock]
 string[] changed_parameters   # keys that differ from what the launch loaded (arming refused)
+
+# Pilot training (training.*): who flies, the round (an arming), the training log's state and
+# the haptic cue
+string pilot_name             # training.pilot_name ("" without a training log)
+uint32 round                  # rounds begun since the node started (0: none yet)
+bool round_running
+string training_log           # off, starting, ok, database locked, disk full, error, queue full
+int32 training_log_dropped    # round updates dropped because the writer fell behind
+int32 training_log_errors     # failed opens and writes of the database (each retried)
+float64 rumble_intensity      # the rumble last sent to the gamepad, [0, 1]

@@ -346,6 +346,7 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
 
   config.joystick = readJoystickMapping(top.child("joystick"));
   appendPrefixed("joystick.", config.joystick.validate(), &errors);
+  config.training = readTrainingConfig(top);
   top.rejectUnknownKeys();
 
   if (errors.empty() && out != nullptr) *out = std::move(config);

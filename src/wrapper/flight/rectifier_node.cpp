@@ -4,6 +4,7 @@
 #include <cbf_teleop/UpdateParams.h>
 #include <geometry_msgs/TransformStamped.h>
 #include <geometry_msgs/Twist.h>
+#include <sensor_msgs/JoyFeedbackArray.h>
 #include <std_msgs/String.h>
 
 #include <algorithm>
@@ -53,7 +54,8 @@ RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const Node
       last_diagnostics_steady_s_(last_step_steady_s_),
       joy_source_(kPublisherWindowS),
       pose_source_(kPublisherWindowS),
-      changed_parameters_(std::move(changed_parameters)) {
+      changed_parameters_(std::move(changed_parameters)),
+      rumble_(config.training.rumble, config.training.round.override_threshold_mps2) {
   cmd_pub_ = nh_.advertise<geometry_msgs::Twist>("cmd_vel", 1);
   // A deep queue: a recorder stalled for a moment must not lose ticks, or the bag cannot be
   // replayed exactly past them (rectifier_replay needs every armed tick's status).
@@ -110,6 +112,23 @@ RectifierNode::RectifierNode(ros::NodeHandle nh, ros::NodeHandle pnh, const Node
   if (!changed_parameters_.empty()) {
     ROS_ERROR("rectifier_node: arming is refused until the launch is restarted (%zu changed)",
               changed_parameters_.size());
+  }
+
+  const TrainingConfig& training = config_.training;
+  if (training.log_enabled) {
+    training_log_ = std::make_unique<training::TrainingLog>(
+        training.log, trainingSession(training, config_.rectifier.scenario_name,
+                                      core_.rectifier().barriers(), config_yaml, "live"));
+    training_log_->start();
+    training_recorder_ = std::make_unique<training::TrainingRecorder>(
+        training.round, core_.rectifier().barriers(), training.checkpoint_period_s,
+        training_log_.get());
+    diagnostics_.add("training log", this, &RectifierNode::diagnoseTraining);
+    ROS_INFO("rectifier_node: training log %s: pilot '%s', vehicle '%s'", training.log.path.c_str(),
+             training.pilot_name.c_str(), training.vehicle_name.c_str());
+  }
+  if (training.rumble.enabled) {
+    feedback_pub_ = nh_.advertise<sensor_msgs::JoyFeedbackArray>("joy/set_feedback", 1, true);
   }
 
   markers_ =
@@ -231,6 +250,8 @@ void RectifierNode::bindSources(const SupervisedStep& step) {
 
 void RectifierNode::publishZeroOnExit() {
   timer_.stop();
+  if (training_recorder_) training_recorder_->stop(ros::WallTime::now().toSec());
+  if (feedback_pub_) publishRumble(0.0);
   ROS_INFO("rectifier_node: shutting down: zero thrust on %s for %.2f s",
            cmd_pub_.getTopic().c_str(), config_.shutdown_zero_s);
   const geometry_msgs::Twist zero;
@@ -356,6 +377,7 @@ void RectifierNode::step(const ros::Time& clock) {
   // The zero thrust is already published; the call runs on its own thread.
   if (out.mode == FlightMode::kEmergency && emergency_) emergency_->request();
   logLinkAndEmergency(out);
+  trainStep(step);
   const ros::Time now = rosStamp(clock, step.t_s);
   last_step_stamp_ = now;
   publishStatus(now, step, step_time_s);
@@ -472,6 +494,14 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
   c.step_time_s = step_time_s;
   c.expertise = core_.expertise().value();
   c.link = link_;
+  if (training_log_) {
+    c.training.log_state = training_log_->state();
+    c.training.round = training_recorder_->tracker().stats().round;
+    c.training.round_running = training_recorder_->tracker().running();
+    c.training.log_dropped = training_log_->dropped();
+    c.training.log_write_errors = training_log_->writeErrors();
+  }
+  c.training.rumble_intensity = rumble_.sent();
   if (emergency_) c.emergency_call = toString(emergency_->state());
   if (emergency_ && emergency_->state() == BackgroundServiceCall::State::kCalling &&
       emergency_->secondsSinceRequest() > config_.emergency_timeout_s) {
@@ -546,6 +576,62 @@ void RectifierNode::diagnoseFlightDay(diagnostic_updater::DiagnosticStatusWrappe
   status.add("emergency service exists", emergency_ && emergency_->exists());
   status.add("emergency call", emergency_ ? toString(emergency_->state()) : "");
   status.add("thrust stick seen low", d.thrust_stick_seen_low);
+}
+
+void RectifierNode::trainStep(const SupervisedStep& step) {
+  if (training_recorder_) {
+    training_recorder_->add(step, ros::WallTime::now().toSec());
+    // Said once per change of state (the text takes the log's lock; a change is rare).
+    const training::LogState state = training_log_->state();
+    if (state != training_log_state_) {
+      training_log_state_ = state;
+      if (training::logHealthy(state)) {
+        ROS_INFO("rectifier_node: training log: %s", toString(state));
+      } else {
+        ROS_WARN("rectifier_node: training log: %s (%s); the rounds wait and it is tried again",
+                 toString(state), training_log_->status().message.c_str());
+      }
+    }
+  }
+  if (!feedback_pub_) return;
+  const double deviation_mps2 =
+      step.rectified ? (step.result->u_hat_mps2 - step.result->u_mps2).norm() : 0.0;
+  const training::RumbleCommand cue = rumble_.update(step.t_s, step.decision->mode, deviation_mps2);
+  if (cue.send) publishRumble(cue.intensity);
+}
+
+void RectifierNode::publishRumble(double intensity) {
+  // joy: id 0 is the strong (low-frequency) motor, id 1 the weak one; both carry the cue.
+  sensor_msgs::JoyFeedbackArray msg;
+  msg.array.resize(2);
+  for (int id = 0; id < 2; ++id) {
+    msg.array[id].type = sensor_msgs::JoyFeedback::TYPE_RUMBLE;
+    msg.array[id].id = static_cast<uint8_t>(id);
+    msg.array[id].intensity = static_cast<float>(intensity);
+  }
+  feedback_pub_.publish(msg);
+}
+
+void RectifierNode::diagnoseTraining(diagnostic_updater::DiagnosticStatusWrapper& status) {
+  const training::LogStatus log = training_log_->status();
+  if (training::logHealthy(log.state)) {
+    status.summary(diagnostic_msgs::DiagnosticStatus::OK, toString(log.state));
+  } else {
+    status.summary(diagnostic_msgs::DiagnosticStatus::WARN,
+                   std::string("training log: ") + toString(log.state) +
+                       (log.message.empty() ? "" : " (" + log.message + ")"));
+  }
+  status.add("database", config_.training.log.path);
+  status.add("pilot", config_.training.pilot_name);
+  status.add("vehicle", config_.training.vehicle_name);
+  status.add("round", training_recorder_->tracker().stats().round);
+  status.add("round running", training_recorder_->tracker().running());
+  status.add("updates handed over", log.updates_posted);
+  status.add("updates dropped (queue full)", log.dropped);
+  status.add("failed writes (retried)", log.write_errors);
+  status.add("rounds written", log.rounds_written);
+  status.add("rounds waiting to be written", log.rounds_waiting);
+  status.add("rounds of dead processes marked interrupted", log.interrupted_marked);
 }
 
 void RectifierNode::addSourceStatus(cbf_teleop::RectifierStatus* s) const {

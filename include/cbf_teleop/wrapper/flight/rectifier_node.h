@@ -18,6 +18,9 @@
 
 #include "cbf_teleop/core/step_clock.h"
 #include "cbf_teleop/core/supervised_rectifier.h"
+#include "cbf_teleop/training/rumble_cue.h"
+#include "cbf_teleop/training/training_log.h"
+#include "cbf_teleop/training/training_recorder.h"
 #include "cbf_teleop/wrapper/flight/background_service_call.h"
 #include "cbf_teleop/wrapper/flight/config.h"
 #include "cbf_teleop/wrapper/flight/input_source.h"
@@ -87,6 +90,10 @@ class RectifierNode {
   void logEvents(const SupervisorDecision& decision);
   void publishStatus(const ros::Time& now, const SupervisedStep& step, double step_time_s);
   void diagnose(diagnostic_updater::DiagnosticStatusWrapper& status);
+  /// Pilot training: the step into the training log and the rumble (both never wait).
+  void trainStep(const SupervisedStep& step);
+  void publishRumble(double intensity);
+  void diagnoseTraining(diagnostic_updater::DiagnosticStatusWrapper& status);
 
   NodeConfig config_;
   ros::NodeHandle nh_;
@@ -160,6 +167,13 @@ class RectifierNode {
   /// and link_topic fresh, without a break.
   std::unique_ptr<BackgroundServiceCall> link_ready_;
   bool link_session_ = false;
+
+  // Pilot training (training.*): the log (null without a database), the rounds into it, the cue.
+  std::unique_ptr<training::TrainingLog> training_log_;
+  std::unique_ptr<training::TrainingRecorder> training_recorder_;
+  training::LogState training_log_state_ = training::LogState::kStarting;  ///< As last logged.
+  training::RumbleCue rumble_;
+  ros::Publisher feedback_pub_;  ///< joy/set_feedback, only with training.rumble.enabled.
   BackgroundServiceCall::State emergency_logged_ = BackgroundServiceCall::State::kIdle;
   bool emergency_timeout_logged_ = false;
 };
