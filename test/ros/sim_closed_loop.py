@@ -1,11 +1,21 @@
 #!/usr/bin/env python3
 """rostest: the simulated closed loop through ROS (quadrotor_sim_node + rectifier_node +
-pilot_node), in lock-step simulated time. Watches ground truth for `duration_s` simulated seconds from arming and
-checks: the pilot armed and flew (2/3 of it above 0.3 m), nothing crashed, the true
-position never left the scenario's safe set by more than `max_violation_m` once inside it (h below
-is written out independently of the core), the expert was never overridden and every adversary
-was. The long, many-seed coverage runs in the core (test_closed_loop_sim); this one proves the
-wiring, the topics and the conventions give the same flight."""
+pilot_node), in lock-step simulated time. Watches ground truth for `duration_s` simulated seconds
+from arming and checks what ROS adds to the core's closed loop: the three nodes find each other's
+topics, the pilot arms through the gamepad topic and flies (2/3 of the time above 0.3 m), cmd_vel's
+conventions fly the vehicle where the rectifier meant (nothing crashes, the true position never
+leaves the scenario's safe set by more than `max_violation_m` once inside it; h below is written
+out independently of the core), and the rectifier stops every adversary and leaves the expert
+alone.
+
+The exact claims (the expert overridden on no step at all, over many seeds) are the core's
+lock-step closed loop's, test_closed_loop_sim, which flies the same configuration bit for bit.
+Through ROS the loop is lock-step but not bit for bit: the nodes talk over TCP, the rectifier's
+heartbeat timer fires from /clock on its own thread, and which pose and which gamepad sample a
+step sees can differ by one frame between runs; on a loaded machine the simulator's wait for the
+rectifier can time out and advance without it. So the expert gets a tolerance here,
+`max_expert_override_fraction` of its ARMED steps (see the .test file for why that value)."""
+
 import math
 import time
 import unittest
@@ -42,6 +52,7 @@ class SimClosedLoop(unittest.TestCase):
         duration = rospy.get_param("~duration_s")
         min_airborne = 2.0 / 3.0 * duration  # the scripts take off, fly, land
         bound = rospy.get_param("~max_violation_m")
+        expert_tolerance = rospy.get_param("~max_expert_override_fraction")
         wall_timeout = rospy.get_param("~wall_timeout_s")
         arm_within_s = 20.0  # simulated seconds from the rectifier's first status
         h = H[scenario]
@@ -120,8 +131,11 @@ class SimClosedLoop(unittest.TestCase):
             state["worst"], -bound, "%s: %.4f m outside the safe set at %s" % (
                 what, -state["worst"], state["worst_at"]))
         if pilot == "expert":
-            self.assertEqual(state["overridden"], 0, "%s: the expert was overridden in %d of %d "
-                             "steps" % (what, state["overridden"], state["steps"]))
+            share = state["overridden"] / max(1, state["steps"])
+            self.assertLessEqual(share, expert_tolerance, "%s: the expert was overridden in %d "
+                                 "of %d steps (%.2f %%, tolerance %.2f %%)" % (
+                                     what, state["overridden"], state["steps"], 100 * share,
+                                     100 * expert_tolerance))
         elif pilot != "novice":
             self.assertGreater(state["overridden"], 0, what + ": the adversary was never stopped")
 
