@@ -174,15 +174,17 @@ set_target_properties(${CBF_TELEOP_CORE_LIBRARIES} PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION})
 
 # Three ROS wrapper libraries, as the ROS-free ones: each on the one before it and never the other
-# way (scripts/test.sh checks the #includes and what rectifier_node links):
-#  * cbf_teleop_wrapper_flight (src/wrapper/flight): what the flight nodes need: the node's
-#    configuration, message conversions, the rectifier node, markers, the joystick reader;
-#  * cbf_teleop_wrapper_sim (src/wrapper/sim): the simulator and pilot nodes and the closed-loop
-#    tools' configuration, on the harness (cbf_teleop_sim);
+# way (scripts/test.sh checks the #includes and what rectifier_node links). Their sources are every
+# .cpp under the folder, config/ included:
+#  * cbf_teleop_wrapper_flight (src/wrapper/flight): what the flight nodes need: message
+#    conversions, the rectifier node, markers, the joystick reader, and in config/ the reading
+#    of YAML and ROS parameters and the flight node's configuration;
+#  * cbf_teleop_wrapper_sim (src/wrapper/sim): the simulator and pilot nodes, and in config/ their
+#    configuration and the closed-loop tools', on the harness (cbf_teleop_sim);
 #  * cbf_teleop_wrapper_replay (src/wrapper/replay): the offline replay of a bag and vehicle
 #    identification from one, on the analysis.
 function(cbf_teleop_add_wrapper_library name folder)
-  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/wrapper/${folder}/*.cpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/wrapper/${folder}/*.cpp)
   add_library(${name} ${sources})
   target_include_directories(${name} PUBLIC include ${catkin_INCLUDE_DIRS})
   target_link_libraries(${name} ${ARGN})

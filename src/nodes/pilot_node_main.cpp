@@ -2,7 +2,8 @@
 // pilot_node: a scripted pilot that publishes `joy` like a gamepad.
 #include <ros/ros.h>
 
-#include "cbf_teleop/wrapper/flight/ros_params.h"
+#include "cbf_teleop/wrapper/flight/config/ros_params.h"
+#include "cbf_teleop/wrapper/sim/config/pilot_node_config.h"
 #include "cbf_teleop/wrapper/sim/pilot_node.h"
 
 int main(int argc, char** argv) {

@@ -2,7 +2,8 @@
 // quadrotor_sim_node: a simulated Crazyflie behind crazyflie_ros' cmd_vel interface, with mocap.
 #include <ros/ros.h>
 
-#include "cbf_teleop/wrapper/flight/ros_params.h"
+#include "cbf_teleop/wrapper/flight/config/ros_params.h"
+#include "cbf_teleop/wrapper/sim/config/sim_node_config.h"
 #include "cbf_teleop/wrapper/sim/sim_node.h"
 
 int main(int argc, char** argv) {

@@ -13,8 +13,10 @@
 #include <vector>
 
 #include "cbf_teleop/sim/envelope.h"
-#include "cbf_teleop/wrapper/flight/config.h"
-#include "cbf_teleop/wrapper/sim/closed_loop_config.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_reader.h"
+#include "cbf_teleop/wrapper/sim/config/closed_loop_config.h"
+#include "cbf_teleop/wrapper/sim/config/harness_yaml.h"
 
 namespace {
 

@@ -11,8 +11,9 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/wrapper/flight/config.h"
-#include "cbf_teleop/wrapper/flight/yaml_reader.h"
+#include "cbf_teleop/wrapper/flight/config/rectifier_config.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_reader.h"
 #include "cbf_teleop/wrapper/replay/identification_bag.h"
 
 namespace {

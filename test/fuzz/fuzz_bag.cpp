@@ -25,7 +25,7 @@
 #include <vector>
 
 #include "cbf_teleop/RectifierStatus.h"
-#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
 #include "cbf_teleop/wrapper/replay/bag_replay.h"
 
 namespace {

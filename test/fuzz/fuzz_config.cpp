@@ -13,7 +13,8 @@
 #include <cstdlib>
 #include <string>
 
-#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/config/node_config.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
 
 namespace {
 

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
 
 namespace cbf_teleop {
 namespace wrapper {

@@ -3,81 +3,10 @@
 
 #include <sensor_msgs/Joy.h>
 
-#include <cmath>
-#include <limits>
-
-#include "cbf_teleop/wrapper/flight/config.h"
 #include "cbf_teleop/wrapper/flight/conversions.h"
-#include "cbf_teleop/wrapper/flight/yaml_reader.h"
-#include "cbf_teleop/wrapper/sim/closed_loop_config.h"
 
 namespace cbf_teleop {
 namespace wrapper {
-
-std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeConfig* out) {
-  std::vector<std::string> errors;
-  YamlReader top(root, "", &errors);
-  YamlReader p = top.child("pilot");
-  const std::string profile_name = p.text("profile");
-  PilotProfile profile = PilotProfile::kExpert;
-  if (!parsePilotProfile(profile_name, &profile)) {
-    p.fail("profile",
-           "must be wall_pusher, novice, circler, rammer, expert, bang_bang or script (got '" +
-               profile_name + "')");
-  }
-  const std::uint64_t seed = static_cast<std::uint64_t>(p.integer("seed"));
-  const double duration_s = p.number("duration_s", std::numeric_limits<double>::infinity());
-  // A stick script (profile script), e.g. the falsifier's worst flight: falsify --out FILE.
-  const std::vector<StickSegment> script =
-      p.has("script") ? readStickScript(p, "script") : std::vector<StickSegment>();
-  p.rejectUnknownKeys();
-
-  // The scene the pilot aims at, from the scenario's constraints.
-  YamlReader scenario = top.child("scenario");
-  const std::string name = scenario.text("name");
-  scenario.optionalChild("poles");
-  PilotSceneKind kind = PilotSceneKind::kBox;
-  if (!parsePilotSceneKind(name, &kind)) {
-    scenario.fail("name",
-                  "pilot_node knows the scenes box, tube and obstacle (got '" + name + "')");
-  }
-  PilotScene scene = paperPilotScene(kind);
-  for (const ConstraintSpec& spec : readConstraints(scenario)) {
-    if (const auto* b = std::get_if<BoxSpec>(&spec)) {
-      scene.box_min_m = b->min_m;
-      scene.box_max_m = b->max_m;
-    } else if (const auto* t = std::get_if<TubeSpec>(&spec)) {
-      scene.tube_center_xy_m = t->center_xy_m;
-      scene.tube_inner_radius_m = t->inner_radius_m;
-      scene.tube_outer_radius_m = t->outer_radius_m;
-      scene.box_min_m.z() = t->z_min_m;
-      scene.box_max_m.z() = t->z_max_m;
-    } else if (const auto* o = std::get_if<SuperEllipsoidSpec>(&spec)) {
-      scene.obstacle_center_m = o->center_m;
-      scene.obstacle_half_extents_m = o->half_extents_m;
-      scene.obstacle_clearance_m = o->clearance_m;
-    }
-  }
-  PilotNodeConfig config;
-  config.pilot = crazyfliePilotParams(profile, scene, seed);
-  config.pilot.duration_s = duration_s;
-  config.pilot.script = script;
-
-  YamlReader vehicle = top.child("vehicle");
-  config.pilot.mass_kg = vehicle.number("mass_kg");
-  vehicle.number("max_tilt_deg");
-  config.pilot.thrust_map = readThrustMap(vehicle.child("thrust_map"));
-
-  config.joystick = readJoystickMapping(top.child("joystick"));
-  // Full stick on the gamepad is full stick for the pilot.
-  config.pilot.max_tilt_rad = std::min(config.joystick.max_roll_rad, config.joystick.max_pitch_rad);
-  config.pilot.max_yaw_rate_radps = config.joystick.max_yaw_rate_radps;
-  config.pilot.thrust_pwm_max = config.joystick.thrust_pwm_max;
-  for (const std::string& e : config.joystick.validate()) errors.push_back("joystick." + e);
-  for (const std::string& e : config.pilot.validate()) errors.push_back("pilot: " + e);
-  if (errors.empty() && out != nullptr) *out = std::move(config);
-  return errors;
-}
 
 PilotNode::PilotNode(ros::NodeHandle nh, const PilotNodeConfig& config)
     : config_(config), nh_(nh), pilot_(config.pilot) {

@@ -15,7 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/config/node_config.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
 
 namespace cbf_teleop {
 namespace wrapper {

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/config/node_config.h"
 #include "cbf_teleop/wrapper/flight/conversions.h"
 #include "shipped_config.h"
 

@@ -10,9 +10,11 @@
 #include <vector>
 
 #include "cbf_teleop/sim/falsifier.h"
-#include "cbf_teleop/wrapper/flight/config.h"
-#include "cbf_teleop/wrapper/sim/closed_loop_config.h"
-#include "cbf_teleop/wrapper/sim/pilot_node.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_reader.h"
+#include "cbf_teleop/wrapper/sim/config/closed_loop_config.h"
+#include "cbf_teleop/wrapper/sim/config/harness_yaml.h"
+#include "cbf_teleop/wrapper/sim/config/pilot_node_config.h"
 
 namespace cbf_teleop {
 namespace wrapper {

@@ -7,8 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/wrapper/flight/config.h"
-#include "cbf_teleop/wrapper/sim/sim_node.h"
+#include "cbf_teleop/wrapper/flight/config/rectifier_config.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
+#include "cbf_teleop/wrapper/sim/config/sim_node_config.h"
 
 namespace cbf_teleop {
 namespace wrapper {

@@ -18,7 +18,7 @@
 #include "cbf_teleop/core/step_clock.h"
 #include "cbf_teleop/core/supervised_rectifier.h"
 #include "cbf_teleop/wrapper/flight/background_service_call.h"
-#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/config/node_config.h"
 #include "cbf_teleop/wrapper/flight/marker_publisher.h"
 
 namespace cbf_teleop {

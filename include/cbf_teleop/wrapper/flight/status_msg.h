@@ -12,7 +12,7 @@
 #include "cbf_teleop/core/flight_supervisor.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/core/supervised_rectifier.h"
-#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/config/node_config.h"
 
 namespace cbf_teleop {
 namespace wrapper {

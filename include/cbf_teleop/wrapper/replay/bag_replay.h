@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/config/node_config.h"
 #include "cbf_teleop/wrapper/replay/replay_types.h"
 
 // The offline replay of rectifier_node on a bag (rectifier_replay): BagReplay reads the bag,

@@ -8,7 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/config/node_config.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
 #include "cbf_teleop/wrapper/replay/replay_bag.h"
 #include "cbf_teleop/wrapper/replay/replay_types.h"
 

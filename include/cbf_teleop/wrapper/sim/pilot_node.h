@@ -4,29 +4,12 @@
 #include <cbf_teleop/RectifierStatus.h>
 #include <nav_msgs/Odometry.h>
 #include <ros/ros.h>
-#include <yaml-cpp/yaml.h>
 
-#include <string>
-#include <vector>
-
-#include "cbf_teleop/core/joystick_map.h"
 #include "cbf_teleop/sim/pilot.h"
+#include "cbf_teleop/wrapper/sim/config/pilot_node_config.h"
 
 namespace cbf_teleop {
 namespace wrapper {
-
-/// pilot_node's settings: the profile and seed, the vehicle it believes it flies
-/// (config/crazyflie2.yaml), the gamepad it imitates (config/joystick/*.yaml) and the scenario
-/// it aims at (config/scenarios/*.yaml).
-struct PilotNodeConfig {
-  PilotParams pilot;
-  JoystickMapping joystick;
-};
-
-/// Loads `pilot: {profile, seed, duration_s, script}` (script: the stick script of profile
-/// script, readStickScript(); optional otherwise), `vehicle`, `joystick` and `scenario`; every
-/// error as "key: rule".
-std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeConfig* out);
 
 /// A scripted pilot that publishes sensor_msgs/Joy on `joy` like a gamepad (axes in [−1, 1] at
 /// the pilot's rate, quantised), looking at the vehicle through `ground_truth`

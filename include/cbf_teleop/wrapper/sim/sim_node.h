@@ -6,7 +6,6 @@
 #include <ros/ros.h>
 #include <sensor_msgs/Joy.h>
 #include <tf2_ros/transform_broadcaster.h>
-#include <yaml-cpp/yaml.h>
 
 #include <memory>
 #include <string>
@@ -14,39 +13,10 @@
 
 #include "cbf_teleop/analysis/flight_monitor.h"
 #include "cbf_teleop/sim/quadrotor_sim.h"
+#include "cbf_teleop/wrapper/sim/config/sim_node_config.h"
 
 namespace cbf_teleop {
 namespace wrapper {
-
-/// quadrotor_sim_node's settings (config/sim.yaml plus the scenario and the start pose).
-struct SimNodeConfig {
-  QuadrotorSimParams sim;
-  double physics_rate_hz = 0.0;
-  bool stamp_with_delivery_time = true;
-  std::string world_frame;
-  std::string vehicle_frame;
-  Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
-  double start_yaw_rad = 0.0;
-  double duration_s = 0.0;
-  std::string summary_file;
-  /// Lock-step: the node owns /clock (run everything with /use_sim_time) and, once both a
-  /// gamepad on `joy` and the rectifier's status are heard, advances past a pose only after the
-  /// rectifier has fused it (its status), and past time t only once `joy` has a sample stamped
-  /// after t − lockstep_joy_lag_s; each wait ends after lockstep_timeout_s of wall time at most,
-  /// and a node that timed out is not waited for until it is heard again. Simulated time then
-  /// runs as fast as the loop answers and a loaded machine changes only the wall time. Until
-  /// both are heard, and while either is silent, it runs at real time, so that a node starting
-  /// late on a loaded machine finds the flight where it would be in real time. For scripted
-  /// pilots (a person cannot fly faster than real time).
-  bool lockstep = false;
-  double lockstep_timeout_s = 0.0;
-  double lockstep_joy_lag_s = 0.0;
-  std::vector<NamedBarrier> barriers;  ///< The scenario's, for the summary (ground truth).
-};
-
-/// Loads `sim:`, `start_m`, `start_yaw_deg` and `scenario:` (whose super-ellipsoids become the
-/// physical obstacle boxes of their half extents); every error as "key: rule".
-std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig* out);
 
 /// The simulated Crazyflie behind crazyflie_ros' interface: reads `cmd_vel` (crazyflie_ros
 /// convention), publishes mocap-like `pose` and the world → vehicle tf, the exact state on

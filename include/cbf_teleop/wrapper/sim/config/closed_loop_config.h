@@ -1,16 +1,12 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #pragma once
 
-#include <yaml-cpp/yaml.h>
-
 #include <cstdint>
 #include <string>
 #include <vector>
 
 #include "cbf_teleop/sim/closed_loop.h"
-#include "cbf_teleop/sim/perturbation.h"
 #include "cbf_teleop/sim/pilot.h"
-#include "cbf_teleop/wrapper/flight/yaml_reader.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -26,20 +22,6 @@ namespace wrapper {
 std::vector<std::string> loadClosedLoopConfig(const std::string& config_dir,
                                               const std::string& scenario, PilotProfile profile,
                                               std::uint64_t seed, ClosedLoopConfig* out);
-
-/// Reads a stick script, a list of maps {duration_s, roll, pitch, yaw, thrust} under `key`
-/// (StickSegment's fields and ranges), reporting errors by key.
-std::vector<StickSegment> readStickScript(YamlReader& parent, const std::string& key);
-
-/// Writes `script` as such a list (every number to 17 significant digits: reads back exactly).
-void emitStickScript(const std::vector<StickSegment>& script, YAML::Emitter* out);
-
-/// Reads a Perturbation from a map of its field names (trim_rad and wind_mps2 as [x, y]); every
-/// field is required. Validates it.
-Perturbation readPerturbation(YamlReader& reader);
-
-/// Writes `p` as such a map, exactly.
-void emitPerturbation(const Perturbation& p, YAML::Emitter* out);
 
 }  // namespace wrapper
 }  // namespace cbf_teleop

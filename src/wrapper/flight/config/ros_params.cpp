@@ -1,5 +1,5 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-#include "cbf_teleop/wrapper/flight/ros_params.h"
+#include "cbf_teleop/wrapper/flight/config/ros_params.h"
 
 #include <xmlrpcpp/XmlRpcValue.h>
 

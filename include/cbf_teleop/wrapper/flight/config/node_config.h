@@ -1,0 +1,63 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/flight_supervisor.h"
+#include "cbf_teleop/core/joystick_map.h"
+#include "cbf_teleop/wrapper/flight/config/rectifier_config.h"
+#include "cbf_teleop/wrapper/flight/conversions.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+
+/// Everything rectifier_node needs: the rectifier configuration plus the supervisor (timeouts,
+/// failsafes, yaw hold), the joystick mapping (config/joystick/*.yaml) and the node's own
+/// settings:
+///
+/// ```yaml
+/// node:
+///   rate_hz: 100                # timer rate of the control step, [10, 1000]
+///   trigger: pose               # pose: step on every pose, the timer (rate_hz) steps only
+///                               # when none has for 1.5 periods | timer: rate_hz only
+///   pose_source: topic          # topic (geometry_msgs/PoseStamped "pose") | tf
+///   world_frame: world          # frames of the tf lookup (pose_source: tf) and of the markers
+///   vehicle_frame: crazyflie
+///   marker_rate_hz: 20          # moving rviz markers, [1, 60]
+///   emergency_service: emergency  # crazyflie_ros service called on EMERGENCY ("" = none);
+///                                 # a valid ROS name (ros::names::validate), checked here
+///   emergency_timeout_s: 1.0    # the call runs off the control loop; no answer by then = ERROR
+///   link_check: cmd_vel_subscriber  # cmd_vel_subscriber | none (simulations without a driver)
+///   link_topic: ""              # any topic the driver publishes only while linked (rssi), or ""
+///   shutdown_zero_s: 0.5        # on SIGINT/SIGTERM/rosnode kill publish zero thrust this long
+///   roll_trim_deg: 0.0          # added to cmd_vel when thrust > 0 (crazyflie_add's trims), [-10,
+///   10] pitch_trim_deg: 0.0
+/// supervisor: {pose_timeout_s: 0.1, joy_timeout_s: 0.5, ..., yaw_hold: {...}}
+/// joystick: {roll_axis: 3, roll_sign: -1, ..., max_roll_deg: 30, ...}
+/// ```
+struct NodeConfig {
+  RectifierConfig rectifier;
+  SupervisorParams supervisor;
+  JoystickMapping joystick;
+  double rate_hz = 0.0;
+  bool trigger_on_pose = false;
+  bool pose_from_tf = false;
+  std::string world_frame;
+  std::string vehicle_frame;
+  double marker_rate_hz = 0.0;
+  std::string emergency_service;
+  double emergency_timeout_s = 0.0;  ///< (0, 5]
+  bool link_check = true;            ///< Judge the link (FlightSupervisor policy (e)).
+  std::string link_topic;            ///< Driver topic that must be fresh ("" = subscriber only).
+  double shutdown_zero_s = 0.0;      ///< Zero thrust published on the way out [s], [0.1, 5].
+  CmdVelTrim trim;  ///< node.roll_trim_deg, node.pitch_trim_deg, each in [-10, 10].
+};
+
+/// Loads and validates a NodeConfig; every error as "key: rule".
+std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out);
+
+}  // namespace wrapper
+}  // namespace cbf_teleop

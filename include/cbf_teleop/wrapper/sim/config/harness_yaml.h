@@ -1,0 +1,34 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/sim/perturbation.h"
+#include "cbf_teleop/sim/stick_script.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_reader.h"
+
+// The harness's values as YAML: the stick scripts and perturbations that falsify writes and
+// falsify --replay, envelope --scripts and pilot_node (profile script) read.
+
+namespace cbf_teleop {
+namespace wrapper {
+
+/// Reads a stick script, a list of maps {duration_s, roll, pitch, yaw, thrust} under `key`
+/// (StickSegment's fields and ranges), reporting errors by key.
+std::vector<StickSegment> readStickScript(YamlReader& parent, const std::string& key);
+
+/// Writes `script` as such a list (every number to 17 significant digits: reads back exactly).
+void emitStickScript(const std::vector<StickSegment>& script, YAML::Emitter* out);
+
+/// Reads a Perturbation from a map of its field names (trim_rad and wind_mps2 as [x, y]); every
+/// field is required. Validates it.
+Perturbation readPerturbation(YamlReader& reader);
+
+/// Writes `p` as such a map, exactly.
+void emitPerturbation(const Perturbation& p, YAML::Emitter* out);
+
+}  // namespace wrapper
+}  // namespace cbf_teleop

@@ -1,0 +1,29 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#pragma once
+
+#include <yaml-cpp/yaml.h>
+
+#include <string>
+#include <vector>
+
+#include "cbf_teleop/core/joystick_map.h"
+#include "cbf_teleop/sim/pilot_params.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+
+/// pilot_node's settings: the profile and seed, the vehicle it believes it flies
+/// (config/crazyflie2.yaml), the gamepad it imitates (config/joystick/*.yaml) and the scenario
+/// it aims at (config/scenarios/*.yaml).
+struct PilotNodeConfig {
+  PilotParams pilot;
+  JoystickMapping joystick;
+};
+
+/// Loads `pilot: {profile, seed, duration_s, script}` (script: the stick script of profile
+/// script, readStickScript(); optional otherwise), `vehicle`, `joystick` and `scenario`; every
+/// error as "key: rule".
+std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeConfig* out);
+
+}  // namespace wrapper
+}  // namespace cbf_teleop

@@ -1,0 +1,78 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/wrapper/sim/config/harness_yaml.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+
+std::vector<StickSegment> readStickScript(YamlReader& parent, const std::string& key) {
+  std::vector<StickSegment> script;
+  for (YamlReader& item : parent.sequence(key)) {
+    StickSegment s;
+    s.duration_s = item.number("duration_s");
+    s.roll = item.number("roll");
+    s.pitch = item.number("pitch");
+    s.yaw = item.number("yaw");
+    s.thrust = item.number("thrust");
+    item.rejectUnknownKeys();
+    item.failEach(s.validate());
+    script.push_back(s);
+  }
+  return script;
+}
+
+void emitStickScript(const std::vector<StickSegment>& script, YAML::Emitter* out) {
+  *out << YAML::BeginSeq;
+  for (const StickSegment& s : script) {
+    *out << YAML::Flow << YAML::BeginMap << YAML::Key << "duration_s" << YAML::Value << s.duration_s
+         << YAML::Key << "roll" << YAML::Value << s.roll << YAML::Key << "pitch" << YAML::Value
+         << s.pitch << YAML::Key << "yaw" << YAML::Value << s.yaw << YAML::Key << "thrust"
+         << YAML::Value << s.thrust << YAML::EndMap;
+  }
+  *out << YAML::EndSeq;
+}
+
+Perturbation readPerturbation(YamlReader& r) {
+  Perturbation p;
+  p.mocap_latency_s = r.number("mocap_latency_s");
+  p.mocap_rate_hz = r.number("mocap_rate_hz");
+  p.pose_dropout_fraction = r.number("pose_dropout_fraction");
+  p.radio_latency_s = r.number("radio_latency_s");
+  p.latency_config_error_s = r.number("latency_config_error_s");
+  p.mass_scale = r.number("mass_scale");
+  p.thrust_scale = r.number("thrust_scale");
+  p.motor_lag_scale = r.number("motor_lag_scale");
+  p.attitude_time_scale = r.number("attitude_time_scale");
+  p.trim_rad = r.vector2("trim_rad");
+  p.wind_mps2 = r.vector2("wind_mps2");
+  p.mocap_noise_m = r.number("mocap_noise_m");
+  r.rejectUnknownKeys();
+  r.failEach(p.validate());
+  return p;
+}
+
+void emitPerturbation(const Perturbation& p, YAML::Emitter* out) {
+  auto field = [out](const char* key, double value) {
+    *out << YAML::Key << key << YAML::Value << value;
+  };
+  auto pair = [out](const char* key, const Eigen::Vector2d& v) {
+    *out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << v.x() << v.y()
+         << YAML::EndSeq;
+  };
+  *out << YAML::BeginMap;
+  field("mocap_latency_s", p.mocap_latency_s);
+  field("mocap_rate_hz", p.mocap_rate_hz);
+  field("pose_dropout_fraction", p.pose_dropout_fraction);
+  field("radio_latency_s", p.radio_latency_s);
+  field("latency_config_error_s", p.latency_config_error_s);
+  field("mass_scale", p.mass_scale);
+  field("thrust_scale", p.thrust_scale);
+  field("motor_lag_scale", p.motor_lag_scale);
+  field("attitude_time_scale", p.attitude_time_scale);
+  pair("trim_rad", p.trim_rad);
+  pair("wind_mps2", p.wind_mps2);
+  field("mocap_noise_m", p.mocap_noise_m);
+  *out << YAML::EndMap;
+}
+
+}  // namespace wrapper
+}  // namespace cbf_teleop
