@@ -76,6 +76,32 @@ TEST(SimNodeConfig, BadLockstepValuesAreRejectedByKey) {
   EXPECT_TRUE(mentions(loadSimNodeConfig(tree, nullptr), "lockstep"));
 }
 
+TEST(SimNodeConfig, ValidateNamesEachBrokenSettingAlone) {
+  SimNodeConfig shipped;
+  ASSERT_TRUE(loadSimNodeConfig(shippedSimTree("obstacle"), &shipped).empty());
+  EXPECT_TRUE(shipped.validate().empty());
+  const std::vector<std::pair<std::string, void (*)(SimNodeConfig*)>> cases = {
+      {"sim.physics_rate_hz: must be in [50, 2000]",
+       [](SimNodeConfig* c) { c->physics_rate_hz = 10.0; }},
+      {"sim.world_frame: must not be empty", [](SimNodeConfig* c) { c->world_frame.clear(); }},
+      {"sim.vehicle_frame: must not be empty", [](SimNodeConfig* c) { c->vehicle_frame.clear(); }},
+      {"sim.lockstep_timeout_s: must be in (0, 60]",
+       [](SimNodeConfig* c) { c->lockstep_timeout_s = 0.0; }},
+      {"sim.lockstep_joy_lag_s: must be in (0, 1]",
+       [](SimNodeConfig* c) { c->lockstep_joy_lag_s = 2.0; }},
+      {"scenario.obstacle.clearance_m: ",
+       [](SimNodeConfig* c) { std::get<SuperEllipsoidSpec>(c->constraints[0]).clearance_m = -1; }},
+      {"sim: mocap_rate_hz: ", [](SimNodeConfig* c) { c->sim.mocap_rate_hz = 0.0; }},
+  };
+  for (const auto& [expected, breakIt] : cases) {
+    SimNodeConfig c = shipped;
+    breakIt(&c);
+    const std::vector<std::string> errors = c.validate();
+    ASSERT_EQ(errors.size(), 1u) << expected;
+    EXPECT_EQ(errors[0].rfind(expected, 0), 0u) << errors[0];
+  }
+}
+
 TEST(EstimatorConfig, TiltAccelerationIsOnInTheShippedFileAndOffWhenAbsent) {
   const std::string dir = std::string(CBF_TELEOP_SOURCE_DIR) + "/config/";
   YAML::Node tree = mergeYaml(

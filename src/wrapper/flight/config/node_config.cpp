@@ -7,25 +7,70 @@
 #include <sstream>
 
 #include "cbf_teleop/core/angles.h"
+#include "cbf_teleop/core/param_range.h"
 #include "cbf_teleop/wrapper/flight/config/joystick_config.h"
 
 namespace cbf_teleop {
 namespace wrapper {
 
+namespace {
+
+/// "key: must be a valid ROS name or empty (why)" for a name ROS would refuse.
+void checkRosName(const std::string& key, const std::string& name,
+                  std::vector<std::string>* errors) {
+  std::string why;
+  if (!name.empty() && !ros::names::validate(name, why)) {
+    errors->push_back(key + ": must be a valid ROS name or empty (" + why + ")");
+  }
+}
+
+}  // namespace
+
+std::vector<std::string> NodeConfig::validate() const {
+  std::vector<std::string> errors = rectifier.validate();
+  const bool rectifier_valid = errors.empty();
+  const bool rate_valid = checkRange("node.rate_hz", rate_hz, closedRange(10.0, 1000.0), &errors,
+                                     "the firmware levels out after 0.5 s without commands");
+  if (world_frame.empty()) errors.emplace_back("node.world_frame: must not be empty");
+  if (pose_from_tf && vehicle_frame.empty()) {
+    errors.emplace_back("node.vehicle_frame: must not be empty with pose_source: tf");
+  }
+  checkRange("node.marker_rate_hz", marker_rate_hz, closedRange(1.0, 60.0), &errors);
+  checkRosName("node.emergency_service", emergency_service, &errors);
+  checkRange("node.emergency_timeout_s", emergency_timeout_s, openClosedRange(0.0, 5.0), &errors);
+  checkRosName("node.link_topic", link_topic, &errors);
+  checkRange("node.roll_trim_deg", trim.roll_deg, closedRange(-10.0, 10.0), &errors);
+  checkRange("node.pitch_trim_deg", trim.pitch_deg, closedRange(-10.0, 10.0), &errors);
+  checkRange("node.shutdown_zero_s", shutdown_zero_s, closedRange(0.1, 5.0), &errors);
+  appendPrefixed("supervisor.", supervisor.validate(), &errors);
+  if (rectifier_valid) {
+    // Rules across files: they need the scenario's barriers and poles, and the node's rate.
+    std::vector<std::string> reported;  // by rectifier.validate(), which passed
+    const double floor_m = lowestFloor_m(rectifier.buildScenarioBarriers(&reported));
+    if (std::isfinite(supervisor.landed_height_m) && supervisor.landed_height_m >= floor_m) {
+      std::ostringstream rule;
+      rule << "supervisor.landed_height_m: must be below the lowest floor of the scenario ("
+           << floor_m << " m), or the joystick-lost landing disarms in the air";
+      errors.push_back(rule.str());
+    }
+    if (rate_valid) {
+      appendPrefixed(rectifier.poles_from_scenario ? "scenario." : "rectifier.",
+                     checkPolesForRate(rectifier.poles, rate_hz), &errors);
+    }
+  }
+  appendPrefixed("joystick.", joystick.validate(), &errors);
+  return errors;
+}
+
 std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out) {
   NodeConfig config;
-  std::vector<std::string> errors = loadRectifierConfig(root, &config.rectifier);
-  const bool rectifier_loaded = errors.empty();
+  std::vector<std::string> errors = readRectifierConfig(root, &config.rectifier);
   YamlReader top(root, "", &errors);
-  // The keys loadRectifierConfig() read; listed so that rejectUnknownKeys() accepts them.
+  // The keys readRectifierConfig() read; listed so that rejectUnknownKeys() accepts them.
   for (const char* key : {"vehicle", "rectifier", "estimator", "scenario"}) top.optionalChild(key);
 
   YamlReader node = top.child("node");
   config.rate_hz = node.number("rate_hz");
-  if (!(config.rate_hz >= 10.0 && config.rate_hz <= 1000.0)) {
-    node.fail("rate_hz",
-              "must be in [10, 1000] (the firmware levels out after 0.5 s without commands)");
-  }
   const std::string trigger = node.text("trigger");
   if (trigger != "timer" && trigger != "pose") node.fail("trigger", "must be timer or pose");
   config.trigger_on_pose = trigger == "pose";
@@ -34,44 +79,18 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   config.pose_from_tf = source == "tf";
   config.world_frame = node.text("world_frame");
   config.vehicle_frame = node.text("vehicle_frame");
-  if (config.world_frame.empty()) node.fail("world_frame", "must not be empty");
-  if (config.pose_from_tf && config.vehicle_frame.empty()) {
-    node.fail("vehicle_frame", "must not be empty with pose_source: tf");
-  }
   config.marker_rate_hz = node.number("marker_rate_hz");
-  if (!(config.marker_rate_hz >= 1.0 && config.marker_rate_hz <= 60.0)) {
-    node.fail("marker_rate_hz", "must be in [1, 60]");
-  }
   config.emergency_service = node.text("emergency_service", "emergency");
-  std::string name_error;
-  if (!ros::names::validate(config.emergency_service, name_error)) {
-    // Checked here, at start-up: resolving it when B is pressed would throw in the loop.
-    node.fail("emergency_service", "must be a valid ROS name or empty (" + name_error + ")");
-  }
   config.emergency_timeout_s = node.number("emergency_timeout_s");
-  if (!(config.emergency_timeout_s > 0.0 && config.emergency_timeout_s <= 5.0)) {
-    node.fail("emergency_timeout_s", "must be in (0, 5]");
-  }
   const std::string link_check = node.text("link_check");
   if (link_check != "cmd_vel_subscriber" && link_check != "none") {
     node.fail("link_check", "must be cmd_vel_subscriber or none");
   }
   config.link_check = link_check == "cmd_vel_subscriber";
   config.link_topic = node.text("link_topic", "");
-  if (!config.link_topic.empty() && !ros::names::validate(config.link_topic, name_error)) {
-    node.fail("link_topic", "must be a valid ROS name or empty (" + name_error + ")");
-  }
-  auto trim_deg = [&node](const char* key) {
-    const double v = node.number(key);
-    if (!(v >= -10.0 && v <= 10.0)) node.fail(key, "must be in [-10, 10]");
-    return v;
-  };
-  config.trim.roll_deg = trim_deg("roll_trim_deg");
-  config.trim.pitch_deg = trim_deg("pitch_trim_deg");
+  config.trim.roll_deg = node.number("roll_trim_deg");
+  config.trim.pitch_deg = node.number("pitch_trim_deg");
   config.shutdown_zero_s = node.number("shutdown_zero_s");
-  if (!(config.shutdown_zero_s >= 0.1 && config.shutdown_zero_s <= 5.0)) {
-    node.fail("shutdown_zero_s", "must be in [0.1, 5]");
-  }
   node.rejectUnknownKeys();
 
   YamlReader sup = top.child("supervisor");
@@ -101,27 +120,11 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out)
   p.yaw_hold.setpoint_rad = yaw.number("setpoint_deg") * kDegToRad;
   yaw.rejectUnknownKeys();
   sup.rejectUnknownKeys();
-  appendPrefixed("supervisor.", p.validate(), &errors);
-  if (rectifier_loaded) {
-    // Rules across files: they need the scenario's barriers and poles, and the node's rate.
-    const double floor_m = lowestFloor_m(config.rectifier.barriers);
-    if (std::isfinite(p.landed_height_m) && p.landed_height_m >= floor_m) {
-      std::ostringstream rule;
-      rule << "must be below the lowest floor of the scenario (" << floor_m
-           << " m), or the joystick-lost landing disarms in the air";
-      sup.fail("landed_height_m", rule.str());
-    }
-    const bool scenario_poles = root["scenario"].IsMap() && root["scenario"]["poles"].IsDefined();
-    if (config.rate_hz >= 10.0 && config.rate_hz <= 1000.0) {  // else rate_hz is reported
-      appendPrefixed(scenario_poles ? "scenario." : "rectifier.",
-                     checkPolesForRate(config.rectifier.poles, config.rate_hz), &errors);
-    }
-  }
 
   config.joystick = readJoystickMapping(top.child("joystick"));
-  appendPrefixed("joystick.", config.joystick.validate(), &errors);
   top.rejectUnknownKeys();
 
+  appendPrefixed("", config.validate(), &errors);
   if (errors.empty() && out != nullptr) *out = std::move(config);
   return errors;
 }

@@ -2,6 +2,7 @@
 #include "cbf_teleop/wrapper/flight/config/rectifier_config.h"
 
 #include "cbf_teleop/core/angles.h"
+#include "cbf_teleop/core/param_range.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -81,10 +82,26 @@ std::vector<ConstraintSpec> readConstraints(YamlReader& scenario) {
   return specs;
 }
 
-std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierConfig* out) {
+std::vector<NamedBarrier> RectifierConfig::buildScenarioBarriers(
+    std::vector<std::string>* errors) const {
+  std::vector<NamedBarrier> built;
+  appendPrefixed("scenario.", buildBarriers(constraints, poles, &built), errors);
+  return built;
+}
+
+std::vector<std::string> RectifierConfig::validate() const {
+  std::vector<std::string> errors = rectifier.validate();
+  appendPrefixed("estimator.", estimator.validate(), &errors);
+  checkRange("estimator.latency_compensation_s", latency_compensation_s, closedRange(0.0, 0.2),
+             &errors);
+  buildScenarioBarriers(&errors);
+  return errors;
+}
+
+std::vector<std::string> readRectifierConfig(const YAML::Node& root, RectifierConfig* out) {
   std::vector<std::string> errors;
   YamlReader top(root, "", &errors);
-  RectifierConfig config;
+  RectifierConfig& config = *out;
 
   YamlReader vehicle = top.child("vehicle");
   config.rectifier.acceleration_map.mass_kg = vehicle.number("mass_kg");
@@ -151,22 +168,25 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   config.estimator.max_stamp_lead_s = est.number("max_stamp_lead_s");
   config.estimator.tilt_acceleration = est.boolean("tilt_acceleration", false);
   config.latency_compensation_s = est.number("latency_compensation_s");
-  if (!(config.latency_compensation_s >= 0.0 && config.latency_compensation_s <= 0.2)) {
-    est.fail("latency_compensation_s", "must be in [0, 0.2]");
-  }
   est.rejectUnknownKeys();
 
   YamlReader scenario = top.child("scenario");
   config.scenario_name = scenario.text("name");
-  if (scenario.has("poles")) config.poles = readPoles(scenario.child("poles"));
+  config.poles_from_scenario = scenario.has("poles");
+  if (config.poles_from_scenario) config.poles = readPoles(scenario.child("poles"));
   config.constraints = readConstraints(scenario);
   scenario.rejectUnknownKeys();
 
-  appendPrefixed("", config.rectifier.validate(), &errors);
-  appendPrefixed("estimator.", config.estimator.validate(), &errors);
-  // Validated even when other keys failed, so one run lists every problem.
-  appendPrefixed("scenario.", buildBarriers(config.constraints, config.poles, &config.barriers),
-                 &errors);
+  std::vector<std::string> unused;  // validate() reports what fails to build
+  config.barriers = config.buildScenarioBarriers(&unused);
+  return errors;
+}
+
+std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierConfig* out) {
+  RectifierConfig config;
+  std::vector<std::string> errors = readRectifierConfig(root, &config);
+  // Validated even when keys failed to read, so one run lists every problem.
+  appendPrefixed("", config.validate(), &errors);
   if (errors.empty() && out != nullptr) *out = std::move(config);
   return errors;
 }

@@ -12,6 +12,14 @@
 namespace cbf_teleop {
 namespace wrapper {
 
+std::vector<std::string> PilotNodeConfig::validate() const {
+  std::vector<std::string> errors;
+  appendPrefixed("joystick.", joystick.validate(), &errors);
+  // PilotParams names its fields, not the file's keys.
+  appendPrefixed("pilot: ", pilot.validate(), &errors);
+  return errors;
+}
+
 std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeConfig* out) {
   std::vector<std::string> errors;
   YamlReader top(root, "", &errors);
@@ -71,8 +79,7 @@ std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeCo
   config.pilot.max_tilt_rad = std::min(config.joystick.max_roll_rad, config.joystick.max_pitch_rad);
   config.pilot.max_yaw_rate_radps = config.joystick.max_yaw_rate_radps;
   config.pilot.thrust_pwm_max = config.joystick.thrust_pwm_max;
-  for (const std::string& e : config.joystick.validate()) errors.push_back("joystick." + e);
-  for (const std::string& e : config.pilot.validate()) errors.push_back("pilot: " + e);
+  appendPrefixed("", config.validate(), &errors);
   if (errors.empty() && out != nullptr) *out = std::move(config);
   return errors;
 }

@@ -2,11 +2,40 @@
 #include "cbf_teleop/wrapper/sim/config/sim_node_config.h"
 
 #include "cbf_teleop/core/angles.h"
+#include "cbf_teleop/core/param_range.h"
 #include "cbf_teleop/wrapper/flight/config/rectifier_config.h"
 #include "cbf_teleop/wrapper/flight/config/yaml_reader.h"
 
 namespace cbf_teleop {
 namespace wrapper {
+
+namespace {
+
+/// The barriers of `constraints` for the flight summary, which reads only their values: any
+/// valid poles do.
+std::vector<NamedBarrier> summaryBarriers(const std::vector<ConstraintSpec>& constraints,
+                                          std::vector<std::string>* errors) {
+  PoleConfig unit_poles;
+  unit_poles.horizontal = unit_poles.vertical = PolePair{1.0, 1.0};
+  std::vector<NamedBarrier> barriers;
+  appendPrefixed("scenario.", buildBarriers(constraints, unit_poles, &barriers), errors);
+  return barriers;
+}
+
+}  // namespace
+
+std::vector<std::string> SimNodeConfig::validate() const {
+  std::vector<std::string> errors;
+  checkRange("sim.physics_rate_hz", physics_rate_hz, closedRange(50.0, 2000.0), &errors);
+  if (world_frame.empty()) errors.emplace_back("sim.world_frame: must not be empty");
+  if (vehicle_frame.empty()) errors.emplace_back("sim.vehicle_frame: must not be empty");
+  checkRange("sim.lockstep_timeout_s", lockstep_timeout_s, openClosedRange(0.0, 60.0), &errors);
+  checkRange("sim.lockstep_joy_lag_s", lockstep_joy_lag_s, openClosedRange(0.0, 1.0), &errors);
+  summaryBarriers(constraints, &errors);
+  // QuadrotorSimParams names its fields, not the file's keys.
+  appendPrefixed("sim: ", sim.validate(), &errors);
+  return errors;
+}
 
 std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig* out) {
   std::vector<std::string> errors;
@@ -16,9 +45,6 @@ std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig
   YamlReader sim = top.child("sim");
   config.sim.seed = static_cast<std::uint64_t>(sim.integer("seed"));
   config.physics_rate_hz = sim.number("physics_rate_hz");
-  if (!(config.physics_rate_hz >= 50.0 && config.physics_rate_hz <= 2000.0)) {
-    sim.fail("physics_rate_hz", "must be in [50, 2000]");
-  }
   config.sim.mocap_rate_hz = sim.number("mocap_rate_hz");
   config.sim.mocap_latency_s = sim.number("mocap_latency_s");
   config.sim.mocap_position_noise_std_m = sim.number("mocap_position_noise_m");
@@ -36,13 +62,7 @@ std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig
   config.summary_file = sim.text("summary_file", "");
   config.lockstep = sim.boolean("lockstep", false);
   config.lockstep_timeout_s = sim.number("lockstep_timeout_s", 2.0);
-  if (!(config.lockstep_timeout_s > 0.0 && config.lockstep_timeout_s <= 60.0)) {
-    sim.fail("lockstep_timeout_s", "must be in (0, 60]");
-  }
   config.lockstep_joy_lag_s = sim.number("lockstep_joy_lag_s", 0.04);
-  if (!(config.lockstep_joy_lag_s > 0.0 && config.lockstep_joy_lag_s <= 1.0)) {
-    sim.fail("lockstep_joy_lag_s", "must be in (0, 1]");
-  }
   sim.rejectUnknownKeys();
   config.start_m = top.vector3("start_m");
   config.start_yaw_rad = top.number("start_yaw_deg") * kDegToRad;
@@ -50,18 +70,15 @@ std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig
   YamlReader scenario = top.child("scenario");
   scenario.text("name");
   scenario.optionalChild("poles");
-  const std::vector<ConstraintSpec> specs = readConstraints(scenario);
-  for (const ConstraintSpec& spec : specs) {
+  config.constraints = readConstraints(scenario);
+  for (const ConstraintSpec& spec : config.constraints) {
     if (const auto* o = std::get_if<SuperEllipsoidSpec>(&spec)) {
       config.sim.obstacles.push_back(ObstacleBox{o->center_m, o->half_extents_m});
     }
   }
-  PoleConfig unit_poles;  // gains are irrelevant to the summary; poles only need to be valid
-  unit_poles.horizontal = unit_poles.vertical = PolePair{1.0, 1.0};
-  for (const std::string& e : buildBarriers(specs, unit_poles, &config.barriers)) {
-    errors.push_back("scenario." + e);
-  }
-  for (const std::string& e : config.sim.validate()) errors.push_back("sim: " + e);
+  std::vector<std::string> unused;  // validate() reports what fails to build
+  config.barriers = summaryBarriers(config.constraints, &unused);
+  appendPrefixed("", config.validate(), &errors);
   if (errors.empty() && out != nullptr) *out = std::move(config);
   return errors;
 }

@@ -27,14 +27,13 @@ namespace wrapper {
 ///   world_frame: world          # frames of the tf lookup (pose_source: tf) and of the markers
 ///   vehicle_frame: crazyflie
 ///   marker_rate_hz: 20          # moving rviz markers, [1, 60]
-///   emergency_service: emergency  # crazyflie_ros service called on EMERGENCY ("" = none);
-///                                 # a valid ROS name (ros::names::validate), checked here
+///   emergency_service: emergency  # crazyflie_ros service called on EMERGENCY ("" = none)
 ///   emergency_timeout_s: 1.0    # the call runs off the control loop; no answer by then = ERROR
 ///   link_check: cmd_vel_subscriber  # cmd_vel_subscriber | none (simulations without a driver)
 ///   link_topic: ""              # any topic the driver publishes only while linked (rssi), or ""
 ///   shutdown_zero_s: 0.5        # on SIGINT/SIGTERM/rosnode kill publish zero thrust this long
-///   roll_trim_deg: 0.0          # added to cmd_vel when thrust > 0 (crazyflie_add's trims), [-10,
-///   10] pitch_trim_deg: 0.0
+///   roll_trim_deg: 0.0          # added to cmd_vel when thrust > 0 (crazyflie_add's trims)
+///   pitch_trim_deg: 0.0
 /// supervisor: {pose_timeout_s: 0.1, joy_timeout_s: 0.5, ..., yaw_hold: {...}}
 /// joystick: {roll_axis: 3, roll_sign: -1, ..., max_roll_deg: 30, ...}
 /// ```
@@ -42,21 +41,32 @@ struct NodeConfig {
   RectifierConfig rectifier;
   SupervisorParams supervisor;
   JoystickMapping joystick;
-  double rate_hz = 0.0;
+  double rate_hz = 0.0;  ///< [10, 1000]: the firmware levels out after 0.5 s without commands.
   bool trigger_on_pose = false;
   bool pose_from_tf = false;
-  std::string world_frame;
-  std::string vehicle_frame;
-  double marker_rate_hz = 0.0;
+  std::string world_frame;      ///< Not empty.
+  std::string vehicle_frame;    ///< Not empty with pose_from_tf.
+  double marker_rate_hz = 0.0;  ///< [1, 60].
+  /// A valid ROS name or empty (none): checked at start-up, since resolving a bad one when B is
+  /// pressed would throw in the loop.
   std::string emergency_service;
   double emergency_timeout_s = 0.0;  ///< (0, 5]
   bool link_check = true;            ///< Judge the link (FlightSupervisor policy (e)).
   std::string link_topic;            ///< Driver topic that must be fresh ("" = subscriber only).
   double shutdown_zero_s = 0.0;      ///< Zero thrust published on the way out [s], [0.1, 5].
   CmdVelTrim trim;  ///< node.roll_trim_deg, node.pitch_trim_deg, each in [-10, 10].
+
+  /// Every rule the configuration breaks, as "key: rule" with the key's dotted path: the
+  /// rectifier's (RectifierConfig::validate()), the supervisor's and the joystick mapping's
+  /// own, the node's settings above, and the rules across files, once the rectifier's part
+  /// holds: the joystick-lost landing disarms below the scenario's lowest floor, and the
+  /// poles are slow enough for rate_hz.
+  std::vector<std::string> validate() const;
 };
 
-/// Loads and validates a NodeConfig; every error as "key: rule".
+/// Reads a NodeConfig from the merged parameter files and validates it: every error, of reading
+/// (missing, mistyped and unknown keys) and of validate(), as "key: rule". `out` is set only when
+/// the list is empty.
 std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out);
 
 }  // namespace wrapper

@@ -59,15 +59,27 @@ namespace wrapper {
 struct RectifierConfig {
   RectifierParams rectifier;
   PoleConfig poles;
+  bool poles_from_scenario = false;  ///< scenario.poles overrode rectifier.poles.
   std::string scenario_name;
   std::vector<ConstraintSpec> constraints;
-  std::vector<NamedBarrier> barriers;  ///< Built from constraints and poles.
+  std::vector<NamedBarrier> barriers;  ///< buildScenarioBarriers(), set by the reader.
   StateEstimatorParams estimator;
-  double latency_compensation_s = 0.0;
+  double latency_compensation_s = 0.0;  ///< estimator.latency_compensation_s, [0, 0.2].
+
+  /// The barriers of `constraints` with `poles`; what fails to build goes to *errors as
+  /// "scenario.<key>: rule".
+  std::vector<NamedBarrier> buildScenarioBarriers(std::vector<std::string>* errors) const;
+  /// Every rule broken, as "key: rule" with the key's dotted path: the rectifier's and the
+  /// estimator's own rules, latency_compensation_s, and the scenario's constraints.
+  std::vector<std::string> validate() const;
 };
 
-/// Loads and validates everything above from `root`. Returns every error as "key: rule" (the
-/// keys are dotted paths into the tree); `out` is complete only when the list is empty.
+/// Reads everything above from `root` into *out (barriers built where the constraints allow):
+/// the errors of reading only (missing, mistyped and unknown keys), as "key: rule".
+std::vector<std::string> readRectifierConfig(const YAML::Node& root, RectifierConfig* out);
+
+/// readRectifierConfig(), then validate(): every error as "key: rule"; `out` is set only when the
+/// list is empty.
 std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierConfig* out);
 
 /// Reads eq. (13)'s coefficients and the PWM range from `vehicle.thrust_map`.

@@ -18,11 +18,15 @@ namespace wrapper {
 struct PilotNodeConfig {
   PilotParams pilot;
   JoystickMapping joystick;
+
+  /// Every rule broken: the joystick mapping's ("joystick.<key>: rule") and the pilot's
+  /// ("pilot: <field>: rule", PilotParams' field names).
+  std::vector<std::string> validate() const;
 };
 
 /// Loads `pilot: {profile, seed, duration_s, script}` (script: the stick script of profile
 /// script, readStickScript(); optional otherwise), `vehicle`, `joystick` and `scenario`; every
-/// error as "key: rule".
+/// error as "key: rule"; `out` is set only when the list is empty.
 std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeConfig* out);
 
 }  // namespace wrapper

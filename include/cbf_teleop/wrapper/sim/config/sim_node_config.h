@@ -17,10 +17,10 @@ namespace wrapper {
 /// quadrotor_sim_node's settings (config/sim.yaml plus the scenario and the start pose).
 struct SimNodeConfig {
   QuadrotorSimParams sim;
-  double physics_rate_hz = 0.0;
+  double physics_rate_hz = 0.0;  ///< [50, 2000]; the model integrates at its own 1 kHz step.
   bool stamp_with_delivery_time = true;
-  std::string world_frame;
-  std::string vehicle_frame;
+  std::string world_frame;    ///< Not empty.
+  std::string vehicle_frame;  ///< Not empty.
   Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
   double start_yaw_rad = 0.0;
   double duration_s = 0.0;
@@ -35,13 +35,19 @@ struct SimNodeConfig {
   /// late on a loaded machine finds the flight where it would be in real time. For scripted
   /// pilots (a person cannot fly faster than real time).
   bool lockstep = false;
-  double lockstep_timeout_s = 0.0;
-  double lockstep_joy_lag_s = 0.0;
-  std::vector<NamedBarrier> barriers;  ///< The scenario's, for the summary (ground truth).
+  double lockstep_timeout_s = 0.0;          ///< (0, 60].
+  double lockstep_joy_lag_s = 0.0;          ///< (0, 1].
+  std::vector<ConstraintSpec> constraints;  ///< The scenario's.
+  std::vector<NamedBarrier> barriers;       ///< Of the constraints, for the summary.
+
+  /// Every rule broken, as "key: rule": the settings above, the scenario's constraints, and
+  /// QuadrotorSimParams::validate() ("sim: <field>: rule", the struct's field names).
+  std::vector<std::string> validate() const;
 };
 
-/// Loads `sim:`, `start_m`, `start_yaw_deg` and `scenario:` (whose super-ellipsoids become the
-/// physical obstacle boxes of their half extents); every error as "key: rule".
+/// Reads `sim:`, `start_m`, `start_yaw_deg` and `scenario:` (whose super-ellipsoids become the
+/// physical obstacle boxes of their half extents) and validates them: every error as
+/// "key: rule"; `out` is set only when the list is empty.
 std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig* out);
 
 }  // namespace wrapper
