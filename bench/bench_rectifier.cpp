@@ -12,6 +12,7 @@
 #include <string>
 #include <vector>
 
+#include "../test/support/flight_day.h"
 #include "../test/support/scenarios.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/sim/closed_loop.h"
@@ -109,20 +110,8 @@ BENCHMARK_CAPTURE(rectifierStep, obstacle_paper_ecbf, std::string("obstacle"),
 
 /// 20 s of flight-day chain in lock-step; reports simulated seconds per wall second.
 void closedLoop(benchmark::State& st, const std::string& scenario) {
-  ClosedLoopConfig c;
-  c.sim = crazyflie2SimParams();
-  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
-  c.barriers = test::scenarioBarriers(scenario, false);
-  c.estimator = test::estimatorParams();
-  c.latency_compensation_s = test::kLatencyCompensation_s;
-  c.supervisor = test::supervisorParams();
-  c.joystick = xbox360Mapping();
-  const PilotSceneKind kind = scenario == "box"    ? PilotSceneKind::kBox
-                              : scenario == "tube" ? PilotSceneKind::kTube
-                                                   : PilotSceneKind::kObstacle;
-  c.pilot = crazyfliePilotParams(PilotProfile::kWallPusher, paperPilotScene(kind), 1);
+  ClosedLoopConfig c = test::flightDayConfig(scenario, PilotProfile::kWallPusher, 1);
   c.duration_s = 20.0;
-  c.start_m = scenario == "tube" ? Eigen::Vector3d(0.7, 0.0, 0.0) : Eigen::Vector3d(0.73, 0.0, 0.0);
   for (auto _ : st) benchmark::DoNotOptimize(runClosedLoop(c).steps);
   st.counters["sim_s_per_wall_s"] =
       benchmark::Counter(c.duration_s * st.iterations(), benchmark::Counter::kIsRate);

@@ -12,6 +12,8 @@ sim:
   wind_correlation_time_s: 1.0
   world_frame: world
   vehicle_frame: crazyflie
+  start_yaw_deg: 0.0             # heading on the floor before take-off (the start point is the
+                                 # scenario's sim_start_m)
   duration_s: 0.0                # > 0: print the flight summary and stop after this long
   summary_file: ""               # also write the summary there
   lockstep: false                # true: own /clock (with /use_sim_time) and wait for the

@@ -14,8 +14,8 @@
   <arg name="summary_file" default=""/>
   <arg name="rviz" default="false"/>
   <arg name="joystick" default="xbox360"/>
-  <arg name="start" default="$(eval {'box': '[0.0, 0.0, 0.0]', 'tube': '[0.7, 0.0, 0.0]'}.get(scenario, '[0.73, 0.0, 0.0]'))"
-       doc="where the vehicle stands on the floor [m]"/>
+  <arg name="start" default=""
+       doc="where the vehicle stands on the floor, e.g. '[0.5, 0.0, 0.0]' [m] (default: the scenario's sim_start_m)"/>
   <arg name="output" default="screen"/>
   <arg name="rectifier_launch_prefix" default="" doc="launch-prefix of rectifier_node (gdb, ...)"/>
   <arg name="lockstep" default="false"
@@ -37,8 +37,7 @@
         required="true" clear_params="true">
     <rosparam command="load" file="$(find cbf_teleop)/config/sim.yaml"/>
     <rosparam command="load" file="$(find cbf_teleop)/config/scenarios/$(arg scenario).yaml"/>
-    <rosparam param="start_m" subst_value="true">$(arg start)</rosparam>
-    <param name="start_yaw_deg" value="0.0"/>
+    <rosparam if="$(eval start != '')" param="scenario/sim_start_m" subst_value="true">$(arg start)</rosparam>
     <param name="sim/seed" value="$(arg seed)"/>
     <param name="sim/duration_s" value="$(arg duration_s)"/>
     <param name="sim/summary_file" value="$(arg summary_file)"/>

@@ -4,6 +4,9 @@
 # lowest floor.
 scenario:
   name: box
+  # Where the simulated vehicle stands on the floor before take-off [m]: read by
+  # quadrotor_sim_node and the closed-loop tools (falsify, envelope), left alone by the others.
+  sim_start_m: [0.0, 0.0, 0.0]
   constraints:
     - type: box
       name: box

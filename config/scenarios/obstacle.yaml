@@ -12,6 +12,10 @@
 # lowest floor.
 scenario:
   name: obstacle
+  # Where the simulated vehicle stands on the floor before take-off [m], on the expert's loop
+  # beside the obstacle: read by quadrotor_sim_node and the closed-loop tools (falsify,
+  # envelope), left alone by the others.
+  sim_start_m: [0.73, 0.0, 0.0]
   constraints:
     - type: super_ellipsoid
       name: obstacle

@@ -34,17 +34,13 @@ std::vector<char> g_valid_bag;
 std::string g_bag_path;
 
 std::string goodConfigYaml() {
-  YAML::Node merged(YAML::NodeType::Map);
-  for (const char* f :
-       {"crazyflie2.yaml", "rectifier.yaml", "joystick/xbox360.yaml", "scenarios/box.yaml"}) {
-    YAML::Node node;
-    std::string error;
-    if (!cbf_teleop::wrapper::loadYamlFile(std::string(CBF_TELEOP_SOURCE_DIR) + "/config/" + f,
-                                           &node, &error)) {
-      std::fprintf(stderr, "fuzz_bag: %s\n", error.c_str());
-      std::abort();
-    }
-    merged = cbf_teleop::wrapper::mergeYaml(merged, node);
+  YAML::Node merged;
+  const std::vector<std::string> errors =
+      cbf_teleop::wrapper::mergeYamlFiles(std::string(CBF_TELEOP_SOURCE_DIR) + "/config",
+                                          cbf_teleop::wrapper::rectifierNodeFiles("box"), &merged);
+  if (!errors.empty()) {
+    std::fprintf(stderr, "fuzz_bag: %s\n", errors.front().c_str());
+    std::abort();
   }
   YAML::Emitter out;
   out << merged;

@@ -28,17 +28,10 @@ void fail(const char* what) {
 }  // namespace
 
 extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
-  g_good = YAML::Node(YAML::NodeType::Map);
-  for (const char* f :
-       {"crazyflie2.yaml", "rectifier.yaml", "joystick/xbox360.yaml", "scenarios/box.yaml"}) {
-    YAML::Node node;
-    std::string error;
-    if (!cbf_teleop::wrapper::loadYamlFile(std::string(CBF_TELEOP_SOURCE_DIR) + "/config/" + f,
-                                           &node, &error)) {
-      fail(error.c_str());
-    }
-    g_good = cbf_teleop::wrapper::mergeYaml(g_good, node);
-  }
+  const std::vector<std::string> errors =
+      cbf_teleop::wrapper::mergeYamlFiles(std::string(CBF_TELEOP_SOURCE_DIR) + "/config",
+                                          cbf_teleop::wrapper::rectifierNodeFiles("box"), &g_good);
+  if (!errors.empty()) fail(errors.front().c_str());
   return 0;
 }
 

@@ -23,38 +23,15 @@
 #include <vector>
 
 #include "cbf_teleop/sim/closed_loop.h"
-#include "scenarios.h"
+#include "flight_day.h"
 
 namespace cbf_teleop {
 namespace {
 
-PilotSceneKind sceneKind(const std::string& scenario) {
-  if (scenario == "box") return PilotSceneKind::kBox;
-  if (scenario == "tube") return PilotSceneKind::kTube;
-  return PilotSceneKind::kObstacle;
-}
-
 ClosedLoopConfig flightDay(const std::string& scenario, PilotProfile profile, std::uint64_t seed,
                            BarrierModel model = BarrierModel::kBraking) {
-  ClosedLoopConfig c;
-  c.sim = crazyflie2SimParams();
-  c.sim.seed = seed;
-  if (scenario == "obstacle") {
-    const SuperEllipsoidSpec o = test::paperObstacle();
-    c.sim.obstacles.push_back(ObstacleBox{o.center_m, o.half_extents_m});
-  }
-  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, model);
-  c.barriers = test::scenarioBarriers(scenario, model == BarrierModel::kPaperEcbf);
-  c.estimator = test::estimatorParams();
-  c.latency_compensation_s = test::kLatencyCompensation_s;
-  c.supervisor = test::supervisorParams();
-  c.joystick = xbox360Mapping();
-  c.pilot = crazyfliePilotParams(profile, paperPilotScene(sceneKind(scenario)), seed);
-  c.control_rate_hz = 100.0;
+  ClosedLoopConfig c = test::flightDayConfig(scenario, profile, seed, model);
   c.duration_s = 90.0;
-  c.start_m = scenario == "box"    ? Eigen::Vector3d(0.0, 0.0, 0.0)
-              : scenario == "tube" ? Eigen::Vector3d(0.7, 0.0, 0.0)
-                                   : Eigen::Vector3d(-0.7, 0.0, 0.0);
   return c;
 }
 

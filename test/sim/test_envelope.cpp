@@ -2,14 +2,14 @@
 // The envelope run (core/envelope.h), CI-sized: GIVEN the three scenarios and every pilot WHEN
 // 100 nominal flights fly THEN every command is finite and nothing crashes; perturbed flights
 // are the same whatever the threads and each can be flown again alone; the table's edges are
-// where the failures are. The ≥ 10,000-flight run is scripts/envelope.sh (README).
+// where the failures are. The ≥ 10,000-flight run is scripts/envelope.sh (doc/adversaries.md).
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <string>
 
 #include "cbf_teleop/sim/envelope.h"
-#include "scenarios.h"
+#include "flight_day.h"
 
 namespace cbf_teleop {
 namespace {
@@ -19,24 +19,7 @@ EnvelopeSpec spec(int flights, bool perturb) {
   for (const char* name : {"box", "tube", "obstacle"}) {
     EnvelopeScenario sc;
     sc.name = name;
-    ClosedLoopConfig& c = sc.nominal;
-    c.sim = crazyflie2SimParams();
-    if (sc.name == "obstacle") {
-      const SuperEllipsoidSpec o = test::paperObstacle();
-      c.sim.obstacles.push_back(ObstacleBox{o.center_m, o.half_extents_m});
-    }
-    c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
-    c.barriers = test::scenarioBarriers(name, false);  // As shipped: no hand-set speed limit.
-    c.estimator = test::estimatorParams();
-    c.latency_compensation_s = test::kLatencyCompensation_s;
-    c.supervisor = test::supervisorParams();
-    c.joystick = xbox360Mapping();
-    PilotSceneKind kind = PilotSceneKind::kBox;
-    parsePilotSceneKind(name, &kind);
-    c.pilot = crazyfliePilotParams(PilotProfile::kExpert, paperPilotScene(kind), 1);
-    c.start_m = sc.name == "box"    ? Eigen::Vector3d(0.0, 0.0, 0.0)
-                : sc.name == "tube" ? Eigen::Vector3d(0.7, 0.0, 0.0)
-                                    : Eigen::Vector3d(0.73, 0.0, 0.0);
+    sc.nominal = test::flightDayConfig(name, PilotProfile::kExpert, 1);  // As shipped.
     for (PilotProfile p : {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
                            PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang}) {
       sc.pilots.push_back(EnvelopePilot{toString(p), p, {}});

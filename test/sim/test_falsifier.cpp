@@ -11,32 +11,14 @@
 #include <string>
 
 #include "cbf_teleop/sim/falsifier.h"
-#include "scenarios.h"
+#include "flight_day.h"
 
 namespace cbf_teleop {
 namespace {
 
 /// The shipped configuration (the braking barrier) or the paper's ECBF.
 ClosedLoopConfig nominal(const std::string& scenario, BarrierModel model = BarrierModel::kBraking) {
-  ClosedLoopConfig c;
-  c.sim = crazyflie2SimParams();
-  if (scenario == "obstacle") {
-    const SuperEllipsoidSpec o = test::paperObstacle();
-    c.sim.obstacles.push_back(ObstacleBox{o.center_m, o.half_extents_m});
-  }
-  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, model);
-  c.barriers = test::scenarioBarriers(scenario, model == BarrierModel::kPaperEcbf);
-  c.estimator = test::estimatorParams();
-  c.latency_compensation_s = test::kLatencyCompensation_s;
-  c.supervisor = test::supervisorParams();
-  c.joystick = xbox360Mapping();
-  PilotSceneKind kind = PilotSceneKind::kBox;
-  parsePilotSceneKind(scenario, &kind);
-  c.pilot = crazyfliePilotParams(PilotProfile::kScript, paperPilotScene(kind), 1);
-  c.start_m = scenario == "box"    ? Eigen::Vector3d(0.0, 0.0, 0.0)
-              : scenario == "tube" ? Eigen::Vector3d(0.7, 0.0, 0.0)
-                                   : Eigen::Vector3d(0.73, 0.0, 0.0);
-  return c;
+  return test::flightDayConfig(scenario, PilotProfile::kScript, 1, model);
 }
 
 FalsifierParams bounded() {
@@ -104,8 +86,8 @@ TEST(Falsifier, DeterministicWhateverTheThreads) {
   EXPECT_NE(falsify(c, params).worst.score_m, one.worst.score_m);
 }
 
-// Reported, not judged (the targets are the benchmark's, README): what the same bounded search
-// finds against the shipped braking barrier and against the paper's ECBF, nominal.
+// Reported, not judged (the targets are the envelope's, doc/adversaries.md): what the same bounded
+// search finds against the shipped braking barrier and against the paper's ECBF, nominal.
 TEST(Falsifier, ReportsBothBarrierModels) {
   for (BarrierModel model : {BarrierModel::kBraking, BarrierModel::kPaperEcbf}) {
     for (const char* scenario : {"box", "tube", "obstacle"}) {

@@ -17,6 +17,7 @@
 #include "cbf_teleop/core/attitude_map.h"
 #include "cbf_teleop/core/thrust_map.h"
 #include "cbf_teleop/sim/pilot.h"
+#include "scenarios.h"
 
 // Counts heap allocations while g_count_allocations is set (this test binary only), to check
 // that Pilot::update() does not allocate.
@@ -89,17 +90,7 @@ struct Plant {
   }
 };
 
-Eigen::Vector3d startFor(PilotSceneKind kind) {
-  switch (kind) {
-    case PilotSceneKind::kBox:
-      return Eigen::Vector3d(0.0, 0.0, 0.0);
-    case PilotSceneKind::kTube:
-      return Eigen::Vector3d(0.7, 0.0, 0.0);
-    case PilotSceneKind::kObstacle:
-      return Eigen::Vector3d(0.73, 0.0, 0.0);  // On the expert's loop, beside the obstacle.
-  }
-  return Eigen::Vector3d::Zero();
-}
+Eigen::Vector3d startFor(PilotSceneKind kind) { return test::simStartPoint(toString(kind)); }
 
 PilotParams paramsFor(PilotProfile profile, PilotSceneKind kind, std::uint64_t seed = 1) {
   PilotParams p = crazyfliePilotParams(profile, paperPilotScene(kind), seed);

@@ -1,7 +1,8 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-// The paper's three scenarios and a Crazyflie 2.x as the core tests and benchmarks use them.
-// They mirror config/crazyflie2.yaml and config/scenarios/*.yaml (test_config_files checks that
-// the shipped files load to the same numbers).
+// The paper's three scenarios and a Crazyflie 2.x as the core tests and benchmarks use them,
+// without the YAML loaders (the ROS-free tests cannot read the files). They mirror
+// config/crazyflie2.yaml, config/rectifier.yaml, config/sim.yaml and config/scenarios/*.yaml;
+// test_shipped_files checks that the shipped files load to the same flights.
 #pragma once
 
 #include <cmath>
@@ -88,6 +89,13 @@ inline SuperEllipsoidSpec paperObstacle() {
   o.exponent_n = 4.0;
   o.clearance_m = 0.25;
   return o;
+}
+
+/// config/scenarios/<name>.yaml's sim_start_m: where the simulated vehicle stands on the floor.
+inline Eigen::Vector3d simStartPoint(const std::string& name) {
+  if (name == "box") return Eigen::Vector3d(0.0, 0.0, 0.0);
+  if (name == "tube") return Eigen::Vector3d(0.7, 0.0, 0.0);
+  return Eigen::Vector3d(0.73, 0.0, 0.0);
 }
 
 /// What keeps the tube's barriers within the tilt budget (see SpeedLimitSpec).

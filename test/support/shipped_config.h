@@ -14,12 +14,9 @@ namespace wrapper {
 /// xbox360 mapping, config/scenarios/<scenario>.yaml), merged as rosparam does. Wrapper tests
 /// only (CBF_TELEOP_SOURCE_DIR: the package's directory).
 inline YAML::Node shippedNodeTree(const std::string& scenario = "box") {
-  const std::string dir = std::string(CBF_TELEOP_SOURCE_DIR) + "/config/";
-  YAML::Node tree = YAML::LoadFile(dir + "crazyflie2.yaml");
-  for (const std::string& f : {std::string("rectifier.yaml"), std::string("joystick/xbox360.yaml"),
-                               "scenarios/" + scenario + ".yaml"}) {
-    tree = mergeYaml(tree, YAML::LoadFile(dir + f));
-  }
+  YAML::Node tree;
+  mergeYamlFiles(std::string(CBF_TELEOP_SOURCE_DIR) + "/config", rectifierNodeFiles(scenario),
+                 &tree);
   return tree;
 }
 

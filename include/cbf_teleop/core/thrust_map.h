@@ -11,9 +11,9 @@ namespace cbf_teleop {
 /// summed over `num_rotors` identical rotors for the collective thrust. crazyflie_ros sends the
 /// same PWM to every motor (cmd_vel linear.z), so F = num_rotors · F_i.
 struct ThrustMapParams {
-  double c2_n_per_pwm2 = 0.0;  ///< Paper: 2.130295e-11.
-  double c1_n_per_pwm = 0.0;   ///< Paper: 1.032633e-6.
-  double c0_n = 0.0;           ///< Paper: 5.484560e-4.
+  double c2_n_per_pwm2 = 0.0;  ///< [N/PWM²]; the paper's: crazyflie2ThrustMap().
+  double c1_n_per_pwm = 0.0;   ///< [N/PWM].
+  double c0_n = 0.0;           ///< [N].
   int num_rotors = 4;
   double pwm_min = 0.0;  ///< Lowest PWM sent [PWM units]; crazyflie_ros: 0.
   double pwm_max = 0.0;  ///< Highest PWM sent [PWM units]; crazyflie_ros: 60000.

@@ -54,14 +54,10 @@ std::vector<CorpusFile> corpus() {
 
 /// The files launch/rectifier.launch loads, merged in its order.
 YAML::Node goodConfig() {
-  YAML::Node merged(YAML::NodeType::Map);
-  for (const char* f :
-       {"crazyflie2.yaml", "rectifier.yaml", "joystick/xbox360.yaml", "scenarios/box.yaml"}) {
-    YAML::Node node;
-    std::string error;
-    EXPECT_TRUE(loadYamlFile(kSource + "/config/" + f, &node, &error)) << error;
-    merged = mergeYaml(merged, node);
-  }
+  YAML::Node merged;
+  const std::vector<std::string> errors =
+      mergeYamlFiles(kSource + "/config", rectifierNodeFiles("box"), &merged);
+  EXPECT_TRUE(errors.empty()) << errors.front();
   return merged;
 }
 

@@ -46,8 +46,9 @@ std::string source(const std::string& relative) {
 }
 
 std::vector<std::string> boxFiles() {
-  return {source("config/crazyflie2.yaml"), source("config/rectifier.yaml"),
-          source("config/joystick/xbox360.yaml"), source("config/scenarios/box.yaml")};
+  std::vector<std::string> paths;
+  for (const std::string& f : rectifierNodeFiles("box")) paths.push_back(source("config/" + f));
+  return paths;
 }
 
 YAML::Node mergedTree(const std::vector<std::string>& files) {

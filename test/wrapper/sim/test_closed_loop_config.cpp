@@ -31,6 +31,7 @@ TEST(ClosedLoopConfig, ShippedScenariosLoadAndFly) {
     ASSERT_TRUE(errors.empty()) << errors.front();
     EXPECT_EQ(c.pilot.profile, PilotProfile::kBangBang);
     EXPECT_EQ(c.pilot.seed, 2u);
+    EXPECT_EQ(c.sim.seed, 2u);  // as sim.launch seed:=2 seeds both
     EXPECT_EQ(c.sim.obstacles.size(), std::string(scenario) == "obstacle" ? 1u : 0u);
     EXPECT_FALSE(c.barriers.empty());
     c.duration_s = 15.0;
@@ -75,9 +76,8 @@ TEST(ClosedLoopConfig, ScriptsAndPerturbationsRoundTripExactly) {
 }
 
 YAML::Node pilotTree() {
-  YAML::Node tree = mergeYaml(YAML::LoadFile(kConfigDir + "/crazyflie2.yaml"),
-                              YAML::LoadFile(kConfigDir + "/joystick/xbox360.yaml"));
-  tree = mergeYaml(tree, YAML::LoadFile(kConfigDir + "/scenarios/tube.yaml"));
+  YAML::Node tree;
+  EXPECT_TRUE(mergeYamlFiles(kConfigDir, pilotNodeFiles("tube"), &tree).empty());
   tree["pilot"]["profile"] = "script";
   tree["pilot"]["seed"] = 1;
   return tree;

@@ -15,12 +15,11 @@ namespace cbf_teleop {
 namespace wrapper {
 namespace {
 
+const std::string kConfigDir = std::string(CBF_TELEOP_SOURCE_DIR) + "/config";
+
 YAML::Node shippedSimTree(const std::string& scenario) {
-  const std::string dir = std::string(CBF_TELEOP_SOURCE_DIR) + "/config/";
-  YAML::Node tree = mergeYaml(YAML::LoadFile(dir + "sim.yaml"),
-                              YAML::LoadFile(dir + "scenarios/" + scenario + ".yaml"));
-  tree["start_m"] = std::vector<double>{0.7, 0.0, 0.0};
-  tree["start_yaw_deg"] = 0.0;
+  YAML::Node tree;
+  EXPECT_TRUE(mergeYamlFiles(kConfigDir, simNodeFiles(scenario), &tree).empty());
   return tree;
 }
 
@@ -103,10 +102,8 @@ TEST(SimNodeConfig, ValidateNamesEachBrokenSettingAlone) {
 }
 
 TEST(EstimatorConfig, TiltAccelerationIsOnInTheShippedFileAndOffWhenAbsent) {
-  const std::string dir = std::string(CBF_TELEOP_SOURCE_DIR) + "/config/";
-  YAML::Node tree = mergeYaml(
-      mergeYaml(YAML::LoadFile(dir + "crazyflie2.yaml"), YAML::LoadFile(dir + "rectifier.yaml")),
-      YAML::LoadFile(dir + "scenarios/tube.yaml"));
+  YAML::Node tree;
+  ASSERT_TRUE(mergeYamlFiles(kConfigDir, rectifierNodeFiles("tube"), &tree).empty());
   RectifierConfig config;
   std::vector<std::string> errors = loadRectifierConfig(tree, &config);
   ASSERT_TRUE(errors.empty()) << errors.front();

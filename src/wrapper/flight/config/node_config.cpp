@@ -62,10 +62,10 @@ std::vector<std::string> NodeConfig::validate() const {
   return errors;
 }
 
-std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out) {
+std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out, KeyLog* log) {
   NodeConfig config;
-  std::vector<std::string> errors = readRectifierConfig(root, &config.rectifier);
-  YamlReader top(root, "", &errors);
+  std::vector<std::string> errors = readRectifierConfig(root, &config.rectifier, log);
+  YamlReader top(root, "", &errors, log);
   // The keys readRectifierConfig() read; listed so that rejectUnknownKeys() accepts them.
   for (const char* key : {"vehicle", "rectifier", "estimator", "scenario"}) top.optionalChild(key);
 

@@ -98,9 +98,10 @@ std::vector<std::string> RectifierConfig::validate() const {
   return errors;
 }
 
-std::vector<std::string> readRectifierConfig(const YAML::Node& root, RectifierConfig* out) {
+std::vector<std::string> readRectifierConfig(const YAML::Node& root, RectifierConfig* out,
+                                             KeyLog* log) {
   std::vector<std::string> errors;
-  YamlReader top(root, "", &errors);
+  YamlReader top(root, "", &errors, log);
   RectifierConfig& config = *out;
 
   YamlReader vehicle = top.child("vehicle");
@@ -124,7 +125,7 @@ std::vector<std::string> readRectifierConfig(const YAML::Node& root, RectifierCo
   config.rectifier.acceleration_map.thrust_from_measured_tilt =
       rect.boolean("thrust_from_measured_tilt");
   config.rectifier.acceleration_map.max_compensated_tilt_rad =
-      rect.number("max_compensated_tilt_deg", 40.0) * kDegToRad;
+      rect.number("max_compensated_tilt_deg") * kDegToRad;
   config.rectifier.attitude_lag_compensation_s = rect.number("attitude_lag_compensation_s");
   const std::string barrier_model = rect.text("barrier_model");
   if (barrier_model == "braking") {
@@ -175,6 +176,7 @@ std::vector<std::string> readRectifierConfig(const YAML::Node& root, RectifierCo
   config.poles_from_scenario = scenario.has("poles");
   if (config.poles_from_scenario) config.poles = readPoles(scenario.child("poles"));
   config.constraints = readConstraints(scenario);
+  scenario.ignore("sim_start_m");
   scenario.rejectUnknownKeys();
 
   std::vector<std::string> unused;  // validate() reports what fails to build

@@ -32,5 +32,31 @@ YAML::Node mergeYaml(const YAML::Node& base, const YAML::Node& overlay) {
   return merged;
 }
 
+std::vector<std::string> mergeYamlFiles(const std::string& dir,
+                                        const std::vector<std::string>& files, YAML::Node* out) {
+  *out = YAML::Node(YAML::NodeType::Map);
+  for (const std::string& f : files) {
+    YAML::Node node;
+    std::string why;
+    if (!loadYamlFile(dir + "/" + f, &node, &why)) return {why};
+    *out = mergeYaml(*out, node);
+  }
+  return {};
+}
+
+std::vector<std::string> rectifierNodeFiles(const std::string& scenario,
+                                            const std::string& joystick) {
+  return {"crazyflie2.yaml", "rectifier.yaml", "joystick/" + joystick + ".yaml",
+          "scenarios/" + scenario + ".yaml"};
+}
+
+std::vector<std::string> simNodeFiles(const std::string& scenario) {
+  return {"sim.yaml", "scenarios/" + scenario + ".yaml"};
+}
+
+std::vector<std::string> pilotNodeFiles(const std::string& scenario, const std::string& joystick) {
+  return {"crazyflie2.yaml", "joystick/" + joystick + ".yaml", "scenarios/" + scenario + ".yaml"};
+}
+
 }  // namespace wrapper
 }  // namespace cbf_teleop

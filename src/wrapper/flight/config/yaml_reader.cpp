@@ -4,14 +4,47 @@
 #include <cmath>
 #include <utility>
 
+#include "cbf_teleop/core/param_range.h"
+
 namespace cbf_teleop {
 namespace wrapper {
 
-YamlReader::YamlReader(const YAML::Node& node, std::string path, std::vector<std::string>* errors)
+namespace {
+
+/// A key's path as the parameter table writes it: every list index "[3]" as "[]".
+std::string withoutIndices(const std::string& path) {
+  std::string out;
+  for (std::size_t i = 0; i < path.size(); ++i) {
+    out += path[i];
+    if (path[i] == '[') {
+      while (i + 1 < path.size() && path[i + 1] != ']') ++i;
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+YamlReader::YamlReader(const YAML::Node& node, std::string path, std::vector<std::string>* errors,
+                       KeyLog* log)
     : node_(node),
       path_(std::move(path)),
       errors_(errors),
-      read_(std::make_shared<std::set<std::string>>()) {}
+      read_(std::make_shared<std::set<std::string>>()),
+      log_(log) {}
+
+void YamlReader::logRead(const std::string& key, const char* default_value) {
+  if (log_ == nullptr) return;
+  ReadKey k;
+  k.key = withoutIndices(where(key));
+  k.required = default_value == nullptr;
+  if (default_value != nullptr) k.default_value = default_value;
+  log_->push_back(k);
+}
+
+void YamlReader::logRead(const std::string& key, const std::string& default_value) {
+  logRead(key, default_value.c_str());
+}
 
 std::string YamlReader::where(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
@@ -47,15 +80,15 @@ YamlReader YamlReader::child(const std::string& key) {
   if (!n.IsDefined() || !n.IsMap()) {
     // A null value (`key: ~`, an empty file) is missing, as has() says.
     fail(key, n.IsDefined() && !n.IsNull() ? "must be a map" : "required (a map), missing");
-    return YamlReader(YAML::Node(YAML::NodeType::Map), where(key), errors_);
+    return YamlReader(YAML::Node(YAML::NodeType::Map), where(key), errors_, log_);
   }
-  return YamlReader(n, where(key), errors_);
+  return YamlReader(n, where(key), errors_, log_);
 }
 
 YamlReader YamlReader::optionalChild(const std::string& key) {
   if (!has(key)) {
     read_->insert(key);
-    return YamlReader(YAML::Node(YAML::NodeType::Map), where(key), errors_);
+    return YamlReader(YAML::Node(YAML::NodeType::Map), where(key), errors_, log_);
   }
   return child(key);
 }
@@ -77,7 +110,7 @@ bool YamlReader::scalar(const std::string& key, const char* what, T* out) {
   return true;
 }
 
-double YamlReader::number(const std::string& key) {
+double YamlReader::readNumber(const std::string& key) {
   double value = 0.0;
   if (scalar(key, "a number", &value) && !std::isfinite(value)) {
     fail(key, "must be a finite number");
@@ -86,54 +119,78 @@ double YamlReader::number(const std::string& key) {
   return value;
 }
 
+double YamlReader::number(const std::string& key) {
+  logRead(key, nullptr);
+  return readNumber(key);
+}
+
 double YamlReader::number(const std::string& key, double default_value) {
+  logRead(key, formatBound(default_value));
   if (!has(key)) {
     read_->insert(key);
     return default_value;
   }
-  return number(key);
+  return readNumber(key);
 }
 
-int YamlReader::integer(const std::string& key) {
+int YamlReader::readInteger(const std::string& key) {
   int value = 0;
   scalar(key, "an integer", &value);
   return value;
 }
 
+int YamlReader::integer(const std::string& key) {
+  logRead(key, nullptr);
+  return readInteger(key);
+}
+
 int YamlReader::integer(const std::string& key, int default_value) {
+  logRead(key, std::to_string(default_value));
   if (!has(key)) {
     read_->insert(key);
     return default_value;
   }
-  return integer(key);
+  return readInteger(key);
 }
 
-bool YamlReader::boolean(const std::string& key) {
+bool YamlReader::readBoolean(const std::string& key) {
   bool value = false;
   scalar(key, "true or false", &value);
   return value;
 }
 
+bool YamlReader::boolean(const std::string& key) {
+  logRead(key, nullptr);
+  return readBoolean(key);
+}
+
 bool YamlReader::boolean(const std::string& key, bool default_value) {
+  logRead(key, default_value ? "true" : "false");
   if (!has(key)) {
     read_->insert(key);
     return default_value;
   }
-  return boolean(key);
+  return readBoolean(key);
 }
 
-std::string YamlReader::text(const std::string& key) {
+std::string YamlReader::readText(const std::string& key) {
   std::string value;
   scalar(key, "a string", &value);
   return value;
 }
 
+std::string YamlReader::text(const std::string& key) {
+  logRead(key, nullptr);
+  return readText(key);
+}
+
 std::string YamlReader::text(const std::string& key, const std::string& default_value) {
+  logRead(key, default_value.empty() ? std::string("\"\"") : default_value);
   if (!has(key)) {
     read_->insert(key);
     return default_value;
   }
-  return text(key);
+  return readText(key);
 }
 
 std::vector<double> YamlReader::numbers(const std::string& key, std::size_t count) {
@@ -160,21 +217,29 @@ std::vector<double> YamlReader::numbers(const std::string& key, std::size_t coun
 }
 
 Eigen::Vector2d YamlReader::vector2(const std::string& key) {
+  logRead(key, nullptr);
   const std::vector<double> v = numbers(key, 2);
   return Eigen::Vector2d(v[0], v[1]);
 }
 
-Eigen::Vector3d YamlReader::vector3(const std::string& key) {
+Eigen::Vector3d YamlReader::readVector3(const std::string& key) {
   const std::vector<double> v = numbers(key, 3);
   return Eigen::Vector3d(v[0], v[1], v[2]);
 }
 
+Eigen::Vector3d YamlReader::vector3(const std::string& key) {
+  logRead(key, nullptr);
+  return readVector3(key);
+}
+
 Eigen::Vector3d YamlReader::vector3(const std::string& key, const Eigen::Vector3d& default_value) {
+  logRead(key, "[" + formatBound(default_value.x()) + ", " + formatBound(default_value.y()) + ", " +
+                   formatBound(default_value.z()) + "]");
   if (!has(key)) {
     read_->insert(key);
     return default_value;
   }
-  return vector3(key);
+  return readVector3(key);
 }
 
 std::vector<YamlReader> YamlReader::sequence(const std::string& key) {
@@ -190,10 +255,12 @@ std::vector<YamlReader> YamlReader::sequence(const std::string& key) {
       errors_->push_back(item_path + ": must be a map");
       continue;
     }
-    items.emplace_back(n[i], item_path, errors_);
+    items.emplace_back(n[i], item_path, errors_, log_);
   }
   return items;
 }
+
+void YamlReader::ignore(const std::string& key) { read_->insert(key); }
 
 void YamlReader::rejectUnknownKeys() {
   if (!node_.IsMap()) return;

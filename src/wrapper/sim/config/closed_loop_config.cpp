@@ -10,50 +10,21 @@
 
 namespace cbf_teleop {
 namespace wrapper {
-namespace {
-
-/// Merges the files in order into *merged; false (with the error appended) if one is unreadable.
-bool mergeFiles(const std::string& dir, const std::vector<std::string>& files, YAML::Node* merged,
-                std::vector<std::string>* errors) {
-  *merged = YAML::Node(YAML::NodeType::Map);
-  for (const std::string& f : files) {
-    YAML::Node node;
-    std::string why;
-    if (!loadYamlFile(dir + "/" + f, &node, &why)) {
-      errors->push_back(dir + "/" + f + ": " + why);
-      return false;
-    }
-    *merged = mergeYaml(*merged, node);
-  }
-  return true;
-}
-
-}  // namespace
-
 std::vector<std::string> loadClosedLoopConfig(const std::string& config_dir,
                                               const std::string& scenario, PilotProfile profile,
                                               std::uint64_t seed, ClosedLoopConfig* out) {
-  std::vector<std::string> errors;
-  const std::string scenario_file = "scenarios/" + scenario + ".yaml";
   YAML::Node rectifier_tree, sim_tree, pilot_tree;
-  if (!mergeFiles(config_dir,
-                  {"crazyflie2.yaml", "rectifier.yaml", "joystick/xbox360.yaml", scenario_file},
-                  &rectifier_tree, &errors) ||
-      !mergeFiles(config_dir, {"sim.yaml", scenario_file}, &sim_tree, &errors) ||
-      !mergeFiles(config_dir, {"crazyflie2.yaml", "joystick/xbox360.yaml", scenario_file},
-                  &pilot_tree, &errors)) {
-    return errors;
-  }
-  // sim.launch's start points and the pilot's parameters.
-  const Eigen::Vector3d start = scenario == "box"    ? Eigen::Vector3d(0.0, 0.0, 0.0)
-                                : scenario == "tube" ? Eigen::Vector3d(0.7, 0.0, 0.0)
-                                                     : Eigen::Vector3d(0.73, 0.0, 0.0);
-  for (int i = 0; i < 3; ++i) sim_tree["start_m"].push_back(start[i]);
-  sim_tree["start_yaw_deg"] = 0.0;
+  std::vector<std::string> errors =
+      mergeYamlFiles(config_dir, rectifierNodeFiles(scenario), &rectifier_tree);
+  if (errors.empty()) errors = mergeYamlFiles(config_dir, simNodeFiles(scenario), &sim_tree);
+  if (errors.empty()) errors = mergeYamlFiles(config_dir, pilotNodeFiles(scenario), &pilot_tree);
+  if (!errors.empty()) return errors;
+  // The pilot's parameters, which sim.launch sets.
   // A script pilot's script is the caller's: load it as bang_bang (no script needed).
   pilot_tree["pilot"]["profile"] =
       toString(profile == PilotProfile::kScript ? PilotProfile::kBangBang : profile);
   pilot_tree["pilot"]["seed"] = static_cast<long long>(seed);
+  sim_tree["sim"]["seed"] = static_cast<long long>(seed);  // sim.launch's seed:= seeds both
 
   NodeConfig node;
   SimNodeConfig sim;

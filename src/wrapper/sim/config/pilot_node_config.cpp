@@ -20,9 +20,10 @@ std::vector<std::string> PilotNodeConfig::validate() const {
   return errors;
 }
 
-std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeConfig* out) {
+std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeConfig* out,
+                                             KeyLog* log) {
   std::vector<std::string> errors;
-  YamlReader top(root, "", &errors);
+  YamlReader top(root, "", &errors, log);
   YamlReader p = top.child("pilot");
   const std::string profile_name = p.text("profile");
   PilotProfile profile = PilotProfile::kExpert;

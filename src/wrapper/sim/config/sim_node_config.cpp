@@ -37,9 +37,10 @@ std::vector<std::string> SimNodeConfig::validate() const {
   return errors;
 }
 
-std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig* out) {
+std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig* out,
+                                           KeyLog* log) {
   std::vector<std::string> errors;
-  YamlReader top(root, "", &errors);
+  YamlReader top(root, "", &errors, log);
   SimNodeConfig config;
   config.sim = crazyflie2SimParams();
   YamlReader sim = top.child("sim");
@@ -58,18 +59,18 @@ std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig
   config.sim.wind_enabled = config.sim.wind_gust_std_n > 0.0;
   config.world_frame = sim.text("world_frame");
   config.vehicle_frame = sim.text("vehicle_frame");
+  config.start_yaw_rad = sim.number("start_yaw_deg") * kDegToRad;
   config.duration_s = sim.number("duration_s");
   config.summary_file = sim.text("summary_file", "");
   config.lockstep = sim.boolean("lockstep", false);
   config.lockstep_timeout_s = sim.number("lockstep_timeout_s", 2.0);
   config.lockstep_joy_lag_s = sim.number("lockstep_joy_lag_s", 0.04);
   sim.rejectUnknownKeys();
-  config.start_m = top.vector3("start_m");
-  config.start_yaw_rad = top.number("start_yaw_deg") * kDegToRad;
 
   YamlReader scenario = top.child("scenario");
   scenario.text("name");
-  scenario.optionalChild("poles");
+  scenario.ignore("poles");
+  config.start_m = scenario.vector3("sim_start_m");
   config.constraints = readConstraints(scenario);
   for (const ConstraintSpec& spec : config.constraints) {
     if (const auto* o = std::get_if<SuperEllipsoidSpec>(&spec)) {

@@ -14,29 +14,10 @@
 namespace cbf_teleop {
 namespace wrapper {
 
-/// Everything rectifier_node needs: the rectifier configuration plus the supervisor (timeouts,
-/// failsafes, yaw hold), the joystick mapping (config/joystick/*.yaml) and the node's own
-/// settings:
-///
-/// ```yaml
-/// node:
-///   rate_hz: 100                # timer rate of the control step, [10, 1000]
-///   trigger: pose               # pose: step on every pose, the timer (rate_hz) steps only
-///                               # when none has for 1.5 periods | timer: rate_hz only
-///   pose_source: topic          # topic (geometry_msgs/PoseStamped "pose") | tf
-///   world_frame: world          # frames of the tf lookup (pose_source: tf) and of the markers
-///   vehicle_frame: crazyflie
-///   marker_rate_hz: 20          # moving rviz markers, [1, 60]
-///   emergency_service: emergency  # crazyflie_ros service called on EMERGENCY ("" = none)
-///   emergency_timeout_s: 1.0    # the call runs off the control loop; no answer by then = ERROR
-///   link_check: cmd_vel_subscriber  # cmd_vel_subscriber | none (simulations without a driver)
-///   link_topic: ""              # any topic the driver publishes only while linked (rssi), or ""
-///   shutdown_zero_s: 0.5        # on SIGINT/SIGTERM/rosnode kill publish zero thrust this long
-///   roll_trim_deg: 0.0          # added to cmd_vel when thrust > 0 (crazyflie_add's trims)
-///   pitch_trim_deg: 0.0
-/// supervisor: {pose_timeout_s: 0.1, joy_timeout_s: 0.5, ..., yaw_hold: {...}}
-/// joystick: {roll_axis: 3, roll_sign: -1, ..., max_roll_deg: 30, ...}
-/// ```
+/// Everything rectifier_node needs: the rectifier configuration plus the supervisor
+/// (`supervisor:` of config/rectifier.yaml: timeouts, failsafes, yaw hold), the joystick mapping
+/// (`joystick:`, config/joystick/*.yaml) and the node's own settings (`node:`); the keys are in
+/// README.md's parameter table.
 struct NodeConfig {
   RectifierConfig rectifier;
   SupervisorParams supervisor;
@@ -66,8 +47,9 @@ struct NodeConfig {
 
 /// Reads a NodeConfig from the merged parameter files and validates it: every error, of reading
 /// (missing, mistyped and unknown keys) and of validate(), as "key: rule". `out` is set only when
-/// the list is empty.
-std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out);
+/// the list is empty. With `log`, every key read is appended to it.
+std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out,
+                                        KeyLog* log = nullptr);
 
 }  // namespace wrapper
 }  // namespace cbf_teleop

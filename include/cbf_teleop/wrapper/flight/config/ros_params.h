@@ -13,14 +13,14 @@ namespace wrapper {
 /// loaded from the config files), so one loader serves the node and the offline tools.
 YAML::Node parametersAsYaml(const ros::NodeHandle& nh);
 
-/// Loads a node's configuration with `load` from its private parameters; on error prints every
-/// problem (one line each, naming the key and the rule) and returns false. The caller exits
-/// non-zero then.
+/// Loads a node's configuration with `load` (a loader taking the tree, `out` and a KeyLog) from
+/// its private parameters; on error prints every problem (one line each, naming the key and the
+/// rule) and returns false. The caller exits non-zero then.
 template <typename Config, typename Loader>
 bool loadOrReport(const ros::NodeHandle& pnh, const char* node_name, Loader load, Config* out,
                   std::string* yaml_text = nullptr) {
   const YAML::Node tree = parametersAsYaml(pnh);
-  const std::vector<std::string> errors = load(tree, out);
+  const std::vector<std::string> errors = load(tree, out, nullptr);
   if (!errors.empty()) {
     ROS_FATAL("%s: %zu bad parameter(s) under %s:", node_name, errors.size(),
               pnh.getNamespace().c_str());

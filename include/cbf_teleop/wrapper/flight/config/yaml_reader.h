@@ -13,13 +13,24 @@
 namespace cbf_teleop {
 namespace wrapper {
 
+/// A key a loader read: its dotted path (list entries as `constraints[]`), and its default as the
+/// parameter table writes it, if it has one. What README.md's parameter table is checked against.
+struct ReadKey {
+  std::string key;
+  bool required = true;
+  std::string default_value;  ///< When not required: "2", "0.04", "false", "[1, 1, 1]", "\"\"".
+};
+using KeyLog = std::vector<ReadKey>;
+
 /// Reads one YAML map into typed values, collecting every problem as "path.key: rule" instead of
 /// stopping at the first. Required keys have no default; an optional key takes the given one.
 /// rejectUnknownKeys() reports keys nobody read (typos such as `mass_g`).
 class YamlReader {
  public:
-  /// `path` is the dotted location of `node` ("" at the root), used in messages.
-  YamlReader(const YAML::Node& node, std::string path, std::vector<std::string>* errors);
+  /// `path` is the dotted location of `node` ("" at the root), used in messages. With `log`,
+  /// every key this reader and the readers it hands out read is appended to it.
+  YamlReader(const YAML::Node& node, std::string path, std::vector<std::string>* errors,
+             KeyLog* log = nullptr);
 
   bool has(const std::string& key) const;
   /// A required map under `key` (a reader on an empty node, and an error, if it is missing).
@@ -41,6 +52,10 @@ class YamlReader {
   /// A required sequence of maps; a reader for each element ("path.key[i]").
   std::vector<YamlReader> sequence(const std::string& key);
 
+  /// Accepts `key` unread: a key another node's loader reads from the same file (a scenario's
+  /// sim_start_m is the simulator's), so rejectUnknownKeys() leaves it alone.
+  void ignore(const std::string& key);
+
   /// Adds an error "path.key: message".
   void fail(const std::string& key, const std::string& message);
   /// fail() for each "key: rule" of a validate() result, the keys relative to this map.
@@ -56,11 +71,20 @@ class YamlReader {
   template <typename T>
   bool scalar(const std::string& key, const char* what, T* out);
   std::vector<double> numbers(const std::string& key, std::size_t count);
+  double readNumber(const std::string& key);
+  int readInteger(const std::string& key);
+  bool readBoolean(const std::string& key);
+  std::string readText(const std::string& key);
+  Eigen::Vector3d readVector3(const std::string& key);
+  /// Appends `key` to the log, if there is one; `default_value` null: required.
+  void logRead(const std::string& key, const char* default_value);
+  void logRead(const std::string& key, const std::string& default_value);
 
   YAML::Node node_;
   std::string path_;
   std::vector<std::string>* errors_;
   std::shared_ptr<std::set<std::string>> read_;
+  KeyLog* log_;
 };
 
 /// Appends each of `messages` to `out` with `prefix` in front: a validate()'s "key: rule" results

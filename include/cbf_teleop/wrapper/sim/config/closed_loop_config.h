@@ -12,13 +12,13 @@ namespace cbf_teleop {
 namespace wrapper {
 
 /// The lock-step flight sim.launch flies, from the package's parameter files in `config_dir`
-/// merged as the launch files merge them: rectifier_node's crazyflie2.yaml, rectifier.yaml,
-/// joystick/xbox360.yaml and scenarios/<scenario>.yaml; quadrotor_sim_node's sim.yaml and the
-/// scenario (its obstacles) with sim.launch's start point (box (0, 0), tube (0.7, 0), obstacle
-/// (0.73, 0), on the floor); pilot_node's vehicle, joystick and scenario with `profile` and
-/// `seed` (a script profile starts with an empty script: set ClosedLoopConfig::pilot.script).
-/// The pilot does not land (pilot.duration_s = +∞); duration_s is left at 60 s. Every error as
-/// "file or key: rule"; *out is complete only when the list is empty.
+/// merged as the launch files merge them (rectifierNodeFiles(), simNodeFiles(),
+/// pilotNodeFiles() of `scenario` with the xbox360 gamepad): the simulated vehicle stands at the
+/// scenario's sim_start_m; the pilot flies `profile` with `seed`, which also seeds the simulator
+/// (wind, mocap noise), as sim.launch's seed:= does (a script profile starts with an empty
+/// script: set ClosedLoopConfig::pilot.script); the pilot does not land (pilot.duration_s = +∞);
+/// duration_s is left at 60 s. Every error as "file or key: rule"; *out is complete only when
+/// the list is empty.
 std::vector<std::string> loadClosedLoopConfig(const std::string& config_dir,
                                               const std::string& scenario, PilotProfile profile,
                                               std::uint64_t seed, ClosedLoopConfig* out);

@@ -8,6 +8,7 @@
 
 #include "cbf_teleop/core/joystick_map.h"
 #include "cbf_teleop/sim/pilot_params.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_reader.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -27,7 +28,8 @@ struct PilotNodeConfig {
 /// Loads `pilot: {profile, seed, duration_s, script}` (script: the stick script of profile
 /// script, readStickScript(); optional otherwise), `vehicle`, `joystick` and `scenario`; every
 /// error as "key: rule"; `out` is set only when the list is empty.
-std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeConfig* out);
+std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeConfig* out,
+                                             KeyLog* log = nullptr);
 
 }  // namespace wrapper
 }  // namespace cbf_teleop

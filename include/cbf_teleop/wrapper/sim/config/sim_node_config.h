@@ -10,19 +10,21 @@
 
 #include "cbf_teleop/core/constraint_set.h"
 #include "cbf_teleop/sim/quadrotor_sim.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_reader.h"
 
 namespace cbf_teleop {
 namespace wrapper {
 
-/// quadrotor_sim_node's settings (config/sim.yaml plus the scenario and the start pose).
+/// quadrotor_sim_node's settings: config/sim.yaml and the scenario (its obstacles, the start
+/// point).
 struct SimNodeConfig {
   QuadrotorSimParams sim;
   double physics_rate_hz = 0.0;  ///< [50, 2000]; the model integrates at its own 1 kHz step.
   bool stamp_with_delivery_time = true;
-  std::string world_frame;    ///< Not empty.
-  std::string vehicle_frame;  ///< Not empty.
-  Eigen::Vector3d start_m = Eigen::Vector3d::Zero();
-  double start_yaw_rad = 0.0;
+  std::string world_frame;                            ///< Not empty.
+  std::string vehicle_frame;                          ///< Not empty.
+  Eigen::Vector3d start_m = Eigen::Vector3d::Zero();  ///< scenario.sim_start_m, on the floor.
+  double start_yaw_rad = 0.0;                         ///< sim.start_yaw_deg.
   double duration_s = 0.0;
   std::string summary_file;
   /// Lock-step: the node owns /clock (run everything with /use_sim_time) and, once both a
@@ -45,10 +47,11 @@ struct SimNodeConfig {
   std::vector<std::string> validate() const;
 };
 
-/// Reads `sim:`, `start_m`, `start_yaw_deg` and `scenario:` (whose super-ellipsoids become the
+/// Reads `sim:` and `scenario:` (its sim_start_m, and its super-ellipsoids, which become the
 /// physical obstacle boxes of their half extents) and validates them: every error as
 /// "key: rule"; `out` is set only when the list is empty.
-std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig* out);
+std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig* out,
+                                           KeyLog* log = nullptr);
 
 }  // namespace wrapper
 }  // namespace cbf_teleop
