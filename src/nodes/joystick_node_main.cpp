@@ -1,8 +1,8 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 // joystick_node: a gamepad through the Linux joystick API → sensor_msgs/Joy "joy", for machines
-// without the `joy` package. Same axis conventions as `joy`. Parameters (private):
-//   dev (string, /dev/input/js0), deadzone (0.05), autorepeat_rate_hz (50; the rectifier needs
-//   >= 20 because it treats a silent gamepad as lost).
+// without the `joy` package. Same axis conventions as `joy`. Parameters (private): dev, deadzone,
+// autorepeat_rate_hz (JoystickNodeConfig; the rectifier needs >= 20 Hz because it treats a
+// silent gamepad as lost).
 // If the device is missing or unplugged it says so once, reminds every 30 s, and keeps trying
 // every 0.2 s; it publishes nothing meanwhile (the rectifier's joystick failsafe takes over and
 // its status says the gamepad is stale).
@@ -17,21 +17,21 @@
 #include <cstring>
 #include <string>
 
+#include "cbf_teleop/wrapper/flight/config/joystick_node_config.h"
+#include "cbf_teleop/wrapper/flight/config/ros_params.h"
 #include "cbf_teleop/wrapper/flight/joystick_reader.h"
 
 int main(int argc, char** argv) {
   ros::init(argc, argv, "joystick_node");
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
-  std::string dev;
-  double deadzone = 0.05, autorepeat_hz = 50.0;
-  pnh.param<std::string>("dev", dev, "/dev/input/js0");
-  pnh.param("deadzone", deadzone, 0.05);
-  pnh.param("autorepeat_rate_hz", autorepeat_hz, 50.0);
-  if (!(deadzone >= 0.0 && deadzone <= 0.9) || !(autorepeat_hz >= 0.0 && autorepeat_hz <= 1000)) {
-    ROS_FATAL("joystick_node: deadzone must be in [0, 0.9] and autorepeat_rate_hz in [0, 1000]");
+  cbf_teleop::wrapper::JoystickNodeConfig config;
+  if (!cbf_teleop::wrapper::loadOrReport(pnh, "joystick_node",
+                                         cbf_teleop::wrapper::loadJoystickNodeConfig, &config)) {
     return 1;
   }
+  const std::string& dev = config.dev;
+  const double deadzone = config.deadzone, autorepeat_hz = config.autorepeat_rate_hz;
   if (autorepeat_hz < 20.0) {
     ROS_WARN(
         "joystick_node: autorepeat_rate_hz %.1f < 20: rectifier_node will see the gamepad "

@@ -17,7 +17,7 @@ namespace wrapper {
 /// Everything rectifier_node needs: the rectifier configuration plus the supervisor
 /// (`supervisor:` of config/rectifier.yaml: timeouts, failsafes, yaw hold), the joystick mapping
 /// (`joystick:`, config/joystick/*.yaml) and the node's own settings (`node:`); the keys are in
-/// README.md's parameter table.
+/// doc/parameters.md.
 struct NodeConfig {
   RectifierConfig rectifier;
   SupervisorParams supervisor;

@@ -18,7 +18,7 @@ namespace wrapper {
 /// parameter tree that config/crazyflie2.yaml (`vehicle:`), config/rectifier.yaml (`rectifier:`,
 /// `estimator:`) and a config/scenarios/*.yaml file (`scenario:`, any number of constraints of
 /// the types box, tube, super_ellipsoid, half_space, sphere, speed_limit) make together. Every
-/// key with its unit, range and default is in README.md's parameter table, which
+/// key with its unit, range and default is in doc/parameters.md, which
 /// test_parameter_table checks against what these loaders read.
 struct RectifierConfig {
   RectifierParams rectifier;

@@ -14,7 +14,7 @@ namespace cbf_teleop {
 namespace wrapper {
 
 /// A key a loader read: its dotted path (list entries as `constraints[]`), and its default as the
-/// parameter table writes it, if it has one. What README.md's parameter table is checked against.
+/// parameter table writes it, if it has one. What doc/parameters.md is checked against.
 struct ReadKey {
   std::string key;
   bool required = true;

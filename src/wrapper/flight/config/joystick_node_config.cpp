@@ -1,0 +1,32 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/wrapper/flight/config/joystick_node_config.h"
+
+#include "cbf_teleop/core/param_range.h"
+
+namespace cbf_teleop {
+namespace wrapper {
+
+std::vector<std::string> JoystickNodeConfig::validate() const {
+  std::vector<std::string> errors;
+  if (dev.empty()) errors.emplace_back("dev: must not be empty");
+  checkRange("deadzone", deadzone, closedRange(0.0, 0.9), &errors);
+  checkRange("autorepeat_rate_hz", autorepeat_rate_hz, closedRange(0.0, 1000.0), &errors);
+  return errors;
+}
+
+std::vector<std::string> loadJoystickNodeConfig(const YAML::Node& root, JoystickNodeConfig* out,
+                                                KeyLog* log) {
+  std::vector<std::string> errors;
+  YamlReader top(root, "", &errors, log);
+  JoystickNodeConfig config;
+  config.dev = top.text("dev", "/dev/input/js0");
+  config.deadzone = top.number("deadzone", 0.05);
+  config.autorepeat_rate_hz = top.number("autorepeat_rate_hz", 50.0);
+  top.rejectUnknownKeys();
+  appendPrefixed("", config.validate(), &errors);
+  if (errors.empty() && out != nullptr) *out = std::move(config);
+  return errors;
+}
+
+}  // namespace wrapper
+}  // namespace cbf_teleop
