@@ -14,7 +14,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 
-# Sanitizer and fuzzing builds (scripts/ci/test_sanitized.sh; README, "Sanitizers and fuzzers").
+# Sanitizer and fuzzing builds (scripts/ci/test_sanitized.sh; doc/testing.md, "Sanitizers and fuzzers").
 # Both are off by default and change every target of this directory.
 option(CBF_TELEOP_SANITIZE "Build everything with AddressSanitizer and UBSan (-O1 -g)" OFF)
 option(CBF_TELEOP_FUZZ "Also build the libFuzzer targets of test/fuzz (clang only)" OFF)

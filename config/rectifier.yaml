@@ -3,8 +3,8 @@ rectifier:
   # braking: the braking curve v_max(h) = sqrt(2 a_b h + v0^2) - v0 as a first-order CBF, on the
   # state predicted over the delays (radio + the vehicle's time constants) with the commands in
   # flight and on the state now, a_b a fraction of what the tilt and thrust limits give, a
-  # disturbance observer, and a speed limit for the tube derived from its radius (README,
-  # "Safety envelope"). paper_ecbf: eq. (10) as in the paper (with the poles and the lag below).
+  # disturbance observer, and a speed limit for the tube derived from its radius
+  # (doc/safety.md). paper_ecbf: eq. (10) as in the paper (with the poles and the lag below).
   barrier_model: braking
   radio_latency_s: 0.0           # cmd_vel -> vehicle; ~0.005-0.02 through crazyflie_server
   braking:

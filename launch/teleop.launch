@@ -1,12 +1,12 @@
 <?xml version="1.0"?>
 <!-- Flight day: a real Crazyflie through crazyflie_ros, a real gamepad through the `joy` driver,
      and a mocap driver publishing geometry_msgs/PoseStamped. crazyflie_ros and joy are not in
-     Debian: scripts/get_drivers.sh puts them in your workspace (README, "Flying for real").
+     Debian: scripts/get_drivers.sh puts them in your workspace (doc/flight_day.md).
        roslaunch cbf_teleop teleop.launch scenario:=box uri:=radio://0/80/2M
      flight_day_check prints one line for each piece that is not installed and, after 10 s, for
      each connection that is not there; the rectifier refuses to arm without the link.
 
-     Who stops first, and what the vehicle does (README, "Flying for real"):
+     Who stops first, and what the vehicle does (doc/flight_day.md):
      * the rectifier (Ctrl-C, rosnode kill, a crash): not required here, so the driver stays up.
        On SIGINT/SIGTERM/rosnode kill it publishes zero thrust for node.shutdown_zero_s (0.5 s)
        before it exits; after a crash it sends nothing, the firmware levels out after 0.5 s and

@@ -21,7 +21,7 @@ import rospy
 HINTS = {
     "crazyflie_driver": "crazyflie_server will not start and the rectifier will refuse to arm "
                         "(no cmd_vel subscriber); install it with scripts/get_drivers.sh "
-                        "(README, 'Flying for real')",
+                        "(doc/flight_day.md)",
     "joy": "joy_node will not start; install it with scripts/get_drivers.sh, or use "
            "use_joy_package:=false for cbf_teleop's joystick_node",
 }

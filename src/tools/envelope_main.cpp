@@ -3,7 +3,7 @@
 // scenarios x pilots (the scripted profiles, bang_bang and the falsifier's worst flights) x
 // perturbations drawn per flight (core/envelope.h) with the package's configuration files;
 // prints the table by perturbation bin and the envelope edges, and writes them to a file.
-// scripts/envelope.sh runs it as the README states. Exit code 0: done, 1: error.
+// scripts/envelope.sh runs it (doc/adversaries.md). Exit code 0: done, 1: error.
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>

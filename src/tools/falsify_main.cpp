@@ -2,7 +2,7 @@
 // falsify: searches stick sequences for the deepest exit from a scenario's safe set on the
 // lock-step core closed loop (core/falsifier.h) with the package's configuration files, prints
 // the worst flight and writes it to a YAML file that `falsify --replay`, `envelope --scripts` and
-// `sim.launch pilot:=script script_file:=FILE` fly again. README: "Falsifier and envelope".
+// `sim.launch pilot:=script script_file:=FILE` fly again. doc/adversaries.md.
 //   Exit code 0: done (or replayed to the recorded score), 1: error, 2: the replay differed.
 #include <chrono>
 #include <cstdio>

@@ -1,7 +1,7 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 // identify_vehicle: the effective mass (or a scale on eq. (13)) and the attitude time constant
 // of a vehicle from a recorded flight, printed as the lines to put in its vehicle file. See
-// include/cbf_teleop/analysis/vehicle_identification.h and the README ("Flying for real").
+// include/cbf_teleop/analysis/vehicle_identification.h and doc/flight_day.md ("Calibration").
 //   Exit code 0: both identified, 1: error, 2: read, but a fit failed (it says why).
 #include <ros/time.h>
 

@@ -1,7 +1,7 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 // rectifier_replay: re-runs rectifier_node offline on a bag (no ROS master), writes a CSV and a
 // summary, and checks that the recorded commands are reproduced bit for bit. See
-// include/cbf_teleop/wrapper/replay/bag_replay.h and the README ("Offline analysis").
+// include/cbf_teleop/wrapper/replay/bag_replay.h and doc/replay.md.
 //   Exit code 0: replayed and matched (or nothing recorded to compare), 1: error,
 //   2: replayed, but the replay differs from the recording (the first difference is printed).
 #include <ros/time.h>

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest: rectifier_node under gamepad faults (README, "Modes and failsafes", "Faults").
+"""rostest: rectifier_node under gamepad faults (doc/safety.md, "Modes and failsafes", "Faults").
 
 A gamepad unplugged, NaN and short axis arrays, stuck buttons, and B or Back in a message whose
 axes are invalid. Each test checks the documented behaviour, that no non-finite or out-of-range

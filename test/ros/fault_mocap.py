@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""rostest: rectifier_node under mocap faults (README, "Modes and failsafes", "Faults").
+"""rostest: rectifier_node under mocap faults (doc/safety.md, "Modes and failsafes", "Faults").
 
 Each test flies the node ARMED on a synthetic hovering vehicle, injects one fault into `pose`
 and checks the documented behaviour, that no non-finite or out-of-range command was ever

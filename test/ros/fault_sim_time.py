@@ -4,7 +4,7 @@ loops or is restarted (`rosbag play --clock -l`).
 
 This test owns /clock (100 Hz, advancing with wall time) and stamps pose and joy with it. In
 flight the clock jumps 30 s back and runs on from there. rectifier_node's step clock must keep
-running (README, "Time"): before, it froze at the time of the jump, so the gamepad looked 30 s
+running (doc/conventions.md, "Time"): before, it froze at the time of the jump, so the gamepad looked 30 s
 old and the joystick-lost hold lasted until the clock had caught up. Now the vehicle stays
 ARMED, every pose and joy message on the new time base is used, cmd_vel never stops and no
 non-finite or out-of-range command is published."""
