@@ -23,9 +23,7 @@ std::vector<std::string> loadJoystickNodeConfig(const YAML::Node& root, Joystick
   config.deadzone = top.number("deadzone", 0.05);
   config.autorepeat_rate_hz = top.number("autorepeat_rate_hz", 50.0);
   top.rejectUnknownKeys();
-  appendPrefixed("", config.validate(), &errors);
-  if (errors.empty() && out != nullptr) *out = std::move(config);
-  return errors;
+  return acceptIfValid(std::move(config), std::move(errors), out);
 }
 
 }  // namespace wrapper

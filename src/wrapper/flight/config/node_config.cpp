@@ -124,9 +124,7 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out,
   config.joystick = readJoystickMapping(top.child("joystick"));
   top.rejectUnknownKeys();
 
-  appendPrefixed("", config.validate(), &errors);
-  if (errors.empty() && out != nullptr) *out = std::move(config);
-  return errors;
+  return acceptIfValid(std::move(config), std::move(errors), out);
 }
 
 }  // namespace wrapper

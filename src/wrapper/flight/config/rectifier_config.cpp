@@ -187,10 +187,7 @@ std::vector<std::string> readRectifierConfig(const YAML::Node& root, RectifierCo
 std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierConfig* out) {
   RectifierConfig config;
   std::vector<std::string> errors = readRectifierConfig(root, &config);
-  // Validated even when keys failed to read, so one run lists every problem.
-  appendPrefixed("", config.validate(), &errors);
-  if (errors.empty() && out != nullptr) *out = std::move(config);
-  return errors;
+  return acceptIfValid(std::move(config), std::move(errors), out);
 }
 
 ThrustMapParams readThrustMap(YamlReader thrust) {

@@ -80,9 +80,7 @@ std::vector<std::string> loadPilotNodeConfig(const YAML::Node& root, PilotNodeCo
   config.pilot.max_tilt_rad = std::min(config.joystick.max_roll_rad, config.joystick.max_pitch_rad);
   config.pilot.max_yaw_rate_radps = config.joystick.max_yaw_rate_radps;
   config.pilot.thrust_pwm_max = config.joystick.thrust_pwm_max;
-  appendPrefixed("", config.validate(), &errors);
-  if (errors.empty() && out != nullptr) *out = std::move(config);
-  return errors;
+  return acceptIfValid(std::move(config), std::move(errors), out);
 }
 
 }  // namespace wrapper

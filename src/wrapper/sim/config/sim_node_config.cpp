@@ -79,9 +79,7 @@ std::vector<std::string> loadSimNodeConfig(const YAML::Node& root, SimNodeConfig
   }
   std::vector<std::string> unused;  // validate() reports what fails to build
   config.barriers = summaryBarriers(config.constraints, &unused);
-  appendPrefixed("", config.validate(), &errors);
-  if (errors.empty() && out != nullptr) *out = std::move(config);
-  return errors;
+  return acceptIfValid(std::move(config), std::move(errors), out);
 }
 
 }  // namespace wrapper

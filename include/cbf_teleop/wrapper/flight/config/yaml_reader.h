@@ -8,6 +8,7 @@
 #include <memory>
 #include <set>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace cbf_teleop {
@@ -91,6 +92,17 @@ class YamlReader {
 /// under the section they belong to ("estimator."), or a file's errors under its node's name.
 void appendPrefixed(const std::string& prefix, const std::vector<std::string>& messages,
                     std::vector<std::string>* out);
+
+/// A loader's last phase: adds `config.validate()`'s errors to the reading's `errors` (validated
+/// even when keys failed to read, so one run lists every problem) and hands `config` to `out`
+/// (when given) only if there are none. Returns every error.
+template <class Config>
+std::vector<std::string> acceptIfValid(Config config, std::vector<std::string> errors,
+                                       Config* out) {
+  appendPrefixed("", config.validate(), &errors);
+  if (errors.empty() && out != nullptr) *out = std::move(config);
+  return errors;
+}
 
 }  // namespace wrapper
 }  // namespace cbf_teleop
