@@ -1,11 +1,15 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 // joystick_node: a gamepad through the Linux joystick API → sensor_msgs/Joy "joy", for machines
 // without the `joy` package. Same axis conventions as `joy`. Parameters (private): dev, deadzone,
-// autorepeat_rate_hz (JoystickNodeConfig; the rectifier needs >= 20 Hz because it treats a
-// silent gamepad as lost).
+// autorepeat_rate_hz, reconnect_silence_s (JoystickNodeConfig; the rectifier needs >= 20 Hz
+// because it treats a silent gamepad as lost).
 // If the device is missing or unplugged it says so once, reminds every 30 s, and keeps trying
 // every 0.2 s; it publishes nothing meanwhile (the rectifier's joystick failsafe takes over and
-// its status says the gamepad is stale).
+// its status says the gamepad is stale). After losing an open device it stays silent for
+// reconnect_silence_s before it opens one again: longer than any supervisor.joy_timeout_s the
+// rectifier accepts (at most 2 s), so the rectifier always sees a replugged pad as a new
+// gamepad, whose first message (the kernel reports held buttons at open) is a baseline and never
+// an arm press: a Start held through a replug does not arm.
 #include <fcntl.h>
 #include <linux/joystick.h>
 #include <poll.h>
@@ -32,6 +36,7 @@ int main(int argc, char** argv) {
   }
   const std::string& dev = config.dev;
   const double deadzone = config.deadzone, autorepeat_hz = config.autorepeat_rate_hz;
+  const double reconnect_silence_s = config.reconnect_silence_s;
   if (autorepeat_hz < 20.0) {
     ROS_WARN(
         "joystick_node: autorepeat_rate_hz %.1f < 20: rectifier_node will see the gamepad "
@@ -44,8 +49,14 @@ int main(int argc, char** argv) {
   bool open_failed = false;  // since the last successful open
   ros::WallTime last_reminder;
   ros::WallTime last_publish;
+  ros::WallTime lost;  // when an open device was last lost
   while (ros::ok()) {
     if (fd < 0) {
+      if (!lost.isZero() && (ros::WallTime::now() - lost).toSec() < reconnect_silence_s) {
+        ros::WallDuration(0.05).sleep();
+        ros::spinOnce();
+        continue;
+      }
       fd = open(dev.c_str(), O_RDONLY | O_NONBLOCK);
       if (fd < 0) {
         const ros::WallTime now = ros::WallTime::now();
@@ -76,10 +87,14 @@ int main(int argc, char** argv) {
         changed |= cbf_teleop::wrapper::applyJoystickEvent(e.type & ~JS_EVENT_INIT, e.number,
                                                            e.value, deadzone, &state);
       }
-      if (n < 0 && errno != EAGAIN) {
-        ROS_ERROR("joystick_node: %s: %s; reopening", dev.c_str(), std::strerror(errno));
+      // An unplugged device fails the read (ENODEV); a device that ends (a pipe standing in
+      // for it) reads 0 bytes: both are a lost gamepad.
+      if ((n < 0 && errno != EAGAIN) || n == 0) {
+        ROS_ERROR("joystick_node: %s: %s; silent for %.1f s, then reopening", dev.c_str(),
+                  n == 0 ? "device closed" : std::strerror(errno), reconnect_silence_s);
         close(fd);
         fd = -1;
+        lost = ros::WallTime::now();
         continue;
       }
     }

@@ -25,6 +25,7 @@ TEST(JoystickNodeConfig, NoParametersGiveTheJoyDriversDefaults) {
   EXPECT_EQ(config.dev, "/dev/input/js0");
   EXPECT_EQ(config.deadzone, 0.05);
   EXPECT_EQ(config.autorepeat_rate_hz, 50.0);
+  EXPECT_EQ(config.reconnect_silence_s, 2.5);
 }
 
 TEST(JoystickNodeConfig, EachBadParameterIsNamedAlone) {
@@ -38,6 +39,7 @@ TEST(JoystickNodeConfig, EachBadParameterIsNamedAlone) {
       {"{deadzone: -0.1}", "deadzone: must be in [0, 0.9]"},
       {"{autorepeat_rate_hz: 2000}", "autorepeat_rate_hz: must be in [0, 1000]"},
       {"{autorepeat_rate_hz: .nan}", "autorepeat_rate_hz:"},
+      {"{reconnect_silence_s: 11}", "reconnect_silence_s: must be in [0, 10]"},
       {"{autorepeat_rate: 50}", "autorepeat_rate: unknown key"},
   };
   for (const Case& c : cases) {

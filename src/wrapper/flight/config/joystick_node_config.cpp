@@ -11,6 +11,7 @@ std::vector<std::string> JoystickNodeConfig::validate() const {
   if (dev.empty()) errors.emplace_back("dev: must not be empty");
   checkRange("deadzone", deadzone, closedRange(0.0, 0.9), &errors);
   checkRange("autorepeat_rate_hz", autorepeat_rate_hz, closedRange(0.0, 1000.0), &errors);
+  checkRange("reconnect_silence_s", reconnect_silence_s, closedRange(0.0, 10.0), &errors);
   return errors;
 }
 
@@ -22,6 +23,7 @@ std::vector<std::string> loadJoystickNodeConfig(const YAML::Node& root, Joystick
   config.dev = top.text("dev", "/dev/input/js0");
   config.deadzone = top.number("deadzone", 0.05);
   config.autorepeat_rate_hz = top.number("autorepeat_rate_hz", 50.0);
+  config.reconnect_silence_s = top.number("reconnect_silence_s", 2.5);
   top.rejectUnknownKeys();
   return acceptIfValid(std::move(config), std::move(errors), out);
 }

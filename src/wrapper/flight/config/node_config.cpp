@@ -39,6 +39,7 @@ std::vector<std::string> NodeConfig::validate() const {
   checkRosName("node.emergency_service", emergency_service, &errors);
   checkRange("node.emergency_timeout_s", emergency_timeout_s, openClosedRange(0.0, 5.0), &errors);
   checkRosName("node.link_topic", link_topic, &errors);
+  checkRosName("node.link_ready_service", link_ready_service, &errors);
   checkRange("node.roll_trim_deg", trim.roll_deg, closedRange(-10.0, 10.0), &errors);
   checkRange("node.pitch_trim_deg", trim.pitch_deg, closedRange(-10.0, 10.0), &errors);
   checkRange("node.shutdown_zero_s", shutdown_zero_s, closedRange(0.1, 5.0), &errors);
@@ -88,6 +89,7 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out,
   }
   config.link_check = link_check == "cmd_vel_subscriber";
   config.link_topic = node.text("link_topic", "");
+  config.link_ready_service = node.text("link_ready_service", "");
   config.trim.roll_deg = node.number("roll_trim_deg");
   config.trim.pitch_deg = node.number("pitch_trim_deg");
   config.shutdown_zero_s = node.number("shutdown_zero_s");

@@ -17,14 +17,17 @@ struct JoystickNodeConfig {
   std::string dev;                  ///< The joystick device, not empty.
   double deadzone = 0.0;            ///< Share of full stick reported as 0, [0, 0.9].
   double autorepeat_rate_hz = 0.0;  ///< Repeat the last state this often, [0, 1000]; 0: never.
+  /// Silence after losing an open device before opening one again, [0, 10]; longer than the
+  /// rectifier's joystick timeout, so a replugged pad is a new gamepad there.
+  double reconnect_silence_s = 0.0;
 
   /// Every rule broken, as "key: rule".
   std::vector<std::string> validate() const;
 };
 
-/// Reads `dev`, `deadzone` and `autorepeat_rate_hz` (none of them flies the vehicle: each has a
-/// default, the one of the `joy` driver's) and validates them; every error as "key: rule", `out`
-/// set only when the list is empty.
+/// Reads `dev`, `deadzone`, `autorepeat_rate_hz` and `reconnect_silence_s` (none of them flies the
+/// vehicle: each has a default, the one of the `joy` driver's) and validates them; every error as
+/// "key: rule", `out` set only when the list is empty.
 std::vector<std::string> loadJoystickNodeConfig(const YAML::Node& root, JoystickNodeConfig* out,
                                                 KeyLog* log = nullptr);
 

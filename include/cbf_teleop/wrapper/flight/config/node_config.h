@@ -34,8 +34,11 @@ struct NodeConfig {
   double emergency_timeout_s = 0.0;  ///< (0, 5]
   bool link_check = true;            ///< Judge the link (FlightSupervisor policy (e)).
   std::string link_topic;            ///< Driver topic that must be fresh ("" = subscriber only).
-  double shutdown_zero_s = 0.0;      ///< Zero thrust published on the way out [s], [0.1, 5].
-  CmdVelTrim trim;  ///< node.roll_trim_deg, node.pitch_trim_deg, each in [-10, 10].
+  /// The driver's readiness probe ("" = none): called with an empty list once per link
+  /// session; the link counts only once it answered (LinkObservation::ready).
+  std::string link_ready_service;
+  double shutdown_zero_s = 0.0;  ///< Zero thrust published on the way out [s], [0.1, 5].
+  CmdVelTrim trim;               ///< node.roll_trim_deg, node.pitch_trim_deg, each in [-10, 10].
 
   /// Every rule the configuration breaks, as "key: rule" with the key's dotted path: the
   /// rectifier's (RectifierConfig::validate()), the supervisor's and the joystick mapping's
