@@ -5,14 +5,9 @@
 #include <cmath>
 
 #include "cbf_teleop/core/angles.h"
+#include "cbf_teleop/core/param_range.h"
 
 namespace cbf_teleop {
-namespace {
-
-bool finitePositive(double v) { return std::isfinite(v) && v > 0.0; }
-bool finiteNonNegative(double v) { return std::isfinite(v) && v >= 0.0; }
-
-}  // namespace
 
 double wrapToPi(double angle_rad) {
   if (!std::isfinite(angle_rad)) return angle_rad;
@@ -24,21 +19,17 @@ double wrapToPi(double angle_rad) {
 
 std::vector<std::string> YawHoldParams::validate() const {
   std::vector<std::string> errors;
-  if (!finitePositive(kp_per_s)) errors.emplace_back("kp_per_s: must be finite and > 0");
-  if (!finiteNonNegative(ki_per_s2)) errors.emplace_back("ki_per_s2: must be finite and >= 0");
-  if (!finiteNonNegative(kd)) errors.emplace_back("kd: must be finite and >= 0");
-  const bool max_ok = finitePositive(max_yaw_rate_radps);
-  if (!max_ok) errors.emplace_back("max_yaw_rate_dps: must be finite and > 0");
-  if (!finiteNonNegative(max_integral_radps)) {
-    errors.emplace_back("max_integral_dps: must be finite and >= 0");
-  } else if (max_ok && max_integral_radps > max_yaw_rate_radps) {
-    errors.emplace_back("max_integral_dps: must be <= max_yaw_rate_dps");
-  }
-  if (!finitePositive(stick_threshold_radps)) {
-    errors.emplace_back("stick_threshold_dps: must be finite and > 0");
-  }
-  if (!finitePositive(max_dt_s)) errors.emplace_back("max_dt_s: must be finite and > 0");
-  if (!std::isfinite(setpoint_rad)) errors.emplace_back("setpoint_deg: must be finite");
+  checkRange("kp_per_s", kp_per_s, above(0.0), &errors);
+  checkRange("ki_per_s2", ki_per_s2, atLeast(0.0), &errors);
+  checkRange("kd", kd, atLeast(0.0), &errors);
+  // The rates are kept in rad/s and set in deg/s: the rules show degrees.
+  const bool max_ok = checkRange("max_yaw_rate_dps", max_yaw_rate_radps, above(0.0), &errors);
+  const ParamRange integral = max_ok ? closedRange(0.0, max_yaw_rate_radps) : atLeast(0.0);
+  checkRange("max_integral_dps", max_integral_radps, integral.shownIn(kRadToDeg, "deg/s"), &errors,
+             max_ok ? "at most max_yaw_rate_dps" : "");
+  checkRange("stick_threshold_dps", stick_threshold_radps, above(0.0), &errors);
+  checkRange("max_dt_s", max_dt_s, above(0.0), &errors);
+  checkRange("setpoint_deg", setpoint_rad, ParamRange(), &errors);
   return errors;
 }
 

@@ -65,10 +65,18 @@ TEST(YawHoldParams, ZeroStructFailsValidStructPasses) {
   }
   YawHoldParams p = params();
   p.max_integral_radps = 2.0 * p.max_yaw_rate_radps;
-  EXPECT_FALSE(p.validate().empty());
+  ASSERT_EQ(p.validate().size(), 1u);
+  EXPECT_EQ(p.validate()[0].rfind("max_integral_dps: must be in [0, ", 0), 0u) << p.validate()[0];
+  EXPECT_NE(p.validate()[0].find(" deg/s] (at most max_yaw_rate_dps)"), std::string::npos)
+      << p.validate()[0];
   p = params();
   p.ki_per_s2 = -1.0;
-  EXPECT_FALSE(p.validate().empty());
+  ASSERT_EQ(p.validate().size(), 1u);
+  EXPECT_EQ(p.validate()[0], "ki_per_s2: must be at least 0");
+  p = params();
+  p.setpoint_rad = std::nan("");
+  ASSERT_EQ(p.validate().size(), 1u);
+  EXPECT_EQ(p.validate()[0], "setpoint_deg: must be a finite number");
 }
 
 // From ±170° to each setpoint the PID takes the short way (through ±180° where that is shorter),
