@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cbf_teleop/core/param_range.h"
+
 namespace cbf_teleop {
 namespace {
 
@@ -23,28 +25,17 @@ double rotorSlope(const ThrustMapParams& p, double pwm) {
 
 std::vector<std::string> ThrustMapParams::validate() const {
   std::vector<std::string> errors;
-  const bool c2_ok = std::isfinite(c2_n_per_pwm2);
-  const bool c1_ok = std::isfinite(c1_n_per_pwm);
-  const bool c0_ok = std::isfinite(c0_n);
-  if (!c2_ok) errors.emplace_back("c2_n_per_pwm2: must be finite");
-  if (!c1_ok) errors.emplace_back("c1_n_per_pwm: must be finite");
-  if (!c0_ok) errors.emplace_back("c0_n: must be finite");
-  if (num_rotors < 1) errors.emplace_back("num_rotors: must be at least 1");
-
-  const bool min_finite = std::isfinite(pwm_min);
-  const bool max_finite = std::isfinite(pwm_max);
-  if (!min_finite) {
-    errors.emplace_back("pwm_min: must be finite");
-  } else if (pwm_min < 0.0) {
-    errors.emplace_back("pwm_min: must be at least 0");
-  }
-  if (!max_finite) {
-    errors.emplace_back("pwm_max: must be finite");
-  } else if (pwm_max > kPwmUpperLimit) {
-    errors.emplace_back("pwm_max: must be at most 60000 (crazyflie_server's clamp)");
-  }
-  const bool range_ok = min_finite && max_finite && pwm_max > pwm_min;
-  if (min_finite && max_finite && !range_ok) {
+  const ParamRange finite;
+  const bool c2_ok = checkRange("c2_n_per_pwm2", c2_n_per_pwm2, finite, &errors);
+  const bool c1_ok = checkRange("c1_n_per_pwm", c1_n_per_pwm, finite, &errors);
+  const bool c0_ok = checkRange("c0_n", c0_n, finite, &errors);
+  checkRange("num_rotors", num_rotors, atLeast(1.0), &errors);
+  checkRange("pwm_min", pwm_min, atLeast(0.0), &errors);
+  checkRange("pwm_max", pwm_max, atMost(kPwmUpperLimit), &errors, "crazyflie_server's clamp");
+  // Judged whenever both ends are numbers, so one run lists a reversed range with the bounds.
+  const bool ends_finite = std::isfinite(pwm_min) && std::isfinite(pwm_max);
+  const bool range_ok = ends_finite && pwm_max > pwm_min;
+  if (ends_finite && !range_ok) {
     errors.emplace_back("pwm_max: must be greater than pwm_min");
   }
 

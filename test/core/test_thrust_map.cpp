@@ -150,13 +150,13 @@ TEST(ThrustMap, ValidateNamesTheKeyAndRule) {
 
   p = paperParams();
   p.c2_n_per_pwm2 = kNaN;
-  EXPECT_TRUE(contains(p.validate(), "c2_n_per_pwm2: must be finite"));
+  EXPECT_TRUE(contains(p.validate(), "c2_n_per_pwm2: must be a finite number"));
   p = paperParams();
   p.c1_n_per_pwm = kInf;
-  EXPECT_TRUE(contains(p.validate(), "c1_n_per_pwm: must be finite"));
+  EXPECT_TRUE(contains(p.validate(), "c1_n_per_pwm: must be a finite number"));
   p = paperParams();
   p.c0_n = -kInf;
-  EXPECT_TRUE(contains(p.validate(), "c0_n: must be finite"));
+  EXPECT_TRUE(contains(p.validate(), "c0_n: must be a finite number"));
   p = paperParams();
   p.num_rotors = 0;
   EXPECT_TRUE(contains(p.validate(), "num_rotors: must be at least 1"));
@@ -165,13 +165,13 @@ TEST(ThrustMap, ValidateNamesTheKeyAndRule) {
   EXPECT_TRUE(contains(p.validate(), "pwm_min: must be at least 0"));
   p = paperParams();
   p.pwm_min = kNaN;
-  EXPECT_TRUE(contains(p.validate(), "pwm_min: must be finite"));
+  EXPECT_TRUE(contains(p.validate(), "pwm_min: must be at least 0"));
   p = paperParams();
   p.pwm_max = 70000.0;
   EXPECT_TRUE(contains(p.validate(), "pwm_max: must be at most 60000 (crazyflie_server's clamp)"));
   p = paperParams();
   p.pwm_max = kInf;
-  EXPECT_TRUE(contains(p.validate(), "pwm_max: must be finite"));
+  EXPECT_TRUE(contains(p.validate(), "pwm_max: must be at most 60000 (crazyflie_server's clamp)"));
 
   // Decreasing somewhere in the range (concave, peak inside it).
   p = paperParams();
@@ -212,9 +212,9 @@ TEST(ThrustMap, ValidateReportsAllErrorsAtOnce) {
   p.pwm_min = -10.0;
   p.pwm_max = 70000.0;
   const std::vector<std::string> errors = p.validate();
-  EXPECT_TRUE(contains(errors, "c2_n_per_pwm2: must be finite"));
-  EXPECT_TRUE(contains(errors, "c1_n_per_pwm: must be finite"));
-  EXPECT_TRUE(contains(errors, "c0_n: must be finite"));
+  EXPECT_TRUE(contains(errors, "c2_n_per_pwm2: must be a finite number"));
+  EXPECT_TRUE(contains(errors, "c1_n_per_pwm: must be a finite number"));
+  EXPECT_TRUE(contains(errors, "c0_n: must be a finite number"));
   EXPECT_TRUE(contains(errors, "num_rotors: must be at least 1"));
   EXPECT_TRUE(contains(errors, "pwm_min: must be at least 0"));
   EXPECT_TRUE(contains(errors, "pwm_max: must be at most 60000 (crazyflie_server's clamp)"));
