@@ -22,7 +22,7 @@ std::vector<std::string> loadClosedLoopConfig(const std::string& config_dir,
   // The pilot's parameters, which sim.launch sets.
   // A script pilot's script is the caller's: load it as bang_bang (no script needed).
   pilot_tree["pilot"]["profile"] =
-      toString(profile == PilotProfile::kScript ? PilotProfile::kBangBang : profile);
+      toString(usesScript(profile) ? PilotProfile::kBangBang : profile);
   pilot_tree["pilot"]["seed"] = static_cast<long long>(seed);
   sim_tree["sim"]["seed"] = static_cast<long long>(seed);  // sim.launch's seed:= seeds both
 

@@ -6,12 +6,13 @@
 #include <string>
 #include <vector>
 
+#include "cbf_teleop/sim/falsifier.h"
 #include "cbf_teleop/sim/perturbation.h"
 #include "cbf_teleop/sim/stick_script.h"
 #include "cbf_teleop/wrapper/flight/config/yaml_reader.h"
 
-// The harness's values as YAML: the stick scripts and perturbations that falsify writes and
-// falsify --replay, envelope --scripts and pilot_node (profile script) read.
+// The harness's values as YAML: the stick scripts, mocap outages and perturbations that falsify
+// writes and falsify --replay, envelope --scripts and pilot_node (profile script) read.
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -22,6 +23,21 @@ std::vector<StickSegment> readStickScript(YamlReader& parent, const std::string&
 
 /// Writes `script` as such a list (every number to 17 significant digits: reads back exactly).
 void emitStickScript(const std::vector<StickSegment>& script, YAML::Emitter* out);
+
+/// Reads mocap outages, a list of maps {start_s, duration_s} under `key` (MocapOutage's fields
+/// and rules), reporting errors by key; none when the key is absent.
+std::vector<MocapOutage> readMocapOutages(YamlReader& parent, const std::string& key);
+
+/// Writes `outages` as such a list (every number to 17 significant digits: reads back exactly).
+void emitMocapOutages(const std::vector<MocapOutage>& outages, YAML::Emitter* out);
+
+/// Reads the attack of a `falsify --out` file from its `falsifier` map (mocap_outages, optional)
+/// and its `pilot` map (profile: script or wall_script; script), errors by key.
+FalsifierAttack readFalsifierAttack(YamlReader& falsifier, YamlReader& pilot);
+
+/// Writes the attack's `pilot` map (profile and script); its outages go in the falsifier map
+/// (emitMocapOutages()).
+void emitFalsifierPilot(const FalsifierAttack& attack, YAML::Emitter* out);
 
 /// Reads a Perturbation from a map of its field names (trim_rad and wind_mps2 as [x, y]); every
 /// field is required. Validates it.
