@@ -54,6 +54,13 @@ std::vector<std::string> NodeConfig::validate() const {
            << floor_m << " m), or the joystick-lost landing disarms in the air";
       errors.push_back(rule.str());
     }
+    const double max_gap_s = rectifier.estimator.max_gap_s;
+    if (std::isfinite(supervisor.pose_timeout_s) && std::isfinite(max_gap_s) &&
+        supervisor.pose_timeout_s > max_gap_s) {
+      errors.emplace_back(
+          "supervisor.pose_timeout_s: must not exceed estimator.max_gap_s, or the estimator "
+          "restarts its velocity while the node still coasts");
+    }
     if (rate_valid) {
       appendPrefixed(rectifier.poles_from_scenario ? "scenario." : "rectifier.",
                      checkPolesForRate(rectifier.poles, rate_hz), &errors);
@@ -98,9 +105,17 @@ std::vector<std::string> loadNodeConfig(const YAML::Node& root, NodeConfig* out,
   YamlReader sup = top.child("supervisor");
   SupervisorParams& p = config.supervisor;
   p.pose_timeout_s = sup.number("pose_timeout_s");
+  p.coast_max_tilt_rad = sup.number("coast_max_tilt_deg") * kDegToRad;
   p.joy_timeout_s = sup.number("joy_timeout_s");
   p.descent_thrust_fraction = sup.number("descent_thrust_fraction");
   p.descent_duration_s = sup.number("descent_duration_s");
+  p.landing_speed_mps = sup.number("landing_speed_mps");
+  p.landing_speed_ramp_mps2 = sup.number("landing_speed_ramp_mps2");
+  p.landing_max_speed_mps = sup.number("landing_max_speed_mps");
+  p.landing_velocity_gain_per_s = sup.number("landing_velocity_gain_per_s");
+  p.landing_max_tilt_rad = sup.number("landing_max_tilt_deg") * kDegToRad;
+  p.touchdown_wait_s = sup.number("touchdown_wait_s");
+  p.learning_time_constant_s = sup.number("learning_time_constant_s");
   p.joy_lost_hold_s = sup.number("joy_lost_hold_s");
   p.descent_speed_mps = sup.number("descent_speed_mps");
   p.landed_height_m = sup.number("landed_height_m");

@@ -165,7 +165,11 @@ std::vector<std::string> readRectifierConfig(const YAML::Node& root, RectifierCo
       est.number("vertical_acceleration_noise_mps2", 0.0);
   config.estimator.max_speed_mps = est.number("max_speed_mps");
   config.estimator.jump_margin_m = est.number("jump_margin_m");
+  config.estimator.max_rotation_rate_radps = est.number("max_rotation_rate_dps") * kDegToRad;
+  config.estimator.rotation_jump_margin_rad = est.number("rotation_jump_margin_deg") * kDegToRad;
   config.estimator.max_gap_s = est.number("max_gap_s");
+  config.estimator.coast_after_s = est.number("coast_after_s");
+  config.estimator.coast_acceleration_error_mps2 = est.number("coast_acceleration_error_mps2");
   config.estimator.max_stamp_lead_s = est.number("max_stamp_lead_s");
   config.estimator.tilt_acceleration = est.boolean("tilt_acceleration", false);
   config.latency_compensation_s = est.number("latency_compensation_s");

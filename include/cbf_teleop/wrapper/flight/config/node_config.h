@@ -43,8 +43,8 @@ struct NodeConfig {
   /// Every rule the configuration breaks, as "key: rule" with the key's dotted path: the
   /// rectifier's (RectifierConfig::validate()), the supervisor's and the joystick mapping's
   /// own, the node's settings above, and the rules across files, once the rectifier's part
-  /// holds: the joystick-lost landing disarms below the scenario's lowest floor, and the
-  /// poles are slow enough for rate_hz.
+  /// holds: the joystick-lost landing disarms below the scenario's lowest floor, the pose
+  /// timeout is within the estimator's max_gap_s, and the poles are slow enough for rate_hz.
   std::vector<std::string> validate() const;
 };
 
