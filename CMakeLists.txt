@@ -14,7 +14,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 add_compile_options(-Wall -Wextra -Wpedantic)
 
-# Sanitizer and fuzzing builds (scripts/ci/test_sanitized.sh; README, "Sanitizers and fuzzers").
+# Sanitizer and fuzzing builds (scripts/ci/test_sanitized.sh; doc/testing.md, "Sanitizers and fuzzers").
 # Both are off by default and change every target of this directory.
 option(CBF_TELEOP_SANITIZE "Build everything with AddressSanitizer and UBSan (-O1 -g)" OFF)
 option(CBF_TELEOP_FUZZ "Also build the libFuzzer targets of test/fuzz (clang only)" OFF)
@@ -186,17 +186,18 @@ set_target_properties(${CBF_TELEOP_CORE_LIBRARIES} PROPERTIES
   LIBRARY_OUTPUT_DIRECTORY ${CATKIN_DEVEL_PREFIX}/${CATKIN_PACKAGE_LIB_DESTINATION})
 
 # Three ROS wrapper libraries, as the ROS-free ones: each on the one before it and never the other
-# way (scripts/test.sh checks the #includes and what rectifier_node links):
-#  * cbf_teleop_wrapper_flight (src/wrapper/flight): what the flight nodes need: the node's
-#    configuration, message conversions, the rectifier node, markers, the joystick reader, the
-#    gamepad's force feedback, the training log's configuration (the log itself is the ROS-free
-#    cbf_teleop_training, on the analysis);
-#  * cbf_teleop_wrapper_sim (src/wrapper/sim): the simulator and pilot nodes and the closed-loop
-#    tools' configuration, on the harness (cbf_teleop_sim);
+# way (scripts/test.sh checks the #includes and what rectifier_node links). Their sources are every
+# .cpp under the folder, config/ included:
+#  * cbf_teleop_wrapper_flight (src/wrapper/flight): what the flight nodes need: message
+#    conversions, the rectifier node, markers, the joystick reader, the gamepad's force feedback,
+#    and in config/ the reading of YAML and ROS parameters and the flight node's configuration,
+#    the training log's included (the log itself is the ROS-free cbf_teleop_training);
+#  * cbf_teleop_wrapper_sim (src/wrapper/sim): the simulator and pilot nodes, and in config/ their
+#    configuration and the closed-loop tools', on the harness (cbf_teleop_sim);
 #  * cbf_teleop_wrapper_replay (src/wrapper/replay): the offline replay of a bag and vehicle
 #    identification from one, on the analysis.
 function(cbf_teleop_add_wrapper_library name folder)
-  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/wrapper/${folder}/*.cpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/wrapper/${folder}/*.cpp)
   add_library(${name} ${sources})
   target_include_directories(${name} PUBLIC include ${catkin_INCLUDE_DIRS})
   target_link_libraries(${name} ${ARGN})

@@ -1,9 +1,8 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 // joystick_node: a gamepad through the Linux joystick API → sensor_msgs/Joy "joy", for machines
-// without the `joy` package. Same axis conventions as `joy`. Parameters (private):
-//   dev (string, /dev/input/js0), deadzone (0.05), autorepeat_rate_hz (50; the rectifier needs
-//   >= 20 because it treats a silent gamepad as lost), reconnect_silence_s (2.5), dev_ff
-//   (string, "": the pad's own event device; "none": no rumble), rumble_max_rate_hz (20).
+// without the `joy` package. Same axis conventions as `joy`. Parameters (private): dev, deadzone,
+// autorepeat_rate_hz, reconnect_silence_s, dev_ff, rumble_max_rate_hz (JoystickNodeConfig,
+// doc/parameters.md; the rectifier needs >= 20 Hz because it treats a silent gamepad as lost).
 // Rumble: sensor_msgs/JoyFeedbackArray on joy/set_feedback, as the `joy` driver reads it (id 0
 // the strong motor, others the weak), played as FF_RUMBLE for 1 s from each message, so a cue
 // whose sender stops fades out by itself.
@@ -25,6 +24,8 @@
 #include <cstring>
 #include <string>
 
+#include "cbf_teleop/wrapper/flight/config/joystick_node_config.h"
+#include "cbf_teleop/wrapper/flight/config/ros_params.h"
 #include "cbf_teleop/wrapper/flight/force_feedback.h"
 #include "cbf_teleop/wrapper/flight/joystick_reader.h"
 
@@ -39,36 +40,24 @@ int main(int argc, char** argv) {
   ros::init(argc, argv, "joystick_node");
   ros::NodeHandle nh;
   ros::NodeHandle pnh("~");
-  std::string dev;
-  double deadzone = 0.05, autorepeat_hz = 50.0, reconnect_silence_s = 2.5;
-  pnh.param<std::string>("dev", dev, "/dev/input/js0");
-  pnh.param("deadzone", deadzone, 0.05);
-  pnh.param("autorepeat_rate_hz", autorepeat_hz, 50.0);
-  pnh.param("reconnect_silence_s", reconnect_silence_s, 2.5);
-  if (!(deadzone >= 0.0 && deadzone <= 0.9) || !(autorepeat_hz >= 0.0 && autorepeat_hz <= 1000) ||
-      !(reconnect_silence_s >= 0.0 && reconnect_silence_s <= 10.0)) {
-    ROS_FATAL(
-        "joystick_node: deadzone must be in [0, 0.9], autorepeat_rate_hz in [0, 1000] and "
-        "reconnect_silence_s in [0, 10]");
+  cbf_teleop::wrapper::JoystickNodeConfig config;
+  if (!cbf_teleop::wrapper::loadOrReport(pnh, "joystick_node",
+                                         cbf_teleop::wrapper::loadJoystickNodeConfig, &config)) {
     return 1;
   }
+  const std::string& dev = config.dev;
+  const double deadzone = config.deadzone, autorepeat_hz = config.autorepeat_rate_hz;
+  const double reconnect_silence_s = config.reconnect_silence_s;
+  const std::string& dev_ff = config.dev_ff;
   if (autorepeat_hz < 20.0) {
     ROS_WARN(
         "joystick_node: autorepeat_rate_hz %.1f < 20: rectifier_node will see the gamepad "
         "as lost while the sticks are still",
         autorepeat_hz);
   }
-  std::string dev_ff;
-  double rumble_rate_hz = 20.0;
-  pnh.param<std::string>("dev_ff", dev_ff, "");
-  pnh.param("rumble_max_rate_hz", rumble_rate_hz, 20.0);
-  if (!(rumble_rate_hz > 0.0 && rumble_rate_hz <= 100.0)) {
-    ROS_FATAL("joystick_node: rumble_max_rate_hz must be in (0, 100]");
-    return 1;
-  }
   ros::Publisher pub = nh.advertise<sensor_msgs::Joy>("joy", 1);
   cbf_teleop::wrapper::ForceFeedback feedback;
-  cbf_teleop::wrapper::RumbleThrottle throttle(rumble_rate_hz);
+  cbf_teleop::wrapper::RumbleThrottle throttle(config.rumble_max_rate_hz);
   cbf_teleop::wrapper::RumbleLevels rumble;
   // The callback only stores; the loop applies (never more often than the throttle allows).
   ros::Subscriber feedback_sub = nh.subscribe<sensor_msgs::JoyFeedbackArray>(

@@ -7,8 +7,9 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/wrapper/flight/config.h"
-#include "cbf_teleop/wrapper/flight/training_config.h"
+#include "cbf_teleop/wrapper/flight/config/node_config.h"
+#include "cbf_teleop/wrapper/flight/config/training_config.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -17,15 +18,12 @@ namespace {
 const std::string kSource = CBF_TELEOP_SOURCE_DIR;
 
 YAML::Node shipped(bool with_training) {
-  YAML::Node merged(YAML::NodeType::Map);
-  for (const char* f : {"crazyflie2.yaml", "rectifier.yaml", "joystick/xbox360.yaml",
-                        "scenarios/box.yaml", "training.yaml"}) {
-    if (!with_training && std::string(f) == "training.yaml") continue;
-    YAML::Node node;
-    std::string error;
-    EXPECT_TRUE(loadYamlFile(kSource + "/config/" + f, &node, &error)) << error;
-    merged = mergeYaml(merged, node);
-  }
+  std::vector<std::string> files = rectifierNodeFiles("box");
+  if (!with_training) files.pop_back();  // training.yaml, loaded last
+  EXPECT_EQ(rectifierNodeFiles("box").back(), "training.yaml");
+  YAML::Node merged;
+  const std::vector<std::string> errors = mergeYamlFiles(kSource + "/config", files, &merged);
+  EXPECT_TRUE(errors.empty()) << errors.front();
   return merged;
 }
 

@@ -34,7 +34,8 @@
 #include "cbf_teleop/sim/pilot.h"
 #include "cbf_teleop/sim/quadrotor_sim.h"
 #include "cbf_teleop/wrapper/flight/atomic_file_writer.h"
-#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/config/node_config.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
 #include "cbf_teleop/wrapper/flight/conversions.h"
 #include "cbf_teleop/wrapper/replay/bag_replay.h"
 #include "cbf_teleop/wrapper/replay/replay_bag.h"
@@ -49,8 +50,9 @@ std::string source(const std::string& relative) {
 }
 
 std::vector<std::string> boxFiles() {
-  return {source("config/crazyflie2.yaml"), source("config/rectifier.yaml"),
-          source("config/joystick/xbox360.yaml"), source("config/scenarios/box.yaml")};
+  std::vector<std::string> paths;
+  for (const std::string& f : rectifierNodeFiles("box")) paths.push_back(source("config/" + f));
+  return paths;
 }
 
 YAML::Node mergedTree(const std::vector<std::string>& files) {

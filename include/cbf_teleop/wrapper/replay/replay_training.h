@@ -7,7 +7,7 @@
 #include "cbf_teleop/analysis/flight_analysis.h"
 #include "cbf_teleop/training/training_log.h"
 #include "cbf_teleop/training/training_recorder.h"
-#include "cbf_teleop/wrapper/flight/training_config.h"
+#include "cbf_teleop/wrapper/flight/config/training_config.h"
 #include "cbf_teleop/wrapper/replay/bag_replay.h"
 
 namespace cbf_teleop {

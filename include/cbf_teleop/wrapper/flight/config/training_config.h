@@ -8,7 +8,7 @@
 #include "cbf_teleop/training/rumble_cue.h"
 #include "cbf_teleop/training/training_log.h"
 #include "cbf_teleop/training/training_recorder.h"
-#include "cbf_teleop/wrapper/flight/yaml_reader.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_reader.h"
 
 namespace cbf_teleop {
 namespace wrapper {

@@ -1,5 +1,5 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-#include "cbf_teleop/wrapper/flight/training_config.h"
+#include "cbf_teleop/wrapper/flight/config/training_config.h"
 
 #include <yaml-cpp/yaml.h>
 
