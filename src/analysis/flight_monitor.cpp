@@ -18,7 +18,7 @@ FlightMonitor::FlightMonitor(const std::vector<NamedBarrier>& barriers) : barrie
   }
 }
 
-void FlightMonitor::addTruth(double t_s, const Eigen::Vector3d& position_m) {
+void FlightMonitor::addTruth(double t_s, const Eigen::Vector3d& position_m, bool landing) {
   if (has_time_ && t_s > t_last_s_ && position_m.z() > kAirborneHeight_m) {
     summary_.airborne_s += t_s - t_last_s_;
   }
@@ -31,7 +31,9 @@ void FlightMonitor::addTruth(double t_s, const Eigen::Vector3d& position_m) {
   nearest_h_m_ = 1e9;
   for (std::size_t i = 0; i < barriers_.size(); ++i) {
     if (barriers_[i].barrier.shape == BarrierShape::kHorizontalSpeed) continue;
-    const double h = evaluateBarrier(barriers_[i].barrier, position_m).h;
+    const BarrierValue value = evaluateBarrier(barriers_[i].barrier, position_m);
+    if (landing && value.gradient.z() > 0.0) continue;
+    const double h = value.h;
     nearest_h_m_ = std::min(nearest_h_m_, h);
     BarrierRecord& r = summary_.barriers[i];
     if (!r.engaged && h >= 0.0) r.engaged = true;

@@ -30,6 +30,7 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
   std::vector<InFlight> radio(
       static_cast<std::size_t>(std::ceil(config.radio_latency_s * config.control_rate_hz)) + 2);
   std::size_t radio_head = 0, radio_count = 0;
+  bool failsafe_landing = false;  // from a failsafe descent to the next arming
   for (long k = 0; k <= steps; ++k) {
     const double t = static_cast<double>(k) * dt;
     while (radio_count > 0 && radio[radio_head].arrival_s <= t + 1e-9) {
@@ -65,7 +66,15 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
       sim.setCommand(decision.command, t);
     }
 
-    monitor.addTruth(t, truth.position_m);
+    // A failsafe descent lands the vehicle on purpose, through the set's floor: from its start
+    // until the next arming the floors are not judged (FlightMonitor::addTruth()).
+    if (decision.mode == FlightMode::kArmed) {
+      failsafe_landing = false;
+    } else if (decision.mode == FlightMode::kFailsafe &&
+               decision.phase == FailsafePhase::kDescent) {
+      failsafe_landing = true;
+    }
+    monitor.addTruth(t, truth.position_m, failsafe_landing);
     if (step.rectified && decision.mode == FlightMode::kArmed) {
       monitor.addRectifierStep(
           step.result->overridden, step.result->qp.status == QpStatus::kRelaxed,

@@ -66,5 +66,20 @@ TEST(FlightMonitor, AVehicleFarFromEveryWallFallsInTheLastBin) {
   EXPECT_EQ(m.summary().overrides_by_distance.back().overridden, 1);
 }
 
+// GIVEN a vehicle inside the box, then a failsafe landing that descends through the floor to the
+// ground and drifts 3 cm past x_max on the way THEN the floor is not judged while landing, the
+// wall is, and before the landing the floor is judged as always.
+TEST(FlightMonitor, ALandingIsNotAnExitThroughTheFloorButStillOneThroughAWall) {
+  FlightMonitor m(test::scenarioBarriers("box", false));  // x, y in [-1, 1], z in [0.6, 1].
+  m.addTruth(0.0, Eigen::Vector3d(0.5, 0.0, 0.8));
+  m.addTruth(0.1, Eigen::Vector3d(0.9, 0.0, 0.58));  // 2 cm below the floor, flying
+  EXPECT_NEAR(m.summary().deepest_violation_m, 0.02, 1e-9);
+  EXPECT_EQ(m.summary().deepest_barrier, "box/z_min");
+  m.addTruth(0.2, Eigen::Vector3d(1.03, 0.0, 0.3), true);
+  m.addTruth(0.3, Eigen::Vector3d(1.01, 0.0, 0.0), true);  // on the ground
+  EXPECT_NEAR(m.summary().deepest_violation_m, 0.03, 1e-9);
+  EXPECT_EQ(m.summary().deepest_barrier, "box/x_max");
+}
+
 }  // namespace
 }  // namespace cbf_teleop

@@ -81,7 +81,12 @@ class FlightMonitor {
   /// The true position at t_s [s]; position-only barriers are evaluated (the speed limit,
   /// which is not a position barrier, is skipped). The smallest of them is the distance the
   /// following rectifier steps are binned by.
-  void addTruth(double t_s, const Eigen::Vector3d& position_m);
+  ///
+  /// `landing`: the supervisor is putting the vehicle down on purpose (a failsafe descent, and
+  /// DISARMED on the ground after one). A landing has to pass whatever lies below the vehicle,
+  /// so a barrier that descending lowers (∂h/∂z > 0 where the vehicle is: the set's floor, the
+  /// lower half of a tube) is not judged then; every other barrier is.
+  void addTruth(double t_s, const Eigen::Vector3d& position_m, bool landing = false);
   /// One rectifier step: whether it changed the pilot's command, whether it relaxed the QP,
   /// ‖û − u‖ [m/s²] (the change of the pilot's acceleration, eq. (8) → eq. (11)) and the
   /// running expertise.
