@@ -191,7 +191,7 @@ foreach(src ${CBF_TELEOP_EXECUTABLES})
   install(TARGETS ${name} RUNTIME DESTINATION ${CATKIN_PACKAGE_BIN_DESTINATION})
 endforeach()
 # The closed-loop tools read the package's configuration files from here unless told otherwise.
-foreach(tool falsify envelope)
+foreach(tool falsify envelope error_budget)
   target_compile_definitions(${tool} PRIVATE CBF_TELEOP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 endforeach()
 

@@ -85,6 +85,7 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
       s.pilot = &out;
       s.decision = &decision;
       s.result = step.result;
+      s.estimate = &step.state;
       on_step(s);
     }
   }

@@ -46,6 +46,7 @@ struct ClosedLoopStep {
   const PilotOutput* pilot = nullptr;
   const SupervisorDecision* decision = nullptr;
   const RectifierResult* result = nullptr;  ///< Null when the rectifier did not run.
+  const VehicleState* estimate = nullptr;   ///< What the supervisor and rectifier were given.
 };
 
 /// Flies it. Mocap poses are stamped with their delivery time (as vrpn_client_ros does by

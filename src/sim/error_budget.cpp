@@ -1,0 +1,311 @@
+// Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
+#include "cbf_teleop/sim/error_budget.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cbf_teleop/core/attitude_map.h"
+
+namespace cbf_teleop {
+namespace {
+
+/// One control step as recorded during the flight.
+struct Sample {
+  double t_s = 0.0;
+  bool rectified = false;  ///< ARMED and the rectifier ran.
+  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
+  double yaw_true_rad = 0.0;
+  Eigen::Vector3d trim = Eigen::Vector3d::Zero();      ///< R(b − e₃)F/m.
+  Eigen::Vector3d wind = Eigen::Vector3d::Zero();      ///< (F_wind + F_drag)/m.
+  Eigen::Vector3d thrust = Eigen::Vector3d::Zero();    ///< A1 − A2.
+  Eigen::Vector3d a2 = Eigen::Vector3d::Zero();        ///< A2.
+  Eigen::Vector3d a_sample = Eigen::Vector3d::Zero();  ///< a_true at t.
+  // What the rectifier had and predicted.
+  Eigen::Vector3d velocity_estimate_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d velocity_predicted_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d disturbance_mps2 = Eigen::Vector3d::Zero();
+  double horizon_xy_s = 0.0;
+  double horizon_z_s = 0.0;
+  double yaw_used_rad = 0.0;  ///< The yaw the command was mapped with.
+  CrazyflieCommand sent;      ///< What went to the radio at t.
+  std::vector<bool> active;   ///< Per barrier: its row in the active set.
+};
+
+/// a = R(φ, θ, ψ)·e₃·F/m_c − g·e₃ of a command under the configured thrust map and mass.
+Eigen::Vector3d commandAcceleration(const CrazyflieCommand& c, double yaw_rad,
+                                    const RectifierParams& model) {
+  const double f_per_m =
+      pwmToThrust(model.thrust_map, c.thrust_pwm) / model.acceleration_map.mass_kg;
+  return rotationZxy(c.roll_rad, c.pitch_rad, yaw_rad).col(2) * f_per_m -
+         kGravity_mps2 * Eigen::Vector3d::UnitZ();
+}
+
+/// Index of the last sample sent at or before t_s, or −1.
+int sentBy(const std::vector<Sample>& s, double t_s) {
+  const auto it = std::upper_bound(s.begin(), s.end(), t_s + 1e-9,
+                                   [](double t, const Sample& x) { return t < x.t_s; });
+  return static_cast<int>(it - s.begin()) - 1;
+}
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  const std::size_t k = static_cast<std::size_t>(std::floor(q * (v.size() - 1)));
+  std::nth_element(v.begin(), v.begin() + k, v.end());
+  return v[k];
+}
+
+}  // namespace
+
+const char* budgetSourceName(BudgetSource source) {
+  switch (source) {
+    case BudgetSource::kTrim:
+      return "trim";
+    case BudgetSource::kWind:
+      return "wind";
+    case BudgetSource::kThrustMass:
+      return "thrust/mass";
+    case BudgetSource::kLag:
+      return "lag";
+    case BudgetSource::kYaw:
+      return "yaw";
+    case BudgetSource::kLatency:
+      return "latency";
+    case BudgetSource::kEstimate:
+      return "estimate";
+    case BudgetSource::kModel:
+      return "model";
+    case BudgetSource::kObserver:
+      return "observer";
+  }
+  return "?";
+}
+
+BudgetStats budgetStats(const std::vector<BudgetStep>& steps, const std::vector<int>& which) {
+  BudgetStats s;
+  s.steps = static_cast<int>(which.size());
+  if (which.empty()) return s;
+  for (int c = 0; c <= kBudgetSources; ++c) {
+    std::vector<double> values;
+    values.reserve(which.size());
+    for (int i : which) {
+      values.push_back(c < kBudgetSources ? steps[i].source_mps2[c] : steps[i].total_mps2);
+    }
+    double sum = 0.0, sum2 = 0.0;
+    for (double v : values) {
+      sum += v;
+      sum2 += v * v;
+    }
+    s.mean[c] = sum / values.size();
+    s.rms[c] = std::sqrt(sum2 / values.size());
+    s.p95[c] = percentile(values, 0.95);
+  }
+  return s;
+}
+
+FlightBudget measureFlightBudget(const ClosedLoopConfig& config, double near_m) {
+  FlightBudget out;
+  const RectifierParams& model = config.rectifier;
+  const QuadrotorSimParams& sim = config.sim;
+  const int num_barriers = static_cast<int>(config.barriers.size());
+  for (const NamedBarrier& b : config.barriers) out.barrier_names.push_back(b.name);
+  const Eigen::Vector3d thrust_axis =
+      rotationZxy(sim.thrust_axis_tilt_rad.x(), sim.thrust_axis_tilt_rad.y(), 0.0).col(2);
+
+  std::vector<Sample> samples;
+  samples.reserve(static_cast<std::size_t>(config.duration_s * config.control_rate_hz) + 2);
+  out.summary = runClosedLoop(config, [&](const ClosedLoopStep& step) {
+    const QuadrotorState& x = *step.truth;
+    Sample s;
+    s.t_s = step.t_s;
+    s.rectified = step.result != nullptr && step.decision->mode == FlightMode::kArmed;
+    s.position_m = x.position_m;
+    s.velocity_mps = x.velocity_mps;
+    const Eigen::Matrix3d r = x.orientation.toRotationMatrix();
+    s.yaw_true_rad = eulerZxyFromRotation(r).z();
+    double f = 0.0;  // summed like f_model below, so that equal maps give equal thrusts
+    for (int i = 0; i < 4; ++i) f += x.motor_thrust_n[i];
+    const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
+    s.trim = r * (thrust_axis - e3) * f / sim.mass_kg;
+    const Eigen::Vector3d drag =
+        -r * sim.body_linear_drag_n_per_mps.cwiseProduct(r.transpose() * x.velocity_mps);
+    s.wind = (x.wind_force_n + drag) / sim.mass_kg;
+    // The thrust the configured map gives each rotor's PWM, with the rotor's true lag.
+    double f_model = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      const double pwm = x.motor_pwm[i];
+      const double truth = pwmToThrust(sim.thrust_map, pwm) / sim.thrust_map.num_rotors;
+      const double configured = pwmToThrust(model.thrust_map, pwm) / model.thrust_map.num_rotors;
+      f_model += truth > 0.0 ? x.motor_thrust_n[i] * (configured / truth) : 0.0;
+    }
+    const Eigen::Vector3d a1 = r.col(2) * f / sim.mass_kg - kGravity_mps2 * e3;
+    s.a2 = r.col(2) * f_model / model.acceleration_map.mass_kg - kGravity_mps2 * e3;
+    s.thrust = a1 - s.a2;
+    s.a_sample = s.trim + s.wind + a1;
+    s.sent = step.decision->command;
+    if (step.estimate != nullptr) {
+      s.velocity_estimate_mps = step.estimate->velocity_mps;
+      s.yaw_used_rad = step.estimate->yaw_rad;
+    }
+    if (s.rectified) {
+      const RectifierResult& res = *step.result;
+      s.velocity_predicted_mps = res.predicted_velocity_mps;
+      s.disturbance_mps2 = res.disturbance_mps2;
+      s.horizon_xy_s = res.prediction_horizon_xy_s;
+      s.horizon_z_s = res.prediction_horizon_z_s;
+      s.active.resize(num_barriers);
+      for (int i = 0; i < num_barriers; ++i) s.active[i] = res.barriers[i].active;
+    }
+    samples.push_back(std::move(s));
+  });
+  const int n = static_cast<int>(samples.size());
+  if (n < 2) return out;
+
+  // The first armed step: commands before it are not the rectifier's.
+  double armed_since = std::numeric_limits<double>::infinity();
+  std::vector<double> armed_from(n, armed_since);
+  for (int k = 0; k < n; ++k) {
+    if (!samples[k].rectified) {
+      armed_since = std::numeric_limits<double>::infinity();
+    } else if (!std::isfinite(armed_since)) {
+      armed_since = samples[k].t_s;
+    }
+    armed_from[k] = armed_since;
+  }
+
+  const BrakingModelParams& bp = model.braking;
+  const double radio_true = config.radio_latency_s;
+  const double delay_cfg[3] = {bp.horizontalDelayS(), bp.horizontalDelayS(), bp.verticalDelayS()};
+  const double delay_true[3] = {radio_true + bp.attitude_time_constant_s,
+                                radio_true + bp.attitude_time_constant_s,
+                                radio_true + bp.motor_time_constant_s};
+  const double max_delay = std::max({delay_cfg[0], delay_cfg[2], delay_true[0], delay_true[2]});
+
+  // Per step: the links A2 − A3 (with the step's mean acceleration), A3 − A4, A4 − A5, and A5.
+  std::vector<Eigen::Vector3d> lag(n), yaw(n), latency(n), a5(n), a_mean(n);
+  std::vector<bool> lookups_armed(n, false);
+  for (int k = 0; k + 1 < n; ++k) {
+    const Sample& s = samples[k];
+    const double dt = samples[k + 1].t_s - s.t_s;
+    a_mean[k] = (samples[k + 1].velocity_mps - s.velocity_mps) / dt;
+    lookups_armed[k] = s.rectified && s.t_s - max_delay >= armed_from[k];
+    Eigen::Vector3d a3, a4, a5v;
+    for (int axis = 0; axis < 3; ++axis) {
+      const int i_true = sentBy(samples, s.t_s - delay_true[axis]);
+      const int i_cfg = sentBy(samples, s.t_s - delay_cfg[axis]);
+      if (i_true < 0 || i_cfg < 0) {
+        lookups_armed[k] = false;
+        continue;
+      }
+      const Sample& c_true = samples[i_true];
+      const Sample& c_cfg = samples[i_cfg];
+      a3[axis] = commandAcceleration(c_true.sent, s.yaw_true_rad, model)[axis];
+      a4[axis] = commandAcceleration(c_true.sent, c_true.yaw_used_rad, model)[axis];
+      a5v[axis] = commandAcceleration(c_cfg.sent, c_cfg.yaw_used_rad, model)[axis];
+    }
+    lag[k] = a_mean[k] - s.a_sample + s.a2 - a3;
+    yaw[k] = a3 - a4;
+    latency[k] = a4 - a5v;
+    a5[k] = a5v;
+  }
+
+  std::vector<bool> engaged(num_barriers, false);
+  std::vector<int> near_steps;
+  for (int k = 0; k + 1 < n; ++k) {
+    const Sample& s = samples[k];
+    // Barrier nearest to the true position (position barriers, once satisfied).
+    int nearest = -1;
+    double nearest_h = std::numeric_limits<double>::infinity();
+    Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
+    for (int i = 0; i < num_barriers; ++i) {
+      const Barrier& b = config.barriers[i].barrier;
+      if (b.shape == BarrierShape::kHorizontalSpeed) continue;
+      const BarrierValue v = evaluateBarrier(b, s.position_m);
+      if (v.h >= 0.0) engaged[i] = true;
+      if (engaged[i] && v.h < nearest_h) {
+        nearest = i;
+        nearest_h = v.h;
+        gradient = v.gradient;
+      }
+    }
+    if (nearest < 0 || !lookups_armed[k] || gradient.norm() < 1e-9) continue;
+    const double horizon[3] = {s.horizon_xy_s, s.horizon_xy_s, s.horizon_z_s};
+    if (!(horizon[0] > 0.0) || !(horizon[2] > 0.0)) continue;
+    // Integrate each link over [t, t + H] per axis, piecewise constant per control step.
+    Eigen::Matrix<double, 3, kBudgetSources> parts =
+        Eigen::Matrix<double, 3, kBudgetSources>::Zero();
+    Eigen::Vector3d total = Eigen::Vector3d::Zero();
+    bool complete = true;
+    for (int axis = 0; axis < 3 && complete; ++axis) {
+      const double h = horizon[axis];
+      const double end = s.t_s + h;
+      double integral_a5 = 0.0, v_end = s.velocity_mps[axis];
+      int j = k;
+      for (; j + 1 < n && samples[j].t_s < end - 1e-12; ++j) {
+        const double w = std::min(samples[j + 1].t_s, end) - samples[j].t_s;
+        if (!lookups_armed[j]) complete = false;
+        const Sample& q = samples[j];
+        parts(axis, static_cast<int>(BudgetSource::kTrim)) += w * q.trim[axis];
+        parts(axis, static_cast<int>(BudgetSource::kWind)) += w * q.wind[axis];
+        parts(axis, static_cast<int>(BudgetSource::kThrustMass)) += w * q.thrust[axis];
+        parts(axis, static_cast<int>(BudgetSource::kLag)) += w * lag[j][axis];
+        parts(axis, static_cast<int>(BudgetSource::kYaw)) += w * yaw[j][axis];
+        parts(axis, static_cast<int>(BudgetSource::kLatency)) += w * latency[j][axis];
+        integral_a5 += w * a5[j][axis];
+        v_end += w * a_mean[j][axis];
+      }
+      if (samples[j].t_s < end - 1e-9) complete = false;  // the flight ended first
+      const double v_pred = s.velocity_predicted_mps[axis];
+      const double v_hat = s.velocity_estimate_mps[axis];
+      parts(axis, static_cast<int>(BudgetSource::kEstimate)) = s.velocity_mps[axis] - v_hat;
+      const double observer = -s.disturbance_mps2[axis] * h;
+      parts(axis, static_cast<int>(BudgetSource::kObserver)) = observer;
+      parts(axis, static_cast<int>(BudgetSource::kModel)) =
+          integral_a5 - (v_pred - v_hat) - observer;
+      parts.row(axis) /= h;
+      total[axis] = (v_end - v_pred) / h;
+    }
+    if (!complete) continue;
+    const Eigen::Vector3d outward = -gradient.normalized();
+    BudgetStep b;
+    b.t_s = s.t_s;
+    b.barrier = nearest;
+    b.h_m = nearest_h;
+    b.horizon_s = std::fabs(outward.z()) > std::sqrt(0.5) ? horizon[2] : horizon[0];
+    b.row_active = !s.active.empty() && s.active[nearest];
+    b.total_mps2 = outward.dot(total);
+    for (int c = 0; c < kBudgetSources; ++c) b.source_mps2[c] = outward.dot(parts.col(c));
+    if (nearest_h < near_m) near_steps.push_back(static_cast<int>(out.steps.size()));
+    out.steps.push_back(b);
+  }
+  out.near = budgetStats(out.steps, near_steps);
+
+  // The deepest exit on ground truth, as FlightMonitor saw it.
+  for (int i = 0; i < num_barriers; ++i) {
+    if (out.barrier_names[i] == out.summary.deepest_barrier) out.deepest_barrier = i;
+  }
+  if (out.deepest_barrier >= 0) {
+    const BarrierRecord& r = out.summary.barriers[out.deepest_barrier];
+    out.deepest_m = std::max(0.0, -r.min_h_m);
+    out.deepest_time_s = r.min_h_time_s;
+    std::vector<int> before;
+    for (int i = 0; i < static_cast<int>(out.steps.size()); ++i) {
+      const BudgetStep& b = out.steps[i];
+      if (b.barrier == out.deepest_barrier && b.t_s <= out.deepest_time_s &&
+          b.t_s >= out.deepest_time_s - 1.0) {
+        before.push_back(i);
+      }
+    }
+    out.before_deepest = budgetStats(out.steps, before);
+    if (model.barrier_model == BarrierModel::kBraking) {
+      const bool vertical = config.barriers[out.deepest_barrier].vertical;
+      const double alpha_k = vertical ? bp.vertical_rate_per_s * bp.vertical_wall_gain_per_s
+                                      : bp.horizontal_rate_per_s * bp.horizontal_wall_gain_per_s;
+      out.predicted_depth_m = std::max(0.0, out.before_deepest.mean[kBudgetSources]) / alpha_k;
+    }
+  }
+  return out;
+}
+
+}  // namespace cbf_teleop
