@@ -72,8 +72,6 @@ const char* budgetSourceName(BudgetSource source) {
       return "yaw";
     case BudgetSource::kLatency:
       return "latency";
-    case BudgetSource::kEstimate:
-      return "estimate";
     case BudgetSource::kModel:
       return "model";
     case BudgetSource::kObserver:
@@ -86,11 +84,14 @@ BudgetStats budgetStats(const std::vector<BudgetStep>& steps, const std::vector<
   BudgetStats s;
   s.steps = static_cast<int>(which.size());
   if (which.empty()) return s;
-  for (int c = 0; c <= kBudgetSources; ++c) {
+  for (int c = 0; c < kBudgetSources + 2; ++c) {
     std::vector<double> values;
     values.reserve(which.size());
     for (int i : which) {
-      values.push_back(c < kBudgetSources ? steps[i].source_mps2[c] : steps[i].total_mps2);
+      const BudgetStep& b = steps[i];
+      values.push_back(c < kBudgetSources    ? b.source_mps2[c]
+                       : c == kBudgetSources ? b.total_mps2
+                                             : b.velocity_error_mps);
     }
     double sum = 0.0, sum2 = 0.0;
     for (double v : values) {
@@ -236,6 +237,7 @@ FlightBudget measureFlightBudget(const ClosedLoopConfig& config, double near_m) 
     Eigen::Matrix<double, 3, kBudgetSources> parts =
         Eigen::Matrix<double, 3, kBudgetSources>::Zero();
     Eigen::Vector3d total = Eigen::Vector3d::Zero();
+    Eigen::Vector3d velocity_error = Eigen::Vector3d::Zero();
     bool complete = true;
     for (int axis = 0; axis < 3 && complete; ++axis) {
       const double h = horizon[axis];
@@ -258,13 +260,13 @@ FlightBudget measureFlightBudget(const ClosedLoopConfig& config, double near_m) 
       if (samples[j].t_s < end - 1e-9) complete = false;  // the flight ended first
       const double v_pred = s.velocity_predicted_mps[axis];
       const double v_hat = s.velocity_estimate_mps[axis];
-      parts(axis, static_cast<int>(BudgetSource::kEstimate)) = s.velocity_mps[axis] - v_hat;
+      velocity_error[axis] = s.velocity_mps[axis] - v_hat;
       const double observer = -s.disturbance_mps2[axis] * h;
       parts(axis, static_cast<int>(BudgetSource::kObserver)) = observer;
       parts(axis, static_cast<int>(BudgetSource::kModel)) =
           integral_a5 - (v_pred - v_hat) - observer;
       parts.row(axis) /= h;
-      total[axis] = (v_end - v_pred) / h;
+      total[axis] = ((v_end - s.velocity_mps[axis]) - (v_pred - v_hat)) / h;
     }
     if (!complete) continue;
     const Eigen::Vector3d outward = -gradient.normalized();
@@ -275,6 +277,7 @@ FlightBudget measureFlightBudget(const ClosedLoopConfig& config, double near_m) 
     b.horizon_s = std::fabs(outward.z()) > std::sqrt(0.5) ? horizon[2] : horizon[0];
     b.row_active = !s.active.empty() && s.active[nearest];
     b.total_mps2 = outward.dot(total);
+    b.velocity_error_mps = outward.dot(velocity_error);
     for (int c = 0; c < kBudgetSources; ++c) b.source_mps2[c] = outward.dot(parts.col(c));
     if (nearest_h < near_m) near_steps.push_back(static_cast<int>(out.steps.size()));
     out.steps.push_back(b);
@@ -300,9 +303,11 @@ FlightBudget measureFlightBudget(const ClosedLoopConfig& config, double near_m) 
     out.before_deepest = budgetStats(out.steps, before);
     if (model.barrier_model == BarrierModel::kBraking) {
       const bool vertical = config.barriers[out.deepest_barrier].vertical;
-      const double alpha_k = vertical ? bp.vertical_rate_per_s * bp.vertical_wall_gain_per_s
-                                      : bp.horizontal_rate_per_s * bp.horizontal_wall_gain_per_s;
-      out.predicted_depth_m = std::max(0.0, out.before_deepest.mean[kBudgetSources]) / alpha_k;
+      const double alpha = vertical ? bp.vertical_rate_per_s : bp.horizontal_rate_per_s;
+      const double k = vertical ? bp.vertical_wall_gain_per_s : bp.horizontal_wall_gain_per_s;
+      const BudgetStats& w = out.before_deepest;
+      out.predicted_depth_m =
+          std::max(0.0, (w.mean[kBudgetSources] / alpha + w.mean[kBudgetSources + 1]) / k);
     }
   }
   return out;

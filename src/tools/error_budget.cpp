@@ -105,13 +105,13 @@ std::vector<FlightBudget> measureAll(const std::vector<Flight>& flights, int thr
 }
 
 std::string header(const char* first) {
-  std::string h = std::string("| ") + first + " | depth [cm] | e/(α·k) [cm] | e |";
+  std::string h = std::string("| ") + first + " | depth [cm] | (e/α + δv)/k [cm] | e |";
   std::string rule = "|---|---|---|---|";
   for (int c = 0; c < kBudgetSources; ++c) {
     h += std::string(" ") + budgetSourceName(static_cast<BudgetSource>(c)) + " |";
     rule += "---|";
   }
-  return h + "\n" + rule + "\n";
+  return h + " δv [m/s] |\n" + rule + "---|\n";
 }
 
 std::string row(const std::string& name, const FlightBudget& b) {
@@ -125,7 +125,8 @@ std::string row(const std::string& name, const FlightBudget& b) {
     std::snprintf(cell, sizeof(cell), " %+.2f |", b.before_deepest.mean[c]);
     r += cell;
   }
-  return r + "\n";
+  std::snprintf(cell, sizeof(cell), " %+.3f |\n", b.before_deepest.mean[kBudgetSources + 1]);
+  return r + cell;
 }
 
 /// Near-wall statistics over many flights' steps: mean, rms and 95th percentile per source.
@@ -148,9 +149,9 @@ std::string nearTable(const std::vector<const FlightBudget*>& flights, double ne
     t += std::string(" ") + budgetSourceName(static_cast<BudgetSource>(c)) + " |";
     rule += "---|";
   }
-  t += "\n" + rule + "\n";
+  t += " δv [m/s] |\n" + rule + "---|\n";
   const char* names[3] = {"mean", "rms", "p95"};
-  const std::array<double, kBudgetSources + 1>* values[3] = {&st.mean, &st.rms, &st.p95};
+  const std::array<double, kBudgetSources + 2>* values[3] = {&st.mean, &st.rms, &st.p95};
   for (int r = 0; r < 3; ++r) {
     char cell[64];
     std::snprintf(cell, sizeof(cell), "| %s | %+.2f |", names[r], (*values[r])[kBudgetSources]);
@@ -159,7 +160,8 @@ std::string nearTable(const std::vector<const FlightBudget*>& flights, double ne
       std::snprintf(cell, sizeof(cell), " %+.2f |", (*values[r])[c]);
       t += cell;
     }
-    t += "\n";
+    std::snprintf(cell, sizeof(cell), " %+.3f |\n", (*values[r])[kBudgetSources + 1]);
+    t += cell;
   }
   return t;
 }

@@ -11,29 +11,33 @@
 
 namespace cbf_teleop {
 
-/// Where the rectifier's prediction of the velocity differs from what the vehicle does, split by
-/// source. The rectifier judges each barrier at the state it predicts one horizon H ahead
-/// (RectifierResult::predicted_velocity_mps, H = prediction_horizon_xy_s / _z_s). The prediction
-/// error over that horizon, divided by H, is the mean acceleration the model left out:
-///   e = (v_true(t + H) − v_pred(t + H)) / H.
-/// It is split along a chain of accelerations that runs from the truth to the model, each link
-/// one thing the model gets wrong, so that the parts add up to e exactly:
+/// Where the rectifier's prediction differs from what the vehicle does, split by source. The
+/// rectifier judges each barrier at the state it predicts one horizon H ahead
+/// (RectifierResult::predicted_velocity_mps, H = prediction_horizon_xy_s / _z_s) from its
+/// estimate v̂ of the velocity now. The error of that prediction,
+///   v_true(t + H) − v_pred(t + H) = δv + e·H,
+/// is the estimate's error now, δv = v_true(t) − v̂(t) (mocap latency and noise, the filter), and
+/// e, the mean acceleration over the horizon that the model left out:
+///   e = ((v_true(t + H) − v_true(t)) − (v_pred − v̂)) / H.
+/// e is split along a chain of accelerations that runs from the truth to the model, each link one
+/// thing the model gets wrong, so that the parts add up to e exactly:
 ///   a_true  = (R·b·F + F_wind + F_drag)/m − g·e₃                the simulated vehicle
 ///   A1      = R·e₃·F/m − g·e₃                                   kTrim: R(b − e₃)F/m, kWind
 ///   A2      = R·e₃·F̃/m_c − g·e₃, F̃ the configured map's thrust   kThrustMass
-///   A3      = the command sent D_true ago at the yaw now         kLag
+///   A3      = the command sent D_true ago at the yaw now         kLag (with a_true's variation
+///                                                                within each control step)
 ///   A4      = the same command at the yaw it was mapped with     kYaw
 ///   A5      = the command sent D_configured ago                  kLatency
-/// with b the thrust axis in the body frame (trim), m and F the true mass and rotor thrusts, m_c
-/// the configured mass, D = radio latency + the configured time constant (attitude loop for x
-/// and y, motors for z), D_true with the true radio latency. Then
-///   e = (v_true(t) − v̂(t))/H             kEstimate (mocap latency and noise, the filter)
-///     + mean over [t, t + H] of each link above
-///     + (∫A5 − (v_pred − v̂))/H           kModel: what the rectifier's own prediction adds or
-///                                          leaves out beyond the commands (minus the observer)
-///     − d̂                                kObserver: the disturbance estimate it adds.
-/// Commands are the ones sent to the vehicle (CrazyflieCommand), mapped with the configured
-/// exact thrust-vector relation a = R(φ, θ, ψ)·e₃·F/m_c − g·e₃.
+/// and then kModel = (∫A5 − (v_pred − v̂))/H + d̂ (what the rectifier's own prediction adds or
+/// leaves out beyond the commands) and kObserver = −d̂ (the disturbance estimate it adds). Here b
+/// is the thrust axis in the body frame (trim), m and F the true mass and rotor thrusts, m_c the
+/// configured mass, D = radio latency + the configured time constant (attitude loop for x and y,
+/// motors for z), D_true with the true radio latency. Commands are the ones sent to the vehicle,
+/// mapped with the exact thrust-vector relation a = R(φ, θ, ψ)·e₃·F/m_c − g·e₃.
+///
+/// By the input-to-state-safety bound of a first-order CBF (Kolathaya & Ames, L-CSS 2019), a
+/// constant e along a braking row's normal settles the vehicle e/(α·k) outside, and a constant δv
+/// δv/k outside (α, k of BrakingGains).
 enum class BudgetSource : int {
   kTrim = 0,
   kWind,
@@ -41,11 +45,10 @@ enum class BudgetSource : int {
   kLag,
   kYaw,
   kLatency,
-  kEstimate,
   kModel,
   kObserver,
 };
-constexpr int kBudgetSources = 9;
+constexpr int kBudgetSources = 8;
 
 /// Short column names of the sources, in BudgetSource order.
 const char* budgetSourceName(BudgetSource source);
@@ -60,14 +63,16 @@ struct BudgetStep {
   bool row_active = false;                           ///< Its row was in the QP's active set at t.
   double total_mps2 = 0.0;                           ///< e.
   std::array<double, kBudgetSources> source_mps2{};  ///< The parts; they sum to total_mps2.
+  double velocity_error_mps = 0.0;                   ///< δv.
 };
 
 /// Per-source statistics over a set of steps [m/s²].
 struct BudgetStats {
   int steps = 0;
-  std::array<double, kBudgetSources + 1> mean{};  ///< Sources, then the total.
-  std::array<double, kBudgetSources + 1> rms{};
-  std::array<double, kBudgetSources + 1> p95{};  ///< 95th percentile (positive: outward).
+  /// The sources, then the total e [m/s²], then δv [m/s].
+  std::array<double, kBudgetSources + 2> mean{};
+  std::array<double, kBudgetSources + 2> rms{};
+  std::array<double, kBudgetSources + 2> p95{};  ///< 95th percentile (positive: outward).
 };
 
 /// What one flight's budget came to.
@@ -82,13 +87,13 @@ struct FlightBudget {
   int deepest_barrier = -1;
   double deepest_m = 0.0;  ///< max(0, −min h) [m] of that barrier (ground truth).
   double deepest_time_s = 0.0;
-  /// The first-order ISSf estimate of the depth from before_deepest's mean total error e:
-  /// e/(α·k) with that barrier's α and k (0 for the paper's ECBF, which has none).
+  /// The first-order ISSf estimate of the depth from before_deepest's means of e and δv:
+  /// (e/α + δv)/k with that barrier's α and k, or 0 if that is negative.
   double predicted_depth_m = 0.0;
 };
 
 /// Flies `config` and records its budget. near_m [m] > 0 selects BudgetStats::near.
-/// The rectifier must be BarrierModel::kBraking (the horizon is its prediction).
+/// Precondition: a barrier model with a prediction horizon (not the paper's ECBF).
 FlightBudget measureFlightBudget(const ClosedLoopConfig& config, double near_m = 0.1);
 
 /// Statistics over `steps` whose indices are listed.
