@@ -47,7 +47,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # scripts/test.sh checks their #includes as well.
 # ---------------------------------------------------------------------------------------------
 function(cbf_teleop_add_core_library name folder)
-  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${folder}/*.cpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${folder}/*.cpp)
   add_library(${name} ${sources})
   target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
   target_link_libraries(${name} PUBLIC Eigen3::Eigen ${ARGN})

@@ -66,9 +66,9 @@ std::vector<Sample> samples(const std::string& scenario) {
   return out;
 }
 
-void rectifierStep(benchmark::State& st, const std::string& scenario, BarrierModel model) {
+void rectifierStep(benchmark::State& st, const std::string& scenario, BarrierModelKind model) {
   Rectifier rectifier(test::crazyflieRectifier(AttitudeModel::kExact, true, model),
-                      test::scenarioBarriers(scenario, model == BarrierModel::kPaperEcbf));
+                      test::scenarioBarriers(scenario, model == BarrierModelKind::kPaperEcbf));
   const std::vector<Sample> input = samples(scenario);
   RectifierResult out;
   std::size_t i = 0;
@@ -99,19 +99,21 @@ void rectifierStep(benchmark::State& st, const std::string& scenario, BarrierMod
   st.counters["max_us"] = benchmark::Counter(1e-3 * l.max);
   st.counters["timed_allocs"] = benchmark::Counter(static_cast<double>(timed_allocs));
 }
-BENCHMARK_CAPTURE(rectifierStep, box_braking, std::string("box"), BarrierModel::kBraking);
-BENCHMARK_CAPTURE(rectifierStep, box_paper_ecbf, std::string("box"), BarrierModel::kPaperEcbf);
-BENCHMARK_CAPTURE(rectifierStep, tube_braking, std::string("tube"), BarrierModel::kBraking);
-BENCHMARK_CAPTURE(rectifierStep, tube_paper_ecbf, std::string("tube"), BarrierModel::kPaperEcbf);
-BENCHMARK_CAPTURE(rectifierStep, obstacle_braking, std::string("obstacle"), BarrierModel::kBraking);
+BENCHMARK_CAPTURE(rectifierStep, box_braking, std::string("box"), BarrierModelKind::kBraking);
+BENCHMARK_CAPTURE(rectifierStep, box_paper_ecbf, std::string("box"), BarrierModelKind::kPaperEcbf);
+BENCHMARK_CAPTURE(rectifierStep, tube_braking, std::string("tube"), BarrierModelKind::kBraking);
+BENCHMARK_CAPTURE(rectifierStep, tube_paper_ecbf, std::string("tube"),
+                  BarrierModelKind::kPaperEcbf);
+BENCHMARK_CAPTURE(rectifierStep, obstacle_braking, std::string("obstacle"),
+                  BarrierModelKind::kBraking);
 BENCHMARK_CAPTURE(rectifierStep, obstacle_paper_ecbf, std::string("obstacle"),
-                  BarrierModel::kPaperEcbf);
+                  BarrierModelKind::kPaperEcbf);
 
 /// 20 s of flight-day chain in lock-step; reports simulated seconds per wall second.
 void closedLoop(benchmark::State& st, const std::string& scenario) {
   ClosedLoopConfig c;
   c.sim = crazyflie2SimParams();
-  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
+  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModelKind::kBraking);
   c.barriers = test::scenarioBarriers(scenario, false);
   c.estimator = test::estimatorParams();
   c.latency_compensation_s = test::kLatencyCompensation_s;

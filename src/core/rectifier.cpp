@@ -6,17 +6,12 @@
 #include <string>
 #include <utility>
 
+#include "cbf_teleop/core/barrier_model/paper_ecbf.h"
+
 namespace cbf_teleop {
 namespace {
 
 constexpr double kMaxTiltLimit_rad = 60.0 * M_PI / 180.0;
-
-/// How far a curved wall's normal may turn while a command is in flight (speed·D/R) [rad]. The
-/// delay model (CommandHistory) is exact for straight motion; along a curved wall the attitude
-/// loop's real response (not a pure delay) turns the delivered acceleration away from the one
-/// needed. Measured in the tube (R 0.8 m, D 0.15 s, rammer, 3 seeds): a speed limit of 0.5 m/s
-/// left it by 5.9 mm, 0.7 by 10, 0.9 by 20, 1.1 by 25; 0.1 rad gives 0.53 m/s.
-constexpr double kMaxWallTurnOverDelay_rad = 0.1;
 
 bool finite(const CrazyflieCommand& c) {
   return std::isfinite(c.roll_rad) && std::isfinite(c.pitch_rad) &&
@@ -28,7 +23,44 @@ bool finite(const VehicleState& s) {
          std::isfinite(s.tilt_rad);
 }
 
+/// The model `params` names, built on `barriers` (to which it may append the barriers it
+/// derives). Start-up only: allocates.
+std::unique_ptr<BarrierModel> makeBarrierModel(const RectifierParams& params, double thrust_min_n,
+                                               double thrust_max_n,
+                                               std::vector<NamedBarrier>* barriers) {
+  if (params.barrier_model == BarrierModelKind::kPaperEcbf) {
+    return std::make_unique<PaperEcbfModel>(params.attitude_lag_compensation_s);
+  }
+  const double m = params.acceleration_map.mass_kg;
+  AccelerationLimits limits;
+  limits.horizontal_mps2 = kGravity_mps2 * std::tan(params.max_tilt_rad);
+  limits.up_mps2 = thrust_max_n * std::cos(params.max_tilt_rad) / m - kGravity_mps2;
+  limits.down_mps2 = kGravity_mps2 - thrust_min_n / m;
+  return std::make_unique<BrakingModel>(params.braking, limits, barriers);
+}
+
 }  // namespace
+
+const char* toString(BarrierModelKind kind) {
+  switch (kind) {
+    case BarrierModelKind::kPaperEcbf:
+      return "paper_ecbf";
+    case BarrierModelKind::kBraking:
+      return "braking";
+  }
+  return "unknown";
+}
+
+bool parseBarrierModelKind(const std::string& name, BarrierModelKind* kind) {
+  if (kind == nullptr) return false;
+  for (BarrierModelKind k : {BarrierModelKind::kPaperEcbf, BarrierModelKind::kBraking}) {
+    if (name == toString(k)) {
+      *kind = k;
+      return true;
+    }
+  }
+  return false;
+}
 
 std::vector<std::string> RectifierParams::validate() const {
   std::vector<std::string> errors = thrust_map.validate();
@@ -59,46 +91,8 @@ std::vector<std::string> RectifierParams::validate() const {
         attitude_lag_compensation_s <= 0.5)) {
     errors.push_back("rectifier.attitude_lag_compensation_s: must be in [0, 0.5]");
   }
-  if (barrier_model == BarrierModel::kBraking) {
-    const BrakingModelParams& b = braking;
-    const auto in = [](double x, double lo, double hi) {
-      return std::isfinite(x) && x >= lo && x <= hi;
-    };
-    if (!in(b.attitude_time_constant_s, 0.01, 0.3)) {
-      errors.push_back("vehicle.attitude_time_constant_s: must be in [0.01, 0.3]");
-    }
-    if (!in(b.motor_time_constant_s, 0.0, 0.2)) {
-      errors.push_back("vehicle.motor_time_constant_s: must be in [0, 0.2]");
-    }
-    if (!in(b.radio_latency_s, 0.0, 0.1)) {
-      errors.push_back("rectifier.radio_latency_s: must be in [0, 0.1]");
-    }
-    for (const auto& [value, name] : {std::pair<double, const char*>{b.horizontal_budget_fraction,
-                                                                     "horizontal_budget_fraction"},
-                                      {b.vertical_budget_fraction, "vertical_budget_fraction"}}) {
-      if (!(in(value, 0.0, 1.0) && value > 0.0 && value < 1.0)) {
-        errors.push_back(std::string("rectifier.braking.") + name + ": must be in (0, 1)");
-      }
-    }
-    const double gains[4] = {b.horizontal_wall_gain_per_s, b.horizontal_rate_per_s,
-                             b.vertical_wall_gain_per_s, b.vertical_rate_per_s};
-    const char* names[4] = {"horizontal_wall_gain_per_s", "horizontal_rate_per_s",
-                            "vertical_wall_gain_per_s", "vertical_rate_per_s"};
-    for (int i = 0; i < 4; ++i) {
-      if (!(in(gains[i], 0.0, 100.0) && gains[i] > 0.0)) {
-        errors.push_back(std::string("rectifier.braking.") + names[i] + ": must be in (0, 100]");
-      }
-    }
-  }
-  if (barrier_model == BarrierModel::kBraking) {
-    const double t = braking.disturbance_time_constant_s;
-    if (!(std::isfinite(t) && (t == 0.0 || (t >= 0.05 && t <= 10.0)))) {
-      errors.push_back("rectifier.braking.disturbance_time_constant_s: must be 0 or in [0.05, 10]");
-    }
-    const double d = braking.max_disturbance_mps2;
-    if (!(std::isfinite(d) && d >= 0.0 && d <= 5.0)) {
-      errors.push_back("rectifier.braking.max_disturbance_mps2: must be in [0, 5]");
-    }
+  if (barrier_model == BarrierModelKind::kBraking) {
+    for (std::string& e : braking.validate()) errors.push_back(std::move(e));
   }
   if (qp.max_iterations < 4) errors.push_back("rectifier.qp.max_iterations: must be >= 4");
   if (!(std::isfinite(qp.feasibility_tolerance) && qp.feasibility_tolerance >= 0.0 &&
@@ -131,89 +125,29 @@ Rectifier::Rectifier(const RectifierParams& params, std::vector<NamedBarrier> ba
   thrust_min_n_ = pwmToThrust(params_.thrust_map, params_.thrust_map.pwm_min);
   thrust_max_n_ = pwmToThrust(params_.thrust_map, params_.thrust_map.pwm_max);
   hover_pwm_ = thrustToPwm(params_.thrust_map, params_.acceleration_map.mass_kg * kGravity_mps2);
-  if (params_.barrier_model == BarrierModel::kBraking) setUpBraking();
+  model_ = makeBarrierModel(params_, thrust_min_n_, thrust_max_n_, &barriers_);
   reset();
 }
 
-void Rectifier::setUpBraking() {
-  const BrakingModelParams& p = params_.braking;
-  const double m = params_.acceleration_map.mass_kg;
-  const double horizontal = kGravity_mps2 * std::tan(params_.max_tilt_rad);
-  const double up = thrust_max_n_ * std::cos(params_.max_tilt_rad) / m - kGravity_mps2;
-  const double down = kGravity_mps2 - thrust_min_n_ / m;
-  const BrakingGains horizontal_gains{p.horizontal_budget_fraction * horizontal,
-                                      p.horizontal_wall_gain_per_s, p.horizontal_rate_per_s};
-  const int given = static_cast<int>(barriers_.size());
-  for (int i = 0; i < given; ++i) {
-    const NamedBarrier& nb = barriers_[i];
-    if (nb.vertical) {
-      const bool floor = nb.barrier.normal.z() > 0.0;
-      braking_[i] = BrakingGains{p.vertical_budget_fraction * (floor ? up : down),
-                                 p.vertical_wall_gain_per_s, p.vertical_rate_per_s};
-    } else {
-      braking_[i] = horizontal_gains;
-    }
-  }
-  // A keep-in cylinder's wall curves round the vehicle: flying along it takes v²/R of the budget
-  // (the row's vᵀ∇²h·v), which the braking curve does not bound. Limit the speed so that braking
-  // at a_b and turning with the wall together stay within g·tan(max tilt), and so that the wall
-  // turns little while a command is in flight (kMaxWallTurnOverDelay_rad).
-  for (int i = 0; i < given && static_cast<int>(barriers_.size()) < kMaxBarriers; ++i) {
-    const Barrier& b = barriers_[i].barrier;
-    if (b.shape != BarrierShape::kVerticalCylinder || b.keep_out) continue;
-    const double v_max =
-        std::min(curvedWallSpeedLimit(horizontal, horizontal_gains.braking_mps2, b.radius_m),
-                 kMaxWallTurnOverDelay_rad * b.radius_m / p.horizontalDelayS());
-    NamedBarrier limit;
-    limit.name = barriers_[i].name + "/speed_limit";
-    limit.barrier = Barrier::horizontalSpeedLimit(v_max, p.horizontal_rate_per_s);
-    barriers_.push_back(limit);
-  }
-}
-
-void Rectifier::updateDisturbance(const Eigen::Vector3d& velocity_mps, double t_s) {
-  const BrakingModelParams& p = params_.braking;
-  if (p.disturbance_time_constant_s <= 0.0) return;
-  if (observer_started_ && t_s > observer_t_s_) {
-    const double dt = t_s - observer_t_s_;
-    // What the estimate says the vehicle did, minus what the delayed commands made it do.
-    const Eigen::Vector3d measured = (velocity_mps - observer_velocity_mps_) / dt;
-    const Eigen::Vector3d commanded =
-        history_.actingAt(t_s, p.horizontalDelayS(), p.verticalDelayS());
-    const double gain = std::min(1.0, dt / p.disturbance_time_constant_s);
-    disturbance_mps2_ += gain * (measured - commanded - disturbance_mps2_);
-    const double d_max = p.max_disturbance_mps2;
-    disturbance_mps2_ = disturbance_mps2_.cwiseMax(-d_max).cwiseMin(d_max);
-  }
-  observer_velocity_mps_ = velocity_mps;
-  observer_t_s_ = t_s;
-  observer_started_ = true;
-}
-
 void Rectifier::reset() {
-  history_.reset();
-  disturbance_mps2_.setZero();
-  observer_started_ = false;
+  model_->reset();
   engaged_.fill(false);
-  last_u_hat_mps2_.setZero();
-  lagged_accel_xy_mps2_.setZero();
-  has_last_step_ = false;
   has_warm_ = false;
 }
 
-void Rectifier::addInputLimitRows(double yaw_rad, double tilt_measured_rad,
+void Rectifier::addInputLimitRows(double yaw_rad, double tilt_measured_rad, double max_tilt_rad,
                                   QpProblem* problem) const {
   const AccelerationMap& map = params_.acceleration_map;
   const double c = std::cos(yaw_rad);
   const double s = std::sin(yaw_rad);
   const Eigen::Vector3d forward(c, s, 0.0);  // a_x' = forward·a
   const Eigen::Vector3d left(-s, c, 0.0);    // a_y' = left·a
-  const double tan_max = std::tan(params_.max_tilt_rad);
+  const double tan_max = std::tan(max_tilt_rad);
   const double m = map.mass_kg;
 
   if (map.model == AttitudeModel::kSmallAngle) {
     // eq. (6): |a_x'| = g|θ| ≤ g·θ_max, |a_y'| = g|φ| ≤ g·θ_max.
-    const double limit = kGravity_mps2 * params_.max_tilt_rad;
+    const double limit = kGravity_mps2 * max_tilt_rad;
     problem->addRow(forward, limit);
     problem->addRow(-forward, limit);
     problem->addRow(left, limit);
@@ -222,7 +156,7 @@ void Rectifier::addInputLimitRows(double yaw_rad, double tilt_measured_rad,
     // t ∥ R·e₃: |t_y'| = t_z·tan φ and |t_x'| = t_z·tan θ / cos φ, with t_z = a_z + g.
     // Rows a·(±dir) − T·a_z ≤ T·g contain every |φ|, |θ| ≤ θ_max (see RectifierParams).
     const double t_roll = tan_max;
-    const double t_pitch = tan_max / std::cos(params_.max_tilt_rad);
+    const double t_pitch = tan_max / std::cos(max_tilt_rad);
     const Eigen::Vector3d ez = Eigen::Vector3d::UnitZ();
     problem->addRow(forward - t_pitch * ez, t_pitch * kGravity_mps2);
     problem->addRow(-forward - t_pitch * ez, t_pitch * kGravity_mps2);
@@ -238,191 +172,152 @@ void Rectifier::addInputLimitRows(double yaw_rad, double tilt_measured_rad,
   if (map.thrust_from_measured_tilt) {
     kappa_high = kappa_low = map.verticalThrustShare(0.0, 0.0, tilt_measured_rad);
   } else if (map.model == AttitudeModel::kExact) {
-    kappa_low = std::cos(params_.max_tilt_rad) * std::cos(params_.max_tilt_rad);
+    kappa_low = std::cos(max_tilt_rad) * std::cos(max_tilt_rad);
   }
   problem->addRow(Eigen::Vector3d::UnitZ(), kappa_high * thrust_max_n_ / m - kGravity_mps2);
   problem->addRow(-Eigen::Vector3d::UnitZ(), kGravity_mps2 - kappa_low * thrust_min_n_ / m);
 }
 
 void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, double t_s,
-                     RectifierResult* out) {
-  (void)t_s;
+                     RectifierResult* out, const StepLimits& limits) {
   RectifierResult& r = *out;
-  const AccelerationMap& map = params_.acceleration_map;
+  r = RectifierResult{};
   r.num_barriers = static_cast<int>(barriers_.size());
   r.input_valid = finite(pilot) && finite(state);
-  if (!r.input_valid) {
-    r.command = CrazyflieCommand{0.0, 0.0, 0.0, hover_pwm_};
-    r.pilot = AttitudeThrust{};
-    r.rectified = AttitudeThrust{0.0, 0.0, pwmToThrust(params_.thrust_map, hover_pwm_)};
-    r.u_mps2.setZero();
-    r.u_hat_mps2.setZero();
-    r.qp = QpSolution{};
-    r.num_qp_rows = 0;
-    for (int i = 0; i < r.num_barriers; ++i) r.barriers[i] = BarrierStatus{};
-    r.overridden = true;
-    r.tilt_clamped = false;
-    has_warm_ = false;
-    if (params_.barrier_model == BarrierModel::kBraking) history_.push(t_s, r.u_hat_mps2);
-    return;
+  // A margin that is not a finite non-negative length, or a tilt cap that is not positive,
+  // tightens nothing.
+  if (std::isfinite(limits.barrier_margin_m) && limits.barrier_margin_m > 0.0) {
+    r.limits.barrier_margin_m = limits.barrier_margin_m;
   }
+  if (limits.max_tilt_rad > 0.0 && limits.max_tilt_rad < params_.max_tilt_rad) {
+    r.limits.max_tilt_rad = limits.max_tilt_rad;
+  }
+  const double max_tilt = std::min(params_.max_tilt_rad, r.limits.max_tilt_rad);
+  if (r.input_valid) {
+    const AccelerationMap& map = params_.acceleration_map;
+    r.pilot = AttitudeThrust{pilot.roll_rad, pilot.pitch_rad,
+                             pwmToThrust(params_.thrust_map, pilot.thrust_pwm)};
+    r.u_mps2 = map.toAcceleration(r.pilot, state.yaw_rad, state.tilt_rad);
+    const BarrierPrediction& prediction = model_->predict(t_s, state);
+    r.prediction_horizon_xy_s = prediction.horizon_xy_s;
+    r.prediction_horizon_z_s = prediction.horizon_z_s;
+    r.predicted_position_m = prediction.position_m;
+    r.predicted_velocity_mps = prediction.velocity_mps;
+    r.disturbance_mps2 = prediction.disturbance_mps2;
+    const AttitudeThrust hover = map.toAttitude(-prediction.disturbance_mps2, state.yaw_rad, 0.0);
+    r.hover_thrust_pwm = thrustToPwm(params_.thrust_map, hover.thrust_n);
 
-  r.pilot = AttitudeThrust{pilot.roll_rad, pilot.pitch_rad,
-                           pwmToThrust(params_.thrust_map, pilot.thrust_pwm)};
-  r.u_mps2 = map.toAcceleration(r.pilot, state.yaw_rad, state.tilt_rad);
-
-  QpProblem problem;
-  problem.target = r.u_mps2;
-  problem.weight = params_.qp_weight;
-  addInputLimitRows(state.yaw_rad, state.tilt_rad, &problem);
-
-  // The attitude loop realises a new horizontal û only after a lag τ (thrust, and so the
-  // vertical, follows within the motor lag). Judge the barriers where the vehicle will be by
-  // then: carried by the horizontal acceleration it is actually producing, modelled as û passed
-  // through a first-order lag of τ. (Predicting with the raw last û instead closes an algebraic
-  // loop through the rows that is unstable for fast poles.)
-  const bool braking = params_.barrier_model == BarrierModel::kBraking;
-  Eigen::Vector3d position = state.position_m;
-  Eigen::Vector3d velocity = state.velocity_mps;
-  if (braking) {
-    // Predictor feedback: where the commands already sent take the vehicle once they have all
-    // arrived; the command of this step acts there without delay (CommandHistory).
-    const BrakingModelParams& bp = params_.braking;
-    r.prediction_horizon_xy_s = bp.horizontalDelayS();
-    r.prediction_horizon_z_s = bp.verticalDelayS();
-    updateDisturbance(state.velocity_mps, t_s);
-    history_.predict(t_s, r.prediction_horizon_xy_s, r.prediction_horizon_z_s, state.position_m,
-                     state.velocity_mps, &position, &velocity);
-    // The bias acts over the whole horizon on top of the commands.
-    const Eigen::Vector3d d = disturbance_mps2_;
-    const Eigen::Vector3d horizon(r.prediction_horizon_xy_s, r.prediction_horizon_xy_s,
-                                  r.prediction_horizon_z_s);
-    position += 0.5 * d.cwiseProduct(horizon).cwiseProduct(horizon);
-    velocity += d.cwiseProduct(horizon);
+    QpProblem problem;
+    problem.target = r.u_mps2;
+    problem.weight = params_.qp_weight;
+    addInputLimitRows(state.yaw_rad, state.tilt_rad, max_tilt, &problem);
+    addBarrierRows(state, r.limits.barrier_margin_m, &problem, &r);
+    solve(problem, &r);
+    toCommand(pilot, state, max_tilt, &r);
   } else {
-    const double lag = params_.attitude_lag_compensation_s;
-    if (lag > 0.0 && has_last_step_ && t_s > last_step_s_) {
-      const double alpha = std::min(1.0, (t_s - last_step_s_) / lag);
-      lagged_accel_xy_mps2_ += alpha * (last_u_hat_mps2_.head<2>() - lagged_accel_xy_mps2_);
-    }
-    has_last_step_ = true;
-    last_step_s_ = t_s;
-    position += state.velocity_mps * lag;
-    position.head<2>() += 0.5 * lagged_accel_xy_mps2_ * lag * lag;
-    velocity.head<2>() += lagged_accel_xy_mps2_ * lag;
-    position.z() = state.position_m.z();
-    r.prediction_horizon_xy_s = lag;
-    r.prediction_horizon_z_s = lag;
+    holdLevel(&r);
+    has_warm_ = false;
   }
-  r.predicted_position_m = position;
-  r.predicted_velocity_mps = velocity;
-  r.disturbance_mps2 = braking ? disturbance_mps2_ : Eigen::Vector3d::Zero();
+  model_->commandSent(t_s, r.u_hat_mps2);
+}
+
+void Rectifier::holdLevel(RectifierResult* r) const {
+  r->command = CrazyflieCommand{0.0, 0.0, 0.0, hover_pwm_};
+  r->rectified = AttitudeThrust{0.0, 0.0, pwmToThrust(params_.thrust_map, hover_pwm_)};
+  r->hover_thrust_pwm = hover_pwm_;
+  r->overridden = true;
+}
+
+void Rectifier::addBarrierRows(const VehicleState& state, double margin_m, QpProblem* problem,
+                               RectifierResult* r) {
   bool layout_changed = false;
-  for (int i = 0; i < r.num_barriers; ++i) {
-    const NamedBarrier& nb = barriers_[i];
-    EcbfRow row;
-    if (nb.barrier.shape == BarrierShape::kHorizontalSpeed) {
-      row = speedLimitRow(nb.barrier, velocity);
-    } else if (braking) {
-      row = brakingRow(evaluateBarrier(nb.barrier, position), velocity, braking_[i]);
-    } else {
-      row = ecbfRow(evaluateBarrier(nb.barrier, position), velocity, nb.gains);
-    }
-    BarrierStatus& status = r.barriers[i];
-    status = BarrierStatus{};
-    status.h_m = row.h;
-    status.h_dot_mps = row.h_dot;
-    if (!engaged_[i] && row.h >= 0.0) {
+  for (int i = 0; i < r->num_barriers; ++i) {
+    const BarrierRows rows = model_->rows(i, barriers_[i], state, margin_m);
+    BarrierStatus& status = r->barriers[i];
+    status.h_m = rows.row[0].h;
+    status.h_dot_mps = rows.row[0].h_dot;
+    if (!engaged_[i] && rows.row[0].h >= 0.0) {
       engaged_[i] = true;
       layout_changed = true;
     }
     status.engaged = engaged_[i];
     // A row with no gradient (the speed limit at rest, a super-ellipsoid's centre) cannot be
     // changed by û: leaving it out is exact when b ≥ 0 and the only choice when b < 0.
-    if (engaged_[i] && row.a.squaredNorm() > 1e-24) {
-      row_to_barrier_[problem.num_rows] = i;
-      // The vehicle's acceleration is û + d̂: a·(û + d̂) ≤ b.
-      problem.addRow(row.a, row.b - row.a.dot(r.disturbance_mps2));
-      // The predictor makes the state D ahead safe; where the delay model is not exact (the
-      // attitude loop is no pure delay) the path to it can dip across a curved zero set (a
-      // vehicle sliding along the obstacle at 0.9 m/s was 2.4 cm inside it with the predicted
-      // state on its surface). The same barrier at the state now bounds that (2.1 mm).
-      if (braking && nb.barrier.shape != BarrierShape::kHorizontalSpeed &&
-          problem.num_rows < kQpMaxRows) {
-        const EcbfRow now = brakingRow(evaluateBarrier(nb.barrier, state.position_m),
-                                       state.velocity_mps, braking_[i]);
-        row_to_barrier_[problem.num_rows] = i;
-        problem.addRow(now.a, now.b - now.a.dot(r.disturbance_mps2));
-      }
+    if (!engaged_[i] || !(rows.row[0].a.squaredNorm() > 1e-24)) continue;
+    for (int k = 0; k < rows.count && problem->num_rows < kQpMaxRows; ++k) {
+      row_to_barrier_[problem->num_rows] = i;
+      problem->addRow(rows.row[k].a, rows.row[k].b);
     }
   }
-  r.num_qp_rows = problem.num_rows;
+  r->num_qp_rows = problem->num_rows;
   if (layout_changed) has_warm_ = false;
+}
 
-  r.qp = solveQpRelaxed(problem, kInputLimitRows, params_.qp, has_warm_ ? &warm_ : nullptr);
-  warm_ = r.qp.active;
-  has_warm_ = r.qp.status == QpStatus::kOptimal || r.qp.status == QpStatus::kRelaxed;
-  for (int k = 0; k < r.qp.active.size; ++k) {
-    const int row = r.qp.active.rows[k];
+void Rectifier::solve(const QpProblem& problem, RectifierResult* r) {
+  r->qp = solveQpRelaxed(problem, kInputLimitRows, params_.qp, has_warm_ ? &warm_ : nullptr);
+  warm_ = r->qp.active;
+  has_warm_ = r->qp.status == QpStatus::kOptimal || r->qp.status == QpStatus::kRelaxed;
+  for (int k = 0; k < r->qp.active.size; ++k) {
+    const int row = r->qp.active.rows[k];
     if (row >= kInputLimitRows) {
-      BarrierStatus& status = r.barriers[row_to_barrier_[row]];
+      BarrierStatus& status = r->barriers[row_to_barrier_[row]];
       status.active = true;
-      status.multiplier = r.qp.active.multipliers[k];
+      status.multiplier = r->qp.active.multipliers[k];
     }
   }
+}
 
-  if (r.qp.active.size == 0 && r.qp.status == QpStatus::kOptimal) {
-    // Nothing binds: the pilot's own command, bit for bit.
-    r.u_hat_mps2 = r.u_mps2;
-    last_u_hat_mps2_ = r.u_hat_mps2;
-    r.rectified = r.pilot;
-    r.command = pilot;
-    r.command.thrust_pwm =
+void Rectifier::toCommand(const CrazyflieCommand& pilot, const VehicleState& state,
+                          double max_tilt_rad, RectifierResult* r) const {
+  const AccelerationMap& map = params_.acceleration_map;
+  const bool pilot_within_tilt =
+      std::fabs(pilot.roll_rad) <= max_tilt_rad && std::fabs(pilot.pitch_rad) <= max_tilt_rad;
+  if (r->qp.active.size == 0 && r->qp.status == QpStatus::kOptimal && pilot_within_tilt) {
+    // Nothing binds: the pilot's own command, bit for bit (the PWM within its range).
+    r->u_hat_mps2 = r->u_mps2;
+    r->rectified = r->pilot;
+    r->command = pilot;
+    r->command.thrust_pwm =
         std::clamp(pilot.thrust_pwm, params_.thrust_map.pwm_min, params_.thrust_map.pwm_max);
-    r.overridden = r.command.thrust_pwm != pilot.thrust_pwm;
-    r.tilt_clamped = false;
-    if (braking) history_.push(t_s, r.u_hat_mps2);
+    r->overridden = r->command.thrust_pwm != pilot.thrust_pwm;
     return;
   }
-  r.u_hat_mps2 = r.qp.x;
-  r.thrust_saturated = false;
+  r->u_hat_mps2 = r->qp.x;
   if (map.model == AttitudeModel::kExact && !map.thrust_from_measured_tilt) {
     // The linear thrust row bounds only t_z, but here F = m‖t‖. Where that exceeds F_max the
     // motors saturate: keep the direction (the angles) and report the t they deliver.
     const double t_max = thrust_max_n_ / map.mass_kg;
-    const Eigen::Vector3d t = r.u_hat_mps2 + kGravity_mps2 * Eigen::Vector3d::UnitZ();
+    const Eigen::Vector3d t = r->u_hat_mps2 + kGravity_mps2 * Eigen::Vector3d::UnitZ();
     if (t.norm() > t_max) {
-      r.u_hat_mps2 = t * (t_max / t.norm()) - kGravity_mps2 * Eigen::Vector3d::UnitZ();
-      r.thrust_saturated = true;
+      r->u_hat_mps2 = t * (t_max / t.norm()) - kGravity_mps2 * Eigen::Vector3d::UnitZ();
+      r->thrust_saturated = true;
     }
   }
-  r.rectified = map.toAttitude(r.u_hat_mps2, state.yaw_rad, state.tilt_rad);
+  r->rectified = map.toAttitude(r->u_hat_mps2, state.yaw_rad, state.tilt_rad);
   // The exact model's pitch rows admit up to atan(tan θ_max / cos θ_max) (see RectifierParams):
   // never send more than θ_max; û is then what the clamped angles give.
-  const double max_tilt = params_.max_tilt_rad;
-  r.tilt_clamped =
-      std::fabs(r.rectified.roll_rad) > max_tilt || std::fabs(r.rectified.pitch_rad) > max_tilt;
-  if (r.tilt_clamped) {
-    r.rectified.roll_rad = std::clamp(r.rectified.roll_rad, -max_tilt, max_tilt);
-    r.rectified.pitch_rad = std::clamp(r.rectified.pitch_rad, -max_tilt, max_tilt);
+  r->tilt_clamped = std::fabs(r->rectified.roll_rad) > max_tilt_rad ||
+                    std::fabs(r->rectified.pitch_rad) > max_tilt_rad;
+  if (r->tilt_clamped) {
+    r->rectified.roll_rad = std::clamp(r->rectified.roll_rad, -max_tilt_rad, max_tilt_rad);
+    r->rectified.pitch_rad = std::clamp(r->rectified.pitch_rad, -max_tilt_rad, max_tilt_rad);
     if (map.model == AttitudeModel::kExact && !map.thrust_from_measured_tilt) {
       // Here t_z = F·cos φ·cos θ / m: keep the QP's vertical acceleration at the clamped angles
       // (the same F would climb; in the tube it overshot the ceiling by 1.5 mm).
-      const double share = std::cos(r.rectified.roll_rad) * std::cos(r.rectified.pitch_rad);
-      r.rectified.thrust_n =
-          std::min(thrust_max_n_, map.mass_kg * (r.u_hat_mps2.z() + kGravity_mps2) / share);
+      const double share = std::cos(r->rectified.roll_rad) * std::cos(r->rectified.pitch_rad);
+      r->rectified.thrust_n =
+          std::min(thrust_max_n_, map.mass_kg * (r->u_hat_mps2.z() + kGravity_mps2) / share);
     }
-    r.u_hat_mps2 = map.toAcceleration(r.rectified, state.yaw_rad, state.tilt_rad);
+    r->u_hat_mps2 = map.toAcceleration(r->rectified, state.yaw_rad, state.tilt_rad);
   }
-  last_u_hat_mps2_ = r.u_hat_mps2;
-  if (braking) history_.push(t_s, r.u_hat_mps2);
-  r.command.roll_rad = r.rectified.roll_rad;
-  r.command.pitch_rad = r.rectified.pitch_rad;
-  r.command.yaw_rate_radps = pilot.yaw_rate_radps;
-  r.command.thrust_pwm = thrustToPwm(params_.thrust_map, r.rectified.thrust_n);
-  r.rectified.thrust_n = pwmToThrust(params_.thrust_map, r.command.thrust_pwm);
-  r.overridden = r.command.roll_rad != pilot.roll_rad || r.command.pitch_rad != pilot.pitch_rad ||
-                 r.command.thrust_pwm != pilot.thrust_pwm;
+  r->command.roll_rad = r->rectified.roll_rad;
+  r->command.pitch_rad = r->rectified.pitch_rad;
+  r->command.yaw_rate_radps = pilot.yaw_rate_radps;
+  r->command.thrust_pwm = thrustToPwm(params_.thrust_map, r->rectified.thrust_n);
+  r->rectified.thrust_n = pwmToThrust(params_.thrust_map, r->command.thrust_pwm);
+  r->overridden = r->command.roll_rad != pilot.roll_rad ||
+                  r->command.pitch_rad != pilot.pitch_rad ||
+                  r->command.thrust_pwm != pilot.thrust_pwm;
 }
 
 }  // namespace cbf_teleop

@@ -301,7 +301,7 @@ FlightBudget measureFlightBudget(const ClosedLoopConfig& config, double near_m) 
       }
     }
     out.before_deepest = budgetStats(out.steps, before);
-    if (model.barrier_model == BarrierModel::kBraking) {
+    if (model.barrier_model != BarrierModelKind::kPaperEcbf) {
       const bool vertical = config.barriers[out.deepest_barrier].vertical;
       const double alpha = vertical ? bp.vertical_rate_per_s : bp.horizontal_rate_per_s;
       const double k = vertical ? bp.vertical_wall_gain_per_s : bp.horizontal_wall_gain_per_s;

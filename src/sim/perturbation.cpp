@@ -136,7 +136,7 @@ void applyPerturbation(const Perturbation& p, ClosedLoopConfig* config) {
   sim.wind_gust_std_n = 0.25 * wind_n;
   sim.wind_correlation_time_s = 1.0;
   config->radio_latency_s = p.radio_latency_s;
-  if (config->rectifier.barrier_model == BarrierModel::kBraking) {
+  if (config->rectifier.barrier_model != BarrierModelKind::kPaperEcbf) {
     // The estimator predicts over the mocap latency, the braking model over the radio's.
     config->rectifier.braking.radio_latency_s = p.radio_latency_s;
     config->latency_compensation_s = std::max(0.0, p.mocap_latency_s + p.latency_config_error_s);

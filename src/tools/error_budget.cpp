@@ -243,7 +243,7 @@ int main(int argc, char** argv) {
       for (StickSegment& s : yaw.config.pilot.script) s.yaw = 0.0;
       Flight observer = f;
       observer.name = f.name + ", observer off";
-      observer.config.rectifier.braking.disturbance_time_constant_s = 0.0;
+      observer.config.rectifier.braking.observer.time_constant_s = 0.0;
       Flight alpha = f;
       alpha.name = f.name + ", alpha x2";
       alpha.config.rectifier.braking.horizontal_rate_per_s *= 2.0;

@@ -120,11 +120,7 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
       rect.number("max_compensated_tilt_deg", 40.0) * kDegToRad;
   config.rectifier.attitude_lag_compensation_s = rect.number("attitude_lag_compensation_s");
   const std::string barrier_model = rect.text("barrier_model");
-  if (barrier_model == "braking") {
-    config.rectifier.barrier_model = BarrierModel::kBraking;
-  } else if (barrier_model == "paper_ecbf") {
-    config.rectifier.barrier_model = BarrierModel::kPaperEcbf;
-  } else {
+  if (!parseBarrierModelKind(barrier_model, &config.rectifier.barrier_model)) {
     rect.fail("barrier_model", "must be braking or paper_ecbf (got '" + barrier_model + "')");
   }
   braking.radio_latency_s = rect.number("radio_latency_s");
@@ -135,8 +131,8 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   braking.horizontal_rate_per_s = brk.number("horizontal_rate_per_s");
   braking.vertical_wall_gain_per_s = brk.number("vertical_wall_gain_per_s");
   braking.vertical_rate_per_s = brk.number("vertical_rate_per_s");
-  braking.disturbance_time_constant_s = brk.number("disturbance_time_constant_s");
-  braking.max_disturbance_mps2 = brk.number("max_disturbance_mps2");
+  braking.observer.time_constant_s = brk.number("disturbance_time_constant_s");
+  braking.observer.max_mps2 = brk.number("max_disturbance_mps2");
   brk.rejectUnknownKeys();
   config.rectifier.qp_weight = rect.vector3("qp_weight", Eigen::Vector3d::Ones());
   YamlReader qp = rect.optionalChild("qp");

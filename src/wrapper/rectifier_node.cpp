@@ -365,9 +365,10 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
   s.thrust_n = pwmToThrust(config_.rectifier.rectifier.thrust_map, d.command.thrust_pwm);
   const CrazyflieCommand& input = step.rectifier_input;
   const RectifierParams& rp = config_.rectifier.rectifier;
-  s.barrier_model = rp.barrier_model == BarrierModel::kBraking ? "braking" : "paper_ecbf";
+  s.barrier_model = toString(rp.barrier_model);
   s.mocap_latency_s = config_.rectifier.latency_compensation_s;
-  s.radio_latency_s = rp.barrier_model == BarrierModel::kBraking ? rp.braking.radio_latency_s : 0.0;
+  s.radio_latency_s =
+      rp.barrier_model == BarrierModelKind::kPaperEcbf ? 0.0 : rp.braking.radio_latency_s;
   if (step.rectified) {
     const RectifierResult& r = *step.result;
     const auto& barriers = core_.rectifier().barriers();

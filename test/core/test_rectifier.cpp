@@ -906,11 +906,11 @@ TEST(RectifierTiltLimit, FullStickIntoAWallAtSpeedNeverCommandsMoreThanMaxTilt) 
 }
 
 // ---------------------------------------------------------------------------------------------
-// BarrierModel::kBraking.
+// BarrierModelKind::kBraking.
 // ---------------------------------------------------------------------------------------------
 
 RectifierParams brakingParams() {
-  return test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
+  return test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModelKind::kBraking);
 }
 
 TEST(RectifierBraking, SafePilotPassesBitForBit) {
@@ -1000,7 +1000,7 @@ TEST(RectifierBraking, TheObserverLearnsAConstantVerticalError) {
   EXPECT_NEAR(r.disturbance_mps2.z(), -sink, 0.01 * sink);
   EXPECT_NEAR(r.disturbance_mps2.x(), 0.0, 1e-9);
   // Without the observer the bias stays zero.
-  p.braking.disturbance_time_constant_s = 0.0;
+  p.braking.observer.time_constant_s = 0.0;
   Rectifier off(p, hugeBoxBarriers());
   for (int k = 0; k <= 100; ++k) {
     off.step(hover, vehicle({0.0, 0.0, 0.8}, {0.0, 0.0, -sink * 0.01 * k}), 0.01 * k, &r);
@@ -1044,8 +1044,8 @@ TEST(RectifierParams, BrakingParamsAreValidatedWithNamedKeys) {
        [](BrakingModelParams* b) { b->vertical_wall_gain_per_s = -1.0; }},
       {"vertical_rate_per_s", [](BrakingModelParams* b) { b->vertical_rate_per_s = kInf; }},
       {"disturbance_time_constant_s",
-       [](BrakingModelParams* b) { b->disturbance_time_constant_s = 0.01; }},
-      {"max_disturbance_mps2", [](BrakingModelParams* b) { b->max_disturbance_mps2 = 9.81; }},
+       [](BrakingModelParams* b) { b->observer.time_constant_s = 0.01; }},
+      {"max_disturbance_mps2", [](BrakingModelParams* b) { b->observer.max_mps2 = 9.81; }},
   };
   EXPECT_TRUE(brakingParams().validate().empty()) << joined(brakingParams().validate());
   for (const Case& c : cases) {
@@ -1053,7 +1053,7 @@ TEST(RectifierParams, BrakingParamsAreValidatedWithNamedKeys) {
     c.breakIt(&p.braking);
     EXPECT_TRUE(hasError(p.validate(), c.key)) << c.key << joined(p.validate());
     // The paper's model does not use them.
-    p.barrier_model = BarrierModel::kPaperEcbf;
+    p.barrier_model = BarrierModelKind::kPaperEcbf;
     EXPECT_TRUE(p.validate().empty()) << c.key << joined(p.validate());
   }
 }

@@ -35,7 +35,7 @@ PilotSceneKind sceneKind(const std::string& scenario) {
 }
 
 ClosedLoopConfig flightDay(const std::string& scenario, PilotProfile profile, std::uint64_t seed,
-                           BarrierModel model = BarrierModel::kBraking) {
+                           BarrierModelKind model = BarrierModelKind::kBraking) {
   ClosedLoopConfig c;
   c.sim = crazyflie2SimParams();
   c.sim.seed = seed;
@@ -44,7 +44,7 @@ ClosedLoopConfig flightDay(const std::string& scenario, PilotProfile profile, st
     c.sim.obstacles.push_back(ObstacleBox{o.center_m, o.half_extents_m});
   }
   c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, model);
-  c.barriers = test::scenarioBarriers(scenario, model == BarrierModel::kPaperEcbf);
+  c.barriers = test::scenarioBarriers(scenario, model == BarrierModelKind::kPaperEcbf);
   c.estimator = test::estimatorParams();
   c.latency_compensation_s = test::kLatencyCompensation_s;
   c.supervisor = test::supervisorParams();
@@ -72,16 +72,18 @@ const PilotProfile kProfiles[] = {PilotProfile::kWallPusher, PilotProfile::kNovi
                                   PilotProfile::kCircler, PilotProfile::kRammer,
                                   PilotProfile::kExpert};
 
-const char* modelName(BarrierModel model) {
-  return model == BarrierModel::kBraking ? "braking" : "paper_ecbf";
+const char* modelName(BarrierModelKind model) {
+  return model == BarrierModelKind::kBraking ? "braking" : "paper_ecbf";
 }
 
-class ClosedLoopSim : public ::testing::TestWithParam<BarrierModel> {};
+class ClosedLoopSim : public ::testing::TestWithParam<BarrierModelKind> {};
 
 INSTANTIATE_TEST_SUITE_P(Models, ClosedLoopSim,
-                         ::testing::Values(BarrierModel::kBraking, BarrierModel::kPaperEcbf),
-                         [](const ::testing::TestParamInfo<BarrierModel>& info) {
-                           return info.param == BarrierModel::kBraking ? "Braking" : "PaperEcbf";
+                         ::testing::Values(BarrierModelKind::kBraking,
+                                           BarrierModelKind::kPaperEcbf),
+                         [](const ::testing::TestParamInfo<BarrierModelKind>& info) {
+                           return info.param == BarrierModelKind::kBraking ? "Braking"
+                                                                           : "PaperEcbf";
                          });
 
 TEST_P(ClosedLoopSim, EveryPilotStaysWithinTwoCentimetresWithoutCrashing) {
@@ -113,7 +115,7 @@ TEST_P(ClosedLoopSim, EveryPilotStaysWithinTwoCentimetresWithoutCrashing) {
 }
 
 /// The deepest exit [m] (a crash counts 1 m) over `seeds` flights of `duration_s`.
-double deepestExit(const std::string& scenario, PilotProfile profile, BarrierModel model,
+double deepestExit(const std::string& scenario, PilotProfile profile, BarrierModelKind model,
                    int num_seeds, double duration_s,
                    const std::function<void(ClosedLoopConfig*)>& perturb) {
   double deepest = 0.0;
@@ -135,13 +137,13 @@ TEST(ClosedLoopSimBraking, TheBangBangPilotStaysWithinTwoCentimetresWhereThePape
   // Measured (10 seeds x 60 s): braking 17.5 / 10.1 / 8.0 mm in box / tube / obstacle; the
   // paper's ECBF 5.2 / 23.8 / 14.1 cm.
   for (const char* scenario : {"box", "tube", "obstacle"}) {
-    EXPECT_LE(
-        deepestExit(scenario, PilotProfile::kBangBang, BarrierModel::kBraking, 10, 60.0, nullptr),
-        0.02)
+    EXPECT_LE(deepestExit(scenario, PilotProfile::kBangBang, BarrierModelKind::kBraking, 10, 60.0,
+                          nullptr),
+              0.02)
         << scenario;
-    EXPECT_GT(
-        deepestExit(scenario, PilotProfile::kBangBang, BarrierModel::kPaperEcbf, 10, 60.0, nullptr),
-        0.02)
+    EXPECT_GT(deepestExit(scenario, PilotProfile::kBangBang, BarrierModelKind::kPaperEcbf, 10, 60.0,
+                          nullptr),
+              0.02)
         << scenario << ": the paper's ECBF held, so this test shows nothing";
   }
 }
@@ -158,10 +160,10 @@ TEST(ClosedLoopSimBraking, LatencyAndMassMismatchTheBrakingModelHoldsWhereThePap
   double braking = 0.0, paper = 0.0;
   for (const char* scenario : {"box", "tube", "obstacle"}) {
     for (PilotProfile profile : {PilotProfile::kWallPusher, PilotProfile::kRammer}) {
-      braking = std::max(braking,
-                         deepestExit(scenario, profile, BarrierModel::kBraking, 3, 60.0, mismatch));
-      paper = std::max(paper,
-                       deepestExit(scenario, profile, BarrierModel::kPaperEcbf, 3, 60.0, mismatch));
+      braking = std::max(
+          braking, deepestExit(scenario, profile, BarrierModelKind::kBraking, 3, 60.0, mismatch));
+      paper = std::max(
+          paper, deepestExit(scenario, profile, BarrierModelKind::kPaperEcbf, 3, 60.0, mismatch));
     }
   }
   EXPECT_LE(braking, 0.02);

@@ -25,7 +25,7 @@ EnvelopeSpec spec(int flights, bool perturb) {
       const SuperEllipsoidSpec o = test::paperObstacle();
       c.sim.obstacles.push_back(ObstacleBox{o.center_m, o.half_extents_m});
     }
-    c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
+    c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModelKind::kBraking);
     c.barriers = test::scenarioBarriers(name, false);  // As shipped: no hand-set speed limit.
     c.estimator = test::estimatorParams();
     c.latency_compensation_s = test::kLatencyCompensation_s;

@@ -27,7 +27,7 @@ double part(const BudgetStep& s, BudgetSource source) {
 ClosedLoopConfig flight(const std::string& wall, const Perturbation& p) {
   ClosedLoopConfig c;
   c.sim = crazyflie2SimParams();
-  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
+  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModelKind::kBraking);
   BoxSpec box;
   box.name = "box";
   box.min_m = Eigen::Vector3d(-5.0, -5.0, wall == "z_min" ? -0.5 : -5.0);

@@ -17,7 +17,8 @@ namespace cbf_teleop {
 namespace {
 
 /// The shipped configuration (the braking barrier) or the paper's ECBF.
-ClosedLoopConfig nominal(const std::string& scenario, BarrierModel model = BarrierModel::kBraking) {
+ClosedLoopConfig nominal(const std::string& scenario,
+                         BarrierModelKind model = BarrierModelKind::kBraking) {
   ClosedLoopConfig c;
   c.sim = crazyflie2SimParams();
   if (scenario == "obstacle") {
@@ -25,7 +26,7 @@ ClosedLoopConfig nominal(const std::string& scenario, BarrierModel model = Barri
     c.sim.obstacles.push_back(ObstacleBox{o.center_m, o.half_extents_m});
   }
   c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, model);
-  c.barriers = test::scenarioBarriers(scenario, model == BarrierModel::kPaperEcbf);
+  c.barriers = test::scenarioBarriers(scenario, model == BarrierModelKind::kPaperEcbf);
   c.estimator = test::estimatorParams();
   c.latency_compensation_s = test::kLatencyCompensation_s;
   c.supervisor = test::supervisorParams();
@@ -60,7 +61,7 @@ void print(const char* what, const FalsifierResult& r) {
 }
 
 TEST(Falsifier, FindsAnExitOfTheLagBlindRectifierAndReplaysIt) {
-  ClosedLoopConfig weak = nominal("box", BarrierModel::kPaperEcbf);
+  ClosedLoopConfig weak = nominal("box", BarrierModelKind::kPaperEcbf);
   weak.rectifier.attitude_lag_compensation_s = 0.0;
   weak.sim.mocap_latency_s = 0.060;
   const FalsifierParams params = bounded();
@@ -107,13 +108,14 @@ TEST(Falsifier, DeterministicWhateverTheThreads) {
 // Reported, not judged (the targets are the benchmark's, README): what the same bounded search
 // finds against the shipped braking barrier and against the paper's ECBF, nominal.
 TEST(Falsifier, ReportsBothBarrierModels) {
-  for (BarrierModel model : {BarrierModel::kBraking, BarrierModel::kPaperEcbf}) {
+  for (BarrierModelKind model : {BarrierModelKind::kBraking, BarrierModelKind::kPaperEcbf}) {
     for (const char* scenario : {"box", "tube", "obstacle"}) {
       const FalsifierResult r = falsify(nominal(scenario, model), bounded());
-      print((std::string(scenario) + ", " +
-             (model == BarrierModel::kBraking ? "braking (shipped)" : "paper_ecbf") + ", nominal")
-                .c_str(),
-            r);
+      print(
+          (std::string(scenario) + ", " +
+           (model == BarrierModelKind::kBraking ? "braking (shipped)" : "paper_ecbf") + ", nominal")
+              .c_str(),
+          r);
       EXPECT_EQ(r.flights, bounded().budget);
       EXPECT_TRUE(std::isfinite(r.worst.score_m));
       EXPECT_FALSE(r.worst.barrier.empty());

@@ -286,7 +286,7 @@ TEST(Perturbation, ApplySetsVehicleMocapRadioAndConfiguredLatency) {
 
   // The braking model predicts over the radio latency itself.
   ClosedLoopConfig b = nominalFlight("box", PilotProfile::kNovice, 1);
-  b.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
+  b.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModelKind::kBraking);
   applyPerturbation(p, &b);
   EXPECT_DOUBLE_EQ(b.latency_compensation_s, 0.032);
   EXPECT_DOUBLE_EQ(b.rectifier.braking.radio_latency_s, 0.01);

@@ -30,13 +30,14 @@ inline BrakingModelParams crazyflieBraking() {
   b.horizontal_rate_per_s = 2.0;
   b.vertical_wall_gain_per_s = 8.0;
   b.vertical_rate_per_s = 8.0;
-  b.disturbance_time_constant_s = 1.0;
-  b.max_disturbance_mps2 = 2.0;
+  b.observer.time_constant_s = 1.0;
+  b.observer.max_mps2 = 2.0;
   return b;
 }
 
-inline RectifierParams crazyflieRectifier(AttitudeModel model, bool measured_tilt,
-                                          BarrierModel barrier_model = BarrierModel::kPaperEcbf) {
+inline RectifierParams crazyflieRectifier(
+    AttitudeModel model, bool measured_tilt,
+    BarrierModelKind barrier_model = BarrierModelKind::kPaperEcbf) {
   RectifierParams p;
   p.barrier_model = barrier_model;
   p.braking = crazyflieBraking();
@@ -100,7 +101,7 @@ inline SpeedLimitSpec tubeSpeedLimit() {
 }
 
 /// The scenario's constraints; the tube with the hand-set speed limit that the paper's ECBF
-/// needs (BarrierModel::kBraking derives its own).
+/// needs (BarrierModelKind::kBraking derives its own).
 inline std::vector<ConstraintSpec> scenarioSpecs(const std::string& name,
                                                  bool hand_set_speed_limit = true) {
   if (name == "box") return {paperBox()};

@@ -5,70 +5,26 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
+#include <memory>
+
 #include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/barrier_model/barrier_model.h"
+#include "cbf_teleop/core/barrier_model/braking.h"
 #include "cbf_teleop/core/command.h"
-#include "cbf_teleop/core/command_history.h"
 #include "cbf_teleop/core/constraint_set.h"
 #include "cbf_teleop/core/qp.h"
 #include "cbf_teleop/core/thrust_map.h"
+#include "cbf_teleop/core/vehicle_state.h"
 
 namespace cbf_teleop {
 
 /// Bound on rectifier.qp_weight: each entry within [1/this, this] and max/min ≤ this, so the
 /// QP's Hessian has a condition number the solver's tolerances are meaningful for.
 constexpr double kMaxQpWeightRatio = 1e3;
-
-/// Which model turns a position barrier into a QP row.
-enum class BarrierModel : std::uint8_t {
-  /// The paper's eq. (10): an ECBF of the double integrator, û acting instantly, with the
-  /// first-order lag prediction of attitude_lag_compensation_s. Kept to reproduce the paper.
-  kPaperEcbf,
-  /// The braking barrier of BrakingGains on the state predicted over the delay with the
-  /// commands in flight (CommandHistory) and, as a second row, on the state now (which bounds
-  /// how far the path to the predicted state dips across a curved zero set where the delay model
-  /// is not exact), a_b a fraction of what the tilt and thrust limits give,
-  /// and a speed limit derived for every keep-in cylinder: min(curvedWallSpeedLimit(), 0.1·R/D),
-  /// the latter keeping the wall's turn over the delay D small (0.53 m/s for the paper's tube).
-  kBraking,
-};
-
-/// The vehicle's timing and the tuning of BarrierModel::kBraking. Horizontal barriers are the
-/// walls, the tube, spheres and obstacles; vertical ones the floor and ceiling half-spaces (as
-/// PoleConfig splits them).
-struct BrakingModelParams {
-  /// The attitude loop's time constant τ [s] (63 % of a step; vehicle file), in [0.01, 0.3]:
-  /// modelled as a pure delay of the horizontal acceleration.
-  double attitude_time_constant_s = 0.0;
-  /// The motors' time constant [s] (vehicle file), in [0, 0.2]: the vertical delay.
-  double motor_time_constant_s = 0.0;
-  /// cmd_vel → vehicle [s], in [0, 0.1]: crazyflie_ros and the radio, added to both delays.
-  double radio_latency_s = 0.0;
-  /// a_b of horizontal barriers as a fraction β_h of g·tan(max tilt), in (0, 1).
-  double horizontal_budget_fraction = 0.0;
-  /// a_b of the floor and ceiling as a fraction β_v of what the thrust range gives at the tilt
-  /// limit, up F_max·cos(max tilt)/m − g and down g − F_min/m, in (0, 1). A vehicle heavier
-  /// than m, or with less thrust than the map says, has less: with 15 % more mass the up budget
-  /// at 30° falls from 4.8 to 2.9 m/s², so β_v must stay below 0.6 to hold the floor.
-  double vertical_budget_fraction = 0.0;
-  double horizontal_wall_gain_per_s = 0.0;  ///< k of BrakingGains for horizontal barriers, > 0.
-  double horizontal_rate_per_s = 0.0;       ///< α of BrakingGains (and of the speed limits), > 0.
-  double vertical_wall_gain_per_s = 0.0;    ///< k for the floor and ceiling, > 0.
-  double vertical_rate_per_s = 0.0;         ///< α for the floor and ceiling, > 0.
-  /// The disturbance observer's time constant T [s], in [0.05, 10], or 0: none. It low-passes
-  /// the difference between the estimated acceleration (Δv/Δt of successive estimates) and the
-  /// command acting under the delay model into a bias d̂ [m/s², world] that the prediction and
-  /// every row add to û: a heavier vehicle, a thrust map that is off, trim and steady wind.
-  double disturbance_time_constant_s = 0.0;
-  double max_disturbance_mps2 = 0.0;  ///< |d̂| per axis is clamped to this [m/s²], in [0, 5].
-
-  /// The delay D [s] of x and y: radio latency + attitude time constant.
-  double horizontalDelayS() const { return radio_latency_s + attitude_time_constant_s; }
-  /// The delay D [s] of z: radio latency + motor time constant.
-  double verticalDelayS() const { return radio_latency_s + motor_time_constant_s; }
-};
 
 /// Everything the rectifier needs to know about the vehicle and the QP. Physical and safety
 /// values have no usable defaults: validate() rejects the zero-initialised struct.
@@ -81,12 +37,11 @@ struct RectifierParams {
   /// contains pitch up to atan(tan θ_max / cos θ_max) at zero roll (33.7° for 30°); a rectified
   /// command beyond θ_max is clamped to it (Rectifier::step), so none is ever sent.
   double max_tilt_rad = 0.0;
-  BarrierModel barrier_model = BarrierModel::kPaperEcbf;
-  BrakingModelParams braking;  ///< Used (and validated) with BarrierModel::kBraking only.
-  /// τ [s] of the onboard attitude loop, in [0, 0.5]. The barriers are evaluated τ ahead: the
-  /// position moves with the velocity, horizontally also with the rectified acceleration passed
-  /// through a first-order lag τ (what the vehicle is producing). 0 = the paper's instantaneous
-  /// double integrator.
+  BarrierModelKind barrier_model = BarrierModelKind::kPaperEcbf;
+  BrakingModelParams braking;  ///< Used (and validated) with BarrierModelKind::kBraking only.
+  /// BarrierModelKind::kPaperEcbf: τ [s] of the onboard attitude loop, in [0, 0.5]. The
+  /// barriers are evaluated τ ahead (PaperEcbfModel). 0 = the paper's instantaneous double
+  /// integrator.
   double attitude_lag_compensation_s = 0.0;
   /// Diagonal weight of ‖û − u‖² (eq. (11)): entries in [1/kMaxQpWeightRatio,
   /// kMaxQpWeightRatio], max/min ≤ kMaxQpWeightRatio (it is the QP's Hessian).
@@ -98,12 +53,14 @@ struct RectifierParams {
   std::vector<std::string> validate() const;
 };
 
-/// The rectifier's view of the vehicle (from the state estimator), world frame ENU.
-struct VehicleState {
-  Eigen::Vector3d position_m = Eigen::Vector3d::Zero();
-  Eigen::Vector3d velocity_mps = Eigen::Vector3d::Zero();
-  double yaw_rad = 0.0;   ///< ψ of eq. (1), used in eq. (6)/(7).
-  double tilt_rad = 0.0;  ///< Measured tilt, for AccelerationMap::thrust_from_measured_tilt.
+/// What a caller may tighten for one step (the supervisor while it coasts through a gap in the
+/// poses). The defaults tighten nothing.
+struct StepLimits {
+  /// Every position barrier is judged as if its zero set were this much further inside [m],
+  /// ≥ 0: h − margin_m ≥ 0 is enforced (a margin that grows with the pose's age).
+  double barrier_margin_m = 0.0;
+  /// A roll and pitch limit below RectifierParams::max_tilt_rad [rad], > 0 (+∞: none).
+  double max_tilt_rad = std::numeric_limits<double>::infinity();
 };
 
 /// Per-barrier part of a step's result.
@@ -135,13 +92,17 @@ struct RectifierResult {
   /// The rectified pitch or roll exceeded max_tilt_rad and was clamped to it (u_hat_mps2 is then
   /// what the clamped command gives).
   bool tilt_clamped = false;
-  /// How far ahead [s] the barriers were judged: kBraking: the horizontal and vertical delays;
-  /// kPaperEcbf: attitude_lag_compensation_s (horizontal and vertical position alike).
+  /// How far ahead [s] the barriers were judged (BarrierPrediction), where, at what velocity, and
+  /// the bias d̂ the model added to û (zero for the paper's ECBF). Zero on an invalid step.
   double prediction_horizon_xy_s = 0.0;
   double prediction_horizon_z_s = 0.0;
-  Eigen::Vector3d predicted_position_m = Eigen::Vector3d::Zero();    ///< Where they were judged.
-  Eigen::Vector3d predicted_velocity_mps = Eigen::Vector3d::Zero();  ///< With this velocity.
-  Eigen::Vector3d disturbance_mps2 = Eigen::Vector3d::Zero();        ///< d̂ used (kBraking only).
+  Eigen::Vector3d predicted_position_m = Eigen::Vector3d::Zero();
+  Eigen::Vector3d predicted_velocity_mps = Eigen::Vector3d::Zero();
+  Eigen::Vector3d disturbance_mps2 = Eigen::Vector3d::Zero();
+  /// The PWM that holds the vehicle level and still as the model believes it now (with d̂):
+  /// what a failsafe that has lost the poses should hover with [PWM].
+  double hover_thrust_pwm = 0.0;
+  StepLimits limits;  ///< What the caller tightened at this step.
 };
 
 /// The supervisory safety rectifier of Fig. 3: pilot command → u (eq. (6)) → ECBF QP (eq. (10),
@@ -156,41 +117,48 @@ struct RectifierResult {
 ///    violation (solveQpRelaxed), status kRelaxed.
 ///  * Invalid input (non-finite pilot command or state): input_valid = false, level attitude,
 ///    zero yaw rate, and the PWM of the hover thrust m·g (clamped); the caller's failsafe decides.
-/// No heap allocation, no exceptions, no I/O in step().
+/// Every field of the result is written at every step (one exit), so none is left from an
+/// earlier one. No heap allocation, no exceptions, no I/O in step().
 class Rectifier {
  public:
-  /// Preconditions: params.validate() is empty, barriers from buildBarriers(). With
-  /// BarrierModel::kBraking a speed limit "<name>/speed_limit" (curvedWallSpeedLimit) is appended
-  /// for every keep-in cylinder while there is room for it (kMaxBarriers); barriers() lists them.
+  /// Preconditions: params.validate() is empty, barriers from buildBarriers(). The barrier model
+  /// may append barriers it derives (BrakingModel: a speed limit per keep-in cylinder);
+  /// barriers() lists them all. Start-up only: allocates.
   Rectifier(const RectifierParams& params, std::vector<NamedBarrier> barriers);
 
-  /// Forgets engagement and the QP warm start. Call on arming.
+  /// Forgets engagement, the QP warm start and what the barrier model learned. Call on arming.
   void reset();
 
-  /// One rectifier step at time t_s [s] (recorded only; the core reads no clock).
+  /// One rectifier step at time t_s [s] (the model's time; the core reads no clock), with the
+  /// caller's `limits` (StepLimits: a margin and a tilt cap; invalid ones count as none).
   void step(const CrazyflieCommand& pilot, const VehicleState& state, double t_s,
-            RectifierResult* result);
+            RectifierResult* result, const StepLimits& limits = StepLimits());
 
   const RectifierParams& params() const { return params_; }
   const std::vector<NamedBarrier>& barriers() const { return barriers_; }
 
-  /// Appends the six input-limit rows (tilt, thrust) at yaw ψ and measured tilt to `problem`.
-  void addInputLimitRows(double yaw_rad, double tilt_measured_rad, QpProblem* problem) const;
+  /// Appends the six input-limit rows (tilt up to max_tilt_rad, thrust) at yaw ψ and measured
+  /// tilt to `problem`.
+  void addInputLimitRows(double yaw_rad, double tilt_measured_rad, double max_tilt_rad,
+                         QpProblem* problem) const;
 
  private:
-  /// kBraking: a_b, k, α per barrier from the limits, and the derived speed limits.
-  void setUpBraking();
-  /// kBraking: one step of the disturbance observer (BrakingModelParams) at t_s [s].
-  void updateDisturbance(const Eigen::Vector3d& velocity_mps, double t_s);
+  // The phases of step(), in order.
+  /// The invalid-input answer: level, zero yaw rate, hover PWM.
+  void holdLevel(RectifierResult* r) const;
+  /// The barrier rows of the model's prediction into `problem` (after the input limits), with
+  /// engagement and each barrier's status.
+  void addBarrierRows(const VehicleState& state, double margin_m, QpProblem* problem,
+                      RectifierResult* r);
+  /// Solves, keeps the warm start, marks the active barriers.
+  void solve(const QpProblem& problem, RectifierResult* r);
+  /// û → roll, pitch, thrust at the model's yaw (the pilot's own command when nothing binds).
+  void toCommand(const CrazyflieCommand& pilot, const VehicleState& state, double max_tilt_rad,
+                 RectifierResult* r) const;
 
   RectifierParams params_;
   std::vector<NamedBarrier> barriers_;
-  std::array<BrakingGains, kMaxBarriers> braking_{};            ///< Per barrier, kBraking only.
-  CommandHistory history_;                                      ///< û sent, kBraking only.
-  Eigen::Vector3d disturbance_mps2_ = Eigen::Vector3d::Zero();  ///< d̂.
-  Eigen::Vector3d observer_velocity_mps_ = Eigen::Vector3d::Zero();
-  double observer_t_s_ = 0.0;
-  bool observer_started_ = false;
+  std::unique_ptr<BarrierModel> model_;
   std::array<bool, kMaxBarriers> engaged_{};
   std::array<int, kQpMaxRows> row_to_barrier_{};
   QpActiveSet warm_;
@@ -198,10 +166,6 @@ class Rectifier {
   double thrust_min_n_ = 0.0;
   double thrust_max_n_ = 0.0;
   double hover_pwm_ = 0.0;
-  Eigen::Vector3d last_u_hat_mps2_ = Eigen::Vector3d::Zero();
-  Eigen::Vector2d lagged_accel_xy_mps2_ = Eigen::Vector2d::Zero();  ///< û_xy through the lag.
-  bool has_last_step_ = false;
-  double last_step_s_ = 0.0;
 };
 
 }  // namespace cbf_teleop
