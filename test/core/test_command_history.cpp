@@ -122,5 +122,21 @@ TEST(CommandHistory, AFullRingHoldsItsOldestCommandBeforeIt) {
   EXPECT_NEAR(p.x(), 0.5 * 0.36, 1e-12);
 }
 
+TEST(CommandHistory, ReArmingAfterAFlightLongerThanTheRingStartsFromNothing) {
+  // A flight of 20 s at 100 Hz (far more steps than the ring keeps), then reset() on arming and
+  // one command of 2 m/s² at t = 30 s. 0.01 s later, with D = 0.1 s, it has acted for 0.01 s
+  // only; before it, the vehicle produced nothing (it rested, or hovered).
+  CommandHistory history;
+  for (int k = 0; k < 2000; ++k) history.push(0.01 * k, Eigen::Vector3d(-3.0, -3.0, -3.0));
+  history.reset();
+  history.push(30.0, Eigen::Vector3d(2.0, 2.0, 2.0));
+  Eigen::Vector3d p, v;
+  history.predict(30.01, 0.1, 0.1, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero(), &p, &v);
+  EXPECT_NEAR(v.x(), 0.02, 1e-12);
+  EXPECT_NEAR(p.z(), 1e-4, 1e-12);
+  EXPECT_EQ(history.actingAt(30.05, 0.1, 0.1), Eigen::Vector3d::Zero());
+  EXPECT_EQ(history.actingAt(30.2, 0.1, 0.1), Eigen::Vector3d(2.0, 2.0, 2.0));
+}
+
 }  // namespace
 }  // namespace cbf_teleop

@@ -25,6 +25,7 @@ class CommandHistory {
   void reset() {
     count_ = 0;
     head_ = 0;
+    wrapped_ = false;
   }
 
   /// Records that û [m/s², world] was sent at t_s [s] and holds until the next one. t_s must not
