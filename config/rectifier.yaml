@@ -16,6 +16,21 @@ rectifier:
     vertical_rate_per_s: 8.0
     disturbance_time_constant_s: 1.0 # observer of mass / thrust-map / trim / wind errors; 0 = off
     max_disturbance_mps2: 2.0
+  # robust_braking (besides the braking section): the state is predicted from the measured
+  # attitude through the vehicle's dead time and lag, at the slowest timing below; a thrust scale
+  # and a horizontal bias are learned from the measured attitude; a margin near the zero set
+  # covers what the model still gets wrong (doc/safety.md, "Error budget").
+  robust_braking:
+    time_constant_uncertainty: 0.3   # predict with the lags this much slower than identified
+    latency_uncertainty_s: 0.01      # ... and the dead time this much longer
+    horizontal_margin_mps2: 0.3      # acceleration error the rows tolerate near a wall
+    vertical_margin_mps2: 0.5        # ... near the floor and ceiling
+    margin_band_m: 0.2               # whole within this of the zero set, none beyond twice it
+    max_yaw_rate_near_walls_dps: 60.0  # yaw-rate cap within yaw_cap_distance_m of a wall
+    yaw_cap_distance_m: 0.3
+    thrust_scale_time_constant_s: 0.5  # the thrust per weight learned in flight
+    thrust_scale_range: 0.4          # kept within 1 +- this; limits count on it as it converges
+    touchdown_speed_mps: 0.3         # fastest descent onto the ground it took off from
   # exact: the thrust direction of eq. (3); small_angle: the paper's eq. (6)/(7) as written.
   attitude_model: exact
   # Take the thrust magnitude from the measured tilt, F = m (u_z + g) / cos(tilt): removes the

@@ -33,6 +33,9 @@ geometry_msgs/Point position      # [m]
 geometry_msgs/Vector3 velocity    # [m/s]
 float64 yaw_rad
 float64 tilt_rad
+float64 measured_roll_rad         # the latest pose's roll and pitch (eq. (1))
+float64 measured_pitch_rad
+float64 attitude_age_s            # how long before the tick they were measured [s]
 
 # Pilot command and rectified command (radians, PWM) and their collective thrust [N]
 float64 pilot_roll_rad
@@ -61,7 +64,11 @@ float64 radio_latency_s           # rectifier/radio_latency_s (braking)
 float64 prediction_horizon_xy_s   # braking: radio latency + attitude time constant
 float64 prediction_horizon_z_s    # braking: radio latency + motor time constant
 geometry_msgs/Point predicted_position    # where the barriers were judged [m]
-geometry_msgs/Vector3 disturbance         # observer bias d [m/s^2] (braking)
+geometry_msgs/Vector3 disturbance         # observer bias d [m/s^2] (braking, robust_braking)
+float64 thrust_scale              # thrust per weight over the vehicle file's (robust_braking; 1)
+float64 mapped_yaw_rad            # the heading u_hat was mapped to roll and pitch with
+bool yaw_rate_capped              # the pilot's yaw rate was capped near a wall (robust_braking)
+float64 hover_thrust_pwm          # the PWM the model believes holds a level hover now
 
 ConstraintState[] constraints
 

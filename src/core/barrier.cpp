@@ -240,6 +240,12 @@ double brakingSpeed(const BrakingGains& gains, double h_m, double* slope_per_s) 
   return speed;
 }
 
+double brakingHeight(const BrakingGains& gains, double approach_mps) {
+  const double v0 = gains.braking_mps2 / gains.wall_gain_per_s;
+  const double v = approach_mps + v0;
+  return (v * v - v0 * v0) / (2.0 * gains.braking_mps2);
+}
+
 EcbfRow brakingRow(const BarrierValue& value, const Eigen::Vector3d& velocity_mps,
                    const BrakingGains& gains) {
   double slope = 0.0;
@@ -251,6 +257,37 @@ EcbfRow brakingRow(const BarrierValue& value, const Eigen::Vector3d& velocity_mp
   const double v_n = -row.h_dot;
   row.b = velocity_mps.dot(value.hessian * velocity_mps) - slope * v_n +
           gains.rate_per_s * (v_max - v_n);
+  return row;
+}
+
+EcbfRow brakingLagRow(const BarrierValue& value, const Eigen::Vector3d& velocity_mps,
+                      const Eigen::Vector3d& acceleration_mps2, const BrakingGains& gains,
+                      double lag_s) {
+  double slope = 0.0;
+  const double v_max = brakingSpeed(gains, value.h, &slope);
+  // v_max'' = −v_max'³/a_b on the square-root branch, 0 on the linear one.
+  const double curvature = value.h > 0.0 ? -slope * slope * slope / gains.braking_mps2 : 0.0;
+  EcbfRow row;
+  row.a = -value.gradient;
+  row.h = value.h;
+  row.h_dot = value.gradient.dot(velocity_mps);
+  const double v_n = -row.h_dot;
+  const double centripetal = velocity_mps.dot(value.hessian * velocity_mps);
+  const double a_n = -value.gradient.dot(acceleration_mps2) - centripetal;
+  const double psi = v_max - v_n;
+  const double psi_dot = -slope * v_n - a_n;
+  row.b = centripetal - slope * v_n + lag_s * (curvature * v_n * v_n - slope * a_n) +
+          gains.rate_per_s * (psi + lag_s * psi_dot);
+  return row;
+}
+
+EcbfRow speedLimitLagRow(const Barrier& barrier, const Eigen::Vector3d& velocity_mps,
+                         const Eigen::Vector3d& acceleration_mps2, double lag_s) {
+  EcbfRow row = speedLimitRow(barrier, velocity_mps);
+  const double v_max = barrier.max_speed_mps;
+  const Eigen::Vector2d v = velocity_mps.head<2>();
+  const Eigen::Vector2d a = acceleration_mps2.head<2>();
+  row.b = barrier.rate_per_s * (row.h - lag_s * v.dot(a) / v_max);
   return row;
 }
 

@@ -7,6 +7,7 @@
 #include <utility>
 
 #include "cbf_teleop/core/barrier_model/paper_ecbf.h"
+#include "cbf_teleop/core/barrier_model/robust_braking.h"
 
 namespace cbf_teleop {
 namespace {
@@ -20,7 +21,8 @@ bool finite(const CrazyflieCommand& c) {
 
 bool finite(const VehicleState& s) {
   return s.position_m.allFinite() && s.velocity_mps.allFinite() && std::isfinite(s.yaw_rad) &&
-         std::isfinite(s.tilt_rad);
+         std::isfinite(s.tilt_rad) && std::isfinite(s.roll_rad) && std::isfinite(s.pitch_rad) &&
+         std::isfinite(s.attitude_age_s);
 }
 
 /// The model `params` names, built on `barriers` (to which it may append the barriers it
@@ -32,6 +34,11 @@ std::unique_ptr<BarrierModel> makeBarrierModel(const RectifierParams& params, do
     return std::make_unique<PaperEcbfModel>(params.attitude_lag_compensation_s);
   }
   const double m = params.acceleration_map.mass_kg;
+  if (params.barrier_model == BarrierModelKind::kRobustBraking) {
+    const ConfiguredVehicle vehicle{m, thrust_min_n, thrust_max_n, params.max_tilt_rad,
+                                    params.thrust_map};
+    return std::make_unique<RobustBrakingModel>(params.braking, params.robust, vehicle, barriers);
+  }
   AccelerationLimits limits;
   limits.horizontal_mps2 = kGravity_mps2 * std::tan(params.max_tilt_rad);
   limits.up_mps2 = thrust_max_n * std::cos(params.max_tilt_rad) / m - kGravity_mps2;
@@ -47,13 +54,16 @@ const char* toString(BarrierModelKind kind) {
       return "paper_ecbf";
     case BarrierModelKind::kBraking:
       return "braking";
+    case BarrierModelKind::kRobustBraking:
+      return "robust_braking";
   }
   return "unknown";
 }
 
 bool parseBarrierModelKind(const std::string& name, BarrierModelKind* kind) {
   if (kind == nullptr) return false;
-  for (BarrierModelKind k : {BarrierModelKind::kPaperEcbf, BarrierModelKind::kBraking}) {
+  for (BarrierModelKind k : {BarrierModelKind::kPaperEcbf, BarrierModelKind::kBraking,
+                             BarrierModelKind::kRobustBraking}) {
     if (name == toString(k)) {
       *kind = k;
       return true;
@@ -91,8 +101,11 @@ std::vector<std::string> RectifierParams::validate() const {
         attitude_lag_compensation_s <= 0.5)) {
     errors.push_back("rectifier.attitude_lag_compensation_s: must be in [0, 0.5]");
   }
-  if (barrier_model == BarrierModelKind::kBraking) {
+  if (barrier_model != BarrierModelKind::kPaperEcbf) {
     for (std::string& e : braking.validate()) errors.push_back(std::move(e));
+  }
+  if (barrier_model == BarrierModelKind::kRobustBraking) {
+    for (std::string& e : robust.validate()) errors.push_back(std::move(e));
   }
   if (qp.max_iterations < 4) errors.push_back("rectifier.qp.max_iterations: must be >= 4");
   if (!(std::isfinite(qp.feasibility_tolerance) && qp.feasibility_tolerance >= 0.0 &&
@@ -136,7 +149,7 @@ void Rectifier::reset() {
 }
 
 void Rectifier::addInputLimitRows(double yaw_rad, double tilt_measured_rad, double max_tilt_rad,
-                                  QpProblem* problem) const {
+                                  double thrust_scale, QpProblem* problem) const {
   const AccelerationMap& map = params_.acceleration_map;
   const double c = std::cos(yaw_rad);
   const double s = std::sin(yaw_rad);
@@ -174,8 +187,10 @@ void Rectifier::addInputLimitRows(double yaw_rad, double tilt_measured_rad, doub
   } else if (map.model == AttitudeModel::kExact) {
     kappa_low = std::cos(max_tilt_rad) * std::cos(max_tilt_rad);
   }
-  problem->addRow(Eigen::Vector3d::UnitZ(), kappa_high * thrust_max_n_ / m - kGravity_mps2);
-  problem->addRow(-Eigen::Vector3d::UnitZ(), kGravity_mps2 - kappa_low * thrust_min_n_ / m);
+  const double f_max = thrust_scale * thrust_max_n_;
+  const double f_min = thrust_scale * thrust_min_n_;
+  problem->addRow(Eigen::Vector3d::UnitZ(), kappa_high * f_max / m - kGravity_mps2);
+  problem->addRow(-Eigen::Vector3d::UnitZ(), kGravity_mps2 - kappa_low * f_min / m);
 }
 
 void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, double t_s,
@@ -184,41 +199,44 @@ void Rectifier::step(const CrazyflieCommand& pilot, const VehicleState& state, d
   r = RectifierResult{};
   r.num_barriers = static_cast<int>(barriers_.size());
   r.input_valid = finite(pilot) && finite(state);
-  // A margin that is not a finite non-negative length, or a tilt cap that is not positive,
-  // tightens nothing.
-  if (std::isfinite(limits.barrier_margin_m) && limits.barrier_margin_m > 0.0) {
-    r.limits.barrier_margin_m = limits.barrier_margin_m;
-  }
   if (limits.max_tilt_rad > 0.0 && limits.max_tilt_rad < params_.max_tilt_rad) {
     r.limits.max_tilt_rad = limits.max_tilt_rad;
   }
-  const double max_tilt = std::min(params_.max_tilt_rad, r.limits.max_tilt_rad);
+  if (std::isfinite(state.barrier_margin_m) && state.barrier_margin_m > 0.0) {
+    r.barrier_margin_m = state.barrier_margin_m;
+  }
+  double max_tilt = std::min(params_.max_tilt_rad, r.limits.max_tilt_rad);
   if (r.input_valid) {
     const AccelerationMap& map = params_.acceleration_map;
-    r.pilot = AttitudeThrust{pilot.roll_rad, pilot.pitch_rad,
-                             pwmToThrust(params_.thrust_map, pilot.thrust_pwm)};
-    r.u_mps2 = map.toAcceleration(r.pilot, state.yaw_rad, state.tilt_rad);
-    const BarrierPrediction& prediction = model_->predict(t_s, state);
+    const BarrierPrediction& prediction = model_->predict(t_s, state, pilot.yaw_rate_radps);
+    max_tilt = std::min(max_tilt, prediction.max_tilt_rad);
     r.prediction_horizon_xy_s = prediction.horizon_xy_s;
     r.prediction_horizon_z_s = prediction.horizon_z_s;
     r.predicted_position_m = prediction.position_m;
     r.predicted_velocity_mps = prediction.velocity_mps;
     r.disturbance_mps2 = prediction.disturbance_mps2;
-    const AttitudeThrust hover = map.toAttitude(-prediction.disturbance_mps2, state.yaw_rad, 0.0);
-    r.hover_thrust_pwm = thrustToPwm(params_.thrust_map, hover.thrust_n);
+    r.thrust_scale = prediction.thrust_scale;
+    r.mapped_yaw_rad = prediction.yaw_rad;
+    r.yaw_rate_capped = prediction.yaw_rate_capped;
+    const double yaw = prediction.yaw_rad;
+    r.pilot = AttitudeThrust{pilot.roll_rad, pilot.pitch_rad,
+                             r.thrust_scale * pwmToThrust(params_.thrust_map, pilot.thrust_pwm)};
+    r.u_mps2 = map.toAcceleration(r.pilot, yaw, state.tilt_rad);
+    const AttitudeThrust hover = map.toAttitude(-prediction.disturbance_mps2, yaw, 0.0);
+    r.hover_thrust_pwm = thrustToPwm(params_.thrust_map, hover.thrust_n / r.thrust_scale);
 
     QpProblem problem;
     problem.target = r.u_mps2;
     problem.weight = params_.qp_weight;
-    addInputLimitRows(state.yaw_rad, state.tilt_rad, max_tilt, &problem);
-    addBarrierRows(state, r.limits.barrier_margin_m, &problem, &r);
+    addInputLimitRows(yaw, state.tilt_rad, max_tilt, prediction.thrust_scale, &problem);
+    addBarrierRows(state, r.barrier_margin_m, &problem, &r);
     solve(problem, &r);
-    toCommand(pilot, state, max_tilt, &r);
+    toCommand(pilot, state, prediction, max_tilt, &r);
   } else {
     holdLevel(&r);
     has_warm_ = false;
   }
-  model_->commandSent(t_s, r.u_hat_mps2);
+  model_->commandSent(t_s, r.u_hat_mps2, r.command);
 }
 
 void Rectifier::holdLevel(RectifierResult* r) const {
@@ -268,15 +286,20 @@ void Rectifier::solve(const QpProblem& problem, RectifierResult* r) {
 }
 
 void Rectifier::toCommand(const CrazyflieCommand& pilot, const VehicleState& state,
-                          double max_tilt_rad, RectifierResult* r) const {
+                          const BarrierPrediction& prediction, double max_tilt_rad,
+                          RectifierResult* r) const {
   const AccelerationMap& map = params_.acceleration_map;
+  const double yaw = prediction.yaw_rad;
+  const double scale = r->thrust_scale;
   const bool pilot_within_tilt =
       std::fabs(pilot.roll_rad) <= max_tilt_rad && std::fabs(pilot.pitch_rad) <= max_tilt_rad;
   if (r->qp.active.size == 0 && r->qp.status == QpStatus::kOptimal && pilot_within_tilt) {
-    // Nothing binds: the pilot's own command, bit for bit (the PWM within its range).
+    // Nothing binds: the pilot's own command, bit for bit (the PWM within its range, the yaw
+    // rate as the model capped it).
     r->u_hat_mps2 = r->u_mps2;
     r->rectified = r->pilot;
     r->command = pilot;
+    r->command.yaw_rate_radps = prediction.yaw_rate_radps;
     r->command.thrust_pwm =
         std::clamp(pilot.thrust_pwm, params_.thrust_map.pwm_min, params_.thrust_map.pwm_max);
     r->overridden = r->command.thrust_pwm != pilot.thrust_pwm;
@@ -286,14 +309,14 @@ void Rectifier::toCommand(const CrazyflieCommand& pilot, const VehicleState& sta
   if (map.model == AttitudeModel::kExact && !map.thrust_from_measured_tilt) {
     // The linear thrust row bounds only t_z, but here F = m‖t‖. Where that exceeds F_max the
     // motors saturate: keep the direction (the angles) and report the t they deliver.
-    const double t_max = thrust_max_n_ / map.mass_kg;
+    const double t_max = scale * thrust_max_n_ / map.mass_kg;
     const Eigen::Vector3d t = r->u_hat_mps2 + kGravity_mps2 * Eigen::Vector3d::UnitZ();
     if (t.norm() > t_max) {
       r->u_hat_mps2 = t * (t_max / t.norm()) - kGravity_mps2 * Eigen::Vector3d::UnitZ();
       r->thrust_saturated = true;
     }
   }
-  r->rectified = map.toAttitude(r->u_hat_mps2, state.yaw_rad, state.tilt_rad);
+  r->rectified = map.toAttitude(r->u_hat_mps2, yaw, state.tilt_rad);
   // The exact model's pitch rows admit up to atan(tan θ_max / cos θ_max) (see RectifierParams):
   // never send more than θ_max; û is then what the clamped angles give.
   r->tilt_clamped = std::fabs(r->rectified.roll_rad) > max_tilt_rad ||
@@ -305,16 +328,17 @@ void Rectifier::toCommand(const CrazyflieCommand& pilot, const VehicleState& sta
       // Here t_z = F·cos φ·cos θ / m: keep the QP's vertical acceleration at the clamped angles
       // (the same F would climb; in the tube it overshot the ceiling by 1.5 mm).
       const double share = std::cos(r->rectified.roll_rad) * std::cos(r->rectified.pitch_rad);
-      r->rectified.thrust_n =
-          std::min(thrust_max_n_, map.mass_kg * (r->u_hat_mps2.z() + kGravity_mps2) / share);
+      r->rectified.thrust_n = std::min(scale * thrust_max_n_,
+                                       map.mass_kg * (r->u_hat_mps2.z() + kGravity_mps2) / share);
     }
-    r->u_hat_mps2 = map.toAcceleration(r->rectified, state.yaw_rad, state.tilt_rad);
+    r->u_hat_mps2 = map.toAcceleration(r->rectified, yaw, state.tilt_rad);
   }
   r->command.roll_rad = r->rectified.roll_rad;
   r->command.pitch_rad = r->rectified.pitch_rad;
-  r->command.yaw_rate_radps = pilot.yaw_rate_radps;
-  r->command.thrust_pwm = thrustToPwm(params_.thrust_map, r->rectified.thrust_n);
-  r->rectified.thrust_n = pwmToThrust(params_.thrust_map, r->command.thrust_pwm);
+  r->command.yaw_rate_radps = prediction.yaw_rate_radps;
+  // The map's PWM for the thrust the vehicle really gets per unit of it.
+  r->command.thrust_pwm = thrustToPwm(params_.thrust_map, r->rectified.thrust_n / scale);
+  r->rectified.thrust_n = scale * pwmToThrust(params_.thrust_map, r->command.thrust_pwm);
   r->overridden = r->command.roll_rad != pilot.roll_rad ||
                   r->command.pitch_rad != pilot.pitch_rad ||
                   r->command.thrust_pwm != pilot.thrust_pwm;

@@ -151,7 +151,10 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
     ++accepted_since_start_;
   }
   const Eigen::Matrix3d rotation = orientation.normalized().toRotationMatrix();
-  yaw_rad_ = eulerZxyFromRotation(rotation).z();
+  const Eigen::Vector3d euler = eulerZxyFromRotation(rotation);
+  roll_rad_ = euler.x();
+  pitch_rad_ = euler.y();
+  yaw_rad_ = euler.z();
   tilt_rad_ = tiltAngle(rotation);
   if (params_.tilt_acceleration) input_acceleration_mps2_ = levelFlightAcceleration(rotation);
   last_measurement_m_ = position_m;
@@ -177,6 +180,9 @@ VehicleState StateEstimator::predict(double t_s) const {
   state.velocity_mps = velocity_mps_ + dt * input_acceleration_mps2_;
   state.yaw_rad = yaw_rad_;
   state.tilt_rad = tilt_rad_;
+  state.roll_rad = roll_rad_;
+  state.pitch_rad = pitch_rad_;
+  state.attitude_age_s = dt;
   return state;
 }
 

@@ -153,6 +153,7 @@ FlightBudget measureFlightBudget(const ClosedLoopConfig& config, double near_m) 
       const RectifierResult& res = *step.result;
       s.velocity_predicted_mps = res.predicted_velocity_mps;
       s.disturbance_mps2 = res.disturbance_mps2;
+      s.yaw_used_rad = res.mapped_yaw_rad;
       s.horizon_xy_s = res.prediction_horizon_xy_s;
       s.horizon_z_s = res.prediction_horizon_z_s;
       s.active.resize(num_barriers);
@@ -311,6 +312,39 @@ FlightBudget measureFlightBudget(const ClosedLoopConfig& config, double near_m) 
     }
   }
   return out;
+}
+
+double brakingOnset_m(const RectifierParams& params, double speed_mps) {
+  HalfSpaceSpec wall;
+  wall.name = "wall";
+  wall.normal = -Eigen::Vector3d::UnitX();
+  wall.offset_m = 0.0;
+  PoleConfig poles;
+  poles.horizontal = {1.5, 1.5};
+  poles.vertical = {8.0, 8.0};
+  std::vector<NamedBarrier> barriers;
+  buildBarriers({wall}, poles, &barriers);
+  Rectifier rectifier(params, barriers);
+  const double hover_pwm =
+      thrustToPwm(params.thrust_map, params.acceleration_map.mass_kg * kGravity_mps2);
+  const CrazyflieCommand hover{0.0, 0.0, 0.0, hover_pwm};
+  const double dt = 0.01;
+  VehicleState state;
+  state.position_m = Eigen::Vector3d(-3.0, 0.0, 1.0);
+  state.velocity_mps = Eigen::Vector3d(speed_mps, 0.0, 0.0);
+  RectifierResult result;
+  // Arrive hovering: a second at rest far away, so that the thrust acting is the hover's.
+  for (int k = 0; k < 100; ++k) {
+    VehicleState rest = state;
+    rest.velocity_mps.setZero();
+    rectifier.step(hover, rest, dt * k, &result);
+  }
+  for (int k = 100; state.position_m.x() < 0.0; ++k) {
+    rectifier.step(hover, state, dt * k, &result);
+    if (result.overridden) return -state.position_m.x();
+    state.position_m.x() += speed_mps * dt;
+  }
+  return std::numeric_limits<double>::infinity();
 }
 
 }  // namespace cbf_teleop

@@ -324,6 +324,15 @@ int main(int argc, char** argv) {
               nearTable(exit_budgets, 0.1) + "\n";
   }
   report += "Every flight above, near the barriers [m/s^2, outward]\n\n" + nearTable(all, 0.1);
+  ClosedLoopConfig nominal;
+  if (wrapper::loadClosedLoopConfig(config_dir, "box", PilotProfile::kExpert, 1, &nominal)
+          .empty()) {
+    char line[128];
+    std::snprintf(line, sizeof(line), "\nBraking onset at 1 m/s (%s): %.3f m before the wall\n",
+                  toString(nominal.rectifier.barrier_model),
+                  brakingOnset_m(nominal.rectifier, 1.0));
+    report += line;
+  }
 
   std::printf("%s", report.c_str());
   if (!out.empty()) {

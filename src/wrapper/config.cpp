@@ -103,6 +103,9 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   BrakingModelParams& braking = config.rectifier.braking;
   braking.attitude_time_constant_s = vehicle.number("attitude_time_constant_s");
   braking.motor_time_constant_s = vehicle.number("motor_time_constant_s");
+  RobustBrakingParams& robust = config.rectifier.robust;
+  robust.attitude_dead_time_s = vehicle.number("attitude_dead_time_s");
+  robust.yaw_rate_time_constant_s = vehicle.number("yaw_rate_time_constant_s");
   vehicle.rejectUnknownKeys();
 
   YamlReader rect = top.child("rectifier");
@@ -121,7 +124,8 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   config.rectifier.attitude_lag_compensation_s = rect.number("attitude_lag_compensation_s");
   const std::string barrier_model = rect.text("barrier_model");
   if (!parseBarrierModelKind(barrier_model, &config.rectifier.barrier_model)) {
-    rect.fail("barrier_model", "must be braking or paper_ecbf (got '" + barrier_model + "')");
+    rect.fail("barrier_model",
+              "must be robust_braking, braking or paper_ecbf (got '" + barrier_model + "')");
   }
   braking.radio_latency_s = rect.number("radio_latency_s");
   YamlReader brk = rect.child("braking");
@@ -134,6 +138,18 @@ std::vector<std::string> loadRectifierConfig(const YAML::Node& root, RectifierCo
   braking.observer.time_constant_s = brk.number("disturbance_time_constant_s");
   braking.observer.max_mps2 = brk.number("max_disturbance_mps2");
   brk.rejectUnknownKeys();
+  YamlReader rob = rect.child("robust_braking");
+  robust.time_constant_uncertainty = rob.number("time_constant_uncertainty");
+  robust.latency_uncertainty_s = rob.number("latency_uncertainty_s");
+  robust.horizontal_margin_mps2 = rob.number("horizontal_margin_mps2");
+  robust.vertical_margin_mps2 = rob.number("vertical_margin_mps2");
+  robust.margin_band_m = rob.number("margin_band_m");
+  robust.max_yaw_rate_near_walls_radps = rob.number("max_yaw_rate_near_walls_dps") * kDegToRad;
+  robust.yaw_cap_distance_m = rob.number("yaw_cap_distance_m");
+  robust.thrust_scale_time_constant_s = rob.number("thrust_scale_time_constant_s");
+  robust.thrust_scale_range = rob.number("thrust_scale_range");
+  robust.touchdown_speed_mps = rob.number("touchdown_speed_mps");
+  rob.rejectUnknownKeys();
   config.rectifier.qp_weight = rect.vector3("qp_weight", Eigen::Vector3d::Ones());
   YamlReader qp = rect.optionalChild("qp");
   config.rectifier.qp.max_iterations =

@@ -357,6 +357,9 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
     s.velocity.z = state.velocity_mps.z();
     s.yaw_rad = state.yaw_rad;
     s.tilt_rad = state.tilt_rad;
+    s.measured_roll_rad = state.roll_rad;
+    s.measured_pitch_rad = state.pitch_rad;
+    s.attitude_age_s = state.attitude_age_s;
   }
   s.roll_rad = d.command.roll_rad;
   s.pitch_rad = d.command.pitch_rad;
@@ -391,6 +394,10 @@ void RectifierNode::publishStatus(const ros::Time& now, const SupervisedStep& st
     s.disturbance.x = r.disturbance_mps2.x();
     s.disturbance.y = r.disturbance_mps2.y();
     s.disturbance.z = r.disturbance_mps2.z();
+    s.thrust_scale = r.thrust_scale;
+    s.mapped_yaw_rad = r.mapped_yaw_rad;
+    s.yaw_rate_capped = r.yaw_rate_capped;
+    s.hover_thrust_pwm = r.hover_thrust_pwm;
     s.constraints.resize(r.num_barriers);
     for (int i = 0; i < r.num_barriers; ++i) {
       s.constraints[i].name = barriers[i].name;

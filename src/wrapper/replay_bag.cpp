@@ -329,6 +329,9 @@ ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* out, std::s
         s.state.velocity_mps = Eigen::Vector3d(msg->velocity.x, msg->velocity.y, msg->velocity.z);
         s.state.yaw_rad = msg->yaw_rad;
         s.state.tilt_rad = msg->tilt_rad;
+        s.state.roll_rad = msg->measured_roll_rad;
+        s.state.pitch_rad = msg->measured_pitch_rad;
+        s.state.attitude_age_s = msg->attitude_age_s;
         s.pose_age_s = msg->pose_age_s;
         s.command =
             CrazyflieCommand{msg->roll_rad, msg->pitch_rad, msg->yaw_rate_radps, msg->thrust_pwm};

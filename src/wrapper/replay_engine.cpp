@@ -431,19 +431,22 @@ void RecordedReplay::run(const ReplayRowCallback& on_row, ReplayReport* report) 
           mismatch("state.initialized", s.estimator_initialized ? "true" : "false",
                    row.estimator_initialized ? "true" : "false", tick, stamp);
         }
-        const double rec[8] = {s.state.position_m.x(),   s.state.position_m.y(),
-                               s.state.position_m.z(),   s.state.velocity_mps.x(),
-                               s.state.velocity_mps.y(), s.state.velocity_mps.z(),
-                               s.state.yaw_rad,          s.state.tilt_rad};
-        const double rep[8] = {row.state.position_m.x(),   row.state.position_m.y(),
-                               row.state.position_m.z(),   row.state.velocity_mps.x(),
-                               row.state.velocity_mps.y(), row.state.velocity_mps.z(),
-                               row.state.yaw_rad,          row.state.tilt_rad};
-        static const char* const kStateFields[8] = {"state.position_m.x",   "state.position_m.y",
-                                                    "state.position_m.z",   "state.velocity_mps.x",
-                                                    "state.velocity_mps.y", "state.velocity_mps.z",
-                                                    "state.yaw_rad",        "state.tilt_rad"};
-        for (int f = 0; f < 8; ++f) {
+        const double rec[11] = {
+            s.state.position_m.x(),   s.state.position_m.y(),   s.state.position_m.z(),
+            s.state.velocity_mps.x(), s.state.velocity_mps.y(), s.state.velocity_mps.z(),
+            s.state.yaw_rad,          s.state.tilt_rad,         s.state.roll_rad,
+            s.state.pitch_rad,        s.state.attitude_age_s};
+        const double rep[11] = {
+            row.state.position_m.x(),   row.state.position_m.y(),   row.state.position_m.z(),
+            row.state.velocity_mps.x(), row.state.velocity_mps.y(), row.state.velocity_mps.z(),
+            row.state.yaw_rad,          row.state.tilt_rad,         row.state.roll_rad,
+            row.state.pitch_rad,        row.state.attitude_age_s};
+        static const char* const kStateFields[11] = {
+            "state.position_m.x",   "state.position_m.y",   "state.position_m.z",
+            "state.velocity_mps.x", "state.velocity_mps.y", "state.velocity_mps.z",
+            "state.yaw_rad",        "state.tilt_rad",       "state.roll_rad",
+            "state.pitch_rad",      "state.attitude_age_s"};
+        for (int f = 0; f < 11; ++f) {
           if (!sameBits(rec[f], rep[f])) {
             mismatch(kStateFields[f], num(rec[f]), num(rep[f]), tick, stamp);
           }

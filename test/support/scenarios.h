@@ -35,12 +35,31 @@ inline BrakingModelParams crazyflieBraking() {
   return b;
 }
 
+/// config/crazyflie2.yaml (dead time, yaw lag) and config/rectifier.yaml (robust_braking).
+inline RobustBrakingParams crazyflieRobust() {
+  RobustBrakingParams r;
+  r.attitude_dead_time_s = 0.015;
+  r.yaw_rate_time_constant_s = 0.06;
+  r.time_constant_uncertainty = 0.3;
+  r.latency_uncertainty_s = 0.01;
+  r.horizontal_margin_mps2 = 0.3;
+  r.vertical_margin_mps2 = 0.5;
+  r.margin_band_m = 0.2;
+  r.max_yaw_rate_near_walls_radps = 60.0 * M_PI / 180.0;
+  r.yaw_cap_distance_m = 0.3;
+  r.thrust_scale_time_constant_s = 0.5;
+  r.thrust_scale_range = 0.4;
+  r.touchdown_speed_mps = 0.3;
+  return r;
+}
+
 inline RectifierParams crazyflieRectifier(
     AttitudeModel model, bool measured_tilt,
     BarrierModelKind barrier_model = BarrierModelKind::kPaperEcbf) {
   RectifierParams p;
   p.barrier_model = barrier_model;
   p.braking = crazyflieBraking();
+  p.robust = crazyflieRobust();
   p.acceleration_map.model = model;
   p.acceleration_map.mass_kg = 0.033;
   p.acceleration_map.thrust_from_measured_tilt = measured_tilt;

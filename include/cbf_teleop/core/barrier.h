@@ -135,10 +135,36 @@ struct BrakingGains {
 /// Precondition: gains > 0.
 double brakingSpeed(const BrakingGains& gains, double h_m, double* slope_per_s);
 
+/// The h [m] at which the braking curve of `gains` allows approach_mps [m/s] (≥ 0): the inverse
+/// of brakingSpeed() on h ≥ 0, ((v + v₀)² − v₀²)/(2·a_b).
+double brakingHeight(const BrakingGains& gains, double approach_mps);
+
 /// The braking barrier's row (see BrakingGains) at world-frame velocity velocity_mps [m/s]:
 /// a = −∇h, b [m/s²] as above; h is the position barrier's h [m], h_dot = ∇hᵀv [m/s].
 EcbfRow brakingRow(const BarrierValue& value, const Eigen::Vector3d& velocity_mps,
                    const BrakingGains& gains);
+
+/// The braking barrier's row for a vehicle whose acceleration a follows the commanded û through
+/// a first-order lag τ ≥ 0, τ·ȧ = û − a (the attitude loop after its dead time): ψ of
+/// BrakingGains has relative degree two in û, and the row enforces the first-order condition on
+/// its linear τ-ahead value ψ_τ = ψ + τ·ψ̇ (a high-order CBF whose inner gain is 1/τ):
+///   ψ̇_τ + α·ψ_τ ≥ 0,  ψ̇ = −v_max'·v_n − a_n,  a_n = v̇_n = −∇hᵀa − vᵀ∇²h·v,
+///   ψ̈ = v_max''·v_n² − v_max'·a_n − (u_n − a_n)/τ,  u_n = −∇hᵀû − vᵀ∇²h·v
+///   ⇔ (−∇h)ᵀû ≤ vᵀ∇²h·v − v_max'·v_n + τ·(v_max''·v_n² − v_max'·a_n) + α·(ψ + τ·ψ̇)
+/// (the curvature's own rate of change is left out). ψ_τ ≥ 0 keeps ψ ≥ 0 (ψ̇ ≥ −ψ/τ), and for
+/// τ = 0 this is brakingRow(). Position, velocity and acceleration world frame [m, m/s, m/s²].
+EcbfRow brakingLagRow(const BarrierValue& value, const Eigen::Vector3d& velocity_mps,
+                      const Eigen::Vector3d& acceleration_mps2, const BrakingGains& gains,
+                      double lag_s);
+
+/// The speed limit's row (speedLimitRow()) for the same lag: the first-order condition on
+/// ψ_τ = h + τ·ḣ (h in m/s, ḣ = −v_xyᵀa_xy/v_max) with ḧ taken as −v_xyᵀȧ_xy/v_max,
+///   (v_x, v_y, 0)ᵀû / v_max ≤ α·(h − τ·v_xyᵀa_xy/v_max).
+/// The term ‖a_xy‖²/v_max of the speed's second derivative is left out: it is what a turn at
+/// constant speed has (there v_xyᵀȧ_xy = −‖a_xy‖² cancels it), and keeping it would forbid
+/// every hard turn near the limit.
+EcbfRow speedLimitLagRow(const Barrier& barrier, const Eigen::Vector3d& velocity_mps,
+                         const Eigen::Vector3d& acceleration_mps2, double lag_s);
 
 /// The horizontal speed [m/s] at which a wall of radius R curving round the vehicle (a keep-in
 /// cylinder or sphere, vᵀ∇²h·v = −v²/R) takes, on the braking curve, the whole acceleration

@@ -14,6 +14,7 @@
 #include "cbf_teleop/core/attitude_map.h"
 #include "cbf_teleop/core/barrier_model/barrier_model.h"
 #include "cbf_teleop/core/barrier_model/braking.h"
+#include "cbf_teleop/core/barrier_model/robust_braking.h"
 #include "cbf_teleop/core/command.h"
 #include "cbf_teleop/core/constraint_set.h"
 #include "cbf_teleop/core/qp.h"
@@ -38,7 +39,9 @@ struct RectifierParams {
   /// command beyond θ_max is clamped to it (Rectifier::step), so none is ever sent.
   double max_tilt_rad = 0.0;
   BarrierModelKind barrier_model = BarrierModelKind::kPaperEcbf;
-  BrakingModelParams braking;  ///< Used (and validated) with BarrierModelKind::kBraking only.
+  /// Used (and validated) with BarrierModelKind::kBraking and kRobustBraking only.
+  BrakingModelParams braking;
+  RobustBrakingParams robust;  ///< Used (and validated) with kRobustBraking only.
   /// BarrierModelKind::kPaperEcbf: τ [s] of the onboard attitude loop, in [0, 0.5]. The
   /// barriers are evaluated τ ahead (PaperEcbfModel). 0 = the paper's instantaneous double
   /// integrator.
@@ -54,11 +57,9 @@ struct RectifierParams {
 };
 
 /// What a caller may tighten for one step (the supervisor while it coasts through a gap in the
-/// poses). The defaults tighten nothing.
+/// poses) besides the estimate's own VehicleState::barrier_margin_m. The default tightens
+/// nothing.
 struct StepLimits {
-  /// Every position barrier is judged as if its zero set were this much further inside [m],
-  /// ≥ 0: h − margin_m ≥ 0 is enforced (a margin that grows with the pose's age).
-  double barrier_margin_m = 0.0;
   /// A roll and pitch limit below RectifierParams::max_tilt_rad [rad], > 0 (+∞: none).
   double max_tilt_rad = std::numeric_limits<double>::infinity();
 };
@@ -99,10 +100,18 @@ struct RectifierResult {
   Eigen::Vector3d predicted_position_m = Eigen::Vector3d::Zero();
   Eigen::Vector3d predicted_velocity_mps = Eigen::Vector3d::Zero();
   Eigen::Vector3d disturbance_mps2 = Eigen::Vector3d::Zero();
-  /// The PWM that holds the vehicle level and still as the model believes it now (with d̂):
-  /// what a failsafe that has lost the poses should hover with [PWM].
+  /// The PWM that holds the vehicle level and still as the model believes it now (with d̂ and
+  /// the thrust scale): what a failsafe that has lost the poses should hover with [PWM].
   double hover_thrust_pwm = 0.0;
-  StepLimits limits;  ///< What the caller tightened at this step.
+  /// The model's thrust scale (BarrierPrediction::thrust_scale; 1 for paper_ecbf and braking):
+  /// thrust_n fields are the configured map's thrust times it.
+  double thrust_scale = 1.0;
+  /// The heading [rad] û was mapped with (BarrierPrediction::yaw_rad).
+  double mapped_yaw_rad = 0.0;
+  /// The pilot's yaw rate was capped near a wall (command.yaw_rate_radps is the capped one).
+  bool yaw_rate_capped = false;
+  StepLimits limits;              ///< What the caller tightened at this step.
+  double barrier_margin_m = 0.0;  ///< The margin the barriers were judged with [m].
 };
 
 /// The supervisory safety rectifier of Fig. 3: pilot command → u (eq. (6)) → ECBF QP (eq. (10),
@@ -130,7 +139,9 @@ class Rectifier {
   void reset();
 
   /// One rectifier step at time t_s [s] (the model's time; the core reads no clock), with the
-  /// caller's `limits` (StepLimits: a margin and a tilt cap; invalid ones count as none).
+  /// caller's `limits` (a tilt cap; one that is not positive counts as none). Every position
+  /// barrier is judged as h − state.barrier_margin_m (a margin that is not finite and positive
+  /// counts as none).
   void step(const CrazyflieCommand& pilot, const VehicleState& state, double t_s,
             RectifierResult* result, const StepLimits& limits = StepLimits());
 
@@ -138,9 +149,9 @@ class Rectifier {
   const std::vector<NamedBarrier>& barriers() const { return barriers_; }
 
   /// Appends the six input-limit rows (tilt up to max_tilt_rad, thrust) at yaw ψ and measured
-  /// tilt to `problem`.
+  /// tilt to `problem`, the thrust range times thrust_scale (> 0).
   void addInputLimitRows(double yaw_rad, double tilt_measured_rad, double max_tilt_rad,
-                         QpProblem* problem) const;
+                         double thrust_scale, QpProblem* problem) const;
 
  private:
   // The phases of step(), in order.
@@ -153,7 +164,8 @@ class Rectifier {
   /// Solves, keeps the warm start, marks the active barriers.
   void solve(const QpProblem& problem, RectifierResult* r);
   /// û → roll, pitch, thrust at the model's yaw (the pilot's own command when nothing binds).
-  void toCommand(const CrazyflieCommand& pilot, const VehicleState& state, double max_tilt_rad,
+  void toCommand(const CrazyflieCommand& pilot, const VehicleState& state,
+                 const BarrierPrediction& prediction, double max_tilt_rad,
                  RectifierResult* r) const;
 
   RectifierParams params_;

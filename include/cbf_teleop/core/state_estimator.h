@@ -122,6 +122,8 @@ class StateEstimator {
   std::array<Eigen::Matrix2d, 2> covariance_{Eigen::Matrix2d::Zero(), Eigen::Matrix2d::Zero()};
   double yaw_rad_ = 0.0;
   double tilt_rad_ = 0.0;
+  double roll_rad_ = 0.0;
+  double pitch_rad_ = 0.0;
   Eigen::Vector3d input_acceleration_mps2_ = Eigen::Vector3d::Zero();  ///< Known input (model).
 };
 

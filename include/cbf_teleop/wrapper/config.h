@@ -25,17 +25,24 @@ namespace wrapper {
 /// vehicle:
 ///   mass_kg: 0.033
 ///   max_tilt_deg: 30.0
-///   attitude_time_constant_s: 0.15   # the onboard loops' time constants (barrier_model: braking)
+///   attitude_time_constant_s: 0.15   # the onboard loops (barrier_model: braking, robust_braking)
 ///   motor_time_constant_s: 0.03
+///   attitude_dead_time_s: 0.015      # robust_braking
+///   yaw_rate_time_constant_s: 0.06   # robust_braking
 ///   thrust_map: {c2_n_per_pwm2: 2.130295e-11, c1_n_per_pwm: 1.032633e-6, c0_n: 5.48456e-4,
 ///                num_rotors: 4, pwm_min: 0.0, pwm_max: 60000.0}
 /// rectifier:
-///   barrier_model: braking           # or paper_ecbf (eq. (10))
+///   barrier_model: robust_braking    # or braking, or paper_ecbf (eq. (10))
 ///   radio_latency_s: 0.0
 ///   braking: {horizontal_budget_fraction: 0.6, vertical_budget_fraction: 0.4,
 ///             horizontal_wall_gain_per_s: 3, horizontal_rate_per_s: 2,
 ///             vertical_wall_gain_per_s: 12, vertical_rate_per_s: 12,
 ///             disturbance_time_constant_s: 1.0, max_disturbance_mps2: 2.0}
+///   robust_braking: {time_constant_uncertainty: 0.3, latency_uncertainty_s: 0.01,
+///                    horizontal_margin_mps2: 0.3, vertical_margin_mps2: 0.5, margin_band_m: 0.2,
+///                    max_yaw_rate_near_walls_dps: 60, yaw_cap_distance_m: 0.3,
+///                    thrust_scale_time_constant_s: 0.5, thrust_scale_range: 0.4,
+///                    touchdown_speed_mps: 0.3}
 ///   attitude_model: exact            # or small_angle
 ///   thrust_from_measured_tilt: true
 ///   max_compensated_tilt_deg: 40.0

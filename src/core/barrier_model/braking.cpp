@@ -97,12 +97,21 @@ void BrakingModel::reset() {
   observer_.reset();
 }
 
-const BarrierPrediction& BrakingModel::predict(double t_s, const VehicleState& state) {
+const BarrierPrediction& BrakingModel::predict(double t_s, const VehicleState& state,
+                                               double yaw_rate_radps) {
   const double d_xy = prediction_.horizon_xy_s;
   const double d_z = prediction_.horizon_z_s;
-  // What the estimate says the vehicle did, minus what the delayed commands made it do.
-  observer_.update(t_s, state.velocity_mps, history_.actingAt(t_s, d_xy, d_z));
+  // What the estimate says the vehicle did, minus what the delayed commands made it do. A
+  // coasting state is the model's own prediction: nothing to learn from, and its velocity must
+  // not be differenced with one from before the gap.
+  if (state.coasting) {
+    observer_.restart();
+  } else {
+    observer_.update(t_s, state.velocity_mps, history_.actingAt(t_s, d_xy, d_z));
+  }
   BarrierPrediction& p = prediction_;
+  p.yaw_rad = state.yaw_rad;
+  p.yaw_rate_radps = yaw_rate_radps;
   p.disturbance_mps2 = observer_.bias();
   // Predictor feedback: where the commands already sent take the vehicle once they have all
   // arrived; the command of this step acts there without delay (CommandHistory).
@@ -138,7 +147,8 @@ BarrierRows BrakingModel::rows(int index, const NamedBarrier& barrier, const Veh
   return out;
 }
 
-void BrakingModel::commandSent(double t_s, const Eigen::Vector3d& u_hat_mps2) {
+void BrakingModel::commandSent(double t_s, const Eigen::Vector3d& u_hat_mps2,
+                               const CrazyflieCommand& /*command*/) {
   history_.push(t_s, u_hat_mps2);
 }
 

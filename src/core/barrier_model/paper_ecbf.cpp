@@ -17,7 +17,8 @@ void PaperEcbfModel::reset() {
   has_last_step_ = false;
 }
 
-const BarrierPrediction& PaperEcbfModel::predict(double t_s, const VehicleState& state) {
+const BarrierPrediction& PaperEcbfModel::predict(double t_s, const VehicleState& state,
+                                                 double yaw_rate_radps) {
   if (lag_s_ > 0.0 && has_last_step_ && t_s > last_step_s_) {
     const double alpha = std::min(1.0, (t_s - last_step_s_) / lag_s_);
     lagged_accel_xy_mps2_ += alpha * (last_u_hat_mps2_.head<2>() - lagged_accel_xy_mps2_);
@@ -25,6 +26,8 @@ const BarrierPrediction& PaperEcbfModel::predict(double t_s, const VehicleState&
   has_last_step_ = true;
   last_step_s_ = t_s;
   BarrierPrediction& p = prediction_;
+  p.yaw_rad = state.yaw_rad;
+  p.yaw_rate_radps = yaw_rate_radps;
   p.position_m = state.position_m + state.velocity_mps * lag_s_;
   p.position_m.head<2>() += 0.5 * lagged_accel_xy_mps2_ * lag_s_ * lag_s_;
   p.position_m.z() = state.position_m.z();
@@ -46,7 +49,8 @@ BarrierRows PaperEcbfModel::rows(int /*index*/, const NamedBarrier& barrier,
   return out;
 }
 
-void PaperEcbfModel::commandSent(double /*t_s*/, const Eigen::Vector3d& u_hat_mps2) {
+void PaperEcbfModel::commandSent(double /*t_s*/, const Eigen::Vector3d& u_hat_mps2,
+                                 const CrazyflieCommand& /*command*/) {
   last_u_hat_mps2_ = u_hat_mps2;
 }
 

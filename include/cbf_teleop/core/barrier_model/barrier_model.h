@@ -5,9 +5,11 @@
 
 #include <array>
 #include <cstdint>
+#include <limits>
 #include <string>
 
 #include "cbf_teleop/core/barrier.h"
+#include "cbf_teleop/core/command.h"
 #include "cbf_teleop/core/constraint_set.h"
 #include "cbf_teleop/core/vehicle_state.h"
 
@@ -23,9 +25,15 @@ enum class BarrierModelKind : std::uint8_t {
   /// The braking barrier on the state predicted over a pure delay with the commands in flight,
   /// an additive disturbance observer, and derived speed limits (braking.h).
   kBraking,
+  /// The braking barrier on the state predicted from the measured attitude through the
+  /// identified attitude loop (a lag with a dead time) at the slowest timing the configuration
+  /// allows, a thrust scale and a horizontal bias learned from the measured attitude, the
+  /// heading the command will be realised at, a robust margin near the zero set, a yaw-rate cap
+  /// near walls and a touchdown barrier at the ground it took off from (robust_braking.h).
+  kRobustBraking,
 };
 
-/// "paper_ecbf", "braking"; never null.
+/// "paper_ecbf", "braking", "robust_braking"; never null.
 const char* toString(BarrierModelKind kind);
 /// The inverse of toString(); false (and *kind untouched) for anything else or a null pointer.
 bool parseBarrierModelKind(const std::string& name, BarrierModelKind* kind);
@@ -40,6 +48,19 @@ struct BarrierPrediction {
   /// The bias d̂ [m/s², world] the model believes acts on top of û: the vehicle's acceleration
   /// is û + d̂ (the rows already contain it).
   Eigen::Vector3d disturbance_mps2 = Eigen::Vector3d::Zero();
+  /// The vehicle's thrust per weight over the configured one (mass and eq. (13)): the rectifier
+  /// divides the PWM's thrust by it and multiplies what a PWM gives by it.
+  double thrust_scale = 1.0;
+  /// The largest thrust scale a limit may count on (≤ thrust_scale while it is uncertain).
+  double thrust_scale_low = 1.0;
+  /// The heading [rad] û is mapped to roll and pitch with: where the vehicle will point when the
+  /// tilt is realised (the measured yaw for the models that do not predict it).
+  double yaw_rad = 0.0;
+  /// The yaw rate [rad/s] to send (the pilot's, or capped near a wall).
+  double yaw_rate_radps = 0.0;
+  bool yaw_rate_capped = false;  ///< yaw_rate_radps is below the pilot's.
+  /// A roll and pitch limit the model asks for [rad] (+∞: none).
+  double max_tilt_rad = std::numeric_limits<double>::infinity();
 };
 
 /// Most rows one barrier may add to the QP.
@@ -71,9 +92,11 @@ class BarrierModel {
   /// Forgets every command and everything learned (arming).
   virtual void reset() = 0;
 
-  /// Takes the estimate at t_s [s] (learning from it what the model learns) and predicts where
-  /// the barriers are judged. The reference stays valid until the next call.
-  virtual const BarrierPrediction& predict(double t_s, const VehicleState& state) = 0;
+  /// Takes the estimate at t_s [s] (learning from it what the model learns) and the pilot's yaw
+  /// rate [rad/s], and predicts where the barriers are judged. The reference stays valid until
+  /// the next call.
+  virtual const BarrierPrediction& predict(double t_s, const VehicleState& state,
+                                           double yaw_rate_radps) = 0;
 
   /// The rows of barrier `index` (of the barriers the model was built with, as the rectifier
   /// lists them) at this step's prediction; `state` is the estimate predict() was given. A
@@ -82,8 +105,9 @@ class BarrierModel {
                            double margin_m) const = 0;
 
   /// The acceleration û [m/s², world] the command sent at t_s realises (zero for a level
-  /// hover: an invalid step).
-  virtual void commandSent(double t_s, const Eigen::Vector3d& u_hat_mps2) = 0;
+  /// hover: an invalid step), and the command itself.
+  virtual void commandSent(double t_s, const Eigen::Vector3d& u_hat_mps2,
+                           const CrazyflieCommand& command) = 0;
 };
 
 }  // namespace cbf_teleop

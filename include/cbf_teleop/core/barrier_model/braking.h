@@ -74,10 +74,12 @@ class BrakingModel final : public BarrierModel {
                std::vector<NamedBarrier>* barriers);
 
   void reset() override;
-  const BarrierPrediction& predict(double t_s, const VehicleState& state) override;
+  const BarrierPrediction& predict(double t_s, const VehicleState& state,
+                                   double yaw_rate_radps) override;
   BarrierRows rows(int index, const NamedBarrier& barrier, const VehicleState& state,
                    double margin_m) const override;
-  void commandSent(double t_s, const Eigen::Vector3d& u_hat_mps2) override;
+  void commandSent(double t_s, const Eigen::Vector3d& u_hat_mps2,
+                   const CrazyflieCommand& command) override;
 
   /// The gains of barrier `index` (of the barriers after construction).
   const BrakingGains& gains(int index) const { return gains_[index]; }

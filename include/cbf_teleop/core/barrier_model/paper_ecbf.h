@@ -19,10 +19,12 @@ class PaperEcbfModel final : public BarrierModel {
   explicit PaperEcbfModel(double attitude_lag_compensation_s);
 
   void reset() override;
-  const BarrierPrediction& predict(double t_s, const VehicleState& state) override;
+  const BarrierPrediction& predict(double t_s, const VehicleState& state,
+                                   double yaw_rate_radps) override;
   BarrierRows rows(int index, const NamedBarrier& barrier, const VehicleState& state,
                    double margin_m) const override;
-  void commandSent(double t_s, const Eigen::Vector3d& u_hat_mps2) override;
+  void commandSent(double t_s, const Eigen::Vector3d& u_hat_mps2,
+                   const CrazyflieCommand& command) override;
 
  private:
   double lag_s_;
