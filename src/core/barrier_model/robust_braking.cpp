@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
 
 namespace cbf_teleop {
@@ -44,7 +45,7 @@ std::vector<std::string> RobustBrakingParams::validate() const {
         "must be in [0, 5]");
   check(in(margin_band_m, 0.0, 5.0) && margin_band_m > 0.0, key("margin_band_m").c_str(),
         "must be in (0, 5]");
-  check(in(max_yaw_rate_near_walls_radps, 0.0, 2.0 * M_PI) && max_yaw_rate_near_walls_radps > 0.0,
+  check(in(max_yaw_rate_near_walls_radps, 0.0, 2.0 * kPi) && max_yaw_rate_near_walls_radps > 0.0,
         key("max_yaw_rate_near_walls_dps").c_str(), "must be in (0, 360]");
   check(in(yaw_cap_distance_m, 0.0, 5.0), key("yaw_cap_distance_m").c_str(), "must be in [0, 5]");
   check(in(thrust_scale_time_constant_s, 0.05, 10.0), key("thrust_scale_time_constant_s").c_str(),
