@@ -14,7 +14,9 @@ namespace {
 /// Below this height above the ground it armed at [m], and slower than kOnGroundSpeed_mps, the
 /// vehicle may stand on it: the ground's reaction would enter the thrust scale (the observer
 /// does not learn there), the touchdown floor has nothing to brake, and tilt winds up the attitude
-/// loop.
+/// loop. Once standing it stands until it leaves the band: mocap noise on the estimate's speed
+/// must not let a tilt through now and then (each one winds the attitude loop up further, and the
+/// vehicle lifts off leaning).
 constexpr double kOnGroundBand_m = 0.03;
 constexpr double kOnGroundSpeed_mps = 0.1;
 /// The floors' braking budget never falls below this share of g, however weak the thrust scale
@@ -112,6 +114,7 @@ void RobustBrakingModel::reset() {
   lag_.reset();
   observer_.reset();
   has_ground_ = false;
+  on_ground_ = false;
 }
 
 BrakingGains RobustBrakingModel::gainsNow(int index) const {
@@ -134,7 +137,7 @@ const BarrierPrediction& RobustBrakingModel::predict(double t_s, const VehicleSt
   const Eigen::Matrix3d rotation = rotationZxy(state.roll_rad, state.pitch_rad, state.yaw_rad);
   const Eigen::Vector3d f = rotation.col(2) * (thrust_n / vehicle_.mass_kg);
   const bool near_ground = state.position_m.z() < ground_z_m_ + kOnGroundBand_m;
-  on_ground_ = near_ground && state.velocity_mps.norm() < kOnGroundSpeed_mps;
+  on_ground_ = near_ground && (on_ground_ || state.velocity_mps.norm() < kOnGroundSpeed_mps);
   const bool on_ground = on_ground_;
   // Near the ground a touchdown's stop, or the ground holding the vehicle, is no thrust.
   if (state.coasting || near_ground) {
