@@ -235,9 +235,10 @@ BarrierRows RobustBrakingModel::rows(int index, const NamedBarrier& barrier,
   const bool touchdown = index == touchdown_index_;
   const Barrier& b = touchdown ? touchdown_ : barrier.barrier;
   out.row[0] = row(evaluateBarrier(b, prediction_.position_m, margin_m), index);
-  if (touchdown && on_ground_) {
+  if (touchdown && on_ground_ && state.velocity_mps.z() > -kOnGroundSpeed_mps) {
     // Standing on the ground the touchdown floor has nothing to brake (and would ask for thrust
-    // against the ground's reaction): it holds from lift-off.
+    // against the ground's reaction): it holds from lift-off, and whenever the vehicle sinks
+    // within the ground band (a hop lower than the band is still a fall).
     out.count = 0;
   }
   return out;
