@@ -333,8 +333,13 @@ double brakingOnset_m(const RectifierParams& params, double speed_mps) {
   state.position_m = Eigen::Vector3d(-3.0, 0.0, 1.0);
   state.velocity_mps = Eigen::Vector3d(speed_mps, 0.0, 0.0);
   RectifierResult result;
-  // Arrive hovering: a second at rest far away, so that the thrust acting is the hover's.
-  for (int k = 0; k < 100; ++k) {
+  // Take off from the ground below (a model may take the ground from its first step), then
+  // arrive hovering: a second at rest far away, so that the thrust acting is the hover's.
+  VehicleState ground = state;
+  ground.position_m.z() = 0.0;
+  ground.velocity_mps.setZero();
+  rectifier.step(hover, ground, 0.0, &result);
+  for (int k = 1; k < 100; ++k) {
     VehicleState rest = state;
     rest.velocity_mps.setZero();
     rectifier.step(hover, rest, dt * k, &result);

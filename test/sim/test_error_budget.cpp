@@ -108,5 +108,24 @@ TEST(ErrorBudget, AWeakThrustMapPullsTowardsTheFloorByItsShareOfG) {
   EXPECT_NEAR(mean(steps, BudgetSource::kThrustMass), 0.1 * kGravity_mps2 / 0.9, 0.1);
 }
 
+TEST(ErrorBudget, EveryBrakingModelBrakesBeforeTheWallAndNotBeforeItsCurve) {
+  // From 1 m/s straight at a wall: the first-order recovery (α) starts changing the command ahead
+  // of the braking curve's own onset, where v_max(h) = 1 m/s; never later than the wall, and a
+  // model that took the hover height for the ground (and never braked) would read +∞.
+  const BrakingModelParams b = test::crazyflieBraking();
+  BrakingGains gains;
+  gains.braking_mps2 = b.horizontal_budget_fraction * kGravity_mps2 * std::tan(30.0 * kDeg);
+  gains.wall_gain_per_s = b.horizontal_wall_gain_per_s;
+  gains.rate_per_s = b.horizontal_rate_per_s;
+  const double curve_m = brakingHeight(gains, 1.0);
+  for (BarrierModelKind model : {BarrierModelKind::kBraking, BarrierModelKind::kRobustBraking}) {
+    SCOPED_TRACE(toString(model));
+    const double onset =
+        brakingOnset_m(test::crazyflieRectifier(AttitudeModel::kExact, true, model), 1.0);
+    EXPECT_GT(onset, curve_m);
+    EXPECT_LT(onset, 1.5);
+  }
+}
+
 }  // namespace
 }  // namespace cbf_teleop

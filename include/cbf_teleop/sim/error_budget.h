@@ -99,9 +99,9 @@ FlightBudget measureFlightBudget(const ClosedLoopConfig& config, double near_m =
 /// How far before a wall [m] the rectifier first changes the command of a vehicle flying
 /// straight at it at speed_mps [m/s] (> 0), level, with the pilot's hover command held: the
 /// braking onset. The wall is a half-space x ≤ 0 (horizontal poles of PoleConfig as given),
-/// approached from 3 m along +x at 100 Hz, with the measured attitude level and the thrust of
-/// the commands sent; the vehicle is not moved by the rectifier's answer. Returns +∞ when it is
-/// never changed before the wall.
+/// approached from 3 m along +x at 1 m height at 100 Hz after arming on the ground below, with
+/// the measured attitude level and the thrust of the commands sent; the vehicle is not moved by
+/// the rectifier's answer. Returns +∞ when it is never changed before the wall.
 double brakingOnset_m(const RectifierParams& params, double speed_mps);
 
 /// Statistics over `steps` whose indices are listed.
