@@ -30,7 +30,7 @@ rectifier:
     yaw_cap_distance_m: 0.3
     thrust_scale_time_constant_s: 0.5  # the thrust per weight learned in flight
     thrust_scale_range: 0.4          # kept within 1 +- this; limits count on it as it converges
-    touchdown_speed_mps: 0.3         # fastest descent onto the ground it took off from
+    touchdown_speed_mps: 0.15        # fastest descent onto the ground it took off from
   # exact: the thrust direction of eq. (3); small_angle: the paper's eq. (6)/(7) as written.
   attitude_model: exact
   # Take the thrust magnitude from the measured tilt, F = m (u_z + g) / cos(tilt): removes the

@@ -49,7 +49,7 @@ inline RobustBrakingParams crazyflieRobust() {
   r.yaw_cap_distance_m = 0.3;
   r.thrust_scale_time_constant_s = 0.5;
   r.thrust_scale_range = 0.4;
-  r.touchdown_speed_mps = 0.3;
+  r.touchdown_speed_mps = 0.15;
   return r;
 }
 
