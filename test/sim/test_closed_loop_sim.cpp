@@ -72,18 +72,23 @@ const PilotProfile kProfiles[] = {PilotProfile::kWallPusher, PilotProfile::kNovi
                                   PilotProfile::kCircler, PilotProfile::kRammer,
                                   PilotProfile::kExpert};
 
-const char* modelName(BarrierModelKind model) {
-  return model == BarrierModelKind::kBraking ? "braking" : "paper_ecbf";
-}
+const char* modelName(BarrierModelKind model) { return toString(model); }
 
 class ClosedLoopSim : public ::testing::TestWithParam<BarrierModelKind> {};
 
 INSTANTIATE_TEST_SUITE_P(Models, ClosedLoopSim,
                          ::testing::Values(BarrierModelKind::kBraking,
+                                           BarrierModelKind::kRobustBraking,
                                            BarrierModelKind::kPaperEcbf),
                          [](const ::testing::TestParamInfo<BarrierModelKind>& info) {
-                           return info.param == BarrierModelKind::kBraking ? "Braking"
-                                                                           : "PaperEcbf";
+                           switch (info.param) {
+                             case BarrierModelKind::kBraking:
+                               return "Braking";
+                             case BarrierModelKind::kRobustBraking:
+                               return "RobustBraking";
+                             default:
+                               return "PaperEcbf";
+                           }
                          });
 
 TEST_P(ClosedLoopSim, EveryPilotStaysWithinTwoCentimetresWithoutCrashing) {
@@ -102,7 +107,11 @@ TEST_P(ClosedLoopSim, EveryPilotStaysWithinTwoCentimetresWithoutCrashing) {
         EXPECT_LE(s.deepest_violation_m, 0.02) << what << "\n" << s.format();
         EXPECT_FALSE(s.crashed) << what << ": " << s.crash;
         EXPECT_GT(s.airborne_s, 70.0) << what << ": the pilot must actually fly";
-        if (profile == PilotProfile::kExpert) {
+        if (profile == PilotProfile::kExpert && GetParam() == BarrierModelKind::kRobustBraking) {
+          // The robust margin and the lag's earlier braking touch the expert's path along the
+          // tube's walls now and then: not yet never (doc/error_budget.md).
+          EXPECT_LE(s.overriddenFraction(), 0.02) << what << "\n" << s.format();
+        } else if (profile == PilotProfile::kExpert) {
           EXPECT_EQ(s.overridden_steps, 0) << what << "\n" << s.format();
         } else if (profile != PilotProfile::kNovice) {
           EXPECT_GT(s.overridden_steps, 0) << what
@@ -168,6 +177,39 @@ TEST(ClosedLoopSimBraking, LatencyAndMassMismatchTheBrakingModelHoldsWhereThePap
   }
   EXPECT_LE(braking, 0.02);
   EXPECT_GT(paper, 0.02) << "the paper's ECBF held, so this test shows nothing";
+}
+
+TEST(ClosedLoopSimRobustBraking, AVehicleWithLessThrustPerWeightTakesOffWithoutCrashing) {
+  // Mass x1.10 and every rotor x0.94 (14 % less thrust per weight than configured, inside the
+  // safety envelope), pilots that climb out and push at the walls right after the take-off.
+  // robust_braking learns the thrust scale while climbing and counts only on what it has learned
+  // until it has converged. The braking model, whose floors count on the configured thrust,
+  // crashes here (bang_bang, seed 1, in every scenario, just after the take-off).
+  for (const char* scenario : {"box", "tube", "obstacle"}) {
+    for (PilotProfile profile :
+         {PilotProfile::kWallPusher, PilotProfile::kRammer, PilotProfile::kBangBang}) {
+      for (std::uint64_t seed : {1, 2, 3}) {
+        ClosedLoopConfig c = flightDay(scenario, profile, seed, BarrierModelKind::kRobustBraking);
+        c.duration_s = 30.0;
+        c.sim.mass_kg *= 1.10;
+        c.sim.thrust_map.c2_n_per_pwm2 *= 0.94;
+        c.sim.thrust_map.c1_n_per_pwm *= 0.94;
+        c.sim.thrust_map.c0_n *= 0.94;
+        const FlightSummary s = runClosedLoop(c);
+        const std::string what =
+            std::string(scenario) + " " + toString(profile) + " seed " + std::to_string(seed);
+        std::printf(
+            "[ closed loop ] weak vehicle %-8s %-11s seed %llu: deepest %.4f m (%s)%s, "
+            "airborne %.1f s\n",
+            scenario, toString(profile), static_cast<unsigned long long>(seed),
+            s.deepest_violation_m, s.deepest_barrier.c_str(), s.crashed ? " CRASHED" : "",
+            s.airborne_s);
+        EXPECT_FALSE(s.crashed) << what << ": " << s.crash;
+        EXPECT_LE(s.deepest_violation_m, 0.05) << what;
+        EXPECT_GT(s.airborne_s, 20.0) << what << ": the pilot must actually fly";
+      }
+    }
+  }
 }
 
 }  // namespace
