@@ -19,6 +19,12 @@ namespace {
 /// vehicle lifts off leaning).
 constexpr double kOnGroundBand_m = 0.03;
 constexpr double kOnGroundSpeed_mps = 0.1;
+/// A vehicle counted as standing that moves faster than this [m/s] skims over the ground: it is
+/// flying again (the walls need its tilt).
+constexpr double kSkimmingSpeed_mps = 0.25;
+/// The touchdown floor is left out only this close to the ground [m]: a fall from higher, with
+/// the thrust cut, would meet it faster than a touchdown may.
+constexpr double kStandingBand_m = 0.01;
 /// The floors' braking budget never falls below this share of g, however weak the thrust scale
 /// says the vehicle is (a vehicle that cannot brake at all is beyond any budget).
 constexpr double kMinUpBudgetShare = 0.02;
@@ -115,6 +121,7 @@ void RobustBrakingModel::reset() {
   observer_.reset();
   has_ground_ = false;
   on_ground_ = false;
+  standing_ = false;
 }
 
 BrakingGains RobustBrakingModel::gainsNow(int index) const {
@@ -137,7 +144,11 @@ const BarrierPrediction& RobustBrakingModel::predict(double t_s, const VehicleSt
   const Eigen::Matrix3d rotation = rotationZxy(state.roll_rad, state.pitch_rad, state.yaw_rad);
   const Eigen::Vector3d f = rotation.col(2) * (thrust_n / vehicle_.mass_kg);
   const bool near_ground = state.position_m.z() < ground_z_m_ + kOnGroundBand_m;
-  on_ground_ = near_ground && (on_ground_ || state.velocity_mps.norm() < kOnGroundSpeed_mps);
+  const double speed = state.velocity_mps.norm();
+  on_ground_ =
+      near_ground && (on_ground_ ? speed < kSkimmingSpeed_mps : speed < kOnGroundSpeed_mps);
+  standing_ = on_ground_ && state.position_m.z() < ground_z_m_ + kStandingBand_m &&
+              state.velocity_mps.z() > -kOnGroundSpeed_mps;
   const bool on_ground = on_ground_;
   // Near the ground a touchdown's stop, or the ground holding the vehicle, is no thrust.
   if (state.coasting || near_ground) {
@@ -235,10 +246,9 @@ BarrierRows RobustBrakingModel::rows(int index, const NamedBarrier& barrier,
   const bool touchdown = index == touchdown_index_;
   const Barrier& b = touchdown ? touchdown_ : barrier.barrier;
   out.row[0] = row(evaluateBarrier(b, prediction_.position_m, margin_m), index);
-  if (touchdown && on_ground_ && state.velocity_mps.z() > -kOnGroundSpeed_mps) {
+  if (touchdown && standing_) {
     // Standing on the ground the touchdown floor has nothing to brake (and would ask for thrust
-    // against the ground's reaction): it holds from lift-off, and whenever the vehicle sinks
-    // within the ground band (a hop lower than the band is still a fall).
+    // against the ground's reaction): it holds from lift-off, and whenever the vehicle sinks.
     out.count = 0;
   }
   return out;

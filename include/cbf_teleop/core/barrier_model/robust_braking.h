@@ -123,7 +123,8 @@ class RobustBrakingModel final : public BarrierModel {
   Eigen::Vector3d acceleration_mps2_ = Eigen::Vector3d::Zero();  ///< At the prediction.
   double up_budget_mps2_ = 0.0;                                  ///< a_b of floors at this step.
   bool has_ground_ = false;
-  bool on_ground_ = false;  ///< Standing on the ground at this step's estimate.
+  bool on_ground_ = false;  ///< On the ground at this step's estimate: sent level.
+  bool standing_ = false;   ///< ... and standing on it: no touchdown floor.
   double ground_z_m_ = 0.0;
   Barrier touchdown_;
 };
