@@ -5,6 +5,7 @@ rectifier:
   # flight and on the state now, a_b a fraction of what the tilt and thrust limits give, a
   # disturbance observer, and a speed limit for the tube derived from its radius (README,
   # "Safety envelope"). paper_ecbf: eq. (10) as in the paper (with the poles and the lag below).
+  # robust_braking (experimental): the braking curve on the measured attitude, see below.
   barrier_model: braking
   radio_latency_s: 0.0           # cmd_vel -> vehicle; ~0.005-0.02 through crazyflie_server
   braking:
@@ -19,7 +20,7 @@ rectifier:
   # robust_braking (besides the braking section): the state is predicted from the measured
   # attitude through the vehicle's dead time and lag, at the slowest timing below; a thrust scale
   # and a horizontal bias are learned from the measured attitude; a margin near the zero set
-  # covers what the model still gets wrong (doc/safety.md, "Error budget").
+  # covers what the model still gets wrong (doc/error_budget.md). Experimental, not the default.
   robust_braking:
     time_constant_uncertainty: 0.3   # predict with the lags this much slower than identified
     latency_uncertainty_s: 0.01      # ... and the dead time this much longer

@@ -2,7 +2,7 @@
 // error_budget: flies falsifier worst flights (falsify --out files) and envelope flights on the
 // lock-step core closed loop and splits the rectifier's prediction error along the nearest
 // barrier's normal by source (sim/error_budget.h), with the ablations: yaw stick held at zero,
-// disturbance observer off, braking rate α doubled. Prints markdown tables (doc/safety.md).
+// disturbance observer off, braking rate α doubled. Prints markdown tables (doc/error_budget.md).
 //   Exit code 0: done, 1: error.
 #include <algorithm>
 #include <atomic>
