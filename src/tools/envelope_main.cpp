@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -32,34 +31,6 @@ constexpr char kUsage[] =
     "(default: this package's config/). --single-axis (default 0.5) of the flights perturb one\n"
     "axis at a time (the envelope edges), the rest every axis at once. Prints and writes the\n"
     "table; --csv writes one row per flight.\n";
-
-std::vector<std::string> split(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream in(list);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
-
-/// Reads a falsify --out file's scenario and sticks; false (message printed) on an error.
-bool readScript(const std::string& path, std::string* scenario, std::vector<StickSegment>* script) {
-  YAML::Node root;
-  std::string why;
-  if (!wrapper::loadYamlFile(path, &root, &why)) {
-    std::fprintf(stderr, "envelope: %s\n", why.c_str());
-    return false;
-  }
-  std::vector<std::string> errors;
-  wrapper::YamlReader top(root, "", &errors);
-  *scenario = top.child("falsifier").text("scenario");
-  wrapper::YamlReader pilot = top.child("pilot");
-  *script = wrapper::readStickScript(pilot, "script");
-  for (const std::string& e : errors)
-    std::fprintf(stderr, "envelope: %s: %s\n", path.c_str(), e.c_str());
-  return errors.empty();
-}
 
 }  // namespace
 
@@ -93,9 +64,9 @@ int main(int argc, char** argv) {
     } else if (key == "--single-axis") {
       spec.single_axis_fraction = std::atof(v.c_str());
     } else if (key == "--scenarios") {
-      scenarios = split(v);
+      scenarios = wrapper::splitCommaList(v);
     } else if (key == "--scripts") {
-      scripts = split(v);
+      scripts = wrapper::splitCommaList(v);
     } else if (key == "--out") {
       out = v;
     } else if (key == "--csv") {
@@ -122,18 +93,21 @@ int main(int argc, char** argv) {
     spec.scenarios.push_back(s);
   }
   for (const std::string& path : scripts) {
-    std::string scenario;
-    std::vector<StickSegment> script;
-    if (!readScript(path, &scenario, &script)) return 1;
+    wrapper::FalsifierFlightFile file;
+    const std::vector<std::string> errors = wrapper::readFalsifierFlightFile(path, &file);
+    for (const std::string& e : errors) std::fprintf(stderr, "envelope: %s\n", e.c_str());
+    if (!errors.empty()) return 1;
     bool placed = false;
     for (EnvelopeScenario& s : spec.scenarios) {
-      if (s.name != scenario) continue;
+      if (s.name != file.scenario) continue;
       const std::string base = path.substr(path.find_last_of('/') + 1);
-      s.pilots.push_back(EnvelopePilot{"falsifier " + base, PilotProfile::kScript, script});
+      s.pilots.push_back(EnvelopePilot{"falsifier " + base, PilotProfile::kScript, file.script});
       placed = true;
     }
-    if (!placed)
-      std::fprintf(stderr, "envelope: %s is for %s, not flown\n", path.c_str(), scenario.c_str());
+    if (!placed) {
+      std::fprintf(stderr, "envelope: %s is for %s, not flown\n", path.c_str(),
+                   file.scenario.c_str());
+    }
   }
   const std::vector<std::string> bad = spec.validate();
   for (const std::string& e : bad) std::fprintf(stderr, "envelope: %s\n", e.c_str());

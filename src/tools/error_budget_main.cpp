@@ -10,7 +10,6 @@
 #include <cstdlib>
 #include <fstream>
 #include <mutex>
-#include <sstream>
 #include <string>
 #include <thread>
 #include <vector>
@@ -43,42 +42,18 @@ struct Flight {
   ClosedLoopConfig config;
 };
 
-std::vector<std::string> split(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream in(list);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
-
 /// A falsify --out file as the flight it describes; false (message printed) on an error.
 bool readWorst(const std::string& dir, const std::string& path, Flight* flight) {
-  YAML::Node root;
-  std::string why;
-  if (!wrapper::loadYamlFile(path, &root, &why)) {
-    std::fprintf(stderr, "error_budget: %s\n", why.c_str());
-    return false;
-  }
-  std::vector<std::string> errors;
-  wrapper::YamlReader top(root, "", &errors);
-  wrapper::YamlReader f = top.child("falsifier");
-  const std::string scenario = f.text("scenario");
-  const double flight_s = f.number("flight_s");
-  wrapper::YamlReader pr = f.child("perturbation");
-  const Perturbation p = wrapper::readPerturbation(pr);
-  wrapper::YamlReader pilot = top.child("pilot");
-  const std::vector<StickSegment> script = wrapper::readStickScript(pilot, "script");
+  wrapper::FalsifierFlightFile file;
+  std::vector<std::string> errors = wrapper::readFalsifierFlightFile(path, &file);
   if (errors.empty()) {
-    errors =
-        wrapper::loadClosedLoopConfig(dir, scenario, PilotProfile::kScript, 1, &flight->config);
+    errors = wrapper::loadClosedLoopConfig(dir, file.scenario, PilotProfile::kScript, 1,
+                                           &flight->config);
   }
-  for (const std::string& e : errors)
-    std::fprintf(stderr, "error_budget: %s: %s\n", path.c_str(), e.c_str());
+  for (const std::string& e : errors) std::fprintf(stderr, "error_budget: %s\n", e.c_str());
   if (!errors.empty()) return false;
-  applyPerturbation(p, &flight->config);
-  flight->config = scriptedFlight(flight->config, script, flight_s);
+  applyPerturbation(file.perturbation, &flight->config);
+  flight->config = scriptedFlight(flight->config, file.script, file.flight_s);
   flight->name = path.substr(path.find_last_of('/') + 1);
   return true;
 }
@@ -187,7 +162,7 @@ int main(int argc, char** argv) {
     }
     const std::string v = argv[++i];
     if (key == "--worst") {
-      worst_files = split(v);
+      worst_files = wrapper::splitCommaList(v);
     } else if (key == "--envelope") {
       envelope_flights = std::atoi(v.c_str());
     } else if (key == "--seed") {

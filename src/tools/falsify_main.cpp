@@ -108,25 +108,15 @@ void printScore(const char* what, const FlightScore& s, const Eigen::Vector3d* w
 }
 
 int replay(const Arguments& a) {
-  YAML::Node root;
-  std::string why;
-  if (!wrapper::loadYamlFile(a.replay, &root, &why)) {
-    std::fprintf(stderr, "falsify: %s\n", why.c_str());
-    return 1;
-  }
-  std::vector<std::string> errors;
-  wrapper::YamlReader top(root, "", &errors);
-  wrapper::YamlReader f = top.child("falsifier");
-  const std::string scenario = f.text("scenario");
-  const double flight_s = f.number("flight_s");
-  const double score_m = f.number("score_m");
-  wrapper::YamlReader pr = f.child("perturbation");
-  const Perturbation p = wrapper::readPerturbation(pr);
-  wrapper::YamlReader pilot = top.child("pilot");
-  const std::vector<StickSegment> script = wrapper::readStickScript(pilot, "script");
-  for (const std::string& e : errors)
-    std::fprintf(stderr, "falsify: %s: %s\n", a.replay.c_str(), e.c_str());
+  wrapper::FalsifierFlightFile file;
+  const std::vector<std::string> errors = wrapper::readFalsifierFlightFile(a.replay, &file);
+  for (const std::string& e : errors) std::fprintf(stderr, "falsify: %s\n", e.c_str());
   if (!errors.empty()) return 1;
+  const std::string& scenario = file.scenario;
+  const double flight_s = file.flight_s;
+  const double score_m = file.score_m;
+  const Perturbation& p = file.perturbation;
+  const std::vector<StickSegment>& script = file.script;
   ClosedLoopConfig c;
   if (!flight(a.config_dir, scenario, p, &c)) return 1;
   const FlightScore s = scoreFlight(runClosedLoop(scriptedFlight(c, script, flight_s)));

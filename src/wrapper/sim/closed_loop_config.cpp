@@ -2,6 +2,7 @@
 #include "cbf_teleop/wrapper/sim/closed_loop_config.h"
 
 #include <limits>
+#include <sstream>
 
 #include "cbf_teleop/wrapper/flight/config.h"
 #include "cbf_teleop/wrapper/sim/pilot_node.h"
@@ -125,6 +126,35 @@ Perturbation readPerturbation(YamlReader& r) {
   r.rejectUnknownKeys();
   r.failEach(p.validate());
   return p;
+}
+
+std::vector<std::string> readFalsifierFlightFile(const std::string& path,
+                                                 FalsifierFlightFile* out) {
+  YAML::Node root;
+  std::string why;
+  if (!loadYamlFile(path, &root, &why)) return {why};
+  std::vector<std::string> errors;
+  YamlReader top(root, "", &errors);
+  YamlReader f = top.child("falsifier");
+  out->scenario = f.text("scenario");
+  out->flight_s = f.number("flight_s");
+  out->score_m = f.number("score_m");
+  YamlReader perturbation = f.child("perturbation");
+  out->perturbation = readPerturbation(perturbation);
+  YamlReader pilot = top.child("pilot");
+  out->script = readStickScript(pilot, "script");
+  for (std::string& e : errors) e = path + ": " + e;
+  return errors;
+}
+
+std::vector<std::string> splitCommaList(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
 }
 
 void emitPerturbation(const Perturbation& p, YAML::Emitter* out) {

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -70,6 +71,56 @@ TEST(ClosedLoopConfig, ScriptsAndPerturbationsRoundTripExactly) {
   EXPECT_EQ(q.mocap_latency_s, p.mocap_latency_s);
   EXPECT_EQ(q.trim_rad, p.trim_rad);
   EXPECT_EQ(q.wind_mps2, p.wind_mps2);
+}
+
+TEST(ClosedLoopConfig, AFalsifierFlightFileReadsBackAndABrokenOneIsNamed) {
+  const std::vector<StickSegment> script = bangBangScript(3, 10.0);
+  const Perturbation p = drawPerturbation(3103, safetyEnvelopeRanges());
+  YAML::Emitter y;
+  y.SetDoublePrecision(17);
+  y << YAML::BeginMap << YAML::Key << "falsifier" << YAML::Value << YAML::BeginMap;
+  y << YAML::Key << "scenario" << YAML::Value << "tube";
+  y << YAML::Key << "flight_s" << YAML::Value << 15.0;
+  y << YAML::Key << "score_m" << YAML::Value << 0.0123;
+  y << YAML::Key << "perturbation" << YAML::Value;
+  emitPerturbation(p, &y);
+  y << YAML::EndMap << YAML::Key << "pilot" << YAML::Value << YAML::BeginMap << YAML::Key
+    << "script" << YAML::Value;
+  emitStickScript(script, &y);
+  y << YAML::EndMap << YAML::EndMap;
+  const std::string path = ::testing::TempDir() + "falsifier_flight.yaml";
+  {
+    std::ofstream f(path);
+    f << y.c_str();
+  }
+  FalsifierFlightFile file;
+  const std::vector<std::string> errors = readFalsifierFlightFile(path, &file);
+  ASSERT_TRUE(errors.empty()) << errors.front();
+  EXPECT_EQ(file.scenario, "tube");
+  EXPECT_EQ(file.flight_s, 15.0);
+  EXPECT_EQ(file.score_m, 0.0123);
+  EXPECT_EQ(file.perturbation.format(), p.format());
+  ASSERT_EQ(file.script.size(), script.size());
+  EXPECT_EQ(file.script.back().thrust, script.back().thrust);
+
+  {
+    std::ofstream f(path);
+    f << "falsifier: {scenario: box, flight_s: 15.0, score_m: 0.0}\npilot: {script: []}\n";
+  }
+  const std::vector<std::string> broken = readFalsifierFlightFile(path, &file);
+  ASSERT_FALSE(broken.empty());
+  EXPECT_NE(broken.front().find(path + ": falsifier.perturbation"), std::string::npos)
+      << broken.front();
+  const std::vector<std::string> missing = readFalsifierFlightFile("/nonexistent.yaml", &file);
+  ASSERT_EQ(missing.size(), 1u);
+  EXPECT_NE(missing.front().find("/nonexistent.yaml"), std::string::npos);
+}
+
+TEST(ClosedLoopConfig, ACommaListKeepsItsNonEmptyItemsInOrder) {
+  EXPECT_EQ(splitCommaList("box,,tube,obstacle,"),
+            (std::vector<std::string>{"box", "tube", "obstacle"}));
+  EXPECT_TRUE(splitCommaList("").empty());
+  EXPECT_EQ(splitCommaList("a.yaml"), std::vector<std::string>{"a.yaml"});
 }
 
 YAML::Node pilotTree() {

@@ -41,5 +41,21 @@ Perturbation readPerturbation(YamlReader& reader);
 /// Writes `p` as such a map, exactly.
 void emitPerturbation(const Perturbation& p, YAML::Emitter* out);
 
+/// A falsify --out file: the flight the falsifier found (falsify --replay, envelope --scripts
+/// and error_budget --worst fly it again).
+struct FalsifierFlightFile {
+  std::string scenario;
+  double flight_s = 0.0;  ///< After the take-off [s].
+  double score_m = 0.0;   ///< As recorded.
+  Perturbation perturbation;
+  std::vector<StickSegment> script;
+};
+
+/// Reads `path` into *out; every problem as "path: why" (empty when *out is complete).
+std::vector<std::string> readFalsifierFlightFile(const std::string& path, FalsifierFlightFile* out);
+
+/// The non-empty items of a comma-separated list ("a,,b" → {"a", "b"}).
+std::vector<std::string> splitCommaList(const std::string& list);
+
 }  // namespace wrapper
 }  // namespace cbf_teleop
