@@ -160,6 +160,7 @@ find_package(catkin REQUIRED COMPONENTS
 find_package(yaml-cpp REQUIRED)
 
 add_message_files(DIRECTORY msg FILES ConstraintState.msg RectifierStatus.msg SimStatus.msg)
+add_service_files(DIRECTORY srv FILES UpdateParams.srv)
 generate_messages(DEPENDENCIES std_msgs geometry_msgs)
 
 catkin_package(
@@ -228,7 +229,7 @@ endforeach()
 cbf_teleop_add_benchmarks()
 cbf_teleop_add_fuzzers(cbf_teleop_core fuzz_qp fuzz_joystick_map)
 cbf_teleop_add_fuzzers(cbf_teleop_wrapper_flight fuzz_js_event fuzz_config)
-cbf_teleop_add_fuzzers(cbf_teleop_wrapper_replay fuzz_bag)
+cbf_teleop_add_fuzzers(cbf_teleop_wrapper_replay fuzz_bag fuzz_message_definition)
 # The bare relay bench/node_latency.py measures rectifier_node against (a Twist per pose).
 add_executable(bench_relay_node bench/relay_node.cpp)
 target_include_directories(bench_relay_node PRIVATE ${catkin_INCLUDE_DIRS})

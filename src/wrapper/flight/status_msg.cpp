@@ -124,6 +124,8 @@ cbf_teleop::RectifierStatus toStatusMsg(const NodeConfig& config, const Supervis
   s.not_ready = d.not_ready == ArmRefusal::kNone ? "" : refusalText(d.not_ready);
   s.thrust_stick_seen_low = d.thrust_stick_seen_low;
   s.thrust_slew_limited = d.thrust_slew_limited;
+  s.link_ready_required = context.link.ready_required;
+  s.link_ready = context.link.ready;
   s.emergency_call = context.emergency_call;
   return s;
 }
