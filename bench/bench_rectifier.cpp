@@ -108,6 +108,12 @@ BENCHMARK_CAPTURE(rectifierStep, obstacle_braking, std::string("obstacle"),
                   BarrierModelKind::kBraking);
 BENCHMARK_CAPTURE(rectifierStep, obstacle_paper_ecbf, std::string("obstacle"),
                   BarrierModelKind::kPaperEcbf);
+BENCHMARK_CAPTURE(rectifierStep, box_robust_braking, std::string("box"),
+                  BarrierModelKind::kRobustBraking);
+BENCHMARK_CAPTURE(rectifierStep, tube_robust_braking, std::string("tube"),
+                  BarrierModelKind::kRobustBraking);
+BENCHMARK_CAPTURE(rectifierStep, obstacle_robust_braking, std::string("obstacle"),
+                  BarrierModelKind::kRobustBraking);
 
 /// 20 s of flight-day chain in lock-step; reports simulated seconds per wall second.
 void closedLoop(benchmark::State& st, const std::string& scenario) {
