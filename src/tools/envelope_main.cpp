@@ -21,16 +21,18 @@ using namespace cbf_teleop;
 
 constexpr char kUsage[] =
     "usage: envelope [--flights N] [--flight-s T] [--seed S] [--threads N] [--nominal]\n"
-    "                [--single-axis FRACTION]\n"
+    "                [--single-axis FRACTION] [--ranges target|safety]\n"
     "                [--scenarios box,tube,obstacle] [--scripts A.yaml,B.yaml,...]\n"
     "                [--out TABLE.txt] [--csv FLIGHTS.csv] [--config-dir DIR]\n"
     "Flies N lock-step flights (default 10000 of 30 s) over the scenarios x pilots (wall_pusher,\n"
-    "novice, circler, rammer, expert, bang_bang and each --scripts file, a falsify --out file,\n"
-    "in its own scenario) x a perturbation drawn per flight from the safety envelope's\n"
-    "ranges (--nominal: none), on --threads threads (default 2), with the configuration in DIR\n"
-    "(default: this package's config/). --single-axis (default 0.5) of the flights perturb one\n"
-    "axis at a time (the envelope edges), the rest every axis at once. Prints and writes the\n"
-    "table; --csv writes one row per flight.\n";
+    "novice, circler, rammer, expert, trimming_expert, bang_bang, yawing_slammer and each\n"
+    "--scripts file, a falsify --out file, in its own scenario) x a perturbation drawn per\n"
+    "flight (--nominal: none) from --ranges (target, the default: the target envelope exactly;\n"
+    "safety: the safety envelope's, to 60 ms of mocap latency and 0.5 m/s^2 of wind), on\n"
+    "--threads threads (default 2), with the configuration in DIR (default: this package's\n"
+    "config/). --single-axis (default 0.5) of the flights perturb one axis at a time (the\n"
+    "envelope edges), the rest every axis at once. Prints and writes the table; --csv writes\n"
+    "one row per flight.\n";
 
 }  // namespace
 
@@ -40,8 +42,9 @@ int main(int argc, char** argv) {
   spec.flight_s = 30.0;
   spec.threads = 2;
   spec.single_axis_fraction = 0.5;
+  spec.ranges = targetEnvelopeRanges();
   std::vector<std::string> scenarios = {"box", "tube", "obstacle"}, scripts;
-  std::string out, csv, config_dir = CBF_TELEOP_CONFIG_DIR;
+  std::string out, csv, config_dir = CBF_TELEOP_CONFIG_DIR, ranges_name = "target";
   for (int i = 1; i < argc; ++i) {
     const std::string key = argv[i];
     if (key == "--nominal") {
@@ -63,6 +66,13 @@ int main(int argc, char** argv) {
       spec.threads = std::atoi(v.c_str());
     } else if (key == "--single-axis") {
       spec.single_axis_fraction = std::atof(v.c_str());
+    } else if (key == "--ranges") {
+      if (v != "target" && v != "safety") {
+        std::fprintf(stderr, "envelope: --ranges must be target or safety, not %s\n", v.c_str());
+        return 1;
+      }
+      spec.ranges = v == "safety" ? safetyEnvelopeRanges() : targetEnvelopeRanges();
+      ranges_name = v;
     } else if (key == "--scenarios") {
       scenarios = wrapper::splitCommaList(v);
     } else if (key == "--scripts") {
@@ -86,9 +96,11 @@ int main(int argc, char** argv) {
         wrapper::loadClosedLoopConfig(config_dir, name, PilotProfile::kExpert, 1, &s.nominal);
     for (const std::string& e : errors) std::fprintf(stderr, "envelope: %s\n", e.c_str());
     if (!errors.empty()) return 1;
-    for (PilotProfile p : {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
-                           PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang}) {
-      s.pilots.push_back(EnvelopePilot{toString(p), p, {}});
+    for (PilotProfile p :
+         {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
+          PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kTrimmingExpert,
+          PilotProfile::kBangBang, PilotProfile::kYawingSlammer}) {
+      s.pilots.push_back(EnvelopePilot{toString(p), p, {}, {}});
     }
     spec.scenarios.push_back(s);
   }
@@ -101,7 +113,10 @@ int main(int argc, char** argv) {
     for (EnvelopeScenario& s : spec.scenarios) {
       if (s.name != file.scenario) continue;
       const std::string base = path.substr(path.find_last_of('/') + 1);
-      s.pilots.push_back(EnvelopePilot{"falsifier " + base, PilotProfile::kScript, file.script});
+      s.pilots.push_back(EnvelopePilot{
+          "falsifier " + base,
+          file.attack.wall_relative ? PilotProfile::kWallScript : PilotProfile::kScript,
+          file.attack.script, file.attack.outages});
       placed = true;
     }
     if (!placed) {
@@ -113,10 +128,11 @@ int main(int argc, char** argv) {
   for (const std::string& e : bad) std::fprintf(stderr, "envelope: %s\n", e.c_str());
   if (!bad.empty()) return 1;
 
-  std::printf("envelope: %d flights of %.0f s, seed %llu, %s, %d threads\n", spec.flights,
-              spec.flight_s, static_cast<unsigned long long>(spec.seed),
-              spec.perturb ? "perturbations of the safety envelope's ranges" : "nominal",
-              spec.threads);
+  std::printf(
+      "envelope: %d flights of %.0f s, seed %llu, %s, %d threads\n", spec.flights, spec.flight_s,
+      static_cast<unsigned long long>(spec.seed),
+      !spec.perturb ? "nominal" : ("perturbations of the " + ranges_name + " ranges").c_str(),
+      spec.threads);
   std::fflush(stdout);
   const auto start = std::chrono::steady_clock::now();
   const std::vector<EnvelopeFlight> flights = runEnvelope(spec, [&](int done) {

@@ -53,7 +53,7 @@ bool readWorst(const std::string& dir, const std::string& path, Flight* flight) 
   for (const std::string& e : errors) std::fprintf(stderr, "error_budget: %s\n", e.c_str());
   if (!errors.empty()) return false;
   applyPerturbation(file.perturbation, &flight->config);
-  flight->config = scriptedFlight(flight->config, file.script, file.flight_s);
+  flight->config = attackFlight(flight->config, file.attack, file.flight_s);
   flight->name = path.substr(path.find_last_of('/') + 1);
   return true;
 }

@@ -82,12 +82,14 @@ TEST(ClosedLoopConfig, AFalsifierFlightFileReadsBackAndABrokenOneIsNamed) {
   y << YAML::Key << "scenario" << YAML::Value << "tube";
   y << YAML::Key << "flight_s" << YAML::Value << 15.0;
   y << YAML::Key << "score_m" << YAML::Value << 0.0123;
+  y << YAML::Key << "crash" << YAML::Value << "floor impact too fast";
   y << YAML::Key << "perturbation" << YAML::Value;
   emitPerturbation(p, &y);
-  y << YAML::EndMap << YAML::Key << "pilot" << YAML::Value << YAML::BeginMap << YAML::Key
-    << "script" << YAML::Value;
-  emitStickScript(script, &y);
-  y << YAML::EndMap << YAML::EndMap;
+  FalsifierAttack attack;
+  attack.script = script;
+  y << YAML::EndMap << YAML::Key << "pilot" << YAML::Value;
+  emitFalsifierPilot(attack, &y);
+  y << YAML::EndMap;
   const std::string path = ::testing::TempDir() + "falsifier_flight.yaml";
   {
     std::ofstream f(path);
@@ -100,8 +102,10 @@ TEST(ClosedLoopConfig, AFalsifierFlightFileReadsBackAndABrokenOneIsNamed) {
   EXPECT_EQ(file.flight_s, 15.0);
   EXPECT_EQ(file.score_m, 0.0123);
   EXPECT_EQ(file.perturbation.format(), p.format());
-  ASSERT_EQ(file.script.size(), script.size());
-  EXPECT_EQ(file.script.back().thrust, script.back().thrust);
+  EXPECT_TRUE(file.crashed);
+  EXPECT_FALSE(file.attack.wall_relative);
+  ASSERT_EQ(file.attack.script.size(), script.size());
+  EXPECT_EQ(file.attack.script.back().thrust, script.back().thrust);
 
   {
     std::ofstream f(path);
@@ -121,6 +125,56 @@ TEST(ClosedLoopConfig, ACommaListKeepsItsNonEmptyItemsInOrder) {
             (std::vector<std::string>{"box", "tube", "obstacle"}));
   EXPECT_TRUE(splitCommaList("").empty());
   EXPECT_EQ(splitCommaList("a.yaml"), std::vector<std::string>{"a.yaml"});
+}
+
+TEST(ClosedLoopConfig, MocapOutagesRoundTripExactlyAndAreOptional) {
+  const std::vector<MocapOutage> outages = {{7.123456789012345, 0.1}, {12.5, 0.4999999999}};
+  YAML::Emitter y;
+  y.SetDoublePrecision(17);
+  y << YAML::BeginMap << YAML::Key << "mocap_outages" << YAML::Value;
+  emitMocapOutages(outages, &y);
+  y << YAML::EndMap;
+  std::vector<std::string> errors;
+  const YAML::Node root = YAML::Load(y.c_str());
+  YamlReader top(root, "", &errors);
+  const std::vector<MocapOutage> back = readMocapOutages(top, "mocap_outages");
+  ASSERT_TRUE(errors.empty()) << errors.front();
+  ASSERT_EQ(back.size(), 2u);
+  EXPECT_EQ(back[0].start_s, outages[0].start_s);
+  EXPECT_EQ(back[1].duration_s, outages[1].duration_s);
+  EXPECT_TRUE(readMocapOutages(top, "absent").empty());  // A file from before outages.
+  EXPECT_TRUE(errors.empty());
+
+  // A whole attack: the pilot map and the outages of the falsifier map.
+  FalsifierAttack attack;
+  attack.script = bangBangScript(3, 5.0);
+  attack.outages = outages;
+  attack.wall_relative = true;
+  YAML::Emitter file;
+  file.SetDoublePrecision(17);
+  file << YAML::BeginMap << YAML::Key << "falsifier" << YAML::Value << YAML::BeginMap << YAML::Key
+       << "mocap_outages" << YAML::Value;
+  emitMocapOutages(attack.outages, &file);
+  file << YAML::EndMap << YAML::Key << "pilot" << YAML::Value;
+  emitFalsifierPilot(attack, &file);
+  file << YAML::EndMap;
+  const YAML::Node file_root = YAML::Load(file.c_str());
+  YamlReader file_top(file_root, "", &errors);
+  YamlReader falsifier = file_top.child("falsifier");
+  YamlReader pilot = file_top.child("pilot");
+  const FalsifierAttack read = readFalsifierAttack(falsifier, pilot);
+  ASSERT_TRUE(errors.empty()) << errors.front();
+  EXPECT_TRUE(read.wall_relative);
+  ASSERT_EQ(read.script.size(), attack.script.size());
+  EXPECT_EQ(read.script.back().thrust, attack.script.back().thrust);
+  ASSERT_EQ(read.outages.size(), 2u);
+  EXPECT_EQ(read.outages[1].start_s, outages[1].start_s);
+
+  const YAML::Node bad = YAML::Load("mocap_outages: [{start_s: 1.0, duration_s: -0.1}]");
+  YamlReader reader(bad, "falsifier", &errors);
+  readMocapOutages(reader, "mocap_outages");
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0], "falsifier.mocap_outages[0].duration_s: must be in (0, 600]");
 }
 
 YAML::Node pilotTree() {

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cbf_teleop/sim/closed_loop.h"
+#include "cbf_teleop/sim/falsifier.h"
 #include "cbf_teleop/sim/perturbation.h"
 #include "cbf_teleop/sim/pilot.h"
 #include "cbf_teleop/wrapper/flight/yaml_reader.h"
@@ -34,6 +35,21 @@ std::vector<StickSegment> readStickScript(YamlReader& parent, const std::string&
 /// Writes `script` as such a list (every number to 17 significant digits: reads back exactly).
 void emitStickScript(const std::vector<StickSegment>& script, YAML::Emitter* out);
 
+/// Reads mocap outages, a list of maps {start_s, duration_s} under `key` (MocapOutage's fields
+/// and rules), reporting errors by key; none when the key is absent.
+std::vector<MocapOutage> readMocapOutages(YamlReader& parent, const std::string& key);
+
+/// Writes `outages` as such a list (every number to 17 significant digits: reads back exactly).
+void emitMocapOutages(const std::vector<MocapOutage>& outages, YAML::Emitter* out);
+
+/// Reads the attack of a `falsify --out` file from its `falsifier` map (mocap_outages, optional)
+/// and its `pilot` map (profile: script or wall_script; script), errors by key.
+FalsifierAttack readFalsifierAttack(YamlReader& falsifier, YamlReader& pilot);
+
+/// Writes the attack's `pilot` map (profile and script); its outages go in the falsifier map
+/// (emitMocapOutages()).
+void emitFalsifierPilot(const FalsifierAttack& attack, YAML::Emitter* out);
+
 /// Reads a Perturbation from a map of its field names (trim_rad and wind_mps2 as [x, y]); every
 /// field is required. Validates it.
 Perturbation readPerturbation(YamlReader& reader);
@@ -47,8 +63,9 @@ struct FalsifierFlightFile {
   std::string scenario;
   double flight_s = 0.0;  ///< After the take-off [s].
   double score_m = 0.0;   ///< As recorded.
+  bool crashed = false;   ///< As recorded (a file without `crash` did not).
   Perturbation perturbation;
-  std::vector<StickSegment> script;
+  FalsifierAttack attack;
 };
 
 /// Reads `path` into *out; every problem as "path: why" (empty when *out is complete).
