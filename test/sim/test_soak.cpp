@@ -86,7 +86,7 @@ SoakParams boxSoak(double hours) {
   ClosedLoopConfig& c = p.flight;
   c.sim = crazyflie2SimParams();
   c.sim.seed = 7;
-  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
+  c.rectifier = test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModelKind::kBraking);
   c.barriers = test::scenarioBarriers("box", false);
   c.estimator = test::estimatorParams();
   c.latency_compensation_s = test::kLatencyCompensation_s;
