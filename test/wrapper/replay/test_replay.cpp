@@ -175,6 +175,9 @@ class EmulatedNode {
       s.velocity.z = in.state.velocity_mps.z();
       s.yaw_rad = in.state.yaw_rad;
       s.tilt_rad = in.state.tilt_rad;
+      s.measured_roll_rad = in.state.roll_rad;
+      s.measured_pitch_rad = in.state.pitch_rad;
+      s.attitude_age_s = in.state.attitude_age_s;
     }
     s.roll_rad = out.command.roll_rad;
     s.pitch_rad = out.command.pitch_rad;
