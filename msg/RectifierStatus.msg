@@ -26,7 +26,7 @@ uint32 pose_seq                 # header.seq of the last pose fused
 uint32 joy_received             # joy messages received (valid or rejected)
 uint32 joy_received_this_tick   # of those, received since the previous step
 uint32 joy_seq                  # header.seq of the last joy message received
-bool estimator_initialized      # the state below is the estimator's (all zero while false)
+bool estimator_initialized      # two poses since the estimator (re)started
 
 # State estimate the rectifier saw (world frame, ENU)
 geometry_msgs/Point position      # [m]
@@ -36,6 +36,11 @@ float64 tilt_rad
 float64 measured_roll_rad         # the latest pose's roll and pitch (eq. (1))
 float64 measured_pitch_rad
 float64 attitude_age_s            # how long before the tick they were measured [s]
+# The state is the estimator's whenever it has a pose (all zero before the first). Beyond
+# estimator/coast_after_s without a pose it coasts on the model (the commands sent, the learned
+# disturbance below), and every position barrier is judged barrier_margin_m further inside.
+bool coasting
+float64 barrier_margin_m          # [m]
 
 # Pilot command and rectified command (radians, PWM) and their collective thrust [N]
 float64 pilot_roll_rad
@@ -58,7 +63,7 @@ bool tilt_clamped         # the rectified roll or pitch was clamped to vehicle/m
 # What the barriers assumed (rectifier/barrier_model): how far ahead they judged the state, the
 # latencies that make it up and the disturbance observer's bias. The pose's age is pose_age_s;
 # estimator/latency_compensation_s is added to it before the prediction.
-string barrier_model              # braking | paper_ecbf
+string barrier_model              # braking | robust_braking | paper_ecbf
 float64 mocap_latency_s           # estimator/latency_compensation_s
 float64 radio_latency_s           # rectifier/radio_latency_s (braking)
 float64 prediction_horizon_xy_s   # braking: radio latency + attitude time constant
@@ -69,6 +74,9 @@ float64 thrust_scale              # thrust per weight over the vehicle file's (r
 float64 mapped_yaw_rad            # the heading u_hat was mapped to roll and pitch with
 bool yaw_rate_capped              # the pilot's yaw rate was capped near a wall (robust_braking)
 float64 hover_thrust_pwm          # the PWM the model believes holds a level hover now
+# What the coast and the pose-lost landing fly: d averaged over supervisor/learning_time_constant_s
+# and shrunk by its spread [m/s^2]; its z is read as a thrust scale, x and y as a trim.
+geometry_msgs/Vector3 learned_disturbance
 
 ConstraintState[] constraints
 

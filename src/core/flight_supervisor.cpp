@@ -9,6 +9,8 @@
 namespace cbf_teleop {
 namespace {
 
+constexpr double kDeg = M_PI / 180.0;
+
 bool inRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
 void requireRange(const char* key, double v, double lo, double hi, bool lo_open, const char* rule,
@@ -29,8 +31,21 @@ bool finite(const VehicleState& s) {
 const char* poseLostMessage(const SupervisorInputs& in) {
   if (!in.estimator_initialized) return "failsafe: pose lost (estimator not initialised)";
   if (!finite(in.state)) return "failsafe: pose lost (non-finite state)";
-  if (in.last_pose_check != PoseCheck::kAccepted) {
-    return "failsafe: pose lost (poses rejected by the estimator)";
+  switch (in.last_pose_check) {
+    case PoseCheck::kAccepted:
+      break;
+    case PoseCheck::kNonFinite:
+      return "failsafe: pose lost (poses rejected: non-finite values)";
+    case PoseCheck::kBadQuaternion:
+      return "failsafe: pose lost (poses rejected: orientation not a unit quaternion)";
+    case PoseCheck::kNotNewer:
+      return "failsafe: pose lost (poses rejected: stamps not newer)";
+    case PoseCheck::kJump:
+      return "failsafe: pose lost (poses rejected: position jumps)";
+    case PoseCheck::kAheadOfClock:
+      return "failsafe: pose lost (poses rejected: stamps ahead of the clock)";
+    case PoseCheck::kOrientationJump:
+      return "failsafe: pose lost (poses rejected: orientation jumps)";
   }
   return "failsafe: pose lost (no fresh pose within pose_timeout_s)";
 }
@@ -40,6 +55,8 @@ const char* poseLostMessage(const SupervisorInputs& in) {
 std::vector<std::string> SupervisorParams::validate() const {
   std::vector<std::string> e;
   requireRange("pose_timeout_s", pose_timeout_s, 0.0, 1.0, true, ": must be in (0, 1]", &e);
+  requireRange("coast_max_tilt_deg", coast_max_tilt_rad, 0.0, kDeg * 60.0, true,
+               ": must be in (0, 60]", &e);
   requireRange("joy_timeout_s", joy_timeout_s, 0.0, 2.0, true, ": must be in (0, 2]", &e);
   if (!(inRange(descent_thrust_fraction, 0.0, 1.0) && descent_thrust_fraction > 0.0 &&
         descent_thrust_fraction < 1.0)) {
@@ -47,6 +64,19 @@ std::vector<std::string> SupervisorParams::validate() const {
   }
   requireRange("descent_duration_s", descent_duration_s, 0.0, 30.0, true, ": must be in (0, 30]",
                &e);
+  requireRange("landing_speed_mps", landing_speed_mps, 0.0, 1.0, true, ": must be in (0, 1]", &e);
+  requireRange("landing_speed_ramp_mps2", landing_speed_ramp_mps2, 0.0, 1.0, false,
+               ": must be in [0, 1]", &e);
+  if (!(inRange(landing_max_speed_mps, 0.0, 1.0) && landing_max_speed_mps >= landing_speed_mps)) {
+    e.emplace_back("landing_max_speed_mps: must be in [landing_speed_mps, 1]");
+  }
+  requireRange("landing_velocity_gain_per_s", landing_velocity_gain_per_s, 0.0, 20.0, true,
+               ": must be in (0, 20]", &e);
+  requireRange("landing_max_tilt_deg", landing_max_tilt_rad, 0.0, kDeg * 45.0, true,
+               ": must be in (0, 45]", &e);
+  requireRange("learning_time_constant_s", learning_time_constant_s, 0.0, 30.0, false,
+               ": must be in [0, 30]", &e);
+  requireRange("touchdown_wait_s", touchdown_wait_s, 0.0, 10.0, false, ": must be in [0, 10]", &e);
   requireRange("joy_lost_hold_s", joy_lost_hold_s, 0.0, 30.0, false, ": must be in [0, 30]", &e);
   requireRange("descent_speed_mps", descent_speed_mps, 0.0, 2.0, true, ": must be in (0, 2]", &e);
   requireRange("landed_height_m", landed_height_m, 0.0, 2.0, true, ": must be in (0, 2]", &e);
@@ -66,6 +96,17 @@ std::vector<std::string> SupervisorParams::validate() const {
   requireRange("arm_thrust_slew_pwm_per_s", arm_thrust_slew_pwm_per_s, 1000.0, 1e6, false,
                ": must be in [1000, 1e6]", &e);
   return e;
+}
+
+LandingParams SupervisorParams::landing() const {
+  LandingParams p;
+  p.start_speed_mps = landing_speed_mps;
+  p.speed_ramp_mps2 = landing_speed_ramp_mps2;
+  p.max_speed_mps = landing_max_speed_mps;
+  p.velocity_gain_per_s = landing_velocity_gain_per_s;
+  p.max_tilt_rad = landing_max_tilt_rad;
+  p.max_vertical_accel_mps2 = hold_max_accel_mps2;
+  return p;
 }
 
 LinkState judgeLink(const LinkObservation& link, double link_timeout_s) {
@@ -197,6 +238,8 @@ const char* toString(SupervisorEvent event) {
       return "failsafe link lost";
     case SupervisorEvent::kLinkBack:
       return "link back";
+    case SupervisorEvent::kPoseBack:
+      return "pose back";
     case SupervisorEvent::kFailsafeClockStalled:
       return "failsafe clock stalled";
   }
@@ -229,6 +272,8 @@ void FlightSupervisor::enterFailsafe(FailsafeCause cause, FailsafePhase phase,
   cause_ = cause;
   phase_ = phase;
   phase_start_s_ = t_s_;
+  touchdown_ = false;
+  landing_on_poses_ = !decision_.coasting && decision_.pose_fresh;
   addEvent(event, message);
 }
 
@@ -249,13 +294,20 @@ ArmRefusal FlightSupervisor::armRefusal(const JoystickReading& reading,
   if (!decision_.joystick_fresh) return ArmRefusal::kJoystickStale;
   if (inputs.sources.clock_stalled) return ArmRefusal::kClockStalled;
   if (!inputs.estimator_initialized) return ArmRefusal::kNoPose;
-  if (!decision_.pose_fresh) return ArmRefusal::kPoseStale;
+  if (!decision_.pose_fresh || decision_.coasting) return ArmRefusal::kPoseStale;
   if (!linkPresent(decision_.link)) return ArmRefusal::kNoLink;
   if (inputs.sources.joy_publishers > 1) return ArmRefusal::kSeveralJoyPublishers;
   if (inputs.sources.pose_publishers > 1) return ArmRefusal::kSeveralPosePublishers;
   if (!reading.thrust_stick_low) return ArmRefusal::kThrustStickNotLow;
   if (!thrust_seen_low_) return ArmRefusal::kThrustStickNotSeenLow;
   return ArmRefusal::kNone;
+}
+
+bool FlightSupervisor::onGround(const VehicleState& state, double descent_speed_mps) const {
+  // Below landed_height_m a descent that has stopped is on the ground; one still sinking at its
+  // speed is not there yet (cutting the motors then drops it the rest of the way).
+  return state.position_m.z() < params_.landed_height_m &&
+         state.velocity_mps.z() > -0.5 * descent_speed_mps;
 }
 
 double FlightSupervisor::heightPdPwm(double z_ref_m, double vz_ref_mps,
@@ -275,7 +327,9 @@ void FlightSupervisor::setReason() {
       reason = "disarmed";
       break;
     case FlightMode::kArmed:
-      reason = "armed";
+      reason = decision_.coasting
+                   ? "armed, coasting through a mocap gap (pilot's tilt capped, no yaw)"
+                   : "armed";
       break;
     case FlightMode::kEmergency:
       reason = "emergency stop latched: restart the node";
@@ -287,7 +341,7 @@ void FlightSupervisor::setReason() {
                                                   : "failsafe: joystick lost, descending";
           break;
         case FailsafeCause::kRectifierFailed:
-          reason = "failsafe: rectifier failed, open-loop descent";
+          reason = "failsafe: rectifier failed, landing on the estimate";
           break;
         case FailsafeCause::kLinkLost:
           reason = "failsafe: link lost, open-loop descent; disarms when the link returns";
@@ -297,7 +351,9 @@ void FlightSupervisor::setReason() {
           break;
         case FailsafeCause::kPoseLost:
         case FailsafeCause::kNone:
-          reason = "failsafe: pose lost, open-loop descent";
+          reason = decision_.coasting || !decision_.pose_fresh
+                       ? "failsafe: pose lost, landing on the model (braking, level, descending)"
+                       : "failsafe: pose lost, landing on the poses that came back";
           break;
       }
       break;
@@ -309,12 +365,29 @@ void FlightSupervisor::setReason() {
 }
 
 const SupervisorDecision& FlightSupervisor::preStep(double t_s, const SupervisorInputs& inputs) {
-  if (std::isfinite(t_s)) {
-    t_s_ = has_time_ ? std::max(t_s, t_s_) : t_s;
-    if (!has_time_) relaxed_window_start_s_ = t_s_;
-    has_time_ = true;
-  }
-  const double t = t_s_;
+  advanceTime(t_s);
+  beginDecision();
+  const JoystickEvents joystick = readJoystick(inputs);
+  judgeLinkAndPose(inputs);
+  applyButtons(joystick);
+  superviseFlight(inputs, joystick.new_valid);
+  handleArmRequest(joystick.arm_edge, inputs);
+  if (mode_ == FlightMode::kDisarmed) decision_.not_ready = armRefusal(joystick_, inputs);
+  setModeCommand(inputs);
+  if (!decision_.rectify) failing_ = false;
+  setReason();
+  finalGuard();
+  return decision_;
+}
+
+void FlightSupervisor::advanceTime(double t_s) {
+  if (!std::isfinite(t_s)) return;
+  t_s_ = has_time_ ? std::max(t_s, t_s_) : t_s;
+  if (!has_time_) relaxed_window_start_s_ = t_s_;
+  has_time_ = true;
+}
+
+void FlightSupervisor::beginDecision() {
   SupervisorDecision& d = decision_;
   d.command = CrazyflieCommand{};
   d.rectify = false;
@@ -326,181 +399,286 @@ const SupervisorDecision& FlightSupervisor::preStep(double t_s, const Supervisor
   d.rectifier_failed = false;
   d.not_ready = ArmRefusal::kNone;
   d.thrust_slew_limited = false;
+  d.pilot_tilt_capped = false;
   d.num_events = 0;
 
-  if (t - relaxed_window_start_s_ >= 1.0) {
+  if (t_s_ - relaxed_window_start_s_ >= 1.0) {
     relaxed_last_second_ = relaxed_in_window_;
     relaxed_in_window_ = 0;
-    relaxed_window_start_s_ = t;
+    relaxed_window_start_s_ = t_s_;
   }
   d.relaxed_steps_last_second = relaxed_last_second_;
+}
 
-  // Joystick: only valid messages refresh the age and carry buttons (policy (d)).
-  bool new_valid = false;
-  bool arm_edge = false;
-  bool emergency_request = false;
-  bool disarm_request = false;
+FlightSupervisor::JoystickEvents FlightSupervisor::readJoystick(const SupervisorInputs& inputs) {
+  // Only valid messages refresh the age and carry the arm button (policy (d)).
+  SupervisorDecision& d = decision_;
+  JoystickEvents events;
   if (inputs.joystick != nullptr) {
     const JoystickReading& r = *inputs.joystick;
     // Emergency and disarm act from any message, even one with broken sticks (policy (d)).
-    emergency_request = r.emergency;
-    disarm_request = r.disarm;
+    events.emergency_request = r.emergency;
+    events.disarm_request = r.disarm;
     if (!r.valid) {
       d.joystick_rejected = true;
       d.joystick_error = r.error;
     } else {
       const double receive_s =
-          std::isfinite(inputs.joystick_receive_s) ? inputs.joystick_receive_s : t;
+          std::isfinite(inputs.joystick_receive_s) ? inputs.joystick_receive_s : t_s_;
       // Policy (g): the first message of a gamepad session only sets the baseline.
       const bool same_session = has_joystick_ && receive_s - joystick_s_ <= params_.joy_timeout_s;
       if (!same_session) thrust_seen_low_ = false;
-      arm_edge = same_session && r.arm && !joystick_.arm;
+      events.arm_edge = same_session && r.arm && !joystick_.arm;
       joystick_ = r;
       joystick_s_ = receive_s;
       has_joystick_ = true;
-      new_valid = true;
+      events.new_valid = true;
     }
   }
-  d.joystick_age_s = has_joystick_ ? t - joystick_s_ : std::numeric_limits<double>::infinity();
+  d.joystick_age_s = has_joystick_ ? t_s_ - joystick_s_ : std::numeric_limits<double>::infinity();
   d.joystick_fresh = has_joystick_ && d.joystick_age_s <= params_.joy_timeout_s;
   // A stale joystick may be a gamepad that is being reopened, and `joy` reports 0.0 for every
   // axis after a reopen until it moves: only a reading at the stick's bottom since then counts.
   if (!d.joystick_fresh) thrust_seen_low_ = false;
-  if (new_valid && joystick_.thrust_stick_bottom) thrust_seen_low_ = true;
+  if (events.new_valid && joystick_.thrust_stick_bottom) thrust_seen_low_ = true;
   d.thrust_stick_seen_low = thrust_seen_low_;
+  return events;
+}
+
+void FlightSupervisor::judgeLinkAndPose(const SupervisorInputs& inputs) {
+  SupervisorDecision& d = decision_;
   d.link = judgeLink(inputs.link, params_.link_timeout_s);
-  const bool link_present = linkPresent(d.link);
   // A pose stamped far in the future means the clocks disagree, and then staleness cannot be
   // judged: it counts as not fresh too.
   d.pose_fresh = inputs.estimator_initialized &&
                  std::fabs(inputs.pose_age_s) <= params_.pose_timeout_s && finite(inputs.state);
+  d.coasting = inputs.estimator_initialized && inputs.state.coasting;
+  // A state to land on: the estimator has a pose (initialised or not) and the state is finite.
+  has_state_ = std::isfinite(inputs.pose_age_s) && finite(inputs.state);
+  state_ = inputs.state;
+  disturbance_mps2_ = inputs.disturbance_mps2;
+}
 
-  // Buttons of this step's message.
-  if (emergency_request && mode_ != FlightMode::kEmergency) {
+void FlightSupervisor::applyButtons(const JoystickEvents& joystick) {
+  if (joystick.emergency_request && mode_ != FlightMode::kEmergency) {
     mode_ = FlightMode::kEmergency;
     cause_ = FailsafeCause::kNone;
     phase_ = FailsafePhase::kNone;
     addEvent(SupervisorEvent::kEmergency, "emergency button: zero thrust latched until restart");
   }
-  if (disarm_request && (mode_ == FlightMode::kArmed || mode_ == FlightMode::kFailsafe)) {
+  if (joystick.disarm_request && (mode_ == FlightMode::kArmed || mode_ == FlightMode::kFailsafe)) {
     enterDisarmed(SupervisorEvent::kDisarmedByButton, "disarmed by the disarm button");
   }
+}
 
-  // Monitoring and failsafe phases.
-  const VehicleState& s = inputs.state;
+void FlightSupervisor::superviseFlight(const SupervisorInputs& inputs, bool joystick_message) {
+  if (superviseLink() || superviseClock(inputs)) return;
+  if (mode_ == FlightMode::kArmed) {
+    superviseArmed(inputs);
+  } else if (mode_ == FlightMode::kFailsafe) {
+    advanceFailsafe(inputs, joystick_message);
+  }
+}
+
+bool FlightSupervisor::superviseLink() {
+  const bool link_present = linkPresent(decision_.link);
   const bool link_failsafe = mode_ == FlightMode::kFailsafe && cause_ == FailsafeCause::kLinkLost;
   if (link_failsafe && link_present) {
     enterDisarmed(SupervisorEvent::kLinkBack,
                   "link back during the link-lost failsafe: disarmed (zero thrust), arm again");
-  } else if (!link_present && !link_failsafe &&
-             (mode_ == FlightMode::kArmed || mode_ == FlightMode::kFailsafe)) {
+    return true;
+  }
+  if (!link_present && !link_failsafe &&
+      (mode_ == FlightMode::kArmed || mode_ == FlightMode::kFailsafe)) {
     enterFailsafe(FailsafeCause::kLinkLost, FailsafePhase::kDescent,
                   SupervisorEvent::kFailsafeLinkLost,
                   "failsafe: link to the vehicle lost, open-loop descent (disarms when the link "
                   "returns)");
-  } else if (inputs.sources.clock_stalled &&
-             (mode_ == FlightMode::kArmed ||
-              (mode_ == FlightMode::kFailsafe && cause_ == FailsafeCause::kJoystickLost))) {
-    enterFailsafe(FailsafeCause::kClockStalled, FailsafePhase::kDescent,
-                  SupervisorEvent::kFailsafeClockStalled,
-                  "failsafe: ROS time stands still while poses keep arriving (simulated time "
-                  "whose /clock stopped?), open-loop descent");
-  } else if (mode_ == FlightMode::kArmed) {
-    if (!d.pose_fresh) {
-      enterFailsafe(FailsafeCause::kPoseLost, FailsafePhase::kDescent,
-                    SupervisorEvent::kFailsafePoseLost, poseLostMessage(inputs));
-    } else if (!d.joystick_fresh) {
-      hold_z_m_ = s.position_m.z();
-      enterFailsafe(FailsafeCause::kJoystickLost, FailsafePhase::kHold,
-                    SupervisorEvent::kFailsafeJoystickLost,
-                    "failsafe: joystick lost (no valid message within joy_timeout_s), holding "
-                    "height");
-    }
-  } else if (mode_ == FlightMode::kFailsafe) {
-    if (cause_ == FailsafeCause::kJoystickLost) {
-      if (!d.pose_fresh) {
-        enterFailsafe(FailsafeCause::kPoseLost, FailsafePhase::kDescent,
-                      SupervisorEvent::kFailsafePoseLost, poseLostMessage(inputs));
-      } else if (phase_ == FailsafePhase::kHold) {
-        if (new_valid) {
-          mode_ = FlightMode::kArmed;
-          cause_ = FailsafeCause::kNone;
-          phase_ = FailsafePhase::kNone;
-          addEvent(SupervisorEvent::kJoystickRecovered,
-                   "joystick back during the height hold: armed again");
-        } else if (t - phase_start_s_ >= params_.joy_lost_hold_s) {
-          phase_ = FailsafePhase::kDescent;
-          phase_start_s_ = t;
-          addEvent(SupervisorEvent::kDescentStarted,
-                   "failsafe: joystick still lost after joy_lost_hold_s, descending");
-        }
-      } else if (s.position_m.z() < params_.landed_height_m) {
-        enterDisarmed(SupervisorEvent::kLanded,
-                      "failsafe: landed (z below landed_height_m), disarmed");
-      } else if (t - phase_start_s_ >= params_.descent_timeout_s) {
-        enterDisarmed(SupervisorEvent::kDescentTimedOut,
-                      "failsafe: descent timed out (descent_timeout_s), disarmed");
-      }
-    } else if (t - phase_start_s_ >= params_.descent_duration_s) {
-      enterDisarmed(SupervisorEvent::kDescentFinished,
-                    "failsafe: open-loop descent finished (descent_duration_s), disarmed");
-    }
+    return true;
   }
+  return false;
+}
 
-  // Arm request.
-  if (arm_edge && mode_ != FlightMode::kArmed) {
-    d.arm_refusal = armRefusal(joystick_, inputs);
-    if (d.arm_refusal == ArmRefusal::kNone) {
+bool FlightSupervisor::superviseClock(const SupervisorInputs& inputs) {
+  if (!inputs.sources.clock_stalled) return false;
+  if (mode_ != FlightMode::kArmed &&
+      !(mode_ == FlightMode::kFailsafe && cause_ == FailsafeCause::kJoystickLost)) {
+    return false;
+  }
+  enterFailsafe(FailsafeCause::kClockStalled, FailsafePhase::kDescent,
+                SupervisorEvent::kFailsafeClockStalled,
+                "failsafe: ROS time stands still while poses keep arriving (simulated time "
+                "whose /clock stopped?), open-loop descent");
+  return true;
+}
+
+void FlightSupervisor::superviseArmed(const SupervisorInputs& inputs) {
+  if (!decision_.pose_fresh) {
+    enterFailsafe(FailsafeCause::kPoseLost, FailsafePhase::kDescent,
+                  SupervisorEvent::kFailsafePoseLost, poseLostMessage(inputs));
+  } else if (!decision_.joystick_fresh) {
+    hold_z_m_ = inputs.state.position_m.z();
+    enterFailsafe(FailsafeCause::kJoystickLost, FailsafePhase::kHold,
+                  SupervisorEvent::kFailsafeJoystickLost,
+                  "failsafe: joystick lost (no valid message within joy_timeout_s), holding "
+                  "height");
+  }
+}
+
+void FlightSupervisor::advanceFailsafe(const SupervisorInputs& inputs, bool joystick_message) {
+  const bool lands =
+      cause_ == FailsafeCause::kPoseLost || cause_ == FailsafeCause::kRectifierFailed;
+  if (cause_ == FailsafeCause::kJoystickLost) {
+    advanceJoystickLost(inputs, joystick_message);
+  } else if (lands && has_state_) {
+    advanceLanding(inputs);
+  } else if (t_s_ - phase_start_s_ >= params_.descent_duration_s) {
+    enterDisarmed(SupervisorEvent::kDescentFinished,
+                  "failsafe: open-loop descent finished (descent_duration_s), disarmed");
+  }
+}
+
+void FlightSupervisor::advanceLanding(const SupervisorInputs& inputs) {
+  const VehicleState& s = inputs.state;
+  const bool on_poses = decision_.pose_fresh && !decision_.coasting;
+  if (on_poses && !landing_on_poses_ && cause_ == FailsafeCause::kPoseLost) {
+    addEvent(SupervisorEvent::kPoseBack, "failsafe: poses back, landing on them");
+  }
+  landing_on_poses_ = on_poses;
+  const bool low = s.position_m.z() < params_.landed_height_m;
+  if (on_poses) touchdown_ = false;
+  if (on_poses && onGround(s, params_.landing_speed_mps)) {
+    enterDisarmed(SupervisorEvent::kLanded,
+                  "failsafe: landed (z below landed_height_m, descent stopped), disarmed");
+  } else if (!on_poses && low && !touchdown_) {
+    touchdown_ = true;
+    touchdown_s_ = t_s_;
+  } else if (!on_poses && touchdown_ && t_s_ - touchdown_s_ >= params_.touchdown_wait_s) {
+    enterDisarmed(SupervisorEvent::kDescentFinished,
+                  "failsafe: landed on the model (touchdown_wait_s after its height fell below "
+                  "landed_height_m), disarmed");
+  } else if (t_s_ - phase_start_s_ >= params_.descent_timeout_s) {
+    enterDisarmed(SupervisorEvent::kDescentTimedOut,
+                  "failsafe: landing timed out (descent_timeout_s), disarmed");
+  }
+}
+
+void FlightSupervisor::advanceJoystickLost(const SupervisorInputs& inputs, bool joystick_message) {
+  if (!decision_.pose_fresh) {
+    enterFailsafe(FailsafeCause::kPoseLost, FailsafePhase::kDescent,
+                  SupervisorEvent::kFailsafePoseLost, poseLostMessage(inputs));
+  } else if (phase_ == FailsafePhase::kHold) {
+    if (joystick_message) {
       mode_ = FlightMode::kArmed;
       cause_ = FailsafeCause::kNone;
       phase_ = FailsafePhase::kNone;
-      d.just_armed = true;
-      slew_active_ = true;
-      slew_pwm_ = 0.0;
-      slew_s_ = t;
-      failing_ = false;
-      yaw_hold_.reset();
-      addEvent(SupervisorEvent::kArmed, "armed");
-    } else {
-      addEvent(SupervisorEvent::kArmRefused, toString(d.arm_refusal));
+      addEvent(SupervisorEvent::kJoystickRecovered,
+               "joystick back during the height hold: armed again");
+    } else if (t_s_ - phase_start_s_ >= params_.joy_lost_hold_s) {
+      phase_ = FailsafePhase::kDescent;
+      phase_start_s_ = t_s_;
+      addEvent(SupervisorEvent::kDescentStarted,
+               "failsafe: joystick still lost after joy_lost_hold_s, descending");
     }
+  } else if (onGround(inputs.state, params_.descent_speed_mps)) {
+    enterDisarmed(SupervisorEvent::kLanded,
+                  "failsafe: landed (z below landed_height_m, descent stopped), disarmed");
+  } else if (t_s_ - phase_start_s_ >= params_.descent_timeout_s) {
+    enterDisarmed(SupervisorEvent::kDescentTimedOut,
+                  "failsafe: descent timed out (descent_timeout_s), disarmed");
   }
+}
 
-  if (mode_ == FlightMode::kDisarmed) d.not_ready = armRefusal(joystick_, inputs);
+void FlightSupervisor::handleArmRequest(bool arm_edge, const SupervisorInputs& inputs) {
+  if (!arm_edge || mode_ == FlightMode::kArmed) return;
+  SupervisorDecision& d = decision_;
+  d.arm_refusal = armRefusal(joystick_, inputs);
+  if (d.arm_refusal != ArmRefusal::kNone) {
+    addEvent(SupervisorEvent::kArmRefused, toString(d.arm_refusal));
+    return;
+  }
+  mode_ = FlightMode::kArmed;
+  cause_ = FailsafeCause::kNone;
+  phase_ = FailsafePhase::kNone;
+  d.just_armed = true;
+  slew_active_ = true;
+  slew_pwm_ = 0.0;
+  slew_s_ = t_s_;
+  failing_ = false;
+  yaw_hold_.reset();
+  addEvent(SupervisorEvent::kArmed, "armed");
+}
 
-  // The command of the mode.
-  CrazyflieCommand& c = d.command;
+void FlightSupervisor::setModeCommand(const SupervisorInputs& inputs) {
   if (mode_ == FlightMode::kArmed) {
-    c = joystick_.pilot;
-    c.yaw_rate_radps = yaw_hold_.update(t, s.yaw_rad, joystick_.pilot.yaw_rate_radps);
-    if (slew_active_) {
-      const double cap_pwm = slew_pwm_ + params_.arm_thrust_slew_pwm_per_s * (t - slew_s_);
-      if (c.thrust_pwm > cap_pwm) {
-        c.thrust_pwm = cap_pwm;
-        d.thrust_slew_limited = true;
-      }
-      slew_pwm_ = c.thrust_pwm;
-      slew_s_ = t;
-      if (c.thrust_pwm >= hover_pwm_) slew_active_ = false;
-    }
-    d.rectify = true;
+    setArmedCommand(inputs.state);
   } else if (mode_ == FlightMode::kFailsafe) {
-    if (cause_ == FailsafeCause::kJoystickLost) {
-      const double since = std::max(0.0, t - phase_start_s_);
-      const bool descent = phase_ == FailsafePhase::kDescent;
-      const double z_ref = descent ? hold_z_m_ - params_.descent_speed_mps * since : hold_z_m_;
-      const double vz_ref = descent ? -params_.descent_speed_mps : 0.0;
-      c.yaw_rate_radps = yaw_hold_.update(t, s.yaw_rad, 0.0);
-      c.thrust_pwm = heightPdPwm(z_ref, vz_ref, s);
-      d.rectify = !descent;
-    } else if (cause_ != FailsafeCause::kLinkLost || d.link == LinkState::kDriverMessageStale) {
-      c.thrust_pwm = descent_pwm_;
-    }  // else policy (e): zero for a link nobody hears or one that is being set up
+    setFailsafeCommand(inputs);
   }
-  if (!d.rectify) failing_ = false;
-  setReason();
-  finalGuard();
-  return d;
+}
+
+double FlightSupervisor::yawRate(const VehicleState& state, double stick_yaw_rate_radps) {
+  // Coasting, the yaw is the last measured one: a yaw hold on it would turn the vehicle, and a
+  // turn the mapping cannot see rotates every later command.
+  if (decision_.coasting) return 0.0;
+  return yaw_hold_.update(t_s_, state.yaw_rad, stick_yaw_rate_radps);
+}
+
+void FlightSupervisor::setArmedCommand(const VehicleState& state) {
+  CrazyflieCommand& c = decision_.command;
+  c = joystick_.pilot;
+  c.yaw_rate_radps = yawRate(state, joystick_.pilot.yaw_rate_radps);
+  if (decision_.coasting) {
+    const double cap = params_.coast_max_tilt_rad;
+    decision_.pilot_tilt_capped = std::fabs(c.roll_rad) > cap || std::fabs(c.pitch_rad) > cap;
+    c.roll_rad = std::clamp(c.roll_rad, -cap, cap);
+    c.pitch_rad = std::clamp(c.pitch_rad, -cap, cap);
+  }
+  slewArmThrust(&c);
+  decision_.rectify = true;
+}
+
+void FlightSupervisor::slewArmThrust(CrazyflieCommand* command) {
+  if (!slew_active_) return;
+  const double cap_pwm = slew_pwm_ + params_.arm_thrust_slew_pwm_per_s * (t_s_ - slew_s_);
+  if (command->thrust_pwm > cap_pwm) {
+    command->thrust_pwm = cap_pwm;
+    decision_.thrust_slew_limited = true;
+  }
+  slew_pwm_ = command->thrust_pwm;
+  slew_s_ = t_s_;
+  if (command->thrust_pwm >= hover_pwm_) slew_active_ = false;
+}
+
+void FlightSupervisor::setFailsafeCommand(const SupervisorInputs& inputs) {
+  CrazyflieCommand& c = decision_.command;
+  const VehicleState& state = inputs.state;
+  if (cause_ == FailsafeCause::kPoseLost || cause_ == FailsafeCause::kRectifierFailed) {
+    c = landing(state, inputs.disturbance_mps2, t_s_ - phase_start_s_);
+    return;
+  }
+  if (cause_ != FailsafeCause::kJoystickLost) {
+    // Policy (e): zero for a link nobody hears or one that is being set up.
+    if (cause_ != FailsafeCause::kLinkLost || decision_.link == LinkState::kDriverMessageStale) {
+      c.thrust_pwm = descent_pwm_;
+    }
+    return;
+  }
+  const double since = std::max(0.0, t_s_ - phase_start_s_);
+  const bool descent = phase_ == FailsafePhase::kDescent;
+  const double z_ref = descent ? hold_z_m_ - params_.descent_speed_mps * since : hold_z_m_;
+  const double vz_ref = descent ? -params_.descent_speed_mps : 0.0;
+  c.yaw_rate_radps = yawRate(state, 0.0);
+  c.thrust_pwm = heightPdPwm(z_ref, vz_ref, state);
+  decision_.rectify = !descent;
+}
+
+CrazyflieCommand FlightSupervisor::landing(const VehicleState& state,
+                                           const Eigen::Vector3d& disturbance,
+                                           double landing_s) const {
+  if (!has_state_) return CrazyflieCommand{0.0, 0.0, 0.0, descent_pwm_};
+  return landingCommand(params_.landing(), LearnedVehicle::fromDisturbance(mass_kg_, disturbance),
+                        thrust_map_, state, landing_s);
 }
 
 const SupervisorDecision& FlightSupervisor::postStep(const RectifierResult* result) {
@@ -521,10 +699,10 @@ const SupervisorDecision& FlightSupervisor::postStep(const RectifierResult* resu
       ++relaxed_in_window_;
     }
   } else {
-    // A single bad step must not fly the pilot's unchecked command: level, no yaw, and the
-    // descent thrust, which sinks gently if it lasts; a lasting failure becomes a failsafe.
+    // A single bad step must not fly the pilot's unchecked command: the landing's (braking,
+    // level, descending gently if it lasts); a lasting failure becomes a failsafe.
     d.rectifier_failed = true;
-    d.command = CrazyflieCommand{0.0, 0.0, 0.0, descent_pwm_};
+    d.command = landing(state_, disturbance_mps2_, 0.0);
     if (!failing_) {
       failing_ = true;
       failing_since_s_ = t_s_;

@@ -254,7 +254,10 @@ void Rectifier::addBarrierRows(const VehicleState& state, double margin_m, QpPro
     BarrierStatus& status = r->barriers[i];
     status.h_m = rows.row[0].h;
     status.h_dot_mps = rows.row[0].h_dot;
-    if (!engaged_[i] && rows.row[0].h >= 0.0) {
+    // Engaged once the vehicle is inside, margin or not: a margin that grows while coasting must
+    // not keep an unengaged barrier unengaged.
+    const bool position_barrier = barriers_[i].barrier.shape != BarrierShape::kHorizontalSpeed;
+    if (!engaged_[i] && rows.row[0].h + (position_barrier ? margin_m : 0.0) >= 0.0) {
       engaged_[i] = true;
       layout_changed = true;
     }
