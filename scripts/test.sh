@@ -15,7 +15,7 @@ cbf_install_deps
 
 echo "== the libraries: no ROS include in the ROS-free ones, each only on the ones below it; plain CMake"
 ros_free=()
-for lib in core analysis sim; do
+for lib in core analysis sim training; do
   ros_free+=("$CBF_SRC/include/cbf_teleop/$lib" "$CBF_SRC/src/$lib")
 done
 if grep -rnE '#include *[<"](ros/|[a-z_]+_msgs/|tf2_ros/|rosbag/|xmlrpcpp/|cbf_teleop/wrapper/)' \
@@ -24,12 +24,14 @@ if grep -rnE '#include *[<"](ros/|[a-z_]+_msgs/|tf2_ros/|rosbag/|xmlrpcpp/|cbf_t
   exit 1
 fi
 # The flight code (core) never includes the analysis or the harness; the analysis never the
-# harness (sim).
-if grep -rnE '#include *"cbf_teleop/(analysis|sim)/' "$CBF_SRC/include/cbf_teleop/core" \
+# harness (sim) nor the training log; the training log never the harness.
+if grep -rnE '#include *"cbf_teleop/(analysis|sim|training)/' "$CBF_SRC/include/cbf_teleop/core" \
      "$CBF_SRC/src/core" ||
-   grep -rnE '#include *"cbf_teleop/sim/' "$CBF_SRC/include/cbf_teleop/analysis" \
-     "$CBF_SRC/src/analysis"; then
-  echo "a library includes one that depends on it (above): core <- analysis <- sim" >&2
+   grep -rnE '#include *"cbf_teleop/(sim|training)/' "$CBF_SRC/include/cbf_teleop/analysis" \
+     "$CBF_SRC/src/analysis" ||
+   grep -rnE '#include *"cbf_teleop/sim/' "$CBF_SRC/include/cbf_teleop/training" \
+     "$CBF_SRC/src/training"; then
+  echo "a library includes one that depends on it (above): core <- analysis <- sim, training" >&2
   exit 1
 fi
 # The same for the ROS wrapper: the flight nodes' library (wrapper/flight) never includes the
@@ -44,17 +46,21 @@ if grep -rnE '#include *"cbf_teleop/(sim|wrapper/sim|wrapper/replay)/' \
 fi
 cmake -S "$CBF_SRC" -B "$CBF_WS/core_only" -DCBF_TELEOP_CORE_ONLY=ON -DCMAKE_BUILD_TYPE=Release >/dev/null
 cmake --build "$CBF_WS/core_only" -j"$CBF_JOBS" --target cbf_teleop_core cbf_teleop_analysis \
-  cbf_teleop_sim
+  cbf_teleop_sim cbf_teleop_training
 
 echo "== catkin package: build, gtests, rostests"
 cbf_build
-# What the flight nodes load, the libraries they need and theirs in turn: the flight wrapper on the
-# flight code, never the harness (cbf_teleop_sim) nor the sim or replay wrappers.
+# What the flight nodes load of this package, and the libraries those need in turn: the flight
+# wrapper, the flight code and the training log (ROS-free, on the analysis), and nothing else:
+# never the harness (cbf_teleop_sim) nor the sim or replay wrappers. A new library here is a
+# decision: add it to the list.
+flight_libraries='^libcbf_teleop_(wrapper_flight|core|analysis|training)\.so$'
 for exe in rectifier_node joystick_node; do
-  loaded="$(ldd "$CBF_WS/devel/lib/cbf_teleop/$exe")"
-  if ! grep -q 'libcbf_teleop_wrapper_flight\.so' <<<"$loaded" ||
-     grep -E 'libcbf_teleop_(sim|wrapper_sim|wrapper_replay)\.so' <<<"$loaded"; then
-    echo "$exe must load libcbf_teleop_wrapper_flight and none of the libraries above" >&2
+  loaded="$(ldd "$CBF_WS/devel/lib/cbf_teleop/$exe" | awk '$1 ~ /^libcbf_teleop_/ {print $1}')"
+  if ! grep -qx 'libcbf_teleop_wrapper_flight\.so' <<<"$loaded" ||
+     grep -vE "$flight_libraries" <<<"$loaded"; then
+    echo "$exe must load libcbf_teleop_wrapper_flight and no library of this package outside" \
+      "$flight_libraries (above: those it loads that are not)" >&2
     exit 1
   fi
 done

@@ -132,6 +132,16 @@ cbf_teleop::RectifierStatus toStatusMsg(const NodeConfig& config, const Supervis
   s.link_ready_required = context.link.ready_required;
   s.link_ready = context.link.ready;
   s.emergency_call = context.emergency_call;
+  const TrainingStatus& training = context.training;
+  s.training_log = training::toString(training.log_state);
+  if (training.log_state != training::LogState::kOff) {
+    s.pilot_name = config.training.pilot_name;
+    s.round = training.round;
+    s.round_running = training.round_running;
+    s.training_log_dropped = static_cast<int32_t>(training.log_dropped);
+    s.training_log_errors = static_cast<int32_t>(training.log_write_errors);
+  }
+  s.rumble_intensity = training.rumble_intensity;
   return s;
 }
 

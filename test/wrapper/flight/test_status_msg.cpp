@@ -267,6 +267,40 @@ TEST(StatusMsg, TheReasonNamesAShownRefusalOrWhatIsNotReadyAndTheLinkWhenItIsMis
                           toString(LinkState::kNoSubscriber) + ")");
 }
 
+// GIVEN a node with a training log THEN ~status names the pilot, the round and the log's state
+// and counters as the node observed them, and the rumble last sent; GIVEN none THEN the log is
+// "off" and no pilot, round or counter is claimed (the rumble is reported either way).
+TEST(StatusMsg, PilotTrainingReportsTheLogTheRoundAndTheRumble) {
+  NodeConfig config = shippedConfig();
+  config.training.pilot_name = "ada";
+  const ArmedStep a(0);
+  StatusContext c = context();
+  c.training.log_state = training::LogState::kLocked;
+  c.training.round = 3;
+  c.training.round_running = true;
+  c.training.log_dropped = 4;
+  c.training.log_write_errors = 5;
+  c.training.rumble_intensity = 0.25;
+  cbf_teleop::RectifierStatus s = toStatusMsg(config, a.step, {}, c);
+  EXPECT_EQ(s.pilot_name, "ada");
+  EXPECT_EQ(s.round, 3u);
+  EXPECT_TRUE(s.round_running);
+  EXPECT_EQ(s.training_log, "database locked");
+  EXPECT_EQ(s.training_log_dropped, 4);
+  EXPECT_EQ(s.training_log_errors, 5);
+  EXPECT_EQ(s.rumble_intensity, 0.25);
+
+  c.training.log_state = training::LogState::kOff;
+  s = toStatusMsg(config, a.step, {}, c);
+  EXPECT_EQ(s.training_log, "off");
+  EXPECT_EQ(s.pilot_name, "");
+  EXPECT_EQ(s.round, 0u);
+  EXPECT_FALSE(s.round_running);
+  EXPECT_EQ(s.training_log_dropped, 0);
+  EXPECT_EQ(s.training_log_errors, 0);
+  EXPECT_EQ(s.rumble_intensity, 0.25);
+}
+
 }  // namespace
 }  // namespace wrapper
 }  // namespace cbf_teleop

@@ -12,14 +12,27 @@
 #include "cbf_teleop/core/flight_supervisor.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/core/supervised_rectifier.h"
+#include "cbf_teleop/training/training_log.h"
 #include "cbf_teleop/wrapper/flight/config.h"
 
 namespace cbf_teleop {
 namespace wrapper {
 
+/// Pilot training as the node last observed it: the training log and the round being recorded
+/// (log_state kOff without a log; the round and the counters are then not reported), and the
+/// haptic cue.
+struct TrainingStatus {
+  training::LogState log_state = training::LogState::kOff;
+  std::uint32_t round = 0;  ///< Rounds begun since the node started.
+  bool round_running = false;
+  long log_dropped = 0;           ///< Round updates dropped because the writer fell behind.
+  long log_write_errors = 0;      ///< Failed opens and writes of the database.
+  double rumble_intensity = 0.0;  ///< The rumble last sent to the gamepad, [0, 1].
+};
+
 /// What rectifier_node's ~status reports besides the step itself: its stamps and counters (for
 /// the replay, see RectifierStatus.msg), the step's wall time, the expertise so far, the link and
-/// the emergency call as the node last observed them.
+/// the emergency call and pilot training as the node last observed them.
 struct StatusContext {
   ros::Time stamp;              ///< The step's time as a message stamp (header.stamp).
   ros::Time joy_stamp;          ///< header.stamp of the latest joystick message.
@@ -38,13 +51,15 @@ struct StatusContext {
   Expertise expertise;  ///< Eq. (21) over the ARMED steps so far.
   LinkObservation link;
   std::string emergency_call;  ///< The emergency service call's state; empty without one.
+  TrainingStatus training;
 };
 
 /// The ~status message of one step: mode and reason (with a refusal or what is not ready), the
 /// inputs' stamps and ages, the estimate the step used, the final and the pilot's commands, the
 /// barrier model and latencies, u and û, every constraint (named after `barriers`, the
 /// rectifier's) with h, ḣ and whether it is active, the QP ("not run" when the rectifier did not
-/// run), the expertise, the link and the emergency call. Pure: no ROS master needed.
+/// run), the expertise, the link, the emergency call and pilot training (the pilot's name from
+/// config.training, with a training log only). Pure: no ROS master needed.
 cbf_teleop::RectifierStatus toStatusMsg(const NodeConfig& config, const SupervisedStep& step,
                                         const std::vector<NamedBarrier>& barriers,
                                         const StatusContext& context);
