@@ -23,7 +23,7 @@ inline ClosedLoopConfig flightDayConfig(const std::string& scenario, PilotProfil
     const SuperEllipsoidSpec o = paperObstacle();
     c.sim.obstacles.push_back(ObstacleBox{o.center_m, o.half_extents_m});
   }
-  c.rectifier = crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking);
+  c.rectifier = crazyflieRectifier(AttitudeModel::kExact, true, BarrierModelKind::kBraking);
   c.barriers = scenarioBarriers(scenario, false);
   c.estimator = estimatorParams();
   c.latency_compensation_s = kLatencyCompensation_s;
