@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/param_range.h"
 
 namespace cbf_teleop {
 std::vector<std::string> DisturbanceObserverParams::validate(const std::string& prefix) const {
@@ -13,9 +14,7 @@ std::vector<std::string> DisturbanceObserverParams::validate(const std::string& 
   if (!(std::isfinite(t) && (t == 0.0 || (t >= 0.05 && t <= 10.0)))) {
     errors.push_back(prefix + "disturbance_time_constant_s: must be 0 or in [0.05, 10]");
   }
-  if (!(std::isfinite(max_mps2) && max_mps2 >= 0.0 && max_mps2 <= 5.0)) {
-    errors.push_back(prefix + "max_disturbance_mps2: must be in [0, 5]");
-  }
+  checkRange(prefix + "max_disturbance_mps2", max_mps2, closedRange(0.0, 5.0), &errors);
   return errors;
 }
 
@@ -37,14 +36,9 @@ void DisturbanceObserver::update(double t_s, const Eigen::Vector3d& velocity_mps
 
 std::vector<std::string> VehicleObserverParams::validate(const std::string& prefix) const {
   std::vector<std::string> errors = bias.validate(prefix);
-  const double t = thrust_scale_time_constant_s;
-  if (!(std::isfinite(t) && t >= 0.05 && t <= 10.0)) {
-    errors.push_back(prefix + "thrust_scale_time_constant_s: must be in [0.05, 10]");
-  }
-  if (!(std::isfinite(thrust_scale_range) && thrust_scale_range > 0.0 &&
-        thrust_scale_range < 1.0)) {
-    errors.push_back(prefix + "thrust_scale_range: must be in (0, 1)");
-  }
+  checkRange(prefix + "thrust_scale_time_constant_s", thrust_scale_time_constant_s,
+             closedRange(0.05, 10.0), &errors);
+  checkRange(prefix + "thrust_scale_range", thrust_scale_range, openRange(0.0, 1.0), &errors);
   return errors;
 }
 

@@ -17,8 +17,8 @@
 #include "cbf_teleop/sim/envelope.h"
 #include "cbf_teleop/sim/error_budget.h"
 #include "cbf_teleop/sim/falsifier.h"
-#include "cbf_teleop/wrapper/flight/config.h"
-#include "cbf_teleop/wrapper/sim/closed_loop_config.h"
+#include "cbf_teleop/wrapper/sim/config/closed_loop_config.h"
+#include "cbf_teleop/wrapper/sim/config/harness_yaml.h"
 
 namespace {
 

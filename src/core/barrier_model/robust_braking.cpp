@@ -7,6 +7,7 @@
 
 #include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/param_range.h"
 
 namespace cbf_teleop {
 namespace {
@@ -29,39 +30,26 @@ constexpr double kStandingBand_m = 0.01;
 /// says the vehicle is (a vehicle that cannot brake at all is beyond any budget).
 constexpr double kMinUpBudgetShare = 0.02;
 
-bool in(double x, double lo, double hi) { return std::isfinite(x) && x >= lo && x <= hi; }
-
 }  // namespace
 
 std::vector<std::string> RobustBrakingParams::validate() const {
   std::vector<std::string> e;
-  const auto check = [&e](bool ok, const char* key, const char* rule) {
-    if (!ok) e.push_back(std::string(key) + ": " + rule);
-  };
-  check(in(attitude_dead_time_s, 0.0, 0.1), "vehicle.attitude_dead_time_s", "must be in [0, 0.1]");
-  check(in(yaw_rate_time_constant_s, 0.0, 0.3), "vehicle.yaw_rate_time_constant_s",
-        "must be in [0, 0.3]");
+  checkRange("vehicle.attitude_dead_time_s", attitude_dead_time_s, closedRange(0.0, 0.1), &e);
+  checkRange("vehicle.yaw_rate_time_constant_s", yaw_rate_time_constant_s, closedRange(0.0, 0.3),
+             &e);
   const std::string p = "rectifier.robust_braking.";
-  const auto key = [&p](const char* k) { return p + k; };
-  check(in(time_constant_uncertainty, 0.0, 1.0), key("time_constant_uncertainty").c_str(),
-        "must be in [0, 1]");
-  check(in(latency_uncertainty_s, 0.0, 0.05), key("latency_uncertainty_s").c_str(),
-        "must be in [0, 0.05]");
-  check(in(horizontal_margin_mps2, 0.0, 5.0), key("horizontal_margin_mps2").c_str(),
-        "must be in [0, 5]");
-  check(in(vertical_margin_mps2, 0.0, 5.0), key("vertical_margin_mps2").c_str(),
-        "must be in [0, 5]");
-  check(in(margin_band_m, 0.0, 5.0) && margin_band_m > 0.0, key("margin_band_m").c_str(),
-        "must be in (0, 5]");
-  check(in(max_yaw_rate_near_walls_radps, 0.0, 2.0 * kPi) && max_yaw_rate_near_walls_radps > 0.0,
-        key("max_yaw_rate_near_walls_dps").c_str(), "must be in (0, 360]");
-  check(in(yaw_cap_distance_m, 0.0, 5.0), key("yaw_cap_distance_m").c_str(), "must be in [0, 5]");
-  check(in(thrust_scale_time_constant_s, 0.05, 10.0), key("thrust_scale_time_constant_s").c_str(),
-        "must be in [0.05, 10]");
-  check(in(thrust_scale_range, 0.0, 1.0) && thrust_scale_range > 0.0 && thrust_scale_range < 1.0,
-        key("thrust_scale_range").c_str(), "must be in (0, 1)");
-  check(in(touchdown_speed_mps, 0.0, 1.0) && touchdown_speed_mps > 0.0,
-        key("touchdown_speed_mps").c_str(), "must be in (0, 1]");
+  checkRange(p + "time_constant_uncertainty", time_constant_uncertainty, closedRange(0.0, 1.0), &e);
+  checkRange(p + "latency_uncertainty_s", latency_uncertainty_s, closedRange(0.0, 0.05), &e);
+  checkRange(p + "horizontal_margin_mps2", horizontal_margin_mps2, closedRange(0.0, 5.0), &e);
+  checkRange(p + "vertical_margin_mps2", vertical_margin_mps2, closedRange(0.0, 5.0), &e);
+  checkRange(p + "margin_band_m", margin_band_m, openClosedRange(0.0, 5.0), &e);
+  checkRange(p + "max_yaw_rate_near_walls_dps", max_yaw_rate_near_walls_radps,
+             openClosedRange(0.0, 2.0 * kPi).shownIn(kRadToDeg, ""), &e);
+  checkRange(p + "yaw_cap_distance_m", yaw_cap_distance_m, closedRange(0.0, 5.0), &e);
+  checkRange(p + "thrust_scale_time_constant_s", thrust_scale_time_constant_s,
+             closedRange(0.05, 10.0), &e);
+  checkRange(p + "thrust_scale_range", thrust_scale_range, openRange(0.0, 1.0), &e);
+  checkRange(p + "touchdown_speed_mps", touchdown_speed_mps, openClosedRange(0.0, 1.0), &e);
   return e;
 }
 

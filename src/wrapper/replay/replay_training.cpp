@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "cbf_teleop/core/rectifier.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
 
 namespace cbf_teleop {
 namespace wrapper {

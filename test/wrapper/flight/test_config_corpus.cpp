@@ -15,7 +15,8 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/wrapper/flight/config.h"
+#include "cbf_teleop/wrapper/flight/config/node_config.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -53,14 +54,10 @@ std::vector<CorpusFile> corpus() {
 
 /// The files launch/rectifier.launch loads, merged in its order.
 YAML::Node goodConfig() {
-  YAML::Node merged(YAML::NodeType::Map);
-  for (const char* f : {"crazyflie2.yaml", "rectifier.yaml", "joystick/xbox360.yaml",
-                        "scenarios/box.yaml", "training.yaml"}) {
-    YAML::Node node;
-    std::string error;
-    EXPECT_TRUE(loadYamlFile(kSource + "/config/" + f, &node, &error)) << error;
-    merged = mergeYaml(merged, node);
-  }
+  YAML::Node merged;
+  const std::vector<std::string> errors =
+      mergeYamlFiles(kSource + "/config", rectifierNodeFiles("box"), &merged);
+  EXPECT_TRUE(errors.empty()) << errors.front();
   return merged;
 }
 
