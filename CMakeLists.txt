@@ -47,7 +47,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # scripts/test.sh checks their #includes as well.
 # ---------------------------------------------------------------------------------------------
 function(cbf_teleop_add_core_library name folder)
-  file(GLOB sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${folder}/*.cpp)
+  file(GLOB_RECURSE sources CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/src/${folder}/*.cpp)
   add_library(${name} ${sources})
   target_include_directories(${name} PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>)
   target_link_libraries(${name} PUBLIC Eigen3::Eigen ${ARGN})
@@ -222,7 +222,7 @@ function(cbf_teleop_add_executables library)
 endfunction()
 cbf_teleop_add_executables(cbf_teleop_wrapper_flight nodes/rectifier_node nodes/joystick_node)
 cbf_teleop_add_executables(cbf_teleop_wrapper_sim nodes/quadrotor_sim_node nodes/pilot_node
-                           tools/falsify tools/envelope)
+                           tools/falsify tools/envelope tools/error_budget)
 cbf_teleop_add_executables(cbf_teleop_wrapper_replay tools/rectifier_replay tools/identify_vehicle)
 # A main() in src/nodes or src/tools that is in none of the lists above would not be built.
 file(GLOB CBF_TELEOP_MAINS CONFIGURE_DEPENDS
@@ -236,7 +236,7 @@ foreach(src ${CBF_TELEOP_MAINS})
   endif()
 endforeach()
 # The closed-loop tools read the package's configuration files from here unless told otherwise.
-foreach(tool falsify envelope)
+foreach(tool falsify envelope error_budget)
   target_compile_definitions(${tool} PRIVATE CBF_TELEOP_CONFIG_DIR="${PROJECT_SOURCE_DIR}/config")
 endforeach()
 

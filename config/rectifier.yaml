@@ -5,6 +5,7 @@ rectifier:
   # flight and on the state now, a_b a fraction of what the tilt and thrust limits give, a
   # disturbance observer, and a speed limit for the tube derived from its radius
   # (doc/safety.md). paper_ecbf: eq. (10) as in the paper (with the poles and the lag below).
+  # robust_braking (experimental): the braking curve on the measured attitude, see below.
   barrier_model: braking
   radio_latency_s: 0.0           # cmd_vel -> vehicle; ~0.005-0.02 through crazyflie_server
   braking:
@@ -16,6 +17,21 @@ rectifier:
     vertical_rate_per_s: 8.0
     disturbance_time_constant_s: 1.0 # observer of mass / thrust-map / trim / wind errors; 0 = off
     max_disturbance_mps2: 2.0
+  # robust_braking (besides the braking section): the state is predicted from the measured
+  # attitude through the vehicle's dead time and lag, at the slowest timing below; a thrust scale
+  # and a horizontal bias are learned from the measured attitude; a margin near the zero set
+  # covers what the model still gets wrong (doc/error_budget.md). Experimental, not the default.
+  robust_braking:
+    time_constant_uncertainty: 0.3   # predict with the lags this much slower than identified
+    latency_uncertainty_s: 0.01      # ... and the dead time this much longer
+    horizontal_margin_mps2: 0.3      # acceleration error the rows tolerate near a wall
+    vertical_margin_mps2: 0.5        # ... near the floor and ceiling
+    margin_band_m: 0.2               # whole within this of the zero set, none beyond twice it
+    max_yaw_rate_near_walls_dps: 60.0  # yaw-rate cap within yaw_cap_distance_m of a wall
+    yaw_cap_distance_m: 0.3
+    thrust_scale_time_constant_s: 0.5  # the thrust per weight learned in flight
+    thrust_scale_range: 0.4          # kept within 1 +- this; limits count on it as it converges
+    touchdown_speed_mps: 0.15        # fastest descent onto the ground it took off from
   # exact: the thrust direction of eq. (3); small_angle: the paper's eq. (6)/(7) as written.
   attitude_model: exact
   # Take the thrust magnitude from the measured tilt, F = m (u_z + g) / cos(tilt): removes the

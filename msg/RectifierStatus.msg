@@ -33,6 +33,9 @@ geometry_msgs/Point position      # [m]
 geometry_msgs/Vector3 velocity    # [m/s]
 float64 yaw_rad
 float64 tilt_rad
+float64 measured_roll_rad         # the latest pose's roll and pitch (eq. (1))
+float64 measured_pitch_rad
+float64 attitude_age_s            # how long before the tick they were measured [s]
 # The state is the estimator's whenever it has a pose (all zero before the first). Beyond
 # estimator/coast_after_s without a pose it coasts on the model (the commands sent, the learned
 # disturbance below), and every position barrier is judged barrier_margin_m further inside.
@@ -60,13 +63,17 @@ bool tilt_clamped         # the rectified roll or pitch was clamped to vehicle/m
 # What the barriers assumed (rectifier/barrier_model): how far ahead they judged the state, the
 # latencies that make it up and the disturbance observer's bias. The pose's age is pose_age_s;
 # estimator/latency_compensation_s is added to it before the prediction.
-string barrier_model              # braking | paper_ecbf
+string barrier_model              # braking | robust_braking | paper_ecbf
 float64 mocap_latency_s           # estimator/latency_compensation_s
 float64 radio_latency_s           # rectifier/radio_latency_s (braking)
 float64 prediction_horizon_xy_s   # braking: radio latency + attitude time constant
 float64 prediction_horizon_z_s    # braking: radio latency + motor time constant
 geometry_msgs/Point predicted_position    # where the barriers were judged [m]
-geometry_msgs/Vector3 disturbance         # observer bias d [m/s^2] (braking)
+geometry_msgs/Vector3 disturbance         # observer bias d [m/s^2] (braking, robust_braking)
+float64 thrust_scale              # thrust per weight over the vehicle file's (robust_braking; 1)
+float64 mapped_yaw_rad            # the heading u_hat was mapped to roll and pitch with
+bool yaw_rate_capped              # the pilot's yaw rate was capped near a wall (robust_braking)
+float64 hover_thrust_pwm          # the PWM the model believes holds a level hover now
 # What the coast and the pose-lost landing fly: d averaged over supervisor/learning_time_constant_s
 # and shrunk by its spread [m/s^2]; its z is read as a thrust scale, x and y as a trim.
 geometry_msgs/Vector3 learned_disturbance

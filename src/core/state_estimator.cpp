@@ -265,7 +265,10 @@ PoseCheck StateEstimator::addPose(double stamp_s, const Eigen::Vector3d& positio
   }
   last_orientation_ = orientation.normalized();
   const Eigen::Matrix3d rotation = last_orientation_.toRotationMatrix();
-  yaw_rad_ = eulerZxyFromRotation(rotation).z();
+  const Eigen::Vector3d euler = eulerZxyFromRotation(rotation);
+  roll_rad_ = euler.x();
+  pitch_rad_ = euler.y();
+  yaw_rad_ = euler.z();
   tilt_rad_ = tiltAngle(rotation);
   if (params_.tilt_acceleration) input_acceleration_mps2_ = levelFlightAcceleration(rotation);
   last_measurement_m_ = position_m;
@@ -290,6 +293,9 @@ VehicleState StateEstimator::predict(double t_s) const {
   const double dt = std::isfinite(t_s) ? std::max(0.0, t_s - last_stamp_s_) : 0.0;
   state.yaw_rad = yaw_rad_;
   state.tilt_rad = tilt_rad_;
+  state.roll_rad = roll_rad_;
+  state.pitch_rad = pitch_rad_;
+  state.attitude_age_s = dt;
   if (dt <= params_.coast_after_s) {
     state.position_m = position_m_ + velocity_mps_ * dt + 0.5 * dt * dt * input_acceleration_mps2_;
     state.velocity_mps = velocity_mps_ + dt * input_acceleration_mps2_;

@@ -23,7 +23,7 @@ SupervisedRectifier::SupervisedRectifier(const RectifierParams& rectifier,
       latency_compensation_s_(latency_compensation_s),
       learning_(supervisor.learning_time_constant_s, supervisor.landed_height_m) {
   step_.decision = &supervisor_.decision();
-  if (rectifier.barrier_model == BarrierModel::kBraking) {
+  if (rectifier.barrier_model != BarrierModelKind::kPaperEcbf) {
     delay_xy_s_ = rectifier.braking.horizontalDelayS();
     delay_z_s_ = rectifier.braking.verticalDelayS();
   } else {

@@ -95,6 +95,7 @@ FlightSummary runClosedLoop(const ClosedLoopConfig& config,
       s.pilot = &out;
       s.decision = &decision;
       s.result = step.result;
+      s.estimate = &step.state;
       s.supervised = &step;
       on_step(s);
     }

@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
-#include <sstream>
 #include <string>
 #include <vector>
 
@@ -36,35 +35,6 @@ constexpr char kUsage[] =
     "config/). --single-axis (default 0.5) of the flights perturb one axis at a time (the\n"
     "envelope edges), the rest every axis at once. Prints and writes the table; --csv writes\n"
     "one row per flight.\n";
-
-std::vector<std::string> split(const std::string& list) {
-  std::vector<std::string> out;
-  std::stringstream in(list);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    if (!item.empty()) out.push_back(item);
-  }
-  return out;
-}
-
-/// Reads a falsify --out file's scenario and attack; false (message printed) on an error.
-bool readAttack(const std::string& path, std::string* scenario, FalsifierAttack* attack) {
-  YAML::Node root;
-  std::string why;
-  if (!wrapper::loadYamlFile(path, &root, &why)) {
-    std::fprintf(stderr, "envelope: %s\n", why.c_str());
-    return false;
-  }
-  std::vector<std::string> errors;
-  wrapper::YamlReader top(root, "", &errors);
-  wrapper::YamlReader falsifier = top.child("falsifier");
-  *scenario = falsifier.text("scenario");
-  wrapper::YamlReader pilot = top.child("pilot");
-  *attack = wrapper::readFalsifierAttack(falsifier, pilot);
-  for (const std::string& e : errors)
-    std::fprintf(stderr, "envelope: %s: %s\n", path.c_str(), e.c_str());
-  return errors.empty();
-}
 
 }  // namespace
 
@@ -106,9 +76,9 @@ int main(int argc, char** argv) {
       spec.ranges = v == "safety" ? safetyEnvelopeRanges() : targetEnvelopeRanges();
       ranges_name = v;
     } else if (key == "--scenarios") {
-      scenarios = split(v);
+      scenarios = wrapper::splitCommaList(v);
     } else if (key == "--scripts") {
-      scripts = split(v);
+      scripts = wrapper::splitCommaList(v);
     } else if (key == "--out") {
       out = v;
     } else if (key == "--csv") {
@@ -137,21 +107,24 @@ int main(int argc, char** argv) {
     spec.scenarios.push_back(s);
   }
   for (const std::string& path : scripts) {
-    std::string scenario;
-    FalsifierAttack attack;
-    if (!readAttack(path, &scenario, &attack)) return 1;
+    wrapper::FalsifierFlightFile file;
+    const std::vector<std::string> errors = wrapper::readFalsifierFlightFile(path, &file);
+    for (const std::string& e : errors) std::fprintf(stderr, "envelope: %s\n", e.c_str());
+    if (!errors.empty()) return 1;
     bool placed = false;
     for (EnvelopeScenario& s : spec.scenarios) {
-      if (s.name != scenario) continue;
+      if (s.name != file.scenario) continue;
       const std::string base = path.substr(path.find_last_of('/') + 1);
-      s.pilots.push_back(
-          EnvelopePilot{"falsifier " + base,
-                        attack.wall_relative ? PilotProfile::kWallScript : PilotProfile::kScript,
-                        attack.script, attack.outages});
+      s.pilots.push_back(EnvelopePilot{
+          "falsifier " + base,
+          file.attack.wall_relative ? PilotProfile::kWallScript : PilotProfile::kScript,
+          file.attack.script, file.attack.outages});
       placed = true;
     }
-    if (!placed)
-      std::fprintf(stderr, "envelope: %s is for %s, not flown\n", path.c_str(), scenario.c_str());
+    if (!placed) {
+      std::fprintf(stderr, "envelope: %s is for %s, not flown\n", path.c_str(),
+                   file.scenario.c_str());
+    }
   }
   const std::vector<std::string> bad = spec.validate();
   for (const std::string& e : bad) std::fprintf(stderr, "envelope: %s\n", e.c_str());

@@ -207,7 +207,7 @@ TEST(SupervisedRectifierCoast, ThroughAGapTheStateCoastsOnTheCommandsSent) {
   // command: towards −y at g·tan 5°, from 0.15 s after the gap began, tilted 5°, marked coasting
   // with the estimator's margin.
   SupervisedRectifier core(
-      test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModel::kBraking),
+      test::crazyflieRectifier(AttitudeModel::kExact, true, BarrierModelKind::kBraking),
       test::scenarioBarriers("box", false), test::estimatorParams(), test::supervisorParams(),
       test::kLatencyCompensation_s);
   const JoystickMapping mapping = xbox360Mapping();

@@ -19,7 +19,7 @@ namespace test {
 /// tube's hand-set speed limit it needs (the shipped braking model derives its own).
 inline ClosedLoopConfig flightDayConfig(const std::string& scenario, PilotProfile profile,
                                         std::uint64_t seed,
-                                        BarrierModel model = BarrierModel::kBraking) {
+                                        BarrierModelKind model = BarrierModelKind::kBraking) {
   ClosedLoopConfig c;
   c.sim = crazyflie2SimParams();
   c.sim.seed = seed;
@@ -28,7 +28,7 @@ inline ClosedLoopConfig flightDayConfig(const std::string& scenario, PilotProfil
     c.sim.obstacles.push_back(ObstacleBox{o.center_m, o.half_extents_m});
   }
   c.rectifier = crazyflieRectifier(AttitudeModel::kExact, true, model);
-  c.barriers = scenarioBarriers(scenario, model == BarrierModel::kPaperEcbf);
+  c.barriers = scenarioBarriers(scenario, model == BarrierModelKind::kPaperEcbf);
   c.estimator = estimatorParams();
   c.latency_compensation_s = kLatencyCompensation_s;
   c.supervisor = supervisorParams();

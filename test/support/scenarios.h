@@ -31,16 +31,36 @@ inline BrakingModelParams crazyflieBraking() {
   b.horizontal_rate_per_s = 2.0;
   b.vertical_wall_gain_per_s = 8.0;
   b.vertical_rate_per_s = 8.0;
-  b.disturbance_time_constant_s = 1.0;
-  b.max_disturbance_mps2 = 2.0;
+  b.observer.time_constant_s = 1.0;
+  b.observer.max_mps2 = 2.0;
   return b;
 }
 
-inline RectifierParams crazyflieRectifier(AttitudeModel model, bool measured_tilt,
-                                          BarrierModel barrier_model = BarrierModel::kPaperEcbf) {
+/// config/crazyflie2.yaml (dead time, yaw lag) and config/rectifier.yaml (robust_braking).
+inline RobustBrakingParams crazyflieRobust() {
+  RobustBrakingParams r;
+  r.attitude_dead_time_s = 0.015;
+  r.yaw_rate_time_constant_s = 0.06;
+  r.time_constant_uncertainty = 0.3;
+  r.latency_uncertainty_s = 0.01;
+  r.horizontal_margin_mps2 = 0.3;
+  r.vertical_margin_mps2 = 0.5;
+  r.margin_band_m = 0.2;
+  r.max_yaw_rate_near_walls_radps = 60.0 * M_PI / 180.0;
+  r.yaw_cap_distance_m = 0.3;
+  r.thrust_scale_time_constant_s = 0.5;
+  r.thrust_scale_range = 0.4;
+  r.touchdown_speed_mps = 0.15;
+  return r;
+}
+
+inline RectifierParams crazyflieRectifier(
+    AttitudeModel model, bool measured_tilt,
+    BarrierModelKind barrier_model = BarrierModelKind::kPaperEcbf) {
   RectifierParams p;
   p.barrier_model = barrier_model;
   p.braking = crazyflieBraking();
+  p.robust = crazyflieRobust();
   p.acceleration_map.model = model;
   p.acceleration_map.mass_kg = 0.033;
   p.acceleration_map.thrust_from_measured_tilt = measured_tilt;
@@ -108,7 +128,7 @@ inline SpeedLimitSpec tubeSpeedLimit() {
 }
 
 /// The scenario's constraints; the tube with the hand-set speed limit that the paper's ECBF
-/// needs (BarrierModel::kBraking derives its own).
+/// needs (BarrierModelKind::kBraking derives its own).
 inline std::vector<ConstraintSpec> scenarioSpecs(const std::string& name,
                                                  bool hand_set_speed_limit = true) {
   if (name == "box") return {paperBox()};

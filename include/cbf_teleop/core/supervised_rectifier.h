@@ -56,7 +56,8 @@ struct SupervisedStep {
 /// and yaw rate of the vehicle the observer learned (LearnedVehicle of VehicleLearning over the
 /// rectifier's d̂ since arming, which the supervisor gets as SupervisorInputs::disturbance_mps2),
 /// after the rectifier's delays (BrakingModelParams::horizontalDelayS() for x, y and the yaw rate,
-/// verticalDelayS() for z; attitude_lag_compensation_s and none for BarrierModel::kPaperEcbf).
+/// verticalDelayS() for z, both braking models; attitude_lag_compensation_s and none for
+/// BarrierModelKind::kPaperEcbf).
 class SupervisedRectifier {
  public:
   /// Preconditions: every parameter struct validates, barriers from buildBarriers(), and

@@ -51,6 +51,7 @@ struct ClosedLoopStep {
   const PilotOutput* pilot = nullptr;
   const SupervisorDecision* decision = nullptr;
   const RectifierResult* result = nullptr;     ///< Null when the rectifier did not run.
+  const VehicleState* estimate = nullptr;      ///< What the supervisor and rectifier were given.
   const SupervisedStep* supervised = nullptr;  ///< The whole step, as the node sees it.
 };
 

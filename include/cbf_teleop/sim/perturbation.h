@@ -89,7 +89,7 @@ Perturbation drawPerturbation(std::uint64_t seed, const PerturbationRanges& rang
 /// Applies `p` to a nominal flight: the simulator's mocap latency, rate, noise and dropouts, its
 /// mass, eq. (13) coefficients (× thrust_scale), motor time constant, attitude gains
 /// (scaleAttitudeResponse()), thrust-axis tilt and wind; the closed loop's radio latency; and
-/// the rectifier's configured latencies: with BarrierModel::kBraking the estimator's
+/// the rectifier's configured latencies: with the braking models the estimator's
 /// latency_compensation_s = true mocap latency + error and braking.radio_latency_s = the true
 /// radio latency; with the paper's ECBF (no radio term) latency_compensation_s = mocap + radio +
 /// error; clamped at 0. Everything else — the rectifier's mass, thrust map, time constants and

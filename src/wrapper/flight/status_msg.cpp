@@ -59,6 +59,9 @@ cbf_teleop::RectifierStatus toStatusMsg(const NodeConfig& config, const Supervis
     s.velocity = toVector3(state.velocity_mps);
     s.yaw_rad = state.yaw_rad;
     s.tilt_rad = state.tilt_rad;
+    s.measured_roll_rad = state.roll_rad;
+    s.measured_pitch_rad = state.pitch_rad;
+    s.attitude_age_s = state.attitude_age_s;
     s.coasting = state.coasting;
     s.barrier_margin_m = state.barrier_margin_m;
   }
@@ -70,9 +73,10 @@ cbf_teleop::RectifierStatus toStatusMsg(const NodeConfig& config, const Supervis
   s.thrust_n = pwmToThrust(config.rectifier.rectifier.thrust_map, d.command.thrust_pwm);
   const CrazyflieCommand& input = step.rectifier_input;
   const RectifierParams& rp = config.rectifier.rectifier;
-  s.barrier_model = rp.barrier_model == BarrierModel::kBraking ? "braking" : "paper_ecbf";
+  s.barrier_model = toString(rp.barrier_model);
   s.mocap_latency_s = config.rectifier.latency_compensation_s;
-  s.radio_latency_s = rp.barrier_model == BarrierModel::kBraking ? rp.braking.radio_latency_s : 0.0;
+  s.radio_latency_s =
+      rp.barrier_model == BarrierModelKind::kPaperEcbf ? 0.0 : rp.braking.radio_latency_s;
   if (step.rectified) {
     const RectifierResult& r = *step.result;
     s.pilot_roll_rad = input.roll_rad;
@@ -86,6 +90,10 @@ cbf_teleop::RectifierStatus toStatusMsg(const NodeConfig& config, const Supervis
     s.prediction_horizon_z_s = r.prediction_horizon_z_s;
     s.predicted_position = toPoint(r.predicted_position_m);
     s.disturbance = toVector3(r.disturbance_mps2);
+    s.thrust_scale = r.thrust_scale;
+    s.mapped_yaw_rad = r.mapped_yaw_rad;
+    s.yaw_rate_capped = r.yaw_rate_capped;
+    s.hover_thrust_pwm = r.hover_thrust_pwm;
     s.constraints.resize(r.num_barriers);
     for (int i = 0; i < r.num_barriers; ++i) {
       s.constraints[i].name = barriers[i].name;

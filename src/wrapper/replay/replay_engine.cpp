@@ -524,19 +524,23 @@ void RecordedReplay::compareTick(const StatusSample& s, bool estimate) {
       mismatch("state.initialized", s.estimator_initialized ? "true" : "false",
                row_.estimator_initialized ? "true" : "false", tick, stamp);
     }
-    const double rec[8] = {s.state.position_m.x(),   s.state.position_m.y(),
-                           s.state.position_m.z(),   s.state.velocity_mps.x(),
-                           s.state.velocity_mps.y(), s.state.velocity_mps.z(),
-                           s.state.yaw_rad,          s.state.tilt_rad};
-    const double rep[8] = {row_.state.position_m.x(),   row_.state.position_m.y(),
-                           row_.state.position_m.z(),   row_.state.velocity_mps.x(),
-                           row_.state.velocity_mps.y(), row_.state.velocity_mps.z(),
-                           row_.state.yaw_rad,          row_.state.tilt_rad};
-    static const char* const kStateFields[8] = {"state.position_m.x",   "state.position_m.y",
-                                                "state.position_m.z",   "state.velocity_mps.x",
-                                                "state.velocity_mps.y", "state.velocity_mps.z",
-                                                "state.yaw_rad",        "state.tilt_rad"};
-    for (int f = 0; f < 8; ++f) {
+    const double rec[11] = {
+        s.state.position_m.x(),   s.state.position_m.y(),   s.state.position_m.z(),
+        s.state.velocity_mps.x(), s.state.velocity_mps.y(), s.state.velocity_mps.z(),
+        s.state.yaw_rad,          s.state.tilt_rad,         s.state.roll_rad,
+        s.state.pitch_rad,        s.state.attitude_age_s};
+    const double rep[11] = {
+        row_.state.position_m.x(),   row_.state.position_m.y(),   row_.state.position_m.z(),
+        row_.state.velocity_mps.x(), row_.state.velocity_mps.y(), row_.state.velocity_mps.z(),
+        row_.state.yaw_rad,          row_.state.tilt_rad,         row_.state.roll_rad,
+        row_.state.pitch_rad,        row_.state.attitude_age_s};
+    static const char* const kStateFields[11] = {
+        "state.position_m.x",   "state.position_m.y",   "state.position_m.z",
+        "state.velocity_mps.x", "state.velocity_mps.y", "state.velocity_mps.z",
+        "state.yaw_rad",        "state.tilt_rad",       "state.roll_rad",
+        "state.pitch_rad",      "state.attitude_age_s"};
+    const int fields = s.attitude_recorded ? 11 : 8;
+    for (int f = 0; f < fields; ++f) {
       if (!sameBits(rec[f], rep[f]))
         mismatch(kStateFields[f], num(rec[f]), num(rep[f]), tick, stamp);
     }

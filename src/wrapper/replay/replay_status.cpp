@@ -48,6 +48,11 @@ enum StatusField : std::size_t {
   kJoyPublishersConnected,
   kPosePublishersConnected,
   kClockStalled,
+  kMeasuredRoll,
+  kMeasuredPitch,
+  kAttitudeAge,
+  kCoasting,
+  kBarrierMargin,
   kNumStatusFields,
 };
 constexpr std::size_t kFirstOptional = kExpertiseRoll;
@@ -90,6 +95,11 @@ const char* const kPaths[kNumStatusFields] = {
     "joy_publishers_connected",
     "pose_publishers_connected",
     "clock_stalled",
+    "measured_roll_rad",
+    "measured_pitch_rad",
+    "attitude_age_s",
+    "coasting",
+    "barrier_margin_m",
 };
 
 }  // namespace
@@ -197,6 +207,14 @@ bool RecordedStatusReader::decode(const std::uint8_t* data, std::size_t size,
     s.sources.pose_publishers = publishers;
   }
   r.boolean(kClockStalled, &s.sources.clock_stalled);
+  // The measured attitude the estimate carried (zero, level and fresh, before the status had it).
+  s.attitude_recorded = r.number(kMeasuredRoll, &s.state.roll_rad) &&
+                        r.number(kMeasuredPitch, &s.state.pitch_rad) &&
+                        r.number(kAttitudeAge, &s.state.attitude_age_s);
+  // Whether the estimate was coasting through a mocap gap, and the margin every position barrier
+  // was judged with then (not coasting, no margin, before the status had them).
+  r.boolean(kCoasting, &s.state.coasting);
+  r.number(kBarrierMargin, &s.state.barrier_margin_m);
   *out = s;
   return true;
 }

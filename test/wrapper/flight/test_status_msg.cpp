@@ -47,6 +47,10 @@ struct ArmedStep {
     result.prediction_horizon_z_s = 0.32;
     result.predicted_position_m = Eigen::Vector3d(0.41, 0.42, 0.43);
     result.disturbance_mps2 = Eigen::Vector3d(0.51, 0.52, 0.53);
+    result.thrust_scale = 0.87;
+    result.mapped_yaw_rad = 0.88;
+    result.yaw_rate_capped = true;
+    result.hover_thrust_pwm = 43210.0;
     result.num_barriers = num_barriers;
     for (int i = 0; i < num_barriers; ++i) {
       result.barriers[i] = {0.1 * (i + 1), -0.01 * (i + 1), 0.5 * i, i % 2 == 0, i == 1};
@@ -62,6 +66,9 @@ struct ArmedStep {
     step.state.velocity_mps = Eigen::Vector3d(0.71, 0.72, 0.73);
     step.state.yaw_rad = 0.81;
     step.state.tilt_rad = 0.082;
+    step.state.roll_rad = 0.083;
+    step.state.pitch_rad = 0.084;
+    step.state.attitude_age_s = 0.015;
     step.state.coasting = true;
     step.state.barrier_margin_m = 0.0123;
     step.learned_disturbance_mps2 = Eigen::Vector3d(0.05, -0.06, 1.2);
@@ -130,6 +137,9 @@ TEST(StatusMsg, AnArmedStepReportsTheStepTheConfigurationAndTheContext) {
   EXPECT_EQ(s.velocity.y, 0.72);
   EXPECT_EQ(s.yaw_rad, 0.81);
   EXPECT_EQ(s.tilt_rad, 0.082);
+  EXPECT_EQ(s.measured_roll_rad, 0.083);
+  EXPECT_EQ(s.measured_pitch_rad, 0.084);
+  EXPECT_EQ(s.attitude_age_s, 0.015);
   EXPECT_TRUE(s.coasting);
   EXPECT_EQ(s.barrier_margin_m, 0.0123);
   EXPECT_EQ(s.learned_disturbance.x, 0.05);
@@ -157,6 +167,10 @@ TEST(StatusMsg, AnArmedStepReportsTheStepTheConfigurationAndTheContext) {
   EXPECT_EQ(s.prediction_horizon_z_s, 0.32);
   EXPECT_EQ(s.predicted_position.y, 0.42);
   EXPECT_EQ(s.disturbance.z, 0.53);
+  EXPECT_EQ(s.thrust_scale, 0.87);
+  EXPECT_EQ(s.mapped_yaw_rad, 0.88);
+  EXPECT_TRUE(s.yaw_rate_capped);
+  EXPECT_EQ(s.hover_thrust_pwm, 43210.0);
   ASSERT_EQ(s.constraints.size(), barriers.size());
   for (std::size_t i = 0; i < barriers.size(); ++i) {
     SCOPED_TRACE(i);
@@ -173,7 +187,7 @@ TEST(StatusMsg, AnArmedStepReportsTheStepTheConfigurationAndTheContext) {
   EXPECT_EQ(s.qp_solve_time_s, 4e-6);
   // The model and latencies the rectifier is configured with.
   const RectifierParams& rp = config.rectifier.rectifier;
-  EXPECT_EQ(s.barrier_model, rp.barrier_model == BarrierModel::kBraking ? "braking" : "paper_ecbf");
+  EXPECT_EQ(s.barrier_model, toString(rp.barrier_model));
   EXPECT_EQ(s.mocap_latency_s, config.rectifier.latency_compensation_s);
   // Expertise, link, flight day.
   EXPECT_EQ(s.expertise_roll_rad2, 1.5);

@@ -57,6 +57,9 @@ struct StatusSample {
   std::uint8_t mode = 0;  ///< FlightMode as recorded.
   bool estimator_initialized = false;
   VehicleState state;
+  /// state's measured attitude (roll, pitch, its age) was recorded: a status from before it
+  /// leaves them level and fresh, and they are not compared.
+  bool attitude_recorded = false;
   double pose_age_s = 0.0;
   CrazyflieCommand command;
   Expertise expertise;

@@ -25,8 +25,9 @@ namespace wrapper {
 ///    joy_received_this_tick, joy_seq, joy_receive_stamp, mode, estimator_initialized,
 ///    position, velocity, yaw_rad, tilt_rad, pose_age_s, roll_rad, pitch_rad, yaw_rate_radps,
 ///    thrust_pwm.
-///  * Optional: expertise_* (then not reported) and link_* (then the link counts as not
-///    checked, as it did for nodes before the link check).
+///  * Optional: expertise_* (then not reported), link_* (then the link counts as not
+///    checked, as it did for nodes before the link check) and measured_roll_rad,
+///    measured_pitch_rad, attitude_age_s (then level and fresh, as nodes before them had it).
 /// Every other field, whatever its type, is skipped.
 class RecordedStatusReader {
  public:

@@ -1,6 +1,10 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 #include "cbf_teleop/wrapper/sim/config/harness_yaml.h"
 
+#include <sstream>
+
+#include "cbf_teleop/wrapper/flight/config/yaml_files.h"
+
 namespace cbf_teleop {
 namespace wrapper {
 
@@ -92,6 +96,36 @@ Perturbation readPerturbation(YamlReader& r) {
   r.rejectUnknownKeys();
   r.failEach(p.validate());
   return p;
+}
+
+std::vector<std::string> readFalsifierFlightFile(const std::string& path,
+                                                 FalsifierFlightFile* out) {
+  YAML::Node root;
+  std::string why;
+  if (!loadYamlFile(path, &root, &why)) return {why};
+  std::vector<std::string> errors;
+  YamlReader top(root, "", &errors);
+  YamlReader f = top.child("falsifier");
+  out->scenario = f.text("scenario");
+  out->flight_s = f.number("flight_s");
+  out->score_m = f.number("score_m");
+  out->crashed = f.has("crash") && !f.text("crash").empty();
+  YamlReader perturbation = f.child("perturbation");
+  out->perturbation = readPerturbation(perturbation);
+  YamlReader pilot = top.child("pilot");
+  out->attack = readFalsifierAttack(f, pilot);
+  for (std::string& e : errors) e = path + ": " + e;
+  return errors;
+}
+
+std::vector<std::string> splitCommaList(const std::string& list) {
+  std::vector<std::string> out;
+  std::stringstream in(list);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    if (!item.empty()) out.push_back(item);
+  }
+  return out;
 }
 
 void emitPerturbation(const Perturbation& p, YAML::Emitter* out) {
