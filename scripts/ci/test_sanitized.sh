@@ -27,7 +27,7 @@ CBF_WS="$san_ws" cbf_build -DCMAKE_C_COMPILER=clang -DCMAKE_CXX_COMPILER=clang++
 # the QP against its O(n^3) reference on 100,000 random problems, and 150 closed-loop flights.
 # Under ASan they alone would take most of CI's time; the solver and the closed loop still run
 # here under the other tests of the same binaries, and the solver under fuzz_qp.
-export GTEST_FILTER="${CBF_SANITIZED_GTEST_FILTER:--QpRandom.*:ClosedLoopSim.EveryPilot*}"
+export GTEST_FILTER="${CBF_SANITIZED_GTEST_FILTER:--QpRandom.*:*ClosedLoopSim.EveryPilot*}"
 echo "== sanitizers: gtests (filter $GTEST_FILTER)"
 (cd "$san_ws" && catkin_make -DPYTHON_EXECUTABLE=/usr/bin/python3 tests -j"$CBF_JOBS")
 results="$san_ws/sanitized_gtests"
