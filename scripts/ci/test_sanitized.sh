@@ -103,11 +103,7 @@ fi
 fuzz_status=0
 if [ "${CBF_FUZZ:-1}" != 0 ]; then
   echo "== fuzzers: the deterministic gating stage"
-  # fuzz_bag's run from seed 1 reaches an overflow inside rosbag's own record-header parser
-  # (ros::Header::parse, from Bag::readFileHeaderRecord) on a 42-byte file; until the harness
-  # bounds the file header's fields before rosbag reads them, only its committed inputs gate.
-  CBF_FUZZ_SKIP="${CBF_FUZZ_SKIP-fuzz_bag}" \
-    "$CBF_SRC/scripts/ci/fuzz.sh" "$san_ws/devel/lib/cbf_teleop" || fuzz_status=$?
+  "$CBF_SRC/scripts/ci/fuzz.sh" "$san_ws/devel/lib/cbf_teleop" || fuzz_status=$?
   if [ "${CBF_FUZZ_EXPLORE_SECONDS:-0}" != 0 ]; then
     echo "== fuzzers: exploring with fresh seeds, ${CBF_FUZZ_EXPLORE_SECONDS} s each"
     "$CBF_SRC/scripts/ci/fuzz.sh" --explore "$san_ws/devel/lib/cbf_teleop" \

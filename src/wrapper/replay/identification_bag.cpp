@@ -12,6 +12,7 @@
 
 #include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/wrapper/flight/conversions.h"
+#include "cbf_teleop/wrapper/replay/replay_bag.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -21,6 +22,11 @@ bool readIdentificationBag(const std::string& bag_path, const IdentificationBagO
                            std::string* error) {
   poses->clear();
   commands->clear();
+  std::string why;
+  if (!isRegularFile(bag_path, &why) || !bagStructureIsSound(bag_path, &why)) {
+    *error = bag_path + ": not a readable bag: " + why;
+    return false;
+  }
   rosbag::Bag bag;
   try {
     bag.open(bag_path, rosbag::bagmode::Read);

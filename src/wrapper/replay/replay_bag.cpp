@@ -14,6 +14,7 @@
 #include <sys/stat.h>
 
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <map>
@@ -416,20 +417,49 @@ ReplayError readMessages(const ReplayOptions& options, const rosbag::Bag& bag,
   return ReplayError::kNone;
 }
 
+/// A bag's first line as rosbag reads it: what fgets() reads into 1024 bytes (up to and with the
+/// first '\n'), then sscanf("#ROS%99s V%d.%d") on it, the version being major * 100 + minor.
+/// rosbag takes any line that scans, so "#ROS<AG V2.0" and "#ROSBAG V0.200" open as format 2.0
+/// too: that number, not the exact magic, decides what is walked.
+struct VersionLine {
+  std::uint64_t length = 0;  ///< Bytes of the file the line takes.
+  bool scans = false;        ///< False: rosbag refuses the line ("Error reading version line").
+  int major = 0;
+  int minor = 0;
+  bool isFormat200() const { return scans && 100LL * major + minor == 200; }
+};
+
+VersionLine readVersionLine(std::istream& in) {
+  char line[1024] = {};
+  VersionLine v;
+  char c = 0;
+  while (v.length < sizeof(line) - 1 && in.get(c)) {
+    line[v.length++] = c;
+    if (c == '\n') break;
+  }
+  in.clear();
+  char type_name[100];
+  v.scans = std::sscanf(line, "#ROS%99s V%d.%d", type_name, &v.major, &v.minor) == 3;
+  return v;
+}
+
 }  // namespace
 
 bool bagStructureIsSound(const std::string& path, std::string* why) {
-  static const char kMagic[] = "#ROSBAG V2.0\n";
-  const std::uint64_t magic_len = sizeof(kMagic) - 1;
   std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return true;  // rosbag says why
   const std::uint64_t file_size = static_cast<std::uint64_t>(in.tellg());
   in.seekg(0);
-  std::string magic(magic_len, '\0');
-  if (!in.read(&magic[0], static_cast<std::streamsize>(magic_len)) || magic != kMagic) return true;
+  const VersionLine version = readVersionLine(in);
+  if (!version.scans) return true;  // rosbag refuses the line itself
+  if (!version.isFormat200()) {
+    *why = "rosbag format " + std::to_string(version.major) + "." + std::to_string(version.minor) +
+           ", and the replay reads format 2.0 only";
+    return false;
+  }
   // Top-level records one by one (a bag may be large): headers, connection records and
   // uncompressed chunks are read and walked, other data is skipped.
-  std::uint64_t pos = magic_len;
+  std::uint64_t pos = version.length;
   std::vector<char> buffer;
   auto readLength = [&in, &pos](std::uint32_t* len) {
     if (!in.read(reinterpret_cast<char*>(len), 4)) return false;

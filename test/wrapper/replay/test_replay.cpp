@@ -777,6 +777,26 @@ TEST_F(ReplayTest, ACorruptOrMissingBagIsTheDocumentedError) {
   EXPECT_EQ(r.error, ReplayError::kCorruptBag) << r.message;
   EXPECT_NE(r.message.find("header field runs past its header"), std::string::npos) << r.message;
 
+  // The same with the magic corrupt too: rosbag scans its first line as "#ROS%s V%d.%d", so
+  // "#ROS<AG V2.0" still opens as format 2.0 and must be walked all the same.
+  std::string bad_magic = bad_field;
+  bad_magic[4] = '<';
+  const std::string magic = dir_.file("bad_magic.bag");
+  std::ofstream(magic, std::ios::binary) << bad_magic;
+  r = replay(optionsFor(magic));
+  EXPECT_EQ(r.error, ReplayError::kCorruptBag) << r.message;
+  EXPECT_NE(r.message.find("header field runs past its header"), std::string::npos) << r.message;
+
+  // A first line that scans as another format is refused by name (format 1.2 reads headers
+  // through the same parser).
+  std::string old_format = bytes;
+  old_format.replace(0, 13, "#ROSRECORD V1.2\n");
+  const std::string old_bag = dir_.file("format_1_2.bag");
+  std::ofstream(old_bag, std::ios::binary) << old_format;
+  r = replay(optionsFor(old_bag));
+  EXPECT_EQ(r.error, ReplayError::kCorruptBag) << r.message;
+  EXPECT_NE(r.message.find("rosbag format 1.2"), std::string::npos) << r.message;
+
   // A record whose length claims more than the file holds (fuzz_bag: rosbag allocated the
   // 2 GB the first record claimed): refused before rosbag reads it.
   const std::string claims = dir_.file("claims_2gb.bag");

@@ -119,8 +119,10 @@ bool isRegularFile(const std::string& path, std::string* why);
 /// (top level and inside uncompressed chunks) must fit in its header and hold a '='. Debian's
 /// rosbag reads past the end of a header whose field length is corrupt (ros::Header::parse) and
 /// allocates whatever a record's length claims; this check turns such a file, and one cut off
-/// inside a record, into kCorruptBag. True, or false with what does not fit in `why`. Files of
-/// other versions are left to rosbag (true).
+/// inside a record, into kCorruptBag. What counts as format 2.0 is what rosbag reads as 2.0 from
+/// the first line (it scans "#ROS%s V%d.%d", so a corrupt magic can still open as 2.0); a line
+/// that scans as another version is refused, one that does not scan is left to rosbag (true).
+/// True, or false with what does not fit in `why`.
 bool bagStructureIsSound(const std::string& path, std::string* why);
 
 /// Bag time differences larger than this between a status and the input it names are not the
