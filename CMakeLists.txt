@@ -169,6 +169,9 @@ find_package(catkin REQUIRED COMPONENTS
   diagnostic_msgs diagnostic_updater tf2 tf2_ros topic_tools message_generation)
 
 find_package(yaml-cpp REQUIRED)
+# The replay walks a bag's compressed chunks itself before rosbag reads them (bag_structure.h).
+find_package(BZip2 REQUIRED)
+find_package(roslz4 REQUIRED)
 
 add_message_files(DIRECTORY msg FILES ConstraintState.msg RectifierStatus.msg SimStatus.msg)
 add_service_files(DIRECTORY srv FILES UpdateParams.srv)
@@ -208,7 +211,9 @@ cbf_teleop_add_wrapper_library(cbf_teleop_wrapper_flight flight
 cbf_teleop_add_wrapper_library(cbf_teleop_wrapper_sim sim
                                cbf_teleop_wrapper_flight cbf_teleop_sim)
 cbf_teleop_add_wrapper_library(cbf_teleop_wrapper_replay replay
-                               cbf_teleop_wrapper_flight cbf_teleop_analysis)
+                               cbf_teleop_wrapper_flight cbf_teleop_analysis BZip2::BZip2
+                               ${roslz4_LIBRARIES})
+target_include_directories(cbf_teleop_wrapper_replay PRIVATE ${roslz4_INCLUDE_DIRS})
 
 # One executable per src/nodes/<name>_main.cpp and src/tools/<name>_main.cpp, each a thin main(),
 # linked to the wrapper library it needs: the flight nodes never link the simulator.

@@ -16,6 +16,8 @@
   <build_depend>eigen</build_depend>
   <depend>roscpp</depend>
   <depend>rosbag</depend>
+  <depend>roslz4</depend>
+  <depend>bzip2</depend>
   <depend>std_msgs</depend>
   <depend>std_srvs</depend>
   <depend>sensor_msgs</depend>

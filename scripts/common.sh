@@ -14,6 +14,7 @@ source "$CBF_SRC/scripts/apt_install.sh"
 # Debian 12 packages the build, the tests and the tools need (ROS 1 comes from Debian itself).
 CBF_APT_PACKAGES=(
   build-essential cmake catkin python3-catkin-pkg ros-core-dev libroscpp-dev librosbag-dev
+  libroslz4-dev libbz2-dev
   librostest-dev python3-rostest python3-rosbag python3-roslaunch
   libtf2-ros-dev libtopic-tools-dev libsensor-msgs-dev libgeometry-msgs-dev libnav-msgs-dev libros-rosgraph-msgs-dev
   libvisualization-msgs-dev libdiagnostic-msgs-dev libdiagnostic-updater-dev libstd-srvs-dev

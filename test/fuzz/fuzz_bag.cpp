@@ -1,11 +1,12 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 // libFuzzer target: the offline replay's bag reader (BagReplay::load() and run(), what
 // rectifier_replay does) on corrupt bags. At start-up the target records a small valid bag of a
-// short flight (the configuration on ~config, joy at 50 Hz, poses at 100 Hz, ~status at 100 Hz).
-// An input is then either
+// short flight (the configuration on ~config, joy at 50 Hz, poses at 100 Hz, ~status at 100 Hz),
+// three times: with its chunks uncompressed, bz2 and lz4. An input is then either
 //  * a whole bag (it starts with "#ROSBAG"), replayed as it is; or
-//  * a list of edits of the valid bag: 4 bytes (little endian) of a length to cut it to (0 = no
-//    cut), then 5-byte records (u32 offset, u8 value XOR-ed into the byte at offset % size),
+//  * a list of edits of a valid bag: a u32 (little endian) whose top two bits pick the bag (0 and
+//    3 uncompressed, 1 bz2, 2 lz4) and whose other bits are a length to cut it to (0 = no cut),
+//    then 5-byte records (u32 offset, u8 value XOR-ed into the byte at offset % size),
 // so that the mutations stay close to a real recording and reach past the bag's header checks.
 // The replay must return an error or a report, never crash, hang or throw.
 //
@@ -37,7 +38,8 @@
 
 namespace {
 
-std::vector<char> g_valid_bag;
+/// The valid bag, uncompressed, bz2 and lz4.
+std::vector<char> g_valid_bags[3];
 std::string g_bag_path;
 
 std::string goodConfigYaml() {
@@ -56,8 +58,9 @@ std::string goodConfigYaml() {
 
 /// 0.2 s of a vehicle standing on the floor with the sticks centred, as the node would have
 /// recorded it (counts and sequence numbers consistent).
-void writeValidBag(const std::string& path) {
+void writeValidBag(const std::string& path, rosbag::compression::CompressionType compression) {
   rosbag::Bag bag(path, rosbag::bagmode::Write);
+  bag.setCompression(compression);
   const ros::Time t0(1000.0);
   std_msgs::String config;
   config.data = goodConfigYaml();
@@ -120,10 +123,14 @@ extern "C" int LLVMFuzzerInitialize(int* /*argc*/, char*** /*argv*/) {
   const char* tmp = std::getenv("TMPDIR");
   g_bag_path = std::string(tmp != nullptr ? tmp : "/tmp") + "/cbf_teleop_fuzz_bag." +
                std::to_string(::getpid()) + ".bag";
-  writeValidBag(g_bag_path);
   std::atexit(removeBag);
-  std::ifstream in(g_bag_path, std::ios::binary);
-  g_valid_bag.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  const rosbag::compression::CompressionType kinds[] = {
+      rosbag::compression::Uncompressed, rosbag::compression::BZ2, rosbag::compression::LZ4};
+  for (int i = 0; i < 3; ++i) {
+    writeValidBag(g_bag_path, kinds[i]);
+    std::ifstream in(g_bag_path, std::ios::binary);
+    g_valid_bags[i].assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
   return 0;
 }
 
@@ -133,9 +140,11 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* bytes, std::size_t siz
   if (size >= sizeof(kMagic) - 1 && std::memcmp(bytes, kMagic, sizeof(kMagic) - 1) == 0) {
     bag.assign(bytes, bytes + size);
   } else {
-    bag = g_valid_bag;
+    const std::uint32_t head = size >= 4 ? le32(bytes) : 0;
+    const int kKindOf[] = {0, 1, 2, 0};
+    bag = g_valid_bags[kKindOf[head >> 30]];
     if (size >= 4) {
-      const std::uint32_t cut = le32(bytes);
+      const std::uint32_t cut = head & 0x3fffffffu;
       if (cut != 0) bag.resize(cut % (bag.size() + 1));
       for (std::size_t at = 4; at + 5 <= size && !bag.empty(); at += 5) {
         bag[le32(bytes + at) % bag.size()] ^= static_cast<char>(bytes[at + 4]);

@@ -12,6 +12,8 @@
 
 #include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/wrapper/flight/conversions.h"
+#include "cbf_teleop/wrapper/replay/bag_structure.h"
+#include "cbf_teleop/wrapper/replay/checked_message.h"
 #include "cbf_teleop/wrapper/replay/replay_bag.h"
 
 namespace cbf_teleop {
@@ -31,8 +33,15 @@ bool readIdentificationBag(const std::string& bag_path, const IdentificationBagO
   try {
     bag.open(bag_path, rosbag::bagmode::Read);
     rosbag::View view(bag, rosbag::TopicQuery({options.pose_topic, options.cmd_topic}));
+    MessageBytesCheck<geometry_msgs::PoseStamped> pose_bytes;
+    MessageBytesCheck<geometry_msgs::Twist> cmd_bytes;
     for (const rosbag::MessageInstance& m : view) {
-      if (m.getTopic() == options.pose_topic) {
+      const bool is_pose = m.getTopic() == options.pose_topic;
+      if (!(is_pose ? pose_bytes.fits(m, &why) : cmd_bytes.fits(m, &why))) {
+        *error = bag_path + ": a message on " + m.getTopic() + " does not fit its type: " + why;
+        return false;
+      }
+      if (is_pose) {
         const auto msg = m.instantiate<geometry_msgs::PoseStamped>();
         if (!msg) {
           *error = options.pose_topic + ": not a geometry_msgs/PoseStamped";
@@ -51,6 +60,9 @@ bool readIdentificationBag(const std::string& bag_path, const IdentificationBagO
     }
   } catch (const rosbag::BagException& e) {
     *error = bag_path + ": " + e.what();
+    return false;
+  } catch (const ros::Exception& e) {
+    *error = bag_path + ": unreadable (" + e.what() + ")";
     return false;
   }
   if (poses->empty()) {

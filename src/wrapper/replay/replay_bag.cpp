@@ -14,15 +14,15 @@
 #include <sys/stat.h>
 
 #include <cstdint>
-#include <cstdio>
 #include <cstring>
-#include <fstream>
 #include <map>
 #include <memory>
 #include <string>
 #include <vector>
 
 #include "cbf_teleop/wrapper/flight/conversions.h"
+#include "cbf_teleop/wrapper/replay/bag_structure.h"
+#include "cbf_teleop/wrapper/replay/checked_message.h"
 #include "cbf_teleop/wrapper/replay/replay_status.h"
 
 namespace cbf_teleop {
@@ -39,120 +39,6 @@ template <typename M>
 TopicInfo typeOf() {
   return TopicInfo{ros::message_traits::DataType<M>::value(),
                    ros::message_traits::MD5Sum<M>::value()};
-}
-
-/// What walkHeader() picks out of a record header.
-struct RecordFields {
-  int op = -1;
-  std::string compression;
-  bool has_size = false;  ///< A chunk's `size`: its records' bytes once uncompressed.
-  std::uint32_t size = 0;
-};
-
-/// The fields of one record header (or connection header): each a u32 length, then name=value.
-/// False (and `why`) if a length runs past the header or a field has no '='. `fields` (may be
-/// null) gets the op, compression and size fields' values when present.
-bool walkHeader(const char* data, std::uint32_t size, RecordFields* fields, std::string* why) {
-  std::uint32_t pos = 0;
-  while (pos < size) {
-    std::uint32_t len = 0;
-    if (size - pos < 4) {
-      *why = "a header field's length is cut off";
-      return false;
-    }
-    std::memcpy(&len, data + pos, 4);
-    pos += 4;
-    if (len > size - pos) {
-      *why = "a header field runs past its header";
-      return false;
-    }
-    const char* field = data + pos;
-    const char* eq = static_cast<const char*>(std::memchr(field, '=', len));
-    if (eq == nullptr) {
-      *why = "a header field has no '='";
-      return false;
-    }
-    const std::string name(field, static_cast<std::size_t>(eq - field));
-    const std::string value(eq + 1, static_cast<std::size_t>(field + len - eq - 1));
-    if (fields != nullptr && name == "op" && value.size() == 1) {
-      fields->op = static_cast<unsigned char>(value[0]);
-    }
-    if (fields != nullptr && name == "compression") fields->compression = value;
-    if (fields != nullptr && name == "size" && value.size() == 4) {
-      fields->has_size = true;
-      std::memcpy(&fields->size, value.data(), 4);
-    }
-    pos += len;
-  }
-  return true;
-}
-
-constexpr int kOpConnection = 0x07;
-constexpr int kOpChunk = 0x05;
-
-/// rosbag allocates a chunk's uncompressed size before it decompresses it; more than this is
-/// not a recording (rosbag record writes chunks of 768 kB unless told otherwise) [bytes].
-constexpr std::uint32_t kMaxChunkBytes = 1u << 30;
-
-/// A chunk whose uncompressed size cannot be right: "" or why.
-std::string chunkSizeProblem(const RecordFields& chunk, std::uint32_t data_len) {
-  if (!chunk.has_size) return "";  // rosbag reports the missing field
-  if (chunk.compression == "none" && chunk.size != data_len) {
-    return "an uncompressed chunk's size is not its length";
-  }
-  if (chunk.size > kMaxChunkBytes) return "a chunk claims more than 1 GiB uncompressed";
-  return "";
-}
-
-/// The records in data[0, size): header length, header, data length, data, one after another.
-/// `in_chunk` records may not be chunks themselves.
-bool walkRecords(const char* data, std::uint64_t size, bool in_chunk, std::string* why) {
-  std::uint64_t pos = 0;
-  while (pos < size) {
-    std::uint32_t header_len = 0, data_len = 0;
-    if (size - pos < 4) {
-      *why = "a record's header length is cut off";
-      return false;
-    }
-    std::memcpy(&header_len, data + pos, 4);
-    pos += 4;
-    if (header_len > size - pos) {
-      *why = "a record header runs past its end";
-      return false;
-    }
-    RecordFields fields;
-    if (!walkHeader(data + pos, header_len, &fields, why)) return false;
-    pos += header_len;
-    if (size - pos < 4) {
-      *why = "a record's data length is cut off";
-      return false;
-    }
-    std::memcpy(&data_len, data + pos, 4);
-    pos += 4;
-    if (data_len > size - pos) {
-      *why = "a record's data runs past its end";
-      return false;
-    }
-    if (fields.op == kOpConnection && !walkHeader(data + pos, data_len, nullptr, why)) {
-      return false;
-    }
-    if (fields.op == kOpChunk) {
-      if (in_chunk) {
-        *why = "a chunk inside a chunk";
-        return false;
-      }
-      const std::string problem = chunkSizeProblem(fields, data_len);
-      if (!problem.empty()) {
-        *why = problem;
-        return false;
-      }
-      if (fields.compression == "none" && !walkRecords(data + pos, data_len, true, why)) {
-        return false;
-      }
-    }
-    pos += data_len;
-  }
-  return true;
 }
 
 /// The ~status topic of a bag, each connection's messages decoded by field name with the
@@ -334,12 +220,32 @@ ReplayError checkTopics(const ReplayOptions& options, const rosbag::Bag& bag, Re
   return ReplayError::kNone;
 }
 
+/// What reads the messages of each topic: the status by its recorded definition, the others
+/// as this build's types once their bytes fit them.
+struct TopicReaders {
+  explicit TopicReaders(const std::string& status_topic) : status(status_topic) {}
+  RecordedStatusTopic status;
+  MessageBytesCheck<geometry_msgs::PoseStamped> pose;
+  MessageBytesCheck<sensor_msgs::Joy> joy;
+  MessageBytesCheck<std_msgs::String> config;
+  MessageBytesCheck<geometry_msgs::Twist> cmd;
+  MessageBytesCheck<nav_msgs::Odometry> truth;
+};
+
 /// Phase 3, one message: its sample appended to `out` (a repeated configuration is kept once).
 ReplayError readMessage(const rosbag::MessageInstance& m, const ReplayOptions& options,
-                        RecordedStatusTopic* status, RecordedBag* out, std::string* error) {
+                        TopicReaders* readers, RecordedBag* out, std::string* error) {
   const std::string& topic = m.getTopic();
   const ros::Time bag_time = m.getTime();
+  std::string why;
+  auto corrupt = [&](const char* type) {
+    return fail(ReplayError::kCorruptBag,
+                options.bag_path + ": a " + type + " on " + topic + " at bag time " +
+                    std::to_string(bag_time.toSec()) + " s does not fit its type: " + why,
+                error);
+  };
   if (topic == options.pose_topic) {
+    if (!readers->pose.fits(m, &why)) return corrupt("PoseStamped");
     const auto msg = m.instantiate<geometry_msgs::PoseStamped>();
     if (!msg) return fail(ReplayError::kWrongType, topic + ": not a PoseStamped", error);
     PoseSample p;
@@ -350,6 +256,7 @@ ReplayError readMessage(const rosbag::MessageInstance& m, const ReplayOptions& o
     p.orientation = toEigen(msg->pose.orientation);
     out->poses.push_back(p);
   } else if (topic == options.joy_topic) {
+    if (!readers->joy.fits(m, &why)) return corrupt("Joy");
     const auto msg = m.instantiate<sensor_msgs::Joy>();
     if (!msg) return fail(ReplayError::kWrongType, topic + ": not a Joy", error);
     JoySample j;
@@ -361,23 +268,26 @@ ReplayError readMessage(const rosbag::MessageInstance& m, const ReplayOptions& o
     out->joys.push_back(std::move(j));
   } else if (topic == options.status_topic) {
     std::string problem;
-    if (!status->read(m, out, &problem)) {
+    if (!readers->status.read(m, out, &problem)) {
       return fail(ReplayError::kCorruptBag,
                   options.bag_path + ": " + topic + " message " +
                       std::to_string(out->statuses.size() + 1) + ": " + problem,
                   error);
     }
   } else if (topic == options.config_topic) {
+    if (!readers->config.fits(m, &why)) return corrupt("String");
     const auto msg = m.instantiate<std_msgs::String>();
     if (!msg) return fail(ReplayError::kWrongType, topic + ": not a String", error);
     if (out->configs.empty() || out->configs.back().yaml != msg->data) {
       out->configs.push_back(RecordedConfig{bag_time, msg->data});
     }
   } else if (topic == options.cmd_topic) {
+    if (!readers->cmd.fits(m, &why)) return corrupt("Twist");
     const auto msg = m.instantiate<geometry_msgs::Twist>();
     if (!msg) return fail(ReplayError::kWrongType, topic + ": not a Twist", error);
     out->cmds.push_back(CmdSample{bag_time, *msg});
   } else if (topic == options.truth_topic) {
+    if (!readers->truth.fits(m, &why)) return corrupt("Odometry");
     const auto msg = m.instantiate<nav_msgs::Odometry>();
     if (!msg) return fail(ReplayError::kWrongType, topic + ": not an Odometry", error);
     out->truth.push_back(TruthSample{msg->header.stamp.toSec(), toEigen(msg->pose.pose.position)});
@@ -389,7 +299,7 @@ ReplayError readMessage(const rosbag::MessageInstance& m, const ReplayOptions& o
 ReplayError readMessages(const ReplayOptions& options, const rosbag::Bag& bag,
                          const std::vector<std::string>& query, RecordedBag* out,
                          std::string* error) {
-  RecordedStatusTopic status(options.status_topic);
+  TopicReaders readers(options.status_topic);
   long count = 0;  // messages read so far, for the message of a bag unreadable in the middle
   try {
     rosbag::View view(bag, rosbag::TopicQuery(query));
@@ -397,7 +307,7 @@ ReplayError readMessages(const ReplayOptions& options, const rosbag::Bag& bag,
     const double span = std::max(1e-9, view.getEndTime().toSec() - begin);
     for (const rosbag::MessageInstance& m : view) {
       ++count;
-      const ReplayError e = readMessage(m, options, &status, out, error);
+      const ReplayError e = readMessage(m, options, &readers, out, error);
       if (e != ReplayError::kNone) return e;
       if ((count & 1023) == 0) {
         options.reportProgress(0.5 * (m.getTime().toSec() - begin) / span);
@@ -413,107 +323,11 @@ ReplayError readMessages(const ReplayOptions& options, const rosbag::Bag& bag,
                 error);
   }
   out->messages_read = count;
-  status.finish(out);
+  readers.status.finish(out);
   return ReplayError::kNone;
 }
 
-/// A bag's first line as rosbag reads it: what fgets() reads into 1024 bytes (up to and with the
-/// first '\n'), then sscanf("#ROS%99s V%d.%d") on it, the version being major * 100 + minor.
-/// rosbag takes any line that scans, so "#ROS<AG V2.0" and "#ROSBAG V0.200" open as format 2.0
-/// too: that number, not the exact magic, decides what is walked.
-struct VersionLine {
-  std::uint64_t length = 0;  ///< Bytes of the file the line takes.
-  bool scans = false;        ///< False: rosbag refuses the line ("Error reading version line").
-  int major = 0;
-  int minor = 0;
-  bool isFormat200() const { return scans && 100LL * major + minor == 200; }
-};
-
-VersionLine readVersionLine(std::istream& in) {
-  char line[1024] = {};
-  VersionLine v;
-  char c = 0;
-  while (v.length < sizeof(line) - 1 && in.get(c)) {
-    line[v.length++] = c;
-    if (c == '\n') break;
-  }
-  in.clear();
-  char type_name[100];
-  v.scans = std::sscanf(line, "#ROS%99s V%d.%d", type_name, &v.major, &v.minor) == 3;
-  return v;
-}
-
 }  // namespace
-
-bool bagStructureIsSound(const std::string& path, std::string* why) {
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) return true;  // rosbag says why
-  const std::uint64_t file_size = static_cast<std::uint64_t>(in.tellg());
-  in.seekg(0);
-  const VersionLine version = readVersionLine(in);
-  if (!version.scans) return true;  // rosbag refuses the line itself
-  if (!version.isFormat200()) {
-    *why = "rosbag format " + std::to_string(version.major) + "." + std::to_string(version.minor) +
-           ", and the replay reads format 2.0 only";
-    return false;
-  }
-  // Top-level records one by one (a bag may be large): headers, connection records and
-  // uncompressed chunks are read and walked, other data is skipped.
-  std::uint64_t pos = version.length;
-  std::vector<char> buffer;
-  auto readLength = [&in, &pos](std::uint32_t* len) {
-    if (!in.read(reinterpret_cast<char*>(len), 4)) return false;
-    pos += 4;
-    return true;
-  };
-  auto readBlock = [&in, &pos, &buffer](std::uint32_t len) {
-    buffer.resize(len);
-    if (len > 0 && !in.read(buffer.data(), len)) return false;
-    pos += len;
-    return true;
-  };
-  // A length that runs past the end of the file is refused before rosbag reads it: rosbag
-  // allocates what a record claims (2 GB for a corrupt length) before it finds the file shorter.
-  const char* const kCutOff =
-      "a record runs past the end of the file (a recording cut off: `rosbag reindex` may "
-      "recover it)";
-  while (pos < file_size) {
-    std::uint32_t header_len = 0, data_len = 0;
-    if (!readLength(&header_len) || header_len > file_size - pos || !readBlock(header_len)) {
-      *why = kCutOff;
-      return false;
-    }
-    RecordFields fields;
-    if (!walkHeader(buffer.data(), header_len, &fields, why)) return false;
-    if (!readLength(&data_len) || data_len > file_size - pos) {
-      *why = kCutOff;
-      return false;
-    }
-    if (fields.op == kOpChunk) {
-      const std::string problem = chunkSizeProblem(fields, data_len);
-      if (!problem.empty()) {
-        *why = problem;
-        return false;
-      }
-    }
-    const bool walk =
-        fields.op == kOpConnection || (fields.op == kOpChunk && fields.compression == "none");
-    if (!walk) {
-      in.seekg(data_len, std::ios::cur);
-      pos += data_len;
-      continue;
-    }
-    if (!readBlock(data_len)) {
-      *why = kCutOff;
-      return false;
-    }
-    const bool sound = fields.op == kOpConnection
-                           ? walkHeader(buffer.data(), data_len, nullptr, why)
-                           : walkRecords(buffer.data(), data_len, true, why);
-    if (!sound) return false;
-  }
-  return true;
-}
 
 bool isRegularFile(const std::string& path, std::string* why) {
   struct stat st;

@@ -113,18 +113,6 @@ ReplayError readReplayBag(const ReplayOptions& options, RecordedBag* bag, std::s
 /// False, with "no such file" or "not a regular file" in `why`, unless `path` is a regular file.
 bool isRegularFile(const std::string& path, std::string* why);
 
-/// Walks a format-2.0 bag's records before rosbag reads it: every record must fit in the file
-/// and a chunk's records in the chunk, a chunk's uncompressed size must be its length (no
-/// compression) or at most 1 GiB, and every field of every record header and connection header
-/// (top level and inside uncompressed chunks) must fit in its header and hold a '='. Debian's
-/// rosbag reads past the end of a header whose field length is corrupt (ros::Header::parse) and
-/// allocates whatever a record's length claims; this check turns such a file, and one cut off
-/// inside a record, into kCorruptBag. What counts as format 2.0 is what rosbag reads as 2.0 from
-/// the first line (it scans "#ROS%s V%d.%d", so a corrupt magic can still open as 2.0); a line
-/// that scans as another version is refused, one that does not scan is left to rosbag (true).
-/// True, or false with what does not fit in `why`.
-bool bagStructureIsSound(const std::string& path, std::string* why);
-
 /// Bag time differences larger than this between a status and the input it names are not the
 /// same message (a publisher that restarted and reused the seq) [s].
 constexpr double kSeqSearchWindow_s = 5.0;
