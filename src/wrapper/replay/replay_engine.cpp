@@ -66,6 +66,9 @@ void barrierValues(const std::vector<NamedBarrier>& barriers, bool have_state,
 /// it: rosbag stops its topics at slightly different moments, and its connections lag one
 /// another by less than this [s].
 constexpr double kRecordingEndWindow_s = 0.5;
+/// Without ~status, ticks are synthesised only this long after the last pose or joy message
+/// [s]: longer than any of the node's timeouts and its pose-lost landing take.
+constexpr double kSilenceSynthesised_s = 60.0;
 
 /// Whether a tick whose status was recorded at `status_time` is near or past the end of the
 /// recording of topic `v` (which has messages).
@@ -787,11 +790,30 @@ void replaySynthesisedTicks(const ReplayOptions& options, const RecordedBag& bag
       bag.truth.empty() ? std::vector<NamedBarrier>() : config.rectifier.barriers);
   std::size_t pose_i = 0, joy_i = 0, truth_i = 0;
   ReplayRow row;
+  double last_input_s = begin;
+  long skipped_ticks = 0;
   for (long k = 0; k < num_ticks; ++k) {
+    // Long after the last input the node has long landed and disarmed, and every tick repeats
+    // the one before: ticks are synthesised again from just before the next input. (A corrupt
+    // stamp far in the future would otherwise ask for billions of ticks.)
+    const double next_input_s =
+        std::min(pose_i < bag.poses.size() ? bag.poses[pose_i].bag_time.toSec() : end,
+                 joy_i < bag.joys.size() ? bag.joys[joy_i].bag_time.toSec() : end);
+    const double tick_s = begin + static_cast<double>(k) * period;
+    if (tick_s - last_input_s > kSilenceSynthesised_s && next_input_s - tick_s > period) {
+      const long resume = static_cast<long>(std::floor((next_input_s - begin) / period));
+      if (resume > k) {
+        skipped_ticks += resume - k;
+        k = resume;
+      }
+    }
     const ros::Time now = t0 + ros::Duration(static_cast<double>(k) * period);
-    while (pose_i < bag.poses.size() && bag.poses[pose_i].bag_time <= now)
+    while (pose_i < bag.poses.size() && bag.poses[pose_i].bag_time <= now) {
+      last_input_s = std::max(last_input_s, bag.poses[pose_i].bag_time.toSec());
       mirror.fusePose(bag.poses[pose_i++], now);
+    }
     while (joy_i < bag.joys.size() && bag.joys[joy_i].bag_time <= now) {
+      last_input_s = std::max(last_input_s, bag.joys[joy_i].bag_time.toSec());
       mirror.receiveJoy(bag.joys[joy_i], bag.joys[joy_i].bag_time);
       ++joy_i;
     }
@@ -808,6 +830,11 @@ void replaySynthesisedTicks(const ReplayOptions& options, const RecordedBag& bag
     analyzer.add(row);
     if (on_row) on_row(row);
     if ((k & 255) == 0) options.reportProgress(0.5 + 0.5 * static_cast<double>(k) / num_ticks);
+  }
+  if (skipped_ticks > 0) {
+    notes.push_back(std::to_string(skipped_ticks) + " ticks more than " +
+                    std::to_string(static_cast<int>(kSilenceSynthesised_s)) +
+                    " s after the last pose or joy message were not synthesised");
   }
   report->summary = analyzer.summary();
 }

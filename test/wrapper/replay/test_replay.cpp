@@ -881,6 +881,24 @@ TEST_F(ReplayTest, ABagWithoutStatusNeedsAConfigAndHasNothingToCompare) {
   EXPECT_EQ(r.report.comparison.message, "no recorded commands to compare");
   EXPECT_GT(r.rows.size(), 700u);
   EXPECT_GT(r.report.summary.armed_ticks, 300) << "the synthesised ticks fly the pilot too";
+  const std::size_t rows = r.rows.size();
+
+  // One pose stamped a million seconds later (a corrupt bag time): the silence before it is not
+  // synthesised tick by tick, and says so.
+  {
+    rosbag::Bag b(bag, rosbag::bagmode::Append);
+    geometry_msgs::PoseStamped late;
+    late.header.stamp = ros::Time(1.0e6 + 1000.0);
+    late.pose.orientation.w = 1.0;
+    b.write("/pose", late.header.stamp, late);
+  }
+  r = replay(o);
+  ASSERT_EQ(r.error, ReplayError::kNone) << r.message;
+  EXPECT_LT(r.rows.size(), rows + 70 * 100u) << "at most the silence's first minute, at 100 Hz";
+  bool said = false;
+  for (const std::string& note : r.report.notes)
+    said |= note.find("not synthesised") != std::string::npos;
+  EXPECT_TRUE(said);
 }
 
 /// Little-endian ROS 1 serialisation of hand-made messages (another version's definition).
