@@ -2,8 +2,10 @@
 #include "cbf_teleop/sim/error_budget.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "cbf_teleop/core/attitude_map.h"
 
@@ -54,6 +56,301 @@ double percentile(std::vector<double> v, double q) {
   const std::size_t k = static_cast<std::size_t>(std::floor(q * (v.size() - 1)));
   std::nth_element(v.begin(), v.begin() + k, v.end());
   return v[k];
+}
+
+/// The true state's side of one step: position, velocity and yaw, and the accelerations a_true,
+/// A1 and A2 of the chain (error_budget.h) as the trim, the wind and drag, and the thrust and
+/// mass link.
+void recordTruth(const QuadrotorState& x, const Eigen::Vector3d& thrust_axis,
+                 const QuadrotorSimParams& sim, const RectifierParams& model, Sample* s) {
+  s->position_m = x.position_m;
+  s->velocity_mps = x.velocity_mps;
+  const Eigen::Matrix3d r = x.orientation.toRotationMatrix();
+  s->yaw_true_rad = eulerZxyFromRotation(r).z();
+  double f = 0.0;  // summed like f_model below, so that equal maps give equal thrusts
+  for (int i = 0; i < 4; ++i) f += x.motor_thrust_n[i];
+  const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
+  s->trim = r * (thrust_axis - e3) * f / sim.mass_kg;
+  const Eigen::Vector3d drag =
+      -r * sim.body_linear_drag_n_per_mps.cwiseProduct(r.transpose() * x.velocity_mps);
+  s->wind = (x.wind_force_n + drag) / sim.mass_kg;
+  // The thrust the configured map gives each rotor's PWM, with the rotor's true lag.
+  double f_model = 0.0;
+  for (int i = 0; i < 4; ++i) {
+    const double pwm = x.motor_pwm[i];
+    const double truth = pwmToThrust(sim.thrust_map, pwm) / sim.thrust_map.num_rotors;
+    const double configured = pwmToThrust(model.thrust_map, pwm) / model.thrust_map.num_rotors;
+    f_model += truth > 0.0 ? x.motor_thrust_n[i] * (configured / truth) : 0.0;
+  }
+  const Eigen::Vector3d a1 = r.col(2) * f / sim.mass_kg - kGravity_mps2 * e3;
+  s->a2 = r.col(2) * f_model / model.acceleration_map.mass_kg - kGravity_mps2 * e3;
+  s->thrust = a1 - s->a2;
+  s->a_sample = s->trim + s->wind + a1;
+}
+
+/// The rectifier's side of one step: the command sent, the estimate it was given and, when it
+/// ran armed, what it predicted, its disturbance estimate, its horizons and its active rows.
+void recordRectifier(const ClosedLoopStep& step, int num_barriers, Sample* s) {
+  s->sent = step.decision->command;
+  if (step.estimate != nullptr) {
+    s->velocity_estimate_mps = step.estimate->velocity_mps;
+    s->yaw_used_rad = step.estimate->yaw_rad;
+  }
+  if (s->rectified) {
+    const RectifierResult& res = *step.result;
+    s->velocity_predicted_mps = res.predicted_velocity_mps;
+    s->disturbance_mps2 = res.disturbance_mps2;
+    s->yaw_used_rad = res.mapped_yaw_rad;
+    s->horizon_xy_s = res.prediction_horizon_xy_s;
+    s->horizon_z_s = res.prediction_horizon_z_s;
+    s->active.resize(num_barriers);
+    for (int i = 0; i < num_barriers; ++i) s->active[i] = res.barriers[i].active;
+  }
+}
+
+/// Flies `config` on the closed loop and records every control step.
+std::vector<Sample> recordFlight(const ClosedLoopConfig& config, FlightSummary* summary) {
+  const QuadrotorSimParams& sim = config.sim;
+  const int num_barriers = static_cast<int>(config.barriers.size());
+  const Eigen::Vector3d thrust_axis =
+      rotationZxy(sim.thrust_axis_tilt_rad.x(), sim.thrust_axis_tilt_rad.y(), 0.0).col(2);
+  std::vector<Sample> samples;
+  samples.reserve(static_cast<std::size_t>(config.duration_s * config.control_rate_hz) + 2);
+  *summary = runClosedLoop(config, [&](const ClosedLoopStep& step) {
+    Sample s;
+    s.t_s = step.t_s;
+    s.rectified = step.result != nullptr && step.decision->mode == FlightMode::kArmed;
+    recordTruth(*step.truth, thrust_axis, sim, config.rectifier, &s);
+    recordRectifier(step, num_barriers, &s);
+    samples.push_back(std::move(s));
+  });
+  return samples;
+}
+
+/// Per sample: when the armed stretch it is in began, +∞ while not armed. Commands sent before
+/// that are not the rectifier's.
+std::vector<double> armedSince(const std::vector<Sample>& samples) {
+  double armed_since = std::numeric_limits<double>::infinity();
+  std::vector<double> armed_from(samples.size(), armed_since);
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    if (!samples[k].rectified) {
+      armed_since = std::numeric_limits<double>::infinity();
+    } else if (!std::isfinite(armed_since)) {
+      armed_since = samples[k].t_s;
+    }
+    armed_from[k] = armed_since;
+  }
+  return armed_from;
+}
+
+/// How long a command takes to act, per axis (x and y through the attitude loop, z through the
+/// motors): D as the rectifier's braking model configures it and D_true with the flight's true
+/// radio latency.
+struct CommandDelays {
+  std::array<double, 3> configured_s{};
+  std::array<double, 3> true_s{};
+  double max_s = 0.0;  ///< The longest of them.
+};
+
+CommandDelays commandDelays(const BrakingModelParams& bp, double radio_latency_s) {
+  CommandDelays d;
+  d.configured_s = {bp.horizontalDelayS(), bp.horizontalDelayS(), bp.verticalDelayS()};
+  d.true_s = {radio_latency_s + bp.attitude_time_constant_s,
+              radio_latency_s + bp.attitude_time_constant_s,
+              radio_latency_s + bp.motor_time_constant_s};
+  d.max_s = std::max({d.configured_s[0], d.configured_s[2], d.true_s[0], d.true_s[2]});
+  return d;
+}
+
+/// Per step, the links of the chain that come from the commands sent: A2 − A3 (with the step's
+/// mean true acceleration), A3 − A4, A4 − A5, and A5 itself. The last sample has none.
+struct CommandLinks {
+  std::vector<Eigen::Vector3d> lag, yaw, latency, a5;
+  std::vector<Eigen::Vector3d> a_mean;  ///< The true velocity's change over the step / its length.
+  /// Armed, and every command the step's links look up was sent since the arming.
+  std::vector<bool> lookups_armed;
+};
+
+CommandLinks commandLinks(const std::vector<Sample>& samples, const std::vector<double>& armed_from,
+                          const CommandDelays& delays, const RectifierParams& model) {
+  const int n = static_cast<int>(samples.size());
+  CommandLinks links;
+  links.lag.resize(n);
+  links.yaw.resize(n);
+  links.latency.resize(n);
+  links.a5.resize(n);
+  links.a_mean.resize(n);
+  links.lookups_armed.assign(n, false);
+  for (int k = 0; k + 1 < n; ++k) {
+    const Sample& s = samples[k];
+    const double dt = samples[k + 1].t_s - s.t_s;
+    links.a_mean[k] = (samples[k + 1].velocity_mps - s.velocity_mps) / dt;
+    links.lookups_armed[k] = s.rectified && s.t_s - delays.max_s >= armed_from[k];
+    // An axis whose command was sent before the flight began keeps zeros: the step's links are
+    // then not armed, and no budget step integrates over them.
+    Eigen::Vector3d a3 = Eigen::Vector3d::Zero(), a4 = a3, a5 = a3;
+    for (int axis = 0; axis < 3; ++axis) {
+      const int i_true = sentBy(samples, s.t_s - delays.true_s[axis]);
+      const int i_cfg = sentBy(samples, s.t_s - delays.configured_s[axis]);
+      if (i_true < 0 || i_cfg < 0) {
+        links.lookups_armed[k] = false;
+        continue;
+      }
+      const Sample& c_true = samples[i_true];
+      const Sample& c_cfg = samples[i_cfg];
+      a3[axis] = commandAcceleration(c_true.sent, s.yaw_true_rad, model)[axis];
+      a4[axis] = commandAcceleration(c_true.sent, c_true.yaw_used_rad, model)[axis];
+      a5[axis] = commandAcceleration(c_cfg.sent, c_cfg.yaw_used_rad, model)[axis];
+    }
+    links.lag[k] = links.a_mean[k] - s.a_sample + s.a2 - a3;
+    links.yaw[k] = a3 - a4;
+    links.latency[k] = a4 - a5;
+    links.a5[k] = a5;
+  }
+  return links;
+}
+
+/// The position barrier nearest to a point (smallest h) among those the flight has been inside
+/// of once.
+struct NearestBarrier {
+  int index = -1;  ///< −1: none.
+  double h_m = std::numeric_limits<double>::infinity();
+  Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
+};
+
+/// `engaged` (one per barrier) is updated with the barriers whose h ≥ 0 at position_m.
+NearestBarrier nearestEngagedBarrier(const std::vector<NamedBarrier>& barriers,
+                                     const Eigen::Vector3d& position_m,
+                                     std::vector<bool>* engaged) {
+  NearestBarrier nearest;
+  for (int i = 0; i < static_cast<int>(barriers.size()); ++i) {
+    const Barrier& b = barriers[i].barrier;
+    if (b.shape == BarrierShape::kHorizontalSpeed) continue;
+    const BarrierValue v = evaluateBarrier(b, position_m);
+    if (v.h >= 0.0) (*engaged)[i] = true;
+    if ((*engaged)[i] && v.h < nearest.h_m) {
+      nearest.index = i;
+      nearest.h_m = v.h;
+      nearest.gradient = v.gradient;
+    }
+  }
+  return nearest;
+}
+
+/// One step's prediction error per axis over its horizon, split into the chain's parts [m/s²].
+struct HorizonError {
+  Eigen::Matrix<double, 3, kBudgetSources> parts = Eigen::Matrix<double, 3, kBudgetSources>::Zero();
+  Eigen::Vector3d total = Eigen::Vector3d::Zero();           ///< e.
+  Eigen::Vector3d velocity_error = Eigen::Vector3d::Zero();  ///< δv [m/s].
+  /// Every step in the horizon had armed links, and the flight lasted past it.
+  bool complete = true;
+};
+
+/// Integrates each link of step k over [t, t + H] per axis, piecewise constant per control step.
+HorizonError horizonError(const std::vector<Sample>& samples, const CommandLinks& links, int k,
+                          const std::array<double, 3>& horizon_s) {
+  const int n = static_cast<int>(samples.size());
+  const Sample& s = samples[k];
+  HorizonError e;
+  for (int axis = 0; axis < 3 && e.complete; ++axis) {
+    const double h = horizon_s[axis];
+    const double end = s.t_s + h;
+    double integral_a5 = 0.0, v_end = s.velocity_mps[axis];
+    int j = k;
+    for (; j + 1 < n && samples[j].t_s < end - 1e-12; ++j) {
+      const double w = std::min(samples[j + 1].t_s, end) - samples[j].t_s;
+      if (!links.lookups_armed[j]) e.complete = false;
+      const Sample& q = samples[j];
+      e.parts(axis, static_cast<int>(BudgetSource::kTrim)) += w * q.trim[axis];
+      e.parts(axis, static_cast<int>(BudgetSource::kWind)) += w * q.wind[axis];
+      e.parts(axis, static_cast<int>(BudgetSource::kThrustMass)) += w * q.thrust[axis];
+      e.parts(axis, static_cast<int>(BudgetSource::kLag)) += w * links.lag[j][axis];
+      e.parts(axis, static_cast<int>(BudgetSource::kYaw)) += w * links.yaw[j][axis];
+      e.parts(axis, static_cast<int>(BudgetSource::kLatency)) += w * links.latency[j][axis];
+      integral_a5 += w * links.a5[j][axis];
+      v_end += w * links.a_mean[j][axis];
+    }
+    if (samples[j].t_s < end - 1e-9) e.complete = false;  // the flight ended first
+    const double v_pred = s.velocity_predicted_mps[axis];
+    const double v_hat = s.velocity_estimate_mps[axis];
+    e.velocity_error[axis] = s.velocity_mps[axis] - v_hat;
+    const double observer = -s.disturbance_mps2[axis] * h;
+    e.parts(axis, static_cast<int>(BudgetSource::kObserver)) = observer;
+    e.parts(axis, static_cast<int>(BudgetSource::kModel)) =
+        integral_a5 - (v_pred - v_hat) - observer;
+    e.parts.row(axis) /= h;
+    e.total[axis] = ((v_end - s.velocity_mps[axis]) - (v_pred - v_hat)) / h;
+  }
+  return e;
+}
+
+/// The step's budget along the outward normal of its nearest barrier.
+BudgetStep alongOutwardNormal(const Sample& s, const NearestBarrier& nearest,
+                              const std::array<double, 3>& horizon_s, const HorizonError& e) {
+  const Eigen::Vector3d outward = -nearest.gradient.normalized();
+  BudgetStep b;
+  b.t_s = s.t_s;
+  b.barrier = nearest.index;
+  b.h_m = nearest.h_m;
+  b.horizon_s = std::fabs(outward.z()) > std::sqrt(0.5) ? horizon_s[2] : horizon_s[0];
+  b.row_active = !s.active.empty() && s.active[nearest.index];
+  b.total_mps2 = outward.dot(e.total);
+  b.velocity_error_mps = outward.dot(e.velocity_error);
+  for (int c = 0; c < kBudgetSources; ++c) b.source_mps2[c] = outward.dot(e.parts.col(c));
+  return b;
+}
+
+/// The budget of every armed step near a position barrier whose horizon ended inside the flight
+/// (FlightBudget::steps); `near_steps` gets the indices of those within near_m of theirs.
+void attributeSteps(const ClosedLoopConfig& config, const std::vector<Sample>& samples,
+                    const CommandLinks& links, double near_m, std::vector<BudgetStep>* steps,
+                    std::vector<int>* near_steps) {
+  std::vector<bool> engaged(config.barriers.size(), false);
+  for (int k = 0; k + 1 < static_cast<int>(samples.size()); ++k) {
+    const Sample& s = samples[k];
+    const NearestBarrier nearest = nearestEngagedBarrier(config.barriers, s.position_m, &engaged);
+    if (nearest.index < 0 || !links.lookups_armed[k] || nearest.gradient.norm() < 1e-9) continue;
+    const std::array<double, 3> horizon_s = {s.horizon_xy_s, s.horizon_xy_s, s.horizon_z_s};
+    if (!(horizon_s[0] > 0.0) || !(horizon_s[2] > 0.0)) continue;
+    const HorizonError e = horizonError(samples, links, k, horizon_s);
+    if (!e.complete) continue;
+    if (nearest.h_m < near_m) near_steps->push_back(static_cast<int>(steps->size()));
+    steps->push_back(alongOutwardNormal(s, nearest, horizon_s, e));
+  }
+}
+
+/// The first-order ISSf estimate (e/α + δv)/k of an exit's depth from the means of e and δv, with
+/// the braking rate α and wall gain k of the barrier's axis; 0 if that is negative.
+double issfDepth_m(const BrakingModelParams& bp, bool vertical, const BudgetStats& w) {
+  const double alpha = vertical ? bp.vertical_rate_per_s : bp.horizontal_rate_per_s;
+  const double k = vertical ? bp.vertical_wall_gain_per_s : bp.horizontal_wall_gain_per_s;
+  return std::max(0.0, (w.mean[kBudgetSources] / alpha + w.mean[kBudgetSources + 1]) / k);
+}
+
+/// The deepest exit on ground truth, as FlightMonitor saw it: its barrier, depth and time, the
+/// budget of the second before it, and what the ISSf bound makes of that budget.
+void summariseDeepestExit(const ClosedLoopConfig& config, FlightBudget* out) {
+  for (int i = 0; i < static_cast<int>(out->barrier_names.size()); ++i) {
+    if (out->barrier_names[i] == out->summary.deepest_barrier) out->deepest_barrier = i;
+  }
+  if (out->deepest_barrier < 0) return;
+  const BarrierRecord& r = out->summary.barriers[out->deepest_barrier];
+  out->deepest_m = std::max(0.0, -r.min_h_m);
+  out->deepest_time_s = r.min_h_time_s;
+  std::vector<int> before;
+  for (int i = 0; i < static_cast<int>(out->steps.size()); ++i) {
+    const BudgetStep& b = out->steps[i];
+    if (b.barrier == out->deepest_barrier && b.t_s <= out->deepest_time_s &&
+        b.t_s >= out->deepest_time_s - 1.0) {
+      before.push_back(i);
+    }
+  }
+  out->before_deepest = budgetStats(out->steps, before);
+  if (config.rectifier.barrier_model != BarrierModelKind::kPaperEcbf) {
+    out->predicted_depth_m =
+        issfDepth_m(config.rectifier.braking, config.barriers[out->deepest_barrier].vertical,
+                    out->before_deepest);
+  }
 }
 
 }  // namespace
@@ -107,210 +404,16 @@ BudgetStats budgetStats(const std::vector<BudgetStep>& steps, const std::vector<
 
 FlightBudget measureFlightBudget(const ClosedLoopConfig& config, double near_m) {
   FlightBudget out;
-  const RectifierParams& model = config.rectifier;
-  const QuadrotorSimParams& sim = config.sim;
-  const int num_barriers = static_cast<int>(config.barriers.size());
   for (const NamedBarrier& b : config.barriers) out.barrier_names.push_back(b.name);
-  const Eigen::Vector3d thrust_axis =
-      rotationZxy(sim.thrust_axis_tilt_rad.x(), sim.thrust_axis_tilt_rad.y(), 0.0).col(2);
-
-  std::vector<Sample> samples;
-  samples.reserve(static_cast<std::size_t>(config.duration_s * config.control_rate_hz) + 2);
-  out.summary = runClosedLoop(config, [&](const ClosedLoopStep& step) {
-    const QuadrotorState& x = *step.truth;
-    Sample s;
-    s.t_s = step.t_s;
-    s.rectified = step.result != nullptr && step.decision->mode == FlightMode::kArmed;
-    s.position_m = x.position_m;
-    s.velocity_mps = x.velocity_mps;
-    const Eigen::Matrix3d r = x.orientation.toRotationMatrix();
-    s.yaw_true_rad = eulerZxyFromRotation(r).z();
-    double f = 0.0;  // summed like f_model below, so that equal maps give equal thrusts
-    for (int i = 0; i < 4; ++i) f += x.motor_thrust_n[i];
-    const Eigen::Vector3d e3 = Eigen::Vector3d::UnitZ();
-    s.trim = r * (thrust_axis - e3) * f / sim.mass_kg;
-    const Eigen::Vector3d drag =
-        -r * sim.body_linear_drag_n_per_mps.cwiseProduct(r.transpose() * x.velocity_mps);
-    s.wind = (x.wind_force_n + drag) / sim.mass_kg;
-    // The thrust the configured map gives each rotor's PWM, with the rotor's true lag.
-    double f_model = 0.0;
-    for (int i = 0; i < 4; ++i) {
-      const double pwm = x.motor_pwm[i];
-      const double truth = pwmToThrust(sim.thrust_map, pwm) / sim.thrust_map.num_rotors;
-      const double configured = pwmToThrust(model.thrust_map, pwm) / model.thrust_map.num_rotors;
-      f_model += truth > 0.0 ? x.motor_thrust_n[i] * (configured / truth) : 0.0;
-    }
-    const Eigen::Vector3d a1 = r.col(2) * f / sim.mass_kg - kGravity_mps2 * e3;
-    s.a2 = r.col(2) * f_model / model.acceleration_map.mass_kg - kGravity_mps2 * e3;
-    s.thrust = a1 - s.a2;
-    s.a_sample = s.trim + s.wind + a1;
-    s.sent = step.decision->command;
-    if (step.estimate != nullptr) {
-      s.velocity_estimate_mps = step.estimate->velocity_mps;
-      s.yaw_used_rad = step.estimate->yaw_rad;
-    }
-    if (s.rectified) {
-      const RectifierResult& res = *step.result;
-      s.velocity_predicted_mps = res.predicted_velocity_mps;
-      s.disturbance_mps2 = res.disturbance_mps2;
-      s.yaw_used_rad = res.mapped_yaw_rad;
-      s.horizon_xy_s = res.prediction_horizon_xy_s;
-      s.horizon_z_s = res.prediction_horizon_z_s;
-      s.active.resize(num_barriers);
-      for (int i = 0; i < num_barriers; ++i) s.active[i] = res.barriers[i].active;
-    }
-    samples.push_back(std::move(s));
-  });
-  const int n = static_cast<int>(samples.size());
-  if (n < 2) return out;
-
-  // The first armed step: commands before it are not the rectifier's.
-  double armed_since = std::numeric_limits<double>::infinity();
-  std::vector<double> armed_from(n, armed_since);
-  for (int k = 0; k < n; ++k) {
-    if (!samples[k].rectified) {
-      armed_since = std::numeric_limits<double>::infinity();
-    } else if (!std::isfinite(armed_since)) {
-      armed_since = samples[k].t_s;
-    }
-    armed_from[k] = armed_since;
-  }
-
-  const BrakingModelParams& bp = model.braking;
-  const double radio_true = config.radio_latency_s;
-  const double delay_cfg[3] = {bp.horizontalDelayS(), bp.horizontalDelayS(), bp.verticalDelayS()};
-  const double delay_true[3] = {radio_true + bp.attitude_time_constant_s,
-                                radio_true + bp.attitude_time_constant_s,
-                                radio_true + bp.motor_time_constant_s};
-  const double max_delay = std::max({delay_cfg[0], delay_cfg[2], delay_true[0], delay_true[2]});
-
-  // Per step: the links A2 − A3 (with the step's mean acceleration), A3 − A4, A4 − A5, and A5.
-  std::vector<Eigen::Vector3d> lag(n), yaw(n), latency(n), a5(n), a_mean(n);
-  std::vector<bool> lookups_armed(n, false);
-  for (int k = 0; k + 1 < n; ++k) {
-    const Sample& s = samples[k];
-    const double dt = samples[k + 1].t_s - s.t_s;
-    a_mean[k] = (samples[k + 1].velocity_mps - s.velocity_mps) / dt;
-    lookups_armed[k] = s.rectified && s.t_s - max_delay >= armed_from[k];
-    Eigen::Vector3d a3, a4, a5v;
-    for (int axis = 0; axis < 3; ++axis) {
-      const int i_true = sentBy(samples, s.t_s - delay_true[axis]);
-      const int i_cfg = sentBy(samples, s.t_s - delay_cfg[axis]);
-      if (i_true < 0 || i_cfg < 0) {
-        lookups_armed[k] = false;
-        continue;
-      }
-      const Sample& c_true = samples[i_true];
-      const Sample& c_cfg = samples[i_cfg];
-      a3[axis] = commandAcceleration(c_true.sent, s.yaw_true_rad, model)[axis];
-      a4[axis] = commandAcceleration(c_true.sent, c_true.yaw_used_rad, model)[axis];
-      a5v[axis] = commandAcceleration(c_cfg.sent, c_cfg.yaw_used_rad, model)[axis];
-    }
-    lag[k] = a_mean[k] - s.a_sample + s.a2 - a3;
-    yaw[k] = a3 - a4;
-    latency[k] = a4 - a5v;
-    a5[k] = a5v;
-  }
-
-  std::vector<bool> engaged(num_barriers, false);
+  const std::vector<Sample> samples = recordFlight(config, &out.summary);
+  if (samples.size() < 2) return out;
+  const CommandLinks links = commandLinks(
+      samples, armedSince(samples), commandDelays(config.rectifier.braking, config.radio_latency_s),
+      config.rectifier);
   std::vector<int> near_steps;
-  for (int k = 0; k + 1 < n; ++k) {
-    const Sample& s = samples[k];
-    // Barrier nearest to the true position (position barriers, once satisfied).
-    int nearest = -1;
-    double nearest_h = std::numeric_limits<double>::infinity();
-    Eigen::Vector3d gradient = Eigen::Vector3d::Zero();
-    for (int i = 0; i < num_barriers; ++i) {
-      const Barrier& b = config.barriers[i].barrier;
-      if (b.shape == BarrierShape::kHorizontalSpeed) continue;
-      const BarrierValue v = evaluateBarrier(b, s.position_m);
-      if (v.h >= 0.0) engaged[i] = true;
-      if (engaged[i] && v.h < nearest_h) {
-        nearest = i;
-        nearest_h = v.h;
-        gradient = v.gradient;
-      }
-    }
-    if (nearest < 0 || !lookups_armed[k] || gradient.norm() < 1e-9) continue;
-    const double horizon[3] = {s.horizon_xy_s, s.horizon_xy_s, s.horizon_z_s};
-    if (!(horizon[0] > 0.0) || !(horizon[2] > 0.0)) continue;
-    // Integrate each link over [t, t + H] per axis, piecewise constant per control step.
-    Eigen::Matrix<double, 3, kBudgetSources> parts =
-        Eigen::Matrix<double, 3, kBudgetSources>::Zero();
-    Eigen::Vector3d total = Eigen::Vector3d::Zero();
-    Eigen::Vector3d velocity_error = Eigen::Vector3d::Zero();
-    bool complete = true;
-    for (int axis = 0; axis < 3 && complete; ++axis) {
-      const double h = horizon[axis];
-      const double end = s.t_s + h;
-      double integral_a5 = 0.0, v_end = s.velocity_mps[axis];
-      int j = k;
-      for (; j + 1 < n && samples[j].t_s < end - 1e-12; ++j) {
-        const double w = std::min(samples[j + 1].t_s, end) - samples[j].t_s;
-        if (!lookups_armed[j]) complete = false;
-        const Sample& q = samples[j];
-        parts(axis, static_cast<int>(BudgetSource::kTrim)) += w * q.trim[axis];
-        parts(axis, static_cast<int>(BudgetSource::kWind)) += w * q.wind[axis];
-        parts(axis, static_cast<int>(BudgetSource::kThrustMass)) += w * q.thrust[axis];
-        parts(axis, static_cast<int>(BudgetSource::kLag)) += w * lag[j][axis];
-        parts(axis, static_cast<int>(BudgetSource::kYaw)) += w * yaw[j][axis];
-        parts(axis, static_cast<int>(BudgetSource::kLatency)) += w * latency[j][axis];
-        integral_a5 += w * a5[j][axis];
-        v_end += w * a_mean[j][axis];
-      }
-      if (samples[j].t_s < end - 1e-9) complete = false;  // the flight ended first
-      const double v_pred = s.velocity_predicted_mps[axis];
-      const double v_hat = s.velocity_estimate_mps[axis];
-      velocity_error[axis] = s.velocity_mps[axis] - v_hat;
-      const double observer = -s.disturbance_mps2[axis] * h;
-      parts(axis, static_cast<int>(BudgetSource::kObserver)) = observer;
-      parts(axis, static_cast<int>(BudgetSource::kModel)) =
-          integral_a5 - (v_pred - v_hat) - observer;
-      parts.row(axis) /= h;
-      total[axis] = ((v_end - s.velocity_mps[axis]) - (v_pred - v_hat)) / h;
-    }
-    if (!complete) continue;
-    const Eigen::Vector3d outward = -gradient.normalized();
-    BudgetStep b;
-    b.t_s = s.t_s;
-    b.barrier = nearest;
-    b.h_m = nearest_h;
-    b.horizon_s = std::fabs(outward.z()) > std::sqrt(0.5) ? horizon[2] : horizon[0];
-    b.row_active = !s.active.empty() && s.active[nearest];
-    b.total_mps2 = outward.dot(total);
-    b.velocity_error_mps = outward.dot(velocity_error);
-    for (int c = 0; c < kBudgetSources; ++c) b.source_mps2[c] = outward.dot(parts.col(c));
-    if (nearest_h < near_m) near_steps.push_back(static_cast<int>(out.steps.size()));
-    out.steps.push_back(b);
-  }
+  attributeSteps(config, samples, links, near_m, &out.steps, &near_steps);
   out.near = budgetStats(out.steps, near_steps);
-
-  // The deepest exit on ground truth, as FlightMonitor saw it.
-  for (int i = 0; i < num_barriers; ++i) {
-    if (out.barrier_names[i] == out.summary.deepest_barrier) out.deepest_barrier = i;
-  }
-  if (out.deepest_barrier >= 0) {
-    const BarrierRecord& r = out.summary.barriers[out.deepest_barrier];
-    out.deepest_m = std::max(0.0, -r.min_h_m);
-    out.deepest_time_s = r.min_h_time_s;
-    std::vector<int> before;
-    for (int i = 0; i < static_cast<int>(out.steps.size()); ++i) {
-      const BudgetStep& b = out.steps[i];
-      if (b.barrier == out.deepest_barrier && b.t_s <= out.deepest_time_s &&
-          b.t_s >= out.deepest_time_s - 1.0) {
-        before.push_back(i);
-      }
-    }
-    out.before_deepest = budgetStats(out.steps, before);
-    if (model.barrier_model != BarrierModelKind::kPaperEcbf) {
-      const bool vertical = config.barriers[out.deepest_barrier].vertical;
-      const double alpha = vertical ? bp.vertical_rate_per_s : bp.horizontal_rate_per_s;
-      const double k = vertical ? bp.vertical_wall_gain_per_s : bp.horizontal_wall_gain_per_s;
-      const BudgetStats& w = out.before_deepest;
-      out.predicted_depth_m =
-          std::max(0.0, (w.mean[kBudgetSources] / alpha + w.mean[kBudgetSources + 1]) / k);
-    }
-  }
+  summariseDeepestExit(config, &out);
   return out;
 }
 
