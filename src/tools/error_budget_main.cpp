@@ -5,7 +5,9 @@
 // disturbance observer off, braking rate α doubled. Prints markdown tables (doc/error_budget.md).
 //   Exit code 0: done, 1: error.
 #include <algorithm>
+#include <array>
 #include <atomic>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -37,6 +39,61 @@ constexpr char kUsage[] =
     "and the braking rate alpha doubled. --top K (default 10) lists the K deepest envelope "
     "exits.\n";
 
+/// The command line (kUsage).
+struct Options {
+  std::vector<std::string> worst_files;
+  std::string out;
+  std::string config_dir = CBF_TELEOP_CONFIG_DIR;
+  bool ablations = false;
+  int envelope_flights = 0;
+  int top = 10;
+  int threads = 1;
+  double flight_s = 30.0;
+  std::uint64_t seed = 1;
+};
+
+/// Reads the command line; false (usage printed) on --help, an unknown option, an option without
+/// its value, or nothing to fly.
+bool parseOptions(int argc, char** argv, Options* o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string key = argv[i];
+    if (key == "--ablations") {
+      o->ablations = true;
+      continue;
+    }
+    if (key == "-h" || key == "--help" || i + 1 >= argc) {
+      std::fprintf(stderr, "%s", kUsage);
+      return false;
+    }
+    const std::string v = argv[++i];
+    if (key == "--worst") {
+      o->worst_files = wrapper::splitCommaList(v);
+    } else if (key == "--envelope") {
+      o->envelope_flights = std::atoi(v.c_str());
+    } else if (key == "--seed") {
+      o->seed = std::strtoull(v.c_str(), nullptr, 10);
+    } else if (key == "--flight-s") {
+      o->flight_s = std::atof(v.c_str());
+    } else if (key == "--top") {
+      o->top = std::atoi(v.c_str());
+    } else if (key == "--threads") {
+      o->threads = std::max(1, std::min(64, std::atoi(v.c_str())));
+    } else if (key == "--out") {
+      o->out = v;
+    } else if (key == "--config-dir") {
+      o->config_dir = v;
+    } else {
+      std::fprintf(stderr, "error_budget: unknown option %s\n%s", key.c_str(), kUsage);
+      return false;
+    }
+  }
+  if (o->worst_files.empty() && o->envelope_flights <= 0) {
+    std::fprintf(stderr, "%s", kUsage);
+    return false;
+  }
+  return true;
+}
+
 struct Flight {
   std::string name;
   ClosedLoopConfig config;
@@ -56,6 +113,77 @@ bool readWorst(const std::string& dir, const std::string& path, Flight* flight) 
   flight->config = attackFlight(flight->config, file.attack, file.flight_s);
   flight->name = path.substr(path.find_last_of('/') + 1);
   return true;
+}
+
+/// Every --worst file as its flight; false (message printed) at the first that does not read.
+bool readWorstFlights(const Options& o, std::vector<Flight>* worst) {
+  for (const std::string& path : o.worst_files) {
+    Flight f;
+    if (!readWorst(o.config_dir, path, &f)) return false;
+    worst->push_back(f);
+  }
+  return true;
+}
+
+/// Each worst flight again with the yaw stick held at zero, with the disturbance observer off,
+/// and with the braking rate α doubled.
+std::vector<Flight> ablationVariants(const std::vector<Flight>& worst) {
+  std::vector<Flight> variants;
+  for (const Flight& f : worst) {
+    Flight yaw = f;
+    yaw.name = f.name + ", yaw stick 0";
+    for (StickSegment& s : yaw.config.pilot.script) s.yaw = 0.0;
+    Flight observer = f;
+    observer.name = f.name + ", observer off";
+    observer.config.rectifier.braking.observer.time_constant_s = 0.0;
+    Flight alpha = f;
+    alpha.name = f.name + ", alpha x2";
+    alpha.config.rectifier.braking.horizontal_rate_per_s *= 2.0;
+    alpha.config.rectifier.braking.vertical_rate_per_s *= 2.0;
+    variants.push_back(yaw);
+    variants.push_back(observer);
+    variants.push_back(alpha);
+  }
+  return variants;
+}
+
+/// The envelope run --envelope takes its flights from: every axis drawn at once in the box, tube
+/// and obstacle scenes with every pilot; false (message printed) when a scene does not load.
+bool envelopeSpec(const Options& o, EnvelopeSpec* spec) {
+  spec->flights = o.envelope_flights;
+  spec->flight_s = o.flight_s;
+  spec->seed = o.seed;
+  for (const std::string name : {"box", "tube", "obstacle"}) {
+    EnvelopeScenario s;
+    s.name = name;
+    const std::vector<std::string> errors =
+        wrapper::loadClosedLoopConfig(o.config_dir, name, PilotProfile::kExpert, 1, &s.nominal);
+    for (const std::string& e : errors) std::fprintf(stderr, "error_budget: %s\n", e.c_str());
+    if (!errors.empty()) return false;
+    for (PilotProfile p : {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
+                           PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang}) {
+      s.pilots.push_back(EnvelopePilot{toString(p), p, {}, {}});
+    }
+    spec->scenarios.push_back(s);
+  }
+  return true;
+}
+
+/// The run's flights whose perturbation is inside the target envelope, named by their index,
+/// scene and pilot.
+std::vector<Flight> insideTargetFlights(const EnvelopeSpec& spec) {
+  std::vector<Flight> flights;
+  for (int i = 0; i < spec.flights; ++i) {
+    Perturbation p;
+    Flight f;
+    f.config = envelopeFlightConfig(spec, i, &p);
+    if (!insideTargetEnvelope(p)) continue;
+    const EnvelopeScenario& s = spec.scenarios[i % spec.scenarios.size()];
+    f.name =
+        "envelope " + std::to_string(i) + " " + s.name + " " + toString(f.config.pilot.profile);
+    flights.push_back(f);
+  }
+  return flights;
 }
 
 std::vector<FlightBudget> measureAll(const std::vector<Flight>& flights, int threads) {
@@ -79,29 +207,56 @@ std::vector<FlightBudget> measureAll(const std::vector<Flight>& flights, int thr
   return out;
 }
 
-std::string header(const char* first) {
-  std::string h = std::string("| ") + first + " | depth [cm] | (e/α + δv)/k [cm] | e |";
-  std::string rule = "|---|---|---|---|";
+/// A table's header: `head` and `rule` for its leading columns, then a column per source and δv.
+std::string tableHeader(std::string head, std::string rule) {
   for (int c = 0; c < kBudgetSources; ++c) {
-    h += std::string(" ") + budgetSourceName(static_cast<BudgetSource>(c)) + " |";
+    head += std::string(" ") + budgetSourceName(static_cast<BudgetSource>(c)) + " |";
     rule += "---|";
   }
-  return h + " δv [m/s] |\n" + rule + "---|\n";
+  return head + " δv [m/s] |\n" + rule + "---|\n";
 }
 
-std::string row(const std::string& name, const FlightBudget& b) {
+/// The cells that close a row: each source, then δv (BudgetStats' column order).
+std::string sourceCells(const std::array<double, kBudgetSources + 2>& values) {
   char cell[64];
-  std::string r = "| " + name + " | ";
-  std::snprintf(cell, sizeof(cell), "%.2f%s | %.2f | %+.2f |", 100.0 * b.deepest_m,
-                b.summary.crashed ? " CRASH" : "", 100.0 * b.predicted_depth_m,
-                b.before_deepest.mean[kBudgetSources]);
-  r += cell;
+  std::string cells;
   for (int c = 0; c < kBudgetSources; ++c) {
-    std::snprintf(cell, sizeof(cell), " %+.2f |", b.before_deepest.mean[c]);
-    r += cell;
+    std::snprintf(cell, sizeof(cell), " %+.2f |", values[c]);
+    cells += cell;
   }
-  std::snprintf(cell, sizeof(cell), " %+.3f |\n", b.before_deepest.mean[kBudgetSources + 1]);
-  return r + cell;
+  std::snprintf(cell, sizeof(cell), " %+.3f |\n", values[kBudgetSources + 1]);
+  return cells + cell;
+}
+
+/// A table of `flights` in the order `which` lists them: the depth of each one's deepest exit,
+/// its ISSf estimate and the budget of the second before it.
+std::string flightTable(const std::vector<Flight>& flights,
+                        const std::vector<FlightBudget>& budgets, const std::vector<int>& which) {
+  std::string t =
+      tableHeader("| flight | depth [cm] | (e/α + δv)/k [cm] | e |", "|---|---|---|---|");
+  for (int i : which) {
+    const FlightBudget& b = budgets[i];
+    char cell[64];
+    std::snprintf(cell, sizeof(cell), "%.2f%s | %.2f | %+.2f |", 100.0 * b.deepest_m,
+                  b.summary.crashed ? " CRASH" : "", 100.0 * b.predicted_depth_m,
+                  b.before_deepest.mean[kBudgetSources]);
+    t += "| " + flights[i].name + " (" + b.summary.deepest_barrier + ") | " + cell +
+         sourceCells(b.before_deepest.mean);
+  }
+  return t;
+}
+
+/// 0, 1, …, n − 1.
+std::vector<int> indicesUpTo(std::size_t n) {
+  std::vector<int> indices(n);
+  for (std::size_t i = 0; i < n; ++i) indices[i] = static_cast<int>(i);
+  return indices;
+}
+
+/// `title`, then the table of every flight.
+std::string flightSection(const std::string& title, const std::vector<Flight>& flights,
+                          const std::vector<FlightBudget>& budgets) {
+  return title + "\n\n" + flightTable(flights, budgets, indicesUpTo(flights.size())) + "\n";
 }
 
 /// Near-wall statistics over many flights' steps: mean, rms and 95th percentile per source.
@@ -117,206 +272,105 @@ std::string nearTable(const std::vector<const FlightBudget*>& flights, double ne
     }
   }
   const BudgetStats st = budgetStats(steps, which);
-  std::string t = "| within " + std::to_string(static_cast<int>(100 * near_m)) + " cm (" +
-                  std::to_string(st.steps) + " steps) | e |";
-  std::string rule = "|---|---|";
-  for (int c = 0; c < kBudgetSources; ++c) {
-    t += std::string(" ") + budgetSourceName(static_cast<BudgetSource>(c)) + " |";
-    rule += "---|";
-  }
-  t += " δv [m/s] |\n" + rule + "---|\n";
+  std::string t = tableHeader("| within " + std::to_string(static_cast<int>(100 * near_m)) +
+                                  " cm (" + std::to_string(st.steps) + " steps) | e |",
+                              "|---|---|");
   const char* names[3] = {"mean", "rms", "p95"};
   const std::array<double, kBudgetSources + 2>* values[3] = {&st.mean, &st.rms, &st.p95};
   for (int r = 0; r < 3; ++r) {
     char cell[64];
     std::snprintf(cell, sizeof(cell), "| %s | %+.2f |", names[r], (*values[r])[kBudgetSources]);
-    t += cell;
-    for (int c = 0; c < kBudgetSources; ++c) {
-      std::snprintf(cell, sizeof(cell), " %+.2f |", (*values[r])[c]);
-      t += cell;
-    }
-    std::snprintf(cell, sizeof(cell), " %+.3f |\n", (*values[r])[kBudgetSources + 1]);
-    t += cell;
+    t += cell + sourceCells(*values[r]);
   }
   return t;
+}
+
+/// The envelope's section: how many flights exit by more than 2 cm and crash, the `top` deepest,
+/// and the near-wall statistics of those exits.
+std::string envelopeSection(const Options& o, const std::vector<Flight>& envelope,
+                            const std::vector<FlightBudget>& budgets) {
+  std::vector<int> order = indicesUpTo(envelope.size());
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return budgets[a].deepest_m > budgets[b].deepest_m; });
+  const int shown = std::min<int>(o.top, static_cast<int>(envelope.size()));
+  order.resize(std::max(0, shown));
+  int crashes = 0;
+  std::vector<const FlightBudget*> exits;
+  for (const FlightBudget& b : budgets) {
+    crashes += b.summary.crashed;
+    if (b.deepest_m > 0.02) exits.push_back(&b);
+  }
+  char line[256];
+  std::snprintf(line, sizeof(line),
+                "Envelope seed %llu, the %zu of the first %d flights inside the target: %d exit "
+                "by more than 2 cm, %d crash. The %d deepest:\n\n",
+                static_cast<unsigned long long>(o.seed), envelope.size(), o.envelope_flights,
+                static_cast<int>(exits.size()), crashes, shown);
+  return line + flightTable(envelope, budgets, order) +
+         "\nThe envelope's exits by more than 2 cm, near the barriers [m/s^2, outward]\n\n" +
+         nearTable(exits, 0.1) + "\n";
+}
+
+/// Where the box scene's rectifier starts braking at 1 m/s; nothing when that scene does not load.
+std::string brakingOnsetLine(const std::string& config_dir) {
+  ClosedLoopConfig nominal;
+  if (!wrapper::loadClosedLoopConfig(config_dir, "box", PilotProfile::kExpert, 1, &nominal)
+           .empty()) {
+    return "";
+  }
+  char line[128];
+  std::snprintf(line, sizeof(line), "\nBraking onset at 1 m/s (%s): %.3f m before the wall\n",
+                toString(nominal.rectifier.barrier_model), brakingOnset_m(nominal.rectifier, 1.0));
+  return line;
+}
+
+/// Writes the report to `path` when one is given; false (message printed) when it cannot.
+bool writeReport(const std::string& path, const std::string& report) {
+  if (path.empty()) return true;
+  std::ofstream f(path);
+  f << report;
+  if (!f) {
+    std::fprintf(stderr, "error_budget: cannot write %s\n", path.c_str());
+    return false;
+  }
+  return true;
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::vector<std::string> worst_files;
-  std::string out, config_dir = CBF_TELEOP_CONFIG_DIR;
-  bool ablations = false;
-  int envelope_flights = 0, top = 10, threads = 1;
-  double flight_s = 30.0;
-  std::uint64_t seed = 1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string key = argv[i];
-    if (key == "--ablations") {
-      ablations = true;
-      continue;
-    }
-    if (key == "-h" || key == "--help" || i + 1 >= argc) {
-      std::fprintf(stderr, "%s", kUsage);
-      return 1;
-    }
-    const std::string v = argv[++i];
-    if (key == "--worst") {
-      worst_files = wrapper::splitCommaList(v);
-    } else if (key == "--envelope") {
-      envelope_flights = std::atoi(v.c_str());
-    } else if (key == "--seed") {
-      seed = std::strtoull(v.c_str(), nullptr, 10);
-    } else if (key == "--flight-s") {
-      flight_s = std::atof(v.c_str());
-    } else if (key == "--top") {
-      top = std::atoi(v.c_str());
-    } else if (key == "--threads") {
-      threads = std::max(1, std::min(64, std::atoi(v.c_str())));
-    } else if (key == "--out") {
-      out = v;
-    } else if (key == "--config-dir") {
-      config_dir = v;
-    } else {
-      std::fprintf(stderr, "error_budget: unknown option %s\n%s", key.c_str(), kUsage);
-      return 1;
-    }
-  }
-  if (worst_files.empty() && envelope_flights <= 0) {
-    std::fprintf(stderr, "%s", kUsage);
-    return 1;
-  }
+  Options o;
+  if (!parseOptions(argc, argv, &o)) return 1;
+  std::vector<Flight> worst;
+  if (!readWorstFlights(o, &worst)) return 1;
 
   std::string report;
-  std::vector<const FlightBudget*> all;
-  std::vector<Flight> worst;
-  for (const std::string& path : worst_files) {
-    Flight f;
-    if (!readWorst(config_dir, path, &f)) return 1;
-    worst.push_back(f);
-  }
-  std::vector<FlightBudget> worst_budget = measureAll(worst, threads);
+  std::vector<const FlightBudget*> all;  // the worst and the envelope flights, not the ablations
+  const std::vector<FlightBudget> worst_budget = measureAll(worst, o.threads);
+  for (const FlightBudget& b : worst_budget) all.push_back(&b);
   if (!worst.empty()) {
-    report +=
+    report += flightSection(
         "Falsifier worst flights: the mean of each source over the second before the deepest "
-        "point [m/s^2, outward]\n\n" +
-        header("flight");
-    for (std::size_t i = 0; i < worst.size(); ++i) {
-      report += row(worst[i].name + " (" + worst_budget[i].summary.deepest_barrier + ")",
-                    worst_budget[i]);
-      all.push_back(&worst_budget[i]);
-    }
-    report += "\n";
+        "point [m/s^2, outward]",
+        worst, worst_budget);
   }
-
-  std::vector<FlightBudget> ablation_budget;
-  if (ablations && !worst.empty()) {
-    std::vector<Flight> variants;
-    for (const Flight& f : worst) {
-      Flight yaw = f;
-      yaw.name = f.name + ", yaw stick 0";
-      for (StickSegment& s : yaw.config.pilot.script) s.yaw = 0.0;
-      Flight observer = f;
-      observer.name = f.name + ", observer off";
-      observer.config.rectifier.braking.observer.time_constant_s = 0.0;
-      Flight alpha = f;
-      alpha.name = f.name + ", alpha x2";
-      alpha.config.rectifier.braking.horizontal_rate_per_s *= 2.0;
-      alpha.config.rectifier.braking.vertical_rate_per_s *= 2.0;
-      variants.push_back(yaw);
-      variants.push_back(observer);
-      variants.push_back(alpha);
-    }
-    ablation_budget = measureAll(variants, threads);
-    report += "Ablations of the falsifier's worst flights (the same sticks)\n\n" + header("flight");
-    for (std::size_t i = 0; i < variants.size(); ++i) {
-      report += row(variants[i].name + " (" + ablation_budget[i].summary.deepest_barrier + ")",
-                    ablation_budget[i]);
-    }
-    report += "\n";
+  if (o.ablations && !worst.empty()) {
+    const std::vector<Flight> variants = ablationVariants(worst);
+    report += flightSection("Ablations of the falsifier's worst flights (the same sticks)",
+                            variants, measureAll(variants, o.threads));
   }
-
   std::vector<FlightBudget> envelope_budget;
-  std::vector<Flight> envelope;
-  if (envelope_flights > 0) {
+  if (o.envelope_flights > 0) {
     EnvelopeSpec spec;
-    spec.flights = envelope_flights;
-    spec.flight_s = flight_s;
-    spec.seed = seed;
-    for (const std::string name : {"box", "tube", "obstacle"}) {
-      EnvelopeScenario s;
-      s.name = name;
-      const std::vector<std::string> errors =
-          wrapper::loadClosedLoopConfig(config_dir, name, PilotProfile::kExpert, 1, &s.nominal);
-      for (const std::string& e : errors) std::fprintf(stderr, "error_budget: %s\n", e.c_str());
-      if (!errors.empty()) return 1;
-      for (PilotProfile p :
-           {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
-            PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang}) {
-        s.pilots.push_back(EnvelopePilot{toString(p), p, {}});
-      }
-      spec.scenarios.push_back(s);
-    }
-    for (int i = 0; i < envelope_flights; ++i) {
-      Perturbation p;
-      Flight f;
-      f.config = envelopeFlightConfig(spec, i, &p);
-      if (!insideTargetEnvelope(p)) continue;
-      const EnvelopeScenario& s = spec.scenarios[i % spec.scenarios.size()];
-      f.name =
-          "envelope " + std::to_string(i) + " " + s.name + " " + toString(f.config.pilot.profile);
-      envelope.push_back(f);
-    }
-    envelope_budget = measureAll(envelope, threads);
-    std::vector<int> order(envelope.size());
-    for (std::size_t i = 0; i < order.size(); ++i) order[i] = static_cast<int>(i);
-    std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
-      return envelope_budget[a].deepest_m > envelope_budget[b].deepest_m;
-    });
-    int exits = 0, crashes = 0;
-    std::vector<const FlightBudget*> exit_budgets;
-    for (const FlightBudget& b : envelope_budget) {
-      all.push_back(&b);
-      crashes += b.summary.crashed;
-      if (b.deepest_m > 0.02) {
-        ++exits;
-        exit_budgets.push_back(&b);
-      }
-    }
-    char line[256];
-    std::snprintf(line, sizeof(line),
-                  "Envelope seed %llu, the %zu of the first %d flights inside the target: %d exit "
-                  "by more than 2 cm, %d crash. The %d deepest:\n\n",
-                  static_cast<unsigned long long>(seed), envelope.size(), envelope_flights, exits,
-                  crashes, std::min<int>(top, static_cast<int>(envelope.size())));
-    report += line + header("flight");
-    for (int k = 0; k < top && k < static_cast<int>(order.size()); ++k) {
-      const int i = order[k];
-      report += row(envelope[i].name + " (" + envelope_budget[i].summary.deepest_barrier + ")",
-                    envelope_budget[i]);
-    }
-    report += "\nThe envelope's exits by more than 2 cm, near the barriers [m/s^2, outward]\n\n" +
-              nearTable(exit_budgets, 0.1) + "\n";
+    if (!envelopeSpec(o, &spec)) return 1;
+    const std::vector<Flight> envelope = insideTargetFlights(spec);
+    envelope_budget = measureAll(envelope, o.threads);
+    for (const FlightBudget& b : envelope_budget) all.push_back(&b);
+    report += envelopeSection(o, envelope, envelope_budget);
   }
   report += "Every flight above, near the barriers [m/s^2, outward]\n\n" + nearTable(all, 0.1);
-  ClosedLoopConfig nominal;
-  if (wrapper::loadClosedLoopConfig(config_dir, "box", PilotProfile::kExpert, 1, &nominal)
-          .empty()) {
-    char line[128];
-    std::snprintf(line, sizeof(line), "\nBraking onset at 1 m/s (%s): %.3f m before the wall\n",
-                  toString(nominal.rectifier.barrier_model),
-                  brakingOnset_m(nominal.rectifier, 1.0));
-    report += line;
-  }
+  report += brakingOnsetLine(o.config_dir);
 
   std::printf("%s", report.c_str());
-  if (!out.empty()) {
-    std::ofstream f(out);
-    f << report;
-    if (!f) {
-      std::fprintf(stderr, "error_budget: cannot write %s\n", out.c_str());
-      return 1;
-    }
-  }
-  return 0;
+  return writeReport(o.out, report) ? 0 : 1;
 }
