@@ -12,7 +12,7 @@
 #include "cbf_teleop/analysis/flight_analysis.h"
 #include "cbf_teleop/analysis/training_round.h"
 #include "cbf_teleop/sim/closed_loop.h"
-#include "closed_loop_flight.h"
+#include "flight_day.h"
 
 namespace cbf_teleop {
 namespace {

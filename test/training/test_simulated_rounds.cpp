@@ -24,7 +24,7 @@
 #include "cbf_teleop/sim/closed_loop.h"
 #include "cbf_teleop/training/training_log.h"
 #include "cbf_teleop/training/training_recorder.h"
-#include "closed_loop_flight.h"
+#include "flight_day.h"
 
 namespace cbf_teleop {
 namespace training {
