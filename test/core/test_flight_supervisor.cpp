@@ -17,6 +17,7 @@
 #include "cbf_teleop/core/joystick_map.h"
 #include "cbf_teleop/core/landing.h"
 #include "cbf_teleop/core/thrust_map.h"
+#include "scenarios.h"
 
 namespace cbf_teleop {
 namespace {
@@ -26,47 +27,24 @@ constexpr double kDt = 0.01;  // 100 Hz timer
 constexpr double kMass_kg = 0.033;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-ThrustMapParams thrustMap() {  // config/crazyflie2.yaml
-  ThrustMapParams p;
-  p.c2_n_per_pwm2 = 2.130295e-11;
-  p.c1_n_per_pwm = 1.032633e-6;
-  p.c0_n = 5.484560e-4;
-  p.num_rotors = 4;
-  p.pwm_min = 0.0;
-  p.pwm_max = 60000.0;
-  return p;
-}
-
+/// config/rectifier.yaml's supervisor with the timings the tests below are written against.
 SupervisorParams supervisorParams() {
-  SupervisorParams p;
+  SupervisorParams p = test::supervisorParams();
+  // A pose or the rectifier is lost after 0.1 s.
   p.pose_timeout_s = 0.1;
-  p.coast_max_tilt_rad = 10.0 * kDeg;
-  p.joy_timeout_s = 0.5;
+  p.rectifier_failure_timeout_s = 0.1;
+  // The open-loop descent: 85 % of the hover thrust for 3 s.
   p.descent_thrust_fraction = 0.85;
   p.descent_duration_s = 3.0;
-  p.landing_speed_mps = 0.2;
-  p.landing_speed_ramp_mps2 = 0.05;
-  p.landing_max_speed_mps = 0.4;
-  p.landing_velocity_gain_per_s = 4.0;
-  p.landing_max_tilt_rad = 20.0 * kDeg;
-  p.learning_time_constant_s = 4.0;
-  p.touchdown_wait_s = 1.0;
-  p.joy_lost_hold_s = 2.0;
-  p.descent_speed_mps = 0.3;
+  // Landed below 0.1 m; the coasting landing stops 1 s later, the joystick-lost one after 8 s.
   p.landed_height_m = 0.1;
+  p.touchdown_wait_s = 1.0;
   p.descent_timeout_s = 8.0;
-  p.hold_kp_per_s2 = 4.0;
-  p.hold_kd_per_s = 3.0;
-  p.hold_max_accel_mps2 = 3.0;
-  p.rectifier_failure_timeout_s = 0.1;
+  // The yaw hold's gains and the arming slew.
   p.yaw_hold.kp_per_s = 2.0;
   p.yaw_hold.ki_per_s2 = 0.2;
   p.yaw_hold.kd = 0.05;
-  p.yaw_hold.max_yaw_rate_radps = 90.0 * kDeg;
   p.yaw_hold.max_integral_radps = 20.0 * kDeg;
-  p.yaw_hold.stick_threshold_radps = 5.0 * kDeg;
-  p.yaw_hold.max_dt_s = 0.1;
-  p.link_timeout_s = 0.5;
   p.arm_thrust_slew_pwm_per_s = 60000.0;
   return p;
 }
@@ -79,7 +57,7 @@ class Harness {
  public:
   explicit Harness(bool checks_ok = true)
       : mapping_(xbox360Mapping()),
-        supervisor_(supervisorParams(), thrustMap(), kMass_kg, checks_ok) {
+        supervisor_(supervisorParams(), crazyflie2ThrustMap(), kMass_kg, checks_ok) {
     state.position_m = Eigen::Vector3d(0.0, 0.0, 0.8);
   }
 
@@ -229,7 +207,7 @@ class Harness {
   FlightSupervisor supervisor_;
 };
 
-double hoverPwm() { return thrustToPwm(thrustMap(), kMass_kg * kGravity_mps2); }
+double hoverPwm() { return thrustToPwm(crazyflie2ThrustMap(), kMass_kg * kGravity_mps2); }
 
 TEST(SupervisorParams, ZeroStructFailsValidStructPasses) {
   EXPECT_TRUE(supervisorParams().validate().empty());
@@ -441,8 +419,8 @@ TEST(FlightSupervisor, EmergencyFromDisarmedAndFromFailsafe) {
 /// The landing's command for the harness's state and disturbance, landing_s into the landing.
 CrazyflieCommand expectedLanding(const Harness& h, double landing_s) {
   return landingCommand(supervisorParams().landing(),
-                        LearnedVehicle::fromDisturbance(kMass_kg, h.disturbance), thrustMap(),
-                        h.state, landing_s);
+                        LearnedVehicle::fromDisturbance(kMass_kg, h.disturbance),
+                        crazyflie2ThrustMap(), h.state, landing_s);
 }
 
 void expectCommand(const CrazyflieCommand& got, const CrazyflieCommand& want) {
@@ -461,7 +439,7 @@ TEST(FlightSupervisor, PoseTimeoutStartsTheLandingOnTheModel) {
   h.sticks = CrazyflieCommand{20.0 * kDeg, 10.0 * kDeg, 50.0 * kDeg, 50000.0};
   h.run(20);
   EXPECT_NEAR(h.supervisor().descentPwm(),
-              thrustToPwm(thrustMap(), 0.85 * kMass_kg * kGravity_mps2), 1e-9);
+              thrustToPwm(crazyflie2ThrustMap(), 0.85 * kMass_kg * kGravity_mps2), 1e-9);
   EXPECT_NEAR(h.supervisor().hoverPwm(), hoverPwm(), 1e-9);
 
   // Still fresh at 0.1 s, lost above it.
@@ -639,7 +617,8 @@ TEST(FlightSupervisor, CoastingCapsThePilotsTiltStopsTheYawAndRefusesArming) {
 // Vertical motion of a level vehicle under the commanded thrust (eq. (13)), updating the state
 // the harness feeds back. z is clamped at the floor.
 void verticalPlant(Harness* h, const SupervisorDecision& d) {
-  const double accel = pwmToThrust(thrustMap(), d.command.thrust_pwm) / kMass_kg - kGravity_mps2;
+  const double accel =
+      pwmToThrust(crazyflie2ThrustMap(), d.command.thrust_pwm) / kMass_kg - kGravity_mps2;
   double& vz = h->state.velocity_mps.z();
   double& z = h->state.position_m.z();
   vz += kDt * accel;
@@ -688,7 +667,7 @@ TEST(FlightSupervisor, JoystickTimeoutHoldsHeightThenDescendsAndLands) {
   h.state.velocity_mps.z() = 0.0;
   h.state.position_m.z() = -5.0;
   EXPECT_NEAR(h.tick().command.thrust_pwm,
-              thrustToPwm(thrustMap(), kMass_kg * (kGravity_mps2 + 3.0)), 1e-6);
+              thrustToPwm(crazyflie2ThrustMap(), kMass_kg * (kGravity_mps2 + 3.0)), 1e-6);
   h.state.position_m.z() = 0.8;
 
   // Fly the hold and the descent on the vertical plant.

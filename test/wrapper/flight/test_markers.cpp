@@ -11,6 +11,7 @@
 #include "cbf_teleop/core/barrier.h"
 #include "cbf_teleop/core/constraint_set.h"
 #include "cbf_teleop/wrapper/flight/markers.h"
+#include "scenarios.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -24,34 +25,14 @@ const ros::Time kStamp(12, 345);
 
 Eigen::Vector3d toEigen(const geometry_msgs::Point& p) { return {p.x, p.y, p.z}; }
 
-BoxSpec paperBox() {
-  BoxSpec b;
-  b.name = "box";
-  b.min_m = Eigen::Vector3d(-1.0, -1.0, 0.6);
-  b.max_m = Eigen::Vector3d(1.0, 1.0, 1.0);
-  return b;
-}
+using test::paperBox;
+using test::paperObstacle;
 
-TubeSpec paperTube() {
-  TubeSpec t;
-  t.name = "tube";
+/// The paper's tube off the origin, so that a marker that ignores the centre shows.
+TubeSpec offCentreTube() {
+  TubeSpec t = test::paperTube();
   t.center_xy_m = Eigen::Vector2d(0.1, -0.2);
-  t.inner_radius_m = 0.6;
-  t.outer_radius_m = 0.8;
-  t.z_min_m = 0.6;
-  t.z_max_m = 1.0;
   return t;
-}
-
-SuperEllipsoidSpec paperObstacle() {
-  SuperEllipsoidSpec s;
-  s.name = "obstacle";
-  s.center_m = Eigen::Vector3d(0.0, 0.0, 0.4);
-  s.half_extents_m = Eigen::Vector3d(0.1, 0.2, 0.4);
-  s.exponent_r = 4.0;
-  s.exponent_n = 4.0;
-  s.clearance_m = 0.25;
-  return s;
 }
 
 HalfSpaceSpec wall() {
@@ -215,7 +196,7 @@ TEST(ConstraintMarkers, BoxHasEdgesAndSixFacesOnItsPlanes) {
 }
 
 TEST(ConstraintMarkers, TubeSurfacesAndRingsAtTheirRadii) {
-  const TubeSpec tube = paperTube();
+  const TubeSpec tube = offCentreTube();
   const ConstraintMarkers cm = build({tube});
   ASSERT_EQ(cm.array.markers.size(), 8u);
   expectWellFormed(cm.array, kStamp);
@@ -362,7 +343,7 @@ TEST(ConstraintMarkers, SpheresKeepInGreenKeepOutRed) {
 }
 
 std::vector<ConstraintSpec> mixedList() {
-  return {paperBox(), paperTube(),           paperObstacle(),
+  return {paperBox(), offCentreTube(),       paperObstacle(),
           wall(),     sphere("room", false), sphere("lamp", true)};
 }
 
@@ -557,7 +538,7 @@ TEST(Highlight, ColoursFollowActiveAndViolatedBarriers) {
 }
 
 TEST(Highlight, TubeRingsFollowTheirBound) {
-  const std::vector<ConstraintSpec> specs = {paperTube()};
+  const std::vector<ConstraintSpec> specs = {offCentreTube()};
   const std::vector<NamedBarrier> barriers = barriersOf(specs);
   ConstraintMarkers cm = buildConstraintMarkers(specs, barriers, kFrame, kStamp);
   std::vector<Highlight> states(barriers.size(), Highlight::kNormal);
