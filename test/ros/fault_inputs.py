@@ -26,10 +26,11 @@ HOVER_STICK = 41800.0 / PWM_MAX  # ~hover PWM of 33 g by eq. (13)
 
 
 class Inputs:
-    """Publishes `pose` at 100 Hz and `joy` at 50 Hz from a background thread.
+    """Publishes `pose` at 100 Hz and `joy` at 50 Hz from a background thread; the position
+    moves at `velocity` [m/s] (wall-clock time).
 
     pose_hook(msg) and joy_hook(msg), when set, get each message about to be sent and return the
-    list of messages to send instead ([] drops it): the faults are written as hooks."""
+    list of messages to send instead ([] drops it, see drop()): the faults are written as hooks."""
 
     def __init__(self, clock=None):
         self.pose_pub = rospy.Publisher("pose", PoseStamped, queue_size=10)
@@ -37,6 +38,7 @@ class Inputs:
         self.clock = clock or rospy.Time.now
         self.lock = threading.Lock()
         self.position = [0.0, 0.0, 0.8]
+        self.velocity = [0.0, 0.0, 0.0]
         self.axes = [0.0] * NUM_AXES
         self.buttons = [0] * NUM_BUTTONS
         self.pose_hook = None
@@ -62,15 +64,19 @@ class Inputs:
         self.set(axes=axes, buttons=b)
 
     def normal(self):
-        """No faults, the vehicle hovering at 0.8 m, sticks centred and thrust low."""
-        self.set(pose_hook=None, joy_hook=None, position=[0.0, 0.0, 0.8])
+        """No faults, the vehicle hovering still at 0.8 m, sticks centred and thrust low."""
+        self.set(pose_hook=None, joy_hook=None, position=[0.0, 0.0, 0.8], velocity=[0.0, 0.0, 0.0])
         self.sticks()
 
     def run(self):
         k = 0
+        last = time.time()
         while self.running and not rospy.is_shutdown():
             time.sleep(0.01)
+            wall = time.time()
+            dt, last = wall - last, wall
             with self.lock:
+                self.position = [p + v * dt for p, v in zip(self.position, self.velocity)]
                 now = self.clock()
                 pose = PoseStamped()
                 pose.header.stamp = now
@@ -91,6 +97,11 @@ class Inputs:
             except rospy.ROSException:  # shutting down
                 break
             k += 1
+
+
+def drop(msg):
+    """A hook that sends nothing (a silent driver)."""
+    return []
 
 
 def frozen():

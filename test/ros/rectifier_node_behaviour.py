@@ -4,70 +4,16 @@
 Timing-tolerant: every check waits for a condition (with a generous timeout) instead of
 assuming when a message arrives, so a loaded 2-core machine does not make it flaky."""
 import math
-import threading
 import time
 import unittest
 
 import rospy
 import rostest
 from cbf_teleop.msg import RectifierStatus
-from geometry_msgs.msg import PoseStamped, Twist
-from sensor_msgs.msg import Joy
+from geometry_msgs.msg import Twist
 
-# config/joystick/xbox360.yaml
-ROLL_AXIS, PITCH_AXIS, YAW_AXIS, THRUST_AXIS = 3, 4, 0, 1
-ARM, DISARM, EMERGENCY = 7, 6, 1
-MAX_DEG = 30.0
-PWM_MAX = 60000.0
-
-
-class Inputs:
-    """Publishes pose and joy at 100 Hz and 50 Hz from a background thread."""
-
-    def __init__(self):
-        self.pose_pub = rospy.Publisher("pose", PoseStamped, queue_size=10)
-        self.joy_pub = rospy.Publisher("joy", Joy, queue_size=10)
-        self.lock = threading.Lock()
-        self.position = [0.0, 0.0, 0.8]
-        self.velocity = [0.0, 0.0, 0.0]
-        self.axes = [0.0] * 8
-        self.buttons = [0] * 11
-        self.send_pose = True
-        self.send_joy = True
-        self.running = True
-        self.thread = threading.Thread(target=self.run, daemon=True)
-        self.thread.start()
-
-    def set(self, **kw):
-        with self.lock:
-            for k, v in kw.items():
-                setattr(self, k, v)
-
-    def run(self):
-        k = 0
-        last = time.time()
-        while self.running and not rospy.is_shutdown():
-            time.sleep(0.01)
-            now = time.time()
-            dt = now - last
-            last = now
-            with self.lock:
-                self.position = [p + v * dt for p, v in zip(self.position, self.velocity)]
-                pose = PoseStamped()
-                pose.header.stamp = rospy.Time.now()
-                pose.header.frame_id = "world"
-                pose.pose.position.x, pose.pose.position.y, pose.pose.position.z = self.position
-                pose.pose.orientation.w = 1.0
-                joy = Joy()
-                joy.header.stamp = rospy.Time.now()
-                joy.axes = list(self.axes)
-                joy.buttons = list(self.buttons)
-                send_pose, send_joy = self.send_pose, self.send_joy
-            if send_pose:
-                self.pose_pub.publish(pose)
-            if send_joy and k % 2 == 0:
-                self.joy_pub.publish(joy)
-            k += 1
+import fault_inputs as fi
+from fault_inputs import ARM, DISARM, EMERGENCY, MAX_TILT_DEG, PWM_MAX
 
 
 class RectifierNodeBehaviour(unittest.TestCase):
@@ -79,7 +25,7 @@ class RectifierNodeBehaviour(unittest.TestCase):
         cls.modes = []
         rospy.Subscriber("rectifier_node/status", RectifierStatus, cls.on_status)
         rospy.Subscriber("cmd_vel", Twist, cls.on_cmd)
-        cls.inputs = Inputs()
+        cls.inputs = fi.Inputs()
 
     @classmethod
     def on_status(cls, msg):
@@ -101,26 +47,11 @@ class RectifierNodeBehaviour(unittest.TestCase):
             what, self.status.mode_name if self.status else None,
             self.status.reason if self.status else None))
 
-    def sticks(self, roll=0.0, pitch=0.0, yaw=0.0, thrust=-1.0, buttons=()):
-        axes = [0.0] * 8
-        axes[ROLL_AXIS] = -roll  # roll = -axis3 * 30 deg
-        axes[PITCH_AXIS] = pitch
-        axes[YAW_AXIS] = yaw
-        axes[THRUST_AXIS] = thrust
-        b = [0] * 11
-        for i in buttons:
-            b[i] = 1
-        self.inputs.set(axes=axes, buttons=b)
+    def sticks(self, **sticks):
+        self.inputs.sticks(**sticks)
 
     def press(self, button, **sticks):
-        # Released, pressed, released: long enough for several 50 Hz joy messages each, so the
-        # node sees the edge even when this process is slow.
-        self.sticks(**sticks)
-        time.sleep(0.2)
-        self.sticks(buttons=(button,), **sticks)
-        time.sleep(0.3)
-        self.sticks(**sticks)
-        time.sleep(0.1)
+        fi.press(self.inputs, button, **sticks)
 
     def arm(self, **sticks):
         self.press(ARM, **sticks)
@@ -130,13 +61,9 @@ class RectifierNodeBehaviour(unittest.TestCase):
         self.press(DISARM)
         self.wait_for(lambda s: s.mode_name == "DISARMED", what="DISARMED")
 
-    def hover_thrust_stick(self):
-        # ~hover PWM for 33 g with eq. (13): 41800 of 60000
-        return 41800.0 / PWM_MAX
-
     def setUp(self):
-        self.inputs.set(position=[0.0, 0.0, 0.8], velocity=[0.0, 0.0, 0.0], send_pose=True,
-                        send_joy=True)
+        self.inputs.set(position=[0.0, 0.0, 0.8], velocity=[0.0, 0.0, 0.0], pose_hook=None,
+                        joy_hook=None)
         self.sticks()
         self.wait_for(lambda s: s.pose_age_s < 0.1, what="a fresh pose")
         if self.status.mode_name != "DISARMED" and self.status.mode_name != "EMERGENCY":
@@ -153,12 +80,12 @@ class RectifierNodeBehaviour(unittest.TestCase):
         self.assertGreater(poses, 20, "poses stopped reaching the node")
         self.assertLessEqual(ticks, 1.25 * poses + 5, "%d steps for %d poses" % (ticks, poses))
         # No poses: the timer is the heartbeat (every other 100 Hz tick, 1.5 periods apart).
-        self.inputs.set(send_pose=False)
+        self.inputs.set(pose_hook=fi.drop)
         time.sleep(0.3)
         c = self.status
         time.sleep(1.0)
         d = self.status
-        self.inputs.set(send_pose=True)
+        self.inputs.set(pose_hook=None)
         self.assertEqual(d.poses_fused, c.poses_fused)
         self.assertGreater(d.tick - c.tick, 20, "the node went silent without poses")
 
@@ -176,18 +103,18 @@ class RectifierNodeBehaviour(unittest.TestCase):
 
     def test_3_safe_input_passes_bit_for_bit(self):
         self.arm()
-        thrust_stick = self.hover_thrust_stick()
+        thrust_stick = fi.HOVER_STICK
         self.sticks(roll=0.1, pitch=0.2, thrust=thrust_stick)
         # The thrust ramps after arming (supervisor.arm_thrust_slew_pwm_per_s): wait for it.
-        s = self.wait_for(lambda s: abs(s.pilot_pitch_rad - math.radians(0.2 * MAX_DEG)) < 1e-4 and
+        s = self.wait_for(lambda s: abs(s.pilot_pitch_rad - math.radians(0.2 * MAX_TILT_DEG)) < 1e-4 and
                           abs(s.pilot_thrust_pwm - thrust_stick * PWM_MAX) < 1.0,
                           what="the pilot's pitch and thrust")
         self.assertFalse(s.overridden, s.reason)
         time.sleep(0.2)
         cmd = self.cmd
         # What crazyflie_demo would send for the same sticks: pitch = axis4 * 30, etc.
-        self.assertAlmostEqual(cmd.linear.x, 0.2 * MAX_DEG, places=4)
-        self.assertAlmostEqual(cmd.linear.y, 0.1 * MAX_DEG, places=4)
+        self.assertAlmostEqual(cmd.linear.x, 0.2 * MAX_TILT_DEG, places=4)
+        self.assertAlmostEqual(cmd.linear.y, 0.1 * MAX_TILT_DEG, places=4)
         self.assertAlmostEqual(cmd.linear.z, thrust_stick * PWM_MAX, delta=1.0)
         # Bit for bit: the command sent is the pilot's command the status reports.
         s = self.status
@@ -198,7 +125,7 @@ class RectifierNodeBehaviour(unittest.TestCase):
 
     def test_4_push_toward_wall_is_reduced_in_that_axis_only(self):
         self.arm()
-        self.sticks(roll=0.0, pitch=1.0, thrust=self.hover_thrust_stick())
+        self.sticks(roll=0.0, pitch=1.0, thrust=fi.HOVER_STICK)
         self.inputs.set(position=[0.85, 0.0, 0.8], velocity=[1.0, 0.0, 0.0])
         s = self.wait_for(lambda s: s.overridden and any(
             c.name == "box/x_max" and c.active for c in s.constraints), what="box/x_max active")
@@ -225,8 +152,8 @@ class RectifierNodeBehaviour(unittest.TestCase):
 
     def test_6_pose_lost_starts_the_descent_then_disarms(self):
         self.arm(thrust=-1.0)
-        self.sticks(thrust=self.hover_thrust_stick())
-        self.inputs.set(send_pose=False)
+        self.sticks(thrust=fi.HOVER_STICK)
+        self.inputs.set(pose_hook=fi.drop)
         s = self.wait_for(lambda s: s.mode_name == "FAILSAFE", what="FAILSAFE")
         self.assertIn("pose", s.reason.lower())
         # The landing flies the learned vehicle: it brakes what velocity the model holds and
@@ -237,37 +164,37 @@ class RectifierNodeBehaviour(unittest.TestCase):
         self.assertGreater(s.thrust_pwm, 0.0)  # controlled descent, not a drop
         self.wait_for(lambda s: s.mode_name == "DISARMED", timeout=15.0, what="DISARMED")
         self.assertEqual(self.cmd.linear.z, 0.0)
-        self.inputs.set(send_pose=True)
+        self.inputs.set(pose_hook=None)
 
     def test_7_joystick_lost_holds_height(self):
         self.arm()
-        self.sticks(thrust=self.hover_thrust_stick())
+        self.sticks(thrust=fi.HOVER_STICK)
         time.sleep(0.3)
-        self.inputs.set(send_joy=False)
+        self.inputs.set(joy_hook=fi.drop)
         s = self.wait_for(lambda s: s.mode_name == "FAILSAFE", what="FAILSAFE")
         self.assertIn("joystick", s.reason.lower())
         self.assertEqual(s.roll_rad, 0.0)
         self.assertGreater(s.thrust_pwm, 0.0)
-        self.inputs.set(send_joy=True)
+        self.inputs.set(joy_hook=None)
         self.wait_for(lambda s: s.mode_name == "ARMED", what="ARMED again")
         self.disarm()
 
     def test_8_invalid_joystick_is_rejected(self):
         self.arm()
-        self.sticks(thrust=self.hover_thrust_stick())
+        self.sticks(thrust=fi.HOVER_STICK)
         self.inputs.set(axes=[0.0, float("nan")] + [0.0] * 6)
         s = self.wait_for(lambda s: s.mode_name == "FAILSAFE", what="joystick lost")
         self.assertIn("joystick", s.reason.lower())
         for value in (s.roll_rad, s.pitch_rad, s.thrust_pwm):
             self.assertTrue(math.isfinite(value))
         self.sticks()
-        self.inputs.set(send_joy=True)
+        self.inputs.set(joy_hook=None)
         self.disarm()
 
     def test_9_emergency_latches_zero_thrust(self):
         self.arm()
-        self.sticks(thrust=self.hover_thrust_stick())
-        self.press(EMERGENCY, thrust=self.hover_thrust_stick())
+        self.sticks(thrust=fi.HOVER_STICK)
+        self.press(EMERGENCY, thrust=fi.HOVER_STICK)
         s = self.wait_for(lambda s: s.mode_name == "EMERGENCY", what="EMERGENCY")
         time.sleep(0.2)
         self.assertEqual(self.cmd.linear.z, 0.0)
