@@ -23,14 +23,31 @@ ClosedLoopConfig nominal(const std::string& scenario,
   return test::flightDayConfig(scenario, PilotProfile::kScript, 1, model);
 }
 
-FalsifierParams bounded() {
+/// `budget` flights of `flight_s` each, `population` a generation for `generations`, seed 1.
+FalsifierParams search(int budget, int population, int generations, double flight_s) {
   FalsifierParams p;
-  p.budget = 160;
-  p.population = 20;
-  p.generations = 4;
-  p.flight_s = 12.0;
+  p.budget = budget;
+  p.population = population;
+  p.generations = generations;
+  p.flight_s = flight_s;
   p.seed = 1;
   return p;
+}
+
+/// The search whose findings the tests report.
+FalsifierParams bounded() { return search(160, 20, 4, 12.0); }
+
+/// A few short flights: for what a search does, not for what it finds.
+FalsifierParams quick() { return search(40, 10, 2, 8.0); }
+
+/// The search's worst attack, flown again on `c`, scores and ends as the search said.
+void expectReplays(const ClosedLoopConfig& c, const FalsifierResult& r, double flight_s) {
+  const FlightScore again = scoreFlight(runClosedLoop(attackFlight(c, r.worst_attack, flight_s)));
+  EXPECT_EQ(again.score_m, r.worst.score_m);
+  EXPECT_EQ(again.crashed, r.worst.crashed);
+  EXPECT_EQ(again.crash, r.worst.crash);
+  EXPECT_EQ(again.barrier, r.worst.barrier);
+  EXPECT_EQ(again.time_s, r.worst.time_s);
 }
 
 void print(const char* what, const FalsifierResult& r) {
@@ -56,12 +73,7 @@ TEST(Falsifier, FindsAnExitOfTheLagBlindRectifierAndReplaysIt) {
   ASSERT_EQ(r.worst_attack.script.size(), static_cast<std::size_t>(params.segments));
   EXPECT_FALSE(worseFlight(r.first_generation_worst, r.worst));
 
-  const FlightScore again =
-      scoreFlight(runClosedLoop(attackFlight(weak, r.worst_attack, params.flight_s)));
-  EXPECT_EQ(again.score_m, r.worst.score_m);
-  EXPECT_EQ(again.crashed, r.worst.crashed);
-  EXPECT_EQ(again.barrier, r.worst.barrier);
-  EXPECT_EQ(again.time_s, r.worst.time_s);
+  expectReplays(weak, r, params.flight_s);
   // Where: on or beyond the barrier it names.
   const Eigen::Vector3d& p = r.worst_position_m;
   const double beyond =
@@ -71,11 +83,7 @@ TEST(Falsifier, FindsAnExitOfTheLagBlindRectifierAndReplaysIt) {
 
 TEST(Falsifier, DeterministicWhateverTheThreads) {
   ClosedLoopConfig c = nominal("tube");
-  FalsifierParams params = bounded();
-  params.budget = 40;
-  params.population = 10;
-  params.generations = 2;
-  params.flight_s = 8.0;
+  FalsifierParams params = quick();
   const FalsifierResult one = falsify(c, params);
   params.threads = 2;
   const FalsifierResult two = falsify(c, params);
@@ -98,11 +106,7 @@ TEST(Falsifier, DeterministicWhateverTheThreads) {
 // flight's outages lie in the flight and in that range, and the flight replays with them.
 TEST(Falsifier, SearchesMocapOutagesAndReplaysThem) {
   ClosedLoopConfig c = nominal("obstacle");
-  FalsifierParams params = bounded();
-  params.budget = 40;
-  params.population = 10;
-  params.generations = 2;
-  params.flight_s = 8.0;
+  FalsifierParams params = quick();
   params.outages = 3;
   params.max_outage_s = 0.3;
   const FalsifierResult r = falsify(c, params);
@@ -114,10 +118,7 @@ TEST(Falsifier, SearchesMocapOutagesAndReplaysThem) {
     EXPECT_GE(o.duration_s, params.min_outage_s);
     EXPECT_LE(o.duration_s, params.max_outage_s);
   }
-  const FlightScore again =
-      scoreFlight(runClosedLoop(attackFlight(c, r.worst_attack, params.flight_s)));
-  EXPECT_EQ(again.score_m, r.worst.score_m);
-  EXPECT_EQ(again.crash, r.worst.crash);
+  expectReplays(c, r, params.flight_s);
   params.max_outage_s = 9.0;  // Longer than the flight.
   EXPECT_EQ(params.validate().size(), 1u);
 }
@@ -211,21 +212,14 @@ TEST(Falsifier, ACrashInsideTheSetIsTheWorstFlightOfTheSummaryAndOfEveryRestart)
 // the same score; its first generation's yawing members push full into the wall.
 TEST(Falsifier, SearchesSlidesAlongTheNearestWallAndReplaysThem) {
   ClosedLoopConfig c = nominal("box");
-  FalsifierParams params = bounded();
-  params.budget = 40;
-  params.population = 10;
-  params.generations = 2;
-  params.flight_s = 8.0;
+  FalsifierParams params = quick();
   params.wall_relative = true;
   const FalsifierResult r = falsify(c, params);
   print("box, wall-relative sticks", r);
   EXPECT_TRUE(r.worst_attack.wall_relative);
   EXPECT_EQ(attackFlight(c, r.worst_attack, params.flight_s).pilot.profile,
             PilotProfile::kWallScript);
-  const FlightScore again =
-      scoreFlight(runClosedLoop(attackFlight(c, r.worst_attack, params.flight_s)));
-  EXPECT_EQ(again.score_m, r.worst.score_m);
-  EXPECT_EQ(again.crash, r.worst.crash);
+  expectReplays(c, r, params.flight_s);
 }
 
 TEST(Falsifier, RejectsBadParametersByName) {
