@@ -188,33 +188,22 @@ TEST(Expertise, IgnoresNonFiniteSamples) {
   for (double v : {kNan, kInf, -kInf}) {
     Sample s = trace[3];
     s.t_s = 0.2;  // between samples 1 and 2, so a wrongly accepted one changes the integral
-    Sample b = s;
-    b.t_s = v;
-    bad.push_back(b);
-    b = s;
-    b.pilot.roll_rad = v;
-    bad.push_back(b);
-    b = s;
-    b.pilot.pitch_rad = v;
-    bad.push_back(b);
-    b = s;
-    b.pilot.thrust_n = v;
-    bad.push_back(b);
-    b = s;
-    b.rectified.roll_rad = v;
-    bad.push_back(b);
-    b = s;
-    b.rectified.pitch_rad = v;
-    bad.push_back(b);
-    b = s;
-    b.rectified.thrust_n = v;
-    bad.push_back(b);
-    for (int i = 0; i < 3; ++i) {
-      b = s;
-      b.u_mps2[i] = v;
-      bad.push_back(b);
-      b = s;
-      b.u_hat_mps2[i] = v;
+    for (int field = 0; field < 13; ++field) {
+      Sample b = s;
+      double* const fields[13] = {&b.t_s,
+                                  &b.pilot.roll_rad,
+                                  &b.pilot.pitch_rad,
+                                  &b.pilot.thrust_n,
+                                  &b.rectified.roll_rad,
+                                  &b.rectified.pitch_rad,
+                                  &b.rectified.thrust_n,
+                                  &b.u_mps2.x(),
+                                  &b.u_hat_mps2.x(),
+                                  &b.u_mps2.y(),
+                                  &b.u_hat_mps2.y(),
+                                  &b.u_mps2.z(),
+                                  &b.u_hat_mps2.z()};
+      *fields[field] = v;
       bad.push_back(b);
     }
   }

@@ -489,121 +489,93 @@ void runFamily(std::uint64_t seed, int count, const std::function<Instance(Rng&,
   }
 }
 
-#define EXPECT_REPORT_CLEAN(report)                                                    \
-  EXPECT_EQ((report).failures, 0) << (report).failures << " of " << (report).instances \
-                                  << " instances failed:\n"                            \
-                                  << (report).messages;                                \
-  EXPECT_LE((report).ambiguous * 200, (report).instances);                             \
-  EXPECT_LE((report).backward_only * 200, (report).instances)
+/// The family of `count` instances from `seed`, expected clean: no failure, and at most one
+/// instance in 200 ambiguous or exact only for the backward check. The report is returned for a
+/// family's own checks.
+Report runCleanFamily(std::uint64_t seed, int count,
+                      const std::function<Instance(Rng&, int)>& make) {
+  Report report;
+  runFamily(seed, count, make, report);
+  EXPECT_EQ(report.failures, 0) << report.failures << " of " << report.instances
+                                << " instances failed:\n"
+                                << report.messages;
+  EXPECT_LE(report.ambiguous * 200, report.instances);
+  EXPECT_LE(report.backward_only * 200, report.instances);
+  return report;
+}
 
 TEST(QpRandom, RandomRowsAroundTarget) {
-  Report report;
-  runFamily(0x1001, 15000, randomRows, report);
-  EXPECT_REPORT_CLEAN(report);
+  const Report report = runCleanFamily(0x1001, 15000, randomRows);
   // The family must exercise both outcomes.
   EXPECT_GT(report.feasible, 1000);
   EXPECT_GT(report.infeasible, 1000);
 }
 
 TEST(QpRandom, PolytopesContainingAPoint) {
-  Report report;
-  runFamily(0x1002, 15000, containingPolytope, report);
-  EXPECT_REPORT_CLEAN(report);
+  const Report report = runCleanFamily(0x1002, 15000, containingPolytope);
   EXPECT_EQ(report.feasible, report.instances);
 }
 
 TEST(QpRandom, ExactlyZeroToThreeActiveRows) {
   for (int m = 0; m <= 3; ++m) {
-    Report report;
-    runFamily(
-        0x1003 + m, 5000, [m](Rng& rng, int n) { return exactActive(rng, n, m, Vector3d::Ones()); },
-        report);
-    EXPECT_REPORT_CLEAN(report) << "m = " << m;
+    SCOPED_TRACE("m = " + std::to_string(m));
+    runCleanFamily(0x1003 + m, 5000,
+                   [m](Rng& rng, int n) { return exactActive(rng, n, m, Vector3d::Ones()); });
   }
 }
 
-TEST(QpRandom, DuplicateRows) {
-  Report report;
-  runFamily(0x1010, 8000, duplicates, report);
-  EXPECT_REPORT_CLEAN(report);
-}
+TEST(QpRandom, DuplicateRows) { runCleanFamily(0x1010, 8000, duplicates); }
 
-TEST(QpRandom, ParallelRows) {
-  Report report;
-  runFamily(0x1011, 8000, parallel, report);
-  EXPECT_REPORT_CLEAN(report);
-}
+TEST(QpRandom, ParallelRows) { runCleanFamily(0x1011, 8000, parallel); }
 
 TEST(QpRandom, AntiParallelSlabs) {
-  Report report;
-  runFamily(0x1012, 8000, slabs, report);
-  EXPECT_REPORT_CLEAN(report);
+  const Report report = runCleanFamily(0x1012, 8000, slabs);
   EXPECT_GT(report.infeasible, 1000);
   EXPECT_GT(report.feasible, 1000);
 }
 
-TEST(QpRandom, ManyPlanesThroughOneVertex) {
-  Report report;
-  runFamily(0x1013, 8000, apex, report);
-  EXPECT_REPORT_CLEAN(report);
-}
+TEST(QpRandom, ManyPlanesThroughOneVertex) { runCleanFamily(0x1013, 8000, apex); }
 
-TEST(QpRandom, NearlyDependentRows) {
-  Report report;
-  runFamily(0x1014, 8000, nearDependent, report);
-  EXPECT_REPORT_CLEAN(report);
-}
+TEST(QpRandom, NearlyDependentRows) { runCleanFamily(0x1014, 8000, nearDependent); }
 
 TEST(QpRandom, BadlyScaledRows) {
-  Report report;
-  runFamily(
-      0x1015, 8000,
-      [](Rng& rng, int n) {
-        Instance inst;
-        switch (rng.integer(0, 4)) {
-          case 0:
-            inst = randomRows(rng, n);
-            break;
-          case 1:
-            inst = exactActive(rng, n, rng.integer(0, 3), Vector3d::Ones());
-            break;
-          case 2:
-            inst = apex(rng, n);
-            break;
-          case 3:
-            inst = slabs(rng, n);
-            break;
-          default:
-            inst = parallel(rng, n);
-            break;
-        }
-        scaleRows(inst, rng, -3, 3);
-        return inst;
-      },
-      report);
-  EXPECT_REPORT_CLEAN(report);
+  runCleanFamily(0x1015, 8000, [](Rng& rng, int n) {
+    Instance inst;
+    switch (rng.integer(0, 4)) {
+      case 0:
+        inst = randomRows(rng, n);
+        break;
+      case 1:
+        inst = exactActive(rng, n, rng.integer(0, 3), Vector3d::Ones());
+        break;
+      case 2:
+        inst = apex(rng, n);
+        break;
+      case 3:
+        inst = slabs(rng, n);
+        break;
+      default:
+        inst = parallel(rng, n);
+        break;
+    }
+    scaleRows(inst, rng, -3, 3);
+    return inst;
+  });
 }
 
 TEST(QpRandom, NonUnitWeights) {
-  Report report;
-  runFamily(
-      0x1016, 8000,
-      [](Rng& rng, int n) {
-        if (rng.chance(0.5)) return exactActive(rng, n, rng.integer(0, 3), drawWeight(rng));
-        Instance inst = rng.chance(0.5) ? randomRows(rng, n) : apex(rng, n);
-        inst.problem.weight = drawWeight(rng);
-        inst.has_solution = false;
-        return inst;
-      },
-      report);
-  EXPECT_REPORT_CLEAN(report);
+  runCleanFamily(0x1016, 8000, [](Rng& rng, int n) {
+    if (rng.chance(0.5)) return exactActive(rng, n, rng.integer(0, 3), drawWeight(rng));
+    Instance inst = rng.chance(0.5) ? randomRows(rng, n) : apex(rng, n);
+    inst.problem.weight = drawWeight(rng);
+    inst.has_solution = false;
+    return inst;
+  });
 }
 
 TEST(QpRandom, InfeasibleSets) {
-  Report report;
-  runFamily(
-      0x1017, 8000, [](Rng& rng, int n) { return farkasInfeasible(rng, std::max(n, 2)); }, report);
-  EXPECT_REPORT_CLEAN(report);
+  const Report report = runCleanFamily(
+      0x1017, 8000, [](Rng& rng, int n) { return farkasInfeasible(rng, std::max(n, 2)); });
   EXPECT_EQ(report.infeasible, report.instances);
 }
 

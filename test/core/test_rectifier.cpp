@@ -982,28 +982,34 @@ TEST(RectifierBraking, TheTubeGetsASpeedLimitFromItsRadiusTheTiltAndTheDelay) {
   EXPECT_EQ(paper.barriers().back().name, "speed_limit");
 }
 
+/// A vehicle 15 % heavier than configured hovers at the rectifier's hover command but sinks at
+/// g·(1 − 1/1.15) = 1.28 m/s² from 0.8 m: the estimator's view of it at `t`.
+constexpr double kHeavySink_mps2 = kGravity_mps2 * (1.0 - 1.0 / 1.15);
+VehicleState heavyVehicleSinking(double t) {
+  return vehicle({0.0, 0.0, 0.8 - 0.5 * kHeavySink_mps2 * t * t}, {0.0, 0.0, -kHeavySink_mps2 * t});
+}
+
 TEST(RectifierBraking, TheObserverLearnsAConstantVerticalError) {
-  // A vehicle 15 % heavier than configured hovers at the rectifier's hover command but sinks at
-  // g·(1 − 1/1.15) = 1.28 m/s²: feed the estimator's view of that and watch d̂_z converge.
-  // (Faces 100 m away, so that no barrier changes the hover command.)
+  // The heavy vehicle sinking: watch d̂_z converge. (Faces 100 m away, so that no barrier changes
+  // the hover command.)
   RectifierParams p = brakingParams();
   Rectifier rect(p, hugeBoxBarriers());
   RectifierResult r;
-  const double sink = kGravity_mps2 * (1.0 - 1.0 / 1.15);
   const CrazyflieCommand hover = pilotCommand(0.0, 0.0, 0.0, kHoverPwm);
   for (int k = 0; k <= 600; ++k) {
     const double t = 0.01 * k;
-    rect.step(hover, vehicle({0.0, 0.0, 0.8 - 0.5 * sink * t * t}, {0.0, 0.0, -sink * t}), t, &r);
+    rect.step(hover, heavyVehicleSinking(t), t, &r);
     ASSERT_FALSE(r.overridden) << t;
   }
   // T = 1 s, 6 s of data: e^−6 of the error is left.
-  EXPECT_NEAR(r.disturbance_mps2.z(), -sink, 0.01 * sink);
+  EXPECT_NEAR(r.disturbance_mps2.z(), -kHeavySink_mps2, 0.01 * kHeavySink_mps2);
   EXPECT_NEAR(r.disturbance_mps2.x(), 0.0, 1e-9);
   // Without the observer the bias stays zero.
   p.braking.observer.time_constant_s = 0.0;
   Rectifier off(p, hugeBoxBarriers());
   for (int k = 0; k <= 100; ++k) {
-    off.step(hover, vehicle({0.0, 0.0, 0.8}, {0.0, 0.0, -sink * 0.01 * k}), 0.01 * k, &r);
+    off.step(hover, vehicle({0.0, 0.0, 0.8}, {0.0, 0.0, -kHeavySink_mps2 * 0.01 * k}), 0.01 * k,
+             &r);
   }
   EXPECT_EQ(r.disturbance_mps2.z(), 0.0);
 }
@@ -1012,15 +1018,10 @@ TEST(RectifierBraking, TheObserverDoesNotLearnFromACoastingState) {
   // The same sinking vehicle, but every state from t = 3 s is a coast on the model (no pose):
   // d̂ stays where the measured states left it, and when poses come back it does not difference
   // the velocity after the gap against the one before it.
-  RectifierParams p = brakingParams();
-  Rectifier rect(p, hugeBoxBarriers());
+  Rectifier rect(brakingParams(), hugeBoxBarriers());
   RectifierResult r;
-  const double sink = kGravity_mps2 * (1.0 - 1.0 / 1.15);
   const CrazyflieCommand hover = pilotCommand(0.0, 0.0, 0.0, kHoverPwm);
-  for (int k = 0; k <= 300; ++k) {
-    const double t = 0.01 * k;
-    rect.step(hover, vehicle({0.0, 0.0, 0.8 - 0.5 * sink * t * t}, {0.0, 0.0, -sink * t}), t, &r);
-  }
+  for (int k = 0; k <= 300; ++k) rect.step(hover, heavyVehicleSinking(0.01 * k), 0.01 * k, &r);
   const Eigen::Vector3d before = r.disturbance_mps2;
   for (int k = 301; k <= 350; ++k) {
     VehicleState coast = vehicle({0.0, 0.0, 0.0}, {0.0, 0.0, 5.0 * k});  // nonsense on purpose
@@ -1028,8 +1029,7 @@ TEST(RectifierBraking, TheObserverDoesNotLearnFromACoastingState) {
     rect.step(hover, coast, 0.01 * k, &r);
     ASSERT_EQ(r.disturbance_mps2, before) << k;
   }
-  const double t = 3.51;
-  rect.step(hover, vehicle({0.0, 0.0, 0.8 - 0.5 * sink * t * t}, {0.0, 0.0, -sink * t}), t, &r);
+  rect.step(hover, heavyVehicleSinking(3.51), 3.51, &r);
   EXPECT_EQ(r.disturbance_mps2, before);  // the first measured state only restarts it
 }
 

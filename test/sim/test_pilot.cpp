@@ -124,6 +124,23 @@ bool sameOutput(const PilotOutput& a, const PilotOutput& b) {
          a.emergency == b.emergency && a.phase == b.phase;
 }
 
+/// Flies `a` on `plant_a` and `b` on `plant_b` side by side for `steps` plant steps, as fly()
+/// does; returns on how many steps their outputs differed. `each_a` sees every output of `a`.
+int flySideBySide(Pilot* a, Plant* plant_a, Pilot* b, Plant* plant_b, int steps,
+                  const std::function<void(const PilotOutput&)>& each_a = nullptr) {
+  int differing = 0;
+  for (int k = 0; k < steps; ++k) {
+    const double t = k * kPlantStep_s;
+    const PilotOutput oa = a->update(t, plant_a->observe());
+    const PilotOutput ob = b->update(t, plant_b->observe());
+    if (!sameOutput(oa, ob)) ++differing;
+    if (each_a) each_a(oa);
+    plant_a->step(oa.command, a->params().thrust_map, kPlantStep_s);
+    plant_b->step(ob.command, b->params().thrust_map, kPlantStep_s);
+  }
+  return differing;
+}
+
 bool isWholeSteps(double value, double full, double resolution) {
   const double steps = value / full / resolution;
   return std::fabs(steps - std::round(steps)) < 1e-6;
@@ -228,17 +245,10 @@ TEST(Pilot, DeterministicForASeed) {
     Plant pa, pb;
     pa.r = pb.r = startFor(PilotSceneKind::kTube);
     std::vector<PilotOutput> first;
-    int mismatches = 0;
     const int steps = static_cast<int>(30.0 / kPlantStep_s);
-    for (int k = 0; k < steps; ++k) {
-      const double t = k * kPlantStep_s;
-      const PilotOutput oa = a.update(t, pa.observe());
-      const PilotOutput ob = b.update(t, pb.observe());
-      if (!sameOutput(oa, ob)) ++mismatches;
-      if (oa.new_sample) first.push_back(oa);
-      pa.step(oa.command, params.thrust_map, kPlantStep_s);
-      pb.step(ob.command, params.thrust_map, kPlantStep_s);
-    }
+    const int mismatches = flySideBySide(&a, &pa, &b, &pb, steps, [&](const PilotOutput& o) {
+      if (o.new_sample) first.push_back(o);
+    });
     EXPECT_EQ(mismatches, 0) << toString(profile);
     EXPECT_EQ(pa.r, pb.r) << toString(profile);
 
@@ -259,16 +269,8 @@ TEST(Pilot, DeterministicForASeed) {
   Pilot n1(paramsFor(PilotProfile::kNovice, PilotSceneKind::kBox, 1));
   Pilot n2(paramsFor(PilotProfile::kNovice, PilotSceneKind::kBox, 2));
   Plant p1, p2;
-  int differing = 0;
   const int steps = static_cast<int>(30.0 / kPlantStep_s);
-  for (int k = 0; k < steps; ++k) {
-    const double t = k * kPlantStep_s;
-    const PilotOutput o1 = n1.update(t, p1.observe());
-    const PilotOutput o2 = n2.update(t, p2.observe());
-    if (!sameOutput(o1, o2)) ++differing;
-    p1.step(o1.command, n1.params().thrust_map, kPlantStep_s);
-    p2.step(o2.command, n2.params().thrust_map, kPlantStep_s);
-  }
+  const int differing = flySideBySide(&n1, &p1, &n2, &p2, steps);
   EXPECT_GT(differing, steps / 2);
   EXPECT_GT((p1.r - p2.r).norm(), 0.05);
 }
@@ -962,17 +964,8 @@ TEST(ScriptPilot, FliesTheBangBangSticksAndRepeats) {
   Pilot pb(bang), ps(script);
   Plant plant_b, plant_s;
   plant_b.r = plant_s.r = startFor(PilotSceneKind::kTube);
-  int mismatches = 0;
   const int steps = static_cast<int>((kPilotFlightStart_s + flight_s) / kPlantStep_s);
-  for (int k = 0; k < steps; ++k) {
-    const double t = k * kPlantStep_s;
-    const PilotOutput ob = pb.update(t, plant_b.observe());
-    const PilotOutput os = ps.update(t, plant_s.observe());
-    if (!sameOutput(ob, os)) ++mismatches;
-    plant_b.step(ob.command, bang.thrust_map, kPlantStep_s);
-    plant_s.step(os.command, script.thrust_map, kPlantStep_s);
-  }
-  EXPECT_EQ(mismatches, 0);
+  EXPECT_EQ(flySideBySide(&pb, &plant_b, &ps, &plant_s, steps), 0);
 
   // Two segments, 0.5 s and 1 s: at flight time τ the sticks are segment ⌊τ mod 1.5⌋'s.
   PilotParams two = paramsFor(PilotProfile::kScript, PilotSceneKind::kBox, 1);
