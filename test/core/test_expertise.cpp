@@ -59,15 +59,19 @@ std::vector<Sample> handTrace() {
 
 constexpr double kTol = 1e-12;
 
-TEST(Expertise, HandComputedTraceWithNonUniformSteps) {
-  ExpertiseAccumulator acc;
-  for (const Sample& s : handTrace()) ASSERT_TRUE(add(&acc, s));
-  const Expertise e = acc.value();
+/// What the whole hand trace integrates to.
+void expectWholeHandTrace(const Expertise& e) {
   EXPECT_NEAR(e.duration_s, 0.6, kTol);
   EXPECT_NEAR(e.roll_rad2, 0.015, kTol);
   EXPECT_NEAR(e.pitch_rad2, 0.007 / 0.6, kTol);
   EXPECT_NEAR(e.thrust_n2, 0.0025, kTol);
   EXPECT_NEAR(e.acceleration_m2ps4, 14.0, 1e-10);
+}
+
+TEST(Expertise, HandComputedTraceWithNonUniformSteps) {
+  ExpertiseAccumulator acc;
+  for (const Sample& s : handTrace()) ASSERT_TRUE(add(&acc, s));
+  expectWholeHandTrace(acc.value());
 }
 
 TEST(Expertise, PartialTraceGivesTheRunningValue) {
@@ -176,10 +180,7 @@ TEST(Expertise, IgnoresNonIncreasingStamps) {
   EXPECT_FALSE(add(&acc, dup));
   ASSERT_TRUE(add(&acc, trace[2]));
   ASSERT_TRUE(add(&acc, trace[3]));
-  const Expertise e = acc.value();
-  EXPECT_NEAR(e.duration_s, 0.6, kTol);
-  EXPECT_NEAR(e.roll_rad2, 0.015, kTol);
-  EXPECT_NEAR(e.acceleration_m2ps4, 14.0, 1e-10);
+  expectWholeHandTrace(acc.value());
 }
 
 TEST(Expertise, IgnoresNonFiniteSamples) {
@@ -215,12 +216,7 @@ TEST(Expertise, IgnoresNonFiniteSamples) {
     EXPECT_FALSE(add(&acc, bad[i]));
     ASSERT_TRUE(add(&acc, trace[2]));
     ASSERT_TRUE(add(&acc, trace[3]));
-    const Expertise e = acc.value();
-    EXPECT_NEAR(e.duration_s, 0.6, kTol);
-    EXPECT_NEAR(e.roll_rad2, 0.015, kTol);
-    EXPECT_NEAR(e.pitch_rad2, 0.007 / 0.6, kTol);
-    EXPECT_NEAR(e.thrust_n2, 0.0025, kTol);
-    EXPECT_NEAR(e.acceleration_m2ps4, 14.0, 1e-10);
+    expectWholeHandTrace(acc.value());
   }
 }
 

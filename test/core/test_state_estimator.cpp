@@ -746,12 +746,10 @@ TEST(StateEstimatorParams, ValidParamsHaveNoErrors) { EXPECT_TRUE(params().valid
 
 TEST(StateEstimatorParams, ZeroStructIsRejected) {
   const std::vector<std::string> errors = StateEstimatorParams{}.validate();
-  EXPECT_TRUE(hasError(errors, "position_noise_m"));
-  EXPECT_TRUE(hasError(errors, "acceleration_noise_mps2"));
-  EXPECT_TRUE(hasError(errors, "max_speed_mps"));
-  EXPECT_TRUE(hasError(errors, "max_gap_s"));
-  EXPECT_TRUE(hasError(errors, "max_rotation_rate_dps"));
-  EXPECT_TRUE(hasError(errors, "coast_after_s"));
+  for (const char* key : {"position_noise_m", "acceleration_noise_mps2", "max_speed_mps",
+                          "max_gap_s", "max_rotation_rate_dps", "coast_after_s"}) {
+    EXPECT_TRUE(hasError(errors, key)) << key;
+  }
   EXPECT_FALSE(hasError(errors, "jump_margin_m"));             // 0 is a valid margin
   EXPECT_FALSE(hasError(errors, "rotation_jump_margin_deg"));  // so is this one
   EXPECT_EQ(errors.size(), 6u);

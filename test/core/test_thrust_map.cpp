@@ -212,12 +212,13 @@ TEST(ThrustMap, ValidateReportsAllErrorsAtOnce) {
   p.pwm_min = -10.0;
   p.pwm_max = 70000.0;
   const std::vector<std::string> errors = p.validate();
-  EXPECT_TRUE(contains(errors, "c2_n_per_pwm2: must be a finite number"));
-  EXPECT_TRUE(contains(errors, "c1_n_per_pwm: must be a finite number"));
-  EXPECT_TRUE(contains(errors, "c0_n: must be a finite number"));
-  EXPECT_TRUE(contains(errors, "num_rotors: must be at least 1"));
-  EXPECT_TRUE(contains(errors, "pwm_min: must be at least 0"));
-  EXPECT_TRUE(contains(errors, "pwm_max: must be at most 60000 (crazyflie_server's clamp)"));
+  for (const char* message :
+       {"c2_n_per_pwm2: must be a finite number", "c1_n_per_pwm: must be a finite number",
+        "c0_n: must be a finite number", "num_rotors: must be at least 1",
+        "pwm_min: must be at least 0",
+        "pwm_max: must be at most 60000 (crazyflie_server's clamp)"}) {
+    EXPECT_TRUE(contains(errors, message)) << message;
+  }
   EXPECT_EQ(errors.size(), 6u);
   for (const std::string& e : errors) EXPECT_NE(e.find(": "), std::string::npos) << e;
 

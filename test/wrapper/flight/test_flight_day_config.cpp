@@ -46,13 +46,15 @@ TEST(FlightDayConfig, BadValuesAreRejectedByKey) {
   tree["supervisor"]["link_timeout_s"] = 3.0;
   tree["vehicle"]["thrust_map"]["pwm_max"] = 65535.0;
   const std::vector<std::string> e = loadNodeConfig(tree, nullptr);
-  EXPECT_TRUE(has(e, "node.link_check: must be cmd_vel_subscriber or none")) << e.front();
-  EXPECT_TRUE(has(e, "node.emergency_timeout_s: must be in (0, 5]"));
-  EXPECT_TRUE(has(e, "node.shutdown_zero_s: must be in [0.1, 5]"));
-  EXPECT_TRUE(has(e, "node.roll_trim_deg: must be in [-10, 10]"));
-  EXPECT_TRUE(has(e, "node.link_ready_service: must be a valid ROS name or empty"));
-  EXPECT_TRUE(has(e, "supervisor.link_timeout_s: must be in (0, 2]"));
-  EXPECT_TRUE(has(e, "pwm_max: must be at most 60000"));
+  ASSERT_FALSE(e.empty());
+  for (const char* message :
+       {"node.link_check: must be cmd_vel_subscriber or none",
+        "node.emergency_timeout_s: must be in (0, 5]", "node.shutdown_zero_s: must be in [0.1, 5]",
+        "node.roll_trim_deg: must be in [-10, 10]",
+        "node.link_ready_service: must be a valid ROS name or empty",
+        "supervisor.link_timeout_s: must be in (0, 2]", "pwm_max: must be at most 60000"}) {
+    EXPECT_TRUE(has(e, message)) << message << " missing; the first error: " << e.front();
+  }
 }
 
 TEST(FlightDayConfig, TrimsOnlyWithThrust) {

@@ -15,6 +15,7 @@
 
 #include "cbf_teleop/wrapper/flight/conversions.h"
 #include "identification_flight.h"
+#include "mocap_pose_msg.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -27,17 +28,9 @@ std::string writeBag(const test::SimFlight& f) {
   rosbag::Bag bag(path, rosbag::bagmode::Write);
   const double t0 = 1000.0;  // bags hold no time 0
   for (const TimedPose& p : f.poses) {
-    geometry_msgs::PoseStamped msg;
     // Stamped at arrival, as vrpn_client_ros does.
-    msg.header.stamp = ros::Time(t0 + p.t_s + kLatency_s);
-    msg.header.frame_id = "world";
-    msg.pose.position.x = p.position_m.x();
-    msg.pose.position.y = p.position_m.y();
-    msg.pose.position.z = p.position_m.z();
-    msg.pose.orientation.w = p.orientation.w();
-    msg.pose.orientation.x = p.orientation.x();
-    msg.pose.orientation.y = p.orientation.y();
-    msg.pose.orientation.z = p.orientation.z();
+    const geometry_msgs::PoseStamped msg =
+        test::mocapPoseMsg(ros::Time(t0 + p.t_s + kLatency_s), p.position_m, p.orientation);
     bag.write("/vrpn_client_node/crazyflie/pose", msg.header.stamp, msg);
   }
   for (const TimedCommand& c : f.commands) {

@@ -40,6 +40,7 @@
 #include "cbf_teleop/wrapper/replay/bag_replay.h"
 #include "cbf_teleop/wrapper/replay/replay_bag.h"
 #include "cbf_teleop/wrapper/replay/replay_writers.h"
+#include "mocap_pose_msg.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -296,17 +297,9 @@ Flight fly(const std::string& bag_path, const NodeConfig& config, const std::str
     sim.stepTo(t);
     MocapSample sample;
     while (sim.popMocap(t, &sample)) {
-      geometry_msgs::PoseStamped pose;
+      geometry_msgs::PoseStamped pose = test::mocapPoseMsg(
+          ros::Time(1000.0 + sample.delivery_time_s), sample.position_m, sample.orientation);
       pose.header.seq = pose_seq++;
-      pose.header.stamp = ros::Time(1000.0 + sample.delivery_time_s);
-      pose.header.frame_id = "world";
-      pose.pose.position.x = sample.position_m.x();
-      pose.pose.position.y = sample.position_m.y();
-      pose.pose.position.z = sample.position_m.z();
-      pose.pose.orientation.w = sample.orientation.w();
-      pose.pose.orientation.x = sample.orientation.x();
-      pose.pose.orientation.y = sample.orientation.y();
-      pose.pose.orientation.z = sample.orientation.z();
       const bool node_drops =
           rec.node_drops_pose_every > 0 && pose.header.seq % rec.node_drops_pose_every == 7;
       if (!node_drops)
