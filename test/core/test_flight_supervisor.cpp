@@ -49,6 +49,18 @@ SupervisorParams supervisorParams() {
   return p;
 }
 
+/// `d` is in `mode` with the motors off.
+void expectMotorsOff(const SupervisorDecision& d, FlightMode mode) {
+  EXPECT_EQ(d.mode, mode);
+  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+}
+
+/// `event` is the one event `d` reports.
+void expectOnlyEvent(const SupervisorDecision& d, SupervisorEvent event) {
+  ASSERT_EQ(d.num_events, 1);
+  EXPECT_EQ(d.events[0].event, event);
+}
+
 enum class FakeRectifier { kPassThrough, kRelaxed, kInvalidQp, kNonFinite, kNotRun };
 
 // Drives a supervisor at 100 Hz the way rectifier_node will: a gamepad (through the real
@@ -157,6 +169,21 @@ class Harness {
     ASSERT_TRUE(d.just_armed);
     arm = false;
     sticks = saved;
+  }
+
+  // One tick with the arm button pressed, released after it.
+  SupervisorDecision pressArm() {
+    arm = true;
+    const SupervisorDecision d = tick();
+    arm = false;
+    return d;
+  }
+
+  // Arms and flies `ticks` ticks with the thrust stick at `thrust_pwm` (above hover).
+  void flyArmed(int ticks, double thrust_pwm = 42000.0) {
+    armNow();
+    sticks.thrust_pwm = thrust_pwm;
+    run(ticks);
   }
 
   // Arms, then climbs through the hover thrust, which ends the post-arm thrust slew.
@@ -270,9 +297,7 @@ TEST(FlightSupervisor, ArmButtonHeldAtStartIsOnlyABaseline) {
 TEST(FlightSupervisor, ArmRefusedForEachReason) {
   const auto attempt = [](Harness& h) {
     h.run(2);
-    h.arm = true;
-    const SupervisorDecision d = h.tick();
-    h.arm = false;
+    const SupervisorDecision d = h.pressArm();
     h.run(1);
     return d;
   };
@@ -281,8 +306,7 @@ TEST(FlightSupervisor, ArmRefusedForEachReason) {
     EXPECT_EQ(d.arm_refusal, why);
     EXPECT_FALSE(d.just_armed);
     EXPECT_EQ(d.command.thrust_pwm, 0.0);
-    ASSERT_EQ(d.num_events, 1);
-    EXPECT_EQ(d.events[0].event, SupervisorEvent::kArmRefused);
+    expectOnlyEvent(d, SupervisorEvent::kArmRefused);
     EXPECT_STREQ(d.events[0].message, toString(why));
   };
   {
@@ -353,10 +377,8 @@ TEST(FlightSupervisor, ArmFliesRectifiedPilotCommandThenDisarm) {
 
   h.disarm = true;
   const SupervisorDecision off = h.tick();
-  EXPECT_EQ(off.mode, FlightMode::kDisarmed);
-  EXPECT_EQ(off.command.thrust_pwm, 0.0);
-  ASSERT_EQ(off.num_events, 1);
-  EXPECT_EQ(off.events[0].event, SupervisorEvent::kDisarmedByButton);
+  expectMotorsOff(off, FlightMode::kDisarmed);
+  expectOnlyEvent(off, SupervisorEvent::kDisarmedByButton);
   h.disarm = false;
   EXPECT_EQ(h.run(10).mode, FlightMode::kDisarmed);  // stays off with the stick up
 }
@@ -375,15 +397,11 @@ TEST(FlightSupervisor, YawHoldReplacesCentredYawStick) {
 
 TEST(FlightSupervisor, EmergencyIsLatched) {
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 40000.0;
-  h.run(10);
+  h.flyArmed(10, 40000.0);
   h.emergency = true;
   const SupervisorDecision d = h.tick();
-  EXPECT_EQ(d.mode, FlightMode::kEmergency);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kEmergency);
+  expectMotorsOff(d, FlightMode::kEmergency);
+  expectOnlyEvent(d, SupervisorEvent::kEmergency);
   h.run(10);
   h.emergency = false;
   h.sticks.thrust_pwm = 0.0;
@@ -392,11 +410,9 @@ TEST(FlightSupervisor, EmergencyIsLatched) {
   EXPECT_EQ(h.run(5).mode, FlightMode::kEmergency);
   h.disarm = false;
   h.run(1);
-  h.arm = true;
-  const SupervisorDecision again = h.tick();
+  const SupervisorDecision again = h.pressArm();
   EXPECT_EQ(again.mode, FlightMode::kEmergency);
   EXPECT_EQ(again.arm_refusal, ArmRefusal::kEmergencyLatched);
-  h.arm = false;
   EXPECT_EQ(h.run(1000).mode, FlightMode::kEmergency);
   EXPECT_EQ(std::count(h.events.begin(), h.events.end(), SupervisorEvent::kEmergency), 1);
 }
@@ -412,8 +428,7 @@ TEST(FlightSupervisor, EmergencyFromDisarmedAndFromFailsafe) {
   EXPECT_EQ(b.tick().mode, FlightMode::kFailsafe);
   b.emergency = true;
   const SupervisorDecision d = b.tick();
-  EXPECT_EQ(d.mode, FlightMode::kEmergency);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  expectMotorsOff(d, FlightMode::kEmergency);
 }
 
 /// The landing's command for the harness's state and disturbance, landing_s into the landing.
@@ -455,8 +470,7 @@ TEST(FlightSupervisor, PoseTimeoutStartsTheLandingOnTheModel) {
   EXPECT_EQ(d.mode, FlightMode::kFailsafe);
   EXPECT_EQ(d.cause, FailsafeCause::kPoseLost);
   EXPECT_EQ(d.phase, FailsafePhase::kDescent);
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kFailsafePoseLost);
+  expectOnlyEvent(d, SupervisorEvent::kFailsafePoseLost);
   EXPECT_STREQ(d.events[0].message, "failsafe: pose lost (poses rejected: position jumps)");
   EXPECT_STREQ(d.reason, "failsafe: pose lost, landing on the model (braking, level, descending)");
   EXPECT_FALSE(d.rectify);
@@ -474,9 +488,7 @@ TEST(FlightSupervisor, PoseTimeoutStartsTheLandingOnTheModel) {
 
 TEST(FlightSupervisor, PoseLostLandingWithoutPosesEndsTouchdownWaitAfterTheModelReachesTheGround) {
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 42000.0;
-  h.run(20);
+  h.flyArmed(20);
   h.pose_age_s = 0.2;
   h.state.coasting = true;
   h.state.position_m.z() = 0.5;
@@ -496,8 +508,7 @@ TEST(FlightSupervisor, PoseLostLandingWithoutPosesEndsTouchdownWaitAfterTheModel
   }
   EXPECT_EQ(d.mode, FlightMode::kDisarmed);
   EXPECT_NEAR(h.t - kDt - t_low, 1.0, kDt + 1e-9);
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kDescentFinished);
+  expectOnlyEvent(d, SupervisorEvent::kDescentFinished);
   EXPECT_EQ(d.command.thrust_pwm, 0.0);
   EXPECT_EQ(h.run(20).mode, FlightMode::kDisarmed);  // re-arm needed
 }
@@ -507,9 +518,7 @@ TEST(FlightSupervisor, PosesBackDuringTheLandingItLandsOnThemAndStopsOnTheGround
   // them (the same law on the measured state), and stops the motors only once the height is
   // below landed_height_m and the descent has stopped: on the ground, not in the air.
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 42000.0;
-  h.run(20);
+  h.flyArmed(20);
   h.pose_age_s = 0.3;
   h.state.coasting = true;
   const double t_loss = h.t;
@@ -519,8 +528,7 @@ TEST(FlightSupervisor, PosesBackDuringTheLandingItLandsOnThemAndStopsOnTheGround
   h.state.coasting = false;
   h.state.position_m.z() = 0.4;
   SupervisorDecision d = h.tick();
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kPoseBack);
+  expectOnlyEvent(d, SupervisorEvent::kPoseBack);
   EXPECT_STREQ(d.reason, "failsafe: pose lost, landing on the poses that came back");
   // Descending through landed_height_m at the descent speed: still landing.
   h.state.velocity_mps.z() = -0.3;
@@ -534,8 +542,7 @@ TEST(FlightSupervisor, PosesBackDuringTheLandingItLandsOnThemAndStopsOnTheGround
   h.state.position_m.z() = 0.0;
   d = h.tick();
   EXPECT_EQ(d.mode, FlightMode::kDisarmed);
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kLanded);
+  expectOnlyEvent(d, SupervisorEvent::kLanded);
 }
 
 TEST(FlightSupervisor, LandingTimesOutAndWithoutAnyStateDescendsOpenLoop) {
@@ -643,8 +650,7 @@ TEST(FlightSupervisor, JoystickTimeoutHoldsHeightThenDescendsAndLands) {
   EXPECT_NEAR(h.t - kDt - t_last, 0.5, kDt + 1e-9);  // just above joy_timeout_s
   EXPECT_EQ(d.cause, FailsafeCause::kJoystickLost);
   EXPECT_EQ(d.phase, FailsafePhase::kHold);
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kFailsafeJoystickLost);
+  expectOnlyEvent(d, SupervisorEvent::kFailsafeJoystickLost);
   EXPECT_TRUE(d.rectify);  // the hold goes through the rectifier
   EXPECT_EQ(d.command.roll_rad, 0.0);
   EXPECT_EQ(d.command.pitch_rad, 0.0);
@@ -709,23 +715,18 @@ TEST(FlightSupervisor, JoystickTimeoutHoldsHeightThenDescendsAndLands) {
 
 TEST(FlightSupervisor, DisarmButtonCutsThrustDuringFailsafe) {
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 42000.0;
-  h.run(5);
+  h.flyArmed(5);
   h.pose_age_s = 1.0;
   EXPECT_EQ(h.tick().cause, FailsafeCause::kPoseLost);
   h.disarm = true;
   const SupervisorDecision d = h.tick();
-  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  expectMotorsOff(d, FlightMode::kDisarmed);
   EXPECT_EQ(d.events[0].event, SupervisorEvent::kDisarmedByButton);
 }
 
 TEST(FlightSupervisor, JoystickLostDescentTimesOut) {
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 42000.0;
-  h.run(5);
+  h.flyArmed(5);
   h.joystick_connected = false;
   // z never changes (e.g. resting on an obstacle above landed_height_m).
   SupervisorDecision d;
@@ -740,9 +741,7 @@ TEST(FlightSupervisor, JoystickLostDescentTimesOut) {
 
 TEST(FlightSupervisor, JoystickReturningDuringHoldRearmsNotDuringDescent) {
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 42000.0;
-  h.run(5);
+  h.flyArmed(5);
   h.joystick_connected = false;
   h.run(100);  // 1 s: in the hold
   ASSERT_EQ(h.supervisor().decision().phase, FailsafePhase::kHold);
@@ -750,8 +749,7 @@ TEST(FlightSupervisor, JoystickReturningDuringHoldRearmsNotDuringDescent) {
   const SupervisorDecision d = h.tick();
   EXPECT_EQ(d.mode, FlightMode::kArmed);
   EXPECT_FALSE(d.just_armed);  // engagement is kept: same flight
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kJoystickRecovered);
+  expectOnlyEvent(d, SupervisorEvent::kJoystickRecovered);
   EXPECT_NEAR(d.command.thrust_pwm, 42000.0, 0.05);
   EXPECT_EQ(h.rectifier_resets, 1);
 
@@ -799,9 +797,7 @@ TEST(FlightSupervisor, InvalidJoystickDoesNotRefreshAge) {
 TEST(FlightSupervisor, EmergencyAndDisarmActFromAMessageWithInvalidAxes) {
   {
     Harness h;
-    h.armNow();
-    h.sticks.thrust_pwm = 42000.0;
-    h.run(5);
+    h.flyArmed(5);
     h.joystick_corrupt = true;  // NaN thrust axis
     h.disarm = true;
     const SupervisorDecision d = h.tick();
@@ -819,14 +815,11 @@ TEST(FlightSupervisor, EmergencyAndDisarmActFromAMessageWithInvalidAxes) {
   }
   {
     Harness h;
-    h.armNow();
-    h.sticks.thrust_pwm = 42000.0;
-    h.run(5);
+    h.flyArmed(5);
     h.joystick_corrupt = true;
     h.emergency = true;
     const SupervisorDecision d = h.tick();
-    EXPECT_EQ(d.mode, FlightMode::kEmergency);
-    EXPECT_EQ(d.command.thrust_pwm, 0.0);
+    expectMotorsOff(d, FlightMode::kEmergency);
     EXPECT_TRUE(h.saw(SupervisorEvent::kEmergency));
   }
   {
@@ -845,9 +838,7 @@ TEST(FlightSupervisor, EmergencyAndDisarmActFromAMessageWithInvalidAxes) {
 
 TEST(FlightSupervisor, PoseLostDuringJoystickHoldSwitchesToTheLanding) {
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 42000.0;
-  h.run(5);
+  h.flyArmed(5);
   h.joystick_connected = false;
   h.run(60);
   ASSERT_EQ(h.supervisor().decision().cause, FailsafeCause::kJoystickLost);
@@ -1018,11 +1009,9 @@ TEST(FlightSupervisor, NoLinkRefusesArmingAndSaysWhy) {
   SupervisorDecision d = h.run(3);
   EXPECT_EQ(d.link, LinkState::kNoSubscriber);
   EXPECT_EQ(d.not_ready, ArmRefusal::kNoLink);
-  h.arm = true;
-  d = h.tick();
+  d = h.pressArm();
   EXPECT_EQ(d.mode, FlightMode::kDisarmed);
   EXPECT_EQ(d.arm_refusal, ArmRefusal::kNoLink);
-  h.arm = false;
   h.run(2);
   // The driver subscribes but its required topic has not published.
   h.link = linkWith(1, true, std::numeric_limits<double>::infinity());
@@ -1058,21 +1047,17 @@ TEST(FlightSupervisor, LinkLostWhileArmedDescendsAndALinkThatReturnsGetsZero) {
   EXPECT_EQ(h.rectifier_calls, calls);
   // Arming is refused during it, whatever the sticks.
   h.sticks.thrust_pwm = 0.0;
-  h.arm = true;
-  d = h.tick();
+  d = h.pressArm();
   EXPECT_EQ(d.arm_refusal, ArmRefusal::kInFailsafe);
-  h.arm = false;
   h.sticks.thrust_pwm = 40000.0;
 
   // The vehicle reconnects: the first step with the link sends zero, never the pilot's 40000.
   h.link = linkWith(1, false, 0.0);
   d = h.tick();
-  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  expectMotorsOff(d, FlightMode::kDisarmed);
   EXPECT_TRUE(h.saw(SupervisorEvent::kLinkBack));
   d = h.run(100);
-  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  expectMotorsOff(d, FlightMode::kDisarmed);
 }
 
 TEST(FlightSupervisor, LinkLostDescentEndsDisarmedAndOverridesOtherFailsafes) {
@@ -1102,11 +1087,9 @@ TEST(FlightSupervisor, ArmingNeedsTheThrustStickSeenAtItsBottom) {
   SupervisorDecision d = h.run(3);
   EXPECT_FALSE(d.thrust_stick_seen_low);
   EXPECT_EQ(d.not_ready, ArmRefusal::kThrustStickNotSeenLow);
-  h.arm = true;
-  d = h.tick();
+  d = h.pressArm();
   EXPECT_EQ(d.mode, FlightMode::kDisarmed);
   EXPECT_EQ(d.arm_refusal, ArmRefusal::kThrustStickNotSeenLow);
-  h.arm = false;
   h.tick();
   // Near the bottom but not at it is still no evidence...
   h.thrust_axis = -0.85f;
@@ -1171,8 +1154,7 @@ TEST(FlightSupervisor, ThrustRampsAfterArmingAndDeadBandIsZero) {
   // Below the firmware's dead band the command is exactly 0.
   h.sticks.thrust_pwm = 600.0;
   const SupervisorDecision low = h.tick();
-  EXPECT_EQ(low.mode, FlightMode::kArmed);
-  EXPECT_EQ(low.command.thrust_pwm, 0.0);
+  expectMotorsOff(low, FlightMode::kArmed);
   h.sticks.thrust_pwm = 1000.0;
   EXPECT_NEAR(h.tick().command.thrust_pwm, 1000.0, 1.0);
 }
@@ -1232,10 +1214,8 @@ TEST(FlightSupervisor, ALinkBeingSetUpRefusesArmingAndGetsZero) {
   SupervisorDecision d = h.run(3);
   EXPECT_EQ(d.link, LinkState::kDriverNotReady);
   EXPECT_EQ(d.not_ready, ArmRefusal::kNoLink);
-  h.arm = true;
-  d = h.tick();
+  d = h.pressArm();
   EXPECT_EQ(d.arm_refusal, ArmRefusal::kNoLink);
-  h.arm = false;
   h.tick();
   h.link.ready = true;  // the driver answered: it forwards from now on
   h.armNow();
@@ -1263,8 +1243,7 @@ TEST(FlightSupervisor, ALinkBeingSetUpRefusesArmingAndGetsZero) {
   h.link.ready_required = true;
   h.link.ready = true;
   d = h.tick();
-  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  expectMotorsOff(d, FlightMode::kDisarmed);
   h.armNow();
   h.sticks.thrust_pwm = 40000.0;
   d = h.tick();
@@ -1310,9 +1289,7 @@ TEST(FlightSupervisor, AStalledClockRefusesArmingAndEndsAFlightInADescent) {
   h.arm = false;
   h.tick();
   h.sources.clock_stalled = false;
-  h.armNow();
-  h.sticks.thrust_pwm = 40000.0;
-  h.run(100);
+  h.flyArmed(100, 40000.0);
   h.sources.clock_stalled = true;  // the poses' age can no longer be judged
   d = h.tick();
   EXPECT_EQ(d.mode, FlightMode::kFailsafe);
