@@ -39,6 +39,18 @@ bool hasKey(const std::vector<std::string>& errors, const std::string& key) {
 
 TEST(ThrustMap, PaperCoefficientsAreValid) { EXPECT_TRUE(paperParams().validate().empty()); }
 
+// The map the package ships (the simulator's, the test fixtures') is the paper's, written out
+// above independently of it.
+TEST(ThrustMap, Crazyflie2MapIsThePapers) {
+  const ThrustMapParams shipped = crazyflie2ThrustMap(), paper = paperParams();
+  EXPECT_EQ(shipped.c2_n_per_pwm2, paper.c2_n_per_pwm2);
+  EXPECT_EQ(shipped.c1_n_per_pwm, paper.c1_n_per_pwm);
+  EXPECT_EQ(shipped.c0_n, paper.c0_n);
+  EXPECT_EQ(shipped.num_rotors, paper.num_rotors);
+  EXPECT_EQ(shipped.pwm_min, paper.pwm_min);
+  EXPECT_EQ(shipped.pwm_max, paper.pwm_max);
+}
+
 TEST(ThrustMap, KnownValues) {
   const ThrustMapParams p = paperParams();
   EXPECT_DOUBLE_EQ(pwmToThrust(p, 0.0), 4 * 5.484560e-4);
