@@ -68,6 +68,22 @@ void expectWholeHandTrace(const Expertise& e) {
   EXPECT_NEAR(e.acceleration_m2ps4, 14.0, 1e-10);
 }
 
+/// e's four scores, exactly where they are zero (nothing may leak into a channel).
+void expectScores(const Expertise& e, double roll_rad2, double pitch_rad2, double thrust_n2,
+                  double acceleration_m2ps4) {
+  const auto expect = [](double actual, double expected, const char* name) {
+    if (expected == 0.0) {
+      EXPECT_EQ(actual, 0.0) << name;
+    } else {
+      EXPECT_NEAR(actual, expected, kTol) << name;
+    }
+  };
+  expect(e.roll_rad2, roll_rad2, "roll_rad2");
+  expect(e.pitch_rad2, pitch_rad2, "pitch_rad2");
+  expect(e.thrust_n2, thrust_n2, "thrust_n2");
+  expect(e.acceleration_m2ps4, acceleration_m2ps4, "acceleration_m2ps4");
+}
+
 TEST(Expertise, HandComputedTraceWithNonUniformSteps) {
   ExpertiseAccumulator acc;
   for (const Sample& s : handTrace()) ASSERT_TRUE(add(&acc, s));
@@ -98,10 +114,7 @@ TEST(Expertise, ZeroBeforeTwoSamples) {
   ASSERT_TRUE(add(&acc, handTrace()[0]));
   e = acc.value();
   EXPECT_EQ(e.duration_s, 0.0);
-  EXPECT_EQ(e.roll_rad2, 0.0);
-  EXPECT_EQ(e.pitch_rad2, 0.0);
-  EXPECT_EQ(e.thrust_n2, 0.0);
-  EXPECT_EQ(e.acceleration_m2ps4, 0.0);
+  expectScores(e, 0.0, 0.0, 0.0, 0.0);
 }
 
 TEST(Expertise, IdenticalPilotAndRectifiedScoresZero) {
@@ -115,56 +128,25 @@ TEST(Expertise, IdenticalPilotAndRectifiedScoresZero) {
   }
   const Expertise e = acc.value();
   EXPECT_GT(e.duration_s, 0.5);
-  EXPECT_EQ(e.roll_rad2, 0.0);
-  EXPECT_EQ(e.pitch_rad2, 0.0);
-  EXPECT_EQ(e.thrust_n2, 0.0);
-  EXPECT_EQ(e.acceleration_m2ps4, 0.0);
+  expectScores(e, 0.0, 0.0, 0.0, 0.0);
 }
 
 TEST(Expertise, ChannelsAreIndependent) {
   // A difference in one channel only shows in that channel.
   const AttitudeThrust p{0.1, 0.2, 0.3};
   const Eigen::Vector3d u(1.0, 2.0, 3.0);
-  {
+  // The pilot's p and u from t = 0 to `t1_s`, rectified to `rectified` and `u_hat` at t = 0.
+  const auto scores = [&](const AttitudeThrust& rectified, const Eigen::Vector3d& u_hat,
+                          double t1_s) {
     ExpertiseAccumulator acc;
-    ASSERT_TRUE(acc.add(0.0, p, AttitudeThrust{0.4, 0.2, 0.3}, u, u));
-    ASSERT_TRUE(acc.add(1.0, p, p, u, u));
-    const Expertise e = acc.value();
-    EXPECT_NEAR(e.roll_rad2, 0.09, kTol);
-    EXPECT_EQ(e.pitch_rad2, 0.0);
-    EXPECT_EQ(e.thrust_n2, 0.0);
-    EXPECT_EQ(e.acceleration_m2ps4, 0.0);
-  }
-  {
-    ExpertiseAccumulator acc;
-    ASSERT_TRUE(acc.add(0.0, p, AttitudeThrust{0.1, -0.3, 0.3}, u, u));
-    ASSERT_TRUE(acc.add(2.0, p, p, u, u));
-    const Expertise e = acc.value();
-    EXPECT_EQ(e.roll_rad2, 0.0);
-    EXPECT_NEAR(e.pitch_rad2, 0.25, kTol);
-    EXPECT_EQ(e.thrust_n2, 0.0);
-    EXPECT_EQ(e.acceleration_m2ps4, 0.0);
-  }
-  {
-    ExpertiseAccumulator acc;
-    ASSERT_TRUE(acc.add(0.0, p, AttitudeThrust{0.1, 0.2, 0.1}, u, u));
-    ASSERT_TRUE(acc.add(0.5, p, p, u, u));
-    const Expertise e = acc.value();
-    EXPECT_EQ(e.roll_rad2, 0.0);
-    EXPECT_EQ(e.pitch_rad2, 0.0);
-    EXPECT_NEAR(e.thrust_n2, 0.04, kTol);
-    EXPECT_EQ(e.acceleration_m2ps4, 0.0);
-  }
-  {
-    ExpertiseAccumulator acc;
-    ASSERT_TRUE(acc.add(0.0, p, p, u, u + Eigen::Vector3d(0.0, -2.0, 0.0)));
-    ASSERT_TRUE(acc.add(0.25, p, p, u, u));
-    const Expertise e = acc.value();
-    EXPECT_EQ(e.roll_rad2, 0.0);
-    EXPECT_EQ(e.pitch_rad2, 0.0);
-    EXPECT_EQ(e.thrust_n2, 0.0);
-    EXPECT_NEAR(e.acceleration_m2ps4, 4.0, kTol);
-  }
+    EXPECT_TRUE(acc.add(0.0, p, rectified, u, u_hat));
+    EXPECT_TRUE(acc.add(t1_s, p, p, u, u));
+    return acc.value();
+  };
+  expectScores(scores(AttitudeThrust{0.4, 0.2, 0.3}, u, 1.0), 0.09, 0.0, 0.0, 0.0);
+  expectScores(scores(AttitudeThrust{0.1, -0.3, 0.3}, u, 2.0), 0.0, 0.25, 0.0, 0.0);
+  expectScores(scores(AttitudeThrust{0.1, 0.2, 0.1}, u, 0.5), 0.0, 0.0, 0.04, 0.0);
+  expectScores(scores(p, u + Eigen::Vector3d(0.0, -2.0, 0.0), 0.25), 0.0, 0.0, 0.0, 4.0);
 }
 
 TEST(Expertise, IgnoresNonIncreasingStamps) {
@@ -245,9 +227,7 @@ TEST(Expertise, ResetStartsOver) {
   ASSERT_TRUE(acc.add(-0.5, p, p, u, u));
   const Expertise e = acc.value();
   EXPECT_NEAR(e.duration_s, 0.5, kTol);
-  EXPECT_EQ(e.roll_rad2, 0.0);
-  EXPECT_NEAR(e.thrust_n2, 0.04, kTol);
-  EXPECT_EQ(e.acceleration_m2ps4, 0.0);
+  expectScores(e, 0.0, 0.0, 0.04, 0.0);
 }
 
 }  // namespace
