@@ -6,6 +6,7 @@
 #include <Eigen/Geometry>
 
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <random>
 #include <vector>
@@ -73,11 +74,19 @@ std::vector<double> yawAngles() {
          << x << " vs " << y << " (relative error " << err / std::fabs(y) << ")";
 }
 
-TEST(RotationZxy, EqualsPaperEquation1EntryByEntry) {
-  std::mt19937_64 rng(101);
+/// Calls each(φ, θ, ψ) for `count` triples of angles drawn uniformly from [−π, π) with `seed`.
+template <class Each>
+void forRandomAngles(std::uint64_t seed, int count, Each each) {
+  std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> angle(-kPi, kPi);
-  for (int k = 0; k < 2000; ++k) {
+  for (int k = 0; k < count; ++k) {
     const double phi = angle(rng), theta = angle(rng), psi = angle(rng);
+    each(phi, theta, psi);
+  }
+}
+
+TEST(RotationZxy, EqualsPaperEquation1EntryByEntry) {
+  forRandomAngles(101, 2000, [](double phi, double theta, double psi) {
     const Eigen::Matrix3d r = rotationZxy(phi, theta, psi);
     const Eigen::Matrix3d paper = paperEq1(phi, theta, psi);
     for (int i = 0; i < 3; ++i) {
@@ -85,33 +94,27 @@ TEST(RotationZxy, EqualsPaperEquation1EntryByEntry) {
         EXPECT_NEAR(r(i, j), paper(i, j), 1e-15) << "entry (" << i << "," << j << ")";
       }
     }
-  }
+  });
 }
 
 TEST(RotationZxy, IsRzRxRyAndARotation) {
-  std::mt19937_64 rng(102);
-  std::uniform_real_distribution<double> angle(-kPi, kPi);
-  for (int k = 0; k < 500; ++k) {
-    const double phi = angle(rng), theta = angle(rng), psi = angle(rng);
+  forRandomAngles(102, 500, [](double phi, double theta, double psi) {
     const Eigen::Matrix3d r = rotationZxy(phi, theta, psi);
     const Eigen::Matrix3d product =
         elementaryRotation(2, psi) * elementaryRotation(0, phi) * elementaryRotation(1, theta);
     EXPECT_LT((r - product).cwiseAbs().maxCoeff(), 1e-15);
     EXPECT_LT((r.transpose() * r - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff(), 1e-15);
     EXPECT_NEAR(r.determinant(), 1.0, 1e-15);
-  }
+  });
 }
 
 TEST(RotationZxy, BodyZAxisMatchesTheStatedColumn) {
-  std::mt19937_64 rng(103);
-  std::uniform_real_distribution<double> angle(-kPi, kPi);
-  for (int k = 0; k < 200; ++k) {
-    const double f = angle(rng), t = angle(rng), p = angle(rng);
+  forRandomAngles(103, 200, [](double f, double t, double p) {
     const Eigen::Vector3d z = rotationZxy(f, t, p) * Eigen::Vector3d::UnitZ();
     EXPECT_NEAR(z.x(), std::cos(p) * std::sin(t) + std::cos(t) * std::sin(f) * std::sin(p), 1e-15);
     EXPECT_NEAR(z.y(), std::sin(p) * std::sin(t) - std::cos(p) * std::cos(t) * std::sin(f), 1e-15);
     EXPECT_NEAR(z.z(), std::cos(f) * std::cos(t), 1e-15);
-  }
+  });
 }
 
 TEST(EulerZxy, RoundTripsInsideTheChart) {
