@@ -17,6 +17,7 @@
 #include "cbf_teleop/core/joystick_map.h"
 #include "cbf_teleop/core/landing.h"
 #include "cbf_teleop/core/thrust_map.h"
+#include "scenarios.h"
 
 namespace cbf_teleop {
 namespace {
@@ -26,49 +27,38 @@ constexpr double kDt = 0.01;  // 100 Hz timer
 constexpr double kMass_kg = 0.033;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-ThrustMapParams thrustMap() {  // config/crazyflie2.yaml
-  ThrustMapParams p;
-  p.c2_n_per_pwm2 = 2.130295e-11;
-  p.c1_n_per_pwm = 1.032633e-6;
-  p.c0_n = 5.484560e-4;
-  p.num_rotors = 4;
-  p.pwm_min = 0.0;
-  p.pwm_max = 60000.0;
-  return p;
-}
-
+/// config/rectifier.yaml's supervisor with the timings the tests below are written against.
 SupervisorParams supervisorParams() {
-  SupervisorParams p;
+  SupervisorParams p = test::supervisorParams();
+  // A pose or the rectifier is lost after 0.1 s.
   p.pose_timeout_s = 0.1;
-  p.coast_max_tilt_rad = 10.0 * kDeg;
-  p.joy_timeout_s = 0.5;
+  p.rectifier_failure_timeout_s = 0.1;
+  // The open-loop descent: 85 % of the hover thrust for 3 s.
   p.descent_thrust_fraction = 0.85;
   p.descent_duration_s = 3.0;
-  p.landing_speed_mps = 0.2;
-  p.landing_speed_ramp_mps2 = 0.05;
-  p.landing_max_speed_mps = 0.4;
-  p.landing_velocity_gain_per_s = 4.0;
-  p.landing_max_tilt_rad = 20.0 * kDeg;
-  p.learning_time_constant_s = 4.0;
-  p.touchdown_wait_s = 1.0;
-  p.joy_lost_hold_s = 2.0;
-  p.descent_speed_mps = 0.3;
+  // Landed below 0.1 m; the coasting landing stops 1 s later, the joystick-lost one after 8 s.
   p.landed_height_m = 0.1;
+  p.touchdown_wait_s = 1.0;
   p.descent_timeout_s = 8.0;
-  p.hold_kp_per_s2 = 4.0;
-  p.hold_kd_per_s = 3.0;
-  p.hold_max_accel_mps2 = 3.0;
-  p.rectifier_failure_timeout_s = 0.1;
+  // The yaw hold's gains and the arming slew.
   p.yaw_hold.kp_per_s = 2.0;
   p.yaw_hold.ki_per_s2 = 0.2;
   p.yaw_hold.kd = 0.05;
-  p.yaw_hold.max_yaw_rate_radps = 90.0 * kDeg;
   p.yaw_hold.max_integral_radps = 20.0 * kDeg;
-  p.yaw_hold.stick_threshold_radps = 5.0 * kDeg;
-  p.yaw_hold.max_dt_s = 0.1;
-  p.link_timeout_s = 0.5;
   p.arm_thrust_slew_pwm_per_s = 60000.0;
   return p;
+}
+
+/// `d` is in `mode` with the motors off.
+void expectMotorsOff(const SupervisorDecision& d, FlightMode mode) {
+  EXPECT_EQ(d.mode, mode);
+  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+}
+
+/// `event` is the one event `d` reports.
+void expectOnlyEvent(const SupervisorDecision& d, SupervisorEvent event) {
+  ASSERT_EQ(d.num_events, 1);
+  EXPECT_EQ(d.events[0].event, event);
 }
 
 enum class FakeRectifier { kPassThrough, kRelaxed, kInvalidQp, kNonFinite, kNotRun };
@@ -79,7 +69,7 @@ class Harness {
  public:
   explicit Harness(bool checks_ok = true)
       : mapping_(xbox360Mapping()),
-        supervisor_(supervisorParams(), thrustMap(), kMass_kg, checks_ok) {
+        supervisor_(supervisorParams(), crazyflie2ThrustMap(), kMass_kg, checks_ok) {
     state.position_m = Eigen::Vector3d(0.0, 0.0, 0.8);
   }
 
@@ -181,6 +171,21 @@ class Harness {
     sticks = saved;
   }
 
+  // One tick with the arm button pressed, released after it.
+  SupervisorDecision pressArm() {
+    arm = true;
+    const SupervisorDecision d = tick();
+    arm = false;
+    return d;
+  }
+
+  // Arms and flies `ticks` ticks with the thrust stick at `thrust_pwm` (above hover).
+  void flyArmed(int ticks, double thrust_pwm = 42000.0) {
+    armNow();
+    sticks.thrust_pwm = thrust_pwm;
+    run(ticks);
+  }
+
   // Arms, then climbs through the hover thrust, which ends the post-arm thrust slew.
   void armAndRamp() {
     armNow();
@@ -229,7 +234,7 @@ class Harness {
   FlightSupervisor supervisor_;
 };
 
-double hoverPwm() { return thrustToPwm(thrustMap(), kMass_kg * kGravity_mps2); }
+double hoverPwm() { return thrustToPwm(crazyflie2ThrustMap(), kMass_kg * kGravity_mps2); }
 
 TEST(SupervisorParams, ZeroStructFailsValidStructPasses) {
   EXPECT_TRUE(supervisorParams().validate().empty());
@@ -292,9 +297,7 @@ TEST(FlightSupervisor, ArmButtonHeldAtStartIsOnlyABaseline) {
 TEST(FlightSupervisor, ArmRefusedForEachReason) {
   const auto attempt = [](Harness& h) {
     h.run(2);
-    h.arm = true;
-    const SupervisorDecision d = h.tick();
-    h.arm = false;
+    const SupervisorDecision d = h.pressArm();
     h.run(1);
     return d;
   };
@@ -303,8 +306,7 @@ TEST(FlightSupervisor, ArmRefusedForEachReason) {
     EXPECT_EQ(d.arm_refusal, why);
     EXPECT_FALSE(d.just_armed);
     EXPECT_EQ(d.command.thrust_pwm, 0.0);
-    ASSERT_EQ(d.num_events, 1);
-    EXPECT_EQ(d.events[0].event, SupervisorEvent::kArmRefused);
+    expectOnlyEvent(d, SupervisorEvent::kArmRefused);
     EXPECT_STREQ(d.events[0].message, toString(why));
   };
   {
@@ -375,10 +377,8 @@ TEST(FlightSupervisor, ArmFliesRectifiedPilotCommandThenDisarm) {
 
   h.disarm = true;
   const SupervisorDecision off = h.tick();
-  EXPECT_EQ(off.mode, FlightMode::kDisarmed);
-  EXPECT_EQ(off.command.thrust_pwm, 0.0);
-  ASSERT_EQ(off.num_events, 1);
-  EXPECT_EQ(off.events[0].event, SupervisorEvent::kDisarmedByButton);
+  expectMotorsOff(off, FlightMode::kDisarmed);
+  expectOnlyEvent(off, SupervisorEvent::kDisarmedByButton);
   h.disarm = false;
   EXPECT_EQ(h.run(10).mode, FlightMode::kDisarmed);  // stays off with the stick up
 }
@@ -397,15 +397,11 @@ TEST(FlightSupervisor, YawHoldReplacesCentredYawStick) {
 
 TEST(FlightSupervisor, EmergencyIsLatched) {
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 40000.0;
-  h.run(10);
+  h.flyArmed(10, 40000.0);
   h.emergency = true;
   const SupervisorDecision d = h.tick();
-  EXPECT_EQ(d.mode, FlightMode::kEmergency);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kEmergency);
+  expectMotorsOff(d, FlightMode::kEmergency);
+  expectOnlyEvent(d, SupervisorEvent::kEmergency);
   h.run(10);
   h.emergency = false;
   h.sticks.thrust_pwm = 0.0;
@@ -414,11 +410,9 @@ TEST(FlightSupervisor, EmergencyIsLatched) {
   EXPECT_EQ(h.run(5).mode, FlightMode::kEmergency);
   h.disarm = false;
   h.run(1);
-  h.arm = true;
-  const SupervisorDecision again = h.tick();
+  const SupervisorDecision again = h.pressArm();
   EXPECT_EQ(again.mode, FlightMode::kEmergency);
   EXPECT_EQ(again.arm_refusal, ArmRefusal::kEmergencyLatched);
-  h.arm = false;
   EXPECT_EQ(h.run(1000).mode, FlightMode::kEmergency);
   EXPECT_EQ(std::count(h.events.begin(), h.events.end(), SupervisorEvent::kEmergency), 1);
 }
@@ -434,15 +428,14 @@ TEST(FlightSupervisor, EmergencyFromDisarmedAndFromFailsafe) {
   EXPECT_EQ(b.tick().mode, FlightMode::kFailsafe);
   b.emergency = true;
   const SupervisorDecision d = b.tick();
-  EXPECT_EQ(d.mode, FlightMode::kEmergency);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  expectMotorsOff(d, FlightMode::kEmergency);
 }
 
 /// The landing's command for the harness's state and disturbance, landing_s into the landing.
 CrazyflieCommand expectedLanding(const Harness& h, double landing_s) {
   return landingCommand(supervisorParams().landing(),
-                        LearnedVehicle::fromDisturbance(kMass_kg, h.disturbance), thrustMap(),
-                        h.state, landing_s);
+                        LearnedVehicle::fromDisturbance(kMass_kg, h.disturbance),
+                        crazyflie2ThrustMap(), h.state, landing_s);
 }
 
 void expectCommand(const CrazyflieCommand& got, const CrazyflieCommand& want) {
@@ -461,7 +454,7 @@ TEST(FlightSupervisor, PoseTimeoutStartsTheLandingOnTheModel) {
   h.sticks = CrazyflieCommand{20.0 * kDeg, 10.0 * kDeg, 50.0 * kDeg, 50000.0};
   h.run(20);
   EXPECT_NEAR(h.supervisor().descentPwm(),
-              thrustToPwm(thrustMap(), 0.85 * kMass_kg * kGravity_mps2), 1e-9);
+              thrustToPwm(crazyflie2ThrustMap(), 0.85 * kMass_kg * kGravity_mps2), 1e-9);
   EXPECT_NEAR(h.supervisor().hoverPwm(), hoverPwm(), 1e-9);
 
   // Still fresh at 0.1 s, lost above it.
@@ -477,8 +470,7 @@ TEST(FlightSupervisor, PoseTimeoutStartsTheLandingOnTheModel) {
   EXPECT_EQ(d.mode, FlightMode::kFailsafe);
   EXPECT_EQ(d.cause, FailsafeCause::kPoseLost);
   EXPECT_EQ(d.phase, FailsafePhase::kDescent);
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kFailsafePoseLost);
+  expectOnlyEvent(d, SupervisorEvent::kFailsafePoseLost);
   EXPECT_STREQ(d.events[0].message, "failsafe: pose lost (poses rejected: position jumps)");
   EXPECT_STREQ(d.reason, "failsafe: pose lost, landing on the model (braking, level, descending)");
   EXPECT_FALSE(d.rectify);
@@ -496,9 +488,7 @@ TEST(FlightSupervisor, PoseTimeoutStartsTheLandingOnTheModel) {
 
 TEST(FlightSupervisor, PoseLostLandingWithoutPosesEndsTouchdownWaitAfterTheModelReachesTheGround) {
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 42000.0;
-  h.run(20);
+  h.flyArmed(20);
   h.pose_age_s = 0.2;
   h.state.coasting = true;
   h.state.position_m.z() = 0.5;
@@ -518,8 +508,7 @@ TEST(FlightSupervisor, PoseLostLandingWithoutPosesEndsTouchdownWaitAfterTheModel
   }
   EXPECT_EQ(d.mode, FlightMode::kDisarmed);
   EXPECT_NEAR(h.t - kDt - t_low, 1.0, kDt + 1e-9);
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kDescentFinished);
+  expectOnlyEvent(d, SupervisorEvent::kDescentFinished);
   EXPECT_EQ(d.command.thrust_pwm, 0.0);
   EXPECT_EQ(h.run(20).mode, FlightMode::kDisarmed);  // re-arm needed
 }
@@ -529,9 +518,7 @@ TEST(FlightSupervisor, PosesBackDuringTheLandingItLandsOnThemAndStopsOnTheGround
   // them (the same law on the measured state), and stops the motors only once the height is
   // below landed_height_m and the descent has stopped: on the ground, not in the air.
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 42000.0;
-  h.run(20);
+  h.flyArmed(20);
   h.pose_age_s = 0.3;
   h.state.coasting = true;
   const double t_loss = h.t;
@@ -541,8 +528,7 @@ TEST(FlightSupervisor, PosesBackDuringTheLandingItLandsOnThemAndStopsOnTheGround
   h.state.coasting = false;
   h.state.position_m.z() = 0.4;
   SupervisorDecision d = h.tick();
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kPoseBack);
+  expectOnlyEvent(d, SupervisorEvent::kPoseBack);
   EXPECT_STREQ(d.reason, "failsafe: pose lost, landing on the poses that came back");
   // Descending through landed_height_m at the descent speed: still landing.
   h.state.velocity_mps.z() = -0.3;
@@ -556,8 +542,7 @@ TEST(FlightSupervisor, PosesBackDuringTheLandingItLandsOnThemAndStopsOnTheGround
   h.state.position_m.z() = 0.0;
   d = h.tick();
   EXPECT_EQ(d.mode, FlightMode::kDisarmed);
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kLanded);
+  expectOnlyEvent(d, SupervisorEvent::kLanded);
 }
 
 TEST(FlightSupervisor, LandingTimesOutAndWithoutAnyStateDescendsOpenLoop) {
@@ -639,7 +624,8 @@ TEST(FlightSupervisor, CoastingCapsThePilotsTiltStopsTheYawAndRefusesArming) {
 // Vertical motion of a level vehicle under the commanded thrust (eq. (13)), updating the state
 // the harness feeds back. z is clamped at the floor.
 void verticalPlant(Harness* h, const SupervisorDecision& d) {
-  const double accel = pwmToThrust(thrustMap(), d.command.thrust_pwm) / kMass_kg - kGravity_mps2;
+  const double accel =
+      pwmToThrust(crazyflie2ThrustMap(), d.command.thrust_pwm) / kMass_kg - kGravity_mps2;
   double& vz = h->state.velocity_mps.z();
   double& z = h->state.position_m.z();
   vz += kDt * accel;
@@ -664,8 +650,7 @@ TEST(FlightSupervisor, JoystickTimeoutHoldsHeightThenDescendsAndLands) {
   EXPECT_NEAR(h.t - kDt - t_last, 0.5, kDt + 1e-9);  // just above joy_timeout_s
   EXPECT_EQ(d.cause, FailsafeCause::kJoystickLost);
   EXPECT_EQ(d.phase, FailsafePhase::kHold);
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kFailsafeJoystickLost);
+  expectOnlyEvent(d, SupervisorEvent::kFailsafeJoystickLost);
   EXPECT_TRUE(d.rectify);  // the hold goes through the rectifier
   EXPECT_EQ(d.command.roll_rad, 0.0);
   EXPECT_EQ(d.command.pitch_rad, 0.0);
@@ -688,7 +673,7 @@ TEST(FlightSupervisor, JoystickTimeoutHoldsHeightThenDescendsAndLands) {
   h.state.velocity_mps.z() = 0.0;
   h.state.position_m.z() = -5.0;
   EXPECT_NEAR(h.tick().command.thrust_pwm,
-              thrustToPwm(thrustMap(), kMass_kg * (kGravity_mps2 + 3.0)), 1e-6);
+              thrustToPwm(crazyflie2ThrustMap(), kMass_kg * (kGravity_mps2 + 3.0)), 1e-6);
   h.state.position_m.z() = 0.8;
 
   // Fly the hold and the descent on the vertical plant.
@@ -730,23 +715,18 @@ TEST(FlightSupervisor, JoystickTimeoutHoldsHeightThenDescendsAndLands) {
 
 TEST(FlightSupervisor, DisarmButtonCutsThrustDuringFailsafe) {
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 42000.0;
-  h.run(5);
+  h.flyArmed(5);
   h.pose_age_s = 1.0;
   EXPECT_EQ(h.tick().cause, FailsafeCause::kPoseLost);
   h.disarm = true;
   const SupervisorDecision d = h.tick();
-  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  expectMotorsOff(d, FlightMode::kDisarmed);
   EXPECT_EQ(d.events[0].event, SupervisorEvent::kDisarmedByButton);
 }
 
 TEST(FlightSupervisor, JoystickLostDescentTimesOut) {
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 42000.0;
-  h.run(5);
+  h.flyArmed(5);
   h.joystick_connected = false;
   // z never changes (e.g. resting on an obstacle above landed_height_m).
   SupervisorDecision d;
@@ -761,9 +741,7 @@ TEST(FlightSupervisor, JoystickLostDescentTimesOut) {
 
 TEST(FlightSupervisor, JoystickReturningDuringHoldRearmsNotDuringDescent) {
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 42000.0;
-  h.run(5);
+  h.flyArmed(5);
   h.joystick_connected = false;
   h.run(100);  // 1 s: in the hold
   ASSERT_EQ(h.supervisor().decision().phase, FailsafePhase::kHold);
@@ -771,8 +749,7 @@ TEST(FlightSupervisor, JoystickReturningDuringHoldRearmsNotDuringDescent) {
   const SupervisorDecision d = h.tick();
   EXPECT_EQ(d.mode, FlightMode::kArmed);
   EXPECT_FALSE(d.just_armed);  // engagement is kept: same flight
-  ASSERT_EQ(d.num_events, 1);
-  EXPECT_EQ(d.events[0].event, SupervisorEvent::kJoystickRecovered);
+  expectOnlyEvent(d, SupervisorEvent::kJoystickRecovered);
   EXPECT_NEAR(d.command.thrust_pwm, 42000.0, 0.05);
   EXPECT_EQ(h.rectifier_resets, 1);
 
@@ -820,9 +797,7 @@ TEST(FlightSupervisor, InvalidJoystickDoesNotRefreshAge) {
 TEST(FlightSupervisor, EmergencyAndDisarmActFromAMessageWithInvalidAxes) {
   {
     Harness h;
-    h.armNow();
-    h.sticks.thrust_pwm = 42000.0;
-    h.run(5);
+    h.flyArmed(5);
     h.joystick_corrupt = true;  // NaN thrust axis
     h.disarm = true;
     const SupervisorDecision d = h.tick();
@@ -840,14 +815,11 @@ TEST(FlightSupervisor, EmergencyAndDisarmActFromAMessageWithInvalidAxes) {
   }
   {
     Harness h;
-    h.armNow();
-    h.sticks.thrust_pwm = 42000.0;
-    h.run(5);
+    h.flyArmed(5);
     h.joystick_corrupt = true;
     h.emergency = true;
     const SupervisorDecision d = h.tick();
-    EXPECT_EQ(d.mode, FlightMode::kEmergency);
-    EXPECT_EQ(d.command.thrust_pwm, 0.0);
+    expectMotorsOff(d, FlightMode::kEmergency);
     EXPECT_TRUE(h.saw(SupervisorEvent::kEmergency));
   }
   {
@@ -866,9 +838,7 @@ TEST(FlightSupervisor, EmergencyAndDisarmActFromAMessageWithInvalidAxes) {
 
 TEST(FlightSupervisor, PoseLostDuringJoystickHoldSwitchesToTheLanding) {
   Harness h;
-  h.armNow();
-  h.sticks.thrust_pwm = 42000.0;
-  h.run(5);
+  h.flyArmed(5);
   h.joystick_connected = false;
   h.run(60);
   ASSERT_EQ(h.supervisor().decision().cause, FailsafeCause::kJoystickLost);
@@ -1039,11 +1009,9 @@ TEST(FlightSupervisor, NoLinkRefusesArmingAndSaysWhy) {
   SupervisorDecision d = h.run(3);
   EXPECT_EQ(d.link, LinkState::kNoSubscriber);
   EXPECT_EQ(d.not_ready, ArmRefusal::kNoLink);
-  h.arm = true;
-  d = h.tick();
+  d = h.pressArm();
   EXPECT_EQ(d.mode, FlightMode::kDisarmed);
   EXPECT_EQ(d.arm_refusal, ArmRefusal::kNoLink);
-  h.arm = false;
   h.run(2);
   // The driver subscribes but its required topic has not published.
   h.link = linkWith(1, true, std::numeric_limits<double>::infinity());
@@ -1079,21 +1047,17 @@ TEST(FlightSupervisor, LinkLostWhileArmedDescendsAndALinkThatReturnsGetsZero) {
   EXPECT_EQ(h.rectifier_calls, calls);
   // Arming is refused during it, whatever the sticks.
   h.sticks.thrust_pwm = 0.0;
-  h.arm = true;
-  d = h.tick();
+  d = h.pressArm();
   EXPECT_EQ(d.arm_refusal, ArmRefusal::kInFailsafe);
-  h.arm = false;
   h.sticks.thrust_pwm = 40000.0;
 
   // The vehicle reconnects: the first step with the link sends zero, never the pilot's 40000.
   h.link = linkWith(1, false, 0.0);
   d = h.tick();
-  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  expectMotorsOff(d, FlightMode::kDisarmed);
   EXPECT_TRUE(h.saw(SupervisorEvent::kLinkBack));
   d = h.run(100);
-  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  expectMotorsOff(d, FlightMode::kDisarmed);
 }
 
 TEST(FlightSupervisor, LinkLostDescentEndsDisarmedAndOverridesOtherFailsafes) {
@@ -1123,11 +1087,9 @@ TEST(FlightSupervisor, ArmingNeedsTheThrustStickSeenAtItsBottom) {
   SupervisorDecision d = h.run(3);
   EXPECT_FALSE(d.thrust_stick_seen_low);
   EXPECT_EQ(d.not_ready, ArmRefusal::kThrustStickNotSeenLow);
-  h.arm = true;
-  d = h.tick();
+  d = h.pressArm();
   EXPECT_EQ(d.mode, FlightMode::kDisarmed);
   EXPECT_EQ(d.arm_refusal, ArmRefusal::kThrustStickNotSeenLow);
-  h.arm = false;
   h.tick();
   // Near the bottom but not at it is still no evidence...
   h.thrust_axis = -0.85f;
@@ -1192,8 +1154,7 @@ TEST(FlightSupervisor, ThrustRampsAfterArmingAndDeadBandIsZero) {
   // Below the firmware's dead band the command is exactly 0.
   h.sticks.thrust_pwm = 600.0;
   const SupervisorDecision low = h.tick();
-  EXPECT_EQ(low.mode, FlightMode::kArmed);
-  EXPECT_EQ(low.command.thrust_pwm, 0.0);
+  expectMotorsOff(low, FlightMode::kArmed);
   h.sticks.thrust_pwm = 1000.0;
   EXPECT_NEAR(h.tick().command.thrust_pwm, 1000.0, 1.0);
 }
@@ -1253,10 +1214,8 @@ TEST(FlightSupervisor, ALinkBeingSetUpRefusesArmingAndGetsZero) {
   SupervisorDecision d = h.run(3);
   EXPECT_EQ(d.link, LinkState::kDriverNotReady);
   EXPECT_EQ(d.not_ready, ArmRefusal::kNoLink);
-  h.arm = true;
-  d = h.tick();
+  d = h.pressArm();
   EXPECT_EQ(d.arm_refusal, ArmRefusal::kNoLink);
-  h.arm = false;
   h.tick();
   h.link.ready = true;  // the driver answered: it forwards from now on
   h.armNow();
@@ -1284,8 +1243,7 @@ TEST(FlightSupervisor, ALinkBeingSetUpRefusesArmingAndGetsZero) {
   h.link.ready_required = true;
   h.link.ready = true;
   d = h.tick();
-  EXPECT_EQ(d.mode, FlightMode::kDisarmed);
-  EXPECT_EQ(d.command.thrust_pwm, 0.0);
+  expectMotorsOff(d, FlightMode::kDisarmed);
   h.armNow();
   h.sticks.thrust_pwm = 40000.0;
   d = h.tick();
@@ -1331,9 +1289,7 @@ TEST(FlightSupervisor, AStalledClockRefusesArmingAndEndsAFlightInADescent) {
   h.arm = false;
   h.tick();
   h.sources.clock_stalled = false;
-  h.armNow();
-  h.sticks.thrust_pwm = 40000.0;
-  h.run(100);
+  h.flyArmed(100, 40000.0);
   h.sources.clock_stalled = true;  // the poses' age can no longer be judged
   d = h.tick();
   EXPECT_EQ(d.mode, FlightMode::kFailsafe);

@@ -39,6 +39,18 @@ bool hasKey(const std::vector<std::string>& errors, const std::string& key) {
 
 TEST(ThrustMap, PaperCoefficientsAreValid) { EXPECT_TRUE(paperParams().validate().empty()); }
 
+// The map the package ships (the simulator's, the test fixtures') is the paper's, written out
+// above independently of it.
+TEST(ThrustMap, Crazyflie2MapIsThePapers) {
+  const ThrustMapParams shipped = crazyflie2ThrustMap(), paper = paperParams();
+  EXPECT_EQ(shipped.c2_n_per_pwm2, paper.c2_n_per_pwm2);
+  EXPECT_EQ(shipped.c1_n_per_pwm, paper.c1_n_per_pwm);
+  EXPECT_EQ(shipped.c0_n, paper.c0_n);
+  EXPECT_EQ(shipped.num_rotors, paper.num_rotors);
+  EXPECT_EQ(shipped.pwm_min, paper.pwm_min);
+  EXPECT_EQ(shipped.pwm_max, paper.pwm_max);
+}
+
 TEST(ThrustMap, KnownValues) {
   const ThrustMapParams p = paperParams();
   EXPECT_DOUBLE_EQ(pwmToThrust(p, 0.0), 4 * 5.484560e-4);
@@ -212,12 +224,13 @@ TEST(ThrustMap, ValidateReportsAllErrorsAtOnce) {
   p.pwm_min = -10.0;
   p.pwm_max = 70000.0;
   const std::vector<std::string> errors = p.validate();
-  EXPECT_TRUE(contains(errors, "c2_n_per_pwm2: must be a finite number"));
-  EXPECT_TRUE(contains(errors, "c1_n_per_pwm: must be a finite number"));
-  EXPECT_TRUE(contains(errors, "c0_n: must be a finite number"));
-  EXPECT_TRUE(contains(errors, "num_rotors: must be at least 1"));
-  EXPECT_TRUE(contains(errors, "pwm_min: must be at least 0"));
-  EXPECT_TRUE(contains(errors, "pwm_max: must be at most 60000 (crazyflie_server's clamp)"));
+  for (const char* message :
+       {"c2_n_per_pwm2: must be a finite number", "c1_n_per_pwm: must be a finite number",
+        "c0_n: must be a finite number", "num_rotors: must be at least 1",
+        "pwm_min: must be at least 0",
+        "pwm_max: must be at most 60000 (crazyflie_server's clamp)"}) {
+    EXPECT_TRUE(contains(errors, message)) << message;
+  }
   EXPECT_EQ(errors.size(), 6u);
   for (const std::string& e : errors) EXPECT_NE(e.find(": "), std::string::npos) << e;
 
