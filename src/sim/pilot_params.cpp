@@ -7,6 +7,7 @@
 
 #include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/enum_names.h"
 
 namespace cbf_teleop {
 namespace {
@@ -19,17 +20,12 @@ constexpr std::size_t kMaxScriptSegments = 100000;
 // Names.
 
 bool parsePilotProfile(const std::string& name, PilotProfile* profile) {
-  if (profile == nullptr) return false;
-  for (PilotProfile p : {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
-                         PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang,
-                         PilotProfile::kTrimmingExpert, PilotProfile::kYawingSlammer,
-                         PilotProfile::kWallScript, PilotProfile::kScript}) {
-    if (name == toString(p)) {
-      *profile = p;
-      return true;
-    }
-  }
-  return false;
+  return parseEnumName(name,
+                       {PilotProfile::kWallPusher, PilotProfile::kNovice, PilotProfile::kCircler,
+                        PilotProfile::kRammer, PilotProfile::kExpert, PilotProfile::kBangBang,
+                        PilotProfile::kTrimmingExpert, PilotProfile::kYawingSlammer,
+                        PilotProfile::kWallScript, PilotProfile::kScript},
+                       profile);
 }
 
 const char* toString(PilotProfile profile) {
@@ -63,15 +59,8 @@ bool usesScript(PilotProfile profile) {
 }
 
 bool parsePilotSceneKind(const std::string& name, PilotSceneKind* kind) {
-  if (kind == nullptr) return false;
-  for (PilotSceneKind k :
-       {PilotSceneKind::kBox, PilotSceneKind::kTube, PilotSceneKind::kObstacle}) {
-    if (name == toString(k)) {
-      *kind = k;
-      return true;
-    }
-  }
-  return false;
+  return parseEnumName(
+      name, {PilotSceneKind::kBox, PilotSceneKind::kTube, PilotSceneKind::kObstacle}, kind);
 }
 
 const char* toString(PilotSceneKind kind) {
