@@ -14,6 +14,7 @@
 
 #include "../test/support/flight_day.h"
 #include "../test/support/scenarios.h"
+#include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/rectifier.h"
 #include "cbf_teleop/sim/closed_loop.h"
 #include "latency_timer.h"
@@ -51,7 +52,7 @@ std::vector<Sample> samples(const std::string& scenario) {
   std::vector<Sample> out(4096);
   for (Sample& s : out) {
     const double r = scenario == "tube" ? 0.7 + 0.1 * unit(rng) : 0.0;
-    const double a = M_PI * unit(rng);
+    const double a = kPi * unit(rng);
     s.state.position_m =
         scenario == "tube"
             ? Eigen::Vector3d(r * std::cos(a), r * std::sin(a), 0.8 + 0.2 * unit(rng))

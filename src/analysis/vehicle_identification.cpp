@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <limits>
 
+#include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
 #include "cbf_teleop/core/flight_supervisor.h"
 
@@ -188,7 +189,7 @@ HoverFit identifyHover(const std::vector<TimedPose>& poses,
     std::snprintf(text, sizeof(text),
                   "hover: only %.1f s of hover (need %.1f s below %.2f m/s and %.0f deg tilt)",
                   fit.duration_s, params.hover_min_total_s, params.hover_max_speed_mps,
-                  params.hover_max_tilt_rad * 180.0 / M_PI);
+                  params.hover_max_tilt_rad * kRadToDeg);
     fit.message = text;
     return fit;
   }
@@ -233,8 +234,8 @@ AttitudeFit identifyAttitude(const std::vector<TimedPose>& poses,
     std::snprintf(text, sizeof(text),
                   "attitude: commanded roll/pitch spread %.2f deg over %.1f s of flight (need "
                   "%.1f deg: fly a few stick steps)",
-                  spread * 180.0 / M_PI, fit.duration_s,
-                  params.min_attitude_excitation_rad * 180.0 / M_PI);
+                  spread * kRadToDeg, fit.duration_s,
+                  params.min_attitude_excitation_rad * kRadToDeg);
     fit.message = text;
     return fit;
   }
@@ -282,7 +283,7 @@ AttitudeFit identifyAttitude(const std::vector<TimedPose>& poses,
   fit.ok = fit.time_constant_s < 0.99 * hi_tau && fit.time_constant_s > 1.01 * lo_tau;
   char text[200];
   std::snprintf(text, sizeof(text), "attitude: %.1f s of flight in %zu stretches, rms %.2f deg%s",
-                fit.duration_s, stretches.size(), fit.rms_error_rad * 180.0 / M_PI,
+                fit.duration_s, stretches.size(), fit.rms_error_rad * kRadToDeg,
                 fit.ok ? "" : "; the fit hit the end of its range, the flight explains no lag");
   fit.message = text;
   return fit;

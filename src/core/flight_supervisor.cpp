@@ -4,29 +4,12 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/param_range.h"
 
 namespace cbf_teleop {
 namespace {
-
-constexpr double kDeg = M_PI / 180.0;
-
-bool inRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
-
-void requireRange(const char* key, double v, double lo, double hi, bool lo_open, const char* rule,
-                  std::vector<std::string>* errors) {
-  if (!inRange(v, lo, hi) || (lo_open && v == lo)) errors->push_back(std::string(key) + rule);
-}
-
-bool finite(const CrazyflieCommand& c) {
-  return std::isfinite(c.roll_rad) && std::isfinite(c.pitch_rad) &&
-         std::isfinite(c.yaw_rate_radps) && std::isfinite(c.thrust_pwm);
-}
-
-bool finite(const VehicleState& s) {
-  return s.position_m.allFinite() && s.velocity_mps.allFinite() && std::isfinite(s.yaw_rad) &&
-         std::isfinite(s.tilt_rad);
-}
 
 const char* poseLostMessage(const SupervisorInputs& in) {
   if (!in.estimator_initialized) return "failsafe: pose lost (estimator not initialised)";
@@ -54,47 +37,40 @@ const char* poseLostMessage(const SupervisorInputs& in) {
 
 std::vector<std::string> SupervisorParams::validate() const {
   std::vector<std::string> e;
-  requireRange("pose_timeout_s", pose_timeout_s, 0.0, 1.0, true, ": must be in (0, 1]", &e);
-  requireRange("coast_max_tilt_deg", coast_max_tilt_rad, 0.0, kDeg * 60.0, true,
-               ": must be in (0, 60]", &e);
-  requireRange("joy_timeout_s", joy_timeout_s, 0.0, 2.0, true, ": must be in (0, 2]", &e);
-  if (!(inRange(descent_thrust_fraction, 0.0, 1.0) && descent_thrust_fraction > 0.0 &&
-        descent_thrust_fraction < 1.0)) {
-    e.emplace_back("descent_thrust_fraction: must be in (0, 1)");
-  }
-  requireRange("descent_duration_s", descent_duration_s, 0.0, 30.0, true, ": must be in (0, 30]",
-               &e);
-  requireRange("landing_speed_mps", landing_speed_mps, 0.0, 1.0, true, ": must be in (0, 1]", &e);
-  requireRange("landing_speed_ramp_mps2", landing_speed_ramp_mps2, 0.0, 1.0, false,
-               ": must be in [0, 1]", &e);
-  if (!(inRange(landing_max_speed_mps, 0.0, 1.0) && landing_max_speed_mps >= landing_speed_mps)) {
+  checkRange("pose_timeout_s", pose_timeout_s, openClosedRange(0.0, 1.0), &e);
+  checkRange("coast_max_tilt_deg", coast_max_tilt_rad,
+             openClosedRange(0.0, 60.0 * kDegToRad).shownIn(kRadToDeg, ""), &e);
+  checkRange("joy_timeout_s", joy_timeout_s, openClosedRange(0.0, 2.0), &e);
+  checkRange("descent_thrust_fraction", descent_thrust_fraction, openRange(0.0, 1.0), &e);
+  checkRange("descent_duration_s", descent_duration_s, openClosedRange(0.0, 30.0), &e);
+  checkRange("landing_speed_mps", landing_speed_mps, openClosedRange(0.0, 1.0), &e);
+  checkRange("landing_speed_ramp_mps2", landing_speed_ramp_mps2, closedRange(0.0, 1.0), &e);
+  if (!(closedRange(0.0, 1.0).contains(landing_max_speed_mps) &&
+        landing_max_speed_mps >= landing_speed_mps)) {
     e.emplace_back("landing_max_speed_mps: must be in [landing_speed_mps, 1]");
   }
-  requireRange("landing_velocity_gain_per_s", landing_velocity_gain_per_s, 0.0, 20.0, true,
-               ": must be in (0, 20]", &e);
-  requireRange("landing_max_tilt_deg", landing_max_tilt_rad, 0.0, kDeg * 45.0, true,
-               ": must be in (0, 45]", &e);
-  requireRange("learning_time_constant_s", learning_time_constant_s, 0.0, 30.0, false,
-               ": must be in [0, 30]", &e);
-  requireRange("touchdown_wait_s", touchdown_wait_s, 0.0, 10.0, false, ": must be in [0, 10]", &e);
-  requireRange("joy_lost_hold_s", joy_lost_hold_s, 0.0, 30.0, false, ": must be in [0, 30]", &e);
-  requireRange("descent_speed_mps", descent_speed_mps, 0.0, 2.0, true, ": must be in (0, 2]", &e);
-  requireRange("landed_height_m", landed_height_m, 0.0, 2.0, true, ": must be in (0, 2]", &e);
-  requireRange("descent_timeout_s", descent_timeout_s, 0.0, 60.0, true, ": must be in (0, 60]", &e);
+  checkRange("landing_velocity_gain_per_s", landing_velocity_gain_per_s, openClosedRange(0.0, 20.0),
+             &e);
+  checkRange("landing_max_tilt_deg", landing_max_tilt_rad,
+             openClosedRange(0.0, 45.0 * kDegToRad).shownIn(kRadToDeg, ""), &e);
+  checkRange("learning_time_constant_s", learning_time_constant_s, closedRange(0.0, 30.0), &e);
+  checkRange("touchdown_wait_s", touchdown_wait_s, closedRange(0.0, 10.0), &e);
+  checkRange("joy_lost_hold_s", joy_lost_hold_s, closedRange(0.0, 30.0), &e);
+  checkRange("descent_speed_mps", descent_speed_mps, openClosedRange(0.0, 2.0), &e);
+  checkRange("landed_height_m", landed_height_m, openClosedRange(0.0, 2.0), &e);
+  checkRange("descent_timeout_s", descent_timeout_s, openClosedRange(0.0, 60.0), &e);
   // The height hold's poles (roots of s² + kd s + kp) must stay slow against the 10 Hz slowest
   // control rate and the attitude loop: kp ≤ 100 (10 rad/s), kd ≤ 20.
-  requireRange("hold_kp_per_s2", hold_kp_per_s2, 0.0, 100.0, true, ": must be in (0, 100]", &e);
-  requireRange("hold_kd_per_s", hold_kd_per_s, 0.0, 20.0, true, ": must be in (0, 20]", &e);
-  if (!(inRange(hold_max_accel_mps2, 0.0, kGravity_mps2) && hold_max_accel_mps2 > 0.0 &&
-        hold_max_accel_mps2 < kGravity_mps2)) {
+  checkRange("hold_kp_per_s2", hold_kp_per_s2, openClosedRange(0.0, 100.0), &e);
+  checkRange("hold_kd_per_s", hold_kd_per_s, openClosedRange(0.0, 20.0), &e);
+  if (!openRange(0.0, kGravity_mps2).contains(hold_max_accel_mps2)) {
     e.emplace_back("hold_max_accel_mps2: must be in (0, 9.81)");
   }
-  requireRange("rectifier_failure_timeout_s", rectifier_failure_timeout_s, 0.0, 1.0, true,
-               ": must be in (0, 1]", &e);
+  checkRange("rectifier_failure_timeout_s", rectifier_failure_timeout_s, openClosedRange(0.0, 1.0),
+             &e);
   for (const std::string& y : yaw_hold.validate()) e.push_back("yaw_hold." + y);
-  requireRange("link_timeout_s", link_timeout_s, 0.0, 2.0, true, ": must be in (0, 2]", &e);
-  requireRange("arm_thrust_slew_pwm_per_s", arm_thrust_slew_pwm_per_s, 1000.0, 1e6, false,
-               ": must be in [1000, 1e6]", &e);
+  checkRange("link_timeout_s", link_timeout_s, openClosedRange(0.0, 2.0), &e);
+  checkRange("arm_thrust_slew_pwm_per_s", arm_thrust_slew_pwm_per_s, closedRange(1000.0, 1e6), &e);
   return e;
 }
 

@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "cbf_teleop/core/angles.h"
+#include "cbf_teleop/core/param_range.h"
 
 namespace cbf_teleop {
 namespace {
@@ -14,8 +15,6 @@ constexpr double kMaxTilt_rad = 60.0 * kDegToRad;
 constexpr double kMaxYawRate_radps = 2.0 * kPi;
 // crazyflie_server clamps cmd_vel's linear.z to 60000.
 constexpr double kPwmUpperLimit = 60000.0;
-
-bool inRange(double v, double lo, double hi) { return std::isfinite(v) && v >= lo && v <= hi; }
 
 bool validIndex(int index) { return index >= 0 && index <= kMaxJoystickIndex; }
 
@@ -88,30 +87,22 @@ std::vector<std::string> JoystickMapping::validate() const {
         "roll_axis: roll_axis, pitch_axis, yaw_rate_axis and thrust_axis must be distinct");
   }
 
-  if (!(inRange(max_roll_rad, 0.0, kMaxTilt_rad) && max_roll_rad > 0.0)) {
-    errors.emplace_back("max_roll_deg: must be in (0, 60]");
-  }
-  if (!(inRange(max_pitch_rad, 0.0, kMaxTilt_rad) && max_pitch_rad > 0.0)) {
-    errors.emplace_back("max_pitch_deg: must be in (0, 60]");
-  }
-  if (!(inRange(max_yaw_rate_radps, 0.0, kMaxYawRate_radps) && max_yaw_rate_radps > 0.0)) {
-    errors.emplace_back("max_yaw_rate_dps: must be in (0, 360]");
-  }
-  if (!inRange(deadzone, 0.0, 0.5)) errors.emplace_back("deadzone: must be in [0, 0.5]");
+  const ParamRange tilt = openClosedRange(0.0, kMaxTilt_rad).shownIn(kRadToDeg, "");
+  checkRange("max_roll_deg", max_roll_rad, tilt, &errors);
+  checkRange("max_pitch_deg", max_pitch_rad, tilt, &errors);
+  checkRange("max_yaw_rate_dps", max_yaw_rate_radps,
+             openClosedRange(0.0, kMaxYawRate_radps).shownIn(kRadToDeg, ""), &errors);
+  checkRange("deadzone", deadzone, closedRange(0.0, 0.5), &errors);
 
-  if (!(inRange(thrust_zero_below, -1.0, 1.0) && thrust_zero_below < 1.0)) {
-    errors.emplace_back("thrust_zero_below: must be in [-1, 1)");
-  }
-  const bool max_ok = inRange(thrust_pwm_max, 0.0, kPwmUpperLimit) && thrust_pwm_max > 0.0;
-  if (!max_ok) errors.emplace_back("thrust_pwm_max: must be in (0, 60000]");
-  if (!std::isfinite(thrust_pwm_min_flying) || thrust_pwm_min_flying < 0.0) {
+  checkRange("thrust_zero_below", thrust_zero_below, closedOpenRange(-1.0, 1.0), &errors);
+  const bool max_ok =
+      checkRange("thrust_pwm_max", thrust_pwm_max, openClosedRange(0.0, kPwmUpperLimit), &errors);
+  if (!atLeast(0.0).contains(thrust_pwm_min_flying)) {
     errors.emplace_back("thrust_pwm_min_flying: must be finite and >= 0");
   } else if (max_ok && thrust_pwm_min_flying > thrust_pwm_max) {
     errors.emplace_back("thrust_pwm_min_flying: must be <= thrust_pwm_max");
   }
-  if (!inRange(thrust_exponent, 0.2, 5.0)) {
-    errors.emplace_back("thrust_exponent: must be in [0.2, 5]");
-  }
+  checkRange("thrust_exponent", thrust_exponent, closedRange(0.2, 5.0), &errors);
 
   checkIndex("arm_button", arm_button, &errors);
   checkIndex("disarm_button", disarm_button, &errors);

@@ -6,24 +6,16 @@
 #include <string>
 #include <utility>
 
+#include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/barrier_model/paper_ecbf.h"
 #include "cbf_teleop/core/barrier_model/robust_braking.h"
+#include "cbf_teleop/core/enum_names.h"
+#include "cbf_teleop/core/param_range.h"
 
 namespace cbf_teleop {
 namespace {
 
-constexpr double kMaxTiltLimit_rad = 60.0 * M_PI / 180.0;
-
-bool finite(const CrazyflieCommand& c) {
-  return std::isfinite(c.roll_rad) && std::isfinite(c.pitch_rad) &&
-         std::isfinite(c.yaw_rate_radps) && std::isfinite(c.thrust_pwm);
-}
-
-bool finite(const VehicleState& s) {
-  return s.position_m.allFinite() && s.velocity_mps.allFinite() && std::isfinite(s.yaw_rad) &&
-         std::isfinite(s.tilt_rad) && std::isfinite(s.roll_rad) && std::isfinite(s.pitch_rad) &&
-         std::isfinite(s.attitude_age_s);
-}
+constexpr double kMaxTiltLimit_rad = 60.0 * kDegToRad;
 
 /// The model `params` names, built on `barriers` (to which it may append the barriers it
 /// derives). Start-up only: allocates.
@@ -61,31 +53,23 @@ const char* toString(BarrierModelKind kind) {
 }
 
 bool parseBarrierModelKind(const std::string& name, BarrierModelKind* kind) {
-  if (kind == nullptr) return false;
-  for (BarrierModelKind k : {BarrierModelKind::kPaperEcbf, BarrierModelKind::kBraking,
-                             BarrierModelKind::kRobustBraking}) {
-    if (name == toString(k)) {
-      *kind = k;
-      return true;
-    }
-  }
-  return false;
+  return parseEnumName(
+      name,
+      {BarrierModelKind::kPaperEcbf, BarrierModelKind::kBraking, BarrierModelKind::kRobustBraking},
+      kind);
 }
 
 std::vector<std::string> RectifierParams::validate() const {
   std::vector<std::string> errors = thrust_map.validate();
   for (std::string& e : errors) e = "vehicle.thrust_map." + e;
   const AccelerationMap& m = acceleration_map;
-  if (!(std::isfinite(m.mass_kg) && m.mass_kg > 0.0)) {
+  if (!above(0.0).contains(m.mass_kg)) {
     errors.push_back("vehicle.mass_kg: must be finite and > 0");
   }
-  if (!(std::isfinite(m.max_compensated_tilt_rad) && m.max_compensated_tilt_rad > 0.0 &&
-        m.max_compensated_tilt_rad < M_PI / 2)) {
-    errors.push_back("rectifier.max_compensated_tilt_deg: must be in (0, 90)");
-  }
-  if (!(std::isfinite(max_tilt_rad) && max_tilt_rad > 0.0 && max_tilt_rad <= kMaxTiltLimit_rad)) {
-    errors.push_back("vehicle.max_tilt_deg: must be in (0, 60]");
-  }
+  checkRange("rectifier.max_compensated_tilt_deg", m.max_compensated_tilt_rad,
+             openRange(0.0, kPi / 2).shownIn(kRadToDeg, ""), &errors);
+  checkRange("vehicle.max_tilt_deg", max_tilt_rad,
+             openClosedRange(0.0, kMaxTiltLimit_rad).shownIn(kRadToDeg, ""), &errors);
   if (!(qp_weight.allFinite() && (qp_weight.array() > 0.0).all())) {
     errors.push_back("rectifier.qp_weight: every entry must be finite and > 0");
   } else if (!((qp_weight.array() >= 1.0 / kMaxQpWeightRatio).all() &&
@@ -97,10 +81,8 @@ std::vector<std::string> RectifierParams::validate() const {
         "rectifier.qp_weight: every entry must be in [1e-3, 1e3] and max/min <= 1e3 "
         "(the condition number of the QP's Hessian)");
   }
-  if (!(std::isfinite(attitude_lag_compensation_s) && attitude_lag_compensation_s >= 0.0 &&
-        attitude_lag_compensation_s <= 0.5)) {
-    errors.push_back("rectifier.attitude_lag_compensation_s: must be in [0, 0.5]");
-  }
+  checkRange("rectifier.attitude_lag_compensation_s", attitude_lag_compensation_s,
+             closedRange(0.0, 0.5), &errors);
   if (barrier_model != BarrierModelKind::kPaperEcbf) {
     for (std::string& e : braking.validate()) errors.push_back(std::move(e));
   }
@@ -108,12 +90,10 @@ std::vector<std::string> RectifierParams::validate() const {
     for (std::string& e : robust.validate()) errors.push_back(std::move(e));
   }
   if (qp.max_iterations < 4) errors.push_back("rectifier.qp.max_iterations: must be >= 4");
-  if (!(std::isfinite(qp.feasibility_tolerance) && qp.feasibility_tolerance >= 0.0 &&
-        qp.feasibility_tolerance < 1e-3)) {
+  if (!closedOpenRange(0.0, 1e-3).contains(qp.feasibility_tolerance)) {
     errors.push_back("rectifier.qp.feasibility_tolerance: must be in [0, 1e-3)");
   }
-  if (!(std::isfinite(qp.relaxation_tolerance) && qp.relaxation_tolerance > 0.0 &&
-        qp.relaxation_tolerance < 1e-2)) {
+  if (!openRange(0.0, 1e-2).contains(qp.relaxation_tolerance)) {
     errors.push_back("rectifier.qp.relaxation_tolerance: must be in (0, 1e-2)");
   }
   if (errors.empty()) {

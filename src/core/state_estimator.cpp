@@ -4,7 +4,9 @@
 #include <algorithm>
 #include <cmath>
 
+#include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/attitude_map.h"
+#include "cbf_teleop/core/param_range.h"
 #include "cbf_teleop/core/yaw_hold.h"
 
 namespace cbf_teleop {
@@ -53,48 +55,33 @@ std::vector<std::string> StateEstimatorParams::validate() const {
   // longer gates (1e300 m/s fuses a 100 m mocap glitch). Each is generous for any indoor
   // quadrotor with a mocap system.
   std::vector<std::string> errors;
-  if (!(positiveFinite(position_noise_m) && position_noise_m <= kMaxPositionNoise_m)) {
-    errors.push_back("position_noise_m: must be in (0, 0.1] (mocap noise, m)");
+  checkRange("position_noise_m", position_noise_m, openClosedRange(0.0, kMaxPositionNoise_m),
+             &errors, "mocap noise, m");
+  const ParamRange acceleration_noise = openClosedRange(0.0, kMaxAccelerationNoise_mps2);
+  checkRange("acceleration_noise_mps2", acceleration_noise_mps2, acceleration_noise, &errors,
+             "10 g");
+  if (vertical_acceleration_noise_mps2 != 0.0) {
+    checkRange("vertical_acceleration_noise_mps2", vertical_acceleration_noise_mps2,
+               acceleration_noise, &errors, "or 0: as horizontal");
   }
-  if (!(positiveFinite(acceleration_noise_mps2) &&
-        acceleration_noise_mps2 <= kMaxAccelerationNoise_mps2)) {
-    errors.push_back("acceleration_noise_mps2: must be in (0, 100] (10 g)");
-  }
-  if (!(vertical_acceleration_noise_mps2 == 0.0 ||
-        (positiveFinite(vertical_acceleration_noise_mps2) &&
-         vertical_acceleration_noise_mps2 <= kMaxAccelerationNoise_mps2))) {
-    errors.push_back("vertical_acceleration_noise_mps2: must be in (0, 100] (or 0: as horizontal)");
-  }
-  if (!(positiveFinite(max_speed_mps) && max_speed_mps <= kMaxSpeedGate_mps)) {
-    errors.push_back("max_speed_mps: must be in (0, 20] (no indoor quadrotor flies faster)");
-  }
-  if (!(std::isfinite(jump_margin_m) && jump_margin_m >= 0.0 && jump_margin_m <= 1.0)) {
-    errors.push_back("jump_margin_m: must be in [0, 1]");
-  }
-  if (!(positiveFinite(max_rotation_rate_radps) &&
-        max_rotation_rate_radps <= kMaxRotationRateGate_radps)) {
-    errors.push_back("max_rotation_rate_dps: must be in (0, 5000]");
-  }
-  if (!(std::isfinite(rotation_jump_margin_rad) && rotation_jump_margin_rad >= 0.0 &&
-        rotation_jump_margin_rad <= M_PI)) {
-    errors.push_back("rotation_jump_margin_deg: must be in [0, 180]");
-  }
-  if (!(positiveFinite(max_gap_s) && max_gap_s <= 1.0)) {
-    errors.push_back("max_gap_s: must be in (0, 1]");
-  }
+  checkRange("max_speed_mps", max_speed_mps, openClosedRange(0.0, kMaxSpeedGate_mps), &errors,
+             "no indoor quadrotor flies faster");
+  checkRange("jump_margin_m", jump_margin_m, closedRange(0.0, 1.0), &errors);
+  checkRange("max_rotation_rate_dps", max_rotation_rate_radps,
+             openClosedRange(0.0, kMaxRotationRateGate_radps).shownIn(kRadToDeg, ""), &errors);
+  checkRange("rotation_jump_margin_deg", rotation_jump_margin_rad,
+             closedRange(0.0, kPi).shownIn(kRadToDeg, ""), &errors);
+  checkRange("max_gap_s", max_gap_s, openClosedRange(0.0, 1.0), &errors);
   if (!positiveFinite(coast_after_s)) {
     errors.push_back("coast_after_s: must be finite and > 0");
   } else if (positiveFinite(max_gap_s) && coast_after_s > max_gap_s) {
     // A coast longer than the gap that restarts the filter would never be fused.
     errors.push_back("coast_after_s: must be <= max_gap_s");
   }
-  if (!(std::isfinite(coast_acceleration_error_mps2) && coast_acceleration_error_mps2 >= 0.0 &&
-        coast_acceleration_error_mps2 <= 20.0)) {
-    errors.push_back("coast_acceleration_error_mps2: must be in [0, 20]");
-  }
-  if (!(std::isfinite(max_stamp_lead_s) && max_stamp_lead_s >= 0.0 && max_stamp_lead_s <= 0.5)) {
-    errors.push_back("max_stamp_lead_s: must be in [0, 0.5]");
-  } else if (positiveFinite(max_gap_s) && max_stamp_lead_s >= max_gap_s) {
+  checkRange("coast_acceleration_error_mps2", coast_acceleration_error_mps2, closedRange(0.0, 20.0),
+             &errors);
+  if (checkRange("max_stamp_lead_s", max_stamp_lead_s, closedRange(0.0, 0.5), &errors) &&
+      positiveFinite(max_gap_s) && max_stamp_lead_s >= max_gap_s) {
     // A pose accepted that far ahead of the last one would restart the filter.
     errors.push_back("max_stamp_lead_s: must be below max_gap_s");
   }

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cbf_teleop/core/angles.h"
 #include "cbf_teleop/core/rectifier.h"
 
 namespace cbf_teleop {
@@ -23,7 +24,7 @@ constexpr double kMaxAccelerationNoise_mps2 = 100.0;
 constexpr double kMaxSpeedGate_mps = 20.0;
 /// Largest orientation-gate rate validate() accepts [rad/s] (5000 °/s, beyond a Crazyflie's
 /// 2000 °/s gyro range).
-constexpr double kMaxRotationRateGate_radps = 5000.0 * 3.14159265358979323846 / 180.0;
+constexpr double kMaxRotationRateGate_radps = 5000.0 * kPi / 180.0;
 
 /// Tuning of the mocap state estimator. No defaults: validate() rejects the zero struct.
 struct StateEstimatorParams {

@@ -3,6 +3,8 @@
 
 #include <Eigen/Core>
 
+#include <cmath>
+
 namespace cbf_teleop {
 
 /// The rectifier's view of the vehicle (from the state estimator), world frame ENU. Position and
@@ -25,5 +27,14 @@ struct VehicleState {
   /// the vehicle keeps that much further inside (0 with fresh poses).
   double barrier_margin_m = 0.0;
 };
+
+/// The estimate's kinematics and attitude are finite (position, velocity, yaw, tilt, roll, pitch
+/// and the attitude's age): what the rectifier takes as valid input, and what the supervisor
+/// calls a pose it still has.
+inline bool finite(const VehicleState& s) {
+  return s.position_m.allFinite() && s.velocity_mps.allFinite() && std::isfinite(s.yaw_rad) &&
+         std::isfinite(s.tilt_rad) && std::isfinite(s.roll_rad) && std::isfinite(s.pitch_rad) &&
+         std::isfinite(s.attitude_age_s);
+}
 
 }  // namespace cbf_teleop
