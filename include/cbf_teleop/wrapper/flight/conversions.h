@@ -41,19 +41,19 @@ inline Eigen::Quaterniond toEigen(const geometry_msgs::Quaternion& q) {
 }
 
 /// The other way: a position [m] or a vector as message fields, and an orientation.
-inline geometry_msgs::Point toPoint(const Eigen::Vector3d& v) {
-  geometry_msgs::Point m;
+template <typename XyzMessage>
+XyzMessage toXyzMessage(const Eigen::Vector3d& v) {
+  XyzMessage m;
   m.x = v.x();
   m.y = v.y();
   m.z = v.z();
   return m;
 }
+inline geometry_msgs::Point toPoint(const Eigen::Vector3d& v) {
+  return toXyzMessage<geometry_msgs::Point>(v);
+}
 inline geometry_msgs::Vector3 toVector3(const Eigen::Vector3d& v) {
-  geometry_msgs::Vector3 m;
-  m.x = v.x();
-  m.y = v.y();
-  m.z = v.z();
-  return m;
+  return toXyzMessage<geometry_msgs::Vector3>(v);
 }
 inline geometry_msgs::Quaternion toQuaternion(const Eigen::Quaterniond& q) {
   geometry_msgs::Quaternion m;
