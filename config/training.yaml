@@ -5,8 +5,9 @@ training:
   database: ""                   # the lab's training log, a SQLite file; "" = no log
   pilot_name: unknown            # who flies
   vehicle_name: crazyflie        # which vehicle; unique within a lab
-  override_threshold_mps2: 0.2   # a step counts as overridden when |u_hat - u| is above this
-                                 # (0.2 m/s^2 is about 1 degree of tilt), (0, 10]
+  # override_threshold_mps2      # optional: a step counts as overridden when |u_hat - u| is
+                                 # above this, (0, 10]; by default the threshold the flight
+                                 # analysis counts overrides at (about 1 degree of tilt)
   airborne_above_arming_m: 0.05  # airborne: this far above the height at arming, (0, 1]
   entry_margin_m: 0.05           # a constraint's closest approach counts once the vehicle was
                                  # this far inside it (not the take-off through the floor)

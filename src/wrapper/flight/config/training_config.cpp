@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <utility>
 
+#include "cbf_teleop/analysis/flight_monitor.h"
+
 namespace cbf_teleop {
 namespace wrapper {
 namespace {
@@ -64,7 +66,8 @@ TrainingConfig readTrainingConfig(YamlReader& top) {
   if (c.pilot_name.empty()) t.fail("pilot_name", "must not be empty (\"unknown\" if nobody says)");
   c.vehicle_name = t.text("vehicle_name");
   if (c.vehicle_name.empty()) t.fail("vehicle_name", "must not be empty");
-  c.round.override_threshold_mps2 = t.number("override_threshold_mps2");
+  // What counts as an override is the flight analysis' definition unless a lab sets its own.
+  c.round.override_threshold_mps2 = t.number("override_threshold_mps2", kOverrideThreshold_mps2);
   c.round.airborne_above_arming_m = t.number("airborne_above_arming_m");
   c.round.entry_margin_m = t.number("entry_margin_m");
   t.failEach(c.round.validate());

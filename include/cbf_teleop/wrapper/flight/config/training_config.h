@@ -22,7 +22,9 @@ namespace wrapper {
 ///   database: ""                  # the lab's training log (SQLite file); "" = no log
 ///   pilot_name: unknown           # who flies (launch: pilot_name:=)
 ///   vehicle_name: crazyflie       # which vehicle; unique in a lab (one round at a time each)
-///   override_threshold_mps2: 0.2  # a step counts as overridden above this ‖û − u‖, (0, 10]
+///   # override_threshold_mps2:    # optional: a step counts as overridden above this ‖û − u‖,
+///                                 # (0, 10]; by default kOverrideThreshold_mps2, the threshold
+///                                 # the flight analysis counts overrides at
 ///   airborne_above_arming_m: 0.05 # airborne: this far above the arming height, (0, 1]
 ///   entry_margin_m: 0.05          # closest approach counted once this far inside, (0, 0.5]
 ///   checkpoint_period_s: 1.0      # a running round is written this often, [0.1, 60]
