@@ -46,6 +46,13 @@ void YamlReader::logRead(const std::string& key, const std::string& default_valu
   logRead(key, default_value.c_str());
 }
 
+bool YamlReader::takesDefault(const std::string& key, const std::string& shown_default) {
+  logRead(key, shown_default);
+  if (has(key)) return false;
+  read_->insert(key);
+  return true;
+}
+
 std::string YamlReader::where(const std::string& key) const {
   return path_.empty() ? key : path_ + "." + key;
 }
@@ -125,12 +132,7 @@ double YamlReader::number(const std::string& key) {
 }
 
 double YamlReader::number(const std::string& key, double default_value) {
-  logRead(key, formatBound(default_value));
-  if (!has(key)) {
-    read_->insert(key);
-    return default_value;
-  }
-  return readNumber(key);
+  return takesDefault(key, formatBound(default_value)) ? default_value : readNumber(key);
 }
 
 int YamlReader::readInteger(const std::string& key) {
@@ -145,12 +147,7 @@ int YamlReader::integer(const std::string& key) {
 }
 
 int YamlReader::integer(const std::string& key, int default_value) {
-  logRead(key, std::to_string(default_value));
-  if (!has(key)) {
-    read_->insert(key);
-    return default_value;
-  }
-  return readInteger(key);
+  return takesDefault(key, std::to_string(default_value)) ? default_value : readInteger(key);
 }
 
 bool YamlReader::readBoolean(const std::string& key) {
@@ -165,12 +162,7 @@ bool YamlReader::boolean(const std::string& key) {
 }
 
 bool YamlReader::boolean(const std::string& key, bool default_value) {
-  logRead(key, default_value ? "true" : "false");
-  if (!has(key)) {
-    read_->insert(key);
-    return default_value;
-  }
-  return readBoolean(key);
+  return takesDefault(key, default_value ? "true" : "false") ? default_value : readBoolean(key);
 }
 
 std::string YamlReader::readText(const std::string& key) {
@@ -185,12 +177,9 @@ std::string YamlReader::text(const std::string& key) {
 }
 
 std::string YamlReader::text(const std::string& key, const std::string& default_value) {
-  logRead(key, default_value.empty() ? std::string("\"\"") : default_value);
-  if (!has(key)) {
-    read_->insert(key);
-    return default_value;
-  }
-  return readText(key);
+  return takesDefault(key, default_value.empty() ? std::string("\"\"") : default_value)
+             ? default_value
+             : readText(key);
 }
 
 std::vector<double> YamlReader::numbers(const std::string& key, std::size_t count) {
@@ -233,13 +222,11 @@ Eigen::Vector3d YamlReader::vector3(const std::string& key) {
 }
 
 Eigen::Vector3d YamlReader::vector3(const std::string& key, const Eigen::Vector3d& default_value) {
-  logRead(key, "[" + formatBound(default_value.x()) + ", " + formatBound(default_value.y()) + ", " +
-                   formatBound(default_value.z()) + "]");
-  if (!has(key)) {
-    read_->insert(key);
-    return default_value;
-  }
-  return readVector3(key);
+  return takesDefault(key, "[" + formatBound(default_value.x()) + ", " +
+                               formatBound(default_value.y()) + ", " +
+                               formatBound(default_value.z()) + "]")
+             ? default_value
+             : readVector3(key);
 }
 
 std::vector<YamlReader> YamlReader::sequence(const std::string& key) {

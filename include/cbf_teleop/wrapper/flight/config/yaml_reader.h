@@ -80,6 +80,9 @@ class YamlReader {
   /// Appends `key` to the log, if there is one; `default_value` null: required.
   void logRead(const std::string& key, const char* default_value);
   void logRead(const std::string& key, const std::string& default_value);
+  /// An optional key's first step: logs it with its default as shown, and returns true (the key
+  /// then counts as read) when the map does not have it, so the caller returns the default.
+  bool takesDefault(const std::string& key, const std::string& shown_default);
 
   YAML::Node node_;
   std::string path_;
