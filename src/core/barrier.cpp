@@ -132,17 +132,6 @@ BarrierValue evaluateSuperEllipsoid(const Barrier& b, const Eigen::Vector3d& r) 
   return out;
 }
 
-/// A sphere or a vertical cylinder: a centre, a radius, and the side that is safe.
-Barrier roundBarrier(BarrierShape shape, const Eigen::Vector3d& center_m, double radius_m,
-                     bool keep_out) {
-  Barrier b;
-  b.shape = shape;
-  b.center_m = center_m;
-  b.radius_m = radius_m;
-  b.keep_out = keep_out;
-  return b;
-}
-
 }  // namespace
 
 Barrier Barrier::halfSpace(const Eigen::Vector3d& normal, double offset_m) {
@@ -156,11 +145,21 @@ Barrier Barrier::halfSpace(const Eigen::Vector3d& normal, double offset_m) {
 }
 
 Barrier Barrier::sphere(const Eigen::Vector3d& center_m, double radius_m, bool keep_out) {
-  return roundBarrier(BarrierShape::kSphere, center_m, radius_m, keep_out);
+  Barrier b;
+  b.shape = BarrierShape::kSphere;
+  b.center_m = center_m;
+  b.radius_m = radius_m;
+  b.keep_out = keep_out;
+  return b;
 }
 
 Barrier Barrier::verticalCylinder(const Eigen::Vector3d& center_m, double radius_m, bool keep_out) {
-  return roundBarrier(BarrierShape::kVerticalCylinder, center_m, radius_m, keep_out);
+  Barrier b;
+  b.shape = BarrierShape::kVerticalCylinder;
+  b.center_m = center_m;
+  b.radius_m = radius_m;
+  b.keep_out = keep_out;
+  return b;
 }
 
 Barrier Barrier::superEllipsoid(const Eigen::Vector3d& center_m, const Eigen::Vector3d& semi_axes_m,
