@@ -71,24 +71,52 @@ void takeField(const std::string& name, const std::string& value, RecordFields* 
   if (name == "chunk_pos") takeFixed(value, &f->has_chunk_pos, &f->chunk_pos);
 }
 
+/// Length-prefixed blocks, a u32 length and then that many bytes, one after another in
+/// data[0, size): what record headers, their fields and a chunk's records are made of.
+class Blocks {
+ public:
+  Blocks(const char* data, std::uint32_t size) : data_(data), size_(size) {}
+
+  bool more() const { return pos_ < size_; }
+  std::uint32_t pos() const { return pos_; }
+
+  /// The next block: false, with `cut_off` (no room for its length) or `runs_past` (longer than
+  /// what is left) in why.
+  bool next(const char* cut_off, const char* runs_past, const char** block, std::uint32_t* len,
+            std::string* why) {
+    if (size_ - pos_ < 4) {
+      *why = cut_off;
+      return false;
+    }
+    std::memcpy(len, data_ + pos_, 4);
+    pos_ += 4;
+    if (*len > size_ - pos_) {
+      *why = runs_past;
+      return false;
+    }
+    *block = data_ + pos_;
+    pos_ += *len;
+    return true;
+  }
+
+ private:
+  const char* data_;
+  std::uint32_t size_;
+  std::uint32_t pos_ = 0;
+};
+
 /// The fields of one record header (or connection header): each a u32 length, then name=value.
 /// False (and `why`) if a length runs past the header or a field has no '='. `fields` (may be
 /// null) gets what RecordFields keeps.
 bool walkHeader(const char* data, std::uint32_t size, RecordFields* fields, std::string* why) {
-  std::uint32_t pos = 0;
-  while (pos < size) {
+  Blocks header(data, size);
+  while (header.more()) {
+    const char* field = nullptr;
     std::uint32_t len = 0;
-    if (size - pos < 4) {
-      *why = "a header field's length is cut off";
+    if (!header.next("a header field's length is cut off", "a header field runs past its header",
+                     &field, &len, why)) {
       return false;
     }
-    std::memcpy(&len, data + pos, 4);
-    pos += 4;
-    if (len > size - pos) {
-      *why = "a header field runs past its header";
-      return false;
-    }
-    const char* field = data + pos;
     const char* eq = static_cast<const char*>(std::memchr(field, '=', len));
     if (eq == nullptr) {
       *why = "a header field has no '='";
@@ -98,7 +126,6 @@ bool walkHeader(const char* data, std::uint32_t size, RecordFields* fields, std:
       takeField(std::string(field, static_cast<std::size_t>(eq - field)),
                 std::string(eq + 1, static_cast<std::size_t>(field + len - eq - 1)), fields);
     }
-    pos += len;
   }
   return true;
 }
@@ -121,42 +148,29 @@ std::string chunkProblem(const RecordFields& chunk, std::uint32_t data_len) {
 bool walkChunkRecords(const char* data, std::uint32_t size,
                       std::vector<std::uint32_t>* message_starts, std::string* why) {
   message_starts->clear();
-  std::uint32_t pos = 0;
-  while (pos < size) {
-    const std::uint32_t start = pos;
+  Blocks records(data, size);
+  while (records.more()) {
+    const std::uint32_t start = records.pos();
+    const char *header = nullptr, *record_data = nullptr;
     std::uint32_t header_len = 0, data_len = 0;
-    if (size - pos < 4) {
-      *why = "a record's header length is cut off";
-      return false;
-    }
-    std::memcpy(&header_len, data + pos, 4);
-    pos += 4;
-    if (header_len > size - pos) {
-      *why = "a record header runs past its end";
+    if (!records.next("a record's header length is cut off", "a record header runs past its end",
+                      &header, &header_len, why)) {
       return false;
     }
     RecordFields fields;
-    if (!walkHeader(data + pos, header_len, &fields, why)) return false;
-    pos += header_len;
-    if (size - pos < 4) {
-      *why = "a record's data length is cut off";
-      return false;
-    }
-    std::memcpy(&data_len, data + pos, 4);
-    pos += 4;
-    if (data_len > size - pos) {
-      *why = "a record's data runs past its end";
+    if (!walkHeader(header, header_len, &fields, why)) return false;
+    if (!records.next("a record's data length is cut off", "a record's data runs past its end",
+                      &record_data, &data_len, why)) {
       return false;
     }
     if (fields.op == kOpChunk) {
       *why = "a chunk inside a chunk";
       return false;
     }
-    if (fields.op == kOpConnection && !walkHeader(data + pos, data_len, nullptr, why)) {
+    if (fields.op == kOpConnection && !walkHeader(record_data, data_len, nullptr, why)) {
       return false;
     }
     if (fields.op == kOpMessageData) message_starts->push_back(start);
-    pos += data_len;
   }
   return true;
 }
