@@ -79,9 +79,11 @@ const SupervisedStep& SupervisedRectifier::step(double clock_s, const GivenEstim
     inputs.pose_age_s = given->pose_age_s;
     inputs.last_pose_check = PoseCheck::kAccepted;  // log text only
     inputs.state = given->state;
-    const double horizon_s = given->pose_age_s + latency_compensation_s_;
-    inputs.state.coasting = horizon_s > estimator_.params().coast_after_s;
-    inputs.state.barrier_margin_m = estimator_.coastMarginM(horizon_s);
+    if (!given->coast_given) {
+      const double horizon_s = given->pose_age_s + latency_compensation_s_;
+      inputs.state.coasting = horizon_s > estimator_.params().coast_after_s;
+      inputs.state.barrier_margin_m = estimator_.coastMarginM(horizon_s);
+    }
   } else {
     inputs.estimator_initialized = estimator_.initialized();
     inputs.pose_age_s = estimator_.ageS(t_s);

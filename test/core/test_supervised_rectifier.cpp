@@ -198,6 +198,15 @@ TEST_F(SupervisedRectifierTest, AGivenEstimateCoastsAsTheEstimatorWould) {
   EXPECT_TRUE(s.state.coasting);
   EXPECT_EQ(s.state.barrier_margin_m, core_.estimator().coastMarginM(0.31));
   EXPECT_GT(s.state.barrier_margin_m, 0.0);
+
+  // A recording that has the node's own coasting flag and margin flies them as they are: the
+  // node summed the same times in another order, and the last bits of the margin move the QP.
+  given.coast_given = true;
+  given.state.coasting = true;
+  given.state.barrier_margin_m = 0.0123;
+  const SupervisedStep& recorded = core_.step(t_ + 2 * kDt, &given);
+  EXPECT_TRUE(recorded.state.coasting);
+  EXPECT_EQ(recorded.state.barrier_margin_m, 0.0123);
 }
 
 TEST(SupervisedRectifierCoast, ThroughAGapTheStateCoastsOnTheCommandsSent) {

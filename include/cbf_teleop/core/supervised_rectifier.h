@@ -22,6 +22,10 @@ struct GivenEstimate {
   bool initialized = false;
   double pose_age_s = std::numeric_limits<double>::infinity();
   VehicleState state;
+  /// state.coasting and state.barrier_margin_m are what the node flew (a recording that has
+  /// them): taken as they are. Otherwise they are worked out from pose_age_s, as the estimator
+  /// would, which may differ in the last bits from the estimator's own sum of the same times.
+  bool coast_given = false;
 };
 
 /// What one SupervisedRectifier::step() did. The pointers are into the SupervisedRectifier; what
@@ -83,8 +87,9 @@ class SupervisedRectifier {
   /// connection), and a step timed before its own input would give it a negative age. No
   /// message moves it further (addPose() rejects stamps beyond the lead). With `given`, the
   /// supervisor and rectifier get that estimate instead of the estimator's prediction (marked
-  /// coasting, with its margin, from its pose age as the estimator would). The supervisor gets
-  /// the estimator's state whenever it has a pose (initialised or not); SupervisedStep::state too.
+  /// coasting, with its margin, as given or from its pose age: GivenEstimate::coast_given). The
+  /// supervisor gets the estimator's state whenever it has a pose (initialised or not);
+  /// SupervisedStep::state too.
   const SupervisedStep& step(double t_s, const GivenEstimate* given = nullptr);
 
   /// A fresh supervisor, rectifier and expertise, no pending joystick reading (the state of a

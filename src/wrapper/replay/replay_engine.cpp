@@ -481,7 +481,7 @@ void RecordedReplay::feedTickJoys(const StatusSample& s, const JoyWindow& joys, 
 void RecordedReplay::stepAndCompare(std::size_t i, Session* session,
                                     const ReplayRowCallback& on_row) {
   const StatusSample& s = bag_.statuses[i];
-  const GivenEstimate recorded{s.estimator_initialized, s.pose_age_s, s.state};
+  const GivenEstimate recorded{s.estimator_initialized, s.pose_age_s, s.state, s.coast_recorded};
   session->mirror.step(s.stamp, session->use_estimator ? nullptr : &recorded, s.link, s.sources,
                        &row_);
   if (!std::isfinite(first_stamp_)) first_stamp_ = row_.stamp_s;

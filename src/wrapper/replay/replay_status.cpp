@@ -212,9 +212,9 @@ bool RecordedStatusReader::decode(const std::uint8_t* data, std::size_t size,
                         r.number(kMeasuredPitch, &s.state.pitch_rad) &&
                         r.number(kAttitudeAge, &s.state.attitude_age_s);
   // Whether the estimate was coasting through a mocap gap, and the margin every position barrier
-  // was judged with then (not coasting, no margin, before the status had them).
-  r.boolean(kCoasting, &s.state.coasting);
-  r.number(kBarrierMargin, &s.state.barrier_margin_m);
+  // was judged with then (worked out from the pose age before the status had them).
+  s.coast_recorded = r.boolean(kCoasting, &s.state.coasting) &&
+                     r.number(kBarrierMargin, &s.state.barrier_margin_m);
   *out = s;
   return true;
 }

@@ -60,6 +60,9 @@ struct StatusSample {
   /// state's measured attitude (roll, pitch, its age) was recorded: a status from before it
   /// leaves them level and fresh, and they are not compared.
   bool attitude_recorded = false;
+  /// state's coasting flag and barrier margin were recorded (a status from before them leaves
+  /// them to be worked out from the pose age, as the estimator would).
+  bool coast_recorded = false;
   double pose_age_s = 0.0;
   CrazyflieCommand command;
   Expertise expertise;
