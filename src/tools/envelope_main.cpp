@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cbf_teleop/sim/envelope.h"
+#include "cbf_teleop/sim/envelope_report.h"
 #include "cbf_teleop/wrapper/flight/config/yaml_files.h"
 #include "cbf_teleop/wrapper/flight/config/yaml_reader.h"
 #include "cbf_teleop/wrapper/sim/config/closed_loop_config.h"

@@ -1,14 +1,16 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-// The envelope run (core/envelope.h), CI-sized: GIVEN the three scenarios and every pilot WHEN
-// 100 nominal flights fly THEN every command is finite and nothing crashes; perturbed flights
-// are the same whatever the threads and each can be flown again alone; the table's edges are
-// where the failures are. The ≥ 10,000-flight run is scripts/envelope.sh (doc/adversaries.md).
+// The envelope run (sim/envelope.h) and its table (sim/envelope_report.h), CI-sized: GIVEN the
+// three scenarios and every pilot WHEN 100 nominal flights fly THEN every command is finite and
+// nothing crashes; perturbed flights are the same whatever the threads and each can be flown again
+// alone; the table's edges are where the failures are. The ≥ 10,000-flight run is
+// scripts/envelope.sh (doc/adversaries.md).
 #include <gtest/gtest.h>
 
 #include <cstdio>
 #include <string>
 
 #include "cbf_teleop/sim/envelope.h"
+#include "cbf_teleop/sim/envelope_report.h"
 #include "flight_day.h"
 
 namespace cbf_teleop {

@@ -49,12 +49,16 @@ struct EnvelopeSpec {
   std::vector<std::string> validate() const;
 };
 
+/// The pilots that slam the sticks without regard for the vehicle: bang_bang, the yawing slammer
+/// and stick scripts (the falsifier's flights).
+bool isAdversary(PilotProfile profile);
+
 /// One flight of the envelope run.
 struct EnvelopeFlight {
   int scenario = 0;        ///< Index into EnvelopeSpec::scenarios.
   int pilot = 0;           ///< Index into that scenario's pilots.
   bool trimmer = false;    ///< The pilot is the trimming expert.
-  bool adversary = false;  ///< The pilot is bang_bang, the yawing slammer or a stick script.
+  bool adversary = false;  ///< isAdversary() of the pilot's profile.
   int single_axis = -1;    ///< The one axis perturbed, or −1: all of them.
   Perturbation perturbation;
   bool inside_target = false;  ///< insideTargetEnvelope(perturbation).
@@ -128,13 +132,5 @@ struct EnvelopeEdge {
 EnvelopeEdge envelopeEdge(const std::vector<EnvelopeFlight>& flights,
                           const std::vector<EnvelopeAxis>& axes, std::size_t axis, bool adversaries,
                           double exit_m);
-
-/// The table for people (fixed-width text): the flights that draw every axis (all, inside and
-/// outside the target, by scenario, by pilot, by bin of every axis), the override share of every
-/// pilot but the adversaries against the distance to the nearest wall (inside the target), then
-/// the one-at-a-time flights by bin of their axis and the envelope edges, for the adversaries and
-/// the others.
-std::string formatEnvelopeTable(const EnvelopeSpec& spec,
-                                const std::vector<EnvelopeFlight>& flights, double exit_m = 0.02);
 
 }  // namespace cbf_teleop
