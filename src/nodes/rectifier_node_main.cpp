@@ -12,9 +12,9 @@
 #include <csignal>
 #include <thread>
 
+#include "cbf_teleop/wrapper/flight/config/launched_parameters.h"
 #include "cbf_teleop/wrapper/flight/config/node_config.h"
 #include "cbf_teleop/wrapper/flight/config/ros_params.h"
-#include "cbf_teleop/wrapper/flight/launched_parameters.h"
 #include "cbf_teleop/wrapper/flight/rectifier_node.h"
 
 namespace {

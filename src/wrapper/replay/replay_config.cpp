@@ -3,7 +3,7 @@
 
 #include <utility>
 
-#include "cbf_teleop/wrapper/flight/yaml_diff.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_diff.h"
 
 namespace cbf_teleop {
 namespace wrapper {

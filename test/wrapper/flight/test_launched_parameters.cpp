@@ -1,7 +1,7 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
 // After a crash and a respawn, parameters edited with `rosparam set` in the meantime are found
 // by comparing with the copy the first start stored (compareWithLaunched()).
-#include "cbf_teleop/wrapper/flight/launched_parameters.h"
+#include "cbf_teleop/wrapper/flight/config/launched_parameters.h"
 
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>

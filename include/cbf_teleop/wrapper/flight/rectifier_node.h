@@ -22,9 +22,9 @@
 #include "cbf_teleop/training/training_log.h"
 #include "cbf_teleop/training/training_recorder.h"
 #include "cbf_teleop/wrapper/flight/background_service_call.h"
+#include "cbf_teleop/wrapper/flight/config/launched_parameters.h"
 #include "cbf_teleop/wrapper/flight/config/node_config.h"
 #include "cbf_teleop/wrapper/flight/input_source.h"
-#include "cbf_teleop/wrapper/flight/launched_parameters.h"
 #include "cbf_teleop/wrapper/flight/marker_publisher.h"
 
 namespace cbf_teleop {

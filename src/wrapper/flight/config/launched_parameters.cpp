@@ -1,5 +1,5 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-#include "cbf_teleop/wrapper/flight/launched_parameters.h"
+#include "cbf_teleop/wrapper/flight/config/launched_parameters.h"
 
 namespace cbf_teleop {
 namespace wrapper {

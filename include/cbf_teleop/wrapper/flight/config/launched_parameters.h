@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "cbf_teleop/wrapper/flight/yaml_diff.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_diff.h"
 
 namespace cbf_teleop {
 namespace wrapper {

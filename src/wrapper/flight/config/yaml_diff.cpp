@@ -1,5 +1,5 @@
 // Copyright 2026 The cbf_teleop authors. BSD-3-Clause.
-#include "cbf_teleop/wrapper/flight/yaml_diff.h"
+#include "cbf_teleop/wrapper/flight/config/yaml_diff.h"
 
 #include <map>
 
