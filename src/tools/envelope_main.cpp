@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <string>
 #include <vector>
 
@@ -17,6 +16,7 @@
 #include "cbf_teleop/wrapper/flight/config/yaml_reader.h"
 #include "cbf_teleop/wrapper/sim/config/closed_loop_config.h"
 #include "cbf_teleop/wrapper/sim/config/harness_yaml.h"
+#include "cbf_teleop/wrapper/sim/text_file.h"
 
 namespace {
 
@@ -221,17 +221,6 @@ std::string flightsCsv(const EnvelopeSpec& spec, const std::vector<EnvelopeFligh
   return csv;
 }
 
-/// Writes `text` to `path`; false (message printed) when it cannot.
-bool writeFile(const std::string& path, const std::string& text) {
-  std::ofstream f(path);
-  f << text;
-  if (!f) {
-    std::fprintf(stderr, "envelope: cannot write %s\n", path.c_str());
-    return false;
-  }
-  return true;
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -248,9 +237,11 @@ int main(int argc, char** argv) {
   const std::string table = timingLine(spec, wall_s) + formatEnvelopeTable(spec, flights);
   std::printf("%s", table.c_str());
   if (!o.out.empty()) {
-    if (!writeFile(o.out, table)) return 1;
+    if (!noErrors(wrapper::writeTextFile(o.out, table))) return 1;
     std::printf("wrote %s\n", o.out.c_str());
   }
-  if (!o.csv.empty() && !writeFile(o.csv, flightsCsv(spec, flights))) return 1;
+  if (!o.csv.empty() && !noErrors(wrapper::writeTextFile(o.csv, flightsCsv(spec, flights)))) {
+    return 1;
+  }
   return 0;
 }

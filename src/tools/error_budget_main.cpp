@@ -10,7 +10,6 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <mutex>
 #include <string>
 #include <thread>
@@ -21,6 +20,7 @@
 #include "cbf_teleop/sim/falsifier.h"
 #include "cbf_teleop/wrapper/sim/config/closed_loop_config.h"
 #include "cbf_teleop/wrapper/sim/config/harness_yaml.h"
+#include "cbf_teleop/wrapper/sim/text_file.h"
 
 namespace {
 
@@ -327,13 +327,9 @@ std::string brakingOnsetLine(const std::string& config_dir) {
 /// Writes the report to `path` when one is given; false (message printed) when it cannot.
 bool writeReport(const std::string& path, const std::string& report) {
   if (path.empty()) return true;
-  std::ofstream f(path);
-  f << report;
-  if (!f) {
-    std::fprintf(stderr, "error_budget: cannot write %s\n", path.c_str());
-    return false;
-  }
-  return true;
+  const std::vector<std::string> errors = wrapper::writeTextFile(path, report);
+  for (const std::string& e : errors) std::fprintf(stderr, "error_budget: %s\n", e.c_str());
+  return errors.empty();
 }
 
 }  // namespace

@@ -2,11 +2,13 @@
 // The closed loop the tools fly (falsify, envelope) is the one the shipped files describe, and
 // what they write reads back exactly: GIVEN config/ WHEN loadClosedLoopConfig() loads each
 // scenario THEN it flies (nominal bang_bang: airborne, no crash); stick scripts and perturbations
-// round-trip bit for bit through YAML; pilot_node reads a script and names a bad one by key.
+// round-trip bit for bit through YAML; pilot_node reads a script and names a bad one by key; a
+// tool's text file replaces what was there and a path it cannot write is named.
 #include <gtest/gtest.h>
 #include <yaml-cpp/yaml.h>
 
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -16,6 +18,7 @@
 #include "cbf_teleop/wrapper/sim/config/closed_loop_config.h"
 #include "cbf_teleop/wrapper/sim/config/harness_yaml.h"
 #include "cbf_teleop/wrapper/sim/config/pilot_node_config.h"
+#include "cbf_teleop/wrapper/sim/text_file.h"
 
 namespace cbf_teleop {
 namespace wrapper {
@@ -128,6 +131,17 @@ TEST(ClosedLoopConfig, ACommaListKeepsItsNonEmptyItemsInOrder) {
             (std::vector<std::string>{"box", "tube", "obstacle"}));
   EXPECT_TRUE(splitCommaList("").empty());
   EXPECT_EQ(splitCommaList("a.yaml"), std::vector<std::string>{"a.yaml"});
+}
+
+TEST(ToolTextFile, WritesTheTextReplacingTheFileAndNamesAPathItCannotWrite) {
+  const std::string path = ::testing::TempDir() + "tool_text_file.txt";
+  ASSERT_TRUE(writeTextFile(path, "an older, longer text\n").empty());
+  EXPECT_TRUE(writeTextFile(path, "a,b\n1,2\n").empty());
+  std::ifstream in(path);
+  const std::string read((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  EXPECT_EQ(read, "a,b\n1,2\n");
+  const std::string missing = ::testing::TempDir() + "no_such_folder/x.csv";
+  EXPECT_EQ(writeTextFile(missing, "x"), std::vector<std::string>{"cannot write " + missing});
 }
 
 TEST(ClosedLoopConfig, MocapOutagesRoundTripExactlyAndAreOptional) {
