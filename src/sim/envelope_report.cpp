@@ -74,31 +74,38 @@ void appendOverrideCurves(const EnvelopeSpec& spec, const std::vector<EnvelopeFl
   }
 }
 
-}  // namespace
+using FlightFilter = std::function<bool(const EnvelopeFlight&)>;
 
-std::string formatEnvelopeTable(const EnvelopeSpec& spec,
-                                const std::vector<EnvelopeFlight>& flights, double exit_m) {
+// The table being written: the run, its flights, the exit depth that counts as a failure, the
+// axes, and the text so far.
+struct Table {
+  const EnvelopeSpec& spec;
+  const std::vector<EnvelopeFlight>& flights;
+  double exit_m;
+  std::vector<EnvelopeAxis> axes;
   std::string out;
-  auto header = [&](const char* title) {
+
+  // The column heads, under `title`.
+  void header(const char* title) {
     appendf(&out, "%-40s %8s %8s %9s %7s %7s %9s %9s\n", title, "flights", "exits", "worst cm",
             "crashes", "ovr %", "trimmer %", "|du| m/s2");
-  };
-  auto row = [&](const std::string& label, const EnvelopeStats& s) {
+  }
+  void row(const std::string& label, const EnvelopeStats& s) {
     appendf(&out, "%-40s %8d %8d %9.2f %7d %7.2f %9.2f %9.3f\n", label.c_str(), s.flights, s.exits,
             100.0 * s.worst_m, s.crashes, s.overriddenPercent(), s.trimmerOverriddenPercent(),
             s.meanDeviation_mps2());
-  };
+  }
   // Stats over the flights that pass `keep`.
-  auto stats = [&](const std::function<bool(const EnvelopeFlight&)>& keep) {
+  EnvelopeStats stats(const FlightFilter& keep) const {
     EnvelopeStats st;
     for (const EnvelopeFlight& f : flights) {
       if (keep(f)) st.add(f, exit_m);
     }
     return st;
-  };
-  const std::vector<EnvelopeAxis> axes = safetyEnvelopeAxes();
-  auto binRows = [&](const EnvelopeAxis& axis,
-                     const std::function<bool(const EnvelopeFlight&)>& keep) {
+  }
+  // A row per bin of `axis` over the flights that pass `keep` (the last bin takes what lies past
+  // its upper edge).
+  void binRows(const EnvelopeAxis& axis, const FlightFilter& keep) {
     for (std::size_t b = 0; b + 1 < axis.bin_edges.size(); ++b) {
       const double lo = axis.bin_edges[b], hi = axis.bin_edges[b + 1];
       const bool last = b + 2 == axis.bin_edges.size();
@@ -109,79 +116,113 @@ std::string formatEnvelopeTable(const EnvelopeSpec& spec,
             return keep(f) && m >= lo && (m < hi || last);
           }));
     }
-  };
-
-  header("every axis drawn at once");
-  row("all", stats(joint));
-  row("inside the target envelope",
-      stats([&](const EnvelopeFlight& f) { return joint(f) && f.inside_target; }));
-  row("outside it", stats([&](const EnvelopeFlight& f) { return joint(f) && !f.inside_target; }));
-  row("pilots other than the adversaries, inside target",
-      stats([&](const EnvelopeFlight& f) { return joint(f) && f.inside_target && !f.adversary; }));
-  for (std::size_t s = 0; s < spec.scenarios.size(); ++s) {
-    const int si = static_cast<int>(s);
-    row("scenario " + spec.scenarios[s].name,
-        stats([&](const EnvelopeFlight& f) { return joint(f) && f.scenario == si; }));
-    row("scenario " + spec.scenarios[s].name + ", inside target",
-        stats([&](const EnvelopeFlight& f) {
-          return joint(f) && f.scenario == si && f.inside_target;
-        }));
   }
-  // Pilots by name across scenarios (the falsifier's scripts each under their own name).
+};
+
+// Pilots by name across scenarios, in the order first flown (the falsifier's scripts each under
+// their own name).
+std::vector<std::string> pilotNames(const EnvelopeSpec& spec) {
   std::vector<std::string> names;
   for (const EnvelopeScenario& s : spec.scenarios) {
     for (const EnvelopePilot& p : s.pilots) {
       if (std::find(names.begin(), names.end(), p.name) == names.end()) names.push_back(p.name);
     }
   }
-  for (const std::string& name : names) {
-    row("pilot " + name, stats([&](const EnvelopeFlight& f) {
-          return joint(f) && spec.scenarios[f.scenario].pilots[f.pilot].name == name;
-        }));
-    row("pilot " + name + ", inside target", stats([&](const EnvelopeFlight& f) {
-          return joint(f) && f.inside_target &&
-                 spec.scenarios[f.scenario].pilots[f.pilot].name == name;
-        }));
-  }
-  for (const EnvelopeAxis& axis : axes) {
-    appendf(&out, "%s [%s], every axis drawn:\n", axis.name, axis.unit);
-    binRows(axis, joint);
-  }
-  appendOverrideCurves(spec, flights, names, &out);
+  return names;
+}
 
-  if (stats([](const EnvelopeFlight& f) { return f.single_axis >= 0; }).flights == 0) return out;
-  header("one axis at a time (the others nominal)");
-  for (std::size_t a = 0; a < axes.size(); ++a) {
+// The flights that draw every axis at once: all, inside and outside the target, by scenario, by
+// pilot and by bin of every axis.
+void appendJointRows(const std::vector<std::string>& names, Table* table) {
+  Table& t = *table;
+  const EnvelopeSpec& spec = t.spec;
+  t.header("every axis drawn at once");
+  t.row("all", t.stats(joint));
+  t.row("inside the target envelope",
+        t.stats([&](const EnvelopeFlight& f) { return joint(f) && f.inside_target; }));
+  t.row("outside it",
+        t.stats([&](const EnvelopeFlight& f) { return joint(f) && !f.inside_target; }));
+  t.row("pilots other than the adversaries, inside target", t.stats([&](const EnvelopeFlight& f) {
+    return joint(f) && f.inside_target && !f.adversary;
+  }));
+  for (std::size_t s = 0; s < spec.scenarios.size(); ++s) {
+    const int si = static_cast<int>(s);
+    t.row("scenario " + spec.scenarios[s].name,
+          t.stats([&](const EnvelopeFlight& f) { return joint(f) && f.scenario == si; }));
+    t.row("scenario " + spec.scenarios[s].name + ", inside target",
+          t.stats([&](const EnvelopeFlight& f) {
+            return joint(f) && f.scenario == si && f.inside_target;
+          }));
+  }
+  for (const std::string& name : names) {
+    t.row("pilot " + name, t.stats([&](const EnvelopeFlight& f) {
+      return joint(f) && spec.scenarios[f.scenario].pilots[f.pilot].name == name;
+    }));
+    t.row("pilot " + name + ", inside target", t.stats([&](const EnvelopeFlight& f) {
+      return joint(f) && f.inside_target && spec.scenarios[f.scenario].pilots[f.pilot].name == name;
+    }));
+  }
+  for (const EnvelopeAxis& axis : t.axes) {
+    appendf(&t.out, "%s [%s], every axis drawn:\n", axis.name, axis.unit);
+    t.binRows(axis, joint);
+  }
+}
+
+// The one-at-a-time flights by bin of their axis, the other pilots and the adversaries apart.
+void appendOneAxisRows(Table* table) {
+  Table& t = *table;
+  t.header("one axis at a time (the others nominal)");
+  for (std::size_t a = 0; a < t.axes.size(); ++a) {
     const int ai = static_cast<int>(a);
     for (bool adversaries : {false, true}) {
-      appendf(&out, "%s [%s], %s:\n", axes[a].name, axes[a].unit,
+      appendf(&t.out, "%s [%s], %s:\n", t.axes[a].name, t.axes[a].unit,
               adversaries ? "bang_bang and the falsifier's flights" : "the other pilots");
-      binRows(axes[a], [&](const EnvelopeFlight& f) {
+      t.binRows(t.axes[a], [&](const EnvelopeFlight& f) {
         return f.single_axis == ai && f.adversary == adversaries;
       });
     }
   }
-  appendf(&out,
+}
+
+// Where the envelope ends along each axis (envelopeEdge()), the other pilots and the adversaries.
+void appendEdges(Table* table) {
+  Table& t = *table;
+  appendf(&t.out,
           "envelope edges, one axis at a time (failure = exit > %.0f cm or crash):\n"
           "  %-24s %-40s %s\n",
-          100.0 * exit_m, "axis", "the other pilots", "bang_bang and the falsifier's flights");
-  for (std::size_t a = 0; a < axes.size(); ++a) {
+          100.0 * t.exit_m, "axis", "the other pilots", "bang_bang and the falsifier's flights");
+  for (std::size_t a = 0; a < t.axes.size(); ++a) {
     std::string cells[2];
     for (bool adversaries : {false, true}) {
-      const EnvelopeEdge e = envelopeEdge(flights, axes, a, adversaries, exit_m);
+      const EnvelopeEdge e = envelopeEdge(t.flights, t.axes, a, adversaries, t.exit_m);
       char cell[96];
       if (e.failed) {
         std::snprintf(cell, sizeof(cell), "first failure at %.3g %s (%d/%d failed)",
-                      e.first_failure, axes[a].unit, e.failures, e.flights);
+                      e.first_failure, t.axes[a].unit, e.failures, e.flights);
       } else {
         std::snprintf(cell, sizeof(cell), "holds to %.3g %s (%d flights)", e.largest_flown,
-                      axes[a].unit, e.flights);
+                      t.axes[a].unit, e.flights);
       }
       cells[adversaries ? 1 : 0] = cell;
     }
-    appendf(&out, "  %-24s %-40s %s\n", axes[a].name, cells[0].c_str(), cells[1].c_str());
+    appendf(&t.out, "  %-24s %-40s %s\n", t.axes[a].name, cells[0].c_str(), cells[1].c_str());
   }
-  return out;
+}
+
+}  // namespace
+
+std::string formatEnvelopeTable(const EnvelopeSpec& spec,
+                                const std::vector<EnvelopeFlight>& flights, double exit_m) {
+  Table t{spec, flights, exit_m, safetyEnvelopeAxes(), {}};
+  const std::vector<std::string> names = pilotNames(spec);
+  appendJointRows(names, &t);
+  appendOverrideCurves(spec, flights, names, &t.out);
+  if (t.stats([](const EnvelopeFlight& f) { return f.single_axis >= 0; }).flights == 0) {
+    return t.out;
+  }
+  appendOneAxisRows(&t);
+  appendEdges(&t);
+  return t.out;
 }
 
 }  // namespace cbf_teleop
