@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <limits>
 #include <string>
 #include <vector>
@@ -17,6 +16,7 @@
 #include "cbf_teleop/wrapper/flight/config/yaml_reader.h"
 #include "cbf_teleop/wrapper/sim/config/closed_loop_config.h"
 #include "cbf_teleop/wrapper/sim/config/harness_yaml.h"
+#include "cbf_teleop/wrapper/sim/text_file.h"
 
 namespace {
 
@@ -236,12 +236,10 @@ int main(int argc, char** argv) {
   y << YAML::Key << "pilot" << YAML::Value;
   wrapper::emitFalsifierPilot(r.worst_attack, &y);
   y << YAML::EndMap;
-  std::ofstream file(a.out);
-  file << y.c_str() << "\n";
-  if (!file) {
-    std::fprintf(stderr, "falsify: cannot write %s\n", a.out.c_str());
-    return 1;
-  }
+  const std::vector<std::string> errors =
+      wrapper::writeTextFile(a.out, std::string(y.c_str()) + "\n");
+  for (const std::string& e : errors) std::fprintf(stderr, "falsify: %s\n", e.c_str());
+  if (!errors.empty()) return 1;
   std::printf("wrote %s\n", a.out.c_str());
   return 0;
 }
